@@ -1,0 +1,256 @@
+"""Scene: the validated, frozen description of one run.
+
+A scene says three separate things (see README, "Design"):
+
+* the physics  -- ``chain``, ``strikers``, ``law``;
+* the method   -- ``method`` (integrator and step) and ``stop``;
+* what is kept -- ``record`` (peaks, sampled fields, energy series, velocity profiles).
+
+Conventions (used everywhere in the project)
+-------------------------------------------
+Units are the paper's: mass m = 1, grain diameter 2R = 1, force constant P, time in the unit
+implied by them.  Lengths (displacements, overlaps, gaps) are in grain diameters.
+
+Grains of the chain are numbered 0 .. N-1 from the struck end.  Strikers are numbered as
+grains -1, -2, ..., -k: striker 1 of the paper (the one that hits the chain first) is grain -1,
+striker 2 is grain -2, and so on.  Contact j lies between grain j-1 and grain j, so contact 0 is
+the impact point (striker 1 against grain 0), contacts 1 .. N-1 are inside the chain and contacts
+-1 .. -(k-1) are between strikers.  "The 8th contact from the impact point" is contact 8.
+
+The gap ``strikers.gaps[i]`` is the paper's Delta x_{i+1,i+2}(t=0): the initial free distance
+between striker i+1 and striker i+2 (so ``gaps[0]`` is Delta x_12).  Striker 1 just touches the
+chain at t = 0, all chain grains are at rest and just touching.
+
+Natural scales: the overlap scale A solves 1/2 m v0^2 = P A^(n+1)/(n+1) (Eq. 4 of the paper)
+and the time scale is A / v0.  A step given as ``dt_natural`` is a fraction of that time scale,
+which makes a run invariant under the scaling symmetry of the chain (any v0, any P).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+INTEGRATORS = ("gear4", "verlet", "rkn4", "bm4", "dop853")
+"""Known integrators: the paper's 4th-order Gear predictor-corrector, velocity Verlet, the
+classical 3-stage 4th-order Runge-Kutta-Nystrom method, Blanes & Moan's optimised 6-stage
+4th-order symplectic RKN method (SRKN6b), and scipy's adaptive DOP853 (a reference)."""
+
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+
+
+class Chain(_Frozen):
+    """The chain at rest: ``grains`` identical grains (mass, diameter), just touching."""
+
+    grains: Annotated[int, Field(ge=1, le=10_000_000)]
+    mass: PositiveFloat = 1.0
+    diameter: PositiveFloat = 1.0
+
+
+class Strikers(_Frozen):
+    """``count`` strikers of one mass, all moving at ``velocity`` toward the chain at t = 0.
+
+    ``gaps`` has ``count - 1`` entries (Delta x_12, Delta x_23, ...), in grain diameters; an
+    empty list means all strikers just touch (gaps of 0).
+    """
+
+    count: Annotated[int, Field(ge=1, le=1000)] = 1
+    mass: PositiveFloat = 1.0
+    velocity: PositiveFloat = 1.0
+    gaps: tuple[NonNegFloat, ...] = ()
+
+    @model_validator(mode="after")
+    def _gaps_match_count(self) -> Strikers:
+        if self.gaps and len(self.gaps) != self.count - 1:
+            raise ValueError(
+                f"gaps has {len(self.gaps)} entries but {self.count} strikers need {self.count - 1} "
+                "(one per pair of consecutive strikers) or none (all touching)"
+            )
+        return self
+
+    def gap_list(self) -> tuple[float, ...]:
+        """The ``count - 1`` initial gaps, zeros when none were given."""
+        return self.gaps if self.gaps else (0.0,) * (self.count - 1)
+
+
+class Law(_Frozen):
+    """Contact law F = P [overlap]_+^n between neighbours (n = 3/2: Hertz)."""
+
+    P: PositiveFloat = 10.0
+    n: Annotated[float, Field(ge=1.0, le=10.0, allow_inf_nan=False)] = 1.5
+
+
+class Method(_Frozen):
+    """Integrator and step.  Give exactly one of ``dt`` (absolute, time units) and
+    ``dt_natural`` (fraction of the natural time scale A / v0).  ``rtol``/``atol`` are used by
+    the adaptive ``dop853`` reference only (``atol`` relative to the natural scales)."""
+
+    integrator: Literal["gear4", "verlet", "rkn4", "bm4", "dop853"] = "bm4"
+    dt: PositiveFloat | None = None
+    dt_natural: PositiveFloat | None = None
+    rtol: Annotated[float, Field(gt=0, lt=1)] = 1e-12
+    atol: Annotated[float, Field(gt=0, lt=1)] = 1e-14
+
+    @model_validator(mode="after")
+    def _one_step(self) -> Method:
+        if self.integrator != "dop853" and (self.dt is None) == (self.dt_natural is None):
+            raise ValueError("give exactly one of dt (absolute) or dt_natural (fraction of A/v0)")
+        return self
+
+
+class Stop(_Frozen):
+    """When to stop: at ``time``, or ``after`` time units once the leading compression peak has
+    reached contact ``front_contact``; ``time`` is then an upper bound (a run that reaches it
+    before the front arrives is an error)."""
+
+    time: PositiveFloat | None = None
+    front_contact: Annotated[int, Field(ge=0)] | None = None
+    after: NonNegFloat = 0.0
+
+    @model_validator(mode="after")
+    def _some_stop(self) -> Stop:
+        if self.time is None and self.front_contact is None:
+            raise ValueError("give time, front_contact, or both")
+        return self
+
+
+class Span(_Frozen):
+    """An inclusive index range ``[first, last]`` of contacts or grains."""
+
+    first: int
+    last: int
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Span:
+        if self.last < self.first:
+            raise ValueError(f"last ({self.last}) is below first ({self.first})")
+        return self
+
+
+IndexSel = Literal["all", "chain"] | list[int] | Span
+"""``all``: every contact (or grain) including those of the strikers; ``chain``: only those of
+the chain (contacts 0..N-1, grains 0..N-1); a list of indices; or a ``{first, last}`` span."""
+
+
+class Peaks(_Frozen):
+    """Every local maximum of compression above ``threshold`` (relative to the overlap scale A)
+    at the selected contacts, with time and value refined by Hermite interpolation."""
+
+    contacts: IndexSel = "chain"
+    threshold: Annotated[float, Field(gt=0, lt=1)] = 1e-4
+
+
+class Field_(_Frozen):
+    """A field sampled every ``every`` time units (rounded to a whole number of steps) inside
+    ``window`` (default: the whole run)."""
+
+    quantity: Literal["compression", "velocity", "displacement"]
+    at: IndexSel = "chain"
+    every: PositiveFloat
+    window: tuple[NonNegFloat, NonNegFloat] | None = None
+
+    @field_validator("window")
+    @classmethod
+    def _window_ordered(cls, w: tuple[float, float] | None) -> tuple[float, float] | None:
+        if w is not None and w[1] <= w[0]:
+            raise ValueError(f"window end {w[1]} must be after its start {w[0]}")
+        return w
+
+
+class Energy(_Frozen):
+    """Kinetic, potential and total energy and momentum, sampled every ``every`` time units."""
+
+    every: PositiveFloat
+    window: tuple[NonNegFloat, NonNegFloat] | None = None
+
+
+class Profiles(_Frozen):
+    """Grain velocities (all grains, strikers included) at the given times."""
+
+    times: tuple[NonNegFloat, ...] = Field(min_length=1)
+
+
+class Record(_Frozen):
+    """What the run keeps.  Anything not asked for is neither computed nor stored."""
+
+    peaks: Peaks | None = None
+    fields: tuple[Field_, ...] = ()
+    energy: Energy | None = None
+    profiles: Profiles | None = None
+    final_state: bool = False
+
+
+class Tolerance(_Frozen):
+    """Largest allowed relative drift of the total energy; the run fails above it."""
+
+    energy: Annotated[float, Field(gt=0, le=1)] = 1e-6
+
+
+class Scene(_Frozen):
+    """One run.  See the module docstring for units and indexing."""
+
+    name: str
+    description: str = ""
+    chain: Chain
+    strikers: Strikers = Strikers()
+    law: Law = Law()
+    method: Method
+    stop: Stop
+    record: Record = Record()
+    tolerance: Tolerance = Tolerance()
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Scene:
+        if self.stop.front_contact is not None:
+            if self.stop.front_contact >= self.chain.grains:
+                raise ValueError(
+                    f"stop.front_contact {self.stop.front_contact} does not exist: the chain of "
+                    f"{self.chain.grains} grains has contacts 0..{self.chain.grains - 1}"
+                )
+            if self.record.peaks is None:
+                raise ValueError("stop.front_contact needs record.peaks (the front is found from peaks)")
+        lo_c, hi_c = -(self.strikers.count - 1), self.chain.grains - 1
+        lo_g, hi_g = -self.strikers.count, self.chain.grains - 1
+        sels: list[tuple[str, IndexSel, int, int, str]] = []
+        if self.record.peaks is not None:
+            sels.append(("record.peaks.contacts", self.record.peaks.contacts, lo_c, hi_c, "contacts"))
+        for i, f in enumerate(self.record.fields):
+            if f.quantity == "compression":
+                sels.append((f"record.fields.{i}.at", f.at, lo_c, hi_c, "contacts"))
+            else:
+                sels.append((f"record.fields.{i}.at", f.at, lo_g, hi_g, "grains"))
+        for where, sel, lo, hi, what in sels:
+            for idx in _explicit(sel):
+                if not lo <= idx <= hi:
+                    raise ValueError(
+                        f"{where}: {what[:-1]} {idx} does not exist; with {self.strikers.count} "
+                        f"striker(s) and {self.chain.grains} grains the {what} are {lo}..{hi}"
+                    )
+        return self
+
+
+def _explicit(sel: IndexSel) -> list[int]:
+    if isinstance(sel, Span):
+        return [sel.first, sel.last]
+    if isinstance(sel, list):
+        return list(sel)
+    return []
+
+
+def resolve_indices(sel: IndexSel, lo_all: int, hi: int) -> list[int]:
+    """Expand a selection into sorted indices; ``lo_all`` is the lowest index of ``all``
+    (the striker side), 0 is the lowest of ``chain``."""
+    if sel == "all":
+        return list(range(lo_all, hi + 1))
+    if sel == "chain":
+        return list(range(0, hi + 1))
+    if isinstance(sel, Span):
+        return list(range(sel.first, sel.last + 1))
+    return sorted(set(sel))
