@@ -1,0 +1,169 @@
+"""The three stages, each runnable alone and each reading only what the one before wrote:
+
+    simulate  scene member            -> data/raw/<scenario>/<member>-<key>.nc
+    analyse   raw datasets of a file  -> data/derived/<scenario>-<key>.nc
+    plot      derived dataset         -> figures/out/<scenario>.png and .pdf
+
+A dataset's key hashes its resolved scene (or, for derived data, the keys of its inputs) and
+the source of the code that computes it, so an unchanged input is read back, not recomputed.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import xarray as xr
+
+from . import store
+from .provenance import code_hash
+from .scenario import Member, Scenario, SceneGroup, load_scenario
+from .simulate import simulate
+
+REPO = Path(__file__).resolve().parent.parent
+FIGURES = REPO / "figures"
+DATA = REPO / "data"
+OUT = FIGURES / "out"
+
+SIMULATE_CODE = ("pipeline.kernels", "pipeline.chain", "pipeline.record", "pipeline.simulate",
+                 "pipeline.reference", "pipeline.integrators", "pipeline.scene")
+ANALYSE_CODE = ("pipeline.analyses", "pipeline.solitons", "pipeline.spectra", "pipeline.travelling_wave",
+                "pipeline.stages")
+
+
+@dataclass(frozen=True)
+class Paths:
+    """Where a run's data and figures go (``data/`` and ``figures/out/`` by default)."""
+
+    data: Path = DATA
+    out: Path = OUT
+
+
+def member_key(member: Member) -> str:
+    return store.scene_hash(member.scene.model_dump(mode="json"), code_hash(SIMULATE_CODE))
+
+
+def member_path(scenario: Scenario, member: Member, paths: Paths) -> Path:
+    return store.dataset_path(paths.data, "raw", scenario.file.stem, member.scene.name, member_key(member))
+
+
+def simulate_member(scenario: Scenario, member: Member, paths: Paths, force: bool = False,
+                    progress: bool = False) -> tuple[xr.Dataset, bool]:
+    """Raw dataset of one member, from the cache when its key is unchanged.  Returns (ds, hit)."""
+    scene_json = member.scene.model_dump(mode="json")
+
+    def compute() -> xr.Dataset:
+        ds = simulate(member.scene, progress=progress)
+        ds.attrs = {
+            **store.cf_attrs(f"{scenario.title or scenario.file.stem}: {member.scene.name}",
+                             comment=member.scene.description),
+            **store.provenance_attrs(scene_json, REPO, **ds.attrs),
+            "sweep_coords": json.dumps(member.coords),
+        }
+        return ds
+
+    return store.cached(member_path(scenario, member, paths), compute, force=force)
+
+
+MemberRunner = Callable[[Scenario, list[Member], Paths, bool], list[xr.Dataset]]
+
+
+def run_members_serial(scenario: Scenario, members: list[Member], paths: Paths, force: bool) -> list[xr.Dataset]:
+    """Simulate members one after the other with one progress bar over them."""
+    from tqdm import tqdm
+
+    out = []
+    for m in tqdm(members, desc=scenario.file.stem, unit="run", leave=False, disable=len(members) < 2):
+        out.append(simulate_member(scenario, m, paths, force, progress=len(members) == 1)[0])
+    return out
+
+
+def combine(group: SceneGroup, datasets: list[xr.Dataset]) -> xr.Dataset:
+    """One dataset per scene group: a sweep is stacked along ``member`` with each sweep
+    dimension as a coordinate of it; ragged dims (peaks) are padded with NaN."""
+    if not group.dims:
+        return datasets[0]
+    parts = [d.copy() for d in datasets]
+    for p in parts:
+        p.attrs = {}
+    ds = xr.concat(parts, dim="member", join="outer", combine_attrs="drop_conflicts",
+                   data_vars="all", coords="different", compat="equals")
+    ds = ds.assign_coords(member=("member", list(range(len(datasets)))))
+    for dim in group.dims:
+        ds = ds.assign_coords({dim: ("member", [m.coords[dim] for m in group.members])})
+    for name in ("wall_time_s", "energy_rel_drift", "momentum_rel_drift", "dt", "steps", "end_time"):
+        ds[f"run_{name}"] = ("member", [d.attrs.get(name) for d in datasets])
+    return ds
+
+
+def simulate_scenario(scenario: Scenario, paths: Paths, force: bool = False,
+                      runner: MemberRunner = run_members_serial) -> dict[str, xr.Dataset]:
+    """Every group of a scenario file, simulated (or read back) and combined."""
+    members = [m for g in scenario.groups.values() for m in g.members]
+    results = runner(scenario, members, paths, force)
+    by_name = {m.scene.name: ds for m, ds in zip(members, results)}
+    return {name: combine(g, [by_name[m.scene.name] for m in g.members]) for name, g in scenario.groups.items()}
+
+
+def analysis_for(scenario: Scenario) -> Callable[[dict[str, xr.Dataset]], xr.Dataset]:
+    from .analyses import ANALYSES
+
+    return ANALYSES[scenario.file.stem]
+
+
+def derived_path(scenario: Scenario, paths: Paths) -> Path:
+    keys = [member_key(m) for g in scenario.groups.values() for m in g.members]
+    key = store.scene_hash({"inputs": keys, "analysis": scenario.file.stem}, code_hash(ANALYSE_CODE))
+    return store.dataset_path(paths.data, "derived", scenario.file.stem, scenario.file.stem, key)
+
+
+def analyse_scenario(scenario: Scenario, paths: Paths, force: bool = False,
+                     runner: MemberRunner = run_members_serial) -> tuple[xr.Dataset, bool]:
+    """Derived dataset of a scenario file (simulating what is missing first)."""
+
+    def compute() -> xr.Dataset:
+        raws = simulate_scenario(scenario, paths, force=force, runner=runner)
+        t0 = time.perf_counter()
+        ds = analysis_for(scenario)(raws)
+        ds.attrs = {**store.cf_attrs(f"{scenario.title or scenario.file.stem}: derived"),
+                    **store.provenance_attrs({"scenario": str(scenario.file.name)}, REPO),
+                    **ds.attrs, "analysis_wall_time_s": time.perf_counter() - t0}
+        return ds
+
+    return store.cached(derived_path(scenario, paths), compute, force=force)
+
+
+def plot_scenario(scenario: Scenario, derived: xr.Dataset, paths: Paths) -> list[Path]:
+    """Draw the figure of a scenario file from its derived dataset (PNG and PDF)."""
+    module = importlib.import_module(f"figures.{scenario.file.stem}")
+    paths.out.mkdir(parents=True, exist_ok=True)
+    return module.plot(derived, paths.out / scenario.file.stem)
+
+
+def figure_files() -> dict[str, Path]:
+    """Scenario files that make a figure: figures/<stem>.yaml with a figures/<stem>.py beside it."""
+    return {p.stem: p for p in sorted(FIGURES.glob("*.yaml")) if (FIGURES / f"{p.stem}.py").exists()}
+
+
+def resolve_target(target: str) -> Path:
+    """A figure number (``4``), a stem (``fig4``) or a path to a scenario file."""
+    files = figure_files()
+    if target.isdigit() and f"fig{target}" in files:
+        return files[f"fig{target}"]
+    if target in files:
+        return files[target]
+    p = Path(target)
+    if p.suffix in (".yaml", ".yml") and p.exists():
+        return p
+    raise KeyError(f"no figure or scenario file {target!r}; known: {', '.join(files) or 'none'}")
+
+
+def make_figure(target: str, paths: Paths = Paths(), force: bool = False,
+                runner: MemberRunner = run_members_serial) -> list[Path]:
+    scenario = load_scenario(resolve_target(target))
+    derived, _ = analyse_scenario(scenario, paths, force=force, runner=runner)
+    return plot_scenario(scenario, derived, paths)
