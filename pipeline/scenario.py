@@ -119,6 +119,11 @@ def _render(issues: Sequence[Issue]) -> str:
     return "\n".join([head, *(f"  {i}" for i in issues)])
 
 
+def _error(file: str, path: str, value: Any, allowed: str, line: int | None) -> ScenarioError:
+    """A ScenarioError with a single issue."""
+    return ScenarioError([Issue(file, path, value, allowed, line)])
+
+
 def _show(value: Any, limit: int = 80) -> str:
     """A short repr of an offending value."""
     text = repr(value)
@@ -210,16 +215,12 @@ class _Builder:
         """The located value of ``node`` found at ``path``, its key on ``line``."""
         self.count += 1
         if self.count > MAX_NODES:
-            raise ScenarioError(
-                [
-                    Issue(
-                        self.file,
-                        _dotted(path),
-                        "...",
-                        f"document too large (more than {MAX_NODES} values after alias expansion)",
-                        line,
-                    )
-                ]
+            raise _error(
+                self.file,
+                _dotted(path),
+                "...",
+                f"document too large (more than {MAX_NODES} values after alias expansion)",
+                line,
             )
         if id(node) in self.active:
             self._refuse(path, "*alias", "an alias may not refer to a value that contains it", line)
@@ -326,7 +327,7 @@ def _parse(text: str, file: str) -> _Y | None:
     except yaml.YAMLError as exc:
         raise ScenarioError([_yaml_issue(exc, text, file)]) from None
     except RecursionError:
-        raise ScenarioError([Issue(file, "", "...", "the document is nested too deeply", None)]) from None
+        raise _error(file, "", "...", "the document is nested too deeply", None) from None
     finally:
         loader.dispose()
     if builder.issues:
@@ -1059,11 +1060,11 @@ def _group(name: str, body: _Y, defaults: _Y | None) -> tuple[SceneGroup | None,
         return None, issues
     if not axes:
         return (SceneGroup(name, {}, [Member({}, base)], base) if base else None), base_issues
-    return _sweep_group(name, merged, axes, base)
+    return _sweep_group(name, merged, axes, base, base_issues)
 
 
 def _sweep_group(
-    name: str, merged: _Y, axes: list[_Axis], base: Scene | None
+    name: str, merged: _Y, axes: list[_Axis], base: Scene | None, base_issues: list[Issue]
 ) -> tuple[SceneGroup | None, list[Issue]]:
     """The members of a swept scene: zipped within a dim, crossed across dims."""
     by_dim: dict[str, list[_Axis]] = {}
@@ -1077,29 +1078,19 @@ def _sweep_group(
             Issue(ax.file, f"scenes.{name}.sweep", total, f"too many members; at most {MAX_MEMBERS}", ax.line)
         ]
     members: list[Member] = []
-    issues = _Dedup()
+    issues = _Dedup(name, base_issues, total)
     for idx in itertools.product(*(range(len(v)) for v in dims.values())):
         coords = {d: dims[d][i] for d, i in zip(dims, idx, strict=True)}
         label = f"{name}[{','.join(f'{d}={_fmt(v)}' for d, v in coords.items())}]"
         try:
             y = _member_body(merged, by_dim, dict(zip(dims, idx, strict=True)), axes)
-        except _PathError as exc:
+        except _PathError as exc:  # the body's structure, the same for every member
             ax = exc.axis
-            issues.add(
-                name,
-                label,
-                Issue(
-                    ax.file,
-                    f"scenes.{label}.sweep.{ax.index}.path",
-                    _dotted(ax.comps),
-                    f"cannot be set: {exc}",
-                    ax.line,
-                ),
-            )
-            continue
+            where = f"scenes.{name}.sweep.{ax.index}.path"
+            return None, [Issue(ax.file, where, _dotted(ax.comps), f"cannot be set: {exc}", ax.line)]
         scene, errs = _validate(label, y)
         for issue in errs:
-            issues.add(name, label, issue)
+            issues.add(label, issue)
         if scene is not None:
             members.append(Member(coords, scene))
     if issues.items:
@@ -1123,26 +1114,42 @@ def _member_body(merged: _Y, by_dim: dict[str, list[_Axis]], idx: dict[str, int]
 
 
 class _Dedup:
-    """Member issues, each distinct problem once (with how many more members have it)."""
+    """Member issues, each distinct problem once.  A problem every member shares with the
+    unswept scene is the scene's own and keeps the scene's path; others name their first
+    member and say how many more members have them."""
 
-    def __init__(self) -> None:
+    def __init__(self, name: str, base_issues: list[Issue], total: int) -> None:
+        self.name = name
+        self.total = total
+        self.base = {self._key(i.path, i): i for i in base_issues}
         self.items: dict[tuple[str, str, str], Issue] = {}
         self.counts: dict[tuple[str, str, str], int] = {}
 
-    def add(self, name: str, label: str, issue: Issue) -> None:
-        key = (issue.path.replace(f"scenes.{label}", f"scenes.{name}", 1), issue.allowed, repr(issue.value))
+    @staticmethod
+    def _key(path: str, issue: Issue) -> tuple[str, str, str]:
+        return (path, issue.allowed, repr(issue.value))
+
+    def add(self, label: str, issue: Issue) -> None:
+        """Record an issue of the member named ``label``."""
+        key = self._key(issue.path.replace(f"scenes.{label}", f"scenes.{self.name}", 1), issue)
         self.items.setdefault(key, issue)
         self.counts[key] = self.counts.get(key, 0) + 1
 
     def result(self) -> list[Issue]:
+        """The distinct issues, in the order first seen."""
         out = []
         for key, issue in self.items.items():
             more = self.counts[key] - 1
-            out.append(
-                replace(issue, allowed=f"{issue.allowed} (and {more} more member{'s' if more > 1 else ''})")
-                if more
-                else issue
-            )
+            if self.counts[key] == self.total and key in self.base:
+                out.append(self.base[key])
+            elif more:
+                out.append(
+                    replace(
+                        issue, allowed=f"{issue.allowed} (and {more} more member{'s' if more > 1 else ''})"
+                    )
+                )
+            else:
+                out.append(issue)
         return out
 
 
@@ -1164,8 +1171,8 @@ def _read(path: Path, file: str, seen: tuple[Path, ...]) -> _Doc:
     """Read and check a file that another one extends."""
     try:
         text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError([Issue(file, "", file, f"must be a readable UTF-8 file ({exc})", None)]) from None
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise _error(file, "", file, f"must be a readable UTF-8 file ({exc})", None) from None
     return _document(text, file, path.parent, seen, require_scenes=False)
 
 
@@ -1173,16 +1180,12 @@ def _document(text: str, file: str, base_dir: Path, seen: tuple[Path, ...], requ
     """Parse and check the top level of a scenario document, following ``extends``."""
     root = _parse(text, file)
     if root is None or not isinstance(root.value, dict):
-        raise ScenarioError(
-            [
-                Issue(
-                    file,
-                    "",
-                    _plain(root),
-                    "the file must be a mapping with keys: " + ", ".join(TOP_KEYS),
-                    root.line if root else 1,
-                )
-            ]
+        raise _error(
+            file,
+            "",
+            _plain(root),
+            "the file must be a mapping with keys: " + ", ".join(TOP_KEYS),
+            root.line if root else 1,
         )
     top: dict[str, _Y] = root.value
     issues = [
@@ -1231,9 +1234,7 @@ def _extends(ext: _Y | None, file: str, base_dir: Path, seen: tuple[Path, ...]) 
     if ext is None or ext.value is None:
         return None
     if not isinstance(ext.value, str) or not ext.value:
-        raise ScenarioError(
-            [Issue(file, "extends", ext.value, "must be a file name (relative to this file)", ext.line)]
-        )
+        raise _error(file, "extends", ext.value, "must be a file name (relative to this file)", ext.line)
     try:
         path = (base_dir / ext.value).resolve()
         exists = path.is_file()
@@ -1242,24 +1243,16 @@ def _extends(ext: _Y | None, file: str, base_dir: Path, seen: tuple[Path, ...]) 
     shown = str(base_dir / ext.value)
     if path in seen:
         cycle = " -> ".join(str(p.name) for p in (*seen[seen.index(path) :], path))
-        raise ScenarioError(
-            [
-                Issue(
-                    file,
-                    "extends",
-                    ext.value,
-                    f"extends cycle ({cycle}); a file may not extend itself, directly or through others",
-                    ext.line,
-                )
-            ]
+        raise _error(
+            file,
+            "extends",
+            ext.value,
+            f"extends cycle ({cycle}); a file may not extend itself, directly or through others",
+            ext.line,
         )
     if not exists:
-        raise ScenarioError(
-            [
-                Issue(
-                    file, "extends", ext.value, f"must name an existing file; {path} does not exist", ext.line
-                )
-            ]
+        raise _error(
+            file, "extends", ext.value, f"must name an existing file; {path} does not exist", ext.line
         )
     return _read(path, shown, (*seen, path)).defaults
 
@@ -1285,8 +1278,8 @@ def load_scenario(path: str | Path) -> Scenario:
     file = str(path)
     try:
         text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError([Issue(file, "", file, f"must be a readable UTF-8 file ({exc})", None)]) from None
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise _error(file, "", file, f"must be a readable UTF-8 file ({exc})", None) from None
     doc = _document(text, file, path.parent, (path.resolve(),), require_scenes=True)
     return _scenario(doc, path)
 
