@@ -5,7 +5,7 @@ File format::
     extends: paper.yaml        # optional; relative to this file; its `defaults` go under ours
     title: "Fig. 4"            # optional free text
     defaults: {...}            # optional; deep-merged under every scene of this file
-    scenes:                    # required; name -> scene body (the fields of Scene except `name`)
+    scenes:                    # required (may be {}); name -> scene body (Scene's fields but `name`)
       touching:
         chain: {grains: 50}
         ...
@@ -1216,15 +1216,9 @@ def _document(text: str, file: str, base_dir: Path, seen: tuple[Path, ...], requ
 def _check_scenes(scenes: _Y | None, file: str, root: _Y) -> list[Issue]:
     if scenes is None:
         return [Issue(file, "scenes", MISSING, "required; give a mapping of scene name -> scene", root.line)]
-    if not isinstance(scenes.value, dict) or not scenes.value:
+    if not isinstance(scenes.value, dict):
         return [
-            Issue(
-                file,
-                "scenes",
-                _plain(scenes),
-                "must be a non-empty mapping of scene name -> scene",
-                scenes.line,
-            )
+            Issue(file, "scenes", _plain(scenes), "must be a mapping of scene name -> scene", scenes.line)
         ]
     return []
 

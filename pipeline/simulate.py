@@ -83,10 +83,14 @@ def max_steps(scene: Scene, dt: float) -> int:
     """Steps of the run (time stop) or an upper bound on them (front stop)."""
     if scene.stop.time is not None:
         return int(math.ceil(scene.stop.time / dt - 1e-9))
-    law = scene.law
-    c_est = (law.P / scene.chain.mass) ** (1 / (law.n + 1)) * scene.strikers.velocity ** ((law.n - 1) / (law.n + 1))
-    bound = 4.0 * (scene.stop.front_contact + 10) / c_est + scene.stop.after + 20 * ch.scales_of(scene).time
+    bound = 4.0 * (scene.stop.front_contact + 10) / _speed_estimate(scene) + scene.stop.after + 20 * ch.scales_of(scene).time
     return int(math.ceil(bound / dt))
+
+
+def _speed_estimate(scene: Scene) -> float:
+    """(P/m)^(1/(n+1)) v0^((n-1)/(n+1)): the single-soliton speed up to C0' (0.84 for Hertz)."""
+    law = scene.law
+    return (law.P / scene.chain.mass) ** (1 / (law.n + 1)) * scene.strikers.velocity ** ((law.n - 1) / (law.n + 1))
 
 
 def simulate(scene: Scene, progress: bool = False) -> xr.Dataset:
@@ -157,8 +161,10 @@ def _run_fixed_step(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float
     sample_groups(0, y, bodies.gap, bodies.P, bodies.mass, bodies.n, stride, first, last, p0g, p1g,
                   base, energy, kind, idx, out)
     chunk = max(16, int(4e6 // (bodies.size * integ.force_evals)))
-    target = nmax
     front = scene.stop.front_contact
+    if front is not None:  # look for the front every quarter of a grain transit
+        chunk = min(chunk, max(1, int(0.25 / (_speed_estimate(scene) * dt))))
+    target = nmax
     front_q = int(np.searchsorted(plan.peak_contacts, front)) if front is not None else -1
     stop_reason = "time"
     arrived = front is None

@@ -31,8 +31,7 @@ OUT = FIGURES / "out"
 
 SIMULATE_CODE = ("pipeline.kernels", "pipeline.chain", "pipeline.record", "pipeline.simulate",
                  "pipeline.reference", "pipeline.integrators", "pipeline.scene")
-ANALYSE_CODE = ("pipeline.analyses", "pipeline.solitons", "pipeline.spectra", "pipeline.travelling_wave",
-                "pipeline.stages")
+ANALYSE_CODE = ("pipeline",)  # analyses are cheap: any change to the package recomputes them
 
 
 @dataclass(frozen=True)

@@ -3,8 +3,10 @@ and what is allowed; valid files give the expected scene groups."""
 
 from __future__ import annotations
 
+import atexit
 import copy
 import pickle
+import shutil
 import tempfile
 import textwrap
 from pathlib import Path
@@ -83,33 +85,51 @@ def check(
 def test_unknown_top_level_key(tmp_path: Path) -> None:
     f = write(tmp_path, VALID + "scene: {}\n")
     err = error_of(f)
-    check(err, file=f, path="scene", line=6, value={}, allowed="unknown key; allowed keys are: extends, title")
+    check(
+        err, file=f, path="scene", line=6, value={}, allowed="unknown key; allowed keys are: extends, title"
+    )
     assert str(err).startswith(f"{f}:6: scene = {{}}: not allowed; unknown key")
 
 
 def test_unknown_key_in_scene(tmp_path: Path) -> None:
     f = write(tmp_path, VALID + "    stopp: {time: 5}\n")
     err = error_of(f)
-    check(err, file=f, path="scenes.s.stopp", line=6, value={"time": 5},
-          allowed="unknown key; allowed keys are: description, chain, strikers")
+    check(
+        err,
+        file=f,
+        path="scenes.s.stopp",
+        line=6,
+        value={"time": 5},
+        allowed="unknown key; allowed keys are: description, chain, strikers",
+    )
     assert "sweep" in err.allowed and "name" not in err.allowed.split(": ")[1].split(", ")
 
 
 def test_unknown_key_nested_in_record(tmp_path: Path) -> None:
     f = write(tmp_path, VALID + "    record:\n      peaks: {contacts: chain, treshold: 0.1}\n")
     err = error_of(f)
-    check(err, file=f, path="scenes.s.record.peaks.treshold", line=7, value=0.1,
-          allowed="unknown key; allowed keys are: contacts, threshold")
+    check(
+        err,
+        file=f,
+        path="scenes.s.record.peaks.treshold",
+        line=7,
+        value=0.1,
+        allowed="unknown key; allowed keys are: contacts, threshold",
+    )
 
 
 def test_wrong_type(tmp_path: Path) -> None:
     f = write(tmp_path, VALID.replace("grains: 10", "grains: ten"))
-    check(error_of(f), file=f, path="scenes.s.chain.grains", line=3, value="ten", allowed="must be an integer")
+    check(
+        error_of(f), file=f, path="scenes.s.chain.grains", line=3, value="ten", allowed="must be an integer"
+    )
 
 
-def test_exponent_is_wrong_type_no_more(tmp_path: Path) -> None:
-    f = write(tmp_path, VALID.replace("dt: 1.0e-3", "dt: 1e-3"))
-    assert load_scenario(f).groups["s"].base.method.dt == 1e-3
+def test_exponent_without_dot_is_a_float_and_dates_are_strings(tmp_path: Path) -> None:
+    f = write(tmp_path, VALID.replace("dt: 1.0e-3", "dt: 1e-3") + "    description: 2003-06-01\n")
+    scene = load_scenario(f).groups["s"].base
+    assert scene.method.dt == 1e-3 and scene.description == "2003-06-01"
+    assert isinstance(yaml.safe_load("x: 1e-3")["x"], str)  # the global SafeLoader is untouched
 
 
 def test_n_below_one(tmp_path: Path) -> None:
@@ -134,34 +154,62 @@ def test_dt_not_positive(tmp_path: Path, dt: str) -> None:
 def test_dt_and_dt_natural_both_or_neither(tmp_path: Path, method: str) -> None:
     f = write(tmp_path, VALID.replace("{integrator: gear4, dt: 1.0e-3}", method))
     err = error_of(f)
-    check(err, file=f, path="scenes.s.method", line=4, allowed="give exactly one of dt (absolute) or dt_natural")
+    check(
+        err, file=f, path="scenes.s.method", line=4, allowed="give exactly one of dt (absolute) or dt_natural"
+    )
     assert err.value == yaml.safe_load(method)
 
 
 def test_more_gaps_than_strikers(tmp_path: Path) -> None:
     f = write(tmp_path, VALID + "    strikers: {count: 2, gaps: [0.1, 0.2]}\n")
-    check(error_of(f), file=f, path="scenes.s.strikers.gaps", line=6, value=[0.1, 0.2],
-          allowed="gaps has 2 entries but 2 strikers need 1")
+    check(
+        error_of(f),
+        file=f,
+        path="scenes.s.strikers.gaps",
+        line=6,
+        value=[0.1, 0.2],
+        allowed="gaps has 2 entries but 2 strikers need 1",
+    )
 
 
 def test_record_of_missing_contact(tmp_path: Path) -> None:
     f = write(tmp_path, VALID + "    record:\n      peaks:\n        contacts: [0, 10]\n")
     err = error_of(f)
-    check(err, file=f, path="scenes.s.record.peaks.contacts", line=8, value=[0, 10],
-          allowed="contact 10 does not exist; with 1 striker(s) and 10 grains the contacts are 0..9")
+    check(
+        err,
+        file=f,
+        path="scenes.s.record.peaks.contacts",
+        line=8,
+        value=[0, 10],
+        allowed="contact 10 does not exist; with 1 striker(s) and 10 grains the contacts are 0..9",
+    )
     assert not err.allowed.startswith("record.peaks.contacts")
 
 
 def test_front_contact_beyond_chain(tmp_path: Path) -> None:
-    f = write(tmp_path, VALID.replace("stop: {time: 5}", "stop: {front_contact: 10}") + "    record: {peaks: {}}\n")
-    check(error_of(f), file=f, path="scenes.s.stop.front_contact", line=5, value=10,
-          allowed="stop.front_contact 10 does not exist: the chain of 10 grains has contacts 0..9")
+    f = write(
+        tmp_path, VALID.replace("stop: {time: 5}", "stop: {front_contact: 10}") + "    record: {peaks: {}}\n"
+    )
+    check(
+        error_of(f),
+        file=f,
+        path="scenes.s.stop.front_contact",
+        line=5,
+        value=10,
+        allowed="stop.front_contact 10 does not exist: the chain of 10 grains has contacts 0..9",
+    )
 
 
 def test_unknown_integrator(tmp_path: Path) -> None:
     f = write(tmp_path, VALID.replace("gear4", "leapfrog"))
-    check(error_of(f), file=f, path="scenes.s.method.integrator", line=4, value="leapfrog",
-          allowed="must be one of 'gear4', 'verlet', 'rkn4', 'bm4' or 'dop853'")
+    check(
+        error_of(f),
+        file=f,
+        path="scenes.s.method.integrator",
+        line=4,
+        value="leapfrog",
+        allowed="must be one of 'gear4', 'verlet', 'rkn4', 'bm4' or 'dop853'",
+    )
 
 
 def test_missing_required_key(tmp_path: Path) -> None:
@@ -174,22 +222,36 @@ def test_missing_required_key(tmp_path: Path) -> None:
 def test_union_value_fitting_no_branch(tmp_path: Path) -> None:
     f = write(tmp_path, VALID + "    record: {peaks: {contacts: 7}}\n")
     err = error_of(f)
-    check(err, file=f, path="scenes.s.record.peaks.contacts", line=6, value=7,
-          allowed="must be one of 'all', 'chain' or a list of integers or a mapping with keys: first, last")
+    check(
+        err,
+        file=f,
+        path="scenes.s.record.peaks.contacts",
+        line=6,
+        value=7,
+        allowed="must be one of 'all', 'chain' or a list of integers or a mapping with keys: first, last",
+    )
     assert len(err.issues) == 1
 
 
 def test_union_value_fitting_one_branch(tmp_path: Path) -> None:
     f = write(tmp_path, VALID + "    record: {peaks: {contacts: [1, x]}}\n")
     err = error_of(f)
-    check(err, file=f, path="scenes.s.record.peaks.contacts.1", line=6, value="x", allowed="must be an integer")
+    check(
+        err, file=f, path="scenes.s.record.peaks.contacts.1", line=6, value="x", allowed="must be an integer"
+    )
     assert len(err.issues) == 1
 
 
 def test_duplicate_key(tmp_path: Path) -> None:
     f = write(tmp_path, VALID + "    law: {n: 1.5}\n    law: {n: 2.5}\n")
-    check(error_of(f), file=f, path="scenes.s.law", line=7, value={"n": 2.5},
-          allowed="duplicate key 'law' (first given at line 6)")
+    check(
+        error_of(f),
+        file=f,
+        path="scenes.s.law",
+        line=7,
+        value={"n": 2.5},
+        allowed="duplicate key 'law' (first given at line 6)",
+    )
 
 
 def test_yaml_syntax_error(tmp_path: Path) -> None:
@@ -203,8 +265,27 @@ def test_yaml_syntax_error(tmp_path: Path) -> None:
 
 def test_python_tag_refused(tmp_path: Path) -> None:
     f = write(tmp_path, VALID + "    description: !!python/object/apply:os.system ['echo pwned']\n")
-    check(error_of(f), file=f, path="scenes.s.description", line=6, value="!!python/object/apply:os.system",
-          allowed="YAML tags are not allowed")
+    check(
+        error_of(f),
+        file=f,
+        path="scenes.s.description",
+        line=6,
+        value="!!python/object/apply:os.system",
+        allowed="YAML tags are not allowed",
+    )
+
+
+def test_alias_bomb_refused(tmp_path: Path) -> None:
+    lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x]"]
+    lines += [f"a{i}: &a{i} [*a{i - 1}, *a{i - 1}, *a{i - 1}, *a{i - 1}, *a{i - 1}]" for i in range(1, 12)]
+    f = write(tmp_path, "\n".join(lines) + "\n")
+    err = error_of(f)
+    assert err.file == str(f) and "document too large" in err.allowed
+
+
+def test_missing_file(tmp_path: Path) -> None:
+    f = tmp_path / "none.yaml"
+    check(error_of(f), file=f, path="", line=None, value=str(f), allowed="must be a readable UTF-8 file")
 
 
 def test_top_level_not_a_mapping(tmp_path: Path) -> None:
@@ -217,11 +298,36 @@ def test_scenes_missing(tmp_path: Path) -> None:
     check(error_of(f), file=f, path="scenes", line=1, value=MISSING, allowed="required")
 
 
+def test_scenes_not_a_mapping(tmp_path: Path) -> None:
+    f = write(tmp_path, "title: x\nscenes: [a, b]\n")
+    check(
+        error_of(f),
+        file=f,
+        path="scenes",
+        line=2,
+        value=["a", "b"],
+        allowed="must be a mapping of scene name",
+    )
+
+
+def test_defaults_only_file_loads(tmp_path: Path) -> None:
+    f = write(tmp_path, "title: Paper defaults\ndefaults: {chain: {grains: 5}}\nscenes: {}\n")
+    sc = load_scenario(f)
+    assert sc.title == "Paper defaults" and sc.groups == {}
+
+
 def test_extends_cycle(tmp_path: Path) -> None:
     write(tmp_path, "extends: b.yaml\ndefaults: {}\n", "a.yaml")
     b = write(tmp_path, "defaults: {}\nextends: a.yaml\n", "b.yaml")
     f = write(tmp_path, "extends: a.yaml\n" + VALID)
-    check(error_of(f), file=b, path="extends", line=2, value="a.yaml", allowed="extends cycle (a.yaml -> b.yaml -> a.yaml)")
+    check(
+        error_of(f),
+        file=b,
+        path="extends",
+        line=2,
+        value="a.yaml",
+        allowed="extends cycle (a.yaml -> b.yaml -> a.yaml)",
+    )
 
 
 def test_extends_self(tmp_path: Path) -> None:
@@ -231,7 +337,14 @@ def test_extends_self(tmp_path: Path) -> None:
 
 def test_extends_missing_file(tmp_path: Path) -> None:
     f = write(tmp_path, VALID + "extends: nowhere.yaml\n")
-    check(error_of(f), file=f, path="extends", line=6, value="nowhere.yaml", allowed="must name an existing file")
+    check(
+        error_of(f),
+        file=f,
+        path="extends",
+        line=6,
+        value="nowhere.yaml",
+        allowed="must name an existing file",
+    )
 
 
 def test_error_in_extended_defaults_points_there(tmp_path: Path) -> None:
@@ -263,8 +376,14 @@ def test_zipped_axes_of_unequal_length(tmp_path: Path) -> None:
         + "      - {dim: g, path: strikers.velocity, values: [1, 2, 3]}\n"
         + "      - {dim: g, path: stop.time, linspace: [1, 2, 4]}\n",
     )
-    check(error_of(f), file=f, path="scenes.s.sweep.1", line=8, value=4,
-          allowed="axes of dim 'g' are zipped and must have equal lengths; sweep.0 has 3 values")
+    check(
+        error_of(f),
+        file=f,
+        path="scenes.s.sweep.1",
+        line=8,
+        value=4,
+        allowed="axes of dim 'g' are zipped and must have equal lengths; sweep.0 has 3 values",
+    )
 
 
 @pytest.mark.parametrize(
@@ -394,7 +513,7 @@ def test_gap_sweep_fills_missing_gaps(tmp_path: Path) -> None:
 def test_int_sweep_gives_ints(tmp_path: Path) -> None:
     f = write(tmp_path, VALID + "    sweep:\n      - {dim: N, path: chain.grains, linspace: [10, 30, 3]}\n")
     g = load_scenario(f).groups["s"]
-    assert g.dims == {"N": [10, 20, 30]} and [m.scene.name for m in g.members][0] == "s[N=10]"
+    assert g.dims == {"N": [10, 20, 30]} and g.members[0].scene.name == "s[N=10]"
 
 
 def test_load_text_with_base_dir(tmp_path: Path) -> None:
@@ -427,7 +546,8 @@ def test_anchors_and_merge_keys(tmp_path: Path) -> None:
 # Property-based: anything either loads or raises ScenarioError
 # ------------------------------------------------------------------------------------------
 
-_BASE_DIR = Path(tempfile.mkdtemp(prefix="scenario-test-"))
+_BASE_DIR = Path(tempfile.mkdtemp(prefix="scenario-test-"))  # hypothesis tests cannot use tmp_path
+atexit.register(shutil.rmtree, _BASE_DIR, True)
 (_BASE_DIR / "paper.yaml").write_text("defaults: {law: {n: 1.5}, method: {dt: 1.0e-3}}\n")
 (_BASE_DIR / "loop.yaml").write_text("extends: loop.yaml\n")
 
@@ -441,8 +561,9 @@ VALID_DOC: dict[str, Any] = {
             "stop": {"time": 5, "front_contact": 8},
             "record": {
                 "peaks": {"contacts": [0, 5], "threshold": 1e-3},
-                "fields": [{"quantity": "velocity", "at": {"first": -2, "last": 3}, "every": 0.5,
-                            "window": [0, 2]}],
+                "fields": [
+                    {"quantity": "velocity", "at": {"first": -2, "last": 3}, "every": 0.5, "window": [0, 2]}
+                ],
                 "energy": {"every": 1},
                 "profiles": {"times": [1, 2]},
             },
@@ -460,7 +581,9 @@ scalars = (
     | st.integers(-(10**6), 10**6)
     | st.floats(allow_nan=True, allow_infinity=True)
     | st.text(max_size=12)
-    | st.sampled_from(["chain", "all", "gear4", "law.n", "strikers.gaps.0", "paper.yaml", "loop.yaml", "1e-4"])
+    | st.sampled_from(
+        ["chain", "all", "gear4", "law.n", "strikers.gaps.0", "paper.yaml", "loop.yaml", "1e-4"]
+    )
 )
 keys = st.text(max_size=10) | st.sampled_from(list(VALID_DOC) + ["chain", "law", "n", "sweep", "dim", "path"])
 documents = st.recursive(
@@ -535,6 +658,8 @@ def test_mutated_valid_documents(data: st.DataObject) -> None:
 
 
 @_FAST
-@given(st.text(max_size=200) | st.sampled_from(["a: &x [*x]", "a: !!set {b}", "? [a]\n: 1", "a: 1\n---\nb: 2"]))
+@given(
+    st.text(max_size=200) | st.sampled_from(["a: &x [*x]", "a: !!set {b}", "? [a]\n: 1", "a: 1\n---\nb: 2"])
+)
 def test_random_text(text: str) -> None:
     _loads_or_scenario_error(text)
