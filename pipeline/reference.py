@@ -51,6 +51,10 @@ _RATE_OFFSET = 1e-300
 crossing by far less than one ulp of the time."""
 
 
+_SAMPLE_BATCH = 2048
+"""Grid times evaluated from the dense output at once."""
+
+
 @njit(cache=True)
 def _rhs(y: np.ndarray, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, n: float) -> np.ndarray:
     m = gap.shape[0] + 1
@@ -138,7 +142,7 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
     pk_c: list[np.ndarray] = []
     pk_t: list[np.ndarray] = []
     pk_v: list[np.ndarray] = []
-    seg_steps = max(1, int(round(SEGMENT_NATURAL * scales.time / dt)))
+    seg_steps = max(1, round(SEGMENT_NATURAL * scales.time / dt))
     target = nmax
     arrived = front is None
     stop_reason = "time"
@@ -172,7 +176,7 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
             if hit.size:
                 arrived = True
                 stop_reason = f"front reached contact {front}"
-                target = min(nmax, int(math.ceil((hit.min() + scene.stop.after) / dt - 1e-9)))
+                target = min(nmax, math.ceil((hit.min() + scene.stop.after) / dt - 1e-9))
         s_end = min(s_b, target)
         t_end = s_end * dt
         keep = seg_t_a <= t_end
@@ -180,12 +184,11 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
         pk_t.append(seg_t_a[keep])
         pk_v.append(seg_v_a[keep])
         steps = _needed_steps(plan, s_a, s_end)
-        if steps.size:
-            Y = sol.sol(steps * dt)
-            if Y.ndim == 1:
-                Y = Y[:, None]
+        for lo in range(0, steps.size, _SAMPLE_BATCH):  # batches bound the memory of the evaluation
+            batch = steps[lo: lo + _SAMPLE_BATCH]
+            Y = sol.sol(batch * dt).reshape(2 * m, batch.size)
             drift = max(drift, float(np.max(np.abs(_energy_columns(Y, bodies) - e0))) / e0)
-            for j, s in enumerate(steps):
+            for j, s in enumerate(batch):
                 state[0] = Y[:m, j]
                 state[1] = Y[m:, j]
                 sample_groups(int(s), state, gap, Pc, bodies.mass, n, stride, first, last, p0g, p1g,

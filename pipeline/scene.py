@@ -218,6 +218,18 @@ class Scene(_Frozen):
                 raise ValueError("stop.front_contact needs record.peaks (the front is found from peaks)")
         lo_c, hi_c = -(self.strikers.count - 1), self.chain.grains - 1
         lo_g, hi_g = -self.strikers.count, self.chain.grains - 1
+        if self.stop.front_contact is not None and self.record.peaks is not None:
+            if self.stop.front_contact not in resolve_indices(self.record.peaks.contacts, lo_c, hi_c):
+                raise ValueError(
+                    f"stop.front_contact {self.stop.front_contact} is not among record.peaks.contacts "
+                    "(the front is found from the peaks recorded there)")
+        quantities = [f.quantity for f in self.record.fields]
+        for q in set(quantities):
+            if quantities.count(q) > 1:
+                raise ValueError(f"record.fields: {q} is recorded twice; give each quantity once")
+        grain_sels = [f.at for f in self.record.fields if f.quantity != "compression"]
+        if len(grain_sels) == 2 and grain_sels[0] != grain_sels[1]:
+            raise ValueError("record.fields: velocity and displacement share the grain axis; give them the same `at`")
         sels: list[tuple[str, IndexSel, int, int, str]] = []
         if self.record.peaks is not None:
             sels.append(("record.peaks.contacts", self.record.peaks.contacts, lo_c, hi_c, "contacts"))

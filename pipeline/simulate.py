@@ -109,14 +109,9 @@ def simulate(scene: Scene, progress: bool = False) -> xr.Dataset:
     else:
         rec = _run_fixed_step(scene, bodies, plan, dt, nmax, progress)
     wall = _time.perf_counter() - t0
-    if rec.energy_drift > scene.tolerance.energy:
-        order = INTEGRATORS[scene.method.integrator].order if scene.method.integrator in INTEGRATORS else 8
-        suggest = 0.5 * dt * (scene.tolerance.energy / rec.energy_drift) ** (1.0 / order)
-        raise SimulationError(
-            f"scene {scene.name!r}: relative energy drift {rec.energy_drift:.3g} exceeds the tolerance "
-            f"{scene.tolerance.energy:.3g} with {scene.method.integrator} at dt = {dt:.4g}; "
-            f"try dt <= {suggest:.3g} (dt_natural <= {suggest / scales.time:.3g})")
     ds = recorded_variables(plan, rec.out, rec.base, rec.steps, dt, rec.peaks)
+    drift = _energy_drift(rec, ds)
+    _check_drift(scene, drift, dt)
     if scene.record.final_state:
         labels = np.arange(-bodies.strikers, bodies.grains, dtype=np.int32)
         ds["final_displacement"] = xr.DataArray(rec.final[0], dims=("grain_all",), attrs={
@@ -134,11 +129,37 @@ def simulate(scene: Scene, progress: bool = False) -> xr.Dataset:
         "force_evaluations": rec.force_evals,
         "end_time": rec.steps * dt,
         "stop_reason": rec.stop_reason,
-        "energy_rel_drift": rec.energy_drift,
+        "energy_rel_drift": drift,
         "momentum_rel_drift": rec.momentum_drift,
         "wall_time_s": wall,
     })
     return ds
+
+
+def _energy_drift(rec: Recording, ds: xr.Dataset) -> float:
+    """Largest relative deviation of the total energy: at every chunk end and, when the scene
+    records the energy series, at every sample of it (chunk ends alone can miss the peaks of an
+    oscillating error such as velocity Verlet's)."""
+    drift = rec.energy_drift
+    if "total_energy" in ds and ds["total_energy"].size:
+        e = ds["total_energy"].values
+        drift = max(drift, float(np.max(np.abs(e - e[0])) / abs(e[0])))
+    return drift
+
+
+def _check_drift(scene: Scene, drift: float, dt: float) -> None:
+    scales = ch.scales_of(scene)
+    if not math.isfinite(drift):
+        raise SimulationError(
+            f"scene {scene.name!r}: the total energy overflowed (state finite but huge) with "
+            f"{scene.method.integrator} at dt = {dt:.4g}; reduce the step below dt = {safe_dt(scene):.4g}")
+    if drift > scene.tolerance.energy:
+        order = INTEGRATORS[scene.method.integrator].order if scene.method.integrator in INTEGRATORS else 8
+        suggest = 0.5 * dt * (scene.tolerance.energy / drift) ** (1.0 / order)
+        raise SimulationError(
+            f"scene {scene.name!r}: relative energy drift {drift:.3g} exceeds the tolerance "
+            f"{scene.tolerance.energy:.3g} with {scene.method.integrator} at dt = {dt:.4g}; "
+            f"try dt <= {suggest:.3g} (dt_natural <= {suggest / scales.time:.3g})")
 
 
 def _run_fixed_step(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax: int,

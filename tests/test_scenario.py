@@ -560,7 +560,7 @@ VALID_DOC: dict[str, Any] = {
             "strikers": {"count": 2, "gaps": [0.1]},
             "stop": {"time": 5, "front_contact": 8},
             "record": {
-                "peaks": {"contacts": [0, 5], "threshold": 1e-3},
+                "peaks": {"contacts": [0, 5, 8], "threshold": 1e-3},
                 "fields": [
                     {"quantity": "velocity", "at": {"first": -2, "last": 3}, "every": 0.5, "window": [0, 2]}
                 ],
