@@ -13,6 +13,7 @@ unknown value is written as ``"unknown"`` / ``"absent"``.
 from __future__ import annotations
 
 import hashlib
+import functools
 import importlib.metadata
 import importlib.util
 import os
@@ -83,8 +84,18 @@ def code_version(repo_root: Path) -> dict:
     return {"commit": commit, "dirty": dirty}
 
 
+@functools.lru_cache(maxsize=1)
+def _package_versions() -> tuple[tuple[str, str], ...]:
+    return tuple(_find_versions().items())
+
+
 def package_versions() -> dict[str, str]:
-    """Versions of python and of the packages in :data:`PACKAGES`; ``"absent"`` if not installed."""
+    """Versions of python and of the packages in :data:`PACKAGES`; ``"absent"`` if not installed.
+    Looked up once per process (installed packages do not change under a running pipeline)."""
+    return dict(_package_versions())
+
+
+def _find_versions() -> dict[str, str]:
     out = {"python": platform.python_version()}
     for key, dist in PACKAGES.items():
         try:

@@ -701,11 +701,20 @@ def _validate(label: str, y: _Y) -> tuple[Scene | None, list[Issue]]:
 # --------------------------------------------------------------------------------------------
 
 
+ALTERNATIVES = (frozenset({"dt", "dt_natural"}),)
+"""Keys that say the same thing in two ways: a layer that sets one of them drops the others it
+inherits (a scene's ``method: {dt: 1.0e-4}`` overrides the defaults' ``dt_natural``)."""
+
+
 def _merge(base: _Y | None, over: _Y) -> _Y:
-    """Deep merge: mappings key by key, anything else from ``over``."""
+    """Deep merge: mappings key by key (see :data:`ALTERNATIVES`), anything else from ``over``."""
     if base is None or not isinstance(base.value, dict) or not isinstance(over.value, dict):
         return over
     out = dict(base.value)
+    for group in ALTERNATIVES:
+        if group & over.value.keys():
+            for key in group - over.value.keys():
+                out.pop(key, None)
     for key, value in over.value.items():
         out[key] = _merge(out.get(key), value)
     return _Y(out, over.file, over.line)

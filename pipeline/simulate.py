@@ -24,10 +24,15 @@ from .record import RecordPlan, plan_record, recorded_variables
 from .scene import Scene
 
 STABLE_OMEGA_DT = 0.5
-"""Largest allowed omega_max * dt, omega_max the bound of ``chain.fastest_angular_frequency``.
-Every fixed-step method here is stable well beyond it (velocity Verlet to 2 on a linear chain);
-the limit is set by accuracy: above it a contact is resolved by fewer than about 12 steps per
-radian and the energy error of the paper-sized runs exceeds 1e-3 (see the stiff-case tests)."""
+"""Largest allowed omega_max * dt, omega_max the bound of ``chain.fastest_angular_frequency``
+(2 sqrt(n P a^(n-1) / m_min), a the overlap of one contact holding all the strikers' energy: by
+Gershgorin's theorem no linearised vibration of the run is faster).  A stability guard, measured
+(``pipeline.stiff_cases``, tests/test_stiff.py; 60 grains, 1 and 2 strikers, n = 1 and 3, striker
+masses 0.01 and 100): the smallest omega_max * dt at which a run blew up (non-finite, or energy
+drift > 0.5) was 1.5 for gear4 (on the linear chain n = 1, where the bound is tight; 1.75 for
+Hertz), 2.5 for verlet and rkn4, 6 for bm4.  0.5 is 3x below the least stable method, so a step
+the guard accepts does not end in NaN.  At the limit the energy drift is bounded but large (gear4
+~1e-2, verlet and rkn4 ~1e-3, bm4 ~1e-5): accuracy is the business of the energy tolerance."""
 
 
 class SimulationError(RuntimeError):
@@ -65,8 +70,17 @@ def safe_dt(scene: Scene) -> float:
     return STABLE_OMEGA_DT / ch.fastest_angular_frequency(scene)
 
 
+def _round_down(x: float, digits: int = 4) -> float:
+    """``x`` rounded down to ``digits`` significant digits (a suggested step that is safe as shown)."""
+    if not (math.isfinite(x) and x > 0.0):
+        return x
+    q = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
+    return math.floor(x * (1.0 - 1e-9) / q) * q
+
+
 def check_step(scene: Scene, dt: float) -> None:
-    """Refuse, before the run, a step too large for the fastest contact vibration."""
+    """Refuse, before the run, a step too large for the fastest contact vibration; the message
+    names the bound and a safe step (rounded down, so the value shown is accepted)."""
     if scene.method.integrator == "dop853":
         return
     omega = ch.fastest_angular_frequency(scene)
@@ -74,9 +88,10 @@ def check_step(scene: Scene, dt: float) -> None:
         scales = ch.scales_of(scene)
         safe = safe_dt(scene)
         raise SimulationError(
-            f"scene {scene.name!r}: step dt = {dt:.4g} is too large for the contact vibration "
-            f"(omega_max = {omega:.4g}, omega_max*dt = {omega * dt:.3g} > {STABLE_OMEGA_DT}); "
-            f"use dt <= {safe:.4g} (dt_natural <= {safe / scales.time:.4g})")
+            f"scene {scene.name!r}: step dt = {dt:.4g} is too large for the contact vibration: "
+            f"omega_max*dt = {omega * dt:.4g} > {STABLE_OMEGA_DT} (omega_max = {omega:.4g}, the fastest "
+            f"vibration if one contact held all the strikers' energy); use dt <= {_round_down(safe):.4g} "
+            f"(dt_natural <= {_round_down(safe / scales.time):.4g})")
 
 
 def max_steps(scene: Scene, dt: float) -> int:
@@ -183,9 +198,8 @@ def _run_fixed_step(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float
                   base, energy, kind, idx, out)
     chunk = max(16, int(4e6 // (bodies.size * integ.force_evals)))
     front = scene.stop.front_contact
-    if front is not None:  # look for the front every quarter of a grain transit
-        chunk = min(chunk, max(1, int(0.25 / (_speed_estimate(scene) * dt))))
     target = nmax
+    # the loop returns right after the step that completes the first peak at the front contact
     front_q = int(np.searchsorted(plan.peak_contacts, front)) if front is not None else -1
     stop_reason = "time"
     arrived = front is None
@@ -199,10 +213,11 @@ def _run_fixed_step(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float
             done = advance(integ.code, y, work, step, todo, dt, bodies.gap, bodies.P, inv_mass,
                            bodies.mass, bodies.n, integ.coef_a, integ.coef_b,
                            plan.peak_internal, plan.peak_threshold, prev_d, prev_r, pk_c, pk_t, pk_v,
-                           pk_n, stride, first, last, p0g, p1g, base, energy, kind, idx, out)
+                           pk_n, stride, first, last, p0g, p1g, base, energy, kind, idx, out,
+                           -1 if arrived else front_q)
             step += done
             bar.update(done)
-            if done < todo:  # peak buffer full: grow it and go on
+            if pk_n[0] + n_obs > pk_t.shape[0]:  # no room for another step's peaks: grow
                 pk_c, pk_t, pk_v = (np.concatenate([a, np.zeros_like(a)]) for a in (pk_c, pk_t, pk_v))
             _check_finite(scene, y, step, dt, bodies)
             e = ch.total_energy(y, bodies)

@@ -31,7 +31,9 @@ OUT = FIGURES / "out"
 
 SIMULATE_CODE = ("pipeline.kernels", "pipeline.chain", "pipeline.record", "pipeline.simulate",
                  "pipeline.reference", "pipeline.integrators", "pipeline.scene")
-ANALYSE_CODE = ("pipeline",)  # analyses are cheap: any change to the package recomputes them
+ANALYSE_CODE = ("pipeline.analyses", "pipeline.solitons", "pipeline.spectra", "pipeline.exponents",
+                "pipeline.work_precision", "pipeline.travelling_wave", "pipeline.chain", "pipeline.stages")
+"""The code behind a derived dataset (not the claims, the report or the CLI, which only read it)."""
 
 
 @dataclass(frozen=True)
@@ -89,12 +91,18 @@ def combine(group: SceneGroup, datasets: list[xr.Dataset]) -> xr.Dataset:
     parts = [d.copy() for d in datasets]
     for p in parts:
         p.attrs = {}
+    # dims without an index whose length differs between members (peaks) cannot be aligned:
+    # index them 0..len-1 so the outer join pads them with NaN, and drop that index afterwards
+    ragged = sorted({str(d) for p in parts for d in p.dims if d not in p.indexes
+                     and len({q.sizes.get(d) for q in parts}) > 1})
+    parts = [p.assign_coords({d: (d, list(range(p.sizes[d]))) for d in ragged if d in p.dims}) for p in parts]
     ds = xr.concat(parts, dim="member", join="outer", combine_attrs="drop_conflicts",
                    data_vars="all", coords="different", compat="equals")
+    ds = ds.drop_vars(ragged)
     ds = ds.assign_coords(member=("member", list(range(len(datasets)))))
     for dim in group.dims:
         ds = ds.assign_coords({dim: ("member", [m.coords[dim] for m in group.members])})
-    for name in ("wall_time_s", "energy_rel_drift", "momentum_rel_drift", "dt", "steps", "end_time"):
+    for name in ("wall_time_s", "energy_rel_drift", "momentum_rel_drift", "dt", "steps", "end_time", "scene_json"):
         ds[f"run_{name}"] = ("member", [d.attrs.get(name) for d in datasets])
     return ds
 

@@ -21,9 +21,11 @@ def advance(method: int, y: np.ndarray, work: np.ndarray, step0: int, nsteps: in
             pk_c: np.ndarray, pk_t: np.ndarray, pk_v: np.ndarray, pk_n: np.ndarray,
             g_stride: np.ndarray, g_first: np.ndarray, g_last: np.ndarray, g_p0: np.ndarray,
             g_p1: np.ndarray, g_base: np.ndarray, g_energy: np.ndarray, prb_kind: np.ndarray,
-            prb_idx: np.ndarray, out: np.ndarray) -> int:
-    """Take up to ``nsteps`` steps from global step ``step0``; returns the steps taken (fewer
-    only when the peak buffer has no room for one more step: the caller grows it and goes on).
+            prb_idx: np.ndarray, out: np.ndarray, watch: int) -> int:
+    """Take up to ``nsteps`` steps from global step ``step0``; returns the steps taken.  Fewer
+    when the peak buffer has no room for one more step (the caller grows it and goes on) or,
+    with ``watch`` >= 0, right after the step that completed the first peak at observed
+    contact ``watch`` (the caller's front stop; it then sets ``watch`` to -1).
 
     ``coef_a``/``coef_b``: the Gear corrector (gear4) or the drift/kick coefficients (bm4).
     Time at global step s is s * dt.
@@ -44,8 +46,16 @@ def advance(method: int, y: np.ndarray, work: np.ndarray, step0: int, nsteps: in
             bm4_step(y, dt, gap, P, inv_mass, n, coef_a, coef_b)
         step = step0 + s + 1
         if n_obs > 0:
+            before = pk_n[0]
             observe_peaks(y, step * dt, dt, gap, pk_b, pk_thr, pk_prev_d, pk_prev_r,
                           pk_c, pk_t, pk_v, pk_n)
+            if watch >= 0:
+                for k in range(before, pk_n[0]):
+                    if pk_c[k] == watch:
+                        if has_samples:
+                            sample_groups(step, y, gap, P, mass, n, g_stride, g_first, g_last, g_p0,
+                                          g_p1, g_base, g_energy, prb_kind, prb_idx, out)
+                        return s + 1
         if has_samples:
             sample_groups(step, y, gap, P, mass, n, g_stride, g_first, g_last, g_p0, g_p1,
                           g_base, g_energy, prb_kind, prb_idx, out)
