@@ -1,0 +1,146 @@
+"""The work-precision study (``pipeline.work_precision``): its helpers, the choice of the cheapest
+setting, and the analysis end to end on a five-setting study (a few seconds)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from pipeline import stages
+from pipeline import work_precision as wp
+from pipeline.scenario import load_scenario
+
+FIGURES = Path(__file__).resolve().parent.parent / "figures"
+
+
+def test_soliton_arrivals_take_the_first_big_peaks_in_time_order() -> None:
+    contact = np.array([30, 30, 30, 34, 34, np.nan])
+    time = np.array([5.0, 1.0, 3.0, 2.0, 4.0, np.nan])
+    value = np.array([0.5, 0.8, 0.01, 0.8, 0.5, np.nan])  # 0.01: a secondary wave, ignored
+    arr = wp.soliton_arrivals(contact, time, value, np.array([30, 34, 38]), 0.1, 2)
+    assert arr[:, 0].tolist() == [1.0, 5.0] and arr[:, 1].tolist() == [2.0, 4.0]
+    assert np.isnan(arr[:, 2]).all()
+
+
+def test_fit_speed_is_the_inverse_slope() -> None:
+    j = np.arange(30, 71, 4)
+    assert wp.fit_speed(j, 3.0 + j / 2.2) == pytest.approx(2.2, rel=1e-12)
+    assert np.isnan(wp.fit_speed(j[:2], j[:2] / 2.0))
+
+
+def test_theil_sen_ignores_one_outlier() -> None:
+    x = np.arange(1.0, 11.0)
+    y = 0.5 + 2.0 * x
+    y[3] *= 5.0
+    a, b = wp.theil_sen(x, y)
+    assert b == pytest.approx(2.0) and a == pytest.approx(0.5)
+
+
+def _toy(errors: list[float], steps: list[float], walls: list[float], integ: list[str]) -> xr.Dataset:
+    n = len(errors)
+    ds = xr.Dataset({"integrator": ("setting", np.array(integ)), "steps": ("setting", np.array(steps, float)),
+                     "rtol": ("setting", np.full(n, np.nan)),
+                     "wall_time_s": ("setting", np.array(walls, float))},
+                    coords={"setting": [f"s{i}" for i in range(n)]})
+    ds["cost_model_s"] = ("setting", wp.cost_model(ds))
+    ds["error_x"] = ("setting", np.array(errors))
+    return ds
+
+
+def test_cheapest_is_converged_from_there_on_then_least_cost() -> None:
+    # integrator a: the coarsest passes by luck (cancellation) but the next one fails
+    ds = _toy([1e-7, 1e-3, 1e-5, 1e-7, 1e-6, 1e-9], [100, 200, 400, 100, 200, 400],
+              [1.0, 2.0, 4.0, 3.0, 6.0, 12.0], ["a", "a", "a", "b", "b", "b"])
+    ok = ds["error_x"].values <= 1e-4
+    assert wp.converged_from(ds, ok, "a") == 2  # not 0: setting 1 fails
+    assert wp.converged_from(ds, ok, "b") == 3
+    assert wp.cheapest(ds, ok) == 3  # b's 3.0 beats a's 4.0
+    assert wp.cheapest(ds, np.zeros(6, bool)) is None
+
+
+def test_cost_model_is_a_line_per_integrator() -> None:
+    ds = _toy([0.0] * 4, [100, 200, 400, 800], [1.1, 2.0, 4.2, 8.0], ["a"] * 4)
+    model = ds["cost_model_s"].values
+    assert np.all(np.diff(model) > 0) and model[-1] == pytest.approx(8.0, rel=0.1)
+
+
+def test_labels_parse() -> None:
+    assert wp.parse_label("bm4 dt_natural=0.032") == ("bm4", "dt_natural", 0.032)
+    assert wp.parse_label("gear4 dt=1e-4 (paper)") == ("gear4", "dt", 1e-4)
+    assert wp.parse_label("dop853 rtol=1e-08") == ("dop853", "rtol", 1e-8)
+    with pytest.raises(ValueError, match="setting label"):
+        wp.parse_label("bm4 at 0.03")
+
+
+def test_the_study_file_loads_and_every_step_divides_the_stop_time() -> None:
+    sc = load_scenario(FIGURES / "work_precision.yaml")
+    assert set(sc.groups) == {"reference", "reference_check", "study", "long"}
+    study = sc.groups["study"].members
+    T = study[0].scene.stop.time
+    for m in study:
+        if m.scene.method.integrator != "dop853":
+            k = T / (m.scene.method.dt_natural * 0.125 ** 0.4)
+            assert abs(k - round(k)) < 1e-9, m.scene.name
+    labels = [str(m.coords["setting"]) for m in sc.groups["long"].members]
+    assert set(labels) <= {str(m.coords["setting"]) for m in study}
+
+
+SMALL = """
+extends: {paper}
+title: "small work-precision study"
+defaults:
+  chain: {{grains: 80}}
+  strikers: {{count: 2, gaps: [0.0]}}
+  stop: {{time: 43.527528164806206}}
+  tolerance: {{energy: 1.0}}
+  record:
+    peaks: {{contacts: [30, 34, 38, 42, 46, 50, 54, 58, 62, 66, 70], threshold: 1.0e-4}}
+    energy: {{every: 1.0}}
+    final_state: true
+scenes:
+  reference:
+    method: {{integrator: dop853, dt_natural: 0.05, rtol: 1.0e-12, atol: 1.0e-14}}
+  reference_check:
+    method: {{integrator: bm4, dt_natural: 0.005}}
+  study:
+    sweep:
+      - {{dim: setting, path: description, values: ["gear4 dt_natural=0.05", "gear4 dt=1e-4 (paper)",
+          "bm4 dt_natural=0.05", "bm4 dt_natural=0.025", "dop853 rtol=1e-08"]}}
+      - {{dim: setting, path: method.integrator, values: [gear4, gear4, bm4, bm4, dop853]}}
+      - {{dim: setting, path: method.dt_natural, values: [0.05, 0.00022973981965424158, 0.05, 0.025, 0.05]}}
+      - {{dim: setting, path: method.rtol, values: [1.0e-12, 1.0e-12, 1.0e-12, 1.0e-12, 1.0e-8]}}
+      - {{dim: setting, path: method.atol, values: [1.0e-14, 1.0e-14, 1.0e-14, 1.0e-14, 1.0e-8]}}
+  long:
+    chain: {{grains: 120}}
+    stop: {{time: 60.0}}
+    record: {{peaks: null, final_state: false, energy: {{every: 1.0}}}}
+    sweep:
+      - {{dim: setting, path: description, values: ["bm4 dt_natural=0.05"]}}
+      - {{dim: setting, path: method.integrator, values: [bm4]}}
+      - {{dim: setting, path: method.dt_natural, values: [0.05]}}
+"""
+
+
+def test_analysis_end_to_end(tmp_path: Path) -> None:
+    f = tmp_path / "work_precision.yaml"
+    f.write_text(SMALL.format(paper=FIGURES / "paper.yaml"))
+    sc = load_scenario(f)
+    raws = stages.simulate_scenario(sc, stages.Paths(data=tmp_path / "data", out=tmp_path / "out"))
+    ds = wp.analyse(raws, repeats=2, pair_repeats=2)
+    labels = list(ds["setting"].values)
+    assert ds.attrs["paper_setting"] == "gear4 dt=1e-4 (paper)"
+    assert ds.attrs["reruns_reproduce_raw"] == 1
+    ip = labels.index("gear4 dt=1e-4 (paper)")
+    # the paper's tiny step is far more accurate than the coarse ones, and far dearer
+    assert ds["error_c0"].values[ip] < 1e-9 < ds["error_c0"].values[labels.index("gear4 dt_natural=0.05")]
+    assert ds["wall_time_s"].values[ip] > 5 * ds["wall_time_s"].values[labels.index("bm4 dt_natural=0.05")]
+    assert np.isfinite(ds["error_energy_long"].values[labels.index("bm4 dt_natural=0.05")])
+    assert np.isnan(ds["error_energy_long"].values[ip])
+    assert ds["reference_c0_prime"].values[0] == pytest.approx(0.8792, abs=1e-3)  # soliton 1
+    assert ds["reference_c0_prime"].values[1] == pytest.approx(0.7723, abs=1e-3)  # soliton 2
+    assert ds.attrs["recommended"] in labels
+    table = wp.markdown_table(ds)
+    assert "Recommended default" in table and table.count("\n| ") >= 1 + len(labels)
