@@ -9,7 +9,7 @@
 #
 # The v0 sweeps run 8 points over 7 decades for Hertz and 4 over 6 decades for n = 2, 5/2, 3
 # (every run of a sweep is the same dimensionless run, see below: more points add nothing but
-# rounding).  Every main sweep uses the project's method (bm4 at 0.02 A/v0).  A step that is a fixed
+# rounding).  Every main sweep uses the project's method (bm4 at the default step of paper.yaml).  A step that is a fixed
 # fraction of the natural time A/v0 makes all members of a sweep the SAME dimensionless run, so
 # the fitted exponents agree with the laws to rounding; the `*_halved` groups measure the speed
 # error of that step (same runs, half the step), from which the check's tolerance is derived.
@@ -27,23 +27,23 @@ defaults:
     peaks: {contacts: {first: 15, last: 30}, threshold: 1.0e-2}
 scenes:
   velocity:
-    description: "impact-velocity sweep over 7 decades, Hertz n = 3/2 (bm4, dt = 0.02 A/v0)"
+    description: "impact-velocity sweep over 7 decades, Hertz n = 3/2 (bm4, the default step)"
     sweep:
       - {dim: n, path: law.n, values: [1.5]}
       - {dim: v0, path: strikers.velocity, logspace: [-6, 1, 8]}
   velocity_other_n:
-    description: "impact-velocity sweep over 6 decades for n = 2, 5/2, 3 (bm4, dt = 0.02 A/v0)"
+    description: "impact-velocity sweep over 6 decades for n = 2, 5/2, 3 (bm4, the default step)"
     sweep:
       - {dim: n, path: law.n, values: [2.0, 2.5, 3.0]}
       - {dim: v0, path: strikers.velocity, logspace: [-6, 0, 4]}
   velocity_halved:
     description: "the v0 = 1 runs of `velocity` at half the step: speed error of the step, per n"
-    method: {dt_natural: 0.01}
+    method: {dt_natural: 0.0125}
     sweep:
       - {dim: n, path: law.n, values: [1.5, 2.0, 2.5, 3.0]}
       - {dim: v0, path: strikers.velocity, values: [1.0]}
   stiffness:
-    description: "force-constant sweep over 6 decades, n = 3/2, v0 = 1 (bm4, dt = 0.02 A/v0)"
+    description: "force-constant sweep over 6 decades, n = 3/2, v0 = 1 (bm4, the default step)"
     sweep:
       - {dim: P, path: law.P, logspace: [-2, 4, 7]}
   mass:

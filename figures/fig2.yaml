@@ -5,7 +5,7 @@
 # is fitted over the last 30 contacts of its track.  With 300 grains the change of C0' between
 # adjacent 30-contact windows is at most ~8e-4 (soliton 10,10), < 2 % of the C0' gap to the
 # neighbouring hierarchy level (derived attrs max_settle_to_gap, settled); with 200 grains it
-# was 1.3e-2, 30 % of the gap -- not settled.  bm4 at dt_natural 0.02 (energy drift < 1e-6).
+# was 1.3e-2, 30 % of the gap -- not settled.  bm4 at the default step (energy drift < 1e-6).
 extends: paper.yaml
 title: "Fig. 2: C0'(3/2) against the number of colliding spheres"
 scenes:

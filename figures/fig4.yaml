@@ -1,7 +1,7 @@
 # Fig. 4 of the paper: the secondary soliton behind two strikers, (a, b) touching and (c, d)
 # with Delta x12 = 0.3.  100 grains (the paper's chain length for Fig. 4 is not stated; the
 # secondary wave of the gapped case detaches only near contact 40, so 50 grains are too few).
-# bm4 at dt_natural 0.02 (0.02 s per run).  Checked against the paper's gear4 at dt = 1e-4
+# bm4 at the default step (~0.02 s per run).  Checked against the paper's gear4 at dt = 1e-4
 # (0.5 s per run): generation contacts 8.4067 / 16.3133 with both, detachment 22.824 vs 22.823
 # (Delta x12 = 0) and 42.033 vs 42.030 (0.3), trough ratios within 6e-4 -- the integrator
 # does not matter for this figure.

@@ -1,7 +1,7 @@
 # Fig. 7 of the paper: beats of the kinetic energy when two solitons propagate (two strikers,
 # v01 = v02 = 1) for initial gaps Delta x12 = 0, 0.1, 0.2, 0.3 (panels a-d).
 #
-# Method: the project default (Blanes-Moan bm4, dt = 0.02 A/v0), not the paper's Gear at 1e-4:
+# Method: the project default (Blanes-Moan bm4 at the default step of paper.yaml), not the paper's Gear at 1e-4:
 # four runs of 200 grains would cost ~5 s with Gear for the same numbers (the soliton speeds of
 # the two methods agree to ~1e-8; see the Fig. 6 run, which uses Gear).  200 grains (the paper's
 # longest chain): the steady window, from the time both solitons have settled to the time the

@@ -284,7 +284,7 @@ def analyse_exponents(raws: dict[str, xr.Dataset]) -> xr.Dataset:
                 f"v0_n{_label(n)}",
                 "v0",
                 float(n),
-                "bm4 dt=0.02 A/v0",
+                method_label(vel),
                 (n - 1) / (n + 1),
                 fit_power_law(v_vals, speed[i]),
                 float(eps_n[i]),
@@ -298,7 +298,7 @@ def analyse_exponents(raws: dict[str, xr.Dataset]) -> xr.Dataset:
         x = _coord(ds, dim)
         extra[dim] = (x, c, se)
         rows.append(
-            Row(f"{dim}_n1.5", dim, 1.5, "bm4 dt=0.02 A/v0", expected, fit_power_law(x, c), eps_hertz)
+            Row(f"{dim}_n1.5", dim, 1.5, method_label(ds), expected, fit_power_law(x, c), eps_hertz)
         )
 
     pap, pap_h = raws["paper_setting"], raws["paper_setting_halved"]
@@ -375,7 +375,7 @@ def analyse_exponents(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     out["step_error_v0"] = (
         ("n",),
         eps_n,
-        {"units": "1", "long_name": "relative speed error of bm4 at dt = 0.02 A/v0: 2 |c(dt)/c(dt/2) - 1|"},
+        {"units": "1", "long_name": f"relative speed error of {method_label(vel)}: 2 |c(dt)/c(dt/2) - 1|"},
     )
     P, m = _force_constant_and_mass(vel)
     out["C0_prime"] = (
@@ -490,3 +490,12 @@ def _window(ds: xr.Dataset) -> tuple[int, int]:
 
 
 ANALYSES = {"exponents": analyse_exponents}
+
+
+def method_label(ds: xr.Dataset) -> str:
+    """``"<integrator> dt=<dt_natural> A/v0"`` (or ``dt=<dt>``) of a combined sweep's runs."""
+    scene = json.loads(str(np.atleast_1d(ds["run_scene_json"].values)[0]))
+    method = scene["method"]
+    if method.get("dt_natural") is not None:
+        return f"{method['integrator']} dt={method['dt_natural']:g} A/v0"
+    return f"{method['integrator']} dt={method['dt']:g}"
