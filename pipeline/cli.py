@@ -1,4 +1,4 @@
-"""Command line: ``python -m pipeline {list,plan,run,figure,simulate,analyse,plot,report}``.
+"""Command line: ``python -m pipeline {list,plan,run,figure,simulate,analyse,plot,report,gallery}``.
 
 Exit status: 0 success; 1 a run or a check failed; 2 bad input (a scenario file that does not
 validate, an unknown figure).
@@ -14,6 +14,7 @@ from pathlib import Path
 from . import stages
 from .scenario import ScenarioError, load_scenario
 from .simulate import SimulationError, max_steps, resolve_dt
+from .sweep import SweepError
 
 
 def _paths(args: argparse.Namespace) -> stages.Paths:
@@ -109,6 +110,13 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0 if ok else 1
 
 
+def cmd_gallery(args: argparse.Namespace) -> int:
+    from .gallery import write_gallery
+
+    print(write_gallery(_paths(args)))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m pipeline", description=__doc__.splitlines()[0])
     p.add_argument("--data", default=str(stages.DATA), help="dataset folder (default: data/)")
@@ -135,6 +143,8 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument("targets", nargs="+")
     pp.set_defaults(func=cmd_plot)
     sub.add_parser("report", help="write the replication report").set_defaults(func=cmd_report)
+    sub.add_parser("gallery", help="write the figure page (figures beside captions and numbers)").set_defaults(
+        func=cmd_gallery)
     return p
 
 
@@ -147,4 +157,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except SimulationError as exc:
         print(f"run failed: {exc}", file=sys.stderr)
+        return 1
+    except SweepError as exc:
+        print(f"sweep failed: {exc}", file=sys.stderr)
         return 1

@@ -12,8 +12,8 @@ unknown value is written as ``"unknown"`` / ``"absent"``.
 
 from __future__ import annotations
 
-import hashlib
 import functools
+import hashlib
 import importlib.metadata
 import importlib.util
 import os

@@ -1,0 +1,239 @@
+"""Tests of pipeline.sweep: sweeps on dask.distributed.
+
+* results equal the serial runner's (thread workers, and once with worker processes);
+* a member that raises is reported with its name, coordinates and error while the others land
+  and are cached, and the CLI exits 1;
+* a rerun reads the cache in the client and ships only the missing members;
+* with worker processes and an empty numba cache, each worker compiles or loads the kernels
+  once (not once per member) and only one of them compiles: the other waits for the cache lock
+  and loads what the first wrote.
+
+Scenes are tiny (30 grains, a few time units), so the whole file runs in ~15 s.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import pickle
+import subprocess
+import sys
+import textwrap
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+import xarray as xr
+from distributed import Client, LocalCluster, get_task_stream
+
+from pipeline import cli, stages, sweep
+from pipeline.scenario import Member, Scenario, load_scenario
+
+SCENARIO = """\
+title: "sweep test"
+defaults:
+  chain: {grains: 30}
+  strikers: {count: 2, velocity: 1.0}
+  law: {P: 10.0, n: 1.5}
+  method: {integrator: bm4, dt_natural: 0.02}
+scenes:
+  gaps:
+    description: "two strikers, gap swept"
+    stop: {time: 10}
+    record:
+      peaks: {contacts: chain, threshold: 1.0e-4}
+      energy: {every: 0.1}
+    sweep:
+      - {dim: gap, path: strikers.gaps.0, values: [0.0, 0.1, 0.2, 0.3]}
+  counts:
+    description: "1, 2, 3 touching strikers"
+    stop: {time: 8}
+    record:
+      peaks: {contacts: {first: 0, last: 20}}
+      fields: [{quantity: compression, at: [0, 5, 10], every: 0.1, window: [0, 8]}]
+    sweep:
+      - {dim: strikers, path: strikers.count, values: [1, 2, 3]}
+"""
+
+FAILING = """\
+title: "sweep with a member the step guard refuses"
+defaults:
+  chain: {grains: 30}
+  method: {integrator: bm4, dt_natural: 0.02}
+scenes:
+  steps:
+    stop: {time: 5}
+    record: {energy: {every: 0.1}}
+    sweep:
+      - {dim: dtn, path: method.dt_natural, values: [0.02, 50.0, 0.03]}
+"""
+
+
+def scenario_file(tmp_path: Path, text: str = SCENARIO, stem: str = "sweeptest") -> Path:
+    path = tmp_path / f"{stem}.yaml"
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def members_of(sc: Scenario) -> list[Member]:
+    return [m for g in sc.groups.values() for m in g.members]
+
+
+def paths_in(root: Path) -> stages.Paths:
+    return stages.Paths(data=root / "data", out=root / "out")
+
+
+def assert_same_members(a: list[xr.Dataset], b: list[xr.Dataset]) -> None:
+    """Same data, bit for bit (the content digest covers every variable and coordinate)."""
+    assert len(a) == len(b)
+    for x, y in zip(a, b, strict=True):
+        xr.testing.assert_identical(x.drop_attrs(), y.drop_attrs())
+        assert x.attrs["content_sha256"] == y.attrs["content_sha256"]
+        assert x.attrs["sweep_coords"] == y.attrs["sweep_coords"]
+
+
+@contextlib.contextmanager
+def two_workers(processes: bool) -> Iterator[Client]:
+    """A LocalCluster of 2 workers (1 thread each) and a client that is not the default one, as
+    in the CLI."""
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=processes,
+                           dashboard_address="127.0.0.1:0")
+    with cluster, Client(cluster, set_as_default=False) as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def client():
+    """Two thread workers in this process (fast to start)."""
+    with two_workers(processes=False) as c:
+        yield c
+
+
+@pytest.fixture
+def no_sessions():
+    """Close the clients the CLI's runners open."""
+    yield
+    sweep.close_all()
+
+
+def test_results_equal_serial_and_combine(client, tmp_path):
+    sc = load_scenario(scenario_file(tmp_path))
+    members = members_of(sc)
+    serial_paths, dask_paths = paths_in(tmp_path / "serial"), paths_in(tmp_path / "dask")
+    serial = stages.run_members_serial(sc, members, serial_paths, False)
+    runner = sweep.DaskRunner(client=client, progress=False)
+    dask = runner(sc, members, dask_paths, False)
+    assert runner.last == sweep.SweepStats(cached=0, submitted=len(members))
+    assert_same_members(serial, dask)
+    # the stage entry point: read back from the cache and combined along `member` (the peaks of
+    # `counts` are ragged: 1, 2, 3 strikers make different numbers of peaks)
+    combined = stages.simulate_scenario(sc, dask_paths, runner=runner)
+    assert runner.last == sweep.SweepStats(cached=len(members))
+    reference = stages.simulate_scenario(sc, serial_paths)
+    for name, g in sc.groups.items():
+        ds = combined[name]
+        for dim, values in g.dims.items():
+            assert ds[dim].dims == ("member",) and list(ds[dim].values) == values
+        timing = "run_wall_time_s"
+        xr.testing.assert_identical(ds.drop_vars(timing), reference[name].drop_vars(timing))
+
+
+def test_failed_member_is_reported_and_the_others_land(client, tmp_path):
+    sc = load_scenario(scenario_file(tmp_path, FAILING, "failing"))
+    members = members_of(sc)
+    paths = paths_in(tmp_path)
+    runner = sweep.DaskRunner(client=client, progress=False)
+    with pytest.raises(sweep.SweepError) as info:
+        runner(sc, members, paths, False)
+    err = info.value
+    assert isinstance(err, RuntimeError)
+    assert [f.name for f in err.failures] == ["steps[dtn=50.0]"]
+    f = err.failures[0]
+    assert f.coords == {"dtn": 50.0}
+    assert f.error.startswith("SimulationError: ") and "too large" in f.error
+    assert "check_step" in f.traceback
+    assert "steps[dtn=50.0] (dtn=50.0): SimulationError" in str(err)
+    assert [r is None for r in err.results] == [False, True, False]
+    for m, r in zip(members, err.results, strict=True):
+        assert stages.member_path(sc, m, paths).exists() == (r is not None)
+    assert runner.last == sweep.SweepStats(cached=0, submitted=3, failed=1)
+    assert pickle.loads(pickle.dumps(err)).failures == err.failures
+
+
+def test_rerun_ships_only_missing_members(client, tmp_path):
+    sc = load_scenario(scenario_file(tmp_path))
+    members = members_of(sc)[:4]  # the gaps group
+    paths = paths_in(tmp_path)
+    runner = sweep.DaskRunner(client=client, progress=False, local_below=0)
+    first = runner(sc, members, paths, False)
+    files = [stages.member_path(sc, m, paths) for m in members]
+    stamps = {p: p.stat().st_mtime_ns for p in files}
+    for p in (files[1], files[3]):
+        p.unlink()
+    with get_task_stream(client) as ts:
+        again = runner(sc, members, paths, False)
+    assert runner.last == sweep.SweepStats(cached=2, submitted=2)
+    ran = {t["key"] for t in ts.data}
+    assert len(ran) == 2
+    assert all(stages.member_key(members[i])[:12] in " ".join(map(str, ran)) for i in (1, 3))
+    assert stamps[files[0]] == files[0].stat().st_mtime_ns and stamps[files[2]] == files[2].stat().st_mtime_ns
+    assert_same_members(first, again)
+    # all cached: the cluster is not even contacted (this client would fail on any use)
+    idle = sweep.DaskRunner(client=object(), progress=False, local_below=0)
+    assert_same_members(first, idle(sc, members, paths, False))
+    assert idle.last == sweep.SweepStats(cached=4)
+    # one missing member runs in the client by default (no cluster needed)
+    files[0].unlink()
+    idle.local_below = sweep.LOCAL_BELOW
+    idle(sc, members, paths, False)
+    assert idle.last == sweep.SweepStats(cached=3, local=1)
+
+
+def test_cli_scheduler_and_exit_status(client, tmp_path, monkeypatch, capsys, no_sessions):
+    address = client.scheduler.address
+    good, bad = scenario_file(tmp_path), scenario_file(tmp_path, FAILING, "failing")
+    base = ["--data", str(tmp_path / "data"), "--out", str(tmp_path / "out"), "simulate"]
+    assert cli.main([*base, str(bad), "--scheduler", address]) == 1
+    assert "steps[dtn=50.0] (dtn=50.0): SimulationError" in capsys.readouterr().err
+    monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", address)
+    assert cli.main([*base, str(good)]) == 0
+    out = capsys.readouterr().out
+    assert "sweeptest/gaps: {" in out and "'member': 4" in out
+    assert address in {key[0] for key in sweep._sessions}  # the CLI's runners share one client
+
+
+def test_cache_lock_excludes_other_processes(tmp_path):
+    lock = sweep.numba_cache_dir() / "pipeline-warm.lock"
+    probe = (f"import fcntl; f = open({str(lock)!r}, 'a+b')\n"
+             "try:\n    fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB); print('free')\n"
+             "except BlockingIOError:\n    print('held')\n")
+    def run_probe() -> str:
+        done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+        return done.stdout
+
+    with sweep.cache_lock(exclusive=True):
+        held = run_probe()
+    free = run_probe()
+    assert (held.strip(), free.strip()) == ("held", "free")
+
+
+def test_worker_processes_cold_numba_cache(tmp_path, monkeypatch):
+    """Worker processes with an empty numba cache: the results equal the serial run's, each
+    worker compiled or loaded the kernels once for all its members, and only one compiled."""
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba"))  # inherited by the workers
+    sc = load_scenario(scenario_file(tmp_path))
+    members = members_of(sc)
+    serial = stages.run_members_serial(sc, members, paths_in(tmp_path / "serial"), False)
+    with two_workers(processes=True) as c:
+        runner = sweep.DaskRunner(client=c, progress=False)
+        dask = runner(sc, members, paths_in(tmp_path / "dask"), False)
+        per_worker = c.run(sweep.numba_stats, ["fixed"])
+        again = c.run(sweep.warm_numba, ["fixed"])
+        homes = c.run(sweep.numba_cache_dir)
+    assert_same_members(serial, dask)
+    assert set(map(str, homes.values())) == {str(tmp_path / "numba")}
+    loops = [s["pipeline.kernels.advance.advance"] for s in per_worker.values()]
+    assert len(loops) == 2
+    assert all(s["overloads"] == 1 and s["hits"] + s["misses"] == 1 for s in loops), loops
+    assert sorted(s["misses"] for s in loops) == [0, 1], loops  # one compiled, the other loaded
+    assert all(v == {"fixed": "in memory"} for v in again.values())
+    assert list((tmp_path / "numba" / "pipeline-warm").glob("fixed-*.ok"))
