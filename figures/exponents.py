@@ -17,12 +17,11 @@ from __future__ import annotations
 from fractions import Fraction
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
+
+from pipeline.plotting import save_figure
 
 FLOOR = 1e-17
 """Values below this are drawn at it (|exponent error| exactly 0 in double precision)."""
@@ -163,10 +162,4 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
     )
     # fixed margins instead of tight_layout: a layout pass costs a full draw of the log axes
     fig.subplots_adjust(left=0.045, right=0.995, bottom=0.15, top=0.88, wspace=0.2)
-    out = []
-    for ext in ("png", "pdf"):
-        path = Path(f"{stem_path}.{ext}")
-        fig.savefig(path, dpi=130)
-        out.append(path)
-    plt.close(fig)
-    return out
+    return save_figure(fig, stem_path, dpi=130)

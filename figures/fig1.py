@@ -9,12 +9,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
+
+from pipeline.plotting import save_figure
 
 HEIGHT = 4.0
 """Height (in contact-index units) of a trace at the largest compression."""
@@ -51,8 +50,4 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
     ax.set_title(f"Two colliding spheres, $v_{{01}} = v_{{02}} = 1$, $\\Delta x_{{12}} = 0$, "
                  f"{derived.attrs.get('grains', '')} spheres", fontsize=10)
     fig.tight_layout()
-    out = [stem_path.with_suffix(".png"), stem_path.with_suffix(".pdf")]
-    for p in out:
-        fig.savefig(p, dpi=150)
-    plt.close(fig)
-    return out
+    return save_figure(fig, stem_path)

@@ -10,12 +10,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
+
+from pipeline.plotting import save_figure
 
 
 def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
@@ -47,8 +46,4 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
                  f"error bars (fit error and window-to-window change) at most {np.nanmax(u.values):.0e}",
                  fontsize=8)
     fig.tight_layout()
-    out = [stem_path.with_suffix(".png"), stem_path.with_suffix(".pdf")]
-    for p in out:
-        fig.savefig(p, dpi=150)
-    plt.close(fig)
-    return out
+    return save_figure(fig, stem_path)

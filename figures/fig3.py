@@ -11,12 +11,11 @@ from __future__ import annotations
 import itertools
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
+
+from pipeline.plotting import save_figure
 
 STYLES = ["-", "--", "-.", ":"]
 SHOWN = 100
@@ -77,8 +76,4 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
                    f"(speed within {derived.attrs['settle_tolerance'] * 100:g} % of its final value from there on)",
                    fontsize=9)
     fig.tight_layout()
-    out = [stem_path.with_suffix(".png"), stem_path.with_suffix(".pdf")]
-    for p in out:
-        fig.savefig(p, dpi=150)
-    plt.close(fig)
-    return out
+    return save_figure(fig, stem_path)

@@ -11,12 +11,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
+import matplotlib.image
 import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
+
+from pipeline.plotting import save_figure
 
 ZOOM_CONTACTS = 55
 ZOOM_TIME = 55.0
@@ -79,8 +79,4 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
     axes[0, 1].legend(loc="lower right", fontsize=8)
     fig.suptitle(f"Two strikers, $v_0 = 1$, {derived.attrs.get('grains', '')} grains.  Detachment: trough "
                  f"between 22 and the secondary < {derived.attrs['detach_fraction']:g} of its peak", fontsize=10)
-    out = [stem_path.with_suffix(".png"), stem_path.with_suffix(".pdf")]
-    for p in out:
-        fig.savefig(p, dpi=150)
-    plt.close(fig)
-    return out
+    return save_figure(fig, stem_path)

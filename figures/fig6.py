@@ -10,14 +10,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import xarray as xr
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import xarray as xr  # noqa: E402
+from pipeline.plotting import TIME_LABEL, save_figure
 
-TIME = "time t  (m = 1, P = 10, 2R = 1)"
 ENERGY = "kinetic energy  (m = 1, 2R = 1)"
 COLORS = {"a": "tab:red", "b": "tab:blue", "c": "tab:green"}
 MARKERS = {"a": "o", "b": "s", "c": "^"}
@@ -39,7 +37,7 @@ def _panel_a(ax: plt.Axes, d: xr.Dataset) -> None:
     tb, kmax = float(d["cycle_time"][1]), float(d["cycle_kinetic_energy"].max())
     ax.annotate("inset", (tb, kmax), xytext=(tb, kmax + 0.04), ha="center", fontsize=8,
                 arrowprops={"arrowstyle": "->", "lw": 0.8})
-    ax.set_xlabel(TIME)
+    ax.set_xlabel(TIME_LABEL)
     ax.set_ylabel(ENERGY)
     ax.set_xlim(0, t[-1])
     ax.legend(loc="lower right", fontsize=8, frameon=False)
@@ -91,8 +89,4 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
         ax.text(-0.1, 1.02, letter, transform=ax.transAxes, fontsize=12, fontweight="bold", va="bottom")
     fig.suptitle("Fig. 6: one soliton (one striker, v0 = 1); KE oscillates at f = c / λ", fontsize=10)
     fig.tight_layout()
-    out = [Path(f"{stem_path}.png"), Path(f"{stem_path}.pdf")]
-    for p in out:
-        fig.savefig(p, dpi=150)
-    plt.close(fig)
-    return out
+    return save_figure(fig, stem_path)

@@ -11,13 +11,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import xarray as xr
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import xarray as xr  # noqa: E402
+from pipeline.plotting import TIME_LABEL, save_figure
 
-TIME = "time t  (m = 1, P = 10, 2R = 1)"
 ENERGY = "kinetic energy\n(m = 1, 2R = 1)"
 LETTERS = "abcdefgh"
 
@@ -68,12 +66,8 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
         axes[i, 0].text(0.006, 0.97, f"({LETTERS[i]})", transform=axes[i, 0].transAxes,
                         fontsize=11, fontweight="bold", va="top")
     axes[0, 0].legend(loc="upper right", fontsize=7, frameon=False)
-    axes[-1, 0].set_xlabel(TIME)
+    axes[-1, 0].set_xlabel(TIME_LABEL)
     axes[-1, 1].set_xlabel("frequency (cycles per time unit)\n(dashed: c / λ, λ = 1 diameter)", fontsize=8)
     fig.suptitle("Fig. 7: beats of the kinetic energy, two strikers (v01 = v02 = 1), 200 grains", fontsize=10)
     fig.tight_layout()
-    out = [Path(f"{stem_path}.png"), Path(f"{stem_path}.pdf")]
-    for p in out:
-        fig.savefig(p, dpi=150)
-    plt.close(fig)
-    return out
+    return save_figure(fig, stem_path)

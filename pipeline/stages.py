@@ -10,7 +10,7 @@ the source of the code that computes it, so an unchanged input is read back, not
 
 from __future__ import annotations
 
-import importlib
+import importlib.util
 import json
 import time
 from collections.abc import Callable
@@ -146,7 +146,12 @@ def analyse_scenario(scenario: Scenario, paths: Paths, force: bool = False,
 
 def plot_scenario(scenario: Scenario, derived: xr.Dataset, paths: Paths) -> list[Path]:
     """Draw the figure of a scenario file from its derived dataset (PNG and PDF)."""
-    module = importlib.import_module(f"figures.{scenario.file.stem}")
+    script = scenario.file.with_suffix(".py")
+    spec = importlib.util.spec_from_file_location(f"figure_{scenario.file.stem}", script)
+    if spec is None or spec.loader is None or not script.exists():
+        raise KeyError(f"no drawing script {script} beside {scenario.file.name}")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
     paths.out.mkdir(parents=True, exist_ok=True)
     return module.plot(derived, paths.out / scenario.file.stem)
 

@@ -1,0 +1,23 @@
+"""What every figure script (figures/*.py) shares: the non-interactive backend, the time-axis
+label in the paper's units, and saving one figure as PNG and PDF."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+TIME_LABEL = "time t (m = 1, P = 10, 2R = 1)"
+"""Time in the paper's units: grain mass 1, force constant P = 10, grain diameter 1."""
+
+
+def save_figure(fig: plt.Figure, stem_path: Path, dpi: int = 150) -> list[Path]:
+    """Write ``<stem_path>.png`` and ``<stem_path>.pdf``, close the figure, return both paths."""
+    out = [Path(f"{stem_path}.png"), Path(f"{stem_path}.pdf")]
+    for p in out:
+        fig.savefig(p, dpi=dpi)
+    plt.close(fig)
+    return out
