@@ -1,6 +1,7 @@
 """Sessions: figures, figure, tests, paper_checks, bench, lint.
 
-    nox -s figures            every figure (PNG + PDF in figures/out/) and the replication report
+    nox -s figures            every figure (PNG + PDF in figures/out/), the replication report and
+                              the figure page (figures/out/index.md)
     nox -s figure -- 4        one figure (by number, stem or scenario file); add --force to recompute
     nox -s tests              the unit tests and the paper checks (what CI runs)
     nox -s paper_checks       only the paper's claims as tolerance tests
@@ -25,6 +26,7 @@ def figures(session: nox.Session) -> None:
     _install(session)
     session.run("python", "-m", "pipeline", "figure", *session.posargs)
     session.run("python", "-m", "pipeline", "report")
+    session.run("python", "-m", "pipeline", "gallery")
 
 
 @nox.session(python=PYTHON)
