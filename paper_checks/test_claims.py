@@ -1,0 +1,45 @@
+"""Every claim of the paper (defined once, in ``pipeline/claims.py``) must pass on the datasets
+the pipeline produces, or -- where the claim documents a known disagreement with the paper
+(``Claim.differs``) -- must differ as documented while our own finding (``Claim.finding``)
+holds.  Each claim carries its tolerance and the reason for it; the replication report prints
+the same list."""
+
+from __future__ import annotations
+
+import pytest
+
+from pipeline.claims import CLAIMS, ClaimResult
+
+
+def _detail(r: ClaimResult) -> str:
+    m = r.measurement
+    measured = (f"measured {m.value:.6g} ± {m.uncertainty:.2g} {m.unit}; {m.note}"
+                if m is not None else "not measured")
+    return f"{r.claim.paper_words!r} -> {measured}; {r.reason}; tolerance: {r.claim.tolerance_text}"
+
+
+@pytest.mark.parametrize("claim_id", [c.id for c in CLAIMS if not c.differs])
+def test_claim(claim_id: str, claim_results: dict[str, ClaimResult]) -> None:
+    r = claim_results[claim_id]
+    assert r.status == "pass", f"{claim_id} ({r.claim.figure}): {r.status}; {_detail(r)}"
+
+
+@pytest.mark.parametrize("claim_id", [c.id for c in CLAIMS if c.differs])
+def test_documented_difference(claim_id: str, claim_results: dict[str, ClaimResult]) -> None:
+    """The paper's words fail on our data as documented, and what we find instead holds."""
+    r = claim_results[claim_id]
+    assert r.claim.finding is not None, f"{claim_id}: a documented difference must state our finding"
+    assert r.status == "differs", f"{claim_id} ({r.claim.figure}): {r.status}; {_detail(r)}"
+    f = r.finding
+    assert r.finding_passed and f is not None, f"{claim_id}: our finding fails: {r.claim.finding.text}"
+
+
+def test_second_soliton_slows_from_the_generation_point(claim_results: dict[str, ClaimResult]) -> None:
+    """Fig. 4(b), our finding asserted on its own numbers: soliton 22 is fastest within 2
+    contacts of the secondary soliton's generation contact, and far (> 2 contacts) from its
+    detachment contact, where the paper, read literally, puts it."""
+    r = claim_results["fig4-second-slows"]
+    assert r.measurement is not None and r.finding is not None, r.reason
+    jmax, detachment, generation = r.measurement.value, r.measurement.expected, r.finding.expected
+    assert abs(jmax - generation) <= 2.0, r.finding.note
+    assert abs(jmax - detachment) > 2.0, r.measurement.note
