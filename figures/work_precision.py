@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
-from pipeline.work_precision import CHECKS, INTEGRATOR_ORDER, markdown_table, paper_index
+from pipeline.work_precision import CHECKS, INTEGRATOR_ORDER, case_short, markdown_table, paper_index
 
 STYLE = {
     "gear4": {"color": "#1f77b4", "marker": "s", "label": "gear4 (Gear predictor-corrector, the paper's)"},
@@ -69,25 +69,41 @@ def _panel(ax: plt.Axes, ds: xr.Dataset, chk: str) -> None:
     ax.grid(True, which="major", alpha=0.3)
 
 
+def _error(ds: xr.Dataset, chk: str) -> np.ndarray:
+    """The decisive error of a check: for (b) the worst of the study run and the long cases."""
+    y = ds[f"error_{chk}"].values
+    return np.fmax(y, ds["error_energy_long"].values) if chk == "energy" else y
+
+
 def _marks(ax: plt.Axes, ds: xr.Dataset, chk: str) -> None:
-    """The paper's setting (star) and the recommended default (ring), with what each buys and costs."""
+    """The paper's setting (star), the recommended default (ring) and, where it differs, the setting
+    the figures use (square, from paper.yaml), with what each buys and costs; in (b) the marks sit
+    at the decisive error (the worst run)."""
     wall = ds["wall_time_s"].values
     ip = paper_index(ds)
-    y = _clip(ds[f"error_{chk}"].values)
+    y = _clip(_error(ds, chk))
     ax.plot(wall[ip], y[ip], "*", ms=16, mfc="gold", mec="k", zorder=5)
     ax.annotate(f"paper: gear4, dt = 1e-4\n{wall[ip]:.2g} s, error {y[ip]:.1e}", (wall[ip], y[ip]),
                 xytext=(-12, 16), textcoords="offset points", ha="right", fontsize=7.5, bbox=BOX,
                 arrowprops={"arrowstyle": "-", "lw": 0.6})
     rec = ds.attrs.get("recommended", "none")
+    fig = ds.attrs.get("figures_setting", "none")
     labels = [str(x) for x in ds["setting"].values]
     if rec in labels:
         i = labels.index(rec)
+        used = " = paper.yaml's" if fig == rec else ""
         ax.plot(wall[i], y[i], "o", ms=15, mfc="none", mec="k", mew=1.6, zorder=5)
-        ax.annotate(f"default: {ds.attrs['recommended_integrator']}, dt_natural = "
+        ax.annotate(f"recommended{used}: {ds.attrs['recommended_integrator']}, dt_natural = "
                     f"{ds.attrs['recommended_dt_natural']:.3g}\n{wall[i] * 1e3:.2g} ms, error {y[i]:.1e}, "
                     f"{_speedup(ds):.0f}x faster than the paper's",
                     (wall[i], y[i]), xytext=(14, -34), textcoords="offset points", fontsize=7.5, bbox=BOX,
                     arrowprops={"arrowstyle": "-", "lw": 0.6})
+    if fig in labels and fig != rec:
+        i = labels.index(fig)
+        ax.plot(wall[i], y[i], "s", ms=14, mfc="none", mec="m", mew=1.6, zorder=5)
+        ax.annotate(f"used by the figures (paper.yaml): {fig}\n{wall[i] * 1e3:.2g} ms, error {y[i]:.1e}",
+                    (wall[i], y[i]), xytext=(14, 22), textcoords="offset points", fontsize=7.5, bbox=BOX,
+                    color="m", arrowprops={"arrowstyle": "-", "lw": 0.6, "color": "m"})
 
 
 def _speedup(ds: xr.Dataset) -> float:
@@ -101,11 +117,19 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
     for ax, chk in zip(axes.ravel(), CHECKS):
         _panel(ax, derived, chk)
     handles, labels = axes[0, 0].get_legend_handles_labels()
+    cases = [case_short(str(c)) for c in derived["long_case"].values] if "long_case" in derived.coords else []
     handles += [plt.Line2D([], [], ls="--", color="k", marker="o", mfc="none", lw=1.0),
                 plt.Line2D([], [], ls="", marker="*", ms=12, mfc="gold", mec="k"),
                 plt.Line2D([], [], ls="", marker="o", ms=11, mfc="none", mec="k", mew=1.5)]
-    labels += ["(b) dashed, open: over the run of Fig. 7(a), 200 grains, T = 95",
-               "the paper's setting (gear4, dt = 1e-4)", "recommended default"]
+    labels += ["(b) dashed, open: worst of the figures' hardest energy runs\n(" + "; ".join(cases)
+               + "; Fig. 5 on the finer settings only)",
+               "the paper's setting (gear4, dt = 1e-4)",
+               "recommended default" + (" (= paper.yaml's)" if derived.attrs.get("figures_setting")
+                                        == derived.attrs.get("recommended") else "")]
+    fig_setting = derived.attrs.get("figures_setting", "none")
+    if fig_setting not in ("none", derived.attrs.get("recommended")):
+        handles.append(plt.Line2D([], [], ls="", marker="s", ms=10, mfc="none", mec="m", mew=1.5))
+        labels.append("the setting the figures use (paper.yaml)")
     fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8.5, frameon=False)
     at = derived.attrs
     fig.suptitle(f"Work-precision: {at['strikers']} touching strikers on {at['grains']} grains "

@@ -9,23 +9,30 @@ last grains before every run stops at the same time T.  Groups:
   disagreement with the reference is the floor below which errors are not resolved);
 * ``study`` -- the ladders of settings (dim ``setting``, labels ``"<integrator> dt_natural=<x>"``,
   ``"gear4 dt=1e-4 (paper)"`` or ``"dop853 rtol=<r>"``);
-* ``long`` -- the energy drift of the coarser fixed-step settings over the run of Fig. 7(a)
-  (200 grains, T = 95), where the secular drift of non-symplectic methods shows.
+* ``long_<case>`` -- the energy drift of the coarser fixed-step settings over the paper
+  figures' hardest energy cases (``LONG_PREFIX`` groups; in the study file Fig. 7(a), 200 grains to
+  T = 95, where the secular drift of non-symplectic methods shows, and Fig. 5 at gaps 1.4 and 1.3,
+  300 grains to T = 130, the worst members at dt_natural 0.032 and 0.025);
+* ``figures_default`` -- the Fig. 5 gap-1.4 run (its own recording) with the method the figures
+  use (paper.yaml's defaults): the analysis reads that setting from it and marks it beside its
+  recommendation, and times the candidates for the recommendation on this run.
 
 Timings are not read from the cached raw datasets (their wall_time_s is from whichever session made
 them): the analysis reruns every scene of ``study`` ``REPEATS`` times, in interleaved passes after
 a warm-up run per integrator, and takes the median of the runs' own wall_time_s, so that all
 timings of the figure come from one process and one moment; the reruns are checked to reproduce
-the raw data bit for bit.  The paper's setting and the recommended default are then timed again in
+the raw data bit for bit.  The reruns do not record the energy series (``_timed_scene``): they time
+the integration the figures pay for, not the study's diagnostics.  The paper's setting and the recommended default are then timed again in
 ``PAIR_REPEATS`` interleaved pairs: their ratio of medians is the headline speed-up.
 
 Errors, all dimensionless (against the reference):
 
 * ``error_state``   -- (a) max over grains of |u - u_ref| / A and |v - v_ref| / v0 at T (A the
   overlap scale, v0 the striker velocity);
-* ``error_energy``  -- (b) max over the run of |E(t) - E(0)| / E(0) (sampled series and the
-  engine's own check, whichever is larger); ``error_energy_long`` the same over the ``long`` run,
-  and check (b) takes the larger of the two;
+* ``error_energy``  -- (b) max over the run of |E(t) - E(0)| / E(0), as the engine measures it
+  (``pipeline.simulate._energy_drift``: chunk ends and the recorded series, here sampled every 0.01
+  time units); ``error_energy_case`` the same over each ``long_*`` run, ``error_energy_long`` the
+  worst of them, and check (b) takes the worst of the study run and those;
 * ``error_c0_1``, ``error_c0_2`` -- (c) |C0' - C0'_ref| / C0'_ref of soliton 1 (the first
   generated, leading) and soliton 2; ``error_c0`` is the larger;
 * ``error_arrival`` -- (d) |t - t_ref| / t_ref, arrival of the leading soliton's peak at the last
@@ -48,9 +55,17 @@ meets it too (its cost is then the smallest of the passing ones, deterministical
 with the number of steps); then, among integrators, the one of least modelled cost
 (``cost_model_s``: a robust Theil-Sen line through the (steps, median wall time) points of the
 integrator's whole ladder, so a decision does not hang on one noisy millisecond timing).  The
-recommended default is that choice for all checks together.  The paper's own setting (gear4,
-dt = 1e-4) is located and compared side by side: a speed-up is given both as the ratio of median
-wall times measured in the same run and as the ratio of modelled costs.  ``observed_order`` is
+recommended default is that choice for all checks together, with two refinements (``recommend``):
+it must meet every tolerance by the factor ``RECOMMEND_MARGIN`` (``margin``, the least over the
+checks of tolerance / error, at least 1.5: the long cases only sample the figures' members); and
+the candidates (``candidates``: per integrator the coarsest setting that meets it from there on,
+within ``CANDIDATE_COST_FACTOR`` of the least modelled cost) are timed again on the figures' own run
+(``time_on_figure_run``), whose costs rank them differently from the 80-grain study, and the least
+median wins, costs within ``COST_TIE`` of the least counting as equal (the largest margin then
+winning).  The figures' own setting (``figures_default``) is located on the ladders and reported
+beside the recommendation.  The paper's own setting (gear4, dt = 1e-4) is located and compared
+side by side: a speed-up is given both as the ratio of median wall times measured in the same run
+and as the ratio of modelled costs.  ``observed_order`` is
 the slope of log(error) against log(dt) of each fixed-step integrator, fitted where the error is
 above 10x the reference floor.
 """
@@ -98,6 +113,33 @@ PAPER_DT = 1e-4
 """The paper's step (time units); the study's paper point may differ from it by < 1e-5 relative."""
 END_TIME_RTOL = 1e-9
 """Runs compared at the final time must end within this relative distance of the reference."""
+RECOMMEND_MARGIN = 1.5
+"""The recommended default must meet every tolerance by this factor (error <= tolerance / 1.5).
+The long cases are a sample of the figures' members, and a run's energy drift varies erratically
+from member to member: in a scan of all 33 members of Figs. 2, 5 and 7 the worst member's drift
+exceeds the next worst by up to 1.45x (bm4 at dt_natural 0.032: Fig. 5 gap 1.4, 1.28e-6, against
+gap 0.8, 8.8e-7), and neighbouring gaps differ by up to 1.6x.  A default that passes the sampled
+worst case by less than that would fail at a member (or a figure changed later) a little harder
+than those sampled, and the engine aborts such a run.  Settings that meet the tolerances without
+this margin are still marked (``meets_*``, ``cheapest_*``, ``cheapest_all``)."""
+CANDIDATE_COST_FACTOR = 2.0
+"""Candidates for the recommendation: within this factor of the least modelled cost (80 grains).
+They are then timed on the figures' own run (``FIGURE_REPEATS``), since the 80-grain costs rank
+settings differently from the figures' 300-grain runs by up to 1.3x (measured: gear4 at dt_natural
+0.00625 against bm4 at 0.025 costs 1.24x on 80 grains, 1.59x on the Fig. 5 run)."""
+FIGURE_REPEATS = 5
+"""Interleaved timed passes of the candidates over the figures' own run (the median is used)."""
+COST_TIE = 0.15
+"""Modelled costs within this relative distance of the least count as equal in the recommendation.
+Timings on a shared machine scatter by 10-30 % between reruns of one setting (the min-max of the
+table), and the medians of whole passes drift by ~10 % with the load of the machine: a smaller
+difference does not say which setting the figures run faster."""
+LONG_PREFIX = "long_"
+"""Groups named ``long_<case>`` are the long energy cases of check (b)."""
+FIGURES_GROUP = "figures_default"
+"""The group run with the figures' own method (paper.yaml's defaults)."""
+DT_MATCH_RTOL = 1e-6
+"""A step matches a ladder setting within this relative distance."""
 
 _LABEL = re.compile(r"^(?P<integ>[a-z0-9]+) (?P<what>dt_natural|dt|rtol)=(?P<value>[-+.e0-9]+)")
 
@@ -170,6 +212,79 @@ def _errors(run: dict, ref: dict, overlap: float, v0: float) -> dict[str, float]
     }
 
 
+def series_drift(energy: np.ndarray) -> float:
+    """max |E(t) - E(0)| / E(0) of an energy series (NaN padding dropped; NaN if empty)."""
+    e = np.asarray(energy, float)
+    e = e[np.isfinite(e)]
+    return float(np.max(np.abs(e - e[0])) / abs(e[0])) if e.size else math.nan
+
+
+def case_label(group: str, scene: dict, end_time: float) -> str:
+    """A run in words, from its group name (``long_fig<N><panel>[_...]``) and its scene, e.g.
+    ``"Fig. 5: 2 strikers, Δx12 = 1.4, 300 grains, T = 130"`` (gap in grain diameters, T in time
+    units); without a figure in the group name, the part after the colon only."""
+    m = re.fullmatch(r"long_fig(\d+)([a-z]?)(?:_.*)?", group)
+    st = scene["strikers"]
+    gaps = st.get("gaps") or [0.0]
+    gap = f", Δx12 = {float(gaps[0]):.3g}" if int(st["count"]) > 1 else ""
+    t = scene["stop"].get("time") or end_time
+    what = f"{st['count']} strikers{gap}, {scene['chain']['grains']} grains, T = {float(t):g}"
+    return f"Fig. {m[1]}" + (f"({m[2]})" if m[2] else "") + f": {what}" if m else what
+
+
+def case_short(case: str) -> str:
+    """The figure and the gap of a case label: ``"Fig. 5, Δx12 = 1.4"``."""
+    fig, _, rest = case.partition(": ")
+    gap = re.search(r"Δx12 = [^,]+", rest)
+    return f"{fig}, {gap[0]}" if gap else fig
+
+
+def long_drifts(raws: dict[str, xr.Dataset], labels: list[str]) -> tuple[list[str], np.ndarray]:
+    """The long energy cases (groups ``long_*``, in file order): their labels and the relative drift
+    (case, setting) of each setting of ``labels`` run there (NaN where not run), measured as the
+    engine measures it: the larger of its ``energy_rel_drift`` (chunk ends and recorded series) and
+    the recorded series itself."""
+    where = {lab: i for i, lab in enumerate(labels)}
+    names = [g for g in raws if g.startswith(LONG_PREFIX)]
+    drift = np.full((len(names), len(labels)), np.nan)
+    cases = []
+    for k, name in enumerate(names):
+        lg = raws[name]
+        scene0 = json.loads(str(lg["run_scene_json"].values[0]))
+        cases.append(case_label(name, scene0, float(lg["run_end_time"].values[0])))
+        for j, lab in enumerate(str(x) for x in lg["setting"].values):
+            if lab not in where:
+                raise ValueError(f"{name}[{lab}] is not a setting of study")
+            drift[k, where[lab]] = max(series_drift(lg["total_energy"].isel(member=j).values),
+                                       float(lg["run_energy_rel_drift"].values[j]))
+    return cases, drift
+
+
+def figures_setting(raws: dict[str, xr.Dataset], labels: list[str], integ: np.ndarray,
+                    dt: np.ndarray, cases: list[str]) -> dict:
+    """Attributes of the figures' own setting (group ``figures_default``, run with paper.yaml's
+    method): ``figures_method`` in words, ``figures_integrator``, ``figures_dt_natural``, the study
+    setting of the same integrator and step (``figures_setting``, "none" if not on the ladders), and
+    the drift of that run (``figures_case``, ``figures_case_drift``).  Empty without the group."""
+    ds = raws.get(FIGURES_GROUP)
+    if ds is None:
+        return {}
+    scene = json.loads(ds.attrs["scene_json"])
+    name, step = scene["method"]["integrator"], float(ds.attrs["dt"])
+    hit = [i for i in range(len(labels)) if integ[i] == name and name != "dop853"
+           and abs(dt[i] / step - 1.0) <= DT_MATCH_RTOL]
+    method = (f"{name} rtol={scene['method']['rtol']:g}" if name == "dop853" else
+              f"{name} dt_natural={float(ds.attrs['dt_natural']):.6g}" if scene["method"].get("dt_natural")
+              else f"{name} dt={step:g}")
+    drift = max(series_drift(ds["total_energy"].values), float(ds.attrs["energy_rel_drift"]))
+    what = case_label(FIGURES_GROUP, scene, float(ds.attrs["end_time"]))
+    named = [c for c in cases if c.endswith(": " + what)]
+    return {"figures_method": method, "figures_integrator": name,
+            "figures_dt_natural": float(ds.attrs["dt_natural"]),
+            "figures_setting": labels[hit[0]] if hit else "none",
+            "figures_case": named[0] if named else what, "figures_case_drift": drift}
+
+
 def parse_label(label: str) -> tuple[str, str, float]:
     """(integrator, kind, value) of a setting label: kind is dt_natural, dt or rtol."""
     m = _LABEL.match(label)
@@ -180,6 +295,12 @@ def parse_label(label: str) -> tuple[str, str, float]:
 
 
 # -------------------------------------------------------------------------------- the analysis
+
+
+def _timed_scene(scene: Scene) -> Scene:
+    """``scene`` without its energy series: what a figure's run pays for (the diagnostics of the
+    study do not change the trajectory, so the final state still compares bit for bit)."""
+    return scene.model_copy(update={"record": scene.record.model_copy(update={"energy": None})})
 
 
 def time_settings(scenes: list[Scene], repeats: int = REPEATS) -> tuple[np.ndarray, list[xr.Dataset]]:
@@ -206,11 +327,12 @@ def _member_scenes(ds: xr.Dataset) -> list[Scene]:
     return [Scene.model_validate(json.loads(str(x))) for x in ds["run_scene_json"].values]
 
 
-def analyse(raws: dict[str, xr.Dataset], repeats: int = REPEATS,
-            pair_repeats: int = PAIR_REPEATS) -> xr.Dataset:
+def analyse(raws: dict[str, xr.Dataset], repeats: int = REPEATS, pair_repeats: int = PAIR_REPEATS,
+            figure_repeats: int = FIGURE_REPEATS) -> xr.Dataset:
     """Derived dataset of the study (see the module docstring): one entry per setting of ``study``;
-    the paper's setting and the recommended default are then timed again in ``pair_repeats``
-    interleaved pairs for the headline speed-up."""
+    the candidates for the recommendation (and the figures' own setting) are timed on the figures'
+    run in ``figure_repeats`` interleaved passes; the paper's setting and the recommended default
+    are then timed again in ``pair_repeats`` interleaved pairs for the headline speed-up."""
     ref_ds = raws["reference"]
     scene = json.loads(ref_ds.attrs["scene_json"])
     law, v0 = scene["law"], float(scene["strikers"]["velocity"])
@@ -239,19 +361,10 @@ def analyse(raws: dict[str, xr.Dataset], repeats: int = REPEATS,
         run["energy"] = max(run["energy"], float(m["run_energy_rel_drift"]))
         for key, val in _errors(run, ref, overlap, v0).items():
             errs.setdefault(key, np.full(len(labels), np.nan))[i] = val
-    long_drift = np.full(len(labels), np.nan)
-    if "long" in raws:
-        lg = raws["long"]
-        where = {lab: i for i, lab in enumerate(labels)}
-        for j, lab in enumerate(str(x) for x in lg["setting"].values):
-            if lab not in where:
-                raise ValueError(f"long[{lab}] is not a setting of study")
-            e = np.asarray(lg["total_energy"].isel(member=j).values, float)
-            e = e[np.isfinite(e)]
-            long_drift[where[lab]] = max(float(np.max(np.abs(e - e[0])) / abs(e[0])),
-                                         float(lg["run_energy_rel_drift"].values[j]))
+    cases, case_drift = long_drifts(raws, labels)
+    long_drift = np.fmax.reduce(case_drift, axis=0) if cases else np.full(len(labels), np.nan)
 
-    scenes = _member_scenes(study)
+    scenes = [_timed_scene(sc) for sc in _member_scenes(study)]
     walls, reruns = time_settings(scenes, repeats)
     same = all(np.array_equal(r["final_velocity"].values, study["final_velocity"].isel(member=i).values
                               [: r.sizes["grain_all"]]) for i, r in enumerate(reruns))
@@ -282,23 +395,35 @@ def analyse(raws: dict[str, xr.Dataset], repeats: int = REPEATS,
         out[f"error_{key}"] = ("setting", arr, {"units": "1", "long_name": long_names[key]})
         out[f"floor_{key}"] = ((), floor[key], {"units": "1", "long_name": "reference_check against the "
                                                  "reference: " + long_names[key]})
+    if cases:
+        out = out.assign_coords(long_case=("long_case", cases, {"long_name": "long energy case"}))
+        out["error_energy_case"] = (("long_case", "setting"), case_drift, {"units": "1", "long_name":
+                                    "max |E(t)-E(0)|/E(0) over the long case (NaN: not run)"})
     out["error_energy_long"] = ("setting", long_drift, {"units": "1", "long_name":
-                                "max |E(t)-E(0)|/E(0) over the run of Fig. 7(a) (NaN: not run)"})
+                                "max |E(t)-E(0)|/E(0), worst of the long cases (NaN: not run)"})
     decisive = {**{k: errs[k] for k in CHECKS}, "energy": np.fmax(errs["energy"], long_drift)}
     meets_all = np.ones(len(labels), bool)
+    margin = np.full(len(labels), np.inf)
     for chk in CHECKS:
-        ok = np.nan_to_num(decisive[chk], nan=np.inf) <= TOLERANCES[chk]
+        err = np.nan_to_num(decisive[chk], nan=np.inf)
+        ok = err <= TOLERANCES[chk]
         out[f"meets_{chk}"] = ("setting", ok.astype(np.int8),
                                {"units": "1", "long_name": f"error <= {TOLERANCES[chk]:g}"
-                                + (" (energy: in both runs)" if chk == "energy" else "")})
+                                + (" (energy: in the study run and every long case)" if chk == "energy" else "")})
         meets_all &= ok
+        margin = np.minimum(margin, TOLERANCES[chk] / np.maximum(err, 1e-300))
     out["meets_all"] = ("setting", meets_all.astype(np.int8),
                         {"units": "1", "long_name": "meets every tolerance"})
+    out["margin"] = ("setting", margin, {"units": "1", "long_name":
+                     "least over the checks of tolerance / error (energy: the worst run)"})
     out = out.assign_coords(soliton=("soliton", np.arange(1, SOLITONS + 1, dtype=np.int32),
                                      {"long_name": "soliton (1: generated first)"}))
     out["reference_c0_prime"] = (("soliton",), ref["c0"], {"units": "1", "long_name": "C0' of the reference"})
     out["reference_arrival_time"] = ((), ref["arrival"], {"units": "time units", "long_name":
                                                          f"arrival of soliton 1 at contact {contacts[-1]}"})
+    out.attrs.update(figures_setting(raws, labels, out["integrator"].values, dt, cases))
+    if FIGURES_GROUP in raws and figure_repeats > 0:
+        out = time_on_figure_run(out, raws[FIGURES_GROUP], scenes, figure_repeats)
     out.attrs.update(_summary(out, contacts, overlap, tscale, t_end, repeats))
     out.attrs.update({"grains": int(scene["chain"]["grains"]), "strikers": int(scene["strikers"]["count"]),
                       "reruns_reproduce_raw": int(same)})
@@ -309,6 +434,31 @@ def analyse(raws: dict[str, xr.Dataset], repeats: int = REPEATS,
         out.attrs.update({"pair_repeats": pair_repeats, "paired_paper_wall_time_s": float(med[0]),
                           "paired_recommended_wall_time_s": float(med[1]),
                           "speedup_recommended_vs_paper_paired": float(med[0] / med[1])})
+    return out
+
+
+def time_on_figure_run(out: xr.Dataset, fig_ds: xr.Dataset, scenes: list[Scene], repeats: int) -> xr.Dataset:
+    """``out`` with ``figure_wall_time_s``: the median wall time of the ``candidates`` (and of the
+    figures' own setting, unless its modelled cost is beyond ``CANDIDATE_COST_FACTOR`` of theirs)
+    on the run of group ``figures_default`` (a figure's member with its own
+    recording, the energy series left out), each with its study setting's method, in ``repeats``
+    interleaved passes; NaN for the settings not timed there."""
+    timed = candidates(out, out["meets_all"].values.astype(bool))
+    labels = [str(x) for x in out["setting"].values]
+    fig = out.attrs.get("figures_setting", "none")
+    cost = out["cost_model_s"].values
+    if (fig in labels and labels.index(fig) not in timed and timed
+            and cost[labels.index(fig)] <= CANDIDATE_COST_FACTOR * cost[timed[0]]):  # not a slow one
+        timed.append(labels.index(fig))
+    wall = np.full(len(labels), np.nan)
+    if timed:
+        base = _timed_scene(Scene.model_validate(json.loads(fig_ds.attrs["scene_json"])))
+        walls, _ = time_settings([base.model_copy(update={"method": scenes[i].method}) for i in timed], repeats)
+        wall[timed] = np.median(walls, axis=0)
+    out["figure_wall_time_s"] = ("setting", wall, {"units": "s", "long_name":
+                                 f"median wall time of {repeats} timed runs of the figures' run "
+                                 "(candidates for the recommendation only)"})
+    out.attrs["figure_repeats"] = repeats
     return out
 
 
@@ -339,6 +489,37 @@ def cheapest(ds: xr.Dataset, mask: np.ndarray, integrators: tuple[str, ...] | No
         return None
     cost = ds["cost_model_s"].values
     return min(picks, key=lambda i: cost[i])
+
+
+def candidates(ds: xr.Dataset, mask: np.ndarray, min_margin: float = RECOMMEND_MARGIN,
+               factor: float = CANDIDATE_COST_FACTOR) -> list[int]:
+    """The settings the recommendation chooses from, cheapest (modelled cost) first: per integrator
+    the coarsest setting from which every finer one meets ``mask`` with ``margin >= min_margin``
+    (``converged_from``), if its modelled cost is within ``factor`` of the least of those."""
+    mask = np.asarray(mask, bool) & (ds["margin"].values >= min_margin)
+    names = tuple(dict.fromkeys(ds["integrator"].values.tolist()))
+    picks = [i for i in (converged_from(ds, mask, n) for n in names) if i is not None]
+    if not picks:
+        return []
+    cost = ds["cost_model_s"].values
+    least = min(cost[i] for i in picks)
+    return sorted((i for i in picks if cost[i] <= factor * least), key=lambda i: cost[i])
+
+
+def recommend(ds: xr.Dataset, mask: np.ndarray, tie: float = COST_TIE, min_margin: float = RECOMMEND_MARGIN,
+              cost: np.ndarray | None = None) -> tuple[int | None, list[int]]:
+    """The recommended setting among the ``candidates`` (those meeting ``mask`` with the margin),
+    and the near-ties it was chosen from (cheapest first): the candidates whose ``cost`` (default
+    ``cost_model_s``; NaN: not a candidate) is within ``tie`` (relative) of the least; of those,
+    the one with the largest ``margin`` (then the cheaper)."""
+    cost = ds["cost_model_s"].values if cost is None else np.asarray(cost, float)
+    picks = [i for i in candidates(ds, mask, min_margin, math.inf) if np.isfinite(cost[i])]
+    if not picks:
+        return None, []
+    margin = ds["margin"].values
+    least = min(cost[i] for i in picks)
+    near = sorted((i for i in picks if cost[i] <= (1.0 + tie) * least), key=lambda i: cost[i])
+    return max(near, key=lambda i: (margin[i], -cost[i])), near
 
 
 def theil_sen(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
@@ -409,10 +590,25 @@ def _summary(ds: xr.Dataset, contacts: np.ndarray, overlap: float, tscale: float
         attrs[f"cheapest_{chk}"] = str(labels[i]) if i is not None else "none"
         order = observed_order(ds, chk, float(ds[f"floor_{chk}"]))
         attrs[f"observed_order_{chk}"] = json.dumps({k: round(v, 2) for k, v in order.items()})
-    i = cheapest(ds, ds["meets_all"].values.astype(bool))
+    on_figure = "figure_wall_time_s" in ds and np.isfinite(ds["figure_wall_time_s"].values).any()
+    cost_for_choice = ds["figure_wall_time_s"].values if on_figure else None
+    i, near = recommend(ds, ds["meets_all"].values.astype(bool), cost=cost_for_choice)
+    attrs["recommendation_cost"] = "figure run" if on_figure else "model"
     attrs["recommended"] = str(labels[i]) if i is not None else "none"
+    attrs["cost_tie"] = COST_TIE
+    attrs["recommend_margin"] = RECOMMEND_MARGIN
+    j = cheapest(ds, ds["meets_all"].values.astype(bool))
+    attrs["cheapest_all"] = str(labels[j]) if j is not None else "none"
     if i is None:
         return attrs
+    attrs["recommendation_ties"] = json.dumps([str(labels[j]) for j in near])
+    attrs["recommended_margin"] = float(ds["margin"].values[i])
+    if "error_energy_case" in ds:
+        k = int(np.nanargmax(ds["error_energy_case"].values[:, i])) if np.isfinite(
+            ds["error_energy_case"].values[:, i]).any() else -1
+        if k >= 0:
+            attrs["recommended_hardest_case"] = str(ds["long_case"].values[k])
+            attrs["recommended_hardest_drift"] = float(ds["error_energy_case"].values[k, i])
     cost = ds["cost_model_s"].values
 
     def speedup(key: str, j: int) -> None:
@@ -446,41 +642,106 @@ def _e(x: float) -> str:
     return "-" if not np.isfinite(x) else f"{x:.1e}"
 
 
+def setting_marks(ds: xr.Dataset) -> dict[str, str]:
+    """What marks a setting in the figure and table: ``"recommended"`` (the study's choice),
+    ``"paper.yaml"`` (the setting the figures use), or both joined by ``"; "``."""
+    marks: dict[str, list[str]] = {}
+    rec, fig = ds.attrs.get("recommended", "none"), ds.attrs.get("figures_setting", "none")
+    if rec != "none":
+        marks.setdefault(rec, []).append("recommended")
+    if fig != "none":
+        marks.setdefault(fig, []).append("used by the figures, paper.yaml" if fig != rec else "paper.yaml default")
+    return {k: "; ".join(v) for k, v in marks.items()}
+
+
+def _case_columns(ds: xr.Dataset) -> list[tuple[str, np.ndarray]]:
+    if "error_energy_case" not in ds:
+        return []
+    return [(case_short(str(c)), ds["error_energy_case"].values[k]) for k, c in enumerate(ds["long_case"].values)]
+
+
+def _figures_lines(ds: xr.Dataset) -> list[str]:
+    """What the table says about the setting the figures use (paper.yaml's method)."""
+    at = ds.attrs
+    if "figures_method" not in at:
+        return []
+    labels = [str(x) for x in ds["setting"].values]
+    fig, rec = at["figures_setting"], at.get("recommended", "none")
+    run = (f"on {at['figures_case']} its energy drift is {_e(at['figures_case_drift'])} "
+           f"(tolerance {at['tolerance_energy']:g})")
+    if fig == rec:
+        return ["", f"The figures use (figures/paper.yaml) {at['figures_method']}, the recommended default; {run}."]
+    if fig == "none":
+        return ["", f"**The figures use (figures/paper.yaml) {at['figures_method']}, which is not on the "
+                f"ladders**; {run}."]
+    i = labels.index(fig)
+    failed = [f"({k})" for k, c in zip("abcd", CHECKS) if not ds[f"meets_{c}"].values[i]]
+    verdict = ("meets every tolerance" if not failed else "**fails check " + ", ".join(failed) + "**")
+    cost = f"modelled cost {1e3 * ds['cost_model_s'].values[i]:.3g} ms"
+    if "figure_wall_time_s" in ds and rec in labels:
+        fw = ds["figure_wall_time_s"].values
+        ir = labels.index(rec)
+        if np.isfinite(fw[i]) and np.isfinite(fw[ir]):
+            cost += f", {1e3 * fw[i]:.3g} ms on the figures' run against {1e3 * fw[ir]:.3g} ms for {rec}"
+    return ["", (f"**The figures use (figures/paper.yaml) {fig}, not the recommended default**: it "
+                 f"{verdict}, margin {ds['margin'].values[i]:.2g}, {cost}; {run}.")]
+
+
+def _without_margin(ds: xr.Dataset) -> str:
+    """A sentence on the cheapest setting that meets every tolerance only without the margin."""
+    at = ds.attrs
+    cheap = at.get("cheapest_all", "none")
+    if cheap in ("none", at.get("recommended")):
+        return ""
+    i = [str(x) for x in ds["setting"].values].index(cheap)
+    return (f" Without the margin the cheapest setting meeting every tolerance would be {cheap} "
+            f"(modelled {1e3 * ds['cost_model_s'].values[i]:.3g} ms, margin {ds['margin'].values[i]:.2g}).")
+
+
 def markdown_table(ds: xr.Dataset) -> str:
     """The study as a markdown table (one row per setting) with the recommendation below it."""
     ip = paper_index(ds)
     at = ds.attrs
     rec = at.get("recommended", "none")
+    marks = setting_marks(ds)
+    cols = _case_columns(ds)
+    cases = [str(c) for c in ds["long_case"].values] if "long_case" in ds.coords else []
     lines = [
         "# Work-precision study",
         "",
         (f"Case (figures/work_precision.yaml): {at['strikers']} touching strikers on {at['grains']} grains, "
         f"paper units (m = 1, P = 10, 2R = 1, n = 3/2, v0 = 1), every run to T = {at['end_time']:.6g} "
         "(100 A/v0), the free-end ejection included. Errors are relative, against DOP853 at rtol 1e-13: "
-        "(a) final state, max |u-u_ref|/A and |v-v_ref|/v0; (b) max |E(t)-E(0)|/E(0); (c) C0' of each "
+        "(a) final state, max |u-u_ref|/A and |v-v_ref|/v0; (b) max |E(t)-E(0)|/E(0), measured as the "
+        "engine does (chunk ends and the energy series, sampled every 0.01); (c) C0' of each "
         f"soliton (fit over contacts {at['fit_contacts'][0]}..{at['fit_contacts'][-1]}); (d) arrival time "
-        f"of soliton 1 at contact {at['far_contact']}; (b, long) the energy drift over the run of Fig. 7(a) "
-        "(200 grains, T = 95; coarser settings only), check (b) taking the larger. Wall time: median "
+        f"of soliton 1 at contact {at['far_contact']}; (b, long) the same energy drift over the paper "
+        "figures' hardest energy runs (coarser settings only; the Fig. 5 cases from near the "
+        "tolerance down): "
+        + "; ".join(cases) + ". Check (b) takes the worst of the study run and those. Wall time: median "
         f"(min-max) of {at['repeats']} fresh runs timed side by side by the analysis."),
         "",
         "Tolerances: " + ", ".join(f"({k}) {at[f'tolerance_{c}']:g}" for k, c in zip("abcd", CHECKS)) + ".",
         "",
-        ("| setting | dt_natural | steps | wall time ms | model ms | (a) state | (b) energy "
-         "| (b) energy, long "
-        "| (c) C0' sol. 1 | (c) C0' sol. 2 | (d) arrival | all met |"),
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|:---:|",
+        ("| setting | dt_natural | steps | wall time ms | model ms | figure run ms | (a) state | (b) energy "
+         + "".join(f"| (b) {name} " for name, _ in cols)
+         + "| (c) C0' sol. 1 | (c) C0' sol. 2 | (d) arrival | all met | margin |"),
+        "|---|---:|---:|---:|---:|---:|---:|---:|" + "---:|" * len(cols) + "---:|---:|---:|:---:|---:|",
     ]
+    fig_wall = ds["figure_wall_time_s"].values if "figure_wall_time_s" in ds else np.full(ds.sizes["setting"], np.nan)
     for i, label in enumerate(ds["setting"].values):
-        mark = " **(default)**" if str(label) == rec else ""
+        mark = f" **({marks[str(label)]})**" if str(label) in marks else ""
         w, lo, hi = (1e3 * ds[v].values[i] for v in ("wall_time_s", "wall_time_min_s", "wall_time_max_s"))
         dtn = "-" if ds["integrator"].values[i] == "dop853" else f"{ds['dt_natural'].values[i]:.4g}"
         lines.append(
             f"| {label}{mark} | {dtn} | {int(ds['steps'].values[i])} | {w:.3g} ({lo:.3g}-{hi:.3g}) | "
             f"{1e3 * ds['cost_model_s'].values[i]:.3g} | "
-            f"{_e(ds['error_state'].values[i])} | {_e(ds['error_energy'].values[i])} | "
-            f"{_e(ds['error_energy_long'].values[i])} | {_e(ds['error_c0_1'].values[i])} | "
-            f"{_e(ds['error_c0_2'].values[i])} | "
-            f"{_e(ds['error_arrival'].values[i])} | {'yes' if ds['meets_all'].values[i] else 'no'} |")
+            + (f"{1e3 * fig_wall[i]:.3g} | " if np.isfinite(fig_wall[i]) else "- | ")
+            + f"{_e(ds['error_state'].values[i])} | {_e(ds['error_energy'].values[i])} | "
+            + "".join(f"{_e(col[i])} | " for _, col in cols)
+            + f"{_e(ds['error_c0_1'].values[i])} | {_e(ds['error_c0_2'].values[i])} | "
+            f"{_e(ds['error_arrival'].values[i])} | {'yes' if ds['meets_all'].values[i] else 'no'} | "
+            f"{ds['margin'].values[i]:.2g} |")
     c0 = ds["reference_c0_prime"].values
     lines += [
         "",
@@ -495,9 +756,31 @@ def markdown_table(ds: xr.Dataset) -> str:
         "Cheapest setting meeting each check (per integrator the coarsest step from which every finer "
         "one meets it, then the least modelled cost): "
         + "; ".join(f"({k}) {at[f'cheapest_{c}']}" for k, c in zip("abcd", CHECKS)) + ".",
+        "Margin: the least, over the four checks, of tolerance / error (energy: the worst run).",
     ]
     if rec != "none":
         wp = at["paper_wall_time_s"]
+        ties = json.loads(at["recommendation_ties"])
+        irec = [str(x) for x in ds["setting"].values].index(rec)
+        on_figure = at.get("recommendation_cost") == "figure run"
+        used = fig_wall if on_figure else ds["cost_model_s"].values
+        cost = {str(lab): 1e3 * c for lab, c in zip(ds["setting"].values, used)}
+        marg = {str(lab): m for lab, m in zip(ds["setting"].values, ds["margin"].values)}
+        cands = [str(lab) for lab, c in zip(ds["setting"].values, used) if np.isfinite(c)] if on_figure else ties
+        where = (f"on the figures' run ({at.get('figures_case', '?')}, its own recording, the energy series "
+                 f"left out; median of {at.get('figure_repeats')} interleaved passes)" if on_figure
+                 else "by modelled cost")
+        why = (f" Candidates (per integrator the coarsest setting meeting every check with the margin from "
+               f"there on, within {CANDIDATE_COST_FACTOR:g}x of the least modelled cost), timed {where}: "
+               + ", ".join(f"{t} ({cost[t]:.3g} ms, margin {marg[t]:.2g})"
+                           for t in sorted(cands, key=lambda t: cost[t])) + ".")
+        if len(ties) > 1:
+            why += (f" Within {100 * at['cost_tie']:.0f} % of the least, i.e. equal within the timing noise: "
+                    + ", ".join(ties) + "; the one of largest margin is recommended.")
+        hard = ""
+        if "recommended_hardest_case" in at:
+            hard = (f" Its worst energy drift over the long cases: {_e(at['recommended_hardest_drift'])} "
+                    f"({at['recommended_hardest_case']}).")
         paired = []
         if "speedup_recommended_vs_paper_paired" in at:
             paired = [(f"- the recommended default, timed in {at['pair_repeats']} interleaved pairs with it: "
@@ -507,8 +790,11 @@ def markdown_table(ds: xr.Dataset) -> str:
         lines += [
             "",
             (f"**Recommended default: {at['recommended_integrator']} at dt_natural = "
-            f"{at['recommended_dt_natural']:.4g}**, the cheapest setting meeting every tolerance "
-            f"({1e3 * at['recommended_wall_time_s']:.3g} ms)."),
+            f"{at['recommended_dt_natural']:.4g}**, the cheapest setting meeting every tolerance with a "
+            f"margin of at least {at['recommend_margin']:g} ({1e3 * at['recommended_wall_time_s']:.3g} ms, "
+            f"modelled {1e3 * ds['cost_model_s'].values[irec]:.3g} ms, margin "
+            f"{at['recommended_margin']:.2g}).{why}{hard}{_without_margin(ds)}"),
+            *_figures_lines(ds),
             "",
             (f"The paper's setting (gear4, dt = 1e-4): {1e3 * wp:.3g} ms, C0' error "
             f"{_e(float(ds['error_c0'].values[ip]))}, energy drift "
@@ -526,6 +812,8 @@ def markdown_table(ds: xr.Dataset) -> str:
              f"{at['equal_c0_accuracy_setting']}): {at['speedup_equal_c0_accuracy_vs_paper']:.1f}x "
              f"({at['speedup_equal_c0_accuracy_vs_paper_model']:.1f}x)."),
         ]
+    else:
+        lines += [*_figures_lines(ds)]
     if not at.get("reruns_reproduce_raw", 1):
         lines += ["", "Warning: the timed reruns did not reproduce the raw datasets bit for bit."]
     return "\n".join(lines) + "\n"

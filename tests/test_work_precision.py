@@ -1,5 +1,7 @@
 """The work-precision study (``pipeline.work_precision``): its helpers, the choice of the cheapest
-setting, and the analysis end to end on a five-setting study (a few seconds)."""
+setting and of the recommendation, the long energy cases against the figures they stand for, the
+figures' own step against every member of Figs. 2, 5 and 7 (a few seconds), and the analysis end
+to end on a five-setting study (a few seconds)."""
 
 from __future__ import annotations
 
@@ -12,6 +14,8 @@ import xarray as xr
 from pipeline import stages
 from pipeline import work_precision as wp
 from pipeline.scenario import load_scenario
+from pipeline.scene import Scene
+from pipeline.simulate import simulate
 
 FIGURES = Path(__file__).resolve().parent.parent / "figures"
 
@@ -61,6 +65,39 @@ def test_cheapest_is_converged_from_there_on_then_least_cost() -> None:
     assert wp.cheapest(ds, np.zeros(6, bool)) is None
 
 
+def test_recommend_needs_the_margin_and_breaks_cost_ties_by_it() -> None:
+    # three integrators, each converged from its coarsest setting; costs 3.0, 3.3, 2.9
+    ds = _toy([0.0] * 6, [100, 200, 100, 200, 100, 200], [3.0, 6.0, 3.3, 6.6, 2.9, 5.8],
+              ["a", "a", "b", "b", "c", "c"])
+    ds["cost_model_s"] = ds["wall_time_s"]
+    ds["margin"] = ("setting", np.array([1.9, 3.0, 4.0, 8.0, 1.2, 3.0]))
+    ok = np.ones(6, bool)
+    # c's coarsest lacks the margin (1.2 < 1.5): c from its 5.8; a (3.0) and b (3.3) tie within
+    # 15 %, and b has the larger margin
+    best, near = wp.recommend(ds, ok)
+    assert best == 2 and near == [0, 2]
+    assert wp.recommend(ds, ok, tie=0.05)[0] == 0  # no tie: the cheapest
+    assert wp.recommend(ds, ok, min_margin=1.0, tie=0.0)[0] == 4  # no margin asked: c's 2.9
+    assert wp.cheapest(ds, ok) == 4  # the per-check choice ignores the margin
+    # candidates: within 2x of the least modelled cost (c's 5.8 is; within 1.5x it is not)
+    assert wp.candidates(ds, ok) == [0, 2, 5]
+    assert wp.candidates(ds, ok, factor=1.5) == [0, 2]
+    # a cost measured elsewhere (the figures' run) decides instead, NaN: not timed there
+    assert wp.recommend(ds, ok, cost=np.array([5.0, np.nan, 3.0, np.nan, np.nan, np.nan]))[0] == 2
+    assert wp.recommend(ds, ok, cost=np.array([3.0, np.nan, 5.0, np.nan, np.nan, np.nan]))[0] == 0
+
+
+def test_case_labels() -> None:
+    scene = {"strikers": {"count": 2, "gaps": [1.4000000000000001]}, "chain": {"grains": 300},
+             "stop": {"time": 130.0}}
+    label = wp.case_label("long_fig5_gap1_4", scene, 130.01)
+    assert label == "Fig. 5: 2 strikers, Δx12 = 1.4, 300 grains, T = 130"
+    assert wp.case_short(label) == "Fig. 5, Δx12 = 1.4"
+    assert wp.case_label("long_fig7a", {**scene, "chain": {"grains": 200}, "stop": {"time": 95.0},
+                                       "strikers": {"count": 2, "gaps": [0.0]}}, 95.0).startswith("Fig. 7(a): ")
+    assert wp.case_label("figures_default", scene, 130.0) == "2 strikers, Δx12 = 1.4, 300 grains, T = 130"
+
+
 def test_cost_model_is_a_line_per_integrator() -> None:
     ds = _toy([0.0] * 4, [100, 200, 400, 800], [1.1, 2.0, 4.2, 8.0], ["a"] * 4)
     model = ds["cost_model_s"].values
@@ -77,15 +114,52 @@ def test_labels_parse() -> None:
 
 def test_the_study_file_loads_and_every_step_divides_the_stop_time() -> None:
     sc = load_scenario(FIGURES / "work_precision.yaml")
-    assert set(sc.groups) == {"reference", "reference_check", "study", "long"}
+    assert set(sc.groups) == {"reference", "reference_check", "study", "long_fig7a", "long_fig5_gap1_4",
+                              "long_fig5_gap1_3", "figures_default"}
     study = sc.groups["study"].members
     T = study[0].scene.stop.time
     for m in study:
         if m.scene.method.integrator != "dop853":
             k = T / (m.scene.method.dt_natural * 0.125 ** 0.4)
             assert abs(k - round(k)) < 1e-9, m.scene.name
-    labels = [str(m.coords["setting"]) for m in sc.groups["long"].members]
-    assert set(labels) <= {str(m.coords["setting"]) for m in study}
+    for name in ("long_fig7a", "long_fig5_gap1_4", "long_fig5_gap1_3"):
+        labels = [str(m.coords["setting"]) for m in sc.groups[name].members]
+        assert set(labels) <= {str(m.coords["setting"]) for m in study}, name
+
+
+def _physics(scene: Scene) -> dict:
+    """What makes a run the same run: chain, strikers, law and stop (not method or recording)."""
+    return scene.model_dump(include={"chain", "strikers", "law", "stop"})
+
+
+def test_the_long_cases_are_the_figures_runs_and_figures_default_uses_paper_yaml() -> None:
+    sc = load_scenario(FIGURES / "work_precision.yaml")
+    fig5 = {m.coords["gap"]: m.scene for m in load_scenario(FIGURES / "fig5.yaml").groups["gap"].members}
+    fig7a = load_scenario(FIGURES / "fig7.yaml").groups["two_strikers"].members[0]
+    assert fig7a.coords["gap"] == 0.0
+    want = {"long_fig7a": fig7a.scene, "long_fig5_gap1_4": fig5[1.4000000000000001],
+            "long_fig5_gap1_3": fig5[1.3], "figures_default": fig5[1.4000000000000001]}
+    for name, figure_scene in want.items():
+        for m in sc.groups[name].members:
+            assert _physics(m.scene) == _physics(figure_scene), m.scene.name
+            assert m.scene.record.energy is not None and m.scene.record.energy.every <= 0.01
+    paper = load_scenario(FIGURES / "fig5.yaml").groups["gap"].members[0].scene.method
+    assert sc.groups["figures_default"].members[0].scene.method == paper
+
+
+def test_the_figures_step_meets_the_energy_tolerance_on_every_member_of_figs_2_5_7() -> None:
+    """The figures' own method (paper.yaml's defaults, as every member of Figs. 2, 5, 7 uses it),
+    the energy recorded every step so the drift is the engine's at its finest: every member within
+    the tolerance, by the study's margin on the worst (bm4 at dt_natural 0.025: 5.2e-7, Fig. 5 gap 1.3)."""
+    worst = 0.0
+    for stem in ("fig2", "fig5", "fig7"):
+        for group in load_scenario(FIGURES / f"{stem}.yaml").groups.values():
+            for m in group.members:
+                d = m.scene.model_dump()
+                d["record"] = {"energy": {"every": 1e-6}}
+                ds = simulate(Scene.model_validate(d))  # raises past the scene's own tolerance
+                worst = max(worst, ds.attrs["energy_rel_drift"] * wp.RECOMMEND_MARGIN / m.scene.tolerance.energy)
+    assert worst <= 1.0
 
 
 SMALL = """
@@ -113,7 +187,7 @@ scenes:
       - {{dim: setting, path: method.dt_natural, values: [0.05, 0.00022973981965424158, 0.05, 0.025, 0.05]}}
       - {{dim: setting, path: method.rtol, values: [1.0e-12, 1.0e-12, 1.0e-12, 1.0e-12, 1.0e-8]}}
       - {{dim: setting, path: method.atol, values: [1.0e-14, 1.0e-14, 1.0e-14, 1.0e-14, 1.0e-8]}}
-  long:
+  long_fig7a:
     chain: {{grains: 120}}
     stop: {{time: 60.0}}
     record: {{peaks: null, final_state: false, energy: {{every: 1.0}}}}
@@ -121,6 +195,10 @@ scenes:
       - {{dim: setting, path: description, values: ["bm4 dt_natural=0.05"]}}
       - {{dim: setting, path: method.integrator, values: [bm4]}}
       - {{dim: setting, path: method.dt_natural, values: [0.05]}}
+  figures_default:
+    chain: {{grains: 120}}
+    stop: {{time: 60.0}}
+    record: {{peaks: null, final_state: false, energy: {{every: 0.01}}}}
 """
 
 
@@ -142,5 +220,17 @@ def test_analysis_end_to_end(tmp_path: Path) -> None:
     assert ds["reference_c0_prime"].values[0] == pytest.approx(0.8792, abs=1e-3)  # soliton 1
     assert ds["reference_c0_prime"].values[1] == pytest.approx(0.7723, abs=1e-3)  # soliton 2
     assert ds.attrs["recommended"] in labels
+    assert list(ds["long_case"].values) == ["Fig. 7(a): 2 strikers, Δx12 = 0, 120 grains, T = 60"]
+    assert ds["margin"].values[labels.index(ds.attrs["recommended"])] >= wp.RECOMMEND_MARGIN
+    # figures_default ran with paper.yaml's method, which the analysis finds on the ladder (or not)
+    paper = load_scenario(FIGURES / "fig5.yaml").groups["gap"].members[0].scene.method
+    want = f"{paper.integrator} dt_natural={paper.dt_natural:g}"
+    assert ds.attrs["figures_method"] == want
+    assert ds.attrs["figures_setting"] == (want if want in labels else "none")
     table = wp.markdown_table(ds)
     assert "Recommended default" in table and table.count("\n| ") >= 1 + len(labels)
+    assert "The figures use (figures/paper.yaml)" in table
+    # the candidates were timed on the figures' run, and the recommendation is one of them
+    fw = ds["figure_wall_time_s"].values
+    assert np.isfinite(fw[labels.index(ds.attrs["recommended"])]) and ds.attrs["recommendation_cost"] == "figure run"
+    assert np.isfinite(fw).sum() <= 5
