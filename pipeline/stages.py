@@ -174,8 +174,40 @@ def resolve_target(target: str) -> Path:
     raise KeyError(f"no figure or scenario file {target!r}; known: {', '.join(files) or 'none'}")
 
 
+def drawing_key(scenario: Scenario, paths: Paths) -> str:
+    """What a figure's files depend on: its derived dataset (by key) and the drawing code."""
+    script = scenario.file.with_suffix(".py")
+    return store.scene_hash({"derived": derived_path(scenario, paths).name, "script": script.read_text()},
+                            code_hash(("pipeline.plotting",)))
+
+
+def _drawn_record(scenario: Scenario, paths: Paths) -> Path:
+    return paths.out / f".{scenario.file.stem}.drawn.json"
+
+
+def up_to_date_drawing(scenario: Scenario, paths: Paths) -> list[Path] | None:
+    """The figure's files when they were drawn from the current derived data and code."""
+    record = _drawn_record(scenario, paths)
+    try:
+        saved = json.loads(record.read_text())
+    except (OSError, ValueError):
+        return None
+    files = [Path(f) for f in saved.get("files", [])]
+    if saved.get("key") != drawing_key(scenario, paths) or not files or not all(f.exists() for f in files):
+        return None
+    return files
+
+
 def make_figure(target: str, paths: Paths = Paths(), force: bool = False,
                 runner: MemberRunner = run_members_serial) -> list[Path]:
+    """All stages for one figure; a figure already drawn from unchanged data and code is kept."""
     scenario = load_scenario(resolve_target(target))
+    if not force and (files := up_to_date_drawing(scenario, paths)) is not None:
+        return files
     derived, _ = analyse_scenario(scenario, paths, force=force, runner=runner)
-    return plot_scenario(scenario, derived, paths)
+    files = plot_scenario(scenario, derived, paths)
+    record = _drawn_record(scenario, paths)
+    tmp = record.with_name(record.name + ".tmp")
+    tmp.write_text(json.dumps({"key": drawing_key(scenario, paths), "files": [str(f) for f in files]}))
+    tmp.replace(record)
+    return files
