@@ -41,23 +41,34 @@ def cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
+NS_PER_GRAIN_EVALUATION = 3.0
+"""Cost of one force evaluation per grain with recording, measured by ``nox -s bench`` on a
+2-core machine (2.3 ns bare, ~3 ns with peaks); the plan's time estimate uses it."""
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
+    from .integrators import INTEGRATORS
+
     targets = args.targets or list(stages.figure_files())
     paths = _paths(args)
-    total_missing = 0
+    total_missing = 0.0
     for t in targets:
         sc = load_scenario(stages.resolve_target(t))
         derived = stages.derived_path(sc, paths)
-        print(f"{sc.file.name}: derived {'cached' if derived.exists() else 'to compute'}")
+        print(f"{sc.file.name}: derived data {'cached' if derived.exists() else 'to compute'}")
         for m in (m for g in sc.groups.values() for m in g.members):
             p = stages.member_path(sc, m, paths)
             dt = resolve_dt(m.scene)
-            work = max_steps(m.scene, dt) * (m.scene.chain.grains + m.scene.strikers.count)
+            integ = INTEGRATORS.get(m.scene.method.integrator)
+            evals = integ.force_evals if integ else 12  # dop853: ~12 evaluations per accepted step
+            work = max_steps(m.scene, dt) * evals * (m.scene.chain.grains + m.scene.strikers.count)
             state = "cached" if p.exists() else "to compute"
             total_missing += 0 if p.exists() else work
             print(f"    {m.scene.name:40s} {state:10s} {m.scene.method.integrator:6s} dt={dt:.3g} "
-                  f"~{work:.2g} grain-steps")
-    print(f"work to compute: ~{total_missing:.3g} grain-steps (~{total_missing * 4e-9:.1f} s at ~4 ns each)")
+                  f"~{work:.2g} grain-evaluations")
+    seconds = total_missing * NS_PER_GRAIN_EVALUATION * 1e-9
+    print(f"left to simulate: ~{total_missing:.3g} grain-evaluations, ~{seconds:.1f} s "
+          f"(an upper bound for runs that stop at a front)")
     return 0
 
 

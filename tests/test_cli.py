@@ -1,0 +1,105 @@
+"""The command line: every subcommand on a small copy of Fig. 3, and its exit codes
+(0 success, 1 a run failed, 2 bad input)."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from pipeline import stages
+from pipeline.cli import main
+
+FIG3_SMALL = """\
+extends: {paper}
+title: "small Fig. 3"
+scenes:
+  strikers:
+    chain: {{grains: 70}}
+    stop: {{time: 28}}
+    record:
+      peaks: {{contacts: chain, threshold: 1.0e-3}}
+    sweep:
+      - {{dim: strikers, path: strikers.count, values: [1, 2]}}
+"""
+
+
+@pytest.fixture()
+def small_fig3(tmp_path: Path) -> Path:
+    """figures/fig3.py beside a small fig3.yaml (the stem picks the analysis and the drawing)."""
+    folder = tmp_path / "scenes"
+    folder.mkdir()
+    (folder / "fig3.yaml").write_text(FIG3_SMALL.format(paper=stages.FIGURES / "paper.yaml"))
+    shutil.copy(stages.FIGURES / "fig3.py", folder / "fig3.py")
+    return folder / "fig3.yaml"
+
+
+def _run(tmp_path: Path, *args: str) -> int:
+    return main(["--data", str(tmp_path / "data"), "--out", str(tmp_path / "out"), *args])
+
+
+def test_stages_one_by_one_then_all(tmp_path: Path, small_fig3: Path, capsys: pytest.CaptureFixture) -> None:
+    assert _run(tmp_path, "plot", str(small_fig3)) == 1  # nothing analysed yet
+    assert "run `analyse" in capsys.readouterr().err
+    assert _run(tmp_path, "simulate", str(small_fig3)) == 0
+    raws = sorted((tmp_path / "data" / "raw" / "fig3").glob("*.nc"))
+    assert len(raws) == 2
+    assert _run(tmp_path, "analyse", str(small_fig3)) == 0
+    assert "(computed)" in capsys.readouterr().out
+    assert _run(tmp_path, "analyse", str(small_fig3)) == 0
+    assert "(cached)" in capsys.readouterr().out
+    assert _run(tmp_path, "plot", str(small_fig3)) == 0
+    assert (tmp_path / "out" / "fig3.png").stat().st_size > 10_000
+    assert (tmp_path / "out" / "fig3.pdf").exists()
+
+
+def test_figure_keeps_an_up_to_date_drawing_and_force_redraws(tmp_path: Path, small_fig3: Path) -> None:
+    assert _run(tmp_path, "figure", str(small_fig3)) == 0
+    png = tmp_path / "out" / "fig3.png"
+    first = png.stat().st_mtime_ns
+    assert _run(tmp_path, "figure", str(small_fig3)) == 0
+    assert png.stat().st_mtime_ns == first
+    raw = sorted((tmp_path / "data" / "raw" / "fig3").glob("*.nc"))[0]
+    before = raw.stat().st_mtime_ns
+    assert _run(tmp_path, "figure", str(small_fig3), "--force") == 0
+    assert png.stat().st_mtime_ns > first
+    assert raw.stat().st_mtime_ns > before  # --force recomputes the runs too
+
+
+def test_plan_reports_cached_and_missing(tmp_path: Path, small_fig3: Path, capsys: pytest.CaptureFixture) -> None:
+    assert _run(tmp_path, "plan", str(small_fig3)) == 0
+    out = capsys.readouterr().out
+    assert out.count(" to compute") == 3 and "grain-evaluations" in out  # two runs and the derived data
+    assert _run(tmp_path, "simulate", str(small_fig3)) == 0
+    capsys.readouterr()
+    assert _run(tmp_path, "plan", str(small_fig3)) == 0
+    out = capsys.readouterr().out
+    assert out.count(" cached") == 2 and "~0 grain-evaluations" in out
+
+
+def test_list_names_every_figure(capsys: pytest.CaptureFixture) -> None:
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    for n in range(1, 8):
+        assert f"fig{n}" in out
+
+
+def test_bad_input_exits_2_with_the_file_and_key(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(f"extends: {stages.FIGURES / 'paper.yaml'}\nscenes:\n  s:\n    law: {{n: 0.5}}\n"
+                   "    stop: {time: 1}\n")
+    assert _run(tmp_path, "simulate", str(bad)) == 2
+    err = capsys.readouterr().err
+    assert "bad.yaml:4" in err and "scenes.s.law.n" in err and ">= 1" in err
+    assert _run(tmp_path, "figure", "99") == 2
+    assert "no figure" in capsys.readouterr().err
+
+
+def test_a_failing_run_exits_1_and_writes_nothing(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    bad = tmp_path / "steep.yaml"
+    bad.write_text(f"extends: {stages.FIGURES / 'paper.yaml'}\nscenes:\n  s:\n    chain: {{grains: 20}}\n"
+                   "    method: {dt_natural: 0.5}\n    stop: {time: 5}\n")
+    assert _run(tmp_path, "simulate", str(bad)) == 1
+    assert "too large" in capsys.readouterr().err
+    assert not list((tmp_path / "data").rglob("*.nc"))
