@@ -3,11 +3,11 @@
 #
 # Method: the project default (Blanes-Moan bm4 at the default step of paper.yaml), not the paper's Gear at 1e-4:
 # four runs of 200 grains would cost ~5 s with Gear for the same numbers (the soliton speeds of
-# the two methods agree to ~1e-8; see the Fig. 6 run, which uses Gear).  200 grains (the paper's
+# the two methods' speeds agree to ~1e-8 at Delta x12 = 0, measured when this file was written).  200 grains (the paper's
 # longest chain): the steady window, from the time both solitons have settled to the time the
 # leading one reaches contact 189, holds ~6 (gap 0.3) to ~15 (gap 0) beat periods.
 # Recorded: the energy series and the compression peaks (speeds, steady window).  The runs go on
-# until the front has crossed the far end (t = 95), which also tells the analysis the chain length.
+# until the front has crossed the far end (t = 95).
 extends: paper.yaml
 title: "Fig. 7: beats of the kinetic energy with two solitons"
 scenes:

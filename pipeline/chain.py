@@ -100,25 +100,34 @@ def initial_state(bodies: Bodies) -> np.ndarray:
     return y
 
 
+def _column(a: np.ndarray, like: np.ndarray) -> np.ndarray:
+    """Per-body (or per-contact) constants shaped to broadcast over the trailing axes of ``like``."""
+    return a.reshape(a.shape + (1,) * (like.ndim - 1))
+
+
 def overlaps(u: np.ndarray, bodies: Bodies) -> np.ndarray:
-    """Compression of every internal contact (negative: apart)."""
-    return u[:-1] - u[1:] - bodies.gap
+    """Compression of every internal contact (negative: apart); ``u`` is (M,) or (M, K)."""
+    return u[:-1] - u[1:] - _column(bodies.gap, u)
 
 
-def kinetic_energy(v: np.ndarray, bodies: Bodies) -> float:
-    return float(0.5 * np.sum(bodies.mass * v * v))
+def kinetic_energy(v: np.ndarray, bodies: Bodies) -> float | np.ndarray:
+    """1/2 sum m v^2 over the bodies; per column for ``v`` of shape (M, K)."""
+    return 0.5 * np.sum(_column(bodies.mass, v) * v * v, axis=0)
 
 
-def potential_energy(u: np.ndarray, bodies: Bodies) -> float:
+def potential_energy(u: np.ndarray, bodies: Bodies) -> float | np.ndarray:
+    """sum P d_+^(n+1) / (n+1) over the contacts; per column for ``u`` of shape (M, K)."""
     d = np.maximum(overlaps(u, bodies), 0.0)
-    return float(np.sum(bodies.P * d ** (bodies.n + 1.0)) / (bodies.n + 1.0))
+    return np.sum(_column(bodies.P, u) * d ** (bodies.n + 1.0), axis=0) / (bodies.n + 1.0)
 
 
 def momentum(v: np.ndarray, bodies: Bodies) -> float:
     return float(np.sum(bodies.mass * v))
 
 
-def total_energy(y: np.ndarray, bodies: Bodies) -> float:
+def total_energy(y: np.ndarray, bodies: Bodies) -> float | np.ndarray:
+    """Kinetic plus potential energy of a state whose rows 0 and 1 are displacements and
+    velocities (each (M,) or (M, K))."""
     return kinetic_energy(y[1], bodies) + potential_energy(y[0], bodies)
 
 

@@ -3,6 +3,7 @@ label in the paper's units, and saving one figure as PNG and PDF."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import matplotlib
@@ -15,9 +16,18 @@ TIME_LABEL = "time t (m = 1, P = 10, 2R = 1)"
 
 
 def save_figure(fig: plt.Figure, stem_path: Path, dpi: int = 150) -> list[Path]:
-    """Write ``<stem_path>.png`` and ``<stem_path>.pdf``, close the figure, return both paths."""
+    """Write ``<stem_path>.png`` and ``<stem_path>.pdf``, close the figure, return both paths.
+    Each file is drawn under a temporary name and renamed, so an interrupted drawing never
+    leaves a half-written figure."""
     out = [Path(f"{stem_path}.png"), Path(f"{stem_path}.pdf")]
-    for p in out:
-        fig.savefig(p, dpi=dpi)
-    plt.close(fig)
+    try:
+        for p in out:
+            tmp = p.with_name(f".{p.stem}.{os.getpid()}.tmp{p.suffix}")
+            try:
+                fig.savefig(tmp, dpi=dpi)
+                os.replace(tmp, p)
+            finally:
+                tmp.unlink(missing_ok=True)
+    finally:
+        plt.close(fig)
     return out

@@ -113,7 +113,7 @@ def plan_record(record: Record, bodies: Bodies, dt: float, max_steps: int, overl
     if record.profiles is not None:
         labels = np.arange(-k, N, dtype=np.int64)
         for t in record.profiles.times:
-            s = min(int(round(t / dt)), max_steps)
+            s = int(round(t / dt))  # a time after the run's end gives no row (simulate refuses it)
             groups.append(Group("profile", 1, s, s, k + N, False, [VELOCITY] * (k + N),
                                 list(range(k + N)), labels))
     return RecordPlan(internal, contacts, threshold, groups, max_steps)

@@ -65,13 +65,9 @@ def _rhs(y: np.ndarray, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, n:
 
 
 def _energy_columns(Y: np.ndarray, bodies: ch.Bodies) -> np.ndarray:
-    """Total energy of each column of Y (2M, K)."""
+    """Total energy of each column of Y (2M, K): rows 0..M-1 displacements, then velocities."""
     m = bodies.size
-    u, v = Y[:m], Y[m:]
-    ke = 0.5 * np.sum(bodies.mass[:, None] * v * v, axis=0)
-    d = np.maximum(u[:-1] - u[1:] - bodies.gap[:, None], 0.0)
-    pe = np.sum(bodies.P[:, None] * d ** (bodies.n + 1.0), axis=0) / (bodies.n + 1.0)
-    return ke + pe
+    return ch.total_energy((Y[:m], Y[m:]), bodies)
 
 
 def _needed_steps(plan: RecordPlan, lo: int, hi: int) -> np.ndarray:
@@ -101,14 +97,8 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
             f"contact and accepts at most {MAX_PEAK_CONTACTS} observed contacts, not {n_obs}; "
             "narrow record.peaks.contacts (a span or a list) or use a fixed-step integrator")
     front = scene.stop.front_contact
-    front_q = -1
-    if front is not None:
-        hit = np.nonzero(plan.peak_contacts == front)[0]
-        if hit.size == 0:
-            raise SimulationError(
-                f"scene {scene.name!r}: stop.front_contact {front} is not among the contacts observed "
-                "for peaks (record.peaks.contacts)")
-        front_q = int(hit[0])
+    # Scene validation guarantees the front contact is among the observed ones
+    front_q = int(np.searchsorted(plan.peak_contacts, front)) if front is not None else -1
 
     scales = ch.scales_of(scene)
     v0 = scene.strikers.velocity

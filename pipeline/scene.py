@@ -47,7 +47,12 @@ class _Frozen(BaseModel):
 
 
 class Chain(_Frozen):
-    """The chain at rest: ``grains`` identical grains (mass, diameter), just touching."""
+    """The chain at rest: ``grains`` identical grains of ``mass``, just touching.
+
+    ``diameter`` is the grain diameter in the scene's length unit (the one P is given in: 1 in
+    the paper's units, metres in an SI scene).  The dynamics do not depend on it, since
+    displacements, overlaps and gaps are lengths in that unit; it converts speeds, measured in
+    contacts per time unit, into lengths per time unit."""
 
     grains: Annotated[int, Field(ge=1, le=10_000_000)]
     mass: PositiveFloat = 1.0
@@ -223,6 +228,10 @@ class Scene(_Frozen):
                 raise ValueError(
                     f"stop.front_contact {self.stop.front_contact} is not among record.peaks.contacts "
                     "(the front is found from the peaks recorded there)")
+        if self.record.profiles is not None and self.stop.time is not None:
+            late = [t for t in self.record.profiles.times if t > self.stop.time]
+            if late:
+                raise ValueError(f"record.profiles.times {late} are after stop.time {self.stop.time}")
         quantities = [f.quantity for f in self.record.fields]
         for q in set(quantities):
             if quantities.count(q) > 1:

@@ -124,6 +124,11 @@ def simulate(scene: Scene, progress: bool = False) -> xr.Dataset:
     else:
         rec = _run_fixed_step(scene, bodies, plan, dt, nmax, progress)
     wall = _time.perf_counter() - t0
+    missed = [g.first * dt for g in plan.groups if g.name == "profile" and g.rows(rec.steps) == 0]
+    if missed:
+        raise SimulationError(
+            f"scene {scene.name!r}: record.profiles.times {missed} lie after the end of the run "
+            f"(t = {rec.steps * dt:.6g}, {rec.stop_reason})")
     ds = recorded_variables(plan, rec.out, rec.base, rec.steps, dt, rec.peaks)
     drift = _energy_drift(rec, ds)
     _check_drift(scene, drift, dt)
@@ -205,6 +210,7 @@ def _run_fixed_step(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float
     arrived = front is None
     drift = 0.0
     step = 0
+    seen = 0  # peaks already looked at for the front
     bar = tqdm(total=target, desc=scene.name, unit="step", unit_scale=True, disable=not progress,
                mininterval=0.5, leave=False)
     try:
@@ -223,7 +229,8 @@ def _run_fixed_step(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float
             e = ch.total_energy(y, bodies)
             drift = max(drift, abs(e - e0) / e0)
             if not arrived:
-                hit = pk_t[: pk_n[0]][pk_c[: pk_n[0]] == front_q]
+                hit = pk_t[seen: pk_n[0]][pk_c[seen: pk_n[0]] == front_q]
+                seen = int(pk_n[0])
                 if hit.size:
                     arrived = True
                     stop_reason = f"front reached contact {front}"

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -32,7 +33,8 @@ OUT = FIGURES / "out"
 SIMULATE_CODE = ("pipeline.kernels", "pipeline.chain", "pipeline.record", "pipeline.simulate",
                  "pipeline.reference", "pipeline.integrators", "pipeline.scene")
 ANALYSE_CODE = ("pipeline.analyses", "pipeline.solitons", "pipeline.spectra", "pipeline.exponents",
-                "pipeline.work_precision", "pipeline.travelling_wave", "pipeline.chain", "pipeline.stages")
+                "pipeline.work_precision", "pipeline.travelling_wave", "pipeline.chain", "pipeline.scene",
+                "pipeline.stages")
 """The code behind a derived dataset (not the claims, the report or the CLI, which only read it)."""
 
 
@@ -207,7 +209,10 @@ def make_figure(target: str, paths: Paths = Paths(), force: bool = False,
     derived, _ = analyse_scenario(scenario, paths, force=force, runner=runner)
     files = plot_scenario(scenario, derived, paths)
     record = _drawn_record(scenario, paths)
-    tmp = record.with_name(record.name + ".tmp")
-    tmp.write_text(json.dumps({"key": drawing_key(scenario, paths), "files": [str(f) for f in files]}))
-    tmp.replace(record)
+    tmp = record.with_name(f"{record.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(json.dumps({"key": drawing_key(scenario, paths), "files": [str(f) for f in files]}))
+        os.replace(tmp, record)
+    finally:
+        tmp.unlink(missing_ok=True)
     return files

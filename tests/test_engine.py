@@ -446,3 +446,16 @@ def test_front_stop_and_profiles() -> None:
     assert ds.attrs["steps"] == math.ceil((hit + 5.0) / dt - 1e-9)
     assert ds.attrs["stop_reason"] == "front reached contact 40"
     assert ds.velocity_profile.shape == (2, 81)
+
+
+def test_profiles_after_the_end_are_refused() -> None:
+    """A profile time past stop.time is refused at validation; one that a front stop never
+    reaches fails the run instead of being silently dropped."""
+    with pytest.raises(ValueError, match="after stop.time"):
+        Scene(name="late", chain=Chain(grains=20), method=Method(integrator="bm4", dt_natural=0.02),
+              stop=Stop(time=5.0), record=Record(profiles=Profiles(times=(50.0,))))
+    scene = Scene(name="late", chain=Chain(grains=40), method=Method(integrator="bm4", dt_natural=0.02),
+                  stop=Stop(front_contact=10, after=0.5, time=200.0),
+                  record=Record(peaks=Peaks(contacts="chain"), profiles=Profiles(times=(150.0,))))
+    with pytest.raises(sim.SimulationError, match="after the end of the run"):
+        sim.simulate(scene)

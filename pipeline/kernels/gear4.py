@@ -11,8 +11,11 @@ fourth derivatives decay geometrically through the subnormal range, where arithm
 slower; they are set to zero below ``FLUSH`` (1e-280), as a processor's flush-to-zero mode
 would do.  The change to the result is far below rounding.
 
-Start-up: x''' = x'''' = 0 and a = a(x) at t = 0 (exact for strikers that just touch the chain,
-where every force and its time derivatives vanish).
+Start-up: the third and fourth derivatives are 0 and a = a(x) at t = 0.  The strikers just
+touch the chain, so the force and its first derivative vanish at t = 0; the higher
+derivatives of F ~ t^(3/2) do not exist there, so the start-up error is confined to the first
+contact (on smooth problems started with exact derivatives the method is order 4, see
+tests/test_engine.py).
 """
 
 import numpy as np
