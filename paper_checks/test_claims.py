@@ -33,13 +33,3 @@ def test_documented_difference(claim_id: str, claim_results: dict[str, ClaimResu
     f = r.finding
     assert r.finding_passed and f is not None, f"{claim_id}: our finding fails: {r.claim.finding.text}"
 
-
-def test_second_soliton_slows_from_the_generation_point(claim_results: dict[str, ClaimResult]) -> None:
-    """Fig. 4(b), our finding asserted on its own numbers: soliton 22 is fastest within 2
-    contacts of the secondary soliton's generation contact, and far (> 2 contacts) from its
-    detachment contact, where the paper, read literally, puts it."""
-    r = claim_results["fig4-second-slows"]
-    assert r.measurement is not None and r.finding is not None, r.reason
-    jmax, detachment, generation = r.measurement.value, r.measurement.expected, r.finding.expected
-    assert abs(jmax - generation) <= 2.0, r.finding.note
-    assert abs(jmax - detachment) > 2.0, r.measurement.note

@@ -14,6 +14,7 @@ Command line: ``python -m pipeline --data DIR --out DIR report`` (exit status 1 
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
 from datetime import UTC, datetime
 from pathlib import Path
@@ -242,7 +243,10 @@ def write_results(results: Sequence[ClaimResult], paths) -> tuple[Path, bool]:
     out = Path(paths.out)
     out.mkdir(parents=True, exist_ok=True)
     path = out / REPORT_NAME
-    tmp = path.with_name(f".{REPORT_NAME}.tmp")
-    tmp.write_text(render(results, paths), encoding="utf-8")
-    tmp.replace(path)
+    tmp = path.with_name(f".{REPORT_NAME}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(render(results, paths), encoding="utf-8")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
     return path, bool(results) and all(r.ok for r in results)

@@ -75,14 +75,110 @@ def test_the_fig4_claim_documents_its_difference() -> None:
             "speed_max_contact": (("gap", "primary"), [[-1, 10]]),
             "settled_contact": (("gap", "primary"), [[13, 22]]),
             "generation_contact": ("gap", [8.4]),
+            "first_resolved_contact": ("gap", [13]),
             "detachment_contact": ("gap", [22.8]),
+            "detachment_contact_by_fraction": (("gap", "trough_fraction"), [[17.3, 20.0, 22.8, 24.6]]),
         },
         coords={"gap": [0.0]},
     )
     r = cl.evaluate_claim(claim, cl.Evidence({"fig4": ds}))
     assert r.status == "differs" and r.finding_passed
-    assert r.measurement.expected == pytest.approx(22.8) and r.finding.expected == pytest.approx(8.4)
+    # literal reading: tolerance = resolution + the detachment's move over the trough fractions
+    assert r.measurement.expected == pytest.approx(22.8) and r.measurement.tolerance == pytest.approx(1.0 + 5.5)
+    # our finding: inside [generation - 0.1 - 1, first resolved + 1]
+    assert r.finding.lower == pytest.approx(8.4 - 1.1) and r.finding.upper == pytest.approx(14.0)
+    assert "post hoc" in claim.finding.text
     assert "fastest at contact 10" in r.measurement.note and "from contact 22" in r.measurement.note
+    late = ds.assign(speed_max_contact=(("gap", "primary"), [[-1, 15]]))  # after the secondary is resolved
+    r = cl.evaluate_claim(claim, cl.Evidence({"fig4": late}))
+    assert r.status == "fail" and r.finding_passed is False
+    at_detachment = ds.assign(speed_max_contact=(("gap", "primary"), [[-1, 21]]))  # the paper's words hold
+    assert cl.evaluate_claim(claim, cl.Evidence({"fig4": at_detachment})).status == "pass"
+
+
+def _claim_by_id(claim_id: str) -> cl.Claim:
+    return next(c for c in cl.CLAIMS if c.id == claim_id)
+
+
+def _fig1(t21: np.ndarray, t22: np.ndarray, dt: float = 1e-4) -> cl.Evidence:
+    ds = xr.Dataset(
+        {"arrival_time": (("soliton", "contact"), np.vstack([t21, t22])), "c0_prime": ("soliton", [0.88, 0.77])},
+        coords={"soliton": ["21", "22"], "contact": np.arange(t21.size)},
+        attrs={"dt": dt, "fit_window": 10},
+    )
+    return cl.Evidence({"fig1": ds})
+
+
+def test_fig1_two_solitons_need_distinct_tracks_with_a_growing_delay() -> None:
+    claim = _claim_by_id("fig1-two-solitons")
+    j = np.arange(40, dtype=float)
+    t21 = j / 2.1
+    assert cl.evaluate_claim(claim, _fig1(t21, 1.0 + j / 1.9)).status == "pass"
+    r = cl.evaluate_claim(claim, _fig1(t21, 1.0 + t21))  # a constant delay: the same speed
+    assert r.status == "fail"
+    assert cl.evaluate_claim(claim, _fig1(t21, 1.0 + j / 2.2)).status == "fail"  # a shrinking delay
+    assert cl.evaluate_claim(claim, _fig1(t21, t21 + j * 1e-3)).status == "fail"  # the same pulse at contact 0
+    short = np.where(j < 15, 1.0 + j / 1.9, np.nan)  # 15 shared contacts < 2 fit windows
+    r = cl.evaluate_claim(claim, _fig1(t21, short))
+    assert r.status == "fail" and "shared contacts" in r.measurement.note
+
+
+def _fig2(c: np.ndarray, u: float = 1e-6, ratio: float = 0.02) -> cl.Evidence:
+    k = c.shape[0]
+    ds = xr.Dataset(
+        {"c0_prime": (("strikers", "generation"), c),
+         "c0_prime_uncertainty": (("strikers", "generation"), np.where(np.isfinite(c), u, np.nan)),
+         "settle_to_gap": (("strikers", "generation"), np.where(np.isfinite(c), ratio, np.nan)),
+         "grains": ("strikers", np.full(k, 300))},
+        coords={"strikers": np.arange(1, k + 1), "generation": np.arange(1, k + 1)},
+        attrs={"max_settle_to_gap": ratio, "settle_to_gap_limit": 0.05, "max_abs_settle": 1e-4,
+               "fit_window": 30},
+    )
+    return cl.Evidence({"fig2": ds})
+
+
+def _hierarchy(k: int = 10) -> np.ndarray:
+    """C0'(k, q): leading value rising with k, falling with q; NaN for q > k."""
+    c = np.full((k, k), np.nan)
+    for i in range(k):
+        c[i, : i + 1] = 0.84 + 0.01 * i - 0.02 * np.arange(i + 1)
+    return c
+
+
+def test_fig2_leading_coefficient_grows_with_k() -> None:
+    claim = _claim_by_id("fig2-leading-grows")
+    r = cl.evaluate_claim(claim, _fig2(_hierarchy()))
+    assert r.status == "pass" and r.measurement.unit == "σ"
+    assert r.measurement.value == pytest.approx(0.01 / (np.sqrt(2) * 1e-6))
+    c = _hierarchy()
+    c[6, 0] = c[5, 0]  # k = 7 no larger than k = 6
+    assert cl.evaluate_claim(claim, _fig2(c)).status == "fail"
+    c = _hierarchy()
+    c[6, 0] = c[5, 0] + 2e-6  # larger, but by less than 3 sigma
+    assert cl.evaluate_claim(claim, _fig2(c)).status == "fail"
+    c = _hierarchy()
+    c[3, 0] = np.nan  # a soliton not found fails, never skipped
+    assert cl.evaluate_claim(claim, _fig2(c)).status == "fail"
+    assert cl.evaluate_claim(claim, _fig2(_hierarchy(5))).status == "not evaluated"  # k = 1..5 only
+
+
+def test_fig2_hierarchy_for_every_k() -> None:
+    claim = _claim_by_id("fig2-hierarchy")
+    r = cl.evaluate_claim(claim, _fig2(_hierarchy()))
+    assert r.status == "pass" and "45 consecutive pairs" in r.measurement.note
+    c = _hierarchy()
+    c[8, 5] = c[8, 4] + 1e-3  # (9,6) above (9,5)
+    assert cl.evaluate_claim(claim, _fig2(c)).status == "fail"
+    c = _hierarchy()
+    c[9, 9] = np.nan
+    assert cl.evaluate_claim(claim, _fig2(c)).status == "fail"
+
+
+def test_fig2_settled() -> None:
+    claim = _claim_by_id("fig2-settled")
+    r = cl.evaluate_claim(claim, _fig2(_hierarchy(), ratio=0.0204))
+    assert r.status == "pass" and r.measurement.upper == 0.05
+    assert cl.evaluate_claim(claim, _fig2(_hierarchy(), ratio=0.3)).status == "fail"
 
 
 def _fig3(amplitude: np.ndarray, speed: float, c0p: float) -> xr.Dataset:
