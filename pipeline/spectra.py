@@ -26,9 +26,11 @@ Estimators (each defined in its docstring, tested in ``tests/test_spectra.py``)
   half-windows)^2), reported next to the Rayleigh resolution 1/T;
 * :func:`beat_frequency` -- the beat frequency as the fundamental of the Hilbert envelope of the
   band-passed series, measured with :func:`measure_lines` (independent of the line estimates);
-* :func:`soliton_tracks` / :func:`fit_speed` -- soliton arrival times at each contact from the
-  recorded compression peaks, and the speed from a straight-line fit of arrival time against
-  contact.  (A small helper of its own: ``pipeline.solitons`` was being written at the same time.)
+* :func:`primary_tracks` -- the solitons are those of Figs. 1-5: the primary tracks of
+  :mod:`pipeline.solitons` (``link_tracks``, ``primary_solitons``: the strikers' count of
+  strongest tracks, in generation order), from the recorded compression peaks;
+* :func:`speeds_in_window` -- each soliton's speed from the least-squares line of its arrival
+  times against contact inside the steady window (:func:`pipeline.solitons.fit_speed`);
 * :func:`steady_window` -- the steady part of the run: from the time every soliton has settled
   (its peak compression stays within ``STEADY_TOL`` of its final value) to the time the leading
   soliton reaches contact N-1-``END_MARGIN`` (before the far end is felt).
@@ -67,6 +69,8 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 from scipy.interpolate import CubicSpline
+
+from .solitons import PARAMS, Track, fit_speed, link_tracks, member_peaks, primary_solitons
 
 PAD = 16
 """Zero padding: the FFT length is ``PAD`` times the (power-of-two rounded) series length."""
@@ -362,50 +366,20 @@ def beat_frequency(t: np.ndarray, y: np.ndarray, carrier_band: tuple[float, floa
 # --------------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class Tracks:
-    """Arrival of ``count`` solitons at the contacts: ``contact`` (J,), ``time`` and ``amplitude``
-    (count, J): time (time units) and value (grain diameters) of the compression maximum of
-    soliton i at contact j; soliton 0 is the first generated (leading) one."""
-
-    contact: np.ndarray
-    time: np.ndarray
-    amplitude: np.ndarray
-
-
-def soliton_tracks(peak_contact: np.ndarray, peak_time: np.ndarray, peak_value: np.ndarray,
-                   count: int) -> Tracks:
-    """At each contact the ``count`` largest compression maxima, ordered by time (soliton 1
-    first).  At a contact with fewer maxima (the run ended before the later solitons arrived,
-    or, in the impact zone, the solitons are not yet apart) the earliest solitons get them and
-    the others NaN.  NaN-padded peaks (a combined sweep) are ignored."""
-    ok = np.isfinite(peak_time) & np.isfinite(peak_contact)
-    qc, qt, qv = peak_contact[ok].astype(int), peak_time[ok], peak_value[ok]
-    contacts = np.unique(qc)
-    times = np.full((count, contacts.size), np.nan)
-    amps = np.full((count, contacts.size), np.nan)
-    for k, j in enumerate(contacts):
-        m = np.nonzero(qc == j)[0]
-        top = m[np.argsort(-qv[m])[:count]]
-        top = top[np.argsort(qt[top])]
-        times[: top.size, k] = qt[top]
-        amps[: top.size, k] = qv[top]
-    return Tracks(contacts, times, amps)
-
-
-def fit_speed(contact: np.ndarray, time: np.ndarray) -> tuple[float, float]:
-    """Speed c (grain diameters per time unit) and its standard error from the least-squares
-    line ``time = contact / c + t0`` (the arrival times are what is measured; contact spacing is
-    one diameter)."""
-    if contact.size < 3:
-        raise ValueError("need at least 3 arrivals to fit a speed")
-    A = np.column_stack([contact.astype(float), np.ones(contact.size)])
-    coef = _lsq(A, time)
-    r = time - A @ coef
-    s2 = float(r @ r) / max(contact.size - 2, 1)
-    se_slope = float(np.sqrt(s2 * np.linalg.inv(A.T @ A)[0, 0]))
-    c = 1.0 / coef[0]
-    return float(c), float(se_slope * c * c)
+def primary_tracks(peak_contact: np.ndarray, peak_time: np.ndarray, peak_value: np.ndarray,
+                   count: int) -> list[Track]:
+    """The ``count`` primary solitons of a run, as :mod:`pipeline.solitons` defines them for
+    Figs. 1-5: peaks linked into tracks (:func:`pipeline.solitons.link_tracks` with
+    ``pipeline.solitons.PARAMS``), the ``count`` strongest in generation order
+    (:func:`pipeline.solitons.primary_solitons`), so element 0 is soliton 1, the first generated
+    (leading, fastest) one.  Peaks: contact index, time (time units), compression (grain
+    diameters); NaN padding (a combined sweep) is ignored.  Raises ValueError when fewer than
+    ``count`` tracks are found."""
+    tracks = link_tracks(peak_contact, peak_time, peak_value, PARAMS)
+    prim = primary_solitons(tracks, count)
+    if len(prim) < count:
+        raise ValueError(f"found {len(prim)} soliton track(s), wanted {count}")
+    return prim
 
 
 @dataclass(frozen=True)
@@ -420,40 +394,49 @@ class Window:
     end_contact: int
 
 
-def steady_window(tracks: Tracks, grains: int, tol: float = STEADY_TOL) -> Window:
-    """See the module docstring: the window ends when soliton 1 reaches contact
+def steady_window(tracks: list[Track], grains: int, tol: float = STEADY_TOL) -> Window:
+    """See the module docstring: ``tracks`` are the primary solitons in generation order
+    (:func:`primary_tracks`).  The window ends when soliton 1 reaches contact
     ``grains - 1 - END_MARGIN``; soliton i is steady from the first contact j >= MIN_START_CONTACT
     after which its peak compression stays within ``tol`` (relative) of its value at the last
     contact it reaches before the end; the window starts when the last soliton to settle passes
     its steady contact."""
     end_contact = grains - 1 - END_MARGIN
-    at_end = np.nonzero(tracks.contact == end_contact)[0]
-    if at_end.size == 0:
-        raise ValueError(f"the leading soliton was not recorded at contact {end_contact}; run longer")
-    t_end = float(tracks.time[0, at_end[0]])
+    t_end = tracks[0].time_at(end_contact)
+    if not np.isfinite(t_end):
+        raise ValueError(f"the leading soliton was not tracked to contact {end_contact}; run longer")
     start, start_contact = -np.inf, MIN_START_CONTACT
-    for i in range(tracks.time.shape[0]):
-        reached = np.nonzero((tracks.time[i] <= t_end) & (tracks.contact <= end_contact)
-                             & (tracks.contact >= MIN_START_CONTACT))[0]
+    for i, tr in enumerate(tracks):
+        reached = np.nonzero((tr.time <= t_end) & (tr.contact <= end_contact)
+                             & (tr.contact >= MIN_START_CONTACT))[0]
         if reached.size < 3:
-            raise ValueError(f"soliton {i + 1} barely recorded before t = {t_end:.4g}")
-        amp = tracks.amplitude[i, reached]
+            raise ValueError(f"soliton {i + 1} barely tracked before t = {t_end:.4g}")
+        amp = tr.amplitude[reached]
         off = np.abs(amp - amp[-1]) > tol * amp[-1]
         settled = np.nonzero(off)[0][-1] + 1 if off.any() else 0
         if reached.size - settled < 3:
             raise ValueError(f"soliton {i + 1} is not steady before t = {t_end:.4g}; run a longer chain")
-        t_i = float(tracks.time[i, reached[settled]])
+        t_i = float(tr.time[reached[settled]])
         if t_i > start:
-            start, start_contact = t_i, int(tracks.contact[reached[settled]])
+            start, start_contact = t_i, int(tr.contact[reached[settled]])
     return Window(start, t_end, start_contact, end_contact)
 
 
-def speeds_in_window(tracks: Tracks, window: Window) -> list[tuple[float, float]]:
-    """(speed, standard error) of each soliton from its arrivals inside the window."""
+def _in_window(tr: Track, window: Window) -> np.ndarray:
+    """Mask of the track's arrivals inside the window (time units, ends included)."""
+    return (tr.time >= window.start) & (tr.time <= window.end)
+
+
+def speeds_in_window(tracks: list[Track], window: Window) -> list[tuple[float, float]]:
+    """(speed, standard error) of each soliton (grain diameters per time unit): the
+    least-squares line of arrival time against contact over its arrivals inside the window
+    (:func:`pipeline.solitons.fit_speed`)."""
     out = []
-    for i in range(tracks.time.shape[0]):
-        m = (tracks.time[i] >= window.start) & (tracks.time[i] <= window.end)
-        out.append(fit_speed(tracks.contact[m], tracks.time[i, m]))
+    for i, tr in enumerate(tracks):
+        m = _in_window(tr, window)
+        if m.sum() < 3:
+            raise ValueError(f"soliton {i + 1}: fewer than 3 arrivals in the steady window")
+        out.append(fit_speed(tr.contact[m], tr.time[m]))
     return out
 
 
@@ -565,8 +548,7 @@ def analyse_fig6(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     times is needed; Fig. 6 samples the field ~95 times per KE period)."""
     (raw,) = raws.values()
     t, ke = _series(raw)
-    tracks = soliton_tracks(raw["peak_contact"].values, raw["peak_time"].values,
-                            raw["peak_compression"].values, 1)
+    tracks = primary_tracks(*member_peaks(raw), 1)
     w = steady_window(tracks, _grains(raw))
     (c, c_se), = speeds_in_window(tracks, w)
     m = _in(t, w)
@@ -587,7 +569,8 @@ def analyse_fig6(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     pos = np.maximum(prof, 0.0)
     top2 = np.sort(pos, axis=1)[:, -2:].sum(axis=1) / pos.sum(axis=1)
     top_grains = np.sort(grain[np.argsort(-prof, axis=1)[:, :2]], axis=1)
-    amp_at = tracks.amplitude[0, (tracks.contact >= w.start_contact) & (tracks.contact <= w.end_contact)]
+    lead = tracks[0]
+    amp_at = lead.amplitude[(lead.contact >= w.start_contact) & (lead.contact <= w.end_contact)]
     tw_pp = _travelling_wave_ke_peak_to_peak(raw, float(np.mean(amp_at)))
     ds = xr.Dataset(
         {
@@ -645,8 +628,7 @@ def _fig7_member(raw: xr.Dataset, grains: int) -> dict[str, np.ndarray | float]:
     t_all = raw["energy_time"].values
     ke_all = raw["kinetic_energy"].values
     t, ke = _series(raw)
-    tracks = soliton_tracks(raw["peak_contact"].values, raw["peak_time"].values,
-                            raw["peak_compression"].values, 2)
+    tracks = primary_tracks(*member_peaks(raw), 2)
     w = steady_window(tracks, grains)
     speeds = speeds_in_window(tracks, w)
     m = _in(t, w)
@@ -663,8 +645,7 @@ def _fig7_member(raw: xr.Dataset, grains: int) -> dict[str, np.ndarray | float]:
     df = np.array([ln.uncertainty for ln in lines])
     c = np.array([s for s, _ in speeds])
     dc = np.array([e for _, e in speeds])
-    amp = np.array([np.nanmean(np.where((tracks.time[i] >= w.start) & (tracks.time[i] <= w.end),
-                                        tracks.amplitude[i], np.nan)) for i in range(2)])
+    amp = np.array([float(np.mean(tr.amplitude[_in_window(tr, w)])) for tr in tracks])
     freq, spec = spectrum(t[m], ke[m])
     return {
         "kinetic_energy": ke_all, "ke_envelope_upper": upper, "ke_envelope_lower": lower,

@@ -20,6 +20,7 @@ import json
 import numpy as np
 import pytest
 
+from pipeline import solitons as sol
 from pipeline import spectra as sp
 from pipeline.scene import Scene
 from pipeline.simulate import simulate
@@ -134,7 +135,9 @@ def test_beat_uncertainty_is_honest(seed):
 
 
 # ---------------------------------------------------------------- soliton helpers
-def test_fit_speed_and_tracks_on_synthetic_peaks():
+def test_primary_tracks_window_and_speeds_on_synthetic_peaks():
+    """The solitons are pipeline.solitons' primaries (the weak slow secondary is not one), in
+    generation order; the window starts when the later soliton passes MIN_START_CONTACT."""
     contacts = np.arange(0, 60)
     c1, c2, cs = 2.2, 1.9, 0.8
     rows = [(j, 1.0 + j / c1, 0.35) for j in contacts]
@@ -143,15 +146,20 @@ def test_fit_speed_and_tracks_on_synthetic_peaks():
     rng = np.random.default_rng(3)
     rng.shuffle(rows)
     q, t, v = (np.array(x) for x in zip(*rows))
-    tracks = sp.soliton_tracks(q.astype(float), t, v, 2)
-    assert np.array_equal(tracks.contact, contacts)
-    assert np.isnan(tracks.time[1, :4]).all()  # before the second soliton exists
-    m = tracks.contact >= 10
-    assert sp.fit_speed(tracks.contact[m], tracks.time[0, m])[0] == pytest.approx(c1, rel=1e-12)
-    assert sp.fit_speed(tracks.contact[m], tracks.time[1, m])[0] == pytest.approx(c2, rel=1e-12)
+    tracks = sp.primary_tracks(q.astype(float), t, v, 2)
+    assert np.array_equal(tracks[0].contact, contacts)
+    assert np.array_equal(tracks[1].contact, contacts[4:])  # the second soliton exists from contact 4
+    expected = sol.primary_solitons(sol.link_tracks(q, t, v, sol.PARAMS), 2)
+    assert all(np.array_equal(a.time, b.time) for a, b in zip(tracks, expected))
     w = sp.steady_window(tracks, grains=60)
     assert w.end_contact == 60 - 1 - sp.END_MARGIN
+    assert w.end == pytest.approx(1.0 + w.end_contact / c1)
     assert w.start == pytest.approx(2.0 + sp.MIN_START_CONTACT / c2)
+    (s1, e1), (s2, e2) = sp.speeds_in_window(tracks, w)
+    assert s1 == pytest.approx(c1, rel=1e-12) and s2 == pytest.approx(c2, rel=1e-12)
+    assert e1 < 1e-9 and e2 < 1e-9
+    with pytest.raises(ValueError, match="soliton track"):
+        sp.primary_tracks(q.astype(float), t, v, 4)
 
 
 # ---------------------------------------------------------------- real runs
