@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
 
 from . import provenance
-from .claims import Claim, ClaimResult, Measurement, evaluate_claims, figure_png
+from .claims import Claim, ClaimResult, Measurement, below_upper, evaluate_claims, exceeds_lower, figure_png
 
 REPORT_NAME = "replication_report.md"
 PAPER = "Multisoliton propagation in a linear granular chain, Phys. Rev. E 67, 066607 (2003)"
@@ -90,9 +90,10 @@ def expected_text(claim: Claim, m: Measurement | None) -> str:
     return shown if shown is not None else "—"
 
 
-def deviation_text(m: Measurement | None) -> str:
+def deviation_text(m: Measurement | None, check: Callable[[Measurement], bool] | None = None) -> str:
     """What the check compared: ``|measured − expected| ≤ tolerance`` (``d ≤ tol``), or the
-    accepted interval of the value (``≥ lo``, ``≤ hi``, ``in [lo, hi]``)."""
+    accepted interval of the value (``≥ lo``, ``≤ hi``, ``in [lo, hi]``; ``> lo`` and ``< hi``
+    for the strict checks ``exceeds_lower`` and ``below_upper``)."""
     if m is None:
         return "—"
     if m.expected is not None and m.tolerance is not None:
@@ -104,9 +105,9 @@ def deviation_text(m: Measurement | None) -> str:
     if m.lower is not None and m.upper is not None:
         return f"value in [{number(m.lower, 3)}, {number(m.upper, 3)}]"
     if m.lower is not None:
-        return f"value ≥ {number(m.lower, 3)}"
+        return f"value {'>' if check is exceeds_lower else '≥'} {number(m.lower, 3)}"
     if m.upper is not None:
-        return f"value ≤ {number(m.upper, 3)}"
+        return f"value {'<' if check is below_upper else '≤'} {number(m.upper, 3)}"
     return "—"
 
 
@@ -124,7 +125,7 @@ def summary_table(results: Sequence[ClaimResult]) -> list[str]:
                     r.claim.figure,
                     expected_text(r.claim, m),
                     measured,
-                    deviation_text(m),
+                    deviation_text(m, r.claim.check),
                     f"**{STATUS_TEXT[r.status]}**",
                 )
             )
@@ -146,7 +147,7 @@ def claim_section(r: ClaimResult, out_dir: Path, paths) -> list[str]:
     if m is not None:
         lines.append(f"- **Measured:** {value_with_uncertainty(m)}")
         lines.append(f"- **Expected:** {expected_text(c, m)}")
-        lines.append(f"- **Checked:** {deviation_text(m)}")
+        lines.append(f"- **Checked:** {deviation_text(m, c.check)}")
     lines.append(f"- **Tolerance:** {' '.join(c.tolerance_text.split())}")
     png = figure_png(paths, c.figure) if c.figure != "all" else None
     fig = (
@@ -177,7 +178,7 @@ def finding_lines(r: ClaimResult) -> list[str]:
     text = f"- **Our finding ({outcome}):** {' '.join(f.text.split())}"
     if fm is not None:
         text += (f"; measured {value_with_uncertainty(fm)}, expected {number(fm.expected, 6)}, "
-                 f"{deviation_text(fm)} ({' '.join(f.tolerance_text.split())})")
+                 f"{deviation_text(fm, f.check)} ({' '.join(f.tolerance_text.split())})")
     return [text]
 
 
