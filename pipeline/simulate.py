@@ -35,6 +35,12 @@ the guard accepts does not end in NaN.  At the limit the energy drift is bounded
 ~1e-2, verlet and rkn4 ~1e-3, bm4 ~1e-5): accuracy is the business of the energy tolerance."""
 
 
+ENERGY_WATCH_EVERY = 32
+"""The loop measures the total energy every this many steps (one pass over the bodies, about a
+fifth of a force evaluation spread over 32 steps: ~1 % of a one-evaluation step), so the drift
+stored with every run does not depend on what the scene records."""
+
+
 class SimulationError(RuntimeError):
     """A run that cannot go on, with what went wrong and what to do."""
 
@@ -157,9 +163,9 @@ def simulate(scene: Scene, progress: bool = False) -> xr.Dataset:
 
 
 def _energy_drift(rec: Recording, ds: xr.Dataset) -> float:
-    """Largest relative deviation of the total energy: at every chunk end and, when the scene
-    records the energy series, at every sample of it (chunk ends alone can miss the peaks of an
-    oscillating error such as velocity Verlet's)."""
+    """Largest relative deviation of the total energy: every ``ENERGY_WATCH_EVERY`` steps and at
+    every chunk end (fixed-step runs; the reference: at its samples and segment ends) and, when
+    the scene records the energy series, at every sample of it."""
     drift = rec.energy_drift
     if "total_energy" in ds and ds["total_energy"].size:
         e = ds["total_energy"].values
@@ -211,6 +217,7 @@ def _run_fixed_step(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float
     drift = 0.0
     step = 0
     seen = 0  # peaks already looked at for the front
+    e_watch = np.array([e0, 0.0])  # E0 and the largest |E - E0| the loop has seen
     bar = tqdm(total=target, desc=scene.name, unit="step", unit_scale=True, disable=not progress,
                mininterval=0.5, leave=False)
     try:
@@ -220,14 +227,13 @@ def _run_fixed_step(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float
                            bodies.mass, bodies.n, integ.coef_a, integ.coef_b,
                            plan.peak_internal, plan.peak_threshold, prev_d, prev_r, pk_c, pk_t, pk_v,
                            pk_n, stride, first, last, p0g, p1g, base, energy, kind, idx, out,
-                           -1 if arrived else front_q)
+                           -1 if arrived else front_q, ENERGY_WATCH_EVERY, e_watch)
             step += done
             bar.update(done)
             if pk_n[0] + n_obs > pk_t.shape[0]:  # no room for another step's peaks: grow
                 pk_c, pk_t, pk_v = (np.concatenate([a, np.zeros_like(a)]) for a in (pk_c, pk_t, pk_v))
             _check_finite(scene, y, step, dt, bodies)
-            e = ch.total_energy(y, bodies)
-            drift = max(drift, abs(e - e0) / e0)
+            drift = max(drift, abs(ch.total_energy(y, bodies) - e0) / e0, e_watch[1] / e0)
             if not arrived:
                 hit = pk_t[seen: pk_n[0]][pk_c[seen: pk_n[0]] == front_q]
                 seen = int(pk_n[0])

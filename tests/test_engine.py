@@ -115,7 +115,7 @@ def run_kernel(name: str, bodies: ch.Bodies, dt: float, nsteps: int, record: Rec
     pk_n = np.zeros(1, np.int64)
     done = advance(integ.code, y, np.zeros((3, m)), 0, nsteps, dt, bodies.gap, bodies.P, 1.0 / bodies.mass,
                    bodies.mass, bodies.n, integ.coef_a, integ.coef_b, pk, plan.peak_threshold, prev_d, prev_r,
-                   pk_c, pk_t, pk_v, pk_n, stride, first, last, p0g, p1g, base, energy, kind, idx, out, -1)
+                   pk_c, pk_t, pk_v, pk_n, stride, first, last, p0g, p1g, base, energy, kind, idx, out, -1, 0, np.zeros(2))
     assert done == nsteps
     k = int(pk_n[0])
     return y, plan, (pk_c[:k], pk_t[:k], pk_v[:k])

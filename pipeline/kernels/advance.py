@@ -5,7 +5,7 @@ from numba import njit
 
 from .bm4 import bm4_step
 from .gear4 import gear4_step
-from .observe import observe_peaks, sample_groups
+from .observe import observe_peaks, sample_groups, watch_energy
 from .rkn4 import rkn4_step
 from .verlet import verlet_step
 
@@ -21,13 +21,15 @@ def advance(method: int, y: np.ndarray, work: np.ndarray, step0: int, nsteps: in
             pk_c: np.ndarray, pk_t: np.ndarray, pk_v: np.ndarray, pk_n: np.ndarray,
             g_stride: np.ndarray, g_first: np.ndarray, g_last: np.ndarray, g_p0: np.ndarray,
             g_p1: np.ndarray, g_base: np.ndarray, g_energy: np.ndarray, prb_kind: np.ndarray,
-            prb_idx: np.ndarray, out: np.ndarray, watch: int) -> int:
+            prb_idx: np.ndarray, out: np.ndarray, watch: int, e_every: int,
+            e_watch: np.ndarray) -> int:
     """Take up to ``nsteps`` steps from global step ``step0``; returns the steps taken.  Fewer
     when the peak buffer has no room for one more step (the caller grows it and goes on) or,
     with ``watch`` >= 0, right after the step that completed the first peak at observed
     contact ``watch`` (the caller's front stop; it then sets ``watch`` to -1).
 
     ``coef_a``/``coef_b``: the Gear corrector (gear4) or the drift/kick coefficients (bm4).
+    Every ``e_every`` global steps (0: never) the energy deviation is kept in ``e_watch``.
     Time at global step s is s * dt.
     """
     n_obs = pk_b.shape[0]
@@ -45,6 +47,8 @@ def advance(method: int, y: np.ndarray, work: np.ndarray, step0: int, nsteps: in
         else:
             bm4_step(y, dt, gap, P, inv_mass, n, coef_a, coef_b)
         step = step0 + s + 1
+        if e_every > 0 and step % e_every == 0:
+            watch_energy(y, gap, P, mass, n, e_watch)
         if n_obs > 0:
             before = pk_n[0]
             observe_peaks(y, step * dt, dt, gap, pk_b, pk_thr, pk_prev_d, pk_prev_r,

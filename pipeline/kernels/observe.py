@@ -6,6 +6,10 @@ from + to -; its time and value are refined with the cubic Hermite interpolant t
 (d, r) at both ends of the step, whose error is O(dt^4) in value (so arrival times are good far
 below dt).  Only maxima above ``threshold`` (absolute overlap) are kept.
 
+Energy watch.  Every ``e_every`` steps the loop measures the total energy and keeps the largest
+deviation from its initial value, so every run's drift is measured at a fine, fixed cadence
+whether or not the scene records the energy series.
+
 Probes.  A *group* of probes is sampled every ``stride`` steps from global step ``first`` to
 ``last`` (inclusive) into ``out[base + row * width + column]``.  An energy group writes four
 columns (kinetic, potential, total energy, momentum) computed in one pass over the bodies.
@@ -74,6 +78,32 @@ def observe_peaks(y: np.ndarray, t_end: float, dt: float, gap: np.ndarray, pk_b:
 
 
 @njit(cache=True)
+def energies(y: np.ndarray, gap: np.ndarray, P: np.ndarray, mass: np.ndarray,
+             n: float) -> tuple[float, float, float]:
+    """(kinetic energy, potential energy, momentum) of the state ``y``, in one pass each."""
+    ke, pe, mom = 0.0, 0.0, 0.0
+    m = y.shape[1]
+    for i in range(m):
+        ke += 0.5 * mass[i] * y[1, i] * y[1, i]
+        mom += mass[i] * y[1, i]
+    for b in range(m - 1):
+        d = y[0, b] - y[0, b + 1] - gap[b]
+        if d > 0.0:
+            pe += contact_force(d, P[b], n) * d / (n + 1.0)
+    return ke, pe, mom
+
+
+@njit(cache=True)
+def watch_energy(y: np.ndarray, gap: np.ndarray, P: np.ndarray, mass: np.ndarray, n: float,
+                 e_watch: np.ndarray) -> None:
+    """Keep in ``e_watch[1]`` the largest |E - E0| seen so far, with E0 = ``e_watch[0]``."""
+    ke, pe, _ = energies(y, gap, P, mass, n)
+    dev = abs(ke + pe - e_watch[0])
+    if dev > e_watch[1]:
+        e_watch[1] = dev
+
+
+@njit(cache=True)
 def sample_groups(step: int, y: np.ndarray, gap: np.ndarray, P: np.ndarray, mass: np.ndarray,
                   n: float, g_stride: np.ndarray, g_first: np.ndarray, g_last: np.ndarray,
                   g_p0: np.ndarray, g_p1: np.ndarray, g_base: np.ndarray, g_energy: np.ndarray,
@@ -84,15 +114,7 @@ def sample_groups(step: int, y: np.ndarray, gap: np.ndarray, P: np.ndarray, mass
             continue
         row = (step - g_first[g]) // g_stride[g]
         if g_energy[g]:
-            ke, pe, mom = 0.0, 0.0, 0.0
-            m = y.shape[1]
-            for i in range(m):
-                ke += 0.5 * mass[i] * y[1, i] * y[1, i]
-                mom += mass[i] * y[1, i]
-            for b in range(m - 1):
-                d = y[0, b] - y[0, b + 1] - gap[b]
-                if d > 0.0:
-                    pe += contact_force(d, P[b], n) * d / (n + 1.0)
+            ke, pe, mom = energies(y, gap, P, mass, n)
             o = g_base[g] + row * 4
             out[o] = ke
             out[o + 1] = pe
