@@ -25,13 +25,13 @@ from pathlib import Path
 from pipeline import stages, sweep
 from pipeline.scenario import Member, Scenario, load_scenario, load_scenario_text
 
+# Both extend figures/paper.yaml: P, m, n, v0 and the default method are written once.
 FIG5_LIKE = """\
+extends: paper.yaml
 title: "bench: Fig. 5-like gap sweep"
 defaults:
   chain: {grains: 300}
-  strikers: {count: 2, velocity: 1.0}
-  law: {P: 10.0, n: 1.5}
-  method: {integrator: bm4, dt_natural: 0.02}
+  strikers: {count: 2}
   stop: {front_contact: 290, after: 0.0, time: 1000}
   record:
     peaks: {contacts: chain, threshold: 1.0e-3}
@@ -44,11 +44,11 @@ scenes:
 
 
 PAPER_METHOD = """\
+extends: paper.yaml
 title: "bench: gap sweep with the paper's method (gear4, dt = 1e-4)"
 defaults:
   chain: {grains: 100}
-  strikers: {count: 2, velocity: 1.0}
-  law: {P: 10.0, n: 1.5}
+  strikers: {count: 2}
   method: {integrator: gear4, dt: 1.0e-4}
   stop: {front_contact: 90, after: 0.0, time: 1000}
   record:
@@ -65,8 +65,8 @@ def load(arg: str | None, paper_method: bool = False) -> Scenario:
     if arg is not None:
         return load_scenario(arg)
     if paper_method:
-        return load_scenario_text(PAPER_METHOD, file="bench_paper_method.yaml")
-    return load_scenario_text(FIG5_LIKE, file="bench_fig5_like.yaml")
+        return load_scenario_text(PAPER_METHOD, file="bench_paper_method.yaml", base_dir=stages.FIGURES)
+    return load_scenario_text(FIG5_LIKE, file="bench_fig5_like.yaml", base_dir=stages.FIGURES)
 
 
 def members_of(sc: Scenario) -> list[Member]:

@@ -131,6 +131,13 @@ def total_energy(y: np.ndarray, bodies: Bodies) -> float | np.ndarray:
     return kinetic_energy(y[1], bodies) + potential_energy(y[0], bodies)
 
 
+def relative_drift(energy: np.ndarray) -> float:
+    """max |E(t) - E(0)| / |E(0)| of an energy series (NaN padding dropped; NaN if empty)."""
+    e = np.asarray(energy, float)
+    e = e[np.isfinite(e)]
+    return float(np.max(np.abs(e - e[0])) / abs(e[0])) if e.size else float("nan")
+
+
 def c0_prime(speed: float, law: Law, grain_mass: float, v0: float) -> float:
     """C0'(n) of Eq. (5): c / ((P/m)^(1/(n+1)) v0^((n-1)/(n+1)))."""
     n = law.n

@@ -60,6 +60,8 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from .solitons import fit_speed
+
 EPS_FLOOR = 1e-13
 """Smallest relative speed error assumed: the rounding level of a speed fitted to arrival times
 integrated over a few thousand steps (sqrt(steps) * 2.2e-16 ~ 1e-14, with margin)."""
@@ -157,15 +159,6 @@ def step_error(speed: float, speed_half_step: float) -> float:
 # ------------------------------------------------------------------------------- speeds
 
 
-@dataclass(frozen=True)
-class SpeedFit:
-    """Speed of the leading soliton (grain diameters per time unit) from its arrival times."""
-
-    speed: float
-    speed_se: float
-    contacts: int
-
-
 def leading_arrivals(peak_contact: np.ndarray, peak_time: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(contacts, times): every contact that has a recorded peak and the time of its FIRST peak
     (the leading soliton's arrival), contacts ascending.  NaN padding (ragged sweeps) is
@@ -180,13 +173,6 @@ def leading_arrivals(peak_contact: np.ndarray, peak_time: np.ndarray) -> tuple[n
     return pc[first], pt[first]
 
 
-def fit_speed(contacts: np.ndarray, times: np.ndarray) -> SpeedFit:
-    """Speed from arrival times: OLS ``t_j = t0 + j / c``; ``se(c) = se(1/c) c^2``."""
-    line = fit_line(np.asarray(contacts, float), np.asarray(times, float))
-    c = 1.0 / line.slope
-    return SpeedFit(c, line.slope_se * c * c, line.points)
-
-
 def member_speeds(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
     """Leading-soliton speed and its fit standard error for every member of a combined sweep
     dataset (dims ``member`` x ``peak``); NaN where a member has fewer than 3 arrivals."""
@@ -197,8 +183,7 @@ def member_speeds(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
     for i in range(pc.shape[0]):
         j, t = leading_arrivals(pc[i], pt[i])
         if j.size >= 3:
-            f = fit_speed(j, t)
-            c[i], se[i] = f.speed, f.speed_se
+            c[i], se[i] = fit_speed(j, t)
     return c, se
 
 

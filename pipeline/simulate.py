@@ -168,8 +168,7 @@ def _energy_drift(rec: Recording, ds: xr.Dataset) -> float:
     the scene records the energy series, at every sample of it."""
     drift = rec.energy_drift
     if "total_energy" in ds and ds["total_energy"].size:
-        e = ds["total_energy"].values
-        drift = max(drift, float(np.max(np.abs(e - e[0])) / abs(e[0])))
+        drift = max(drift, ch.relative_drift(ds["total_energy"].values))
     return drift
 
 

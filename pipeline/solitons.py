@@ -367,10 +367,14 @@ class SpeedFit:
 
 
 def fit_speed(contacts: np.ndarray, times: np.ndarray) -> tuple[float, float]:
-    """(speed, standard error): t = a + j / c fitted by least squares (grain diameters per time
-    unit).  The slope's standard error s_b gives s_c = s_b c^2."""
+    """(speed, standard error): t = a + j / c fitted by least squares over the finite points
+    (grain diameters per time unit).  The slope's standard error s_b gives s_c = s_b c^2.  NaN
+    with fewer than 3 points or a slope that is not positive (no travelling pulse).  The one speed
+    fit of the project: every analysis calls it."""
     j = np.asarray(contacts, float)
     t = np.asarray(times, float)
+    ok = np.isfinite(j) & np.isfinite(t)
+    j, t = j[ok], t[ok]
     n = j.size
     if n < 3:
         return math.nan, math.nan
@@ -378,6 +382,8 @@ def fit_speed(contacts: np.ndarray, times: np.ndarray) -> tuple[float, float]:
     sxx = float(jm @ jm)
     b = float(jm @ (t - t.mean())) / sxx
     resid = t - t.mean() - b * jm
+    if b <= 0.0:
+        return math.nan, math.nan
     s_b = math.sqrt(float(resid @ resid) / (n - 2) / sxx)
     c = 1.0 / b
     return c, s_b * c * c
@@ -603,6 +609,20 @@ END_MARGIN = 15
 FIG1_WINDOW = 10
 """Fig. 1 (50 grains): contacts in its late fit window."""
 PARAMS = TrackParams()
+
+
+def primary_tracks(peak_contact: np.ndarray, peak_time: np.ndarray, peak_value: np.ndarray,
+                   count: int) -> list[Track]:
+    """The ``count`` primary solitons of a run: peaks linked into tracks (:func:`link_tracks`
+    with :data:`PARAMS`), the ``count`` strongest in generation order (:func:`primary_solitons`),
+    so element 0 is soliton 1, the first generated (leading, fastest) one.  Peaks: contact index, time (time units), compression (grain
+    diameters); NaN padding (a combined sweep) is ignored.  Raises ValueError when fewer than
+    ``count`` tracks are found."""
+    tracks = link_tracks(peak_contact, peak_time, peak_value, PARAMS)
+    prim = primary_solitons(tracks, count)
+    if len(prim) < count:
+        raise ValueError(f"found {len(prim)} soliton track(s), wanted {count}")
+    return prim
 
 
 def _common_attrs(window: int) -> dict[str, object]:

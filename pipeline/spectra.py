@@ -26,7 +26,7 @@ Estimators (each defined in its docstring, tested in ``tests/test_spectra.py``)
   half-windows)^2), reported next to the Rayleigh resolution 1/T;
 * :func:`beat_frequency` -- the beat frequency as the fundamental of the Hilbert envelope of the
   band-passed series, measured with :func:`measure_lines` (independent of the line estimates);
-* :func:`primary_tracks` -- the solitons are those of Figs. 1-5: the primary tracks of
+* :func:`pipeline.solitons.primary_tracks` -- the solitons are those of Figs. 1-5: the primary tracks of
   :mod:`pipeline.solitons` (``link_tracks``, ``primary_solitons``: the strikers' count of
   strongest tracks, in generation order), from the recorded compression peaks;
 * :func:`speeds_in_window` -- each soliton's speed from the least-squares line of its arrival
@@ -70,7 +70,7 @@ import numpy as np
 import xarray as xr
 from scipy.interpolate import CubicSpline
 
-from .solitons import PARAMS, Track, fit_speed, link_tracks, member_peaks, primary_solitons
+from .solitons import Track, fit_speed, member_peaks, primary_tracks
 
 PAD = 16
 """Zero padding: the FFT length is ``PAD`` times the (power-of-two rounded) series length."""
@@ -366,22 +366,6 @@ def beat_frequency(t: np.ndarray, y: np.ndarray, carrier_band: tuple[float, floa
 # --------------------------------------------------------------------------------------------
 
 
-def primary_tracks(peak_contact: np.ndarray, peak_time: np.ndarray, peak_value: np.ndarray,
-                   count: int) -> list[Track]:
-    """The ``count`` primary solitons of a run, as :mod:`pipeline.solitons` defines them for
-    Figs. 1-5: peaks linked into tracks (:func:`pipeline.solitons.link_tracks` with
-    ``pipeline.solitons.PARAMS``), the ``count`` strongest in generation order
-    (:func:`pipeline.solitons.primary_solitons`), so element 0 is soliton 1, the first generated
-    (leading, fastest) one.  Peaks: contact index, time (time units), compression (grain
-    diameters); NaN padding (a combined sweep) is ignored.  Raises ValueError when fewer than
-    ``count`` tracks are found."""
-    tracks = link_tracks(peak_contact, peak_time, peak_value, PARAMS)
-    prim = primary_solitons(tracks, count)
-    if len(prim) < count:
-        raise ValueError(f"found {len(prim)} soliton track(s), wanted {count}")
-    return prim
-
-
 @dataclass(frozen=True)
 class Window:
     """The steady part of a run: ``start``/``end`` (time units), ``start_contact`` (where the
@@ -396,7 +380,7 @@ class Window:
 
 def steady_window(tracks: list[Track], grains: int, tol: float = STEADY_TOL) -> Window:
     """See the module docstring: ``tracks`` are the primary solitons in generation order
-    (:func:`primary_tracks`).  The window ends when soliton 1 reaches contact
+    (:func:`pipeline.solitons.primary_tracks`).  The window ends when soliton 1 reaches contact
     ``grains - 1 - END_MARGIN``; soliton i is steady from the first contact j >= MIN_START_CONTACT
     after which its peak compression stays within ``tol`` (relative) of its value at the last
     contact it reaches before the end; the window starts when the last soliton to settle passes

@@ -46,8 +46,9 @@ import xarray as xr
 from . import chain as ch
 from .scene import Scene
 from .simulate import SimulationError, check_step, resolve_dt, safe_dt, simulate
+from .solitons import fit_speed
 from .travelling_wave import speed_at_amplitude
-from .work_precision import fit_speed, soliton_arrivals
+from .work_precision import soliton_arrivals
 
 DT_NATURAL = 0.02
 """Step of the cases, in natural time units (the paper.yaml default when written; every check
@@ -134,7 +135,7 @@ def soliton_speeds(ds: xr.Dataset, count: int = 1, rel: float = 0.2) -> tuple[np
     last = contact == contacts[-1]
     big = rel * float(np.max(v[last]))
     arr = soliton_arrivals(contact, t, v, contacts, big, count)
-    speeds = np.array([fit_speed(contacts, arr[q]) for q in range(count)])
+    speeds = np.array([fit_speed(contacts, arr[q])[0] for q in range(count)])
     keep = last & (v > big)
     amps = v[keep][np.argsort(t[keep])][:count]
     return speeds, np.pad(amps, (0, count - amps.size), constant_values=np.nan)

@@ -79,9 +79,10 @@ import re
 import numpy as np
 import xarray as xr
 
-from .chain import c0_prime
+from .chain import c0_prime, relative_drift
 from .scene import Law, Scene
 from .simulate import simulate
+from .solitons import fit_speed
 
 TOLERANCES: dict[str, float] = {
     "state": 1e-3,
@@ -161,16 +162,6 @@ def soliton_arrivals(contact: np.ndarray, time: np.ndarray, value: np.ndarray, c
     return out
 
 
-def fit_speed(contacts: np.ndarray, times: np.ndarray) -> float:
-    """Speed (grain diameters per time unit) from a least-squares line t = t0 + j / c through the
-    arrival times ``times`` at ``contacts``; NaN with fewer than 3 finite points."""
-    ok = np.isfinite(times)
-    if ok.sum() < 3:
-        return math.nan
-    slope = np.polyfit(contacts[ok].astype(float), times[ok], 1)[0]
-    return 1.0 / slope if slope > 0 else math.nan
-
-
 # -------------------------------------------------------------------------------- one run
 
 
@@ -185,10 +176,8 @@ def run_observables(ds: xr.Dataset, contacts: np.ndarray, law: dict, grain_mass:
     arrival time of soliton 1 at the last contact of ``contacts``."""
     arrivals = soliton_arrivals(*_peaks(ds), contacts, SOLITON_MIN_FRACTION * overlap)
     lawm = Law(P=law["P"], n=law["n"])
-    c0 = np.array([c0_prime(fit_speed(contacts, arrivals[q]), lawm, grain_mass, v0) for q in range(SOLITONS)])
-    e = np.asarray(ds["total_energy"].values, float)
-    e = e[np.isfinite(e)]
-    drift = float(np.max(np.abs(e - e[0])) / abs(e[0])) if e.size else math.nan
+    c0 = np.array([c0_prime(fit_speed(contacts, arrivals[q])[0], lawm, grain_mass, v0) for q in range(SOLITONS)])
+    drift = relative_drift(ds["total_energy"].values)
     return {
         "u": np.asarray(ds["final_displacement"].values, float),
         "v": np.asarray(ds["final_velocity"].values, float),
@@ -210,13 +199,6 @@ def _errors(run: dict, ref: dict, overlap: float, v0: float) -> dict[str, float]
         "c0": float(np.max(c0)) if np.all(np.isfinite(c0)) else math.nan,
         "arrival": abs(run["arrival"] - ref["arrival"]) / ref["arrival"],
     }
-
-
-def series_drift(energy: np.ndarray) -> float:
-    """max |E(t) - E(0)| / E(0) of an energy series (NaN padding dropped; NaN if empty)."""
-    e = np.asarray(energy, float)
-    e = e[np.isfinite(e)]
-    return float(np.max(np.abs(e - e[0])) / abs(e[0])) if e.size else math.nan
 
 
 def case_label(group: str, scene: dict, end_time: float) -> str:
@@ -255,7 +237,7 @@ def long_drifts(raws: dict[str, xr.Dataset], labels: list[str]) -> tuple[list[st
         for j, lab in enumerate(str(x) for x in lg["setting"].values):
             if lab not in where:
                 raise ValueError(f"{name}[{lab}] is not a setting of study")
-            drift[k, where[lab]] = max(series_drift(lg["total_energy"].isel(member=j).values),
+            drift[k, where[lab]] = max(relative_drift(lg["total_energy"].isel(member=j).values),
                                        float(lg["run_energy_rel_drift"].values[j]))
     return cases, drift
 
@@ -276,7 +258,7 @@ def figures_setting(raws: dict[str, xr.Dataset], labels: list[str], integ: np.nd
     method = (f"{name} rtol={scene['method']['rtol']:g}" if name == "dop853" else
               f"{name} dt_natural={float(ds.attrs['dt_natural']):.6g}" if scene["method"].get("dt_natural")
               else f"{name} dt={step:g}")
-    drift = max(series_drift(ds["total_energy"].values), float(ds.attrs["energy_rel_drift"]))
+    drift = max(relative_drift(ds["total_energy"].values), float(ds.attrs["energy_rel_drift"]))
     what = case_label(FIGURES_GROUP, scene, float(ds.attrs["end_time"]))
     named = [c for c in cases if c.endswith(": " + what)]
     return {"figures_method": method, "figures_integrator": name,

@@ -59,17 +59,6 @@ def test_power_law_standard_error_is_correct_on_noisy_synthetic_data():
     assert coverage == pytest.approx(0.95, abs=0.015)
 
 
-def test_fit_speed_recovers_speed_and_its_standard_error():
-    rng = np.random.default_rng(7)
-    j = np.arange(15, 31)
-    c_true, s = 2.1112, 1e-4
-    fits = [ex.fit_speed(j, 3.0 + j / c_true + s * rng.standard_normal(j.size)) for _ in range(2000)]
-    c = np.array([f.speed for f in fits])
-    se = np.array([f.speed_se for f in fits])
-    assert c.mean() == pytest.approx(c_true, rel=1e-6)
-    assert np.std(c, ddof=1) == pytest.approx(math.sqrt(np.mean(se**2)), rel=0.06)
-
-
 def test_leading_arrivals_takes_the_first_peak_of_each_contact_and_ignores_padding():
     contact = np.array([16, 15, 15, 16, np.nan, 17], dtype=float)
     time = np.array([9.0, 2.0, 1.0, 1.5, np.nan, 2.0])

@@ -255,3 +255,26 @@ def test_real_run_fig4_analysis(two_strikers: xr.Dataset) -> None:
     assert 15 <= float(out["detachment_contact"][0]) <= 30
     assert int(out["first_resolved_contact"][0]) > float(out["generation_contact"][0])
     assert list(out["soliton"].values) == ["21", "22", "secondary"]
+
+
+def test_fit_speed_is_the_inverse_slope_and_skips_what_is_not_a_line() -> None:
+    """The project's one speed fit (also used by the exponent, spectra and work-precision
+    analyses): exact on a line, NaN padding dropped, NaN below 3 points or for a non-positive
+    slope."""
+    j = np.arange(30, 71, 4)
+    assert so.fit_speed(j, 3.0 + j / 2.2)[0] == pytest.approx(2.2, rel=1e-12)
+    t = 3.0 + j / 2.2
+    t[[1, 4]] = np.nan
+    assert so.fit_speed(j, t)[0] == pytest.approx(2.2, rel=1e-12)
+    assert np.isnan(so.fit_speed(j[:2], j[:2] / 2.0)[0])
+    assert np.isnan(so.fit_speed(j, 5.0 - j / 2.2)[0])
+
+
+def test_fit_speed_recovers_speed_and_its_standard_error() -> None:
+    rng = np.random.default_rng(7)
+    j = np.arange(15, 31)
+    c_true, s = 2.1112, 1e-4
+    fits = np.array([so.fit_speed(j, 3.0 + j / c_true + s * rng.standard_normal(j.size)) for _ in range(2000)])
+    c, se = fits[:, 0], fits[:, 1]
+    assert c.mean() == pytest.approx(c_true, rel=1e-6)
+    assert np.std(c, ddof=1) == pytest.approx(math.sqrt(np.mean(se**2)), rel=0.06)

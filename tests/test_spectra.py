@@ -146,7 +146,7 @@ def test_primary_tracks_window_and_speeds_on_synthetic_peaks():
     rng = np.random.default_rng(3)
     rng.shuffle(rows)
     q, t, v = (np.array(x) for x in zip(*rows))
-    tracks = sp.primary_tracks(q.astype(float), t, v, 2)
+    tracks = sol.primary_tracks(q.astype(float), t, v, 2)
     assert np.array_equal(tracks[0].contact, contacts)
     assert np.array_equal(tracks[1].contact, contacts[4:])  # the second soliton exists from contact 4
     expected = sol.primary_solitons(sol.link_tracks(q, t, v, sol.PARAMS), 2)
@@ -159,7 +159,7 @@ def test_primary_tracks_window_and_speeds_on_synthetic_peaks():
     assert s1 == pytest.approx(c1, rel=1e-12) and s2 == pytest.approx(c2, rel=1e-12)
     assert e1 < 1e-9 and e2 < 1e-9
     with pytest.raises(ValueError, match="soliton track"):
-        sp.primary_tracks(q.astype(float), t, v, 4)
+        sol.primary_tracks(q.astype(float), t, v, 4)
 
 
 # ---------------------------------------------------------------- real runs

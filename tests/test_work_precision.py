@@ -29,12 +29,6 @@ def test_soliton_arrivals_take_the_first_big_peaks_in_time_order() -> None:
     assert np.isnan(arr[:, 2]).all()
 
 
-def test_fit_speed_is_the_inverse_slope() -> None:
-    j = np.arange(30, 71, 4)
-    assert wp.fit_speed(j, 3.0 + j / 2.2) == pytest.approx(2.2, rel=1e-12)
-    assert np.isnan(wp.fit_speed(j[:2], j[:2] / 2.0))
-
-
 def test_theil_sen_ignores_one_outlier() -> None:
     x = np.arange(1.0, 11.0)
     y = 0.5 + 2.0 * x
