@@ -84,6 +84,14 @@ def code_version(repo_root: Path) -> dict:
     return {"commit": commit, "dirty": dirty}
 
 
+@functools.lru_cache(maxsize=8)
+def code_version_at_start(repo_root: Path) -> tuple[tuple[str, object], ...]:
+    """:func:`code_version` taken once per process (per folder): the code a process runs is the
+    code it imported, so the first look is the right record, and it saves a ``git status``
+    (~20 ms) for every dataset written."""
+    return tuple(code_version(Path(repo_root)).items())
+
+
 @functools.lru_cache(maxsize=1)
 def _package_versions() -> tuple[tuple[str, str], ...]:
     return tuple(_find_versions().items())

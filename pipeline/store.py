@@ -156,7 +156,7 @@ def cf_attrs(title: str, **extra: Any) -> dict[str, Any]:
 def provenance_attrs(scene_json: dict, repo_root: Path, **extra: Any) -> dict[str, Any]:
     """Provenance attributes: ``scene_json`` (canonical JSON), ``code_commit``, ``code_dirty``
     (0/1), ``packages`` (JSON) and ``extra`` (integrator, dt, wall_time_s, energy_rel_error...)."""
-    version = provenance.code_version(repo_root)
+    version = dict(provenance.code_version_at_start(Path(repo_root)))
     attrs: dict[str, Any] = {
         "scene_json": canonical_json(scene_json),
         "code_commit": version["commit"],
