@@ -30,11 +30,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import numpy as np
 from numba import njit
 
-from pipeline import chain as ch
-from pipeline.integrators import INTEGRATORS
-from pipeline.kernels.forces import accelerations
-from pipeline.scene import Chain, Method, Peaks, Record, Scene, Span, Stop, Tolerance
-from pipeline.simulate import safe_dt, simulate
+from pipeline.engine import chain as ch
+from pipeline.engine.integrators import INTEGRATORS
+from pipeline.engine.kernels.forces import accelerations
+from pipeline.engine.simulate import safe_dt, simulate
+from pipeline.scenes.model import Chain, Method, Peaks, Record, Scene, Span, Stop, Tolerance
 
 GRAINS = 200
 T_END = 100.0

@@ -22,8 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from pipeline import stages, sweep
-from pipeline.scenario import Member, Scenario, load_scenario, load_scenario_text
+from pipeline.scenes.loading import Member, Scenario, load_scenario, load_scenario_text
+from pipeline.workflow import stages, sweep
 
 # Both extend figures/paper.yaml: P, m, n, v0 and the default method are written once.
 FIG5_LIKE = """\

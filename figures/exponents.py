@@ -1,5 +1,5 @@
 """Drawing of the exponent study (figures/exponents.yaml): drawing only, every number comes from
-the derived dataset of :func:`pipeline.exponents.analyse_exponents`.
+the derived dataset of :func:`pipeline.analysis.exponents.analyse_exponents`.
 
 (a) speed of the leading soliton c vs impact velocity v0, log-log, one series per force exponent
     n, with the fitted power law and its slope in the legend; the paper's method (gear4,
@@ -21,7 +21,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
-from pipeline.plotting import save_figure
+from pipeline.publish.plotting import save_figure
 
 FLOOR = 1e-17
 """Values below this are drawn at it (|exponent error| exactly 0 in double precision)."""

@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
-from pipeline.plotting import save_figure
+from pipeline.publish.plotting import save_figure
 
 HEIGHT = 4.0
 """Height (in contact-index units) of a trace at the largest compression."""

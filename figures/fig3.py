@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
-from pipeline.plotting import save_figure
+from pipeline.publish.plotting import save_figure
 
 STYLES = ["-", "--", "-.", ":"]
 SHOWN = 100

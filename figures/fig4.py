@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
-from pipeline.plotting import save_figure
+from pipeline.publish.plotting import save_figure
 
 ZOOM_CONTACTS = 55
 ZOOM_TIME = 55.0

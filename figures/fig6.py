@@ -1,6 +1,6 @@
 """Fig. 6: (a) kinetic energy while one soliton propagates, inset one steady cycle with its
 extrema a, b, c; (b) grain velocities at a, b, c.  Drawing only: every number comes from the
-derived dataset of ``pipeline.spectra.analyse_fig6``.
+derived dataset of ``pipeline.analysis.spectra.analyse_fig6``.
 
 Units: m = 1, P = 10, grain diameter 2R = 1; time in the resulting unit; grains counted from 0 at
 the struck end (the paper counts from 1, so its grains 21 and 22 are our 20 and 21).
@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
-from pipeline.plotting import TIME_LABEL, save_figure
+from pipeline.publish.plotting import TIME_LABEL, save_figure
 
 ENERGY = "kinetic energy  (m = 1, 2R = 1)"
 COLORS = {"a": "tab:red", "b": "tab:blue", "c": "tab:green"}

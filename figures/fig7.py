@@ -2,7 +2,7 @@
 0.2, 0.3 (rows a-d).  Left: KE against time with the Hilbert envelope of its oscillation in the
 steady window; right: the KE spectrum there, with the two lines and the speeds c1, c2 of the
 solitons (expected at f = c / lambda, lambda = 1 grain diameter).  Drawing only: every number
-comes from the derived dataset of ``pipeline.spectra.analyse_fig7``.
+comes from the derived dataset of ``pipeline.analysis.spectra.analyse_fig7``.
 
 Units: m = 1, P = 10, grain diameter 2R = 1; time in the resulting unit.
 """
@@ -14,7 +14,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import xarray as xr
 
-from pipeline.plotting import TIME_LABEL, save_figure
+from pipeline.publish.plotting import TIME_LABEL, save_figure
 
 ENERGY = "kinetic energy\n(m = 1, 2R = 1)"
 LETTERS = "abcdefgh"

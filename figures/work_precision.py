@@ -1,6 +1,6 @@
 """Work-precision figure: error against run time, one line per integrator, panels (a)-(d).
 
-Drawing only: every number comes from the derived dataset of ``pipeline.work_precision``; the
+Drawing only: every number comes from the derived dataset of ``pipeline.analysis.work_precision``; the
 markdown table beside the figure is that module's ``markdown_table`` of the same dataset.
 """
 
@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
-from pipeline.work_precision import CHECKS, INTEGRATOR_ORDER, case_short, markdown_table, paper_index
+from pipeline.analysis.work_precision import CHECKS, INTEGRATOR_ORDER, case_short, markdown_table, paper_index
 
 STYLE = {
     "gear4": {"color": "#1f77b4", "marker": "s", "label": "gear4 (Gear predictor-corrector, the paper's)"},

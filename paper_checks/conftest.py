@@ -13,8 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from pipeline import stages
-from pipeline.claims import ClaimResult, evaluate_claims
+from pipeline.publish.claims import ClaimResult, evaluate_claims
+from pipeline.workflow import stages
 
 
 def pipeline_paths() -> stages.Paths:

@@ -2,7 +2,7 @@
 
 Each test runs small variants of the figures' scenarios through the whole pipeline (simulate ->
 analyse -> claims) into a temporary data folder, with the model broken by a monkeypatch, and
-evaluates the relevant claims of ``pipeline.claims.CLAIMS`` on them.  The variants are scenario
+evaluates the relevant claims of ``pipeline.publish.claims.CLAIMS`` on them.  The variants are scenario
 files written into the temporary folder under the figures' stems (``fig3.yaml``,
 ``exponents.yaml``), so the figures' own analyses and the claims' own measures are used; they
 ``extends`` the real ``figures/paper.yaml``:
@@ -37,7 +37,7 @@ What each breakage does (measured, with these variants):
 - a step of 0.18 A/v0 for bm4 (the guard allows up to ~0.183 for one striker): energy drift
   2.3e-5 and the travelling-wave comparison's budget 7e-5 (its measured step error 5.7e-5) >
   1e-6.  The exponents stay exact by design: a step that is a fixed fraction of A/v0 makes every
-  member of a sweep the same dimensionless run (``pipeline.exponents``).
+  member of a sweep the same dimensionless run (``pipeline.analysis.exponents``).
 """
 
 from __future__ import annotations
@@ -47,10 +47,11 @@ from pathlib import Path
 
 import pytest
 
-from pipeline import chain, integrators, stages
-from pipeline.claims import CLAIMS, ClaimResult, evaluate_claims
-from pipeline.scenario import load_scenario
-from pipeline.simulate import resolve_dt, safe_dt
+from pipeline.engine import chain, integrators
+from pipeline.engine.simulate import resolve_dt, safe_dt
+from pipeline.publish.claims import CLAIMS, ClaimResult, evaluate_claims
+from pipeline.scenes.loading import load_scenario
+from pipeline.workflow import stages
 
 PAPER_YAML = stages.FIGURES / "paper.yaml"
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import pytest
 
-from pipeline.claims import CLAIMS, ClaimResult
+from pipeline.publish.claims import CLAIMS, ClaimResult
 
 
 def _detail(r: ClaimResult) -> str:

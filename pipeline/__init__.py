@@ -15,7 +15,7 @@ __version__ = "0.1.0"
 
 
 def _kernel_cache_dir() -> Path:
-    kernels = Path(__file__).parent / "kernels"
+    kernels = Path(__file__).parent / "engine" / "kernels"
     h = hashlib.sha256()
     for f in sorted(kernels.glob("*.py")):
         h.update(f.name.encode() + b"\0" + f.read_bytes())

@@ -1,4 +1,4 @@
-"""Tests of the claim machinery (pipeline.claims) and the report (pipeline.report) for documented
+"""Tests of the claim machinery (pipeline.publish.claims) and the report (pipeline.publish.report) for documented
 disagreements with the paper (``Claim.differs`` / ``Claim.finding``), and of the measures that
 read derived variables, on small hand-made datasets (no simulation)."""
 
@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pipeline import claims as cl
-from pipeline import report as rp
-from pipeline import stages
+from pipeline.publish import claims as cl
+from pipeline.publish import report as rp
+from pipeline.workflow import stages
 
 
 def _measure(offset: float) -> cl.Measure:
@@ -213,9 +213,9 @@ def _exponents(step_error: float) -> xr.Dataset:
 
 
 def _tw_evidence(speed: float, exp_integrator: str = "bm4", step_error: float = 4e-9) -> cl.Evidence:
-    from pipeline.chain import natural_scales
-    from pipeline.scene import Law
-    from pipeline.travelling_wave import speed_at_amplitude
+    from pipeline.analysis.travelling_wave import speed_at_amplitude
+    from pipeline.engine.chain import natural_scales
+    from pipeline.scenes.model import Law
 
     A = 0.2955
     c_tw = speed_at_amplitude(1.5, 10.0, 1.0, A)

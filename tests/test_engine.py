@@ -1,4 +1,4 @@
-"""Tests of the integration engine (pipeline.simulate, pipeline.kernels, pipeline.reference).
+"""Tests of the integration engine (pipeline.engine.simulate, pipeline.engine.kernels, pipeline.engine.reference).
 
 Every bound below is a *measured* value times a margin (about 3), with the measured value in a
 comment next to it (numba 0.68, numpy 2.4, x86-64; the runs are deterministic, so the margin
@@ -30,14 +30,14 @@ import pytest
 from scipy.integrate import quad
 from scipy.special import gamma
 
-from pipeline import chain as ch
-from pipeline import simulate as sim
-from pipeline.integrators import INTEGRATORS
-from pipeline.kernels.advance import advance
-from pipeline.kernels.forces import accelerations
-from pipeline.record import plan_record
-from pipeline.reference import run_dop853
-from pipeline.scene import (
+from pipeline.engine import chain as ch
+from pipeline.engine import simulate as sim
+from pipeline.engine.integrators import INTEGRATORS
+from pipeline.engine.kernels.advance import advance
+from pipeline.engine.kernels.forces import accelerations
+from pipeline.engine.record import plan_record
+from pipeline.engine.reference import run_dop853
+from pipeline.scenes.model import (
     Chain,
     Energy,
     Field_,

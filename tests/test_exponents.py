@@ -1,5 +1,5 @@
-"""Tests of the exponent study (pipeline.exponents), the claims (pipeline.claims) and the
-replication report (pipeline.report).
+"""Tests of the exponent study (pipeline.analysis.exponents), the claims (pipeline.publish.claims) and the
+replication report (pipeline.publish.report).
 
 Units are the project's (m = 1, P = 10, 2R = 1; speeds in grain diameters per time unit).
 """
@@ -15,11 +15,11 @@ import pytest
 import xarray as xr
 from scipy import stats
 
-from pipeline import claims as cl
-from pipeline import exponents as ex
-from pipeline import report as rp
-from pipeline import stages
-from pipeline.scenario import load_scenario_text
+from pipeline.analysis import exponents as ex
+from pipeline.publish import claims as cl
+from pipeline.publish import report as rp
+from pipeline.scenes.loading import load_scenario_text
+from pipeline.workflow import stages
 
 PAPER = Path("/work/shared/paper/multisoliton-granular-chain.txt")
 
@@ -146,7 +146,7 @@ def test_real_sweep_other_laws_and_a_check_that_fails(small_derived: xr.Dataset)
 
 
 def test_speed_coefficient_lies_below_the_all_energy_travelling_wave(small_derived: xr.Dataset):
-    from pipeline.travelling_wave import C0_prime_if_all_energy
+    from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
 
     c0 = float(small_derived.C0_prime.sel(n=1.5))
     assert 0.8 < c0 < C0_prime_if_all_energy(1.5)  # 0.8405 measured vs 0.84104

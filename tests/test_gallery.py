@@ -1,4 +1,4 @@
-"""The figure gallery (pipeline.gallery): the page written from small fake derived datasets.
+"""The figure gallery (pipeline.publish.page): the page written from small fake derived datasets.
 
 The loader is monkeypatched, so nothing is simulated; the scene descriptions are read from the
 real scenario files in figures/.  Fake values carry NaN and -1 sentinels where the real datasets
@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pipeline import gallery, stages
+from pipeline.publish import page as gallery
+from pipeline.workflow import stages
 
 NAN = np.nan
 

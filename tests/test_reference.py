@@ -1,4 +1,4 @@
-"""Tests of the adaptive reference (pipeline.reference.run_dop853): it fills the same recording
+"""Tests of the adaptive reference (pipeline.engine.reference.run_dop853): it fills the same recording
 as the fixed-step engine, agrees with it where the engine is converged, and refuses what it
 cannot do well."""
 
@@ -9,11 +9,11 @@ import math
 import numpy as np
 import pytest
 
-from pipeline import chain as ch
-from pipeline import reference
-from pipeline import simulate as sim
-from pipeline.record import plan_record
-from pipeline.scene import (
+from pipeline.engine import chain as ch
+from pipeline.engine import reference
+from pipeline.engine import simulate as sim
+from pipeline.engine.record import plan_record
+from pipeline.scenes.model import (
     Chain,
     Energy,
     Field_,
@@ -33,7 +33,7 @@ RECORD = Record(
     fields=(Field_(quantity="compression", at=Span(first=-1, last=10), every=0.05),
             Field_(quantity="velocity", at="all", every=0.5, window=(2.0, 6.0)),
             Field_(quantity="displacement", at="all", every=0.25)),  # velocity and displacement
-    # share the "grain" dimension, so they must select the same grains (a limit of pipeline.record)
+    # share the "grain" dimension, so they must select the same grains (a limit of pipeline.engine.record)
     energy=Energy(every=0.1),
     profiles=Profiles(times=(0.0, 3.3, 9.0)),
     final_state=True,

@@ -17,7 +17,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from pipeline.scenario import (
+from pipeline.scenes.loading import (
     MISSING,
     Member,
     Scenario,
@@ -26,7 +26,7 @@ from pipeline.scenario import (
     load_scenario,
     load_scenario_text,
 )
-from pipeline.scene import Scene
+from pipeline.scenes.model import Scene
 
 VALID = """\
 scenes:

@@ -1,4 +1,4 @@
-"""Tests of pipeline.solitons: track linking, speeds and C0' fits, the secondary soliton and its
+"""Tests of pipeline.analysis.solitons: track linking, speeds and C0' fits, the secondary soliton and its
 generation/detachment contacts -- on hand-made peak sets whose answers are known -- and one
 small real run (two touching strikers on 60 grains)."""
 
@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pipeline import solitons as so
-from pipeline.scene import Law, Scene
-from pipeline.simulate import simulate
+from pipeline.analysis import solitons as so
+from pipeline.engine.simulate import simulate
+from pipeline.scenes.model import Law, Scene
 
 # ------------------------------------------------------------------ synthetic peak sets
 

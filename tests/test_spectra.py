@@ -1,4 +1,4 @@
-"""Tests for pipeline.spectra: the frequency, line and beat estimators on synthetic signals with
+"""Tests for pipeline.analysis.spectra: the frequency, line and beat estimators on synthetic signals with
 known answers, and two small real runs (one soliton: f = c / 1 diameter; two solitons: lines at
 c1, c2 and beats at f1 - f2).
 
@@ -20,10 +20,10 @@ import json
 import numpy as np
 import pytest
 
-from pipeline import solitons as sol
-from pipeline import spectra as sp
-from pipeline.scene import Scene
-from pipeline.simulate import simulate
+from pipeline.analysis import solitons as sol
+from pipeline.analysis import spectra as sp
+from pipeline.engine.simulate import simulate
+from pipeline.scenes.model import Scene
 
 DT = 0.01
 
@@ -136,7 +136,7 @@ def test_beat_uncertainty_is_honest(seed):
 
 # ---------------------------------------------------------------- soliton helpers
 def test_primary_tracks_window_and_speeds_on_synthetic_peaks():
-    """The solitons are pipeline.solitons' primaries (the weak slow secondary is not one), in
+    """The solitons are pipeline.analysis.solitons' primaries (the weak slow secondary is not one), in
     generation order; the window starts when the later soliton passes MIN_START_CONTACT."""
     contacts = np.arange(0, 60)
     c1, c2, cs = 2.2, 1.9, 0.8

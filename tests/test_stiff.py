@@ -1,4 +1,4 @@
-"""Stiff and extreme cases (``pipeline.stiff_cases``): each runs with a bounded energy error and the
+"""Stiff and extreme cases (``pipeline.analysis.stiff_cases``): each runs with a bounded energy error and the
 expected scaling, or is refused before it starts with an error naming the cause and a safe step.
 
 The checks are those of the replication report's table (the same functions build both).  Tests
@@ -17,9 +17,9 @@ import time
 import numpy as np
 import pytest
 
-from pipeline import chain as ch
-from pipeline import stiff_cases as sc
-from pipeline.simulate import SimulationError, check_step, resolve_dt, safe_dt, simulate
+from pipeline.analysis import stiff_cases as sc
+from pipeline.engine import chain as ch
+from pipeline.engine.simulate import SimulationError, check_step, resolve_dt, safe_dt, simulate
 
 
 def _run_slow(config: pytest.Config) -> bool:

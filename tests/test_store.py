@@ -1,4 +1,4 @@
-"""Tests of pipeline.store (atomic, self-checking netCDF cache) and pipeline.provenance."""
+"""Tests of pipeline.store.netcdf (atomic, self-checking netCDF cache) and pipeline.store.provenance."""
 
 from __future__ import annotations
 
@@ -15,8 +15,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pipeline import provenance, store
-from pipeline.scene import Scene
+from pipeline.scenes.model import Scene
+from pipeline.store import netcdf as store
+from pipeline.store import provenance
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 MARKER = np.arange(64, dtype="<i8") + 0x0123456789ABCDEF
@@ -341,7 +342,7 @@ def test_bad_file_reads_as_none_and_is_recomputed(
     path = tmp_path / "run.nc"
     store.write_dataset(make_ds(), path)
     corrupt(path)
-    with caplog.at_level(logging.WARNING, logger="pipeline.store"):
+    with caplog.at_level(logging.WARNING, logger="pipeline.store.netcdf"):
         assert store.read_dataset(path) is None
     assert any(str(path) in r.getMessage() for r in caplog.records)
 
@@ -360,7 +361,7 @@ def test_bad_file_reads_as_none_and_is_recomputed(
 
 def test_missing_file_reads_as_none(tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
     path = tmp_path / "nothing.nc"
-    with caplog.at_level(logging.WARNING, logger="pipeline.store"):
+    with caplog.at_level(logging.WARNING, logger="pipeline.store.netcdf"):
         assert store.read_dataset(path) is None
     assert any(str(path) in r.getMessage() and "no such file" in r.getMessage() for r in caplog.records)
 
@@ -539,8 +540,8 @@ def test_code_hash_tracks_source(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 
 
 def test_code_hash_of_project_modules() -> None:
-    h = provenance.code_hash(["pipeline.store", "pipeline.provenance"])
-    assert h == provenance.code_hash(["pipeline.provenance", "pipeline.store"])
+    h = provenance.code_hash(["pipeline.store.netcdf", "pipeline.store.provenance"])
+    assert h == provenance.code_hash(["pipeline.store.provenance", "pipeline.store.netcdf"])
     assert h != provenance.code_hash(["pipeline"])
 
 

@@ -1,4 +1,4 @@
-"""Tests of pipeline.sweep: sweeps on dask.distributed.
+"""Tests of pipeline.workflow.sweep: sweeps on dask.distributed.
 
 * results equal the serial runner's (thread workers, and once with worker processes);
 * a member that raises is reported with its name, coordinates and error while the others land
@@ -25,8 +25,8 @@ import pytest
 import xarray as xr
 from distributed import Client, LocalCluster, get_task_stream
 
-from pipeline import cli, stages, sweep
-from pipeline.scenario import Member, Scenario, load_scenario
+from pipeline.scenes.loading import Member, Scenario, load_scenario
+from pipeline.workflow import cli, stages, sweep
 
 SCENARIO = """\
 title: "sweep test"
@@ -231,7 +231,7 @@ def test_worker_processes_cold_numba_cache(tmp_path, monkeypatch):
         homes = c.run(sweep.numba_cache_dir)
     assert_same_members(serial, dask)
     assert set(map(str, homes.values())) == {str(tmp_path / "numba")}
-    loops = [s["pipeline.kernels.advance.advance"] for s in per_worker.values()]
+    loops = [s["pipeline.engine.kernels.advance.advance"] for s in per_worker.values()]
     assert len(loops) == 2
     assert all(s["overloads"] == 1 and s["hits"] + s["misses"] == 1 for s in loops), loops
     assert sorted(s["misses"] for s in loops) == [0, 1], loops  # one compiled, the other loaded

@@ -1,4 +1,4 @@
-"""Tests for pipeline.travelling_wave: the exact (non time-stepping) solitary-wave reference.
+"""Tests for pipeline.analysis.travelling_wave: the exact (non time-stepping) solitary-wave reference.
 
 What the speed is compared against
 ----------------------------------
@@ -27,7 +27,7 @@ import math
 import numpy as np
 import pytest
 
-from pipeline import travelling_wave as tw
+from pipeline.analysis import travelling_wave as tw
 
 HERTZ = 1.5
 NS = (1.5, 2.0, 2.5, 3.0)

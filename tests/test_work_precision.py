@@ -1,4 +1,4 @@
-"""The work-precision study (``pipeline.work_precision``): its helpers, the choice of the cheapest
+"""The work-precision study (``pipeline.analysis.work_precision``): its helpers, the choice of the cheapest
 setting and of the recommendation, the long energy cases against the figures they stand for, the
 figures' own step against every member of Figs. 2, 5 and 7 (a few seconds), and the analysis end
 to end on a five-setting study (a few seconds)."""
@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pipeline import stages
-from pipeline import work_precision as wp
-from pipeline.scenario import load_scenario
-from pipeline.scene import Scene
-from pipeline.simulate import simulate
+from pipeline.analysis import work_precision as wp
+from pipeline.engine.simulate import simulate
+from pipeline.scenes.loading import load_scenario
+from pipeline.scenes.model import Scene
+from pipeline.workflow import stages
 
 FIGURES = Path(__file__).resolve().parent.parent / "figures"
 

@@ -1,0 +1,975 @@
+"""Soliton tracks, speeds, C0' and the secondary soliton: raw peaks -> derived data (Figs. 1-5).
+
+Units and indices are the project's (``pipeline.scenes.model``): time in the paper's unit (m = 1,
+P = 10, 2R = 1), lengths in grain diameters, speeds in grain diameters per time unit; contact j
+lies between grain j-1 and grain j, contact 0 is the impact point (striker 1 against grain 0).
+
+Definitions (each function's docstring repeats the one it implements)
+--------------------------------------------------------------------
+peak
+    A local maximum in time of the compression (overlap) of one contact, as recorded by
+    ``record.peaks`` (time and value Hermite-refined): ``peak_contact``, ``peak_time``,
+    ``peak_compression``.
+track
+    A travelling compression pulse: one peak per contact on consecutive contacts j0 .. j1,
+    with arrival times that increase from contact to contact by a step 0 < s <= ``max_step``,
+    each step within ``step_tolerance`` (relative) of the step before it, and each amplitude
+    within a factor ``amplitude_ratio`` of the one before it.  Tracks are grown greedily from
+    the strongest unused peak, forward and backward, and no peak belongs to two tracks
+    (:func:`link_tracks`).
+strength
+    The median peak amplitude of a track.
+primary solitons
+    The k strongest tracks of a k-striker run, ordered by generation, i.e. by arrival order at
+    a contact all of them reach (the faster, earlier generated one arrives first): primary q of
+    k strikers is labelled "kq" as in the paper's Fig. 3 (:func:`primary_solitons`).
+secondary soliton
+    (two or more strikers) the strongest non-primary track that emerges from the tail of the
+    last primary: its first resolved peak lies at most ``max_lag`` time units behind the last
+    primary at the same contact, it is slower than that primary, and its straight-line
+    extrapolation back in (contact, time) meets the last primary's track inside the chain
+    (:func:`find_secondary`).
+speed at a contact
+    ``c_j = 2 / (t_{j+1} - t_{j-1})``: one over the mean arrival-time step around contact j
+    (central difference; NaN at a track's two ends) (:func:`track_speed`).
+asymptotic speed, C0'
+    Least-squares slope of contact against arrival time over the late window, the last
+    ``window`` contacts of the track (``fit_end`` contacts short of its end); its uncertainty
+    ``sqrt(stderr^2 + settle^2)`` combines the fit's standard error with ``settle``, the change
+    of the fitted speed from the adjacent earlier window of the same length (late minus earlier:
+    negative while the soliton is still slowing down).  C0' = c / ((P/m)^(1/(n+1))
+    v0^((n-1)/(n+1))) (``pipeline.engine.chain.c0_prime``) (:func:`asymptotic_speed`).
+generation contact (secondary)
+    Where the straight line fitted to the first ``generation_fit`` resolved peaks of the
+    secondary soliton meets the straight line fitted to the last primary over the same contacts
+    (fractional contact): the point it branches off the primary's track in the (contact, time)
+    plane (:func:`generation_contact`).
+first resolved contact (secondary)
+    The first contact at which the secondary soliton is a separate local maximum.
+end of the transient (``settled_contact``)
+    The first contact from which on a soliton's speed stays within ``SETTLE_TOLERANCE``
+    (0.1 %) of its asymptotic speed (:func:`settled_contact`).
+speed maximum (``speed_max_contact``)
+    For a soliton whose speed overshoots its asymptotic value by more than 0.1 %, the contact of
+    its largest speed, where it starts to slow down; -1 without overshoot.
+detachment contact (secondary)
+    The first contact at which the compression trough between the last primary and the
+    secondary soliton, divided by the secondary's peak amplitude, falls below
+    ``DETACH_FRACTION`` (0.1: a 90 % deep valley, the two pulses separated; log-linear
+    interpolation between contacts gives the fractional value).  It needs a compression field
+    covering both pulses (:func:`detachment_contact`).
+
+Chains and stops are chosen in the figure files so that no soliton used for a speed has felt
+the free far end: the runs stop while the fastest front is still >= 10 contacts short of it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import xarray as xr
+
+from pipeline.engine.chain import c0_prime
+from pipeline.scenes.model import Chain, Law, Strikers
+
+# --------------------------------------------------------------------------------------------
+# Tracks
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class TrackParams:
+    """Rules that link peaks at successive contacts into a track (see module docstring).
+
+    ``max_step``: largest arrival-time step between consecutive contacts (time units; a pulse
+    slower than 1/max_step grain diameters per time unit is not tracked).  ``step_tolerance``:
+    largest relative change of the step from one link to the next.  ``amplitude_ratio``: largest
+    factor by which the peak amplitude may change from one contact to the next.
+    ``min_length``: tracks on fewer contacts are dropped."""
+
+    max_step: float = 3.0
+    step_tolerance: float = 0.25
+    amplitude_ratio: float = 1.5
+    min_length: int = 6
+
+
+@dataclass(frozen=True)
+class Track:
+    """One pulse: ``contact`` consecutive indices, ``time`` arrival times of its peak (time
+    units), ``amplitude`` peak compressions (grain diameters)."""
+
+    contact: np.ndarray
+    time: np.ndarray
+    amplitude: np.ndarray
+
+    @property
+    def first(self) -> int:
+        return int(self.contact[0])
+
+    @property
+    def last(self) -> int:
+        return int(self.contact[-1])
+
+    @property
+    def strength(self) -> float:
+        """Median peak amplitude (grain diameters)."""
+        return float(np.median(self.amplitude))
+
+    def __len__(self) -> int:
+        return int(self.contact.size)
+
+    def time_at(self, contact: int) -> float:
+        """Arrival time at ``contact`` (NaN off the track)."""
+        i = contact - self.first
+        return float(self.time[i]) if 0 <= i < len(self) else math.nan
+
+    def amplitude_at(self, contact: int) -> float:
+        """Peak amplitude at ``contact`` (NaN off the track)."""
+        i = contact - self.first
+        return float(self.amplitude[i]) if 0 <= i < len(self) else math.nan
+
+
+def _by_contact(contact: np.ndarray, time: np.ndarray, amplitude: np.ndarray) -> dict[int, np.ndarray]:
+    """Peak indices per contact, each list sorted by time."""
+    out: dict[int, np.ndarray] = {}
+    order = np.lexsort((time, contact))
+    c_sorted = contact[order]
+    bounds = np.flatnonzero(np.diff(c_sorted)) + 1
+    for chunk in np.split(order, bounds):
+        if chunk.size:
+            out[int(contact[chunk[0]])] = chunk
+    return out
+
+
+def _next_peak(cands: np.ndarray, used: np.ndarray, t_now: float, a_now: float, step_prev: float | None,
+               direction: int, time: np.ndarray, amplitude: np.ndarray, p: TrackParams) -> int | None:
+    """The peak among ``cands`` that continues a track now at (t_now, a_now), or None.
+
+    ``direction`` +1 looks at the next contact (later arrival), -1 at the previous one (earlier
+    arrival).  With a previous step the candidate whose step is closest to it wins; without one
+    (the first link) the nearest in time wins."""
+    best, best_cost = None, math.inf
+    log_r = math.log(p.amplitude_ratio)
+    for i in cands:
+        if used[i]:
+            continue
+        step = (time[i] - t_now) * direction
+        if not 0.0 < step <= p.max_step:
+            continue
+        if abs(math.log(amplitude[i] / a_now)) > log_r:
+            continue
+        if step_prev is not None:
+            if abs(step - step_prev) > p.step_tolerance * step_prev:
+                continue
+            cost = abs(step - step_prev) / step_prev
+        else:
+            cost = step
+        if cost < best_cost:
+            best, best_cost = int(i), cost
+    return best
+
+
+def _grow(seed: int, direction: int, groups: dict[int, np.ndarray], used: np.ndarray, contact: np.ndarray,
+          time: np.ndarray, amplitude: np.ndarray, p: TrackParams) -> list[int]:
+    """Peaks that continue the track from ``seed`` in one direction (seed excluded)."""
+    out: list[int] = []
+    cur, step_prev = seed, None
+    while True:
+        cands = groups.get(int(contact[cur]) + direction)
+        if cands is None:
+            return out
+        nxt = _next_peak(cands, used, time[cur], amplitude[cur], step_prev, direction, time, amplitude, p)
+        if nxt is None:
+            return out
+        step_prev = (time[nxt] - time[cur]) * direction
+        used[nxt] = True
+        out.append(nxt)
+        cur = nxt
+
+
+def link_tracks(contact: np.ndarray, time: np.ndarray, amplitude: np.ndarray,
+                params: TrackParams = TrackParams()) -> list[Track]:
+    """Link peaks into tracks, strongest first (see the module docstring, "track").
+
+    ``contact``, ``time``, ``amplitude``: one entry per peak (NaN padding is ignored).  The
+    strongest unused peak seeds a track, which grows forward (contact j+1, later) and backward
+    (contact j-1, earlier) one contact at a time while a peak satisfies the step and amplitude
+    rules; its peaks are then used up.  Returns tracks of at least ``min_length`` contacts,
+    sorted by decreasing strength (median amplitude)."""
+    contact = np.asarray(contact)
+    time = np.asarray(time, dtype=float)
+    amplitude = np.asarray(amplitude, dtype=float)
+    ok = np.isfinite(time) & np.isfinite(amplitude) & (amplitude > 0)
+    if contact.dtype.kind == "f":
+        ok &= np.isfinite(contact)
+    contact, time, amplitude = contact[ok].astype(np.int64), time[ok], amplitude[ok]
+    groups = _by_contact(contact, time, amplitude)
+    used = np.zeros(contact.size, dtype=bool)
+    tracks: list[Track] = []
+    for seed in np.argsort(-amplitude, kind="stable"):
+        if used[seed]:
+            continue
+        used[seed] = True
+        fwd = _grow(seed, +1, groups, used, contact, time, amplitude, params)
+        bwd = _grow(seed, -1, groups, used, contact, time, amplitude, params)
+        idx = np.array(bwd[::-1] + [int(seed)] + fwd, dtype=np.int64)
+        if idx.size >= params.min_length:
+            tracks.append(Track(contact[idx], time[idx], amplitude[idx]))
+    tracks.sort(key=lambda tr: -tr.strength)
+    return tracks
+
+
+def track_speed(track: Track) -> np.ndarray:
+    """Speed at each contact of the track, ``c_j = 2 / (t_{j+1} - t_{j-1})`` (grain diameters
+    per time unit; central difference, NaN at the two ends)."""
+    c = np.full(len(track), np.nan)
+    if len(track) >= 3:
+        c[1:-1] = 2.0 / (track.time[2:] - track.time[:-2])
+    return c
+
+
+# --------------------------------------------------------------------------------------------
+# Primary and secondary solitons
+# --------------------------------------------------------------------------------------------
+
+
+def generation_order(tracks: list[Track]) -> list[Track]:
+    """Tracks ordered by generation: by arrival time at the latest first-contact among them (a
+    contact all of them reach when they overlap), else by arrival time extrapolated there."""
+    if len(tracks) < 2:
+        return list(tracks)
+    ref = max(tr.first for tr in tracks)
+
+    def arrival(tr: Track) -> float:
+        t = tr.time_at(ref)
+        if math.isfinite(t):
+            return t
+        b, a = np.polyfit(tr.contact[-min(len(tr), 10):], tr.time[-min(len(tr), 10):], 1)
+        return float(a + b * ref)
+
+    return sorted(tracks, key=arrival)
+
+
+def primary_solitons(tracks: list[Track], k: int) -> list[Track]:
+    """The k strongest tracks (by median amplitude), in generation order (arrival order)."""
+    strongest = sorted(tracks, key=lambda tr: -tr.strength)[:k]
+    return generation_order(strongest)
+
+
+def _line(contacts: np.ndarray, times: np.ndarray) -> tuple[float, float]:
+    """(intercept, slope) of t = a + b j by least squares."""
+    b, a = np.polyfit(np.asarray(contacts, float), np.asarray(times, float), 1)
+    return float(a), float(b)
+
+
+def generation_contact(secondary: Track, primary: Track, fit: int = 5) -> float:
+    """Where the secondary soliton branches off ``primary`` (fractional contact).
+
+    Straight lines t = a + b j are fitted to the first ``fit`` peaks of the secondary track and
+    to the primary's peaks on the same contacts (or its nearest ``fit`` contacts); the contact
+    where the two lines cross is returned (NaN if they do not cross ahead of the secondary's
+    first resolved contact)."""
+    n = min(fit, len(secondary))
+    js = secondary.contact[:n]
+    a_s, b_s = _line(js, secondary.time[:n])
+    on = np.isin(primary.contact, js)
+    if on.sum() < 2:
+        near = np.argsort(np.abs(primary.contact - js.mean()))[:n]
+        on = np.zeros(len(primary), bool)
+        on[near] = True
+    a_p, b_p = _line(primary.contact[on], primary.time[on])
+    if b_s <= b_p:
+        return math.nan
+    j = (a_p - a_s) / (b_s - b_p)
+    return float(j) if j <= secondary.first else math.nan
+
+
+def find_secondary(tracks: list[Track], primaries: list[Track], max_lag: float = 6.0,
+                   fit: int = 5) -> Track | None:
+    """The secondary soliton (see module docstring), or None.
+
+    Among tracks that are not primaries: its first peak lies 0 < t - t_last_primary <= max_lag
+    (time units) behind the last primary at the same contact, it is slower there than that
+    primary (larger arrival-time step), and :func:`generation_contact` lies inside the chain
+    (>= 0).  The strongest (median amplitude) such track is returned."""
+    if not primaries:
+        return None
+    last = primaries[-1]
+    ids = {id(p) for p in primaries}
+    best: Track | None = None
+    for tr in tracks:
+        if id(tr) in ids:
+            continue
+        lag = tr.time[0] - last.time_at(tr.first)
+        if not (0.0 < lag <= max_lag):
+            continue
+        g = generation_contact(tr, last, fit)
+        if not (math.isfinite(g) and g >= 0.0):
+            continue
+        if best is None or tr.strength > best.strength:
+            best = tr
+    return best
+
+
+def trough_ratio(field: xr.DataArray, lead: Track, trail: Track) -> tuple[np.ndarray, np.ndarray]:
+    """(contacts, ratio): at each contact of ``trail`` inside the field, the smallest
+    compression between the two arrival times (lead's, trail's) divided by the trail's peak
+    amplitude.  ``field`` is a compression field on (compression_time, contact)."""
+    times = field["compression_time"].values
+    have = {int(c) for c in field["contact"].values}
+    js, ratios = [], []
+    for j, t_trail, a_trail in zip(trail.contact, trail.time, trail.amplitude):
+        t_lead = lead.time_at(int(j))
+        if int(j) not in have or not math.isfinite(t_lead):
+            continue
+        inside = (times > t_lead) & (times < t_trail)
+        if inside.sum() < 1 or t_trail > times[-1]:
+            continue
+        x = field.sel(contact=int(j)).values[inside]
+        js.append(int(j))
+        ratios.append(float(np.nanmin(x)) / float(a_trail))
+    return np.array(js, dtype=np.int64), np.array(ratios)
+
+
+def detachment_contact(contacts: np.ndarray, ratio: np.ndarray, fraction: float = 0.1) -> float:
+    """First contact at which the trough ratio falls below ``fraction`` (fractional, by
+    log-linear interpolation from the contact before; NaN if it never does)."""
+    below = np.flatnonzero(ratio < fraction)
+    if below.size == 0:
+        return math.nan
+    i = int(below[0])
+    if i == 0 or ratio[i - 1] <= 0 or ratio[i] <= 0 or contacts[i] - contacts[i - 1] != 1:
+        return float(contacts[i])
+    l0, l1, lf = math.log(ratio[i - 1]), math.log(ratio[i]), math.log(fraction)
+    return float(contacts[i - 1] + (l0 - lf) / (l0 - l1))
+
+
+# --------------------------------------------------------------------------------------------
+# Speeds
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SpeedFit:
+    """A late-window speed (grain diameters per time unit): ``speed`` on contacts
+    ``first..last``, its least-squares ``stderr``, ``settle`` = speed minus the speed of the
+    adjacent earlier window, and ``uncertainty`` = sqrt(stderr^2 + settle^2)."""
+
+    speed: float
+    stderr: float
+    settle: float
+    uncertainty: float
+    first: int
+    last: int
+
+
+def fit_speed(contacts: np.ndarray, times: np.ndarray) -> tuple[float, float]:
+    """(speed, standard error): t = a + j / c fitted by least squares over the finite points
+    (grain diameters per time unit).  The slope's standard error s_b gives s_c = s_b c^2.  NaN
+    with fewer than 3 points or a slope that is not positive (no travelling pulse).  The one speed
+    fit of the project: every analysis calls it."""
+    j = np.asarray(contacts, float)
+    t = np.asarray(times, float)
+    ok = np.isfinite(j) & np.isfinite(t)
+    j, t = j[ok], t[ok]
+    n = j.size
+    if n < 3:
+        return math.nan, math.nan
+    jm = j - j.mean()
+    sxx = float(jm @ jm)
+    b = float(jm @ (t - t.mean())) / sxx
+    resid = t - t.mean() - b * jm
+    if b <= 0.0:
+        return math.nan, math.nan
+    s_b = math.sqrt(float(resid @ resid) / (n - 2) / sxx)
+    c = 1.0 / b
+    return c, s_b * c * c
+
+
+def asymptotic_speed(track: Track, window: int, fit_end: int = 0) -> SpeedFit:
+    """Speed over the late window: the last ``window`` contacts of the track, stopping
+    ``fit_end`` contacts short of its end, with the settle term from the ``window`` contacts
+    before it (see :class:`SpeedFit`).  NaN when the track is shorter than two windows."""
+    end = len(track) - fit_end
+    if end < 2 * window or window < 3:
+        return SpeedFit(math.nan, math.nan, math.nan, math.nan, -1, -1)
+    late = slice(end - window, end)
+    early = slice(end - 2 * window, end - window)
+    c, se = fit_speed(track.contact[late], track.time[late])
+    c0, _ = fit_speed(track.contact[early], track.time[early])
+    settle = c - c0
+    return SpeedFit(c, se, settle, math.hypot(se, settle), int(track.contact[late][0]),
+                    int(track.contact[late][-1]))
+
+
+def settled_contact(track: Track, speed: float, tolerance: float = 1e-3, last: int | None = None) -> int:
+    """End of the transient: the first contact from which on the speed at every contact of the
+    track (up to ``last``, default its end) stays within ``tolerance`` (relative) of ``speed``.
+    -1 when it never does."""
+    c = track_speed(track)
+    keep = np.isfinite(c)
+    if last is not None:
+        keep &= track.contact <= last
+    js, cs = track.contact[keep], c[keep]
+    if js.size == 0 or not math.isfinite(speed):
+        return -1
+    off = np.flatnonzero(np.abs(cs / speed - 1.0) > tolerance)
+    if off.size == 0:
+        return int(js[0])
+    if off[-1] + 1 >= js.size:
+        return -1
+    return int(js[off[-1] + 1])
+
+
+def speed_max_contact(track: Track, speed: float, tolerance: float = 1e-3, last: int | None = None) -> int:
+    """Where a soliton that first speeds up starts to slow down: the contact of the largest
+    speed on the track (up to ``last``) if it overshoots the asymptotic ``speed`` by more than
+    ``tolerance`` (relative); -1 for a soliton that approaches its speed without overshoot."""
+    c = track_speed(track)
+    if last is not None:
+        c = np.where(track.contact <= last, c, np.nan)
+    if not np.isfinite(c).any() or not math.isfinite(speed):
+        return -1
+    i = int(np.nanargmax(c))
+    return int(track.contact[i]) if c[i] > speed * (1.0 + tolerance) else -1
+
+
+def truncated(track: Track, last: int) -> Track:
+    """The part of ``track`` on contacts <= ``last``."""
+    keep = track.contact <= last
+    return Track(track.contact[keep], track.time[keep], track.amplitude[keep])
+
+
+# --------------------------------------------------------------------------------------------
+# Physics of a raw dataset
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Physics:
+    """What C0' needs from a run's scene: the contact law, the grain mass m and the striker
+    velocity v0, and the chain length and striker count."""
+
+    law: Law
+    grain_mass: float
+    v0: float
+    grains: int
+    strikers: int
+
+    def c0_prime(self, speed: float) -> float:
+        """C0' = c / ((P/m)^(1/(n+1)) v0^((n-1)/(n+1))) (``pipeline.engine.chain.c0_prime``)."""
+        return c0_prime(speed, self.law, self.grain_mass, self.v0)
+
+
+def physics_of(ds: xr.Dataset, member: int | None = None) -> Physics:
+    """Physics of a raw dataset (its ``scene_json`` attribute) or of one member of a combined
+    sweep (its ``run_scene_json`` variable)."""
+    if member is None:
+        text = ds.attrs["scene_json"]
+    else:
+        text = str(ds["run_scene_json"].values[member])
+    scene = json.loads(text)
+    chain = Chain(**scene["chain"])
+    strikers = Strikers(**{k: v for k, v in scene["strikers"].items() if k != "gaps"})
+    return Physics(Law(**scene["law"]), chain.mass, strikers.velocity, chain.grains, strikers.count)
+
+
+def member_peaks(ds: xr.Dataset, member: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(contact, time, amplitude) of the recorded peaks of a run (or of one sweep member),
+    NaN padding removed."""
+    sel = ds if member is None else ds.isel(member=member)
+    c = sel["peak_contact"].values
+    t = sel["peak_time"].values
+    a = sel["peak_compression"].values
+    ok = np.isfinite(t) & np.isfinite(a) & np.isfinite(c.astype(float))
+    return c[ok].astype(np.int64), t[ok], a[ok]
+
+
+# --------------------------------------------------------------------------------------------
+# Derived-dataset building blocks
+# --------------------------------------------------------------------------------------------
+
+DEFINITIONS = {
+    "track_definition": (
+        "one peak of compression per contact on consecutive contacts; arrival-time step 0 < s <= "
+        "max_step, each step within step_tolerance (relative) of the previous one, amplitude within a "
+        "factor amplitude_ratio of the previous one; grown greedily from the strongest unused peak"),
+    "primary_definition": "the k strongest tracks (median amplitude) of a k-striker run, ordered by arrival",
+    "speed_definition": "c_j = 2 / (t_{j+1} - t_{j-1}) in grain diameters per time unit (central difference)",
+    "c0_prime_definition": (
+        "C0' = c / ((P/m)^(1/(n+1)) v0^((n-1)/(n+1))), c the least-squares slope of contact vs arrival "
+        "time over the late window (the last fit_window contacts of the track); uncertainty = "
+        "sqrt(stderr^2 + settle^2), settle = c(late window) - c(adjacent earlier window)"),
+    "transient_definition": (
+        "settled_contact: first contact from which the speed stays within settle_tolerance (relative) of "
+        "the asymptotic speed"),
+}
+
+
+def track_arrays(tracks: list[Track], contacts: np.ndarray) -> dict[str, np.ndarray]:
+    """(soliton, contact) arrays of arrival time, peak amplitude and speed (NaN off-track)."""
+    shape = (len(tracks), contacts.size)
+    out = {name: np.full(shape, np.nan) for name in ("arrival_time", "peak_amplitude", "speed")}
+    pos = {int(j): i for i, j in enumerate(contacts)}
+    for s, tr in enumerate(tracks):
+        speed = track_speed(tr)
+        for i, j in enumerate(tr.contact):
+            col = pos.get(int(j))
+            if col is None:
+                continue
+            out["arrival_time"][s, col] = tr.time[i]
+            out["peak_amplitude"][s, col] = tr.amplitude[i]
+            out["speed"][s, col] = speed[i]
+    return out
+
+
+TRACK_ATTRS = {
+    "arrival_time": {"units": "time units", "long_name": "arrival time of the soliton's compression maximum"},
+    "peak_amplitude": {"units": "grain diameters", "long_name": "maximum compression of the soliton at the contact"},
+    "speed": {"units": "grain diameters per time unit",
+              "long_name": "soliton speed at the contact, 2 / (t_{j+1} - t_{j-1})"},
+}
+
+SPEED_ATTRS = {
+    "asymptotic_speed": {"units": "grain diameters per time unit", "long_name": "late-window soliton speed"},
+    "c0_prime": {"units": "1", "long_name": "C0'(n) of Eq. (5) from the late-window speed"},
+    "c0_prime_uncertainty": {"units": "1", "long_name": "sqrt(stderr^2 + settle^2) of C0'"},
+    "c0_prime_stderr": {"units": "1", "long_name": "least-squares standard error of C0'"},
+    "c0_prime_settle": {"units": "1",
+                        "long_name": "C0' of the late window minus C0' of the adjacent earlier window"},
+    "fit_first_contact": {"units": "1", "long_name": "first contact of the late fit window"},
+    "fit_last_contact": {"units": "1", "long_name": "last contact of the late fit window"},
+    "settled_contact": {"units": "1",
+                        "long_name": "first contact from which the speed stays within settle_tolerance of "
+                                     "the asymptotic speed (end of the transient)"},
+    "speed_max_contact": {"units": "1", "long_name": (
+        "contact of the soliton's largest speed when it overshoots the asymptotic speed by more than "
+        "settle_tolerance (where it starts to slow down); -1: no overshoot")},
+}
+
+
+@dataclass
+class SpeedTable:
+    """Per-soliton late-window results, filled by :func:`measure`."""
+
+    values: dict[str, list[float]] = field(default_factory=lambda: {k: [] for k in SPEED_ATTRS})
+
+    def add(self, tr: Track | None, phys: Physics, window: int, fit_end: int, settle_tolerance: float) -> None:
+        v = self.values
+        if tr is None:
+            for k in v:
+                v[k].append(math.nan if not k.endswith("contact") else -1)
+            return
+        f = asymptotic_speed(tr, window, fit_end)
+        scale = phys.c0_prime(1.0)
+        v["asymptotic_speed"].append(f.speed)
+        v["c0_prime"].append(f.speed * scale)
+        v["c0_prime_uncertainty"].append(f.uncertainty * scale)
+        v["c0_prime_stderr"].append(f.stderr * scale)
+        v["c0_prime_settle"].append(f.settle * scale)
+        v["fit_first_contact"].append(f.first)
+        v["fit_last_contact"].append(f.last)
+        v["settled_contact"].append(settled_contact(tr, f.speed, settle_tolerance, f.last))
+        v["speed_max_contact"].append(speed_max_contact(tr, f.speed, settle_tolerance, f.last))
+
+    def arrays(self, shape: tuple[int, ...] | None = None) -> dict[str, np.ndarray]:
+        out = {}
+        for k, vals in self.values.items():
+            a = np.array(vals, dtype=np.int32 if k.endswith("contact") else float)
+            out[k] = a.reshape(shape) if shape is not None else a
+        return out
+
+
+# --------------------------------------------------------------------------------------------
+# The figures' analyses
+# --------------------------------------------------------------------------------------------
+
+FIT_WINDOW = 30
+"""Contacts in the late fit window (and in the adjacent window of the settle term)."""
+SETTLE_TOLERANCE = 1e-3
+"""Relative speed tolerance that ends a transient (``settled_contact``)."""
+SETTLE_TO_GAP_LIMIT = 0.05
+"""A speed counts as settled when |settle| is below this fraction of the C0' gap to the
+neighbouring hierarchy level(s)."""
+GENERATION_FIT = 5
+"""Peaks of the secondary soliton (from its first resolved one) in its generation-line fit."""
+DETACH_FRACTION = 0.1
+"""Trough-to-peak ratio below which the secondary soliton counts as detached."""
+DETACH_FRACTIONS = (0.5, 0.25, 0.1, 0.05)
+"""Other fractions reported for the detachment's sensitivity (Fig. 4)."""
+MAX_LAG = 6.0
+"""Largest delay (time units) of the secondary's first peak behind the last primary."""
+REACH_TOLERANCE = 1e-3
+"""Fig. 5: a soliton has reached the single-ball value when |C0'/C0'_11 - 1| <= this."""
+END_MARGIN = 15
+"""Fig. 4: contacts this close to the chain's far end are left out of speed fits (end effects)."""
+FIG1_WINDOW = 10
+"""Fig. 1 (50 grains): contacts in its late fit window."""
+PARAMS = TrackParams()
+
+
+def primary_tracks(peak_contact: np.ndarray, peak_time: np.ndarray, peak_value: np.ndarray,
+                   count: int) -> list[Track]:
+    """The ``count`` primary solitons of a run: peaks linked into tracks (:func:`link_tracks`
+    with :data:`PARAMS`), the ``count`` strongest in generation order (:func:`primary_solitons`),
+    so element 0 is soliton 1, the first generated (leading, fastest) one.  Peaks: contact index, time (time units), compression (grain
+    diameters); NaN padding (a combined sweep) is ignored.  Raises ValueError when fewer than
+    ``count`` tracks are found."""
+    tracks = link_tracks(peak_contact, peak_time, peak_value, PARAMS)
+    prim = primary_solitons(tracks, count)
+    if len(prim) < count:
+        raise ValueError(f"found {len(prim)} soliton track(s), wanted {count}")
+    return prim
+
+
+def _common_attrs(window: int) -> dict[str, object]:
+    return {
+        **DEFINITIONS,
+        "fit_window": window,
+        "settle_tolerance": SETTLE_TOLERANCE,
+        "track_max_step": PARAMS.max_step,
+        "track_step_tolerance": PARAMS.step_tolerance,
+        "track_amplitude_ratio": PARAMS.amplitude_ratio,
+        "track_min_length": PARAMS.min_length,
+        "units": "time: paper units (m = 1, P = 10, 2R = 1); lengths: grain diameters; contact j "
+                 "between grain j-1 and grain j, contact 0 = impact point",
+    }
+
+
+def _primaries(ds: xr.Dataset, member: int | None, k: int) -> tuple[list[Track], list[Track]]:
+    """(all tracks, the k primaries in generation order) of a run."""
+    tracks = link_tracks(*member_peaks(ds, member), PARAMS)
+    prim = primary_solitons(tracks, k)
+    if len(prim) < k:
+        raise ValueError(f"found {len(prim)} soliton tracks in a {k}-striker run, expected at least {k}")
+    return tracks, prim
+
+
+def _members(ds: xr.Dataset) -> list[int | None]:
+    return list(range(ds.sizes["member"])) if "member" in ds.dims else [None]
+
+
+def _label(k: int, q: int) -> str:
+    return f"{k}{q}"
+
+
+def _run_attrs(ds: xr.Dataset) -> dict[str, object]:
+    """Integrator, step (time units) and largest relative energy drift of a run or a sweep."""
+    if "member" not in ds.dims:
+        a = ds.attrs
+        return {"integrator": a.get("integrator"), "dt": a.get("dt"),
+                "max_energy_rel_drift": a.get("energy_rel_drift")}
+    methods = {json.loads(str(t))["method"]["integrator"] for t in ds["run_scene_json"].values}
+    return {"integrator": ", ".join(sorted(methods)), "dt": float(np.max(ds["run_dt"].values)),
+            "max_energy_rel_drift": float(np.max(ds["run_energy_rel_drift"].values))}
+
+
+def analyse_fig1(raws: dict[str, xr.Dataset]) -> xr.Dataset:
+    """Fig. 1: the compression field of two touching strikers and the two primary tracks.
+
+    Output: ``compression`` (compression_time, contact), grain diameters; ``arrival_time``,
+    ``peak_amplitude``, ``speed`` (soliton, contact) for solitons "21", "22"; ``c0_prime``
+    (soliton) from the late window of ``FIG1_WINDOW`` contacts."""
+    (ds,) = raws.values()
+    phys = physics_of(ds)
+    _, prim = _primaries(ds, None, phys.strikers)
+    contacts = ds["contact"].values
+    arrays = track_arrays(prim, contacts)
+    table = SpeedTable()
+    for tr in prim:
+        table.add(truncated(tr, phys.grains - 1 - END_MARGIN), phys, FIG1_WINDOW, 0, SETTLE_TOLERANCE)
+    labels = [_label(phys.strikers, q + 1) for q in range(len(prim))]
+    out = xr.Dataset(
+        {"compression": ds["compression"],
+         **{k: (("soliton", "contact"), v, TRACK_ATTRS[k]) for k, v in arrays.items()},
+         **{k: (("soliton",), v, SPEED_ATTRS[k]) for k, v in table.arrays().items()}},
+        coords={"soliton": ("soliton", labels, {"long_name": "soliton label kq (k strikers, q-th generated)"}),
+                "contact": ds["contact"]})
+    out.attrs.update({**_common_attrs(FIG1_WINDOW), **_run_attrs(ds), "grains": phys.grains,
+                      "strikers": phys.strikers, "gap": json.loads(ds.attrs["scene_json"])["strikers"]["gaps"]})
+    return out
+
+
+
+def _gap_matrix(c: np.ndarray) -> np.ndarray:
+    """For C0'(k, q) (NaN where q > k): the smallest |difference| to the neighbouring level(s)
+    q-1, q+1 of the same k (NaN for k = 1)."""
+    gaps = np.full_like(c, np.nan)
+    for i in range(c.shape[0]):
+        row = c[i]
+        for q in range(row.size):
+            if not math.isfinite(row[q]):
+                continue
+            near = [abs(row[q] - row[p]) for p in (q - 1, q + 1) if 0 <= p < row.size and math.isfinite(row[p])]
+            if near:
+                gaps[i, q] = min(near)
+    return gaps
+
+
+def analyse_fig2(raws: dict[str, xr.Dataset]) -> xr.Dataset:
+    """Fig. 2: C0'(3/2) of every primary soliton against the number of strikers k.
+
+    Output on (strikers, generation), NaN where generation > strikers: ``c0_prime``,
+    ``c0_prime_uncertainty``, ``c0_prime_stderr``, ``c0_prime_settle``, ``asymptotic_speed``,
+    ``fit_first_contact``, ``fit_last_contact``, ``settled_contact``, ``speed_max_contact``,
+    ``settle_to_gap`` = |settle| / (C0' gap to the neighbouring level); attrs
+    ``max_settle_to_gap``, ``settled`` (1 when below ``SETTLE_TO_GAP_LIMIT``),
+    ``hierarchy_ordered`` (1 when C0' falls with generation at every k) and
+    ``c0_prime_travelling_wave`` (single solitary wave carrying all the striker's energy)."""
+    from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
+
+    (ds,) = raws.values()
+    members = _members(ds)
+    ks = [physics_of(ds, m).strikers for m in members]
+    kmax = max(ks)
+    order = np.argsort(ks)
+    table = SpeedTable()
+    grains = []
+    for i in order:
+        m = members[i]
+        phys = physics_of(ds, m)
+        grains.append(phys.grains)
+        _, prim = _primaries(ds, m, phys.strikers)
+        for q in range(kmax):
+            table.add(prim[q] if q < len(prim) else None, phys, FIT_WINDOW, 0, SETTLE_TOLERANCE)
+    arr = table.arrays((len(ks), kmax))
+    gaps = _gap_matrix(arr["c0_prime"])
+    ratio = np.abs(arr["c0_prime_settle"]) / gaps
+    n = physics_of(ds, members[0]).law.n
+    c = arr["c0_prime"]
+    ordered = all(np.all(np.diff(row[np.isfinite(row)]) < 0) for row in c)
+    dims = ("strikers", "generation")
+    out = xr.Dataset(
+        {**{k: (dims, v, SPEED_ATTRS[k]) for k, v in arr.items()},
+         "settle_to_gap": (dims, ratio, {"units": "1", "long_name": "|settle| / C0' gap to the neighbouring level"}),
+         "grains": (("strikers",), np.array(grains, dtype=np.int32), {"units": "1", "long_name": "chain length"})},
+        coords={"strikers": ("strikers", np.array(sorted(ks), dtype=np.int32),
+                             {"long_name": "number of colliding spheres k"}),
+                "generation": ("generation", np.arange(1, kmax + 1, dtype=np.int32),
+                               {"long_name": "order of generation q (1 = first generated)"})})
+    max_ratio = float(np.nanmax(ratio)) if np.isfinite(ratio).any() else math.nan
+    out.attrs.update({
+        **_common_attrs(FIT_WINDOW), **_run_attrs(ds),
+        "c0_prime_travelling_wave": C0_prime_if_all_energy(n),
+        "max_settle_to_gap": max_ratio,
+        "max_abs_settle": float(np.nanmax(np.abs(arr["c0_prime_settle"]))),
+        "settle_to_gap_limit": SETTLE_TO_GAP_LIMIT,
+        "settled": int(max_ratio < SETTLE_TO_GAP_LIMIT),
+        "hierarchy_ordered": int(ordered),
+        "settle_note": (
+            "speeds have settled: the change of C0' between the late window and the adjacent earlier "
+            f"window ({FIT_WINDOW} contacts each) is at most max_settle_to_gap times the C0' gap between "
+            "neighbouring hierarchy levels"),
+    })
+    return out
+
+
+def analyse_fig3(raws: dict[str, xr.Dataset]) -> xr.Dataset:
+    """Fig. 3: maximum compression and speed at each contact for solitons kq.
+
+    Output: ``peak_amplitude``, ``speed``, ``arrival_time`` (soliton, contact); per soliton
+    ``asymptotic_speed``, ``c0_prime`` (+ uncertainty terms), ``settled_contact`` (end of the
+    transient), ``speed_max_contact``; coords ``label`` ("11", "21", ...), ``strikers``,
+    ``generation`` on ``soliton``."""
+    (ds,) = raws.values()
+    members = _members(ds)
+    ks = [physics_of(ds, m).strikers for m in members]
+    contacts = np.arange(0, max(physics_of(ds, m).grains for m in members), dtype=np.int32)
+    tracks, labels, kk, qq = [], [], [], []
+    table = SpeedTable()
+    for i in np.argsort(ks):
+        m = members[i]
+        phys = physics_of(ds, m)
+        _, prim = _primaries(ds, m, phys.strikers)
+        for q, tr in enumerate(prim):
+            tracks.append(tr)
+            labels.append(_label(phys.strikers, q + 1))
+            kk.append(phys.strikers)
+            qq.append(q + 1)
+            table.add(tr, phys, FIT_WINDOW, 0, SETTLE_TOLERANCE)
+    arrays = track_arrays(tracks, contacts)
+    out = xr.Dataset(
+        {**{k: (("soliton", "contact"), v, TRACK_ATTRS[k]) for k, v in arrays.items()},
+         **{k: (("soliton",), v, SPEED_ATTRS[k]) for k, v in table.arrays().items()}},
+        coords={"soliton": ("soliton", labels, {"long_name": "soliton label kq (k strikers, q-th generated)"}),
+                "strikers": ("soliton", np.array(kk, dtype=np.int32), {"long_name": "number of strikers k"}),
+                "generation": ("soliton", np.array(qq, dtype=np.int32), {"long_name": "order of generation q"}),
+                "contact": ("contact", contacts, {"long_name": "contact index (0 = impact point)"})})
+    out.attrs.update({**_common_attrs(FIT_WINDOW), **_run_attrs(ds)})
+    return out
+
+
+def _secondary_case(ds: xr.Dataset, member: int | None, contacts: np.ndarray) -> dict[str, object]:
+    """Everything Fig. 4 needs from one two-striker run (see :func:`analyse_fig4`)."""
+    phys = physics_of(ds, member)
+    tracks, prim = _primaries(ds, member, phys.strikers)
+    sec = find_secondary(tracks, prim, MAX_LAG, GENERATION_FIT)
+    field_ = ds["compression"] if member is None else ds["compression"].isel(member=member)
+    last = phys.grains - 1 - END_MARGIN
+    table = SpeedTable()
+    for tr in prim:
+        table.add(truncated(tr, last), phys, FIT_WINDOW // 2, 0, SETTLE_TOLERANCE)
+    res: dict[str, object] = {"tracks": track_arrays(prim + ([sec] if sec else []), contacts), "table": table,
+                              "by_fraction": [math.nan] * len(DETACH_FRACTIONS)}
+    ratio = np.full(contacts.size, np.nan)
+    if sec is None:
+        res.update(generation=math.nan, first=-1, detach=math.nan, detach_first=-1, amp=math.nan, amp_ratio=math.nan)
+    else:
+        js, r = trough_ratio(field_, prim[-1], sec)
+        pos = {int(j): i for i, j in enumerate(contacts)}
+        for j, v in zip(js, r):
+            if int(j) in pos:
+                ratio[pos[int(j)]] = v
+        d = detachment_contact(js, r, DETACH_FRACTION)
+        below = js[r < DETACH_FRACTION]
+        a2 = np.nanmedian(prim[-1].amplitude)
+        res["by_fraction"] = [detachment_contact(js, r, f) for f in DETACH_FRACTIONS]
+        res.update(generation=generation_contact(sec, prim[-1], GENERATION_FIT), first=sec.first, detach=d,
+                   detach_first=int(below[0]) if below.size else -1, amp=float(np.max(sec.amplitude)),
+                   amp_ratio=float(np.max(sec.amplitude) / a2))
+    if len(prim) < 3:
+        arr = res["tracks"]
+        for k in arr:
+            arr[k] = np.vstack([arr[k], np.full((3 - arr[k].shape[0], contacts.size), np.nan)])
+    res["ratio"] = ratio
+    return res
+
+
+def analyse_fig4(raws: dict[str, xr.Dataset]) -> xr.Dataset:
+    """Fig. 4: the secondary soliton of two strikers, touching and with a gap.
+
+    Input: one group swept over ``gap`` (strikers.gaps.0), with peaks and a compression field.
+    Output: ``compression`` (gap, compression_time, contact); ``arrival_time``,
+    ``peak_amplitude``, ``speed`` (gap, soliton, contact) for soliton "21", "22", "secondary";
+    per gap ``generation_contact`` (fractional), ``first_resolved_contact``,
+    ``detachment_contact`` (fractional), ``detachment_first_contact`` (integer),
+    ``secondary_max_amplitude``, ``secondary_amplitude_ratio`` (to the 2nd primary's median
+    amplitude), ``trough_ratio`` (gap, contact); per (gap, soliton) the speed table
+    (``c0_prime``, ``settled_contact``, ``speed_max_contact``, ...) of the two primaries over a
+    late window of FIT_WINDOW // 2 contacts ending END_MARGIN contacts before the chain's end."""
+    (ds,) = raws.values()
+    members = _members(ds)
+    gaps = [float(ds["gap"].values[m]) if m is not None else 0.0 for m in members]
+    contacts = ds["contact"].values
+    cases = [_secondary_case(ds, m, contacts) for m in members]
+    labels = ["21", "22", "secondary"]
+    scalars = {
+        "generation_contact": ("generation", float, {"units": "1", "long_name": (
+            "contact where the line through the secondary's first peaks meets the 2nd primary's line")}),
+        "first_resolved_contact": ("first", np.int32, {"units": "1", "long_name": (
+            "first contact where the secondary soliton is a separate compression maximum")}),
+        "detachment_contact": ("detach", float, {"units": "1", "long_name": (
+            "contact where trough/secondary peak first falls below detach_fraction (log-interpolated)")}),
+        "detachment_first_contact": ("detach_first", np.int32, {"units": "1", "long_name": (
+            "first whole contact with trough/secondary peak below detach_fraction")}),
+        "secondary_max_amplitude": ("amp", float, {"units": "grain diameters", "long_name": (
+            "largest peak compression of the secondary soliton in the recorded window")}),
+        "secondary_amplitude_ratio": ("amp_ratio", float, {"units": "1", "long_name": (
+            "secondary_max_amplitude / median peak compression of the 2nd primary")}),
+    }
+    data: dict[str, tuple] = {
+        name: (("gap",), np.array([c[key] for c in cases], dtype=dt), at) for name, (key, dt, at) in scalars.items()}
+    for k, at in TRACK_ATTRS.items():
+        data[k] = (("gap", "soliton", "contact"), np.stack([c["tracks"][k] for c in cases]), at)
+    tables = [c["table"].arrays() for c in cases]
+    for k, at in SPEED_ATTRS.items():
+        data[k] = (("gap", "primary"), np.stack([t[k] for t in tables]), at)
+    data["detachment_contact_by_fraction"] = (
+        ("gap", "trough_fraction"), np.array([c["by_fraction"] for c in cases], dtype=float),
+        {"units": "1", "long_name": "detachment contact for other trough-to-peak fractions (sensitivity)"})
+    data["trough_ratio"] = (("gap", "contact"), np.stack([c["ratio"] for c in cases]), {
+        "units": "1", "long_name": "smallest compression between 2nd primary and secondary / secondary peak"})
+    comp = ds["compression"]
+    dims = tuple("gap" if d == "member" else d for d in comp.dims)
+    data["compression"] = (dims, comp.values, comp.attrs)
+    out = xr.Dataset(data, coords={
+        "gap": ("gap", np.array(gaps), {"units": "grain diameters", "long_name": "initial gap Delta x12"}),
+        "soliton": ("soliton", labels, {"long_name": "soliton label"}),
+        "primary": ("primary", ["21", "22"], {"long_name": "primary soliton label"}),
+        "trough_fraction": ("trough_fraction", np.array(DETACH_FRACTIONS),
+                            {"units": "1", "long_name": "trough-to-peak fraction of the detachment criterion"}),
+        "contact": ds["contact"], "compression_time": ds["compression_time"]})
+    out.attrs.update({
+        **_common_attrs(FIT_WINDOW // 2), **_run_attrs(ds),
+        "secondary_definition": (
+            "strongest non-primary track whose first peak lies 0 < lag <= max_lag behind the 2nd primary and "
+            "whose generation contact is >= 0"),
+        "generation_definition": (
+            f"intersection of straight lines t = a + b j fitted to the first {GENERATION_FIT} peaks of the "
+            "secondary and to the 2nd primary on the same contacts"),
+        "detachment_definition": (
+            "first contact where min(compression between the 2nd primary's and the secondary's arrival) / "
+            f"secondary peak < {DETACH_FRACTION}, log-linearly interpolated"),
+        "detach_fraction": DETACH_FRACTION, "generation_fit": GENERATION_FIT, "max_lag": MAX_LAG,
+        "end_margin": END_MARGIN,
+        "grains": physics_of(ds, members[0]).grains,
+    })
+    return out
+
+
+def _reach_gap(gaps: np.ndarray, deviation: np.ndarray, tol: float) -> float:
+    """Smallest gap from which on the deviation stays <= tol, linearly interpolated between the
+    last sweep point above tol and the first below (NaN if the last point is above)."""
+    above = np.flatnonzero(~(deviation <= tol))
+    if above.size == 0:
+        return float(gaps[0])
+    i = int(above[-1])
+    if i + 1 >= gaps.size:
+        return math.nan
+    d0, d1 = deviation[i], deviation[i + 1]
+    return float(gaps[i] + (d0 - tol) / (d0 - d1) * (gaps[i + 1] - gaps[i]))
+
+
+def analyse_fig5(raws: dict[str, xr.Dataset]) -> xr.Dataset:
+    """Fig. 5: C0' of the two solitons of two strikers against the initial gap Delta x12.
+
+    Input groups: ``gap`` (two strikers swept over strikers.gaps.0) and ``single`` (one
+    striker).  Output on (gap, generation): the speed table (``c0_prime``,
+    ``c0_prime_uncertainty``, ..., ``settled_contact``); ``c0_prime_single`` (+ uncertainty)
+    of the one-ball run; ``deviation`` (gap) = max over both solitons of |C0'/C0'_11 - 1|;
+    ``reach_gap`` = the smallest gap from which on the deviation stays <= REACH_TOLERANCE."""
+    from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
+
+    sweep = next(ds for ds in raws.values() if "member" in ds.dims)
+    single = next(ds for ds in raws.values() if "member" not in ds.dims)
+    members = _members(sweep)
+    gaps = np.array([float(sweep["gap"].values[m]) for m in members])
+    order = np.argsort(gaps)
+    table = SpeedTable()
+    for i in order:
+        phys = physics_of(sweep, members[i])
+        _, prim = _primaries(sweep, members[i], 2)
+        for tr in prim[:2]:
+            table.add(tr, phys, FIT_WINDOW, 0, SETTLE_TOLERANCE)
+    arr = table.arrays((gaps.size, 2))
+    one = SpeedTable()
+    phys1 = physics_of(single)
+    _, p1 = _primaries(single, None, 1)
+    one.add(p1[0], phys1, FIT_WINDOW, 0, SETTLE_TOLERANCE)
+    c11 = one.arrays()["c0_prime"][0]
+    u11 = one.arrays()["c0_prime_uncertainty"][0]
+    dev = np.max(np.abs(arr["c0_prime"] / c11 - 1.0), axis=1)
+    reach = _reach_gap(gaps[order], dev, REACH_TOLERANCE)
+    dims = ("gap", "generation")
+    out = xr.Dataset(
+        {**{k: (dims, v, SPEED_ATTRS[k]) for k, v in arr.items()},
+         "deviation": (("gap",), dev, {"units": "1", "long_name": "max over both solitons of |C0'/C0'_11 - 1|"}),
+         "c0_prime_single": ((), c11, {"units": "1", "long_name": "C0' of the one-ball (single striker) soliton"}),
+         "c0_prime_single_uncertainty": ((), u11, {"units": "1", "long_name": "uncertainty of c0_prime_single"}),
+         "reach_gap": ((), reach, {"units": "grain diameters", "long_name": (
+             "smallest Delta x12 from which on both solitons are within reach_tolerance of C0'_11")})},
+        coords={"gap": ("gap", gaps[order], {"units": "grain diameters", "long_name": "initial gap Delta x12"}),
+                "generation": ("generation", np.array([1, 2], dtype=np.int32),
+                               {"long_name": "order of generation (1 = first)"})})
+    out.attrs.update({**_common_attrs(FIT_WINDOW), **_run_attrs(sweep), "reach_tolerance": REACH_TOLERANCE,
+                      "c0_prime_travelling_wave": C0_prime_if_all_energy(phys1.law.n),
+                      "grains": physics_of(sweep, members[0]).grains,
+                      "max_abs_settle": float(np.nanmax(np.abs(arr["c0_prime_settle"])))})
+    return out
+
+
+ANALYSES = {"fig1": analyse_fig1, "fig2": analyse_fig2, "fig3": analyse_fig3, "fig4": analyse_fig4,
+            "fig5": analyse_fig5}

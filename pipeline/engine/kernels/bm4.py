@@ -1,0 +1,37 @@
+"""Blanes & Moan's optimised 4th-order symplectic Runge-Kutta-Nystrom method SRKN_6^b.
+
+S. Blanes and P. C. Moan, J. Comput. Appl. Math. 142, 313 (2002), Table 3: the symmetric
+kick-drift sequence  B(b1) A(a1) B(b2) A(a2) B(b3) A(a3) B(b4) A(a3) B(b3) A(a2) B(b2) A(a1) B(b1),
+with kicks B(b): v += b h a(x) and drifts A(a): x += a h v.  Seven kicks, the last of one step
+and the first of the next share one force (6 evaluations a step).  Its error constant is about
+two orders of magnitude below the Forest-Ruth/Yoshida triple jump at equal work.
+"""
+
+import numpy as np
+from numba import njit
+
+from pipeline.engine.kernels.forces import accelerations
+
+_A1, _A2 = 0.245298957184271, 0.604872665711080
+_A3 = 0.5 - _A1 - _A2
+_B1, _B2, _B3 = 0.0829844064174052, 0.396309801498368, -0.0390563049223486
+_B4 = 1.0 - 2.0 * (_B1 + _B2 + _B3)
+BM4_DRIFTS = np.array([_A1, _A2, _A3, _A3, _A2, _A1])
+BM4_KICKS = np.array([_B1, _B2, _B3, _B4, _B3, _B2, _B1])
+
+
+@njit(cache=True)
+def bm4_step(y: np.ndarray, dt: float, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray,
+             n: float, drifts: np.ndarray, kicks: np.ndarray) -> None:
+    """Advance ``y`` (rows x, v, a with a = a(x) on entry and exit) by one step."""
+    m = y.shape[1]
+    for s in range(6):
+        kb = kicks[s] * dt
+        da = drifts[s] * dt
+        for i in range(m):
+            y[1, i] += kb * y[2, i]
+            y[0, i] += da * y[1, i]
+        accelerations(y[0], gap, P, inv_mass, n, y[2])
+    kb = kicks[6] * dt
+    for i in range(m):
+        y[1, i] += kb * y[2, i]

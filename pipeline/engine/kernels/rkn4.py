@@ -1,0 +1,31 @@
+"""Classical 4th-order Runge-Kutta-Nystrom method for x'' = a(x) (3 force evaluations a step).
+
+    k1 = a(x),  k2 = a(x + h/2 v + h^2/8 k1),  k3 = a(x + h v + h^2/2 k2)
+    x <- x + h v + h^2/6 (k1 + 2 k2),   v <- v + h/6 (k1 + 4 k2 + k3)
+
+Not symplectic: energy drifts secularly, unlike ``bm4``; kept for the work-precision study.
+"""
+
+import numpy as np
+from numba import njit
+
+from pipeline.engine.kernels.forces import accelerations
+
+
+@njit(cache=True)
+def rkn4_step(y: np.ndarray, work: np.ndarray, dt: float, gap: np.ndarray, P: np.ndarray,
+              inv_mass: np.ndarray, n: float) -> None:
+    """Advance ``y`` (rows x, v, a with a = a(x) on entry and exit); ``work[0:2]`` is scratch."""
+    m = y.shape[1]
+    xs, k2 = work[0], work[1]
+    h2 = dt * dt
+    for i in range(m):
+        xs[i] = y[0, i] + 0.5 * dt * y[1, i] + h2 / 8.0 * y[2, i]
+    accelerations(xs, gap, P, inv_mass, n, k2)
+    for i in range(m):
+        xs[i] = y[0, i] + dt * y[1, i] + 0.5 * h2 * k2[i]
+    accelerations(xs, gap, P, inv_mass, n, work[2])
+    for i in range(m):
+        y[0, i] += dt * y[1, i] + h2 / 6.0 * (y[2, i] + 2.0 * k2[i])
+        y[1, i] += dt / 6.0 * (y[2, i] + 4.0 * k2[i] + work[2, i])
+    accelerations(y[0], gap, P, inv_mass, n, y[2])

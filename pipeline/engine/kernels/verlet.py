@@ -1,0 +1,20 @@
+"""Velocity Verlet: kick-drift-kick, second order, symplectic, one force evaluation per step."""
+
+import numpy as np
+from numba import njit
+
+from pipeline.engine.kernels.forces import accelerations
+
+
+@njit(cache=True)
+def verlet_step(y: np.ndarray, dt: float, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray,
+                n: float) -> None:
+    """Advance ``y`` (rows x, v, a with a = a(x) on entry and exit) by one step."""
+    m = y.shape[1]
+    half = 0.5 * dt
+    for i in range(m):
+        y[1, i] += half * y[2, i]
+        y[0, i] += dt * y[1, i]
+    accelerations(y[0], gap, P, inv_mass, n, y[2])
+    for i in range(m):
+        y[1, i] += half * y[2, i]

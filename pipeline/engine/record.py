@@ -1,0 +1,174 @@
+"""What a run records: the scene's ``record`` turned into kernel arrays, and back into
+xarray variables.  Nothing the scene did not ask for gets an array.
+
+Sampling happens on the step grid: a quantity sampled ``every`` time units is taken every
+``round(every / dt)`` steps (at least one), and its time coordinate holds the exact step times.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import xarray as xr
+
+from pipeline.engine.chain import Bodies
+from pipeline.engine.kernels.observe import COMPRESSION, DISPLACEMENT, VELOCITY
+from pipeline.scenes.model import Record, resolve_indices
+
+_KIND = {"compression": COMPRESSION, "velocity": VELOCITY, "displacement": DISPLACEMENT}
+_FIELD_META = {
+    "compression": ("compression", "grain diameters", "compression (overlap) at contact"),
+    "velocity": ("velocity", "grain diameters per time unit", "grain velocity"),
+    "displacement": ("displacement", "grain diameters", "grain displacement from its initial position"),
+}
+ENERGY_VARS = (
+    ("kinetic_energy", "energy units (m = 1, diameter = 1)", "kinetic energy of the chain and strikers"),
+    ("potential_energy", "energy units (m = 1, diameter = 1)", "elastic energy of all contacts"),
+    ("total_energy", "energy units (m = 1, diameter = 1)", "total mechanical energy"),
+    ("momentum", "mass x grain diameters per time unit", "total momentum"),
+)
+
+
+@dataclass
+class Group:
+    """One sampled block: ``rows`` samples of ``width`` values, every ``stride`` steps from
+    step ``first``; ``name`` is the variable it becomes."""
+
+    name: str
+    stride: int
+    first: int
+    last: int
+    width: int
+    energy: bool
+    kind: list[int] = field(default_factory=list)
+    index: list[int] = field(default_factory=list)  # body or internal-contact indices
+    labels: np.ndarray | None = None  # physics indices (contact or grain)
+
+    def rows(self, steps: int) -> int:
+        """Samples written in a run of ``steps`` steps."""
+        end = min(self.last, steps)
+        return 0 if end < self.first else (end - self.first) // self.stride + 1
+
+
+@dataclass
+class RecordPlan:
+    """Kernel arrays for peaks and sampled groups, and the bookkeeping to read them back."""
+
+    peak_internal: np.ndarray  # internal contacts observed for peaks
+    peak_contacts: np.ndarray  # their physics indices
+    peak_threshold: float  # absolute overlap
+    groups: list[Group]
+    max_steps: int
+
+    def kernel_groups(self) -> tuple[np.ndarray, ...]:
+        """(g_stride, g_first, g_last, g_p0, g_p1, g_base, g_energy, prb_kind, prb_idx, out)."""
+        g = self.groups
+        stride = np.array([x.stride for x in g], dtype=np.int64)
+        first = np.array([x.first for x in g], dtype=np.int64)
+        last = np.array([x.last for x in g], dtype=np.int64)
+        widths = [len(x.kind) for x in g]
+        p1 = np.cumsum(widths).astype(np.int64)
+        p0 = (p1 - np.array(widths, dtype=np.int64)) if g else np.zeros(0, np.int64)
+        sizes = [x.width * x.rows(self.max_steps) for x in g]
+        base = (np.cumsum(sizes) - np.array(sizes, dtype=np.int64)).astype(np.int64) if g else np.zeros(0, np.int64)
+        energy = np.array([x.energy for x in g], dtype=np.bool_)
+        kind = np.array([k for x in g for k in x.kind], dtype=np.int64)
+        idx = np.array([i for x in g for i in x.index], dtype=np.int64)
+        out = np.full(int(sum(sizes)), np.nan)
+        return stride, first, last, p0, p1, base, energy, kind, idx, out
+
+
+def plan_record(record: Record, bodies: Bodies, dt: float, max_steps: int, overlap_scale: float) -> RecordPlan:
+    """Translate the scene's record into kernel arrays for a run of at most ``max_steps``."""
+    k, N = bodies.strikers, bodies.grains
+    if record.peaks is not None:
+        contacts = np.array(resolve_indices(record.peaks.contacts, -(k - 1), N - 1), dtype=np.int64)
+        threshold = record.peaks.threshold * overlap_scale
+    else:
+        contacts, threshold = np.zeros(0, np.int64), 0.0
+    internal = contacts + k - 1
+
+    def span(window: tuple[float, float] | None, stride: int) -> tuple[int, int]:
+        if window is None:
+            return 0, max_steps
+        return int(round(window[0] / dt)), min(int(round(window[1] / dt)), max_steps)
+
+    groups: list[Group] = []
+    for f in record.fields:
+        stride = max(1, int(round(f.every / dt)))
+        first, last = span(f.window, stride)
+        if f.quantity == "compression":
+            labels = np.array(resolve_indices(f.at, -(k - 1), N - 1), dtype=np.int64)
+            index = list(labels + k - 1)
+        else:
+            labels = np.array(resolve_indices(f.at, -k, N - 1), dtype=np.int64)
+            index = list(labels + k)
+        groups.append(Group(f.quantity, stride, first, last, len(index), False,
+                            [_KIND[f.quantity]] * len(index), index, labels))
+    if record.energy is not None:
+        stride = max(1, int(round(record.energy.every / dt)))
+        first, last = span(record.energy.window, stride)
+        groups.append(Group("energy", stride, first, last, 4, True, [0] * 4, [0] * 4))
+    if record.profiles is not None:
+        labels = np.arange(-k, N, dtype=np.int64)
+        for t in record.profiles.times:
+            s = int(round(t / dt))  # a time after the run's end gives no row (simulate refuses it)
+            groups.append(Group("profile", 1, s, s, k + N, False, [VELOCITY] * (k + N),
+                                list(range(k + N)), labels))
+    return RecordPlan(internal, contacts, threshold, groups, max_steps)
+
+
+def recorded_variables(plan: RecordPlan, out: np.ndarray, base: np.ndarray, steps: int, dt: float,
+                       peaks: tuple[np.ndarray, np.ndarray, np.ndarray] | None) -> xr.Dataset:
+    """The recorded arrays as a Dataset with physics dims, ``units`` and ``long_name``."""
+    data: dict[str, xr.DataArray] = {}
+    profile_rows: list[np.ndarray] = []
+    profile_times: list[float] = []
+    for g, b in zip(plan.groups, base):
+        rows = g.rows(steps)
+        block = out[b: b + rows * g.width].reshape(rows, g.width)
+        times = (g.first + g.stride * np.arange(rows)) * dt
+        if g.energy:
+            tdim = "energy_time"
+            for col, (name, units, long_name) in enumerate(ENERGY_VARS):
+                data[name] = xr.DataArray(block[:, col], dims=(tdim,), attrs={"units": units, "long_name": long_name})
+            data[tdim] = _time_coord(tdim, times, "time of the energy samples")
+        elif g.name == "profile":
+            if rows:
+                profile_rows.append(block[0])
+                profile_times.append(times[0])
+        else:
+            name, units, long_name = _FIELD_META[g.name]
+            tdim = f"{g.name}_time"
+            idim = "contact" if g.name == "compression" else "grain"
+            data[name] = xr.DataArray(block, dims=(tdim, idim), attrs={"units": units, "long_name": long_name})
+            data[tdim] = _time_coord(tdim, times, f"time of the {g.name} samples")
+            data[idim] = _index_coord(idim, g.labels)
+    if profile_rows:
+        data["velocity_profile"] = xr.DataArray(
+            np.array(profile_rows), dims=("profile_time", "grain_all"),
+            attrs={"units": "grain diameters per time unit", "long_name": "velocity of every grain (strikers: < 0)"})
+        data["profile_time"] = _time_coord("profile_time", np.array(profile_times), "time of the velocity profile")
+        data["grain_all"] = _index_coord("grain_all", plan.groups[-1].labels)
+    if peaks is not None:
+        q, t, v = peaks
+        order = np.argsort(t, kind="stable")
+        data["peak_contact"] = xr.DataArray(plan.peak_contacts[q[order]].astype(np.int32), dims=("peak",), attrs={
+            "units": "1", "long_name": "contact of the compression maximum (0 = impact point)"})
+        data["peak_time"] = xr.DataArray(t[order], dims=("peak",), attrs={
+            "units": "time units", "long_name": "time of the local compression maximum (Hermite-refined)"})
+        data["peak_compression"] = xr.DataArray(v[order], dims=("peak",), attrs={
+            "units": "grain diameters", "long_name": "value of the local compression maximum"})
+    return xr.Dataset(data)
+
+
+def _time_coord(dim: str, times: np.ndarray, long_name: str) -> xr.DataArray:
+    return xr.DataArray(times, dims=(dim,), attrs={"units": "time units", "long_name": long_name})
+
+
+def _index_coord(dim: str, labels: np.ndarray | None) -> xr.DataArray:
+    long = {"contact": "contact index (contact j between grain j-1 and grain j; 0 = impact point)",
+            "grain": "grain index (0 = first chain grain; strikers -1, -2, ...)",
+            "grain_all": "grain index (0 = first chain grain; strikers -1, -2, ...)"}[dim]
+    return xr.DataArray(np.asarray(labels, dtype=np.int32), dims=(dim,), attrs={"units": "1", "long_name": long})

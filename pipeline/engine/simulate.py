@@ -1,0 +1,264 @@
+"""Scene -> raw xarray Dataset: the run, its stop condition and its stability guards.
+
+The fixed-step integrators run in chunks of the numba loop (``kernels.advance``); between
+chunks Python checks the state is finite, measures the energy drift, watches for the front
+and moves the progress bar.  The adaptive reference (dop853) lives in ``pipeline.engine.reference``
+and fills the same recording.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+from tqdm import tqdm
+
+from pipeline.engine import chain as ch
+from pipeline.engine.integrators import INTEGRATORS
+from pipeline.engine.kernels.advance import advance
+from pipeline.engine.kernels.observe import sample_groups
+from pipeline.engine.record import RecordPlan, plan_record, recorded_variables
+from pipeline.scenes.model import Scene
+
+STABLE_OMEGA_DT = 0.5
+"""Largest allowed omega_max * dt, omega_max the bound of ``chain.fastest_angular_frequency``
+(2 sqrt(n P a^(n-1) / m_min), a the overlap of one contact holding all the strikers' energy: by
+Gershgorin's theorem no linearised vibration of the run is faster).  A stability guard, measured
+(``pipeline.analysis.stiff_cases``, tests/test_stiff.py; 60 grains, 1 and 2 strikers, n = 1 and 3, striker
+masses 0.01 and 100): the smallest omega_max * dt at which a run blew up (non-finite, or energy
+drift > 0.5) was 1.5 for gear4 (on the linear chain n = 1, where the bound is tight; 1.75 for
+Hertz), 2.5 for verlet and rkn4, 6 for bm4.  0.5 is 3x below the least stable method, so a step
+the guard accepts does not end in NaN.  At the limit the energy drift is bounded but large (gear4
+~1e-2, verlet and rkn4 ~1e-3, bm4 ~1e-5): accuracy is the business of the energy tolerance."""
+
+
+ENERGY_WATCH_EVERY = 32
+"""The loop measures the total energy every this many steps (one pass over the bodies, about a
+fifth of a force evaluation spread over 32 steps: ~1 % of a one-evaluation step), so the drift
+stored with every run does not depend on what the scene records."""
+
+
+class SimulationError(RuntimeError):
+    """A run that cannot go on, with what went wrong and what to do."""
+
+
+@dataclass
+class Recording:
+    """What a run produced before it becomes a Dataset."""
+
+    out: np.ndarray
+    base: np.ndarray
+    peaks: tuple[np.ndarray, np.ndarray, np.ndarray] | None
+    steps: int
+    dt: float
+    energy_drift: float
+    momentum_drift: float
+    stop_reason: str
+    final: np.ndarray
+    force_evals: int
+
+
+def resolve_dt(scene: Scene) -> float:
+    """The absolute step: ``method.dt`` or ``method.dt_natural`` times A / v0."""
+    m = scene.method
+    if m.dt is not None:
+        return m.dt
+    if m.dt_natural is not None:
+        return m.dt_natural * ch.scales_of(scene).time
+    return 1e-3 * ch.scales_of(scene).time  # dop853: only the sampling grid
+
+
+def safe_dt(scene: Scene) -> float:
+    """The largest step the guard accepts for this scene."""
+    return STABLE_OMEGA_DT / ch.fastest_angular_frequency(scene)
+
+
+def _round_down(x: float, digits: int = 4) -> float:
+    """``x`` rounded down to ``digits`` significant digits (a suggested step that is safe as shown)."""
+    if not (math.isfinite(x) and x > 0.0):
+        return x
+    q = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
+    return math.floor(x * (1.0 - 1e-9) / q) * q
+
+
+def check_step(scene: Scene, dt: float) -> None:
+    """Refuse, before the run, a step too large for the fastest contact vibration; the message
+    names the bound and a safe step (rounded down, so the value shown is accepted)."""
+    if scene.method.integrator == "dop853":
+        return
+    omega = ch.fastest_angular_frequency(scene)
+    if omega * dt > STABLE_OMEGA_DT:
+        scales = ch.scales_of(scene)
+        safe = safe_dt(scene)
+        raise SimulationError(
+            f"scene {scene.name!r}: step dt = {dt:.4g} is too large for the contact vibration: "
+            f"omega_max*dt = {omega * dt:.4g} > {STABLE_OMEGA_DT} (omega_max = {omega:.4g}, the fastest "
+            f"vibration if one contact held all the strikers' energy); use dt <= {_round_down(safe):.4g} "
+            f"(dt_natural <= {_round_down(safe / scales.time):.4g})")
+
+
+def max_steps(scene: Scene, dt: float) -> int:
+    """Steps of the run (time stop) or an upper bound on them (front stop)."""
+    if scene.stop.time is not None:
+        return int(math.ceil(scene.stop.time / dt - 1e-9))
+    bound = 4.0 * (scene.stop.front_contact + 10) / _speed_estimate(scene) + scene.stop.after + 20 * ch.scales_of(scene).time
+    return int(math.ceil(bound / dt))
+
+
+def _speed_estimate(scene: Scene) -> float:
+    """(P/m)^(1/(n+1)) v0^((n-1)/(n+1)): the single-soliton speed up to C0' (0.84 for Hertz)."""
+    law = scene.law
+    return (law.P / scene.chain.mass) ** (1 / (law.n + 1)) * scene.strikers.velocity ** ((law.n - 1) / (law.n + 1))
+
+
+def simulate(scene: Scene, progress: bool = False) -> xr.Dataset:
+    """Run ``scene`` and return its raw dataset (recorded variables and run attributes)."""
+    dt = resolve_dt(scene)
+    check_step(scene, dt)
+    bodies = ch.build_bodies(scene)
+    scales = ch.scales_of(scene)
+    nmax = max_steps(scene, dt)
+    plan = plan_record(scene.record, bodies, dt, nmax, scales.overlap)
+    t0 = _time.perf_counter()
+    if scene.method.integrator == "dop853":
+        from pipeline.engine.reference import run_dop853
+
+        rec = run_dop853(scene, bodies, plan, dt, nmax)
+    else:
+        rec = _run_fixed_step(scene, bodies, plan, dt, nmax, progress)
+    wall = _time.perf_counter() - t0
+    missed = [g.first * dt for g in plan.groups if g.name == "profile" and g.rows(rec.steps) == 0]
+    if missed:
+        raise SimulationError(
+            f"scene {scene.name!r}: record.profiles.times {missed} lie after the end of the run "
+            f"(t = {rec.steps * dt:.6g}, {rec.stop_reason})")
+    ds = recorded_variables(plan, rec.out, rec.base, rec.steps, dt, rec.peaks)
+    drift = _energy_drift(rec, ds)
+    _check_drift(scene, drift, dt)
+    if scene.record.final_state:
+        labels = np.arange(-bodies.strikers, bodies.grains, dtype=np.int32)
+        ds["final_displacement"] = xr.DataArray(rec.final[0], dims=("grain_all",), attrs={
+            "units": "grain diameters", "long_name": "displacement at the end of the run"})
+        ds["final_velocity"] = xr.DataArray(rec.final[1], dims=("grain_all",), attrs={
+            "units": "grain diameters per time unit", "long_name": "velocity at the end of the run"})
+        ds = ds.assign_coords(grain_all=("grain_all", labels, {"units": "1", "long_name": "grain index"}))
+    ds.attrs.update({
+        "integrator": scene.method.integrator,
+        "dt": dt,
+        "dt_natural": dt / scales.time,
+        "overlap_scale": scales.overlap,
+        "time_scale": scales.time,
+        "steps": rec.steps,
+        "force_evaluations": rec.force_evals,
+        "end_time": rec.steps * dt,
+        "stop_reason": rec.stop_reason,
+        "energy_rel_drift": drift,
+        "momentum_rel_drift": rec.momentum_drift,
+        "wall_time_s": wall,
+    })
+    return ds
+
+
+def _energy_drift(rec: Recording, ds: xr.Dataset) -> float:
+    """Largest relative deviation of the total energy: every ``ENERGY_WATCH_EVERY`` steps and at
+    every chunk end (fixed-step runs; the reference: at its samples and segment ends) and, when
+    the scene records the energy series, at every sample of it."""
+    drift = rec.energy_drift
+    if "total_energy" in ds and ds["total_energy"].size:
+        drift = max(drift, ch.relative_drift(ds["total_energy"].values))
+    return drift
+
+
+def _check_drift(scene: Scene, drift: float, dt: float) -> None:
+    scales = ch.scales_of(scene)
+    if not math.isfinite(drift):
+        raise SimulationError(
+            f"scene {scene.name!r}: the total energy overflowed (state finite but huge) with "
+            f"{scene.method.integrator} at dt = {dt:.4g}; reduce the step below dt = {safe_dt(scene):.4g}")
+    if drift > scene.tolerance.energy:
+        order = INTEGRATORS[scene.method.integrator].order if scene.method.integrator in INTEGRATORS else 8
+        suggest = 0.5 * dt * (scene.tolerance.energy / drift) ** (1.0 / order)
+        raise SimulationError(
+            f"scene {scene.name!r}: relative energy drift {drift:.3g} exceeds the tolerance "
+            f"{scene.tolerance.energy:.3g} with {scene.method.integrator} at dt = {dt:.4g}; "
+            f"try dt <= {suggest:.3g} (dt_natural <= {suggest / scales.time:.3g})")
+
+
+def _run_fixed_step(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax: int,
+                    progress: bool) -> Recording:
+    integ = INTEGRATORS[scene.method.integrator]
+    y = ch.initial_state(bodies)
+    work = np.zeros((3, bodies.size))
+    inv_mass = 1.0 / bodies.mass
+    e0 = ch.total_energy(y, bodies)
+    p0 = ch.momentum(y[1], bodies)
+    stride, first, last, p0g, p1g, base, energy, kind, idx, out = plan.kernel_groups()
+    n_obs = plan.peak_internal.shape[0]
+    cap = max(1024, 16 * n_obs)
+    pk_c = np.zeros(cap, np.int64)
+    pk_t = np.zeros(cap)
+    pk_v = np.zeros(cap)
+    pk_n = np.zeros(1, np.int64)
+    prev_d = y[0, plan.peak_internal] - y[0, plan.peak_internal + 1] - bodies.gap[plan.peak_internal]
+    prev_r = y[1, plan.peak_internal] - y[1, plan.peak_internal + 1]
+    sample_groups(0, y, bodies.gap, bodies.P, bodies.mass, bodies.n, stride, first, last, p0g, p1g,
+                  base, energy, kind, idx, out)
+    chunk = max(16, int(4e6 // (bodies.size * integ.force_evals)))
+    front = scene.stop.front_contact
+    target = nmax
+    # the loop returns right after the step that completes the first peak at the front contact
+    front_q = int(np.searchsorted(plan.peak_contacts, front)) if front is not None else -1
+    stop_reason = "time"
+    arrived = front is None
+    drift = 0.0
+    step = 0
+    seen = 0  # peaks already looked at for the front
+    e_watch = np.array([e0, 0.0])  # E0 and the largest |E - E0| the loop has seen
+    bar = tqdm(total=target, desc=scene.name, unit="step", unit_scale=True, disable=not progress,
+               mininterval=0.5, leave=False)
+    try:
+        while step < target:
+            todo = min(chunk, target - step)
+            done = advance(integ.code, y, work, step, todo, dt, bodies.gap, bodies.P, inv_mass,
+                           bodies.mass, bodies.n, integ.coef_a, integ.coef_b,
+                           plan.peak_internal, plan.peak_threshold, prev_d, prev_r, pk_c, pk_t, pk_v,
+                           pk_n, stride, first, last, p0g, p1g, base, energy, kind, idx, out,
+                           -1 if arrived else front_q, ENERGY_WATCH_EVERY, e_watch)
+            step += done
+            bar.update(done)
+            if pk_n[0] + n_obs > pk_t.shape[0]:  # no room for another step's peaks: grow
+                pk_c, pk_t, pk_v = (np.concatenate([a, np.zeros_like(a)]) for a in (pk_c, pk_t, pk_v))
+            _check_finite(scene, y, step, dt, bodies)
+            drift = max(drift, abs(ch.total_energy(y, bodies) - e0) / e0, e_watch[1] / e0)
+            if not arrived:
+                hit = pk_t[seen: pk_n[0]][pk_c[seen: pk_n[0]] == front_q]
+                seen = int(pk_n[0])
+                if hit.size:
+                    arrived = True
+                    stop_reason = f"front reached contact {front}"
+                    target = min(nmax, int(math.ceil((hit.min() + scene.stop.after) / dt - 1e-9)))
+                    bar.total = target
+    finally:
+        bar.close()
+    if not arrived:
+        raise SimulationError(
+            f"scene {scene.name!r}: the front did not reach contact {front} by t = {nmax * dt:.4g}; "
+            "raise stop.time or check the peak threshold")
+    k = int(pk_n[0])
+    peaks = (pk_c[:k], pk_t[:k], pk_v[:k]) if n_obs else None
+    mom = abs(ch.momentum(y[1], bodies) - p0) / abs(p0)
+    return Recording(out, base, peaks, step, dt, drift, mom, stop_reason, y[:2].copy(),
+                     step * integ.force_evals)
+
+
+def _check_finite(scene: Scene, y: np.ndarray, step: int, dt: float, bodies: ch.Bodies) -> None:
+    if np.isfinite(y[:2]).all():
+        return
+    bad = np.nonzero(~np.isfinite(y[:2]).all(axis=0))[0]
+    grain = int(bodies.grain_of_body(int(bad[0])))
+    raise SimulationError(
+        f"scene {scene.name!r}: non-finite state at step {step} (t = {step * dt:.6g}), first at grain "
+        f"{grain} ({bad.size} grains affected); reduce the step below dt = {safe_dt(scene):.4g}")

@@ -1,0 +1,261 @@
+"""The replication report: every claim of the paper (``pipeline.publish.claims.CLAIMS``), checked on the
+derived datasets, written as Markdown to ``<paths.out>/replication_report.md``.
+
+For each claim the report gives the paper's words (quoted), the measured value with its
+uncertainty, the expected value, the tolerance and its reason, pass / fail / not evaluated, and
+the figure it belongs to.  The report passes only when every claim passes or differs from the
+paper in a documented way: a claim whose data is missing is "not evaluated" and fails the report;
+a claim marked "DIFFERS FROM PAPER (documented)" prints the documented explanation
+(``Claim.differs``) and our own finding (``Claim.finding``), which must hold.
+
+Command line: ``python -m pipeline --data DIR --out DIR report`` (exit status 1 unless it passes).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable, Sequence
+from datetime import UTC, datetime
+from pathlib import Path
+
+from pipeline.publish.claims import (
+    Claim,
+    ClaimResult,
+    Measurement,
+    below_upper,
+    evaluate_claims,
+    exceeds_lower,
+    figure_png,
+)
+from pipeline.store import provenance
+
+REPORT_NAME = "replication_report.md"
+PAPER = "Multisoliton propagation in a linear granular chain, Phys. Rev. E 67, 066607 (2003)"
+STATUS_TEXT = {
+    "pass": "PASS",
+    "differs": "DIFFERS FROM PAPER (documented)",
+    "fail": "FAIL",
+    "not evaluated": "NOT EVALUATED",
+}
+
+
+def cell(text: str) -> str:
+    """Text made safe for one Markdown table cell: one line, pipes escaped."""
+    return " ".join(str(text).split()).replace("|", "\\|")
+
+
+def number(x: float | None, digits: int = 3) -> str:
+    """A compact number: ``digits`` significant digits, scientific outside [1e-3, 1e5)."""
+    if x is None:
+        return "—"
+    if not math.isfinite(x):
+        return str(x)
+    if x == 0:
+        return "0"
+    if 1e-3 <= abs(x) < 1e5:
+        return f"{x:.{digits}g}"
+    return f"{x:.{max(digits - 1, 0)}e}"
+
+
+def value_with_uncertainty(m: Measurement) -> str:
+    """``value ± uncertainty unit`` with the value given to the uncertainty's first digit
+    (at most 17 significant digits; 4 when the uncertainty is 0 or unknown)."""
+    v, u = m.value, m.uncertainty
+    unit = "" if m.unit in ("", "1") else f" {m.unit}"
+    if not math.isfinite(v):
+        return f"{v}{unit}"
+    if not (math.isfinite(u) and u > 0):
+        return f"{number(v, 4)}{unit}" + ("" if u == 0 else " ± ?")
+    if v == 0:
+        return f"0 ± {number(u, 1)}{unit}"
+    sig = math.floor(math.log10(abs(v))) - math.floor(math.log10(u)) + 1
+    sig = min(max(sig, 1), 17)
+    if 1e-3 <= abs(v) < 1e5:
+        decimals = max(sig - 1 - math.floor(math.log10(abs(v))), 0)
+        text = f"{v:.{decimals}f}"
+    else:
+        text = f"{v:.{sig - 1}e}"
+    return f"{text} ± {number(u, 1)}{unit}"
+
+
+def expected_digits(m: Measurement) -> int:
+    """Significant digits that show the expected value finer than its tolerance: 6, or two
+    more than the tolerance needs when it is small relative to the value (at most 17)."""
+    if m.expected is None or m.tolerance is None or not (m.tolerance > 0 and m.expected != 0):
+        return 6
+    if not (math.isfinite(m.expected) and math.isfinite(m.tolerance)):
+        return 6
+    return min(max(6, math.ceil(math.log10(abs(m.expected) / m.tolerance)) + 2), 17)
+
+
+def expected_text(claim: Claim, m: Measurement | None) -> str:
+    shown = number(m.expected, expected_digits(m)) if m is not None and m.expected is not None else None
+    if claim.expected_text and shown is not None:
+        return f"{claim.expected_text} ({shown})"
+    if claim.expected_text:
+        return claim.expected_text
+    return shown if shown is not None else "—"
+
+
+def deviation_text(m: Measurement | None, check: Callable[[Measurement], bool] | None = None) -> str:
+    """What the check compared: ``|measured − expected| ≤ tolerance`` (``d ≤ tol``), or the
+    accepted interval of the value (``≥ lo``, ``≤ hi``, ``in [lo, hi]``; ``> lo`` and ``< hi``
+    for the strict checks ``exceeds_lower`` and ``below_upper``)."""
+    if m is None:
+        return "—"
+    if m.expected is not None and m.tolerance is not None:
+        if not math.isfinite(m.value):
+            return f"value {m.value}; tolerance {number(m.tolerance, 2)}"
+        d = abs(m.value - m.expected)
+        rel = "≤" if d <= m.tolerance else ">"
+        return f"|Δ| = {number(d, 2)} {rel} {number(m.tolerance, 2)}"
+    if m.lower is not None and m.upper is not None:
+        return f"value in [{number(m.lower, 3)}, {number(m.upper, 3)}]"
+    if m.lower is not None:
+        return f"value {'>' if check is exceeds_lower else '≥'} {number(m.lower, 3)}"
+    if m.upper is not None:
+        return f"value {'<' if check is below_upper else '≤'} {number(m.upper, 3)}"
+    return "—"
+
+
+def summary_table(results: Sequence[ClaimResult]) -> list[str]:
+    lines = ["| Claim | Figure | Expected | Measured | Checked | Result |", "|---|---|---|---|---|---|"]
+    for r in results:
+        m = r.measurement
+        measured = value_with_uncertainty(m) if m is not None else "—"
+        lines.append(
+            "| "
+            + " | ".join(
+                cell(x)
+                for x in (
+                    f"[{r.claim.id}](#{anchor(r.claim.id)})",
+                    r.claim.figure,
+                    expected_text(r.claim, m),
+                    measured,
+                    deviation_text(m, r.claim.check),
+                    f"**{STATUS_TEXT[r.status]}**",
+                )
+            )
+            + " |"
+        )
+    return lines
+
+
+def anchor(claim_id: str) -> str:
+    """The Markdown heading anchor of a claim's section (GitHub style)."""
+    return "claim-" + "".join(ch if ch.isalnum() or ch == "-" else "-" for ch in claim_id.lower())
+
+
+def claim_section(r: ClaimResult, out_dir: Path, paths) -> list[str]:
+    c, m = r.claim, r.measurement
+    lines = [f'<a id="{anchor(c.id)}"></a>', f"### {c.id}: {STATUS_TEXT[r.status]}", ""]
+    lines += [f"> “{' '.join(c.paper_words.split())}”", ">"]
+    lines += [f"> — {c.where}" if c.where else "> — the paper", ""]
+    if m is not None:
+        lines.append(f"- **Measured:** {value_with_uncertainty(m)}")
+        lines.append(f"- **Expected:** {expected_text(c, m)}")
+        lines.append(f"- **Checked:** {deviation_text(m, c.check)}")
+    lines.append(f"- **Tolerance:** {' '.join(c.tolerance_text.split())}")
+    png = figure_png(paths, c.figure) if c.figure != "all" else None
+    fig = (
+        f"[{c.figure}]({png.relative_to(out_dir)})"
+        if png is not None and png.is_relative_to(out_dir)
+        else c.figure
+    )
+    lines.append(f"- **Figure:** {fig}")
+    if m is not None and m.note:
+        lines.append(f"- **Note:** {' '.join(m.note.split())}")
+    if c.differs:
+        lines.append(f"- **Differs from the paper (documented):** {' '.join(c.differs.split())}")
+    if c.finding is not None:
+        lines += finding_lines(r)
+    if r.reason:
+        lines.append(f"- **Why {STATUS_TEXT[r.status].lower()}:** {' '.join(r.reason.split())}")
+    lines.append("")
+    return lines
+
+
+def finding_lines(r: ClaimResult) -> list[str]:
+    """Our own finding of a claim that documents a disagreement: its words, measurement and
+    outcome."""
+    f, fm = r.claim.finding, r.finding
+    if f is None:
+        return []
+    outcome = {True: "holds", False: "FAILS", None: "not evaluated"}[r.finding_passed]
+    text = f"- **Our finding ({outcome}):** {' '.join(f.text.split())}"
+    if fm is not None:
+        text += (f"; measured {value_with_uncertainty(fm)}, expected {number(fm.expected, 6)}, "
+                 f"{deviation_text(fm, f.check)} ({' '.join(f.tolerance_text.split())})")
+    return [text]
+
+
+def render(results: Sequence[ClaimResult], paths, stamp: str | None = None) -> str:
+    """The report as Markdown text."""
+    out_dir = Path(paths.out)
+    counts = {s: sum(r.status == s for r in results) for s in STATUS_TEXT}
+    ok = bool(results) and all(r.ok for r in results)
+    version = provenance.code_version(Path(__file__).resolve().parents[2])
+    stamp = stamp or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+    lines = [
+        "# Replication report",
+        "",
+        f"*{PAPER}*",
+        "",
+        (
+            f"Generated {stamp} from the derived datasets under `{paths.data}`; code commit "
+            f"`{version['commit'][:12]}`{' (uncommitted changes)' if version['dirty'] else ''}."
+        ),
+        "Units: m = 1, P = 10, grain diameter 2R = 1; lengths in grain diameters, time in the paper's unit.",
+        "",
+        (
+            f"**Result: {'PASS' if ok else 'FAIL'}**: {counts['pass']} passed, {counts['fail']} failed, "
+            f"{counts['not evaluated']} not evaluated, of {len(results)} claims; "
+            f"{counts['differs']} {'differs' if counts['differs'] == 1 else 'differ'} from the paper in a "
+            "documented way "
+            "(a claim not evaluated counts as a failure, a documented difference whose own finding "
+            "holds does not)."
+        ),
+        "",
+        "## Summary",
+        "",
+        *summary_table(results),
+        "",
+        "## Claims",
+        "",
+    ]
+    for r in results:
+        lines += claim_section(r, out_dir, paths)
+    lines += [
+        "---",
+        "",
+        (
+            "Regenerate: `python -m pipeline --data DATA --out OUT report`; the claims are "
+            "defined in `pipeline/claims.py` and asserted by `paper_checks/`."
+        ),
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def write_report(paths, claims: Sequence[Claim] | None = None, compute: bool = True) -> tuple[Path, bool]:
+    """Evaluate the claims on the derived datasets under ``paths`` (a ``stages.Paths``; cached or
+    computed) and write ``paths.out / "replication_report.md"``.  Returns (path, every claim
+    passed or differs in a documented way)."""
+    results = evaluate_claims(paths, claims, compute=compute)
+    return write_results(results, paths)
+
+
+def write_results(results: Sequence[ClaimResult], paths) -> tuple[Path, bool]:
+    """Write the report of already evaluated ``results``; returns (path, every claim passed or
+    differs in a documented way)."""
+    out = Path(paths.out)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / REPORT_NAME
+    tmp = path.with_name(f".{REPORT_NAME}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(render(results, paths), encoding="utf-8")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path, bool(results) and all(r.ok for r in results)

@@ -1,0 +1,688 @@
+"""Scenario files: one YAML file per figure, read into groups of validated :class:`Scene` objects.
+
+File format::
+
+    extends: paper.yaml        # optional; relative to this file; its `defaults` go under ours
+    title: "Fig. 4"            # optional free text
+    defaults: {...}            # optional; deep-merged under every scene of this file
+    scenes:                    # required (may be {}); name -> scene body (Scene's fields but `name`)
+      touching:
+        chain: {grains: 50}
+        ...
+        sweep:                 # optional list of axes
+          - {dim: gap, path: strikers.gaps.0, values: [0.0, 0.1]}
+          - {dim: v0, path: strikers.velocity, logspace: [-4, 0, 9]}
+
+Merging: mappings merge key by key, lists and scalars replace.  ``extends`` chains are followed
+(cycles refused); only the ``defaults`` of an extended file are used.  Axes with the same ``dim``
+are zipped, distinct dims are crossed in order of first appearance (members row-major).
+
+Every problem is reported as a :class:`ScenarioError` naming file, line, dotted key path, the
+offending value and what is allowed; all problems of a file are reported together.
+
+YAML is read by :mod:`pipeline.scenes.yaml_source` (safe, located values); errors and the translation of
+pydantic's validation errors live in :mod:`pipeline.scenes.messages`.  ``ScenarioError``, ``Issue``
+and ``MISSING`` are re-exported here.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import re
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import ValidationError
+
+from pipeline.scenes.messages import (
+    MISSING,
+    Issue,
+    Loc,
+    ScenarioError,
+    allowed_keys,
+    dotted,
+    is_int_field,
+    parse_dotted,
+    show,
+    sweep_target_problem,
+    validation_issues,
+)
+from pipeline.scenes.model import Scene
+from pipeline.scenes.yaml_source import Located, parse_located, to_plain
+
+__all__ = [
+    "ALTERNATIVES",
+    "MISSING",
+    "Issue",
+    "Member",
+    "Scenario",
+    "ScenarioError",
+    "SceneGroup",
+    "load_scenario",
+    "load_scenario_text",
+]
+
+TOP_KEYS = ("extends", "title", "defaults", "scenes")
+AXIS_KEYS = ("dim", "path", "values", "linspace", "logspace")
+AXIS_SOURCES = ("values", "linspace", "logspace")
+RESERVED_DIMS = ("time", "contact", "grain", "peak", "member")
+SCENE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_-]*")
+MAX_MEMBERS = 100_000
+MAX_AXIS_POINTS = 10_000
+
+
+# --------------------------------------------------------------------------------------------
+# Merging and setting located values
+# --------------------------------------------------------------------------------------------
+
+
+ALTERNATIVES = (frozenset({"dt", "dt_natural"}),)
+"""Keys that say the same thing in two ways: a layer that sets one of them drops the others it
+inherits (a scene's ``method: {dt: 1.0e-4}`` overrides the defaults' ``dt_natural``)."""
+
+
+def _merge(base: Located | None, over: Located) -> Located:
+    """Deep merge: mappings key by key (see :data:`ALTERNATIVES`), anything else from ``over``."""
+    if base is None or not isinstance(base.value, dict) or not isinstance(over.value, dict):
+        return over
+    out = dict(base.value)
+    for group in ALTERNATIVES:
+        if group & over.value.keys():
+            for key in group - over.value.keys():
+                out.pop(key, None)
+    for key, value in over.value.items():
+        out[key] = _merge(out.get(key), value)
+    return Located(out, over.file, over.line)
+
+
+class _PathError(Exception):
+    """A sweep path that cannot be set in a scene body (``axis``: the axis, once known)."""
+
+    axis: Any = None
+
+
+def _put(y: Located | None, comps: Loc, leaf: Located, walked: Loc = ()) -> Located:
+    """A copy of ``y`` with ``leaf`` at ``comps``: missing mappings are created, a list too
+    short for a final index is filled with 0.0."""
+    if not comps:
+        return leaf
+    head, rest = comps[0], comps[1:]
+    here = (*walked, head)
+    current = None if y is None else y.value
+    where = (y.file, y.line) if y is not None else (leaf.file, leaf.line)
+    if isinstance(head, int):
+        if current is not None and not isinstance(current, list):
+            raise _PathError(f"{dotted(walked)} is {show(to_plain(y))}, not a list")
+        items = list(current or [])
+        if head >= len(items) and rest:
+            raise _PathError(f"{dotted(walked)} has no entry {head}")
+        items.extend(Located(0.0, leaf.file, leaf.line) for _ in range(head + 1 - len(items)))
+        items[head] = _put(items[head], rest, leaf, here)
+        return Located(items, *where)
+    if current is not None and not isinstance(current, dict):
+        raise _PathError(f"{dotted(walked)} is {show(to_plain(y))}, not a mapping")
+    out = dict(current or {})
+    out[head] = _put(out.get(head), rest, leaf, here)
+    return Located(out, *where)
+
+
+def _pad_gaps(y: Located) -> Located:
+    """Fill ``strikers.gaps`` with 0.0 up to ``strikers.count - 1`` entries."""
+    strikers = y.value.get("strikers")
+    if strikers is None or not isinstance(strikers.value, dict):
+        return y
+    count = to_plain(strikers.value.get("count")) if "count" in strikers.value else 1
+    gaps = strikers.value.get("gaps")
+    if (
+        not isinstance(count, int)
+        or isinstance(count, bool)
+        or gaps is None
+        or not isinstance(gaps.value, list)
+    ):
+        return y
+    missing = min(count - 1, MAX_AXIS_POINTS) - len(gaps.value)
+    if missing <= 0:
+        return y
+    last = gaps.value[-1] if gaps.value else gaps
+    padded = Located(
+        [*gaps.value, *(Located(0.0, last.file, last.line) for _ in range(missing))], gaps.file, gaps.line
+    )
+    return _put(y, ("strikers", "gaps"), padded)
+
+
+# --------------------------------------------------------------------------------------------
+# Sweeps
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Axis:
+    """One parsed sweep axis."""
+
+    dim: str
+    comps: Loc
+    values: list[Any]
+    file: str
+    line: int
+    index: int
+
+
+def _parse_axes(sweep: Located, prefix: str) -> tuple[list[_Axis], list[Issue]]:
+    """Parse a ``sweep`` list into axes; issues for anything malformed."""
+    if sweep.value is None or sweep.value == []:
+        return [], []
+    if not isinstance(sweep.value, list):
+        return [], [
+            Issue(
+                sweep.file,
+                f"{prefix}.sweep",
+                to_plain(sweep),
+                "must be a list of axes {dim, path, values | linspace | logspace}",
+                sweep.line,
+            )
+        ]
+    axes: list[_Axis] = []
+    issues: list[Issue] = []
+    for i, item in enumerate(sweep.value):
+        axis = _parse_axis(item, i, f"{prefix}.sweep.{i}", issues)
+        if axis is not None:
+            axes.append(axis)
+    issues.extend(_check_axes(axes, prefix))
+    return axes, issues
+
+
+def _parse_axis(item: Located, index: int, where: str, issues: list[Issue]) -> _Axis | None:
+    """One axis mapping; appends its problems to ``issues``."""
+
+    def bad(key: str, value: Any, allowed: str, y: Located = item) -> None:
+        issues.append(Issue(y.file, f"{where}.{key}" if key else where, value, allowed, y.line))
+
+    if not isinstance(item.value, dict):
+        bad("", to_plain(item), "an axis must be a mapping {dim, path, values | linspace | logspace}")
+        return None
+    body: dict[str, Located] = item.value
+    n0 = len(issues)
+    for key, value in body.items():
+        if key not in AXIS_KEYS:
+            bad(key, to_plain(value), "unknown key; allowed keys are: " + ", ".join(AXIS_KEYS), value)
+    dim = _axis_dim(body, bad)
+    comps = _axis_path(body, bad)
+    sources = [k for k in AXIS_SOURCES if k in body]
+    if len(sources) != 1:
+        bad(
+            sources[1] if sources else "values",
+            {k: to_plain(body[k]) for k in sources} if sources else MISSING,
+            "give exactly one of values, linspace, logspace",
+            body[sources[1]] if len(sources) > 1 else item,
+        )
+        return None
+    values = _axis_values(sources[0], body[sources[0]], bad)
+    if len(issues) > n0 or dim is None or comps is None or values is None:
+        return None
+    if is_int_field(comps):
+        values = [int(v) if isinstance(v, float) and v.is_integer() else v for v in values]
+    return _Axis(dim, comps, values, item.file, item.line, index)
+
+
+def _axis_dim(body: dict[str, Located], bad: Any) -> str | None:
+    y = body.get("dim")
+    if y is None:
+        bad("dim", MISSING, "required; give a dimension name (an identifier)")
+        return None
+    dim = y.value
+    if not isinstance(dim, str) or not dim.isidentifier():
+        bad("dim", to_plain(y), "must be an identifier (letters, digits, _)", y)
+        return None
+    if dim in RESERVED_DIMS:
+        bad("dim", dim, "clashes with a physics dimension; do not use " + ", ".join(RESERVED_DIMS), y)
+        return None
+    return dim
+
+
+def _axis_path(body: dict[str, Located], bad: Any) -> Loc | None:
+    y = body.get("path")
+    if y is None:
+        bad("path", MISSING, "required; give a dotted path to a scene field, e.g. strikers.gaps.0")
+        return None
+    if not isinstance(y.value, str) or not y.value:
+        bad("path", to_plain(y), "must be a dotted path to a scene field, e.g. strikers.gaps.0", y)
+        return None
+    comps = parse_dotted(y.value)
+    problem = sweep_target_problem(comps)
+    if problem is not None:
+        bad("path", y.value, problem, y)
+        return None
+    return comps
+
+
+def _axis_values(source: str, y: Located, bad: Any) -> list[Any] | None:
+    """The coordinate values of an axis from ``values``, ``linspace`` or ``logspace``."""
+    raw = to_plain(y)
+    if source == "values":
+        ok = (
+            isinstance(raw, list)
+            and 0 < len(raw) <= MAX_AXIS_POINTS
+            and all(isinstance(v, int | float | str) for v in raw)
+        )
+        if not ok:
+            bad(
+                source,
+                raw,
+                f"must be a non-empty list (at most {MAX_AXIS_POINTS}) of numbers, strings or booleans",
+                y,
+            )
+            return None
+        return raw
+    spec = _space_spec(raw)
+    if spec is None:
+        bad(
+            source,
+            raw,
+            f"must be [start, stop, num]: two finite numbers and an integer 1..{MAX_AXIS_POINTS}",
+            y,
+        )
+        return None
+    points = [float(x) for x in np.linspace(spec[0], spec[1], spec[2])]
+    if source == "linspace":
+        return points
+    try:
+        values = [10.0**x for x in points]
+    except OverflowError:
+        values = [math.inf]
+    if not all(math.isfinite(v) for v in values):
+        bad(source, raw, "10**start and 10**stop must be finite numbers", y)
+        return None
+    return values
+
+
+def _space_spec(raw: Any) -> tuple[float, float, int] | None:
+    """(start, stop, num) of a ``[start, stop, num]`` list, None when malformed."""
+    if not isinstance(raw, list) or len(raw) != 3:
+        return None
+    start, stop, num = raw
+    if any(isinstance(v, bool) or not isinstance(v, int | float) for v in (start, stop)):
+        return None
+    if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= MAX_AXIS_POINTS:
+        return None
+    try:
+        a, b = float(start), float(stop)
+    except OverflowError:
+        return None
+    return (a, b, num) if math.isfinite(a) and math.isfinite(b) else None
+
+
+def _check_axes(axes: list[_Axis], prefix: str) -> list[Issue]:
+    """Zipped axes must match in length, a path may be swept once, coordinates must differ."""
+    issues: list[Issue] = []
+    first: dict[str, _Axis] = {}
+    paths: dict[Loc, _Axis] = {}
+    for ax in axes:
+        where = f"{prefix}.sweep.{ax.index}"
+        lead = first.setdefault(ax.dim, ax)
+        if len(ax.values) != len(lead.values):
+            issues.append(
+                Issue(
+                    ax.file,
+                    where,
+                    len(ax.values),
+                    f"axes of dim {ax.dim!r} are zipped and must "
+                    f"have equal lengths; sweep.{lead.index} has {len(lead.values)} values",
+                    ax.line,
+                )
+            )
+        if ax.comps in paths:
+            issues.append(
+                Issue(
+                    ax.file,
+                    f"{where}.path",
+                    dotted(ax.comps),
+                    f"this path is already swept by sweep.{paths[ax.comps].index}",
+                    ax.line,
+                )
+            )
+        paths.setdefault(ax.comps, ax)
+        if ax is lead and len({_fmt(v) for v in ax.values}) != len(ax.values):
+            issues.append(
+                Issue(
+                    ax.file,
+                    where,
+                    ax.values,
+                    "coordinate values must be distinct (they name the members)",
+                    ax.line,
+                )
+            )
+    return issues
+
+
+def _fmt(v: Any) -> str:
+    """A coordinate value as written in member names."""
+    if isinstance(v, float):
+        text = format(v, ".12g")
+        return text + ".0" if re.fullmatch(r"-?[0-9]+", text) else text
+    return str(v)
+
+
+# --------------------------------------------------------------------------------------------
+# Public results
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Member:
+    """One scene of a group: its sweep coordinates (dim -> value; empty without sweep)."""
+
+    coords: dict[str, float | int]
+    scene: Scene
+
+
+@dataclass(frozen=True)
+class SceneGroup:
+    """A scene of the file and its sweep members (one member without sweep).
+
+    ``dims``: dim -> coordinate values in order; ``members``: row-major over ``dims``;
+    ``base``: the scene without sweep applied, when that validates (else None)."""
+
+    name: str
+    dims: dict[str, list[Any]]
+    members: list[Member]
+    base: Scene | None
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A loaded scenario file: its title and scene groups in file order."""
+
+    file: Path
+    title: str
+    groups: dict[str, SceneGroup]
+
+
+# --------------------------------------------------------------------------------------------
+# Groups
+# --------------------------------------------------------------------------------------------
+
+
+def _validate(label: str, y: Located) -> tuple[Scene | None, list[Issue]]:
+    """Validate the located scene body ``y`` as a Scene named ``label``."""
+    data = to_plain(y)
+    try:
+        return Scene.model_validate({**data, "name": label}), []
+    except ValidationError as exc:
+        return None, validation_issues(exc, data, y, ("scenes", label))
+
+
+def _group(name: str, body: Located, defaults: Located | None) -> tuple[SceneGroup | None, list[Issue]]:
+    """Build and validate one scene group."""
+    where = f"scenes.{name}"
+    if not SCENE_NAME.fullmatch(name):
+        return None, [
+            Issue(
+                body.file,
+                where,
+                name,
+                "a scene name must be letters, digits, _ and - (not starting with -)",
+                body.line,
+            )
+        ]
+    if not isinstance(body.value, dict):
+        return None, [
+            Issue(
+                body.file,
+                where,
+                to_plain(body),
+                "a scene must be a mapping with keys: " + ", ".join(allowed_keys(Scene)),
+                body.line,
+            )
+        ]
+    merged = _merge(defaults, body)
+    fields = dict(merged.value)
+    if "name" in fields:
+        y = fields["name"]
+        return None, [
+            Issue(
+                y.file,
+                f"{where}.name",
+                to_plain(y),
+                "unknown key; a scene's name is its key under scenes",
+                y.line,
+            )
+        ]
+    sweep = fields.pop("sweep", None)
+    merged = Located(fields, merged.file, merged.line)
+    base, base_issues = _validate(name, merged)
+    axes, issues = _parse_axes(sweep, where) if sweep is not None else ([], [])
+    if issues:
+        return None, issues
+    if not axes:
+        return (SceneGroup(name, {}, [Member({}, base)], base) if base else None), base_issues
+    return _sweep_group(name, merged, axes, base, base_issues)
+
+
+def _sweep_group(
+    name: str, merged: Located, axes: list[_Axis], base: Scene | None, base_issues: list[Issue]
+) -> tuple[SceneGroup | None, list[Issue]]:
+    """The members of a swept scene: zipped within a dim, crossed across dims."""
+    by_dim: dict[str, list[_Axis]] = {}
+    for ax in axes:
+        by_dim.setdefault(ax.dim, []).append(ax)
+    dims = {d: list(group[0].values) for d, group in by_dim.items()}
+    total = math.prod(len(v) for v in dims.values())
+    if total > MAX_MEMBERS:
+        ax = axes[0]
+        return None, [
+            Issue(ax.file, f"scenes.{name}.sweep", total, f"too many members; at most {MAX_MEMBERS}", ax.line)
+        ]
+    members: list[Member] = []
+    issues = _Dedup(name, base_issues, total)
+    for idx in itertools.product(*(range(len(v)) for v in dims.values())):
+        coords = {d: dims[d][i] for d, i in zip(dims, idx, strict=True)}
+        label = f"{name}[{','.join(f'{d}={_fmt(v)}' for d, v in coords.items())}]"
+        try:
+            y = _member_body(merged, by_dim, dict(zip(dims, idx, strict=True)), axes)
+        except _PathError as exc:  # the body's structure, the same for every member
+            ax = exc.axis
+            where = f"scenes.{name}.sweep.{ax.index}.path"
+            return None, [Issue(ax.file, where, dotted(ax.comps), f"cannot be set: {exc}", ax.line)]
+        scene, errs = _validate(label, y)
+        for issue in errs:
+            issues.add(label, issue)
+        if scene is not None:
+            members.append(Member(coords, scene))
+    if issues.items:
+        return None, issues.result()
+    return SceneGroup(name, dims, members, base), []
+
+
+def _member_body(
+    merged: Located, by_dim: dict[str, list[_Axis]], idx: dict[str, int], axes: list[_Axis]
+) -> Located:
+    """The scene body of one member: every axis value set at its path."""
+    y = merged
+    for dim, group in by_dim.items():
+        for ax in group:
+            try:
+                y = _put(y, ax.comps, Located(ax.values[idx[dim]], ax.file, ax.line))
+            except _PathError as exc:
+                exc.axis = ax
+                raise
+    if any(ax.comps[:2] == ("strikers", "gaps") for ax in axes):
+        y = _pad_gaps(y)
+    return y
+
+
+class _Dedup:
+    """Member issues, each distinct problem once.  A problem every member shares with the
+    unswept scene is the scene's own and keeps the scene's path; others name their first
+    member and say how many more members have them."""
+
+    def __init__(self, name: str, base_issues: list[Issue], total: int) -> None:
+        self.name = name
+        self.total = total
+        self.base = {self._key(i.path, i): i for i in base_issues}
+        self.items: dict[tuple[str, str, str], Issue] = {}
+        self.counts: dict[tuple[str, str, str], int] = {}
+
+    @staticmethod
+    def _key(path: str, issue: Issue) -> tuple[str, str, str]:
+        return (path, issue.allowed, repr(issue.value))
+
+    def add(self, label: str, issue: Issue) -> None:
+        """Record an issue of the member named ``label``."""
+        key = self._key(issue.path.replace(f"scenes.{label}", f"scenes.{self.name}", 1), issue)
+        self.items.setdefault(key, issue)
+        self.counts[key] = self.counts.get(key, 0) + 1
+
+    def result(self) -> list[Issue]:
+        """The distinct issues, in the order first seen."""
+        out = []
+        for key, issue in self.items.items():
+            more = self.counts[key] - 1
+            if self.counts[key] == self.total and key in self.base:
+                out.append(self.base[key])
+            elif more:
+                out.append(
+                    replace(
+                        issue, allowed=f"{issue.allowed} (and {more} more member{'s' if more > 1 else ''})"
+                    )
+                )
+            else:
+                out.append(issue)
+        return out
+
+
+# --------------------------------------------------------------------------------------------
+# Files
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Doc:
+    """A checked scenario document: title, effective defaults (extends applied), scenes."""
+
+    title: str
+    defaults: Located | None
+    scenes: Located | None
+
+
+def _read_text(path: Path, file: str) -> str:
+    """The text of the scenario file at ``path`` (named ``file`` in messages)."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, ValueError) as exc:  # ValueError: UnicodeDecodeError, NUL in the path
+        raise ScenarioError.single(file, "", file, f"must be a readable UTF-8 file ({exc})", None) from None
+
+
+def _read(path: Path, file: str, seen: tuple[Path, ...]) -> _Doc:
+    """Read and check a file that another one extends."""
+    return _document(_read_text(path, file), file, path.parent, seen, require_scenes=False)
+
+
+def _document(text: str, file: str, base_dir: Path, seen: tuple[Path, ...], require_scenes: bool) -> _Doc:
+    """Parse and check the top level of a scenario document, following ``extends``."""
+    root = parse_located(text, file)
+    if root is None or not isinstance(root.value, dict):
+        raise ScenarioError.single(
+            file,
+            "",
+            to_plain(root),
+            "the file must be a mapping with keys: " + ", ".join(TOP_KEYS),
+            root.line if root else 1,
+        )
+    top: dict[str, Located] = root.value
+    issues = [
+        Issue(file, key, to_plain(y), "unknown key; allowed keys are: " + ", ".join(TOP_KEYS), y.line)
+        for key, y in top.items()
+        if key not in TOP_KEYS
+    ]
+    title = top.get("title")
+    if title is not None and title.value is not None and not isinstance(title.value, str):
+        issues.append(Issue(file, "title", to_plain(title), "must be a string", title.line))
+    defaults = top.get("defaults")
+    if defaults is not None and defaults.value is not None and not isinstance(defaults.value, dict):
+        issues.append(
+            Issue(file, "defaults", to_plain(defaults), "must be a mapping of scene fields", defaults.line)
+        )
+    scenes = top.get("scenes")
+    if require_scenes:
+        issues.extend(_check_scenes(scenes, file, root))
+    if issues:
+        raise ScenarioError(issues)
+    own = defaults if defaults is not None and isinstance(defaults.value, dict) else None
+    base = _extends(top.get("extends"), file, base_dir, seen)
+    merged = own if base is None else base if own is None else _merge(base, own)
+    text_title = title.value if title is not None and isinstance(title.value, str) else ""
+    return _Doc(text_title, merged, scenes)
+
+
+def _check_scenes(scenes: Located | None, file: str, root: Located) -> list[Issue]:
+    if scenes is None:
+        return [Issue(file, "scenes", MISSING, "required; give a mapping of scene name -> scene", root.line)]
+    if not isinstance(scenes.value, dict):
+        return [
+            Issue(file, "scenes", to_plain(scenes), "must be a mapping of scene name -> scene", scenes.line)
+        ]
+    return []
+
+
+def _extends(ext: Located | None, file: str, base_dir: Path, seen: tuple[Path, ...]) -> Located | None:
+    """The effective defaults of the file named by ``extends`` (None without extends)."""
+    if ext is None or ext.value is None:
+        return None
+    if not isinstance(ext.value, str) or not ext.value:
+        raise ScenarioError.single(
+            file, "extends", to_plain(ext), "must be a file name (relative to this file)", ext.line
+        )
+    try:
+        path = (base_dir / ext.value).resolve()
+        exists = path.is_file()
+    except (OSError, ValueError):
+        path, exists = base_dir / ext.value, False
+    shown = str(base_dir / ext.value)
+    if path in seen:
+        cycle = " -> ".join(str(p.name) for p in (*seen[seen.index(path) :], path))
+        raise ScenarioError.single(
+            file,
+            "extends",
+            ext.value,
+            f"extends cycle ({cycle}); a file may not extend itself, directly or through others",
+            ext.line,
+        )
+    if not exists:
+        raise ScenarioError.single(
+            file, "extends", ext.value, f"must name an existing file; {path} does not exist", ext.line
+        )
+    return _read(path, shown, (*seen, path)).defaults
+
+
+def _scenario(doc: _Doc, file: Path) -> Scenario:
+    """Build all scene groups of a checked document; raise all their issues together."""
+    groups: dict[str, SceneGroup] = {}
+    issues: list[Issue] = []
+    assert doc.scenes is not None
+    for name, body in doc.scenes.value.items():
+        group, errs = _group(name, body, doc.defaults)
+        issues.extend(errs)
+        if group is not None:
+            groups[name] = group
+    if issues:
+        raise ScenarioError(issues)
+    return Scenario(file, doc.title, groups)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Load a scenario file (see the module docstring); raise :class:`ScenarioError`."""
+    path = Path(path)
+    file = str(path)
+    doc = _document(_read_text(path, file), file, path.parent, (path.resolve(),), require_scenes=True)
+    return _scenario(doc, path)
+
+
+def load_scenario_text(text: str, file: str = "<string>", base_dir: Path | None = None) -> Scenario:
+    """Load a scenario from YAML text; ``file`` names it in messages, ``extends`` is relative to
+    ``base_dir`` (default: the current directory)."""
+    base = Path(base_dir) if base_dir is not None else Path(".")
+    doc = _document(text, file, base, (), require_scenes=True)
+    return _scenario(doc, Path(file))

@@ -1,0 +1,368 @@
+"""Result store: content-addressed, atomically written, self-checking netCDF files.
+
+Layout: ``root/<stage>/<scenario>/<name>-<key[:12]>.nc`` where ``key`` is :func:`scene_hash` of
+the resolved scene and of the code that computes it (:func:`pipeline.store.provenance.code_hash`).
+
+Every file written here carries two global attributes:
+
+* ``content_sha256`` -- a digest of every variable (data and coordinates): name, dims, dtype,
+  shape and values;
+* ``pipeline_complete = 1``.
+
+:func:`read_dataset` accepts a file only if it opens, has both and the digest of what it reads
+back matches; anything else (missing, truncated, corrupt, foreign, half-written) is reported
+and treated as absent, so :func:`cached` recomputes it.  Files are written to a hidden
+temporary file in the same directory and renamed into place, so a reader never sees a partial
+file and an interrupted write leaves the previous file untouched.
+
+Times must be stored as floats (the project's natural units); datetime64/timedelta64
+variables are refused, and files are read without CF time decoding, so that what is read back
+is bit-for-bit what was written.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+import re
+import uuid
+from collections.abc import Callable, Mapping
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from pipeline.store import provenance
+
+log = logging.getLogger(__name__)
+
+CONVENTIONS = "CF-1.10"
+INSTITUTION = "granular-multisoliton replication pipeline"
+REFERENCES = "Multisoliton propagation in a linear granular chain, Phys. Rev. E 67, 066607 (2003)"
+COMMENT = (
+    "Units of the paper: grain mass m = 1, grain diameter 2R = 1, force constant P; lengths in "
+    "grain diameters.  Contact j lies between grain j-1 and grain j (contact 0: impact point)."
+)
+COMPLETE_ATTR = "pipeline_complete"
+SHA_ATTR = "content_sha256"
+_COMPRESSION = {"zlib": True, "complevel": 4, "shuffle": True}
+_UNSAFE = re.compile(r"[^A-Za-z0-9_.=-]")
+_INT64 = np.iinfo(np.int64)
+
+
+# --------------------------------------------------------------------------- keys and paths
+
+
+def _json_default(obj: Any) -> Any:
+    """JSON fallback for numpy scalars/arrays, paths and pydantic models."""
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, Path):
+        return str(obj)
+    if hasattr(obj, "model_dump"):
+        return obj.model_dump(mode="json")
+    raise TypeError(f"{type(obj).__name__} is not JSON serialisable")
+
+
+def canonical_json(obj: Any) -> str:
+    """Canonical JSON: sorted keys, no spaces, floats by ``repr``; NaN/inf are refused."""
+    return json.dumps(
+        obj,
+        sort_keys=True,
+        separators=(",", ":"),
+        ensure_ascii=False,
+        allow_nan=False,
+        default=_json_default,
+    )
+
+
+def scene_hash(scene_json: dict, code: str) -> str:
+    """SHA-256 (hex) of the resolved scene (a ``model_dump(mode="json")`` dict) and a code hash."""
+    payload = canonical_json({"code": code, "scene": scene_json})
+    return hashlib.sha256(payload.encode("utf-8")).hexdigest()
+
+
+def safe_name(name: str) -> str:
+    """``name`` with every character outside ``[A-Za-z0-9_.=-]`` replaced by ``_``."""
+    return _UNSAFE.sub("_", name)
+
+
+def dataset_path(root: Path, stage: str, scenario: str, name: str, key: str) -> Path:
+    """``root/stage/scenario/<safe name>-<key[:12]>.nc``."""
+    if len(key) < 12:
+        raise ValueError(f"key {key!r} is shorter than 12 characters")
+    return Path(root) / stage / scenario / f"{safe_name(name)}-{key[:12]}.nc"
+
+
+# --------------------------------------------------------------------------- attributes
+
+
+def _attr_value(key: str, value: Any) -> Any:
+    """One attribute value made netCDF-storable (see :func:`attrs_safe`)."""
+    if isinstance(value, (bool, np.bool_)):
+        return np.int8(value)
+    if isinstance(value, (str, float, np.floating, np.integer)):
+        return value
+    if isinstance(value, int):
+        return value if _INT64.min <= value <= _INT64.max else str(value)
+    if isinstance(value, (dict, list, tuple)):
+        return canonical_json(value)
+    if isinstance(value, np.ndarray):
+        if value.ndim == 1 and value.dtype.kind == "b":
+            return value.astype(np.int8)
+        if value.ndim == 1 and value.dtype.kind in "iuf" and value.size > 0:
+            return value
+        return canonical_json(value.tolist())
+    if isinstance(value, Path):
+        return str(value)
+    if hasattr(value, "model_dump"):
+        return canonical_json(value.model_dump(mode="json"))
+    raise TypeError(f"attribute {key!r}: cannot store a {type(value).__name__} in netCDF")
+
+
+def attrs_safe(attrs: Mapping[str, Any]) -> dict[str, Any]:
+    """Attributes made netCDF-storable.
+
+    bool -> int8; dict/list/tuple -> canonical JSON string; Path -> str; pydantic model ->
+    JSON string; 1-D numeric arrays stay arrays (bool arrays become int8), other arrays become
+    JSON; ints outside int64 become strings; ``None`` values are dropped (absent = unset).
+    Anything else raises ``TypeError``.
+    """
+    return {str(k): _attr_value(str(k), v) for k, v in attrs.items() if v is not None}
+
+
+def cf_attrs(title: str, **extra: Any) -> dict[str, Any]:
+    """CF-style global attributes; ``extra`` adds to (or overrides) them."""
+    stamp = datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+    attrs: dict[str, Any] = {
+        "Conventions": CONVENTIONS,
+        "title": title,
+        "institution": INSTITUTION,
+        "source": f"{provenance.PROJECT} {provenance.project_version()}",
+        "history": f"{stamp} created",
+        "references": REFERENCES,
+        "comment": COMMENT,
+    }
+    attrs.update(extra)
+    return attrs
+
+
+def provenance_attrs(scene_json: dict, repo_root: Path, **extra: Any) -> dict[str, Any]:
+    """Provenance attributes: ``scene_json`` (canonical JSON), ``code_commit``, ``code_dirty``
+    (0/1), ``packages`` (JSON) and ``extra`` (integrator, dt, wall_time_s, energy_rel_error...)."""
+    version = dict(provenance.code_version_at_start(Path(repo_root)))
+    attrs: dict[str, Any] = {
+        "scene_json": canonical_json(scene_json),
+        "code_commit": version["commit"],
+        "code_dirty": int(version["dirty"]),
+        "packages": canonical_json(provenance.package_versions()),
+    }
+    attrs.update(extra)
+    return attrs
+
+
+def scene_from_attrs(ds: xr.Dataset) -> dict:
+    """The scene JSON stored by :func:`provenance_attrs`, parsed."""
+    try:
+        text = ds.attrs["scene_json"]
+    except KeyError:
+        raise KeyError("dataset has no 'scene_json' attribute (not written with provenance_attrs)") from None
+    return json.loads(text)
+
+
+# --------------------------------------------------------------------------- content digest
+
+
+def _canonical_values(values: np.ndarray) -> tuple[str, bytes | np.ndarray]:
+    """(dtype label, bytes-like) of an array, independent of byte order, NaN payloads and of
+    the str/object representation of strings."""
+    kind = values.dtype.kind
+    if kind in "OUS":
+        items = [
+            v.decode("utf-8", "surrogateescape") if isinstance(v, bytes) else str(v)
+            for v in values.ravel().tolist()
+        ]
+        return "str", canonical_json(items).encode("utf-8")
+    if kind == "b":
+        return "bool", np.ascontiguousarray(values, dtype=np.uint8)
+    if kind in "mM":
+        raise TypeError("datetime64/timedelta64 variables are not supported: store times as floats")
+    little = values.dtype.newbyteorder("<")
+    data = np.ascontiguousarray(values, dtype=little)
+    if kind in "fc":
+        nan = np.isnan(data)
+        if nan.any():
+            data = np.where(nan, np.array(np.nan, dtype=little), data)
+    return little.str.lstrip("<|"), data
+
+
+def content_sha256(ds: xr.Dataset) -> str:
+    """SHA-256 (hex) over every variable (data and coordinates), sorted by name: its name, dims,
+    dtype, shape and values.  Attributes are not included."""
+    digest = hashlib.sha256()
+    for name in sorted(map(str, ds.variables)):
+        var = ds.variables[name]
+        label, data = _canonical_values(np.asarray(var.values))
+        size = data.nbytes if isinstance(data, np.ndarray) else len(data)
+        header = canonical_json(
+            {
+                "name": name,
+                "dims": list(map(str, var.dims)),
+                "dtype": label,
+                "shape": list(var.shape),
+                "nbytes": size,
+            }
+        )
+        digest.update(header.encode("utf-8") + b"\n")
+        digest.update(data)
+    return digest.hexdigest()
+
+
+# --------------------------------------------------------------------------- writing
+
+
+def _prepare(ds: xr.Dataset) -> xr.Dataset:
+    """A shallow copy of ``ds`` ready to write: encodings dropped, attributes made safe,
+    ``content_sha256`` and ``pipeline_complete`` set."""
+    out = ds.copy(deep=False).drop_encoding()
+    for var in out.variables.values():
+        var.attrs = attrs_safe(var.attrs)
+    attrs = attrs_safe({k: v for k, v in ds.attrs.items() if k not in (SHA_ATTR, COMPLETE_ATTR)})
+    attrs[SHA_ATTR] = content_sha256(out)
+    attrs[COMPLETE_ATTR] = 1
+    out.attrs = attrs
+    return out
+
+
+def _encoding(ds: xr.Dataset) -> dict[str, dict[str, Any]]:
+    """zlib compression for every float variable that has data (scalars cannot be chunked)."""
+    return {
+        str(name): dict(_COMPRESSION)
+        for name, var in ds.variables.items()
+        if var.dtype.kind == "f" and var.ndim > 0
+    }
+
+
+def _write_netcdf(ds: xr.Dataset, path: Path) -> None:
+    """Write ``ds`` to ``path`` (netCDF4/HDF5, compressed floats).  A seam for tests."""
+    ds.to_netcdf(path, mode="w", format="NETCDF4", engine="netcdf4", encoding=_encoding(ds))
+
+
+def _fsync_file(path: Path) -> None:
+    """Flush a written file's data to disk."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _fsync_dir(path: Path) -> None:
+    """Flush a directory entry (the rename) to disk; best effort."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _temp_path(path: Path) -> Path:
+    """A unique hidden temporary name beside ``path``: ``.<name>.<pid>.<random>.tmp``."""
+    return path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:12]}.tmp")
+
+
+def _write_prepared(ds: xr.Dataset, path: Path) -> None:
+    """Atomic write of an already prepared dataset (see :func:`write_dataset`)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = _temp_path(path)
+    try:
+        _write_netcdf(ds, tmp)
+        _fsync_file(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            tmp.unlink(missing_ok=True)
+        except OSError as exc:  # pragma: no cover - nothing more can be done
+            log.warning("could not remove temporary file %s: %s", tmp, exc)
+        raise
+    _fsync_dir(path.parent)
+
+
+def write_dataset(ds: xr.Dataset, path: Path) -> None:
+    """Write ``ds`` to ``path`` atomically, with ``content_sha256`` and ``pipeline_complete``.
+
+    The data go to a hidden temporary file in the same directory, are fsync'ed and renamed over
+    ``path``; on any exception (KeyboardInterrupt included) the temporary file is removed, a
+    previous file at ``path`` is left as it was, and the exception propagates.  ``ds`` itself is
+    not modified.
+    """
+    _write_prepared(_prepare(ds), Path(path))
+
+
+# --------------------------------------------------------------------------- reading
+
+
+def _invalid(path: Path, reason: str) -> None:
+    """Log why the file at ``path`` is not used."""
+    log.warning("ignoring %s: %s", path, reason)
+
+
+def read_dataset(path: Path) -> xr.Dataset | None:
+    """The dataset at ``path``, fully loaded and with the file closed, or None if the file is
+    missing, unreadable, incomplete or does not match its ``content_sha256`` (a warning names
+    the file and the reason).  Never raises for a bad file."""
+    path = Path(path)
+    if not path.is_file():
+        return _invalid(path, "no such file")
+    try:
+        with xr.open_dataset(
+            path, engine="netcdf4", decode_times=False, decode_timedelta=False, cache=False
+        ) as opened:
+            ds = opened.load()
+    except Exception as exc:  # noqa: BLE001 -- netCDF4/HDF5 raise OSError, RuntimeError, ...
+        return _invalid(path, f"cannot be read ({type(exc).__name__}: {exc})")
+    try:
+        complete = int(ds.attrs.get(COMPLETE_ATTR, 0)) == 1
+    except (TypeError, ValueError):
+        complete = False
+    if not complete:
+        return _invalid(path, f"no {COMPLETE_ATTR} = 1 attribute (not written by the pipeline)")
+    expected = ds.attrs.get(SHA_ATTR)
+    if not isinstance(expected, str):
+        return _invalid(path, f"no {SHA_ATTR} attribute")
+    try:
+        actual = content_sha256(ds)
+    except Exception as exc:  # noqa: BLE001 -- a bad file must never raise
+        return _invalid(path, f"content cannot be hashed ({type(exc).__name__}: {exc})")
+    if actual != expected:
+        return _invalid(path, f"content digest {actual[:12]} does not match {expected[:12]}")
+    return ds
+
+
+def cached(path: Path, compute: Callable[[], xr.Dataset], force: bool = False) -> tuple[xr.Dataset, bool]:
+    """``(dataset, hit)``: the valid file at ``path`` (``hit`` True), or else -- or when
+    ``force`` -- ``compute()``, written atomically to ``path`` (replacing a corrupt file) and
+    returned with the attributes as stored (``hit`` False)."""
+    path = Path(path)
+    if not force and path.exists():
+        ds = read_dataset(path)
+        if ds is not None:
+            return ds, True
+        log.warning("recomputing %s", path)
+    result = compute()
+    if not isinstance(result, xr.Dataset):
+        raise TypeError(f"compute() returned {type(result).__name__}, not an xarray Dataset")
+    prepared = _prepare(result)
+    _write_prepared(prepared, path)
+    return prepared, False

@@ -1,0 +1,167 @@
+"""Provenance: which code and which packages produced a result.
+
+* :func:`code_version` -- the git commit of the working tree and whether it has uncommitted
+  changes to tracked files (outputs under ``data/`` do not count);
+* :func:`package_versions` -- versions of the interpreter and the scientific stack;
+* :func:`code_hash` -- a digest of the *source* of the modules that compute a result, so that a
+  cache entry is invalidated when that code changes, committed or not.
+
+Nothing here raises for a missing git or a missing package: provenance is best effort, and an
+unknown value is written as ``"unknown"`` / ``"absent"``.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import importlib.metadata
+import importlib.util
+import os
+import platform
+import subprocess
+import tomllib
+from collections.abc import Iterable
+from pathlib import Path
+
+PROJECT = "granular-multisoliton"
+"""Distribution name of this project (see pyproject.toml)."""
+
+PACKAGES = {
+    "numpy": "numpy",
+    "scipy": "scipy",
+    "numba": "numba",
+    "xarray": "xarray",
+    "netCDF4": "netCDF4",
+    "matplotlib": "matplotlib",
+    "pydantic": "pydantic",
+    "pyyaml": "PyYAML",
+}
+"""Reported key -> distribution name."""
+
+_GIT_TIMEOUT_S = 10.0
+
+
+def _git(repo_root: Path, *args: str) -> str | None:
+    """Output of ``git args`` run in ``repo_root``, or None when git is missing or fails.
+
+    ``GIT_OPTIONAL_LOCKS=0`` keeps ``git status`` from rewriting the index, so this never
+    competes for ``index.lock`` with someone committing in the same tree.
+    """
+    env = {**os.environ, "GIT_OPTIONAL_LOCKS": "0", "LC_ALL": "C"}
+    try:
+        done = subprocess.run(
+            ["git", *args],
+            cwd=repo_root,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=_GIT_TIMEOUT_S,
+            check=False,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if done.returncode != 0:
+        return None
+    return done.stdout
+
+
+def code_version(repo_root: Path) -> dict:
+    """``{"commit": HEAD sha or "unknown", "dirty": bool}`` for the git tree at ``repo_root``.
+
+    ``dirty`` is True when a tracked file differs from HEAD (staged or not), ignoring anything
+    under ``data/``; untracked files do not count.  When git cannot tell (no git, not a
+    repository) the commit is ``"unknown"`` and ``dirty`` is True: a clean state cannot be
+    claimed.  Never raises.
+    """
+    head = _git(Path(repo_root), "rev-parse", "--verify", "HEAD")
+    commit = head.strip() if head else ""
+    if not commit:
+        return {"commit": "unknown", "dirty": True}
+    status = _git(
+        Path(repo_root), "status", "--porcelain", "--untracked-files=no", "--", ":(top,exclude)data"
+    )
+    dirty = True if status is None else bool(status.strip())
+    return {"commit": commit, "dirty": dirty}
+
+
+@functools.lru_cache(maxsize=8)
+def code_version_at_start(repo_root: Path) -> tuple[tuple[str, object], ...]:
+    """:func:`code_version` taken once per process (per folder): the code a process runs is the
+    code it imported, so the first look is the right record, and it saves a ``git status``
+    (~20 ms) for every dataset written."""
+    return tuple(code_version(Path(repo_root)).items())
+
+
+@functools.lru_cache(maxsize=1)
+def _package_versions() -> tuple[tuple[str, str], ...]:
+    return tuple(_find_versions().items())
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of python and of the packages in :data:`PACKAGES`; ``"absent"`` if not installed.
+    Looked up once per process (installed packages do not change under a running pipeline)."""
+    return dict(_package_versions())
+
+
+def _find_versions() -> dict[str, str]:
+    out = {"python": platform.python_version()}
+    for key, dist in PACKAGES.items():
+        try:
+            out[key] = importlib.metadata.version(dist)
+        except importlib.metadata.PackageNotFoundError:
+            out[key] = "absent"
+    return out
+
+
+def project_version() -> str:
+    """Version of this project: installed metadata, else pyproject.toml beside the package,
+    else ``"unknown"``."""
+    try:
+        return importlib.metadata.version(PROJECT)
+    except importlib.metadata.PackageNotFoundError:
+        pass
+    pyproject = Path(__file__).resolve().parents[2] / "pyproject.toml"
+    try:
+        with pyproject.open("rb") as fh:
+            return str(tomllib.load(fh)["project"]["version"])
+    except (OSError, KeyError, tomllib.TOMLDecodeError):
+        return "unknown"
+
+
+def module_files(name: str) -> list[tuple[str, Path]]:
+    """Source files of an importable module: ``[(label, path)]``.
+
+    A plain module gives its own ``.py`` file; a package gives every ``.py`` file under its
+    directories, sorted by path relative to the package (labels are ``name/rel/path.py``).
+    Raises ``ModuleNotFoundError`` for an unknown name and ``ValueError`` for a module without
+    a source file (built-in, frozen).
+    """
+    spec = importlib.util.find_spec(name)
+    if spec is None:
+        raise ModuleNotFoundError(f"no module named {name!r}")
+    if spec.submodule_search_locations:
+        files: list[tuple[str, Path]] = []
+        for location in spec.submodule_search_locations:
+            base = Path(location)
+            for path in base.rglob("*.py"):
+                files.append((f"{name}/{path.relative_to(base).as_posix()}", path))
+        return sorted(files)
+    if spec.origin is None or not Path(spec.origin).is_file():
+        raise ValueError(f"module {name!r} has no source file (origin {spec.origin!r})")
+    return [(name, Path(spec.origin))]
+
+
+def code_hash(modules: Iterable[str]) -> str:
+    """SHA-256 (hex) over the source bytes of the given modules (see :func:`module_files`).
+
+    Module names are de-duplicated and sorted, so the order they are given in does not matter.
+    Each file enters the digest with its label and length, so moving code between files, or
+    renaming a file, also changes the hash.
+    """
+    digest = hashlib.sha256()
+    for name in sorted(set(modules)):
+        for label, path in module_files(name):
+            data = path.read_bytes()
+            digest.update(f"{label}\0{len(data)}\0".encode())
+            digest.update(data)
+    return digest.hexdigest()

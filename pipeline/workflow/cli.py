@@ -1,0 +1,174 @@
+"""Command line: ``python -m pipeline {list,plan,run,figure,simulate,analyse,plot,report,gallery}``.
+
+Exit status: 0 success; 1 a run or a check failed; 2 bad input (a scenario file that does not
+validate, an unknown figure).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from pipeline.engine.simulate import SimulationError, max_steps, resolve_dt
+from pipeline.scenes.loading import ScenarioError, load_scenario
+from pipeline.workflow import stages
+from pipeline.workflow.sweep import SweepError
+
+
+def _paths(args: argparse.Namespace) -> stages.Paths:
+    return stages.Paths(data=Path(args.data), out=Path(args.out))
+
+
+def _runner(args: argparse.Namespace) -> stages.MemberRunner:
+    address = getattr(args, "scheduler", None) or os.environ.get("DASK_SCHEDULER_ADDRESS")
+    workers = getattr(args, "workers", None)
+    if address is None and not workers:
+        return stages.run_members_serial
+    from pipeline.workflow.sweep import dask_runner
+
+    return dask_runner(address=address, workers=workers)
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    for stem, path in stages.figure_files().items():
+        sc = load_scenario(path)
+        print(f"{stem:16s} {sc.title}")
+        for name, g in sc.groups.items():
+            dims = ", ".join(f"{d}[{len(v)}]" for d, v in g.dims.items())
+            print(f"    {name:24s} {len(g.members):4d} run(s) {dims}")
+    return 0
+
+
+NS_PER_GRAIN_EVALUATION = 3.0
+"""Cost of one force evaluation per grain with recording, measured by ``nox -s bench`` on a
+2-core machine (2.3 ns bare, ~3 ns with peaks); the plan's time estimate uses it."""
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    from pipeline.engine.integrators import INTEGRATORS
+
+    targets = args.targets or list(stages.figure_files())
+    paths = _paths(args)
+    total_missing = 0.0
+    for t in targets:
+        sc = load_scenario(stages.resolve_target(t))
+        derived = stages.derived_path(sc, paths)
+        print(f"{sc.file.name}: derived data {'cached' if derived.exists() else 'to compute'}")
+        for m in (m for g in sc.groups.values() for m in g.members):
+            p = stages.member_path(sc, m, paths)
+            dt = resolve_dt(m.scene)
+            integ = INTEGRATORS.get(m.scene.method.integrator)
+            evals = integ.force_evals if integ else 12  # dop853: ~12 evaluations per accepted step
+            work = max_steps(m.scene, dt) * evals * (m.scene.chain.grains + m.scene.strikers.count)
+            state = "cached" if p.exists() else "to compute"
+            total_missing += 0 if p.exists() else work
+            print(f"    {m.scene.name:40s} {state:10s} {m.scene.method.integrator:6s} dt={dt:.3g} "
+                  f"~{work:.2g} grain-evaluations")
+    seconds = total_missing * NS_PER_GRAIN_EVALUATION * 1e-9
+    print(f"left to simulate: ~{total_missing:.3g} grain-evaluations, ~{seconds:.1f} s "
+          f"(an upper bound for runs that stop at a front)")
+    return 0
+
+
+def cmd_figure(args: argparse.Namespace) -> int:
+    targets = args.targets or list(stages.figure_files())
+    for t in targets:
+        files = stages.make_figure(t, _paths(args), force=args.force, runner=_runner(args))
+        for f in files:
+            print(f)
+    return 0
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    for t in args.targets:
+        sc = load_scenario(stages.resolve_target(t))
+        raws = stages.simulate_scenario(sc, _paths(args), force=args.force, runner=_runner(args))
+        for name, ds in raws.items():
+            print(f"{sc.file.stem}/{name}: {dict(ds.sizes)}")
+    return 0
+
+
+def cmd_analyse(args: argparse.Namespace) -> int:
+    for t in args.targets:
+        sc = load_scenario(stages.resolve_target(t))
+        _, hit = stages.analyse_scenario(sc, _paths(args), force=args.force, runner=_runner(args))
+        print(f"{stages.derived_path(sc, _paths(args))} ({'cached' if hit else 'computed'})")
+    return 0
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    for t in args.targets:
+        sc = load_scenario(stages.resolve_target(t))
+        path = stages.derived_path(sc, _paths(args))
+        from pipeline.store.netcdf import read_dataset
+
+        ds = read_dataset(path)
+        if ds is None:
+            print(f"error: no valid derived dataset for {t} at {path}; run `analyse {t}` first", file=sys.stderr)
+            return 1
+        for f in stages.plot_scenario(sc, ds, _paths(args)):
+            print(f)
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from pipeline.publish.report import write_report
+
+    path, ok = write_report(_paths(args))
+    print(path)
+    return 0 if ok else 1
+
+
+def cmd_gallery(args: argparse.Namespace) -> int:
+    from pipeline.publish.page import write_gallery
+
+    print(write_gallery(_paths(args)))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m pipeline", description=__doc__.splitlines()[0])
+    p.add_argument("--data", default=str(stages.DATA), help="dataset folder (default: data/)")
+    p.add_argument("--out", default=str(stages.OUT), help="figure folder (default: figures/out/)")
+    sub = p.add_subparsers(dest="command", required=True)
+    sub.add_parser("list", help="figures, their scenes and sweep sizes").set_defaults(func=cmd_list)
+    pl = sub.add_parser("plan", help="what would be computed and what is cached, without running")
+    pl.add_argument("targets", nargs="*", help="figure numbers, stems or scenario files (default: all)")
+    pl.set_defaults(func=cmd_plan)
+    for name, func, help_ in (
+        ("figure", cmd_figure, "regenerate figures (all stages; default: every figure)"),
+        ("run", cmd_figure, "run a scenario file through all stages"),
+        ("simulate", cmd_simulate, "stage 1: scenes -> raw datasets"),
+        ("analyse", cmd_analyse, "stage 2: raw -> derived dataset"),
+    ):
+        sp = sub.add_parser(name, help=help_)
+        sp.add_argument("targets", nargs="*" if name == "figure" else "+")
+        sp.add_argument("--force", action="store_true", help="recompute even what is cached")
+        sp.add_argument("--scheduler", default=None,
+                        help="dask scheduler address for sweeps (default: $DASK_SCHEDULER_ADDRESS or serial)")
+        sp.add_argument("--workers", type=int, default=None, help="run sweeps on a local dask cluster of N workers")
+        sp.set_defaults(func=func)
+    pp = sub.add_parser("plot", help="stage 3: derived dataset -> figure PNG and PDF")
+    pp.add_argument("targets", nargs="+")
+    pp.set_defaults(func=cmd_plot)
+    sub.add_parser("report", help="write the replication report").set_defaults(func=cmd_report)
+    sub.add_parser("gallery", help="write the figure page (figures beside captions and numbers)").set_defaults(
+        func=cmd_gallery)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ScenarioError, KeyError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except SimulationError as exc:
+        print(f"run failed: {exc}", file=sys.stderr)
+        return 1
+    except SweepError as exc:
+        print(f"sweep failed: {exc}", file=sys.stderr)
+        return 1

@@ -1,0 +1,554 @@
+"""Sweeps on dask.distributed: the members of a scenario file run as tasks, one member each.
+
+    runner = dask_runner(workers=2)                 # LocalCluster: 2 processes, 1 thread each
+    runner = dask_runner(address="tcp://host:8786") # an existing scheduler
+    stages.make_figure("fig5", paths, runner=runner)
+
+``dask_runner`` returns a :data:`pipeline.workflow.stages.MemberRunner`, the same contract as
+``stages.run_members_serial``: ``runner(scenario, members, paths, force) -> list[xr.Dataset]``
+in member order, each dataset the member's raw dataset as the cache stores it.
+
+What a call does
+----------------
+1. **Cache first, in the client.**  Each member has its own cache file
+   (``stages.member_path``: ``data/raw/<scenario>/<member>-<key>.nc``).  The client reads every
+   valid file itself; only the missing (or unreadable) members are shipped to the cluster, so a
+   rerun computes -- and sends -- only what is missing.  Nothing is started when all are cached,
+   and a single missing member runs in the client (a cluster cannot make one task faster).
+2. **Tasks.**  Each missing member is one task, ``stages.simulate_member`` on a worker, which
+   writes the member's file atomically (``store.cached``) and returns the dataset.  If the file
+   is not visible to the client afterwards (a remote cluster without a shared disk), the client
+   writes the returned dataset into its own cache.
+3. **Failures.**  A member that raises loses none of the others: its name, sweep coordinates and
+   error are printed when it lands, and once every other member has landed (and been cached)
+   the call raises :class:`SweepError` listing every failure.  The CLI maps it to exit status 1.
+4. **One progress bar** over the members (tqdm over ``as_completed``), counting cached ones.
+
+Clusters
+--------
+``dask_runner(address=None, workers=N)`` starts a ``LocalCluster`` of N worker *processes* with
+one thread each (N = the CPUs this process may use when not given) the first time a sweep has
+more than one member to compute, and keeps it for the rest of the interpreter: the CLI builds a
+runner per figure, and they share the cluster (closed at exit).  ``address`` connects to an
+existing scheduler instead (``--scheduler`` or ``$DASK_SCHEDULER_ADDRESS``); its workers must be
+able to import this package (same checkout) and, to share the cache, see the same data folder.
+
+numba on workers
+----------------
+The kernels are ``@njit(cache=True)``; a fresh process either compiles them (~5 s) or loads them
+from the on-disk cache in ``$NUMBA_CACHE_DIR`` (~0.7 s, set per kernel-source hash in
+``pipeline/__init__.py`` and inherited by the worker processes).  Each file of numba's cache is
+written atomically (temporary file + ``os.replace``), but the *index* of a function is a
+read-modify-write: two processes saving different overloads of one function at the same time (a
+different signature, or a different CPU on a shared disk) can both pick data file ``.1.nbc`` and
+leave an index whose entry points at the other's code.  :func:`warm_numba` makes this safe: the
+first process to warm a given (kernel sources, numba, CPU) combination compiles under an
+*exclusive* ``flock`` on ``$NUMBA_CACHE_DIR/pipeline-warm.lock`` and then writes a marker; every
+later process finds the marker and loads under a *shared* lock (in parallel, no writes).  Each
+worker is warmed once when the cluster is first used (``client.run``), and every task calls
+:func:`warm_numba` again (a no-op once the process is warm), so a worker that joins or restarts
+later is warmed before its first member -- compilation happens once per worker, never once per
+member, and never two writers at a time.
+
+netCDF on workers
+-----------------
+Cache files are read and written under :func:`netcdf_io`: one thread of a process at a time
+(netCDF4/HDF5 here crash when two threads of a process do I/O at once, xarray's locks
+notwithstanding), with xarray's local write lock instead of the ``distributed.Lock`` it would
+otherwise take inside a worker (one scheduler round trip per HDF5 call).  Worker processes have
+one thread each, so nothing waits there; thread workers (``processes=False``, used by the tests)
+run members one at a time.
+
+When it pays
+------------
+Starting the cluster and loading the kernels on its workers costs ~3-7 s on the 2-core
+development machine; the sweeps of the paper's figures take seconds each at the project's
+method, so there the serial runner is faster (``benchmarks/bench_sweep.py`` measures both).
+Use ``--workers`` / ``--scheduler`` for sweeps of minutes on machines with idle cores.
+
+This module imports ``dask.distributed`` only when a cluster is needed, so ``from .sweep import
+SweepError`` costs nothing.
+"""
+
+from __future__ import annotations
+
+import atexit
+import contextlib
+import fcntl
+import hashlib
+import json
+import logging
+import os
+import socket
+import sys
+import threading
+import traceback
+import uuid
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import xarray as xr
+
+from pipeline.scenes.loading import Member, Scenario
+from pipeline.store import netcdf as store
+from pipeline.workflow import stages
+
+log = logging.getLogger(__name__)
+
+LOCAL_BELOW = 2
+"""A call with fewer members than this to compute runs them in the client, not on the cluster."""
+
+
+# --------------------------------------------------------------------------------------------
+# Failures
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class MemberFailure:
+    """One member that raised: its scene ``name``, sweep ``coords`` (dim -> value), the
+    ``error`` as ``"<ExceptionType>: <message>"`` and the formatted (remote) ``traceback``."""
+
+    name: str
+    coords: dict[str, Any]
+    error: str
+    traceback: str = ""
+
+    @classmethod
+    def of(cls, member: Member, exc: BaseException, tb: Any = None) -> MemberFailure:
+        tb = tb if tb is not None else exc.__traceback__
+        text = "".join(traceback.format_exception(type(exc), exc, tb))
+        return cls(member.scene.name, dict(member.coords), f"{type(exc).__name__}: {exc}", text)
+
+    def line(self) -> str:
+        coords = ", ".join(f"{k}={v!r}" for k, v in self.coords.items()) or "no sweep coordinates"
+        return f"{self.name} ({coords}): {self.error}"
+
+
+class SweepError(RuntimeError):
+    """Some members of a sweep failed; all the others were computed and cached.
+
+    ``failures``: one :class:`MemberFailure` per failed member, in member order;
+    ``results``: the datasets in member order, ``None`` where the member failed;
+    ``scenario``: the scenario file's stem.
+    """
+
+    def __init__(self, scenario: str, failures: list[MemberFailure],
+                 results: list[xr.Dataset | None]) -> None:
+        self.scenario = scenario
+        self.failures = list(failures)
+        self.results = list(results)
+        head = f"{len(self.failures)} of {len(self.results)} member(s) of {scenario} failed:"
+        super().__init__("\n".join([head, *(f"  {f.line()}" for f in self.failures)]))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (SweepError, (self.scenario, self.failures, self.results))
+
+
+# --------------------------------------------------------------------------------------------
+# numba: compile once per process, one writer at a time
+# --------------------------------------------------------------------------------------------
+
+FAMILIES = ("fixed", "dop853")
+"""Kernel families: ``fixed`` (the stepping loop of gear4/verlet/rkn4/bm4 and the samplers),
+``dop853`` (the reference's right-hand side)."""
+
+_warm_lock = threading.Lock()
+_warmed: set[str] = set()
+
+
+def family_of(integrator: str) -> str:
+    """The kernel family an integrator runs on."""
+    return "dop853" if integrator == "dop853" else "fixed"
+
+
+def _warmup_scene(family: str) -> Any:
+    """A 2-striker, 3-grain scene that records everything, so that one tiny run compiles every
+    kernel (and every signature) the family's real runs use."""
+    from pipeline.scenes.model import Scene
+
+    method = {"integrator": "dop853"} if family == "dop853" else {"integrator": "bm4", "dt_natural": 0.02}
+    return Scene(
+        name=f"numba-warmup-{family}", chain={"grains": 3}, strikers={"count": 2, "gaps": [0.01]},
+        method=method, stop={"time": 0.5}, tolerance={"energy": 1.0},
+        record={"peaks": {"contacts": "all"},
+                "fields": [{"quantity": q, "at": "all", "every": 0.1}
+                           for q in ("compression", "velocity", "displacement")],
+                "energy": {"every": 0.1}, "profiles": {"times": [0.2]}, "final_state": True})
+
+
+def _dispatchers(families: Iterable[str] = FAMILIES) -> dict[str, Any]:
+    """The numba dispatchers of ``families`` (the kernels; the reference for dop853), by
+    ``module.name``."""
+    import importlib
+    import pkgutil
+
+    from numba.core.registry import CPUDispatcher
+
+    from pipeline.engine import kernels
+
+    names = [f"pipeline.engine.kernels.{m.name}" for m in pkgutil.iter_modules(kernels.__path__)]
+    if "dop853" in families:
+        names.append("pipeline.engine.reference")
+    found = {}
+    for name in names:
+        mod = importlib.import_module(name)
+        for attr, obj in vars(mod).items():
+            if isinstance(obj, CPUDispatcher) and obj.__module__ == name:
+                found[f"{name}.{attr}"] = obj
+    return found
+
+
+def numba_stats(families: Iterable[str] = FAMILIES) -> dict[str, dict[str, int]]:
+    """This process's numba state per dispatcher: ``overloads`` compiled or loaded in memory,
+    ``hits`` (loaded from the disk cache) and ``misses`` (compiled here).  For tests and
+    diagnostics: run it on workers with ``client.run(numba_stats)``."""
+    return {name: {"overloads": len(d.overloads), "hits": sum(d.stats.cache_hits.values()),
+                   "misses": sum(d.stats.cache_misses.values())}
+            for name, d in _dispatchers(families).items()}
+
+
+def numba_cache_dir() -> Path:
+    """The folder numba caches compiled kernels in for this process."""
+    from numba.core import config
+
+    if config.CACHE_DIR:
+        return Path(config.CACHE_DIR)
+    return Path(__file__).resolve().parents[1] / "engine" / "kernels" / "__pycache__"
+
+
+def _fingerprint(family: str) -> str:
+    """What numba's cache keys depend on for this family: numba and Python versions, the CPU
+    (numba's codegen magic tuple) and the stamp (mtime, size) of every kernel source file."""
+    import numba
+    from numba.core.registry import cpu_target
+
+    sources = sorted({Path(sys.modules[d.__module__].__file__) for d in _dispatchers([family]).values()})
+    stamps = [(p.name, p.stat().st_mtime_ns, p.stat().st_size) for p in sources]
+    try:
+        cpu = list(cpu_target.target_context.codegen().magic_tuple())
+    except Exception:  # noqa: BLE001 -- private numba API: fall back to the host name
+        cpu = [socket.gethostname()]
+    payload = json.dumps([family, numba.__version__, sys.version, cpu, stamps])
+    return hashlib.sha256(payload.encode()).hexdigest()[:20]
+
+
+@contextlib.contextmanager
+def cache_lock(exclusive: bool) -> Iterator[None]:
+    """An inter-process lock on this process's numba cache folder (``flock``; shared or
+    exclusive).  Writers of the cache hold it exclusively."""
+    folder = numba_cache_dir()
+    folder.mkdir(parents=True, exist_ok=True)
+    with open(folder / "pipeline-warm.lock", "a+b") as fh:
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+
+
+def _misses(family: str) -> int:
+    return sum(s["misses"] for s in numba_stats([family]).values())
+
+
+def warm_numba(families: Iterable[str] = ("fixed",)) -> dict[str, str]:
+    """Compile (or load from the disk cache) the kernels of ``families`` in this process, once.
+
+    Returns ``{family: how}`` with ``how`` one of ``"in memory"`` (this process was warm),
+    ``"loaded"`` (from the disk cache, under a shared lock) or ``"compiled"`` (and saved, under
+    the exclusive lock).  Safe to call from many processes and threads at once.
+    """
+    from pipeline.engine.simulate import simulate
+
+    done: dict[str, str] = {}
+    with _warm_lock:
+        for family in dict.fromkeys(families):
+            if family not in FAMILIES:
+                raise ValueError(f"unknown kernel family {family!r}; known: {', '.join(FAMILIES)}")
+            if family in _warmed:
+                done[family] = "in memory"
+                continue
+            marker = numba_cache_dir() / "pipeline-warm" / f"{family}-{_fingerprint(family)}.ok"
+            how = "loaded"
+            if marker.exists():
+                with cache_lock(exclusive=False):
+                    before = _misses(family)
+                    simulate(_warmup_scene(family))
+                    if _misses(family) > before:
+                        # the marker outlived cache files someone removed: this process compiled
+                        # under the shared lock; drop the marker so the next one takes the
+                        # exclusive lock and rewrites the cache alone
+                        log.warning("numba cache in %s was incomplete; compiled %s",
+                                    marker.parent.parent, family)
+                        marker.unlink(missing_ok=True)
+                        how = "compiled"
+            else:
+                with cache_lock(exclusive=True):
+                    before = _misses(family)
+                    simulate(_warmup_scene(family))
+                    how = "compiled" if _misses(family) > before else "loaded"
+                    marker.parent.mkdir(parents=True, exist_ok=True)
+                    marker.write_text(f"warmed by pid {os.getpid()} on {socket.gethostname()}\n")
+            _warmed.add(family)
+            done[family] = how
+    return done
+
+
+# --------------------------------------------------------------------------------------------
+# Tasks
+# --------------------------------------------------------------------------------------------
+
+
+def _shell(scenario: Scenario) -> Scenario:
+    """The scenario without its groups: all a task needs (file stem and title), cheap to ship."""
+    return Scenario(scenario.file, scenario.title, {})
+
+
+_io_lock = threading.RLock()
+
+
+@contextlib.contextmanager
+def netcdf_io() -> Iterator[None]:
+    """Hold while reading or writing cache files in a process that runs dask tasks.
+
+    Two things go wrong otherwise:
+
+    * netCDF I/O here (xarray + netCDF4 1.7 + HDF5 2.2) is not safe from two threads of one
+      process at once, xarray's own locks notwithstanding: three threads looping over
+      ``store.write_dataset``/``read_dataset`` segfault within seconds (measured).  So one
+      thread of a process does cache I/O at a time.  Worker processes have one thread each (the
+      default), so this never waits there; thread workers (``processes=False``) run whole
+      members one at a time, which costs them nothing as the numba loop holds the GIL anyway.
+    * xarray picks its netCDF write lock from the active dask scheduler, and inside a dask
+      worker that is the cluster: a ``distributed.Lock``, one scheduler round trip per HDF5 call
+      -- ~90 per file, ~0.2 s per member measured, more than a Fig. 5 member's simulation.  Each
+      member writes its own temporary file and the lock above already serialises the process,
+      so the scheduler is set to ``"synchronous"`` meanwhile and xarray takes a local lock.
+    """
+    import dask
+
+    with _io_lock, dask.config.set(scheduler="synchronous"):
+        yield
+
+
+def compute_member(scenario: Scenario, member: Member, paths: stages.Paths, force: bool) -> xr.Dataset:
+    """The task: warm numba (once per process), simulate one member and cache it; returns the
+    dataset as stored."""
+    warm_numba([family_of(member.scene.method.integrator)])
+    with netcdf_io():
+        return stages.simulate_member(scenario, member, paths, force)[0]
+
+
+def read_cached(scenario: Scenario, member: Member, paths: stages.Paths) -> xr.Dataset | None:
+    """The member's valid cached dataset, or None (missing or invalid: recompute)."""
+    path = stages.member_path(scenario, member, paths)
+    if not path.exists():
+        return None
+    with netcdf_io():
+        return store.read_dataset(path)
+
+
+def _absolute(paths: stages.Paths) -> stages.Paths:
+    return stages.Paths(data=Path(paths.data).resolve(), out=Path(paths.out).resolve())
+
+
+# --------------------------------------------------------------------------------------------
+# Clusters
+# --------------------------------------------------------------------------------------------
+
+
+def default_workers() -> int:
+    """Worker processes of a default LocalCluster: the CPUs this process may run on."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+@dataclass
+class _Session:
+    client: Any
+    cluster: Any = None
+    warmed: set[str] = field(default_factory=set)
+
+    def close(self) -> None:
+        with contextlib.suppress(Exception):
+            self.client.close()
+        if self.cluster is not None:
+            with contextlib.suppress(Exception):
+                self.cluster.close()
+
+
+_sessions: dict[tuple, _Session] = {}
+_sessions_lock = threading.Lock()
+
+
+def close_all() -> None:
+    """Close every client and LocalCluster this module started (also run at exit)."""
+    with _sessions_lock:
+        for s in _sessions.values():
+            s.close()
+        _sessions.clear()
+
+
+atexit.register(close_all)
+
+
+def _session(address: str | None, workers: int | None, processes: bool) -> _Session:
+    """The shared client for a scheduler address, or for a LocalCluster of that shape."""
+    key = (address, workers if address is None else None, processes if address is None else None)
+    with _sessions_lock:
+        s = _sessions.get(key)
+        if s is not None and s.client.status == "running":
+            return s
+        from distributed import Client, LocalCluster
+
+        # set_as_default=False: the user's dask default stays as it was (and xarray in this
+        # process keeps its local netCDF locks)
+        if address is not None:
+            s = _Session(Client(address, set_as_default=False))
+        else:
+            n = workers or default_workers()
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes,
+                                   dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL)
+            s = _Session(Client(cluster, set_as_default=False), cluster)
+        _sessions[key] = s
+        return s
+
+
+# --------------------------------------------------------------------------------------------
+# The runner
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SweepStats:
+    """What the last call did: members read from the cache, computed in the client, computed
+    on the cluster (submitted), and failed."""
+
+    cached: int = 0
+    local: int = 0
+    submitted: int = 0
+    failed: int = 0
+
+
+class DaskRunner:
+    """A :data:`stages.MemberRunner` on dask.distributed (see the module docstring).
+
+    Give ``client`` (an existing ``distributed.Client``), or ``address`` (a scheduler), or
+    neither (a LocalCluster of ``workers`` processes, 1 thread each, started on first need).
+    ``progress``: show the tqdm bar; ``local_below``: fewer members than this to compute run in
+    the client.  ``last`` holds the :class:`SweepStats` of the latest call.
+    """
+
+    def __init__(self, address: str | None = None, workers: int | None = None, *, client: Any = None,
+                 processes: bool = True, progress: bool = True, local_below: int = LOCAL_BELOW) -> None:
+        if workers is not None and workers < 1:
+            raise ValueError(f"workers must be at least 1, not {workers}")
+        self.address = address
+        self.workers = workers
+        self.processes = processes
+        self.progress = progress
+        self.local_below = local_below
+        self._given = _Session(client) if client is not None else None
+        self.last = SweepStats()
+
+    def __repr__(self) -> str:
+        if self._given is not None:
+            return "DaskRunner(client)"
+        return f"DaskRunner({self.address or f'LocalCluster({self.workers or default_workers()})'})"
+
+    def _session(self) -> _Session:
+        return self._given or _session(self.address, self.workers, self.processes)
+
+    def __call__(self, scenario: Scenario, members: list[Member], paths: stages.Paths,
+                 force: bool) -> list[xr.Dataset]:
+        from tqdm import tqdm
+
+        results: list[xr.Dataset | None] = [None] * len(members)
+        todo = []
+        for i, m in enumerate(members):
+            ds = None if force else read_cached(scenario, m, paths)
+            if ds is None:
+                todo.append(i)
+            else:
+                results[i] = ds
+        cached = len(members) - len(todo)
+        failures: dict[int, MemberFailure] = {}
+        bar = tqdm(total=len(members), initial=cached, desc=scenario.file.stem, unit="run", leave=False,
+                   disable=not self.progress or len(members) < 2)
+        local = len(todo) < self.local_below
+        try:
+            if not todo:
+                landed: Iterable[tuple[int, xr.Dataset | None, MemberFailure | None]] = ()
+            elif local:
+                landed = self._run_local(scenario, members, todo, paths)
+            else:
+                landed = self._run_cluster(scenario, members, todo, paths)
+            for i, ds, failure in landed:
+                if failure is None:
+                    results[i] = ds
+                else:
+                    failures[i] = failure
+                    bar.write(f"member failed: {failure.line()}", file=sys.stderr)
+                bar.set_postfix(cached=cached, failed=len(failures), refresh=False)
+                bar.update(1)
+        finally:
+            bar.close()
+        self.last = SweepStats(cached=cached, local=len(todo) if local else 0,
+                               submitted=0 if local else len(todo), failed=len(failures))
+        if failures:
+            raise SweepError(scenario.file.stem, [failures[i] for i in sorted(failures)], results)
+        return results  # type: ignore[return-value]
+
+    def _run_local(self, scenario: Scenario, members: list[Member], todo: list[int],
+                   paths: stages.Paths) -> Iterator[tuple[int, xr.Dataset | None, MemberFailure | None]]:
+        for i in todo:
+            try:
+                yield i, compute_member(scenario, members[i], paths, True), None
+            except Exception as exc:  # noqa: BLE001 -- reported with the member, others go on
+                yield i, None, MemberFailure.of(members[i], exc)
+
+    def _run_cluster(self, scenario: Scenario, members: list[Member], todo: list[int],
+                     paths: stages.Paths) -> Iterator[tuple[int, xr.Dataset | None, MemberFailure | None]]:
+        from distributed import as_completed
+
+        session = self._session()
+        client = session.client
+        families = {family_of(members[i].scene.method.integrator) for i in todo} - session.warmed
+        if families:
+            # every worker now, in parallel; workers that join later warm in their first task
+            client.run(warm_numba, sorted(families))
+            session.warmed |= families
+        shell, remote_paths = _shell(scenario), _absolute(paths)
+        run_id = uuid.uuid4().hex[:8]
+        futures = {}
+        for i in todo:
+            m = members[i]
+            key = f"{scenario.file.stem}-{store.safe_name(m.scene.name)}-{stages.member_key(m)[:12]}-{run_id}"
+            futures[client.submit(compute_member, shell, m, remote_paths, True, key=key, pure=False)] = i
+        try:
+            for fut in as_completed(futures, loop=client.loop):
+                i = futures.pop(fut)
+                try:
+                    ds = fut.result()
+                except Exception as exc:  # noqa: BLE001 -- reported with the member, others go on
+                    yield i, None, MemberFailure.of(members[i], exc, fut.traceback())
+                    continue
+                path = stages.member_path(scenario, members[i], paths)
+                if not path.exists():  # the worker's disk is not ours: keep a copy here
+                    with netcdf_io():
+                        store.write_dataset(ds, path)
+                yield i, ds, None
+        finally:
+            for fut in futures:  # interrupted: do not leave work behind on the cluster
+                fut.cancel()
+
+
+def dask_runner(address: str | None = None, workers: int | None = None, **options: Any) -> DaskRunner:
+    """The CLI's entry point: a :class:`DaskRunner` for scheduler ``address`` or, when None, a
+    LocalCluster of ``workers`` processes (default: :func:`default_workers`).  ``options`` go to
+    :class:`DaskRunner` (``client``, ``processes``, ``progress``, ``local_below``)."""
+    return DaskRunner(address=address, workers=workers, **options)
