@@ -1,20 +1,200 @@
 """Fig. 5: C0' of the two solitons of two strikers against the initial gap Delta x12.
 
-Drawing only.  Reads ``c0_prime`` and ``c0_prime_uncertainty`` (gap, generation),
-``c0_prime_single`` (one-ball value from the single-striker run), ``reach_gap`` and the attrs
-``reach_tolerance`` and ``c0_prime_travelling_wave``.  Upper curve: first generated soliton
-(21); lower: second (22).
+Runs ``fig5.yaml``: group ``gap`` (two strikers, gap swept) and ``single`` (one striker, the
+one-ball value).  Derived on (gap, generation): the speed table of both primaries; the one-ball
+C0'; ``deviation`` (gap) = max over both solitons of |C0'/C0'_11 - 1|; ``reach_gap``, the
+smallest gap from which on the deviation stays within ``REACH_TOLERANCE``.  Upper curve: the
+first generated soliton (21); lower: the second (22).
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import solitons as so
+from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
+from pipeline.publish.claims import Claim, Evidence, Measurement, in_bounds, variable
 from pipeline.publish.plotting import save_figure
+from pipeline.publish.text import PAREN_NOTE, attr, fixed, num, paren, pm, table, value
+from pipeline.store.variables import Variable
+
+PAPER_FIGURE = 5
+HEADING = "Fig. 5: soliton speeds against the initial gap"
+CAPTION = (
+    "FIG. 5. As the initial gap $\\Delta x_{12}(t=0)$ increases, all the velocities of solitons "
+    "approach the value for the one-ball collision case. The upper one is the first generated "
+    "soliton, and the lower one is the second generated one."
+)
+
+REACH_TOLERANCE = 1e-3
+"""A soliton has reached the one-ball value when |C0'/C0'_11 - 1| <= this."""
+
+VARIABLES = {
+    **so.speed_variables(("gap", "generation")),
+    "deviation": Variable(("gap",), "1", "max over both solitons of |C0'/C0'_11 - 1|"),
+    "c0_prime_single": Variable((), "1", "C0' of the one-ball (single striker) soliton"),
+    "c0_prime_single_uncertainty": Variable((), "1", "uncertainty of c0_prime_single"),
+    "reach_gap": Variable((), "grain diameters",
+                          "smallest Delta x12 from which on both solitons are within reach_tolerance of C0'_11"),
+    "gap": Variable(("gap",), "grain diameters", "initial gap Delta x12"),
+    "generation": Variable(("generation",), "1", "order of generation (1 = first)"),
+}
+
+
+# ------------------------------------------------------------------------------ analysis
+
+
+def reach_gap(gaps: np.ndarray, deviation: np.ndarray, tol: float) -> float:
+    """Smallest gap from which on the deviation stays <= tol, linearly interpolated between the
+    last sweep point above tol and the first below (NaN if the last point is above)."""
+    above = np.flatnonzero(~(deviation <= tol))
+    if above.size == 0:
+        return float(gaps[0])
+    i = int(above[-1])
+    if i + 1 >= gaps.size:
+        return math.nan
+    d0, d1 = deviation[i], deviation[i + 1]
+    return float(gaps[i] + (d0 - tol) / (d0 - d1) * (gaps[i + 1] - gaps[i]))
+
+
+def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
+    """Speeds of both primaries at every gap and of the one-ball run (see the module docstring)."""
+    sweep = next(ds for ds in raws.values() if "member" in ds.dims)
+    single = next(ds for ds in raws.values() if "member" not in ds.dims)
+    members = so.members_of(sweep)
+    gaps = np.array([float(sweep["gap"].values[m]) for m in members])
+    order = np.argsort(gaps)
+    speeds = so.SpeedTable()
+    for i in order:
+        phys = so.physics_of(sweep, members[i])
+        _, prim = so.primaries(sweep, members[i], 2)
+        for tr in prim[:2]:
+            speeds.add(tr, phys, so.FIT_WINDOW, 0, so.SETTLE_TOLERANCE)
+    arr = speeds.arrays((gaps.size, 2))
+    one = so.SpeedTable()
+    phys1 = so.physics_of(single)
+    _, p1 = so.primaries(single, None, 1)
+    one.add(p1[0], phys1, so.FIT_WINDOW, 0, so.SETTLE_TOLERANCE)
+    c11 = one.arrays()["c0_prime"][0]
+    u11 = one.arrays()["c0_prime_uncertainty"][0]
+    dev = np.max(np.abs(arr["c0_prime"] / c11 - 1.0), axis=1)
+    dims = ("gap", "generation")
+    out = xr.Dataset(
+        {**{k: (dims, v) for k, v in arr.items()},
+         "deviation": (("gap",), dev),
+         "c0_prime_single": ((), c11),
+         "c0_prime_single_uncertainty": ((), u11),
+         "reach_gap": ((), reach_gap(gaps[order], dev, REACH_TOLERANCE))},
+        coords={"gap": ("gap", gaps[order]), "generation": ("generation", np.array([1, 2], dtype=np.int32))})
+    out.attrs.update({**so.common_attrs(so.FIT_WINDOW), **so.run_attrs(sweep), "reach_tolerance": REACH_TOLERANCE,
+                      "c0_prime_travelling_wave": C0_prime_if_all_energy(phys1.law.n),
+                      "grains": so.physics_of(sweep, members[0]).grains,
+                      "max_abs_settle": float(np.nanmax(np.abs(arr["c0_prime_settle"])))})
+    return out
+
+
+# ------------------------------------------------------------------------------ page
+
+
+def numbers(ds: xr.Dataset) -> list[str]:
+    """The one-ball value, the reach gap and C0' of both solitons at every gap."""
+    rows = [
+        [
+            f"{float(g):.1f}",
+            paren(value(ds, "c0_prime", gap=g, generation=1), value(ds, "c0_prime_uncertainty", gap=g, generation=1)),
+            paren(value(ds, "c0_prime", gap=g, generation=2), value(ds, "c0_prime_uncertainty", gap=g, generation=2)),
+            num(value(ds, "deviation", gap=g), 3),
+        ]
+        for g in ds["gap"].values
+    ]
+    summary = [
+        ["C0' of one striker (one-ball value)", pm(value(ds, "c0_prime_single"), value(ds, "c0_prime_single_uncertainty"))],
+        [f"reach gap: both within {num(100 * attr(ds, 'reach_tolerance'), 2)} % of it from Δx12 =",
+         f"{fixed(value(ds, 'reach_gap'), 3)} diameters"],
+        ["C0' of one wave with all of one striker's energy", num(attr(ds, "c0_prime_travelling_wave"), 6)],
+    ]
+    return [
+        *table(["check", "value"], summary, align="lr"),
+        "",
+        *table(["Δx12", "C0' first generated (21)", "C0' second generated (22)", "max |C0'/C0'_11 − 1|"], rows),
+        "",
+        PAREN_NOTE,
+    ]
+
+
+# ------------------------------------------------------------------------------ claims
+
+
+def gap_single_speed_measure(evidence: Evidence) -> Measurement:
+    """Max over both solitons of |C0'/C0'_11 - 1| at the largest gap of the sweep."""
+    ds = evidence["fig5"]
+    dev = np.asarray(variable(ds, "deviation").values, dtype=float)
+    gaps = np.asarray(ds["gap"].values, dtype=float)
+    tol = float(ds.attrs.get("reach_tolerance", 1e-3))
+    return Measurement(
+        float(dev[-1]),
+        0.0,
+        "1",
+        upper=tol,
+        note=f"at gap {gaps[-1]:g}; {dev[0]:.3g} at gap {gaps[0]:g}; reached from gap "
+        f"{float(variable(ds, 'reach_gap')):.3g} on",
+    )
+
+
+def gap_monotone_measure(evidence: Evidence) -> Measurement:
+    """The largest increase of the deviation from one gap to the next (should be <= 0 within the
+    uncertainty of C0')."""
+    ds = evidence["fig5"]
+    dev = np.asarray(variable(ds, "deviation").values, dtype=float)
+    unc = np.asarray(variable(ds, "c0_prime_uncertainty").values, dtype=float)
+    c11 = float(variable(ds, "c0_prime_single"))
+    sig = np.nanmax(unc, axis=-1) / c11
+    steps = np.diff(dev)
+    i = int(np.nanargmax(steps))
+    allowance = 3.0 * float(math.hypot(sig[i], sig[i + 1]))
+    return Measurement(
+        float(steps[i]),
+        float(math.hypot(sig[i], sig[i + 1])),
+        "1",
+        upper=allowance,
+        note=f"{steps.size} steps; largest between gaps {float(ds['gap'][i]):g} and {float(ds['gap'][i + 1]):g}",
+    )
+
+
+_WORDS = ("In Fig. 5, the velocities of the two solitons approach that of a single soliton as Δx12(t=0) "
+          "increases.")
+
+CLAIMS = [
+    Claim(
+        "fig5-gap-single-speed",
+        "fig5",
+        _WORDS,
+        gap_single_speed_measure,
+        in_bounds,
+        "at the largest gap both C0' within the analysis's reach tolerance (1e-3 relative) of the one-ball C0'",
+        "Sec. III B; Fig. 5",
+        "→ C0'(1 ball)",
+    ),
+    Claim(
+        "fig5-gap-monotone",
+        "fig5",
+        _WORDS,
+        gap_monotone_measure,
+        in_bounds,
+        "the deviation max|C0'/C0'_11 − 1| never grows from one gap to the next by more than 3σ of the C0' "
+        "uncertainties",
+        "Sec. III B; Fig. 5",
+        "non-increasing",
+    ),
+]
+
+
+# ------------------------------------------------------------------------------ drawing
 
 
 def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:

@@ -19,7 +19,8 @@ import pytest
 
 from pipeline.analysis import stiff_cases as sc
 from pipeline.engine import chain as ch
-from pipeline.engine.simulate import SimulationError, check_step, resolve_dt, safe_dt, simulate
+from pipeline.engine.outcome import SimulationError
+from pipeline.engine.simulate import check_step, resolve_dt, safe_dt, simulate
 
 
 def _run_slow(config: pytest.Config) -> bool:

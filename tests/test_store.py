@@ -78,7 +78,7 @@ def scene_json(**changes: Any) -> dict:
 
 
 def temp_files(directory: Path) -> list[Path]:
-    return sorted(directory.glob(".*.tmp"))
+    return sorted(directory.glob(".*.tmp*"))
 
 
 def assert_same_data(a: xr.Dataset, b: xr.Dataset) -> None:
@@ -220,7 +220,7 @@ def _half_write_then(exc: BaseException):
         size = path.stat().st_size
         with path.open("r+b") as fh:
             fh.truncate(size // 2)
-        assert path.exists() and path.name.startswith(".") and path.name.endswith(".tmp")
+        assert path.exists() and path.name.startswith(".") and ".tmp" in path.name
         raise exc
 
     return broken

@@ -74,6 +74,7 @@ import xarray as xr
 
 from pipeline.engine.chain import c0_prime
 from pipeline.scenes.model import Chain, Law, Strikers
+from pipeline.store.variables import Variable
 
 # --------------------------------------------------------------------------------------------
 # Tracks
@@ -551,6 +552,16 @@ SPEED_ATTRS = {
 }
 
 
+def track_variables(dims: tuple[str, ...]) -> dict[str, Variable]:
+    """Declarations of the per-contact track variables (:data:`TRACK_ATTRS`) on ``dims``."""
+    return {k: Variable(dims, a["units"], a["long_name"]) for k, a in TRACK_ATTRS.items()}
+
+
+def speed_variables(dims: tuple[str, ...]) -> dict[str, Variable]:
+    """Declarations of the speed-table variables (:data:`SPEED_ATTRS`) on ``dims``."""
+    return {k: Variable(dims, a["units"], a["long_name"]) for k, a in SPEED_ATTRS.items()}
+
+
 @dataclass
 class SpeedTable:
     """Per-soliton late-window results, filled by :func:`measure`."""
@@ -625,7 +636,7 @@ def primary_tracks(peak_contact: np.ndarray, peak_time: np.ndarray, peak_value: 
     return prim
 
 
-def _common_attrs(window: int) -> dict[str, object]:
+def common_attrs(window: int) -> dict[str, object]:
     return {
         **DEFINITIONS,
         "fit_window": window,
@@ -639,7 +650,7 @@ def _common_attrs(window: int) -> dict[str, object]:
     }
 
 
-def _primaries(ds: xr.Dataset, member: int | None, k: int) -> tuple[list[Track], list[Track]]:
+def primaries(ds: xr.Dataset, member: int | None, k: int) -> tuple[list[Track], list[Track]]:
     """(all tracks, the k primaries in generation order) of a run."""
     tracks = link_tracks(*member_peaks(ds, member), PARAMS)
     prim = primary_solitons(tracks, k)
@@ -648,15 +659,15 @@ def _primaries(ds: xr.Dataset, member: int | None, k: int) -> tuple[list[Track],
     return tracks, prim
 
 
-def _members(ds: xr.Dataset) -> list[int | None]:
+def members_of(ds: xr.Dataset) -> list[int | None]:
     return list(range(ds.sizes["member"])) if "member" in ds.dims else [None]
 
 
-def _label(k: int, q: int) -> str:
+def soliton_label(k: int, q: int) -> str:
     return f"{k}{q}"
 
 
-def _run_attrs(ds: xr.Dataset) -> dict[str, object]:
+def run_attrs(ds: xr.Dataset) -> dict[str, object]:
     """Integrator, step (time units) and largest relative energy drift of a run or a sweep."""
     if "member" not in ds.dims:
         a = ds.attrs
@@ -675,20 +686,20 @@ def analyse_fig1(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     (soliton) from the late window of ``FIG1_WINDOW`` contacts."""
     (ds,) = raws.values()
     phys = physics_of(ds)
-    _, prim = _primaries(ds, None, phys.strikers)
+    _, prim = primaries(ds, None, phys.strikers)
     contacts = ds["contact"].values
     arrays = track_arrays(prim, contacts)
     table = SpeedTable()
     for tr in prim:
         table.add(truncated(tr, phys.grains - 1 - END_MARGIN), phys, FIG1_WINDOW, 0, SETTLE_TOLERANCE)
-    labels = [_label(phys.strikers, q + 1) for q in range(len(prim))]
+    labels = [soliton_label(phys.strikers, q + 1) for q in range(len(prim))]
     out = xr.Dataset(
         {"compression": ds["compression"],
          **{k: (("soliton", "contact"), v, TRACK_ATTRS[k]) for k, v in arrays.items()},
          **{k: (("soliton",), v, SPEED_ATTRS[k]) for k, v in table.arrays().items()}},
         coords={"soliton": ("soliton", labels, {"long_name": "soliton label kq (k strikers, q-th generated)"}),
                 "contact": ds["contact"]})
-    out.attrs.update({**_common_attrs(FIG1_WINDOW), **_run_attrs(ds), "grains": phys.grains,
+    out.attrs.update({**common_attrs(FIG1_WINDOW), **run_attrs(ds), "grains": phys.grains,
                       "strikers": phys.strikers, "gap": json.loads(ds.attrs["scene_json"])["strikers"]["gaps"]})
     return out
 
@@ -722,7 +733,7 @@ def analyse_fig2(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
 
     (ds,) = raws.values()
-    members = _members(ds)
+    members = members_of(ds)
     ks = [physics_of(ds, m).strikers for m in members]
     kmax = max(ks)
     order = np.argsort(ks)
@@ -732,7 +743,7 @@ def analyse_fig2(raws: dict[str, xr.Dataset]) -> xr.Dataset:
         m = members[i]
         phys = physics_of(ds, m)
         grains.append(phys.grains)
-        _, prim = _primaries(ds, m, phys.strikers)
+        _, prim = primaries(ds, m, phys.strikers)
         for q in range(kmax):
             table.add(prim[q] if q < len(prim) else None, phys, FIT_WINDOW, 0, SETTLE_TOLERANCE)
     arr = table.arrays((len(ks), kmax))
@@ -752,7 +763,7 @@ def analyse_fig2(raws: dict[str, xr.Dataset]) -> xr.Dataset:
                                {"long_name": "order of generation q (1 = first generated)"})})
     max_ratio = float(np.nanmax(ratio)) if np.isfinite(ratio).any() else math.nan
     out.attrs.update({
-        **_common_attrs(FIT_WINDOW), **_run_attrs(ds),
+        **common_attrs(FIT_WINDOW), **run_attrs(ds),
         "c0_prime_travelling_wave": C0_prime_if_all_energy(n),
         "max_settle_to_gap": max_ratio,
         "max_abs_settle": float(np.nanmax(np.abs(arr["c0_prime_settle"]))),
@@ -775,7 +786,7 @@ def analyse_fig3(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     transient), ``speed_max_contact``; coords ``label`` ("11", "21", ...), ``strikers``,
     ``generation`` on ``soliton``."""
     (ds,) = raws.values()
-    members = _members(ds)
+    members = members_of(ds)
     ks = [physics_of(ds, m).strikers for m in members]
     contacts = np.arange(0, max(physics_of(ds, m).grains for m in members), dtype=np.int32)
     tracks, labels, kk, qq = [], [], [], []
@@ -783,10 +794,10 @@ def analyse_fig3(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     for i in np.argsort(ks):
         m = members[i]
         phys = physics_of(ds, m)
-        _, prim = _primaries(ds, m, phys.strikers)
+        _, prim = primaries(ds, m, phys.strikers)
         for q, tr in enumerate(prim):
             tracks.append(tr)
-            labels.append(_label(phys.strikers, q + 1))
+            labels.append(soliton_label(phys.strikers, q + 1))
             kk.append(phys.strikers)
             qq.append(q + 1)
             table.add(tr, phys, FIT_WINDOW, 0, SETTLE_TOLERANCE)
@@ -798,14 +809,14 @@ def analyse_fig3(raws: dict[str, xr.Dataset]) -> xr.Dataset:
                 "strikers": ("soliton", np.array(kk, dtype=np.int32), {"long_name": "number of strikers k"}),
                 "generation": ("soliton", np.array(qq, dtype=np.int32), {"long_name": "order of generation q"}),
                 "contact": ("contact", contacts, {"long_name": "contact index (0 = impact point)"})})
-    out.attrs.update({**_common_attrs(FIT_WINDOW), **_run_attrs(ds)})
+    out.attrs.update({**common_attrs(FIT_WINDOW), **run_attrs(ds)})
     return out
 
 
 def _secondary_case(ds: xr.Dataset, member: int | None, contacts: np.ndarray) -> dict[str, object]:
     """Everything Fig. 4 needs from one two-striker run (see :func:`analyse_fig4`)."""
     phys = physics_of(ds, member)
-    tracks, prim = _primaries(ds, member, phys.strikers)
+    tracks, prim = primaries(ds, member, phys.strikers)
     sec = find_secondary(tracks, prim, MAX_LAG, GENERATION_FIT)
     field_ = ds["compression"] if member is None else ds["compression"].isel(member=member)
     last = phys.grains - 1 - END_MARGIN
@@ -851,7 +862,7 @@ def analyse_fig4(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     (``c0_prime``, ``settled_contact``, ``speed_max_contact``, ...) of the two primaries over a
     late window of FIT_WINDOW // 2 contacts ending END_MARGIN contacts before the chain's end."""
     (ds,) = raws.values()
-    members = _members(ds)
+    members = members_of(ds)
     gaps = [float(ds["gap"].values[m]) if m is not None else 0.0 for m in members]
     contacts = ds["contact"].values
     cases = [_secondary_case(ds, m, contacts) for m in members]
@@ -893,7 +904,7 @@ def analyse_fig4(raws: dict[str, xr.Dataset]) -> xr.Dataset:
                             {"units": "1", "long_name": "trough-to-peak fraction of the detachment criterion"}),
         "contact": ds["contact"], "compression_time": ds["compression_time"]})
     out.attrs.update({
-        **_common_attrs(FIT_WINDOW // 2), **_run_attrs(ds),
+        **common_attrs(FIT_WINDOW // 2), **run_attrs(ds),
         "secondary_definition": (
             "strongest non-primary track whose first peak lies 0 < lag <= max_lag behind the 2nd primary and "
             "whose generation contact is >= 0"),
@@ -935,19 +946,19 @@ def analyse_fig5(raws: dict[str, xr.Dataset]) -> xr.Dataset:
 
     sweep = next(ds for ds in raws.values() if "member" in ds.dims)
     single = next(ds for ds in raws.values() if "member" not in ds.dims)
-    members = _members(sweep)
+    members = members_of(sweep)
     gaps = np.array([float(sweep["gap"].values[m]) for m in members])
     order = np.argsort(gaps)
     table = SpeedTable()
     for i in order:
         phys = physics_of(sweep, members[i])
-        _, prim = _primaries(sweep, members[i], 2)
+        _, prim = primaries(sweep, members[i], 2)
         for tr in prim[:2]:
             table.add(tr, phys, FIT_WINDOW, 0, SETTLE_TOLERANCE)
     arr = table.arrays((gaps.size, 2))
     one = SpeedTable()
     phys1 = physics_of(single)
-    _, p1 = _primaries(single, None, 1)
+    _, p1 = primaries(single, None, 1)
     one.add(p1[0], phys1, FIT_WINDOW, 0, SETTLE_TOLERANCE)
     c11 = one.arrays()["c0_prime"][0]
     u11 = one.arrays()["c0_prime_uncertainty"][0]
@@ -964,7 +975,7 @@ def analyse_fig5(raws: dict[str, xr.Dataset]) -> xr.Dataset:
         coords={"gap": ("gap", gaps[order], {"units": "grain diameters", "long_name": "initial gap Delta x12"}),
                 "generation": ("generation", np.array([1, 2], dtype=np.int32),
                                {"long_name": "order of generation (1 = first)"})})
-    out.attrs.update({**_common_attrs(FIT_WINDOW), **_run_attrs(sweep), "reach_tolerance": REACH_TOLERANCE,
+    out.attrs.update({**common_attrs(FIT_WINDOW), **run_attrs(sweep), "reach_tolerance": REACH_TOLERANCE,
                       "c0_prime_travelling_wave": C0_prime_if_all_energy(phys1.law.n),
                       "grains": physics_of(sweep, members[0]).grains,
                       "max_abs_settle": float(np.nanmax(np.abs(arr["c0_prime_settle"])))})

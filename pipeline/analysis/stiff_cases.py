@@ -47,7 +47,8 @@ from pipeline.analysis.solitons import fit_speed
 from pipeline.analysis.travelling_wave import speed_at_amplitude
 from pipeline.analysis.work_precision import soliton_arrivals
 from pipeline.engine import chain as ch
-from pipeline.engine.simulate import SimulationError, check_step, resolve_dt, safe_dt, simulate
+from pipeline.engine.outcome import SimulationError
+from pipeline.engine.simulate import check_step, resolve_dt, safe_dt, simulate
 from pipeline.scenes.model import Scene
 
 DT_NATURAL = 0.02

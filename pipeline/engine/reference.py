@@ -35,7 +35,7 @@ from pipeline.engine import chain as ch
 from pipeline.engine.kernels.forces import accelerations
 from pipeline.engine.kernels.observe import sample_groups
 from pipeline.engine.record import RecordPlan
-from pipeline.engine.simulate import Recording, SimulationError
+from pipeline.engine.outcome import Recording, SimulationError
 from pipeline.scenes.model import Scene
 
 MAX_PEAK_CONTACTS = 64

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 import time as _time
-from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
@@ -20,7 +19,9 @@ from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.kernels.advance import advance
 from pipeline.engine.kernels.observe import sample_groups
+from pipeline.engine.outcome import Recording, SimulationError
 from pipeline.engine.record import RecordPlan, plan_record, recorded_variables
+from pipeline.engine.reference import run_dop853
 from pipeline.scenes.model import Scene
 
 STABLE_OMEGA_DT = 0.5
@@ -39,26 +40,6 @@ ENERGY_WATCH_EVERY = 32
 """The loop measures the total energy every this many steps (one pass over the bodies, about a
 fifth of a force evaluation spread over 32 steps: ~1 % of a one-evaluation step), so the drift
 stored with every run does not depend on what the scene records."""
-
-
-class SimulationError(RuntimeError):
-    """A run that cannot go on, with what went wrong and what to do."""
-
-
-@dataclass
-class Recording:
-    """What a run produced before it becomes a Dataset."""
-
-    out: np.ndarray
-    base: np.ndarray
-    peaks: tuple[np.ndarray, np.ndarray, np.ndarray] | None
-    steps: int
-    dt: float
-    energy_drift: float
-    momentum_drift: float
-    stop_reason: str
-    final: np.ndarray
-    force_evals: int
 
 
 def resolve_dt(scene: Scene) -> float:
@@ -124,8 +105,6 @@ def simulate(scene: Scene, progress: bool = False) -> xr.Dataset:
     plan = plan_record(scene.record, bodies, dt, nmax, scales.overlap)
     t0 = _time.perf_counter()
     if scene.method.integrator == "dop853":
-        from pipeline.engine.reference import run_dop853
-
         rec = run_dop853(scene, bodies, plan, dt, nmax)
     else:
         rec = _run_fixed_step(scene, bodies, plan, dt, nmax, progress)

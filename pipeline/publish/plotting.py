@@ -3,13 +3,14 @@ label in the paper's units, and saving one figure as PNG and PDF."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+from pipeline.store import atomic  # noqa: E402
 
 TIME_LABEL = "time t (m = 1, P = 10, 2R = 1)"
 """Time in the paper's units: grain mass 1, force constant P = 10, grain diameter 1."""
@@ -22,12 +23,7 @@ def save_figure(fig: plt.Figure, stem_path: Path, dpi: int = 150) -> list[Path]:
     out = [Path(f"{stem_path}.png"), Path(f"{stem_path}.pdf")]
     try:
         for p in out:
-            tmp = p.with_name(f".{p.stem}.{os.getpid()}.tmp{p.suffix}")
-            try:
-                fig.savefig(tmp, dpi=dpi)
-                os.replace(tmp, p)
-            finally:
-                tmp.unlink(missing_ok=True)
+            atomic.write_with(p, lambda tmp: fig.savefig(tmp, dpi=dpi))
     finally:
         plt.close(fig)
     return out

@@ -14,7 +14,6 @@ Command line: ``python -m pipeline --data DIR --out DIR report`` (exit status 1 
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Callable, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
@@ -28,10 +27,11 @@ from pipeline.publish.claims import (
     exceeds_lower,
     figure_png,
 )
-from pipeline.store import provenance
+from pipeline.publish.text import cell, number
+from pipeline.store import atomic, provenance
+from pipeline.workflow import stages
 
 REPORT_NAME = "replication_report.md"
-PAPER = "Multisoliton propagation in a linear granular chain, Phys. Rev. E 67, 066607 (2003)"
 STATUS_TEXT = {
     "pass": "PASS",
     "differs": "DIFFERS FROM PAPER (documented)",
@@ -40,22 +40,6 @@ STATUS_TEXT = {
 }
 
 
-def cell(text: str) -> str:
-    """Text made safe for one Markdown table cell: one line, pipes escaped."""
-    return " ".join(str(text).split()).replace("|", "\\|")
-
-
-def number(x: float | None, digits: int = 3) -> str:
-    """A compact number: ``digits`` significant digits, scientific outside [1e-3, 1e5)."""
-    if x is None:
-        return "—"
-    if not math.isfinite(x):
-        return str(x)
-    if x == 0:
-        return "0"
-    if 1e-3 <= abs(x) < 1e5:
-        return f"{x:.{digits}g}"
-    return f"{x:.{max(digits - 1, 0)}e}"
 
 
 def value_with_uncertainty(m: Measurement) -> str:
@@ -190,8 +174,14 @@ def finding_lines(r: ClaimResult) -> list[str]:
     return [text]
 
 
-def render(results: Sequence[ClaimResult], paths, stamp: str | None = None) -> str:
-    """The report as Markdown text."""
+def render(results: Sequence[ClaimResult], paths: stages.Paths, stamp: str | None = None,
+           citation: str | None = None, intro: str | None = None) -> str:
+    """The report as Markdown text; ``citation`` and ``intro`` (the units) default to the
+    collection module's."""
+    if citation is None or intro is None:
+        figures = stages.collection(paths)
+        citation = figures.citation if citation is None else citation
+        intro = figures.intro if intro is None else intro
     out_dir = Path(paths.out)
     counts = {s: sum(r.status == s for r in results) for s in STATUS_TEXT}
     ok = bool(results) and all(r.ok for r in results)
@@ -200,13 +190,13 @@ def render(results: Sequence[ClaimResult], paths, stamp: str | None = None) -> s
     lines = [
         "# Replication report",
         "",
-        f"*{PAPER}*",
+        f"*{citation}*",
         "",
         (
             f"Generated {stamp} from the derived datasets under `{paths.data}`; code commit "
             f"`{version['commit'][:12]}`{' (uncommitted changes)' if version['dirty'] else ''}."
         ),
-        "Units: m = 1, P = 10, grain diameter 2R = 1; lengths in grain diameters, time in the paper's unit.",
+        intro,
         "",
         (
             f"**Result: {'PASS' if ok else 'FAIL'}**: {counts['pass']} passed, {counts['fail']} failed, "
@@ -231,7 +221,7 @@ def render(results: Sequence[ClaimResult], paths, stamp: str | None = None) -> s
         "",
         (
             "Regenerate: `python -m pipeline --data DATA --out OUT report`; the claims are "
-            "defined in `pipeline/claims.py` and asserted by `paper_checks/`."
+            "defined in the figure modules (`figures/*.py`, `CLAIMS`) and asserted by `paper_checks/`."
         ),
         "",
     ]
@@ -249,13 +239,5 @@ def write_report(paths, claims: Sequence[Claim] | None = None, compute: bool = T
 def write_results(results: Sequence[ClaimResult], paths) -> tuple[Path, bool]:
     """Write the report of already evaluated ``results``; returns (path, every claim passed or
     differs in a documented way)."""
-    out = Path(paths.out)
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / REPORT_NAME
-    tmp = path.with_name(f".{REPORT_NAME}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(render(results, paths), encoding="utf-8")
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    path = atomic.write_text(Path(paths.out) / REPORT_NAME, render(results, paths))
     return path, bool(results) and all(r.ok for r in results)

@@ -37,19 +37,8 @@ from typing import Any
 import numpy as np
 from pydantic import ValidationError
 
-from pipeline.scenes.messages import (
-    MISSING,
-    Issue,
-    Loc,
-    ScenarioError,
-    allowed_keys,
-    dotted,
-    is_int_field,
-    parse_dotted,
-    show,
-    sweep_target_problem,
-    validation_issues,
-)
+from pipeline.scenes.issues import MISSING, Issue, Loc, ScenarioError, dotted, parse_dotted, show
+from pipeline.scenes.messages import allowed_keys, is_int_field, sweep_target_problem, validation_issues
 from pipeline.scenes.model import Scene
 from pipeline.scenes.yaml_source import Located, parse_located, to_plain
 

@@ -3,7 +3,7 @@ the file and line it was written on, so that problems can point there.
 
 Public API: :func:`parse_located` (text -> located value, None for an empty document),
 :class:`Located` and :func:`to_plain` (located value -> plain dicts, lists and scalars).  Problems
-are raised as :class:`~pipeline.scenes.messages.ScenarioError`, all of a document together.
+are raised as :class:`~pipeline.scenes.issues.ScenarioError`, all of a document together.
 
 YAML is read with a ``SafeLoader`` subclass that refuses duplicate keys and any tag other than
 plain strings, numbers, booleans, null, lists and mappings, reads ``1e-4`` as a float (PyYAML's
@@ -20,7 +20,7 @@ from typing import Any
 
 import yaml
 
-from pipeline.scenes.messages import Issue, Loc, ScenarioError, dotted
+from pipeline.scenes.issues import Issue, Loc, ScenarioError, dotted
 
 MAX_NODES = 200_000
 """The most values a document may hold, counted after alias expansion."""

@@ -25,9 +25,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
-import os
 import re
-import uuid
 from collections.abc import Callable, Mapping
 from datetime import UTC, datetime
 from pathlib import Path
@@ -36,7 +34,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from pipeline.store import provenance
+from pipeline.store import atomic, provenance
 
 log = logging.getLogger(__name__)
 
@@ -254,49 +252,9 @@ def _write_netcdf(ds: xr.Dataset, path: Path) -> None:
     ds.to_netcdf(path, mode="w", format="NETCDF4", engine="netcdf4", encoding=_encoding(ds))
 
 
-def _fsync_file(path: Path) -> None:
-    """Flush a written file's data to disk."""
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def _fsync_dir(path: Path) -> None:
-    """Flush a directory entry (the rename) to disk; best effort."""
-    try:
-        fd = os.open(path, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
-
-
-def _temp_path(path: Path) -> Path:
-    """A unique hidden temporary name beside ``path``: ``.<name>.<pid>.<random>.tmp``."""
-    return path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:12]}.tmp")
-
-
 def _write_prepared(ds: xr.Dataset, path: Path) -> None:
     """Atomic write of an already prepared dataset (see :func:`write_dataset`)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _temp_path(path)
-    try:
-        _write_netcdf(ds, tmp)
-        _fsync_file(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            tmp.unlink(missing_ok=True)
-        except OSError as exc:  # pragma: no cover - nothing more can be done
-            log.warning("could not remove temporary file %s: %s", tmp, exc)
-        raise
-    _fsync_dir(path.parent)
+    atomic.write_with(path, lambda tmp: _write_netcdf(ds, tmp))
 
 
 def write_dataset(ds: xr.Dataset, path: Path) -> None:

@@ -11,14 +11,16 @@ import os
 import sys
 from pathlib import Path
 
-from pipeline.engine.simulate import SimulationError, max_steps, resolve_dt
-from pipeline.scenes.loading import ScenarioError, load_scenario
+from pipeline.engine.outcome import SimulationError
+from pipeline.engine.simulate import max_steps, resolve_dt
+from pipeline.scenes.loading import ScenarioError
 from pipeline.workflow import stages
+from pipeline.workflow.figures import FigureError
 from pipeline.workflow.sweep import SweepError
 
 
 def _paths(args: argparse.Namespace) -> stages.Paths:
-    return stages.Paths(data=Path(args.data), out=Path(args.out))
+    return stages.Paths(data=Path(args.data), out=Path(args.out), figures=Path(args.figures))
 
 
 def _runner(args: argparse.Namespace) -> stages.MemberRunner:
@@ -32,9 +34,9 @@ def _runner(args: argparse.Namespace) -> stages.MemberRunner:
 
 
 def cmd_list(args: argparse.Namespace) -> int:
-    for stem, path in stages.figure_files().items():
-        sc = load_scenario(path)
-        print(f"{stem:16s} {sc.title}")
+    for fig in stages.collection(_paths(args)).figures:
+        sc = fig.scenario
+        print(f"{fig.name:16s} {fig.heading}")
         for name, g in sc.groups.items():
             dims = ", ".join(f"{d}[{len(v)}]" for d, v in g.dims.items())
             print(f"    {name:24s} {len(g.members):4d} run(s) {dims}")
@@ -49,13 +51,14 @@ NS_PER_GRAIN_EVALUATION = 3.0
 def cmd_plan(args: argparse.Namespace) -> int:
     from pipeline.engine.integrators import INTEGRATORS
 
-    targets = args.targets or list(stages.figure_files())
     paths = _paths(args)
+    targets = args.targets or stages.collection(paths).names()
     total_missing = 0.0
     for t in targets:
-        sc = load_scenario(stages.resolve_target(t))
-        derived = stages.derived_path(sc, paths)
-        print(f"{sc.file.name}: derived data {'cached' if derived.exists() else 'to compute'}")
+        sc, fig = stages.resolve_scenario(t, paths)
+        derived = "" if fig is None else (
+            f": derived data {'cached' if stages.derived_path(fig, paths).exists() else 'to compute'}")
+        print(f"{sc.file.name}{derived}")
         for m in (m for g in sc.groups.values() for m in g.members):
             p = stages.member_path(sc, m, paths)
             dt = resolve_dt(m.scene)
@@ -73,9 +76,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def cmd_figure(args: argparse.Namespace) -> int:
-    targets = args.targets or list(stages.figure_files())
+    paths = _paths(args)
+    targets = args.targets or stages.collection(paths).names()
     for t in targets:
-        files = stages.make_figure(t, _paths(args), force=args.force, runner=_runner(args))
+        files = stages.make_figure(stages.resolve_figure(t, paths), paths, force=args.force, runner=_runner(args))
         for f in files:
             print(f)
     return 0
@@ -83,7 +87,7 @@ def cmd_figure(args: argparse.Namespace) -> int:
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     for t in args.targets:
-        sc = load_scenario(stages.resolve_target(t))
+        sc, _ = stages.resolve_scenario(t, _paths(args))
         raws = stages.simulate_scenario(sc, _paths(args), force=args.force, runner=_runner(args))
         for name, ds in raws.items():
             print(f"{sc.file.stem}/{name}: {dict(ds.sizes)}")
@@ -92,23 +96,21 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 def cmd_analyse(args: argparse.Namespace) -> int:
     for t in args.targets:
-        sc = load_scenario(stages.resolve_target(t))
-        _, hit = stages.analyse_scenario(sc, _paths(args), force=args.force, runner=_runner(args))
-        print(f"{stages.derived_path(sc, _paths(args))} ({'cached' if hit else 'computed'})")
+        fig = stages.resolve_figure(t, _paths(args))
+        _, hit = stages.analyse_figure(fig, _paths(args), force=args.force, runner=_runner(args))
+        print(f"{stages.derived_path(fig, _paths(args))} ({'cached' if hit else 'computed'})")
     return 0
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
     for t in args.targets:
-        sc = load_scenario(stages.resolve_target(t))
-        path = stages.derived_path(sc, _paths(args))
-        from pipeline.store.netcdf import read_dataset
-
-        ds = read_dataset(path)
+        fig = stages.resolve_figure(t, _paths(args))
+        ds = stages.cached_derived(fig, _paths(args))
         if ds is None:
-            print(f"error: no valid derived dataset for {t} at {path}; run `analyse {t}` first", file=sys.stderr)
+            print(f"error: no valid derived dataset for {t} at {stages.derived_path(fig, _paths(args))}; "
+                  f"run `analyse {t}` first", file=sys.stderr)
             return 1
-        for f in stages.plot_scenario(sc, ds, _paths(args)):
+        for f in stages.plot_figure(fig, ds, _paths(args)):
             print(f)
     return 0
 
@@ -132,6 +134,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m pipeline", description=__doc__.splitlines()[0])
     p.add_argument("--data", default=str(stages.DATA), help="dataset folder (default: data/)")
     p.add_argument("--out", default=str(stages.OUT), help="figure folder (default: figures/out/)")
+    p.add_argument("--figures", default=str(stages.FIGURES),
+                   help="folder the figures are found in (default: figures/)")
     sub = p.add_subparsers(dest="command", required=True)
     sub.add_parser("list", help="figures, their scenes and sweep sizes").set_defaults(func=cmd_list)
     pl = sub.add_parser("plan", help="what would be computed and what is cached, without running")
@@ -163,7 +167,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ScenarioError, KeyError) as exc:
+    except (ScenarioError, FigureError, KeyError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except SimulationError as exc:

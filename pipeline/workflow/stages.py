@@ -1,18 +1,25 @@
 """The three stages, each runnable alone and each reading only what the one before wrote:
 
     simulate  scene member            -> data/raw/<scenario>/<member>-<key>.nc
-    analyse   raw datasets of a file  -> data/derived/<scenario>-<key>.nc
-    plot      derived dataset         -> figures/out/<scenario>.png and .pdf
+    analyse   raw datasets of a figure -> data/derived/<figure>/<figure>-<key>.nc
+    plot      derived dataset         -> figures/out/<figure>.png and .pdf
 
-A dataset's key hashes its resolved scene (or, for derived data, the keys of its inputs) and
-the source of the code that computes it, so an unchanged input is read back, not recomputed.
+Keys come from the code that computes (``pipeline.store.codehash``), found by reading it:
+
+* a raw dataset: its resolved scene and the engine, ``pipeline.engine.simulate`` with every
+  package module it imports;
+* a derived dataset: the keys of its raw inputs, what the figure module's ``analyse`` and
+  ``VARIABLES`` reach (top-level definitions and their imports), and the code that hands the
+  raws over (``pipeline.workflow.combine``) and checks the result (``pipeline.store.variables``);
+* a drawing: the derived dataset's key and what the module's ``plot`` reaches.
+
+So editing one figure's analysis recomputes that figure's derived data; editing a kernel
+recomputes the runs; editing a caption, the page, the report or the CLI recomputes nothing.
 """
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -21,33 +28,49 @@ from pathlib import Path
 import xarray as xr
 
 from pipeline.engine.simulate import simulate
-from pipeline.scenes.loading import Member, Scenario, SceneGroup, load_scenario
+from pipeline.scenes.loading import Member, Scenario, load_scenario
+from pipeline.store import atomic, codehash
 from pipeline.store import netcdf as store
-from pipeline.store.provenance import code_hash
+from pipeline.store.variables import apply_declared
+from pipeline.workflow.combine import combine
+from pipeline.workflow.figures import ANALYSIS_ROOTS, DRAWING_ROOTS, Collection, Figure, find_figures
 
 REPO = Path(__file__).resolve().parents[2]
 FIGURES = REPO / "figures"
 DATA = REPO / "data"
 OUT = FIGURES / "out"
 
-SIMULATE_CODE = ("pipeline.engine.kernels", "pipeline.engine.chain", "pipeline.engine.record", "pipeline.engine.simulate",
-                 "pipeline.engine.reference", "pipeline.engine.integrators", "pipeline.scenes.model")
-ANALYSE_CODE = ("pipeline.workflow.analyses", "pipeline.analysis.solitons", "pipeline.analysis.spectra", "pipeline.analysis.exponents",
-                "pipeline.analysis.work_precision", "pipeline.analysis.travelling_wave", "pipeline.engine.chain", "pipeline.scenes.model",
-                "pipeline.workflow.stages")
-"""The code behind a derived dataset (not the claims, the report or the CLI, which only read it)."""
+ENGINE = ("pipeline.engine.simulate",)
+"""Where a raw dataset is computed; its key follows this module's import closure."""
+HANDOVER = ("pipeline.workflow.combine", "pipeline.store.variables")
+"""What stands between the raw datasets and a figure's analysis, and checks its result."""
 
 
 @dataclass(frozen=True)
 class Paths:
-    """Where a run's data and figures go (``data/`` and ``figures/out/`` by default)."""
+    """Where a run's data and figures go (``data/`` and ``figures/out/`` by default), and the
+    folder the figures are found in (``figures/``)."""
 
     data: Path = DATA
     out: Path = OUT
+    figures: Path = FIGURES
+
+
+def collection(paths: Paths) -> Collection:
+    """The figures found in ``paths.figures``."""
+    return find_figures(paths.figures)
+
+
+# ----------------------------------------------------------------------------- simulate
+
+
+def engine_key() -> str:
+    """Digest of the engine's source (``ENGINE`` and its import closure)."""
+    return codehash.current_modules_digest(ENGINE)
 
 
 def member_key(member: Member) -> str:
-    return store.scene_hash(member.scene.model_dump(mode="json"), code_hash(SIMULATE_CODE))
+    return store.scene_hash(member.scene.model_dump(mode="json"), engine_key())
 
 
 def member_path(scenario: Scenario, member: Member, paths: Paths) -> Path:
@@ -85,30 +108,6 @@ def run_members_serial(scenario: Scenario, members: list[Member], paths: Paths, 
     return out
 
 
-def combine(group: SceneGroup, datasets: list[xr.Dataset]) -> xr.Dataset:
-    """One dataset per scene group: a sweep is stacked along ``member`` with each sweep
-    dimension as a coordinate of it; ragged dims (peaks) are padded with NaN."""
-    if not group.dims:
-        return datasets[0]
-    parts = [d.copy() for d in datasets]
-    for p in parts:
-        p.attrs = {}
-    # dims without an index whose length differs between members (peaks) cannot be aligned:
-    # index them 0..len-1 so the outer join pads them with NaN, and drop that index afterwards
-    ragged = sorted({str(d) for p in parts for d in p.dims if d not in p.indexes
-                     and len({q.sizes.get(d) for q in parts}) > 1})
-    parts = [p.assign_coords({d: (d, list(range(p.sizes[d]))) for d in ragged if d in p.dims}) for p in parts]
-    ds = xr.concat(parts, dim="member", join="outer", combine_attrs="drop_conflicts",
-                   data_vars="all", coords="different", compat="equals")
-    ds = ds.drop_vars(ragged)
-    ds = ds.assign_coords(member=("member", list(range(len(datasets)))))
-    for dim in group.dims:
-        ds = ds.assign_coords({dim: ("member", [m.coords[dim] for m in group.members])})
-    for name in ("wall_time_s", "energy_rel_drift", "momentum_rel_drift", "dt", "steps", "end_time", "scene_json"):
-        ds[f"run_{name}"] = ("member", [d.attrs.get(name) for d in datasets])
-    return ds
-
-
 def simulate_scenario(scenario: Scenario, paths: Paths, force: bool = False,
                       runner: MemberRunner = run_members_serial) -> dict[str, xr.Dataset]:
     """Every group of a scenario file, simulated (or read back) and combined."""
@@ -118,101 +117,109 @@ def simulate_scenario(scenario: Scenario, paths: Paths, force: bool = False,
     return {name: combine(g, [by_name[m.scene.name] for m in g.members]) for name, g in scenario.groups.items()}
 
 
-def analysis_for(scenario: Scenario) -> Callable[[dict[str, xr.Dataset]], xr.Dataset]:
-    from pipeline.workflow.analyses import ANALYSES
-
-    return ANALYSES[scenario.file.stem]
+# ----------------------------------------------------------------------------- analyse
 
 
-def derived_path(scenario: Scenario, paths: Paths) -> Path:
+def analysis_key(figure: Figure) -> str:
+    """Digest of the code behind a figure's derived dataset (see the module docstring)."""
+    return codehash.digest([
+        ("analysis", codehash.current_definitions_digest(figure.source, ANALYSIS_ROOTS).encode()),
+        ("handover", codehash.current_modules_digest(HANDOVER).encode()),
+    ])
+
+
+def derived_path(figure: Figure, paths: Paths) -> Path:
+    scenario = figure.scenario
     keys = [member_key(m) for g in scenario.groups.values() for m in g.members]
-    key = store.scene_hash({"inputs": keys, "analysis": scenario.file.stem}, code_hash(ANALYSE_CODE))
-    return store.dataset_path(paths.data, "derived", scenario.file.stem, scenario.file.stem, key)
+    key = store.scene_hash({"inputs": keys, "figure": figure.name}, analysis_key(figure))
+    return store.dataset_path(paths.data, "derived", figure.name, figure.name, key)
 
 
-def analyse_scenario(scenario: Scenario, paths: Paths, force: bool = False,
-                     runner: MemberRunner = run_members_serial) -> tuple[xr.Dataset, bool]:
-    """Derived dataset of a scenario file (simulating what is missing first)."""
+def analyse_figure(figure: Figure, paths: Paths, force: bool = False,
+                   runner: MemberRunner = run_members_serial) -> tuple[xr.Dataset, bool]:
+    """Derived dataset of a figure (simulating what is missing first).  Returns (ds, hit)."""
+    scenario = figure.scenario
 
     def compute() -> xr.Dataset:
         raws = simulate_scenario(scenario, paths, force=force, runner=runner)
         t0 = time.perf_counter()
-        ds = analysis_for(scenario)(raws)
-        ds.attrs = {**store.cf_attrs(f"{scenario.title or scenario.file.stem}: derived"),
+        ds = apply_declared(figure.analyse(raws), figure.variables, str(figure.source))
+        ds.attrs = {**store.cf_attrs(f"{scenario.title or figure.name}: derived"),
                     **store.provenance_attrs({"scenario": str(scenario.file.name)}, REPO),
                     **ds.attrs, "analysis_wall_time_s": time.perf_counter() - t0}
         return ds
 
-    return store.cached(derived_path(scenario, paths), compute, force=force)
+    return store.cached(derived_path(figure, paths), compute, force=force)
 
 
-def plot_scenario(scenario: Scenario, derived: xr.Dataset, paths: Paths) -> list[Path]:
-    """Draw the figure of a scenario file from its derived dataset (PNG and PDF)."""
-    script = scenario.file.with_suffix(".py")
-    spec = importlib.util.spec_from_file_location(f"figure_{scenario.file.stem}", script)
-    if spec is None or spec.loader is None or not script.exists():
-        raise KeyError(f"no drawing script {script} beside {scenario.file.name}")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+def cached_derived(figure: Figure, paths: Paths) -> xr.Dataset | None:
+    """The figure's derived dataset when it is cached and valid, else None (computes nothing)."""
+    return store.read_dataset(derived_path(figure, paths))
+
+
+# ----------------------------------------------------------------------------- plot
+
+
+def plot_figure(figure: Figure, derived: xr.Dataset, paths: Paths) -> list[Path]:
+    """Draw a figure from its derived dataset (PNG and PDF)."""
     paths.out.mkdir(parents=True, exist_ok=True)
-    return module.plot(derived, paths.out / scenario.file.stem)
+    return figure.plot(derived, paths.out / figure.name)
 
 
-def figure_files() -> dict[str, Path]:
-    """Scenario files that make a figure: figures/<stem>.yaml with a figures/<stem>.py beside it."""
-    return {p.stem: p for p in sorted(FIGURES.glob("*.yaml")) if (FIGURES / f"{p.stem}.py").exists()}
+def drawing_key(figure: Figure, paths: Paths) -> str:
+    """What a figure's files depend on: its derived dataset (by key) and what ``plot`` reaches."""
+    return store.scene_hash({"derived": derived_path(figure, paths).name},
+                            codehash.current_definitions_digest(figure.source, DRAWING_ROOTS))
 
 
-def resolve_target(target: str) -> Path:
-    """A figure number (``4``), a stem (``fig4``) or a path to a scenario file."""
-    files = figure_files()
-    if target.isdigit() and f"fig{target}" in files:
-        return files[f"fig{target}"]
-    if target in files:
-        return files[target]
-    p = Path(target)
-    if p.suffix in (".yaml", ".yml") and p.exists():
-        return p
-    raise KeyError(f"no figure or scenario file {target!r}; known: {', '.join(files) or 'none'}")
+def _drawn_record(figure: Figure, paths: Paths) -> Path:
+    return paths.out / f".{figure.name}.drawn.json"
 
 
-def drawing_key(scenario: Scenario, paths: Paths) -> str:
-    """What a figure's files depend on: its derived dataset (by key) and the drawing code."""
-    script = scenario.file.with_suffix(".py")
-    return store.scene_hash({"derived": derived_path(scenario, paths).name, "script": script.read_text()},
-                            code_hash(("pipeline.publish.plotting",)))
-
-
-def _drawn_record(scenario: Scenario, paths: Paths) -> Path:
-    return paths.out / f".{scenario.file.stem}.drawn.json"
-
-
-def up_to_date_drawing(scenario: Scenario, paths: Paths) -> list[Path] | None:
+def up_to_date_drawing(figure: Figure, paths: Paths) -> list[Path] | None:
     """The figure's files when they were drawn from the current derived data and code."""
-    record = _drawn_record(scenario, paths)
     try:
-        saved = json.loads(record.read_text())
+        saved = json.loads(_drawn_record(figure, paths).read_text())
     except (OSError, ValueError):
         return None
     files = [Path(f) for f in saved.get("files", [])]
-    if saved.get("key") != drawing_key(scenario, paths) or not files or not all(f.exists() for f in files):
+    if saved.get("key") != drawing_key(figure, paths) or not files or not all(f.exists() for f in files):
         return None
     return files
 
 
-def make_figure(target: str, paths: Paths = Paths(), force: bool = False,
+def make_figure(figure: Figure, paths: Paths = Paths(), force: bool = False,
                 runner: MemberRunner = run_members_serial) -> list[Path]:
     """All stages for one figure; a figure already drawn from unchanged data and code is kept."""
-    scenario = load_scenario(resolve_target(target))
-    if not force and (files := up_to_date_drawing(scenario, paths)) is not None:
+    if not force and (files := up_to_date_drawing(figure, paths)) is not None:
         return files
-    derived, _ = analyse_scenario(scenario, paths, force=force, runner=runner)
-    files = plot_scenario(scenario, derived, paths)
-    record = _drawn_record(scenario, paths)
-    tmp = record.with_name(f"{record.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(json.dumps({"key": drawing_key(scenario, paths), "files": [str(f) for f in files]}))
-        os.replace(tmp, record)
-    finally:
-        tmp.unlink(missing_ok=True)
+    derived, _ = analyse_figure(figure, paths, force=force, runner=runner)
+    files = plot_figure(figure, derived, paths)
+    record = {"key": drawing_key(figure, paths), "files": [str(f) for f in files]}
+    atomic.write_text(_drawn_record(figure, paths), json.dumps(record))
     return files
+
+
+# ----------------------------------------------------------------------------- targets
+
+
+def resolve_figure(target: str, paths: Paths) -> Figure:
+    """A figure by its paper number (``4``) or its name (``fig4``)."""
+    figures = collection(paths)
+    if target.isdigit():
+        for f in figures.figures:
+            if f.paper_figure == int(target):
+                return f
+    return figures.get(target)
+
+
+def resolve_scenario(target: str, paths: Paths) -> tuple[Scenario, Figure | None]:
+    """A figure (number or name) or a scenario file path: its scenario, and its figure if any."""
+    p = Path(target)
+    if p.suffix in (".yaml", ".yml") and p.is_file():
+        figures = collection(paths) if p.resolve().parent == Path(paths.figures).resolve() else None
+        figure = next((f for f in figures.figures if f.scenario_file.resolve() == p.resolve()), None) if figures else None
+        return load_scenario(p), figure
+    figure = resolve_figure(target, paths)
+    return figure.scenario, figure
+

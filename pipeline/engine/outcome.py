@@ -1,0 +1,29 @@
+"""What a run ends with: a :class:`Recording` (arrays before they become a Dataset) or a
+:class:`SimulationError` (why it cannot go on, and what to do).  Shared by the fixed-step loop
+(``pipeline.engine.simulate``) and the adaptive reference (``pipeline.engine.reference``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+class SimulationError(RuntimeError):
+    """A run that cannot go on, with what went wrong and what to do."""
+
+
+@dataclass
+class Recording:
+    """What a run produced before it becomes a Dataset."""
+
+    out: np.ndarray
+    base: np.ndarray
+    peaks: tuple[np.ndarray, np.ndarray, np.ndarray] | None
+    steps: int
+    dt: float
+    energy_drift: float
+    momentum_drift: float
+    stop_reason: str
+    final: np.ndarray
+    force_evals: int

@@ -1,0 +1,71 @@
+"""Atomic file writes: a file is either its old self or complete, never half-written.
+
+The data go to a hidden temporary file beside the target (``.<name>.<pid>.<random>.tmp``), are
+fsync'ed and renamed over it; on any exception (KeyboardInterrupt included) the temporary file
+is removed and the exception propagates.  The one implementation for datasets, figures, pages
+and records.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import uuid
+from collections.abc import Callable
+from pathlib import Path
+
+log = logging.getLogger(__name__)
+
+
+def temp_path(path: Path) -> Path:
+    """A unique hidden temporary name beside ``path``, keeping its suffix (matplotlib and
+    netCDF choose the format by it)."""
+    return path.with_name(f".{path.stem}.{os.getpid()}.{uuid.uuid4().hex[:12]}.tmp{path.suffix}")
+
+
+def fsync_file(path: Path) -> None:
+    """Flush a written file's data to disk."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def fsync_dir(path: Path) -> None:
+    """Flush a directory entry (the rename) to disk; best effort."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def write_with(path: Path, writer: Callable[[Path], None]) -> Path:
+    """Let ``writer`` write a temporary file, then rename it to ``path`` (see the module
+    docstring).  Creates the parent folder.  Returns ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = temp_path(path)
+    try:
+        writer(tmp)
+        fsync_file(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            tmp.unlink(missing_ok=True)
+        except OSError as exc:  # pragma: no cover - nothing more can be done
+            log.warning("could not remove temporary file %s: %s", tmp, exc)
+        raise
+    fsync_dir(path.parent)
+    return path
+
+
+def write_text(path: Path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically."""
+    return write_with(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))

@@ -1,0 +1,48 @@
+"""Declared variables of a derived dataset: each name's dims, units and long name, written once
+(in a figure's ``VARIABLES``) and applied to what its analysis returns.
+
+:func:`apply_declared` checks the analysis against the declaration -- every declared variable
+is there with the declared dims, and no data variable is undeclared -- and sets the ``units``
+and ``long_name`` attributes from it, so an analysis computes values and nothing else.
+Coordinates may be declared too (then the same checks and attributes apply to them).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import xarray as xr
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One derived variable: its dims (in order), units (CF spelling or plain words; ``"1"`` for
+    a dimensionless number) and long name."""
+
+    dims: tuple[str, ...]
+    units: str
+    long_name: str
+
+
+class DeclarationError(ValueError):
+    """A derived dataset that does not match its figure's declared variables."""
+
+
+def apply_declared(ds: xr.Dataset, declared: Mapping[str, Variable], where: str) -> xr.Dataset:
+    """``ds`` with units and long names from ``declared``; raises :class:`DeclarationError`
+    naming ``where`` (the figure module) and each mismatch."""
+    problems = []
+    for name, var in declared.items():
+        if name not in ds.variables:
+            problems.append(f"{name}: declared but not computed")
+        elif tuple(ds[name].dims) != tuple(var.dims):
+            problems.append(f"{name}: dims {tuple(ds[name].dims)}, declared {tuple(var.dims)}")
+    undeclared = sorted(str(n) for n in ds.data_vars if n not in declared)
+    problems += [f"{n}: computed but not declared in VARIABLES" for n in undeclared]
+    if problems:
+        raise DeclarationError(f"{where}: derived dataset does not match VARIABLES: " + "; ".join(problems))
+    out = ds.copy()
+    for name, var in declared.items():
+        out[name].attrs = {**out[name].attrs, "units": var.units, "long_name": var.long_name}
+    return out
