@@ -6,7 +6,7 @@
     nox -s tests              the unit tests and the paper checks (what CI runs)
     nox -s paper_checks       only the paper's claims as tolerance tests
     nox -s bench              benchmarks: ratios measured side by side in one run
-    nox -s lint               ruff
+    nox -s lint               ruff check and ruff format --check
 """
 
 import nox
@@ -66,4 +66,6 @@ def bench(session: nox.Session) -> None:
 @nox.session(python=PYTHON)
 def lint(session: nox.Session) -> None:
     session.install("ruff")
-    session.run("ruff", "check", "pipeline", "figures", "tests", "paper_checks", "benchmarks", "noxfile.py")
+    targets = ("pipeline", "figures", "tests", "paper_checks", "benchmarks", "noxfile.py")
+    session.run("ruff", "check", *targets)
+    session.run("ruff", "format", "--check", *targets)

@@ -34,7 +34,7 @@ from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.kernels.forces import accelerations
 from pipeline.engine.simulate import safe_dt, simulate
-from pipeline.scenes.model import Chain, Method, Peaks, Record, Scene, Span, Stop, Tolerance
+from pipeline.scenes.model import FIXED_STEP, Chain, Method, Peaks, Record, Scene, Span, Stop, Tolerance
 
 GRAINS = 200
 T_END = 100.0
@@ -42,7 +42,7 @@ REPEATS = 5
 TARGET = 3e-7
 FIT = (40, 180)
 LAMMPS_S = 0.5  # quoted, not measured here: LAMMPS velocity Verlet, dt = 1e-3, this scene
-NAMES = ("gear4", "verlet", "rkn4", "bm4")
+NAMES = FIXED_STEP
 
 
 def scene(integrator: str, record: Record | None = None, **method) -> Scene:

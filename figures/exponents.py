@@ -1,5 +1,16 @@
-"""Drawing of the exponent study (figures/exponents.yaml): drawing only, every number comes from
-the derived dataset of :func:`pipeline.analysis.exponents.analyse_exponents`.
+"""Supplementary: the power laws of the solitary-wave speed (paper Eq. 5 and 7).
+
+    c = C0'(n) (P/m)^(1/(n+1)) v0^((n-1)/(n+1))          (Hertz n = 3/2: Eq. 7)
+
+Runs ``exponents.yaml``: v0 sweeps for n = 3/2 (``velocity``) and n = 2, 5/2, 3
+(``velocity_other_n``), a force-constant sweep (``stiffness``) and a mass sweep (``mass``) at
+n = 3/2, v0 = 1, and the n = 3/2 v0 sweep with the paper's method (``paper_setting``: gear4 at
+dt = 1e-4); the ``*_halved`` groups rerun some members at half the step, for the speed error of
+the step.  Derived: the leading-soliton speed of every run, on dims ``n`` x ``v0``, ``P``,
+``mass`` and ``v0_paper``, and one row per fitted law on dim ``fit`` (labels
+``<swept variable>_n<exponent>[_method]``): the fitted exponent, its standard error, the law's
+exponent and the tolerance of the check (see :mod:`pipeline.analysis.exponents` for why the fit
+matches to rounding and how the tolerance is derived).
 
 (a) speed of the leading soliton c vs impact velocity v0, log-log, one series per force exponent
     n, with the fitted power law and its slope in the legend; the paper's method (gear4,
@@ -8,12 +19,14 @@ the derived dataset of :func:`pipeline.analysis.exponents.analyse_exponents`.
 (c) |fitted exponent - law| of every fit against its fit standard error and the tolerance of
     the check; the exponent change a wrong n would make is marked for scale.
 
-Units: speeds in grain diameters per time unit, v0 in grain diameters per time unit, P/m in the
-paper's units (m = 1, P = 10, 2R = 1).
+Units: speeds and v0 in grain diameters per time unit, P/m in the paper's units (m = 1, P = 10,
+2R = 1); exponents are dimensionless.
 """
 
 from __future__ import annotations
 
+import json
+from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 
@@ -21,7 +34,408 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import exponents as ex
+from pipeline.publish.claims import Claim, Evidence, Measure, Measurement, within_tolerance
 from pipeline.publish.plotting import save_figure
+from pipeline.publish.text import fixed, num, table, value
+from pipeline.store.variables import Variable
+
+HEADING = "Supplementary: the speed exponents"
+CAPTION = (
+    "Not a figure of the paper: the power laws of Eq. (5), c = C0'(n) (P/m)^(1/(n+1)) "
+    'v0^((n-1)/(n+1)), which the paper states it found ("the generated solitary wave has the '
+    "same power exponents with respect to the impact velocity and the material constant as the "
+    'continuum theory predicted"): the speed of the leading soliton against v0, P and m.'
+)
+
+VELOCITY_GROUPS = ("velocity", "velocity_other_n")
+"""Groups of the scenario file holding v0 sweeps (dims ``n`` and ``v0``), analysed together."""
+
+PAPER_P = 10.0
+"""Force constant of the v0 sweeps when the raw data does not say (the paper's, from
+figures/paper.yaml; m = 1), used to turn their speed at v0 = 1 into C0'(n)."""
+
+_SPEED = "grain diameters per time unit"
+
+
+def _per_fit(long_name: str, units: str | None = "1") -> Variable:
+    return Variable(("fit",), units, long_name)
+
+
+VARIABLES = {
+    "speed_v0": Variable(("n", "v0"), _SPEED, "leading-soliton speed, v0 sweeps (bm4)"),
+    "speed_v0_se": Variable(("n", "v0"), _SPEED, "fit standard error of speed_v0"),
+    "residual_v0": Variable(("n", "v0"), "1", "relative departure of speed_v0 from its fitted power law"),
+    "speed_P": Variable(("P",), _SPEED, "leading-soliton speed, P sweep (n = 3/2, v0 = 1)"),
+    "speed_P_se": Variable(("P",), _SPEED, "fit standard error of speed_P"),
+    "residual_P": Variable(("P",), "1", "relative departure of speed_P from its fitted power law"),
+    "speed_mass": Variable(("mass",), _SPEED, "leading-soliton speed, mass sweep (n = 3/2, v0 = 1)"),
+    "speed_mass_se": Variable(("mass",), _SPEED, "fit standard error of speed_mass"),
+    "residual_mass": Variable(("mass",), "1", "relative departure of speed_mass from its fitted power law"),
+    "speed_paper": Variable(("v0_paper",), _SPEED, "leading-soliton speed, gear4 dt = 1e-4"),
+    "speed_paper_se": Variable(("v0_paper",), _SPEED, "fit standard error of speed_paper"),
+    "residual_paper": Variable(("v0_paper",), "1",
+                               "relative departure of speed_paper from its fitted power law"),
+    "step_error_v0": Variable(("n",), "1",
+                              "relative speed error of the v0 sweeps' method (attr method): 2 |c(dt)/c(dt/2) - 1|"),
+    "C0_prime": Variable(("n",), "1",
+                         "C0'(n) = c / ((P/m)^(1/(n+1)) v0^((n-1)/(n+1))), c at v0 = 1 from the fitted law"),
+    "exponent": _per_fit("fitted exponent p of c ~ x^p"),
+    "exponent_se": _per_fit("standard error of the fitted exponent (OLS in ln x, ln c)"),
+    "exponent_expected": _per_fit(
+        "exponent of the paper's law: (n-1)/(n+1) for v0, 1/(n+1) for P, -1/(n+1) for m"),
+    "exponent_tolerance": _per_fit(
+        "allowed |exponent - expected|: 3 max(step_error, 1e-13) / log_range + 3 exponent_se"),
+    "fit_step_error": _per_fit("relative speed error of the sweep's step, 2 |c(dt)/c(dt/2) - 1|"),
+    "fit_log_range": _per_fit("ln(x_max / x_min)"),
+    "fit_prefactor": _per_fit("fitted speed at x = 1 (other parameters at their paper values)", _SPEED),
+    "fit_points": _per_fit("runs in the fit"),
+    "fit_n": _per_fit("force exponent n"),
+    "fit_variable": _per_fit("swept variable", None),
+    "fit_method": _per_fit("integrator and step", None),
+    "energy_drift_max": Variable((), "1", "largest relative total-energy drift over every run of the figure"),
+    "momentum_drift_max": Variable((), "1", "largest relative momentum drift over every run of the figure"),
+    "n": Variable(("n",), "1", "force exponent n of F = P overlap^n"),
+    "v0": Variable(("v0",), _SPEED, "impact velocity"),
+    "P": Variable(("P",), "force per grain diameter^n", "force constant P"),
+    "mass": Variable(("mass",), "mass units", "grain and striker mass m"),
+    "v0_paper": Variable(("v0_paper",), _SPEED, "impact velocity (paper-setting sweep)"),
+    "fit": _per_fit("fitted law: <swept variable>_n<exponent>[_method]", None),
+}
+
+
+# ------------------------------------------------------------------------------ analysis
+
+
+@dataclass(frozen=True)
+class Row:
+    """One fitted law: ``c ~ variable^expected`` at exponent n with one method."""
+
+    label: str
+    variable: str
+    n: float
+    method: str
+    expected: float
+    fit: ex.PowerLawFit
+    step_error: float
+
+    @property
+    def tolerance(self) -> float:
+        return ex.exponent_tolerance(self.step_error, self.fit.log_range, self.fit.exponent_se)
+
+
+def method_label(ds: xr.Dataset) -> str:
+    """``"<integrator> dt=<dt_natural> A/v0"`` (or ``dt=<dt>``) of a combined sweep's runs."""
+    scene = json.loads(str(np.atleast_1d(ds["run_scene_json"].values)[0]))
+    method = scene["method"]
+    if method.get("dt_natural") is not None:
+        return f"{method['integrator']} dt={method['dt_natural']:g} A/v0"
+    return f"{method['integrator']} dt={method['dt']:g}"
+
+
+def _coord(ds: xr.Dataset, dim: str) -> np.ndarray:
+    return np.asarray(ds[dim].values, dtype=float)
+
+
+def _match(main: xr.Dataset, halved: xr.Dataset, dims: tuple[str, ...]) -> list[tuple[int, int]]:
+    """(main member, halved member) pairs with equal sweep coordinates ``dims``."""
+    pairs = []
+    for h in range(halved.sizes["member"]):
+        want = [float(halved[d].values[h]) for d in dims]
+        hit = [
+            m
+            for m in range(main.sizes["member"])
+            if all(np.isclose(float(main[d].values[m]), w, rtol=1e-12, atol=0) for d, w in zip(dims, want))
+        ]
+        if not hit:
+            raise ValueError(
+                f"no member of the main sweep has {dict(zip(dims, want))} (needed for the step check)"
+            )
+        pairs.append((hit[0], h))
+    return pairs
+
+
+def _stack(parts: list[xr.Dataset]) -> xr.Dataset:
+    """Sweep datasets of the same kind as one, members renumbered (ragged peaks NaN-padded)."""
+    if len(parts) == 1:
+        return parts[0]
+    ds = xr.concat(parts, dim="member", join="outer", data_vars="all", coords="different", compat="equals")
+    return ds.assign_coords(member=("member", np.arange(ds.sizes["member"])))
+
+
+def _force_constant_and_mass(ds: xr.Dataset) -> tuple[float, float]:
+    """(P, m) of the runs of a sweep, from the per-member scene JSON the stages store
+    (``run_scene_json``), else the paper's values (PAPER_P, 1); all members must agree."""
+    if "run_scene_json" not in ds:
+        return PAPER_P, 1.0
+    scenes = [json.loads(str(s)) for s in np.atleast_1d(ds["run_scene_json"].values)]
+    values = {(float(s["law"]["P"]), float(s["chain"]["mass"])) for s in scenes}
+    if len(values) != 1:
+        raise ValueError(f"the v0 sweeps must share P and m, found {sorted(values)}")
+    return values.pop()
+
+
+def _window(ds: xr.Dataset) -> tuple[int, int]:
+    """First and last contact with a recorded peak (the fit window of the speeds)."""
+    pc = np.asarray(ds["peak_contact"].values, dtype=float)
+    pc = pc[np.isfinite(pc)]
+    return int(pc.min()), int(pc.max())
+
+
+def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
+    """Speeds of every run and the fitted laws (see the module docstring).
+
+    Dims: ``n`` (force exponent of the v0 sweeps), ``v0``, ``P``, ``mass``, ``v0_paper`` and
+    ``fit`` (one row per fitted law).  Speeds in grain diameters per time unit; exponents and
+    their standard errors, expected values, tolerances and step errors are per ``fit`` row.
+    """
+    vel = _stack([raws[g] for g in VELOCITY_GROUPS if g in raws])
+    vel_h = raws["velocity_halved"]
+    c_vel, se_vel = ex.member_speeds(vel)
+    n_vals = np.unique(_coord(vel, "n"))
+    v_vals = np.unique(_coord(vel, "v0"))
+    speed = np.full((n_vals.size, v_vals.size), np.nan)
+    speed_se = np.full_like(speed, np.nan)
+    for m in range(vel.sizes["member"]):
+        i = int(np.searchsorted(n_vals, float(vel["n"].values[m])))
+        k = int(np.searchsorted(v_vals, float(vel["v0"].values[m])))
+        speed[i, k], speed_se[i, k] = c_vel[m], se_vel[m]
+    c_half, _ = ex.member_speeds(vel_h)
+    eps_n = np.full(n_vals.size, np.nan)
+    for m, h in _match(vel, vel_h, ("n", "v0")):
+        eps_n[int(np.searchsorted(n_vals, float(vel["n"].values[m])))] = ex.step_error(c_vel[m], c_half[h])
+    eps_hertz = float(eps_n[int(np.argmin(abs(n_vals - 1.5)))])
+
+    rows: list[Row] = []
+    for i, n in enumerate(n_vals):
+        rows.append(
+            Row(f"v0_n{n:g}", "v0", float(n), method_label(vel), (n - 1) / (n + 1),
+                ex.fit_power_law(v_vals, speed[i]), float(eps_n[i]))
+        )
+
+    extra: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+    for group, dim, expected in (("stiffness", "P", 0.4), ("mass", "mass", -0.4)):
+        ds = raws[group]
+        c, se = ex.member_speeds(ds)
+        x = _coord(ds, dim)
+        extra[dim] = (x, c, se)
+        rows.append(Row(f"{dim}_n1.5", dim, 1.5, method_label(ds), expected, ex.fit_power_law(x, c),
+                        eps_hertz))
+
+    pap, pap_h = raws["paper_setting"], raws["paper_setting_halved"]
+    c_pap, se_pap = ex.member_speeds(pap)
+    c_pap_h, _ = ex.member_speeds(pap_h)
+    eps_pap = max(ex.step_error(c_pap[m], c_pap_h[h]) for m, h in _match(pap, pap_h, ("v0",)))
+    x_pap = _coord(pap, "v0")
+    rows.append(
+        Row("v0_n1.5_gear4", "v0", 1.5, "gear4 dt=1e-4 (paper)", 0.2, ex.fit_power_law(x_pap, c_pap), eps_pap)
+    )
+
+    fits = {r.label: r for r in rows}
+    out = xr.Dataset(
+        coords={
+            "n": ("n", n_vals),
+            "v0": ("v0", v_vals),
+            "P": ("P", extra["P"][0]),
+            "mass": ("mass", extra["mass"][0]),
+            "v0_paper": ("v0_paper", x_pap),
+            "fit": ("fit", [r.label for r in rows]),
+        }
+    )
+    out["speed_v0"] = (("n", "v0"), speed)
+    out["speed_v0_se"] = (("n", "v0"), speed_se)
+    out["residual_v0"] = (
+        ("n", "v0"),
+        np.array([ex.power_law_residuals(v_vals, speed[i], rows[i].fit) for i in range(n_vals.size)]),
+    )
+    for dim, label in (("P", "P_n1.5"), ("mass", "mass_n1.5")):
+        x, c, se = extra[dim]
+        out[f"speed_{dim}"] = ((dim,), c)
+        out[f"speed_{dim}_se"] = ((dim,), se)
+        out[f"residual_{dim}"] = ((dim,), ex.power_law_residuals(x, c, fits[label].fit))
+    out["speed_paper"] = (("v0_paper",), c_pap)
+    out["speed_paper_se"] = (("v0_paper",), se_pap)
+    out["residual_paper"] = (("v0_paper",), ex.power_law_residuals(x_pap, c_pap, fits["v0_n1.5_gear4"].fit))
+    out["step_error_v0"] = (("n",), eps_n, {"method": method_label(vel)})
+    P, m = _force_constant_and_mass(vel)
+    out["C0_prime"] = (
+        ("n",),
+        np.array([r.fit.prefactor for r in rows[: n_vals.size]]) / (P / m) ** (1.0 / (n_vals + 1.0)),
+    )
+    per_fit = {
+        "exponent": [r.fit.exponent for r in rows],
+        "exponent_se": [r.fit.exponent_se for r in rows],
+        "exponent_expected": [r.expected for r in rows],
+        "exponent_tolerance": [r.tolerance for r in rows],
+        "fit_step_error": [r.step_error for r in rows],
+        "fit_log_range": [r.fit.log_range for r in rows],
+        "fit_prefactor": [r.fit.prefactor for r in rows],
+        "fit_points": [r.fit.points for r in rows],
+        "fit_n": [r.n for r in rows],
+        "fit_variable": [r.variable for r in rows],
+        "fit_method": [r.method for r in rows],
+    }
+    for name, values in per_fit.items():
+        out[name] = (("fit",), np.asarray(values))
+
+    drifts = [ds[v].values for ds in raws.values() for v in ("run_energy_rel_drift",) if v in ds]
+    moms = [ds[v].values for ds in raws.values() for v in ("run_momentum_rel_drift",) if v in ds]
+    out["energy_drift_max"] = ((), float(np.max(np.concatenate(drifts))) if drifts else np.nan)
+    out["momentum_drift_max"] = ((), float(np.max(np.concatenate(moms))) if moms else np.nan)
+    first, last = _window(vel)
+    out.attrs.update(
+        {
+            "fit_first_contact": first,
+            "fit_last_contact": last,
+            "speed_method": "OLS of first-peak arrival times t_j = t0 + j/c over the recorded contacts",
+            "exponent_method": "OLS of ln c on ln x",
+        }
+    )
+    return out
+
+
+# ------------------------------------------------------------------------------ page
+
+
+def numbers(ds: xr.Dataset) -> list[str]:
+    """Every fitted law against the paper's, C0'(n) and the largest energy drift."""
+    rows = []
+    for f in ds["fit"].values:
+        rows.append(
+            [
+                str(ds["fit_variable"].sel(fit=f).values),
+                f"{value(ds, 'fit_n', fit=f):g}",
+                str(ds["fit_method"].sel(fit=f).values),
+                f"{fixed(value(ds, 'exponent', fit=f), 10)} ± {num(value(ds, 'exponent_se', fit=f), 1)}",
+                fixed(value(ds, "exponent_expected", fit=f), 10),
+                num(value(ds, "exponent_tolerance", fit=f), 2),
+                str(int(value(ds, "fit_points", fit=f))),
+            ]
+        )
+    c0 = ", ".join(f"n = {float(n):g}: {fixed(value(ds, 'C0_prime', n=n), 6)}" for n in ds["n"].values)
+    return [
+        *table(
+            ["swept", "n", "method", "fitted exponent p of c ~ x^p", "the law's p", "tolerance", "runs"],
+            rows,
+            align="lrlrrrr",
+        ),
+        "",
+        f"C0'(n) at v0 = 1 from the fitted laws: {c0}. Largest energy drift of all runs: "
+        f"{num(value(ds, 'energy_drift_max'), 2)}.",
+    ]
+
+
+# ------------------------------------------------------------------------------ claims
+
+
+def exponent_measure(fit: str) -> Measure:
+    """Measured exponent of fit row ``fit`` of the exponents dataset, with its fit standard
+    error, the law's value and the tolerance derived in :mod:`pipeline.analysis.exponents`."""
+
+    def measure(evidence: Evidence) -> Measurement:
+        ds = evidence["exponents"]
+        if "fit" not in ds.coords or fit not in [str(f) for f in ds["fit"].values]:
+            raise KeyError(f"fit row {fit!r} missing from the exponents dataset")
+        row = ds.sel(fit=fit)
+        return Measurement(
+            value=float(row["exponent"]),
+            uncertainty=float(row["exponent_se"]),
+            unit="1",
+            expected=float(row["exponent_expected"]),
+            tolerance=float(row["exponent_tolerance"]),
+            note=(
+                f"{int(row['fit_points'])} runs over ln-range {float(row['fit_log_range']):.2f} "
+                f"({row['fit_method'].values!s}); speed error of the step eps = "
+                f"{float(row['fit_step_error']):.2e}"
+            ),
+        )
+
+    return measure
+
+
+EXPONENT_TOLERANCE = (
+    "3·max(eps, 1e-13)/L + 3·SE, eps = 2|c(dt)/c(dt/2) − 1| the measured speed error of the "
+    "sweep's step, L = ln(x_max/x_min). With the step a fixed fraction of A/v0 every member of the "
+    "sweep is the same dimensionless run: the exponent matches to rounding and SE ~ 1e-16 says "
+    "nothing about accuracy. The tolerance is the most a speed error of size eps could tilt the "
+    "log-log line if it did not cancel, so the check fails for a wrong n (Δp ~ 0.1), a force not "
+    "homogeneous in the overlap, or a step whose error varies across the sweep by more than eps."
+)
+
+_EQ7 = (
+    "we found that the generated solitary wave has the same power exponents with respect to the "
+    "impact velocity and the material constant as the continuum theory predicted"
+)
+_EQ7_FORMULA = "c = C0(3/2)(P/m)^{1/2} A^{1/4} = C'0(3/2)(P/m)^{2/5} v0^{1/5}"
+_EQ5_FORMULA = "c = C'0(n)(P/m)^{1/(n+1)} v0^{(n-1)/(n+1)}"
+
+CLAIMS = [
+    Claim(
+        "exponent-v0-hertz",
+        "exponents",
+        f"{_EQ7} … {_EQ7_FORMULA} (7)",
+        exponent_measure("v0_n1.5"),
+        within_tolerance,
+        EXPONENT_TOLERANCE,
+        "Sec. III A; Eq. (7)",
+        "1/5",
+    ),
+    Claim(
+        "exponent-P-hertz",
+        "exponents",
+        f"{_EQ7} … {_EQ7_FORMULA} (7)",
+        exponent_measure("P_n1.5"),
+        within_tolerance,
+        EXPONENT_TOLERANCE,
+        "Sec. III A; Eq. (7), P swept at m = 1",
+        "2/5",
+    ),
+    Claim(
+        "exponent-m-hertz",
+        "exponents",
+        f"{_EQ7} … {_EQ7_FORMULA} (7)",
+        exponent_measure("mass_n1.5"),
+        within_tolerance,
+        EXPONENT_TOLERANCE,
+        "Sec. III A; Eq. (7), m swept at P = 10",
+        "-2/5",
+    ),
+    *(
+        Claim(
+            f"exponent-v0-n{n}",
+            "exponents",
+            f"If we express the amplitude A in terms of the impact velocity v0 … we get the impact velocity "
+            f"dependence as {_EQ5_FORMULA} (5)",
+            exponent_measure(f"v0_n{n}"),
+            within_tolerance,
+            EXPONENT_TOLERANCE,
+            f"Sec. II; Eq. (5) at n = {n}",
+            frac,
+        )
+        for n, frac in (("2", "1/3"), ("2.5", "3/7"), ("3", "1/2"))
+    ),
+    Claim(
+        "exponent-v0-hertz-paper-method",
+        "exponents",
+        f"{_EQ7} … We applied the fourth-order Gear predictor-corrector algorithm … The infinitesimal "
+        "integration time is set to 10^{-4}.",
+        exponent_measure("v0_n1.5_gear4"),
+        within_tolerance,
+        EXPONENT_TOLERANCE.replace(
+            "With the step a fixed fraction",
+            "(Here the step is absolute, so the "
+            "method breaks the scaling and the fit carries the genuine numerical "
+            "error; eps is measured at the fastest impact.) With the step a fixed "
+            "fraction",
+        ),
+        "Sec. II and III A; Eq. (7), gear4 at dt = 1e-4",
+        "1/5",
+    ),
+]
+
+
+# ------------------------------------------------------------------------------ drawing
+
 
 FLOOR = 1e-17
 """Values below this are drawn at it (|exponent error| exactly 0 in double precision)."""

@@ -1,21 +1,400 @@
-"""Fig. 3: traces of the maximum compression (a) and of the soliton speed (b) at each contact.
+"""Fig. 3: maximum compression (a) and soliton speed (b) at each contact, for solitons kq.
 
-Drawing only.  Reads ``peak_amplitude`` and ``speed`` (soliton, contact), the ``soliton``
-labels kq ("11", "21", "22", ...), ``strikers`` and ``generation`` on soliton, and
-``settled_contact`` (end of the transient).  Colour: number of strikers k; line style:
-generation q.
+Runs ``fig3.yaml``: group ``strikers`` (k = 1..4 touching strikers on 200 grains, peaks at every
+contact).  Derived on (soliton, contact), contact 0 = impact point: ``peak_amplitude`` (grain
+diameters), ``speed`` (grain diameters per time unit) and ``arrival_time`` of every primary
+soliton; per soliton the speed table (late window of ``so.FIT_WINDOW`` contacts), with
+``settled_contact`` (end of the transient) and ``speed_max_contact``.  Coordinates on soliton:
+the label kq ("11", "21", ...: q-th generated of k strikers), ``strikers`` and ``generation``.
+In the drawing, colour is k and line style q.
+
+Besides the paper's claims about the transients, ``single-c0-travelling-wave`` compares the
+one-striker C0' (soliton 11) with an independent reference the project computes by another
+method (the exact solitary wave of the lattice, ``pipeline.analysis.travelling_wave``, at the
+measured amplitude), within the run's measured numerical errors; it reads the step error the
+exponent study measures (``needs = ("fig3", "exponents")``).
 """
 
 from __future__ import annotations
 
 import itertools
+import json
+import math
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import solitons as so
+from pipeline.analysis.travelling_wave import speed_at_amplitude
+from pipeline.engine.chain import natural_scales
+from pipeline.publish.claims import (
+    Claim,
+    Evidence,
+    Measurement,
+    NotEvaluated,
+    _run_values,
+    in_bounds,
+    labelled,
+    variable,
+    within_tolerance,
+)
 from pipeline.publish.plotting import save_figure
+from pipeline.publish.text import PAREN_NOTE, attr, finite, fixed, index, num, paren, table, value
+from pipeline.scenes.model import Law
+from pipeline.store.variables import Variable
+
+PAPER_FIGURE = 3
+HEADING = "Fig. 3: maximum compression and speed at each contact"
+CAPTION = (
+    "FIG. 3. Traces of maximum compression and its velocity at each contact point. The first "
+    "value in the two-digit index represents the number of colliding spheres and the second one "
+    "represents the sequence of generation. For example, the index 32 represents the second "
+    "generated soliton from the collision of three spheres."
+)
+
+VARIABLES = {
+    **so.track_variables(("soliton", "contact")),
+    **so.speed_variables(("soliton",)),
+    "soliton": Variable(("soliton",), None, "soliton label kq (k strikers, q-th generated)"),
+    "strikers": Variable(("soliton",), None, "number of strikers k"),
+    "generation": Variable(("soliton",), None, "order of generation q"),
+    "contact": Variable(("contact",), None, "contact index (0 = impact point)"),
+}
+
+
+# ------------------------------------------------------------------------------ analysis
+
+
+def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
+    """Tracks and speed tables of the primary solitons of every k (see the module docstring)."""
+    (ds,) = raws.values()
+    members = so.members_of(ds)
+    ks = [so.physics_of(ds, m).strikers for m in members]
+    contacts = np.arange(0, max(so.physics_of(ds, m).grains for m in members), dtype=np.int32)
+    tracks, labels, kk, qq = [], [], [], []
+    speeds = so.SpeedTable()
+    for i in np.argsort(ks):
+        m = members[i]
+        phys = so.physics_of(ds, m)
+        _, prim = so.primaries(ds, m, phys.strikers)
+        for q, tr in enumerate(prim):
+            tracks.append(tr)
+            labels.append(so.soliton_label(phys.strikers, q + 1))
+            kk.append(phys.strikers)
+            qq.append(q + 1)
+            speeds.add(tr, phys, so.FIT_WINDOW, 0, so.SETTLE_TOLERANCE)
+    arrays = so.track_arrays(tracks, contacts)
+    out = xr.Dataset(
+        {**{k: (("soliton", "contact"), v) for k, v in arrays.items()},
+         **{k: (("soliton",), v) for k, v in speeds.arrays().items()}},
+        coords={"soliton": ("soliton", labels),
+                "strikers": ("soliton", np.array(kk, dtype=np.int32)),
+                "generation": ("soliton", np.array(qq, dtype=np.int32)),
+                "contact": ("contact", contacts)})
+    out.attrs.update({**so.common_attrs(so.FIT_WINDOW), **so.run_attrs(ds)})
+    return out
+
+
+# ------------------------------------------------------------------------------ page
+
+
+def numbers(ds: xr.Dataset) -> list[str]:
+    """Asymptotic speed, C0', end of the transient and speed maximum of every soliton."""
+    rows = []
+    for s in ds["soliton"].values:
+        jmax = value(ds, "speed_max_contact", soliton=s)
+        vmax = value(ds, "speed", soliton=s, contact=int(jmax)) if finite(jmax) and jmax >= 0 else float("nan")
+        rows.append(
+            [
+                str(s),
+                fixed(value(ds, "asymptotic_speed", soliton=s), 5),
+                paren(value(ds, "c0_prime", soliton=s), value(ds, "c0_prime_uncertainty", soliton=s)),
+                index(value(ds, "settled_contact", soliton=s)),
+                f"{fixed(vmax, 4)} at contact {index(jmax)}" if finite(vmax) else "none (no overshoot)",
+            ]
+        )
+    return [
+        *table(["soliton kq", "asymptotic speed c", "C0'(3/2)", "transient ends at contact",
+                "speed maximum (overshoot)"], rows),
+        "",
+        "Transient: the first contact from which the speed stays within "
+        f"{num(100 * attr(ds, 'settle_tolerance'), 2)} % of its asymptotic value (the paper: five or six "
+        "grains for soliton 11, much longer for multisolitons). Speed maximum: where a soliton that "
+        "overshoots its asymptotic speed by more than that starts to slow down. " + PAREN_NOTE,
+    ]
+
+
+# ------------------------------------------------------------------------------ claims
+
+
+def single_transient_measure(evidence: Evidence) -> Measurement:
+    """The contact from which the speed of soliton 11 stays within the analysis's settle
+    tolerance of its asymptotic value."""
+    ds = evidence["fig3"]
+    j = int(labelled(ds, "soliton", "11")["settled_contact"])
+    tol = ds.attrs.get("settle_tolerance", "?")
+    return Measurement(
+        float(j),
+        0.5,
+        "contacts",
+        expected=5.5,
+        tolerance=1.5,
+        note=f"settle tolerance {tol} (relative speed); integer contact, ±0.5",
+    )
+
+
+def multi_transient_measure(evidence: Evidence) -> Measurement:
+    """Transient length of the two-striker solitons (the shorter of 21, 22) over that of
+    soliton 11."""
+    ds = evidence["fig3"]
+    j11 = int(labelled(ds, "soliton", "11")["settled_contact"])
+    j21 = int(labelled(ds, "soliton", "21")["settled_contact"])
+    j22 = int(labelled(ds, "soliton", "22")["settled_contact"])
+    if min(j11, j21, j22) <= 0:
+        raise NotEvaluated(f"a settled contact is undefined (11: {j11}, 21: {j21}, 22: {j22})")
+    ratio = min(j21, j22) / j11
+    return Measurement(
+        ratio,
+        0.5 * ratio * math.hypot(1 / j11, 1 / min(j21, j22)),
+        "1",
+        lower=2.0,
+        note=f"settled contacts: 11 at {j11}, 21 at {j21}, 22 at {j22}",
+    )
+
+
+def _local_speed_noise(ds: xr.Dataset) -> float:
+    """Scatter of the local speed of the settled single soliton 11 (grain diameters / time)."""
+    s11 = labelled(ds, "soliton", "11")
+    v = np.asarray(s11["speed"].values, dtype=float)
+    j = int(s11["settled_contact"])
+    late = v[j + 10 :]
+    late = late[np.isfinite(late)]
+    return float(np.std(np.diff(late)) / math.sqrt(2)) if late.size > 4 else math.nan
+
+
+def multi_trend_measure(evidence: Evidence) -> Measurement:
+    """After the single-soliton transient (contact j0 where 11 has settled), soliton 21 speeds up
+    to its asymptotic speed and soliton 22 slows down to it: the smaller of the two relative
+    changes (21: (c_inf - min c)/c_inf, 22: (max c - c_inf)/c_inf over contacts >= j0)."""
+    ds = evidence["fig3"]
+    j0 = int(labelled(ds, "soliton", "11")["settled_contact"])
+    out = {}
+    for label, sign in (("21", +1), ("22", -1)):
+        s = labelled(ds, "soliton", label)
+        v = np.asarray(s["speed"].values, dtype=float)[j0:]
+        c_inf = float(s["asymptotic_speed"])
+        ext = np.nanmin(v) if sign > 0 else np.nanmax(v)
+        out[label] = sign * (c_inf - ext) / c_inf
+    noise = _local_speed_noise(ds) / float(labelled(ds, "soliton", "11")["asymptotic_speed"])
+    smaller = min(out.values())
+    return Measurement(
+        smaller,
+        noise,
+        "1",
+        lower=10.0 * noise,
+        note=f"from contact {j0}: 21 speeds up by {out['21']:.3g}, 22 slows down by {out['22']:.3g} "
+        "(relative); uncertainty: scatter of the local speed of the settled soliton 11",
+    )
+
+
+TW_ERROR_BUDGET = 1e-6
+"""Largest relative error budget (the tolerance of the travelling-wave comparison) at which the
+comparison still says something about C0': the level of the smallest C0' differences the figure
+claims resolve (Fig. 5 reaches the one-ball value to 1e-3, Fig. 2's hierarchy steps are >= 5e-3,
+their uncertainties ~1e-9 to 1e-5).  A run whose own measured errors exceed it fails."""
+
+
+def _run_scenes(raw: xr.Dataset) -> list[dict]:
+    """The resolved scene (JSON) of every run of a raw dataset, combined sweep or single run."""
+    if "run_scene_json" in raw:
+        return [json.loads(str(t)) for t in np.atleast_1d(raw["run_scene_json"].values)]
+    return [json.loads(raw.attrs["scene_json"])]
+
+
+def _step_of(scene: dict, dt: float) -> tuple[str, float]:
+    """(integrator, step in natural time units A/v0) of a run of ``scene`` at absolute step ``dt``."""
+    law = Law(**scene["law"])
+    scales = natural_scales(law, float(scene["strikers"]["mass"]), float(scene["strikers"]["velocity"]))
+    return str(scene["method"]["integrator"]), dt / scales.time
+
+
+def _single_striker_run(evidence: Evidence) -> tuple[dict, float]:
+    """The scene and absolute step of the one-striker run of Fig. 3 (soliton 11)."""
+    for raw in evidence.raws("fig3").values():
+        scenes = _run_scenes(raw)
+        dts = _run_values(raw, "dt")
+        for scene, dt in zip(scenes, dts):
+            if int(scene["strikers"]["count"]) == 1:
+                return scene, float(dt)
+    raise NotEvaluated("fig3 has no one-striker run")
+
+
+def _step_error_at(evidence: Evidence, scene: dict, dt: float) -> tuple[float, str]:
+    """Relative speed error of the step of ``scene`` (integrator and dt / (A/v0)), measured in the
+    exponent study on the dimensionlessly identical run (same n, same fraction of A/v0): the
+    larger of the halving estimate ``step_error_v0`` and, where the study has the paper-method
+    run at the same v0, |c(this method) / c(gear4, dt = 1e-4) - 1| over the same contacts."""
+    ex = evidence["exponents"]
+    n = float(scene["law"]["n"])
+    method, frac = _step_of(scene, dt)
+    raws = evidence.raws("exponents")
+    if "velocity" not in raws:
+        raise KeyError("exponents has no `velocity` group")
+    vel = raws["velocity"]
+    same = [
+        _step_of(sc, float(d))
+        for sc, d in zip(_run_scenes(vel), _run_values(vel, "dt"))
+        if math.isclose(float(sc["law"]["n"]), n, rel_tol=1e-12)
+    ]
+    if not same:
+        raise NotEvaluated(f"the exponent study has no v0 sweep at n = {n:g}")
+    if not all(m == method and math.isclose(f, frac, rel_tol=1e-9) for m, f in same):
+        raise NotEvaluated(
+            f"fig3 runs {method} at dt = {frac:.4g} A/v0 but the exponent study measures the step error of "
+            f"{same[0][0]} at {same[0][1]:.4g} A/v0: no measured step error applies"
+        )
+    ns = np.asarray(ex["n"].values, dtype=float)
+    i = int(np.argmin(np.abs(ns - n)))
+    eps_half = float(np.asarray(variable(ex, "step_error_v0").values)[i])
+    v0 = float(scene["strikers"]["velocity"])
+    eps, how = eps_half, f"halving: {eps_half:.2g}"
+    if "v0_paper" in ex.coords and "speed_paper" in ex and math.isclose(n, 1.5):
+        vp = np.asarray(ex["v0_paper"].values, dtype=float)
+        vv = np.asarray(ex["v0"].values, dtype=float)
+        hp, hv = np.flatnonzero(np.isclose(vp, v0, rtol=1e-12)), np.flatnonzero(np.isclose(vv, v0, rtol=1e-12))
+        if hp.size and hv.size:
+            c_ours = float(np.asarray(ex["speed_v0"].values)[i, hv[0]])
+            c_paper = float(np.asarray(ex["speed_paper"].values)[hp[0]])
+            cross = abs(c_ours / c_paper - 1.0)
+            eps = max(eps, cross)
+            how += f", vs the paper's gear4 at dt = 1e-4: {cross:.2g}"
+    if not math.isfinite(eps):
+        raise NotEvaluated("the step error of the exponent study is not finite")
+    return eps, f"{method} at dt = {frac:.3g} A/v0 ({how})"
+
+
+def travelling_wave_measure(evidence: Evidence) -> Measurement:
+    """The one-striker C0' (soliton 11, late window) against the C0' of the exact solitary wave
+    of the lattice (``pipeline.analysis.travelling_wave``) that has the same amplitude:
+    ``c_TW = C0(n) (P/m)^(1/2) A^((n-1)/2)`` (Eq. 3) with A the mean peak compression of 11 over the
+    contacts of its speed fit, turned into C0' with the run's (P/m)^(1/(n+1)) v0^((n-1)/(n+1)).
+
+    Tolerance (relative, times the expected C0'): 3 x the quadrature of the fit's measured
+    errors -- standard error of c, its settle term (late minus earlier window), and the scatter
+    of A over the window carried through c ~ A^((n-1)/2) -- plus the step's speed error measured
+    in the exponent study (:func:`_step_error_at`); the travelling wave's C0 is converged to
+    ~1e-16 (same value at 16, 32 and 64 grid points per grain)."""
+    ds = evidence["fig3"]
+    s = labelled(ds, "soliton", "11")
+    j0, j1 = int(s["fit_first_contact"]), int(s["fit_last_contact"])
+    if j0 < 0 or j1 < j0:
+        raise NotEvaluated("soliton 11 has no late fit window")
+    contacts = np.asarray(ds["contact"].values)
+    win = (contacts >= j0) & (contacts <= j1)
+    amp = np.asarray(variable(ds, "peak_amplitude").values, dtype=float)[list(ds["soliton"].values).index("11")][win]
+    amp = amp[np.isfinite(amp)]
+    if amp.size < 3:
+        raise NotEvaluated("soliton 11 has fewer than 3 amplitudes in its fit window")
+    A, sA = float(np.mean(amp)), float(np.std(amp, ddof=1))
+    c, c0p = float(s["asymptotic_speed"]), float(s["c0_prime"])
+    scene, dt = _single_striker_run(evidence)
+    n, P, m = float(scene["law"]["n"]), float(scene["law"]["P"]), float(scene["chain"]["mass"])
+    c_tw = speed_at_amplitude(n, P, m, A)
+    expected = c_tw * c0p / c  # the same (P/m)^(1/(n+1)) v0^((n-1)/(n+1)) as the run's C0'
+    rel_fit = float(s["c0_prime_stderr"]) / c0p
+    rel_settle = abs(float(s["c0_prime_settle"])) / c0p
+    rel_amp = 0.5 * (n - 1.0) * sA / A
+    eps, step_how = _step_error_at(evidence, scene, dt)
+    rel_tol = 3.0 * math.sqrt(rel_fit**2 + rel_settle**2 + rel_amp**2) + eps
+    return Measurement(
+        c0p,
+        math.hypot(float(s["c0_prime_stderr"]), float(s["c0_prime_settle"])),
+        "1",
+        expected=expected,
+        tolerance=rel_tol * expected,
+        note=(
+            f"c = {c:.10g}, c_TW(A) = {c_tw:.10g}, c / c_TW - 1 = {c / c_tw - 1.0:.2e}; A = {A:.10g} ± "
+            f"{sA:.1e} (std over contacts {j0}-{j1}); relative budget: fit SE {rel_fit:.1e}, settle "
+            f"{rel_settle:.1e}, amplitude scatter {rel_amp:.1e}, step {eps:.1e} ({step_how}); "
+            f"tolerance {rel_tol:.2e} relative (at most {TW_ERROR_BUDGET:g} allowed)"
+        ),
+    )
+
+
+def travelling_wave_check(m: Measurement) -> bool:
+    """Agreement within the error budget, and the budget itself at most ``TW_ERROR_BUDGET``
+    (relative): a run too inaccurate for the comparison to mean anything fails."""
+    if not within_tolerance(m) or m.expected is None or m.tolerance is None:
+        return False
+    return m.tolerance <= TW_ERROR_BUDGET * abs(m.expected)
+
+
+_TW_TOLERANCE = (
+    "3 × the quadrature of the measured errors of the run (least-squares SE of c over the late window, "
+    "the change of c from the adjacent earlier window, the scatter of A over the window carried through "
+    "c ∝ A^{(n−1)/2}) plus the measured speed error of the step (exponent study, same dimensionless run: "
+    "halving the step, and bm4 against the paper's gear4 at dt = 1e-4); the travelling wave's C0 is "
+    "converged to ~1e-16 (the same at 16, 32 and 64 grid points per grain). The budget itself must be "
+    f"≤ {TW_ERROR_BUDGET:g} relative, or the comparison is "
+    "uninformative and fails (e.g. a too-large step)."
+)
+
+CLAIMS = [
+    Claim(
+        "fig3-single-transient",
+        "fig3",
+        "It is known that the boundary effect makes the compressional wave achieve its asymptotic "
+        "velocity after it passes five or six grains from the boundary [9]. We can see this transient "
+        "period from the trace which is labeled as 11 in Fig. 3.",
+        single_transient_measure,
+        within_tolerance,
+        "5.5 ± 1.5 contacts: 'five or six' ± 1 contact, because the contact where the speed counts as "
+        "settled moves by ~1 when the settle tolerance (1e-3 of the speed) changes by a factor ~3",
+        "Sec. III A; Fig. 3",
+        "5 or 6 contacts",
+    ),
+    Claim(
+        "single-c0-travelling-wave",
+        "fig3",
+        "The velocity of the compression wave generated by a collision is given by [7] … "
+        "c = C_0(n)(P/m)^{1/2}A^{(n-1)/2}, (3) … where A is the amplitude of the compression wave "
+        "and C_0 is a constant which is a function of n",
+        travelling_wave_measure,
+        travelling_wave_check,
+        _TW_TOLERANCE,
+        "Sec. II, Eq. (3); independent reference: the discrete solitary wave as a travelling-wave "
+        "solution of the lattice (pipeline/travelling_wave.py), compared at the same amplitude",
+        "C0' of the travelling wave of amplitude A",
+        ("fig3", "exponents"),
+    ),
+    Claim(
+        "fig3-multi-transient",
+        "fig3",
+        "On the contrary, multisolitons have a much longer transient period.",
+        multi_transient_measure,
+        in_bounds,
+        "'much longer' read as at least twice as long: shorter settling contact of 21, 22 ≥ 2 × that "
+        "of 11",
+        "Sec. III A; Fig. 3",
+        "≥ 2 × (11)",
+    ),
+    Claim(
+        "fig3-multi-trend",
+        "fig3",
+        "While the soliton generated earlier becomes faster, the latter one becomes slower.",
+        multi_trend_measure,
+        in_bounds,
+        "after contact j0 (where 11 has settled) 21 speeds up and 22 slows down to their asymptotic "
+        "speeds, each by at least 10× the scatter of the local speed",
+        "Sec. III A; Fig. 3",
+        "21 faster, 22 slower",
+    ),
+]
+
+
+# ------------------------------------------------------------------------------ drawing
 
 STYLES = ["-", "--", "-.", ":"]
 SHOWN = 100

@@ -1,14 +1,25 @@
 """Fig. 4: two solitons and the secondary soliton of two strikers, Delta x12 = 0 and 0.3.
 
-Drawing only.  (a), (c): compression in (time, contact) on the full colour scale; (b), (d):
+Runs ``fig4.yaml``: one group swept over ``gap`` (strikers.gaps.0), with peaks and a
+compression field.  Derived: ``compression`` (gap, compression_time, contact);
+``arrival_time``, ``peak_amplitude``, ``speed`` (gap, soliton, contact) for soliton "21", "22",
+"secondary"; per gap ``generation_contact`` (fractional), ``first_resolved_contact``,
+``detachment_contact`` (fractional), ``detachment_first_contact`` (integer),
+``secondary_max_amplitude``, ``secondary_amplitude_ratio`` (to the 2nd primary's median
+amplitude), ``trough_ratio`` (gap, contact), ``detachment_contact_by_fraction`` (gap,
+trough_fraction); per (gap, primary) the speed table (``c0_prime``, ``settled_contact``,
+``speed_max_contact``, ...) of the two primaries over a late window of FIT_WINDOW // 2 contacts
+ending END_MARGIN contacts before the chain's end.  Contact j lies between grain j-1 and grain
+j, contact 0 = impact point; lengths in grain diameters, times in time units.
+
+Drawing: (a), (c): compression in (time, contact) on the full colour scale; (b), (d):
 magnified, both on one saturated colour scale (the primaries clip) so that the secondary waves
-show, with the generation and detachment contacts of the analysis marked.  Reads
-``compression`` (gap, compression_time, contact), ``arrival_time`` (gap, soliton, contact),
-``generation_contact`` and ``detachment_contact`` (gap), attrs ``detach_fraction``.
+show, with the generation and detachment contacts of the analysis marked.
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import matplotlib.image
@@ -16,7 +27,455 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import solitons as so
+from pipeline.publish.claims import (
+    Claim,
+    Evidence,
+    Finding,
+    Measurement,
+    NotEvaluated,
+    at_value,
+    in_bounds,
+    variable,
+    within_tolerance,
+)
 from pipeline.publish.plotting import save_figure
+from pipeline.publish.text import attr, fixed, index, num, table, value
+from pipeline.store.variables import Variable
+
+PAPER_FIGURE = 4
+HEADING = "Fig. 4: the secondary soliton, Δx12 = 0 and 0.3"
+CAPTION = (
+    "FIG. 4. (a) The propagation of two compression waves after two spheres collide with the "
+    "chain with initial gap $\\Delta x_{12}(t=0)=0$. (b) Magnified picture of (a). (c) Except "
+    "for $\\Delta x_{12}(t=0)=0.3$, the other conditions are the same as (a). (d) Magnified "
+    "picture of (c)."
+)
+
+DETACH_FRACTIONS = (0.5, 0.25, 0.1, 0.05)
+"""Other fractions reported for the detachment's sensitivity."""
+LABELS = ("21", "22", "secondary")
+"""Solitons of the track variables: the two primaries and the secondary soliton."""
+PRIMARIES = ("21", "22")
+
+VARIABLES = {
+    "generation_contact": Variable(
+        ("gap",), "1", "contact where the line through the secondary's first peaks meets the 2nd primary's line"),
+    "first_resolved_contact": Variable(
+        ("gap",), "1", "first contact where the secondary soliton is a separate compression maximum"),
+    "detachment_contact": Variable(
+        ("gap",), "1", "contact where trough/secondary peak first falls below detach_fraction (log-interpolated)"),
+    "detachment_first_contact": Variable(
+        ("gap",), "1", "first whole contact with trough/secondary peak below detach_fraction"),
+    "secondary_max_amplitude": Variable(
+        ("gap",), "grain diameters", "largest peak compression of the secondary soliton in the recorded window"),
+    "secondary_amplitude_ratio": Variable(
+        ("gap",), "1", "secondary_max_amplitude / median peak compression of the 2nd primary"),
+    **so.track_variables(("gap", "soliton", "contact")),
+    **so.speed_variables(("gap", "primary")),
+    "detachment_contact_by_fraction": Variable(
+        ("gap", "trough_fraction"), "1", "detachment contact for other trough-to-peak fractions (sensitivity)"),
+    "trough_ratio": Variable(
+        ("gap", "contact"), "1", "smallest compression between 2nd primary and secondary / secondary peak"),
+    "compression": Variable(("gap", "compression_time", "contact"), "grain diameters",
+                            "compression (overlap) at contact"),
+    "gap": Variable(("gap",), "grain diameters", "initial gap Delta x12"),
+    "trough_fraction": Variable(("trough_fraction",), "1", "trough-to-peak fraction of the detachment criterion"),
+    "contact": Variable(("contact",), "1",
+                        "contact index (contact j between grain j-1 and grain j; 0 = impact point)"),
+    "compression_time": Variable(("compression_time",), "time units", "time of the compression samples"),
+}
+"""The label coordinates ``soliton`` and ``primary`` carry a long name only (set in :func:`analyse`)."""
+
+
+# ------------------------------------------------------------------------------ analysis
+
+
+def _secondary_case(ds: xr.Dataset, member: int | None, contacts: np.ndarray) -> dict[str, object]:
+    """Everything Fig. 4 needs from one two-striker run (member ``member`` of a sweep, None for
+    a single run): track arrays of 21, 22 and the secondary on ``contacts``, the primaries' speed
+    table, the secondary's generation / first resolved / detachment contacts, its amplitude and
+    the trough ratio on ``contacts`` (NaN where the secondary has no peak)."""
+    phys = so.physics_of(ds, member)
+    tracks, prim = so.primaries(ds, member, phys.strikers)
+    sec = so.find_secondary(tracks, prim, so.MAX_LAG, so.GENERATION_FIT)
+    field_ = ds["compression"] if member is None else ds["compression"].isel(member=member)
+    last = phys.grains - 1 - so.END_MARGIN
+    speeds = so.SpeedTable()
+    for tr in prim:
+        speeds.add(so.truncated(tr, last), phys, so.FIT_WINDOW // 2, 0, so.SETTLE_TOLERANCE)
+    res: dict[str, object] = {"tracks": so.track_arrays(prim + ([sec] if sec else []), contacts), "table": speeds,
+                              "by_fraction": [math.nan] * len(DETACH_FRACTIONS)}
+    ratio = np.full(contacts.size, np.nan)
+    if sec is None:
+        res.update(generation=math.nan, first=-1, detach=math.nan, detach_first=-1, amp=math.nan, amp_ratio=math.nan)
+    else:
+        js, r = so.trough_ratio(field_, prim[-1], sec)
+        pos = {int(j): i for i, j in enumerate(contacts)}
+        for j, v in zip(js, r):
+            if int(j) in pos:
+                ratio[pos[int(j)]] = v
+        d = so.detachment_contact(js, r, so.DETACH_FRACTION)
+        below = js[r < so.DETACH_FRACTION]
+        a2 = np.nanmedian(prim[-1].amplitude)
+        res["by_fraction"] = [so.detachment_contact(js, r, f) for f in DETACH_FRACTIONS]
+        res.update(generation=so.generation_contact(sec, prim[-1], so.GENERATION_FIT), first=sec.first, detach=d,
+                   detach_first=int(below[0]) if below.size else -1, amp=float(np.max(sec.amplitude)),
+                   amp_ratio=float(np.max(sec.amplitude) / a2))
+    if len(prim) < 3:
+        arr = res["tracks"]
+        for k in arr:
+            arr[k] = np.vstack([arr[k], np.full((3 - arr[k].shape[0], contacts.size), np.nan)])
+    res["ratio"] = ratio
+    return res
+
+
+_PER_GAP = {
+    "generation_contact": ("generation", float),
+    "first_resolved_contact": ("first", np.int32),
+    "detachment_contact": ("detach", float),
+    "detachment_first_contact": ("detach_first", np.int32),
+    "secondary_max_amplitude": ("amp", float),
+    "secondary_amplitude_ratio": ("amp_ratio", float),
+}
+"""Per-gap variables: the key of :func:`_secondary_case`'s result and the dtype."""
+
+
+def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
+    """The secondary soliton of every run of the gap sweep (see the module docstring)."""
+    (ds,) = raws.values()
+    members = so.members_of(ds)
+    gaps = [float(ds["gap"].values[m]) if m is not None else 0.0 for m in members]
+    contacts = ds["contact"].values
+    cases = [_secondary_case(ds, m, contacts) for m in members]
+    data: dict[str, tuple] = {
+        name: (("gap",), np.array([c[key] for c in cases], dtype=dt)) for name, (key, dt) in _PER_GAP.items()}
+    for k in so.TRACK_ATTRS:
+        data[k] = (("gap", "soliton", "contact"), np.stack([c["tracks"][k] for c in cases]))
+    tables = [c["table"].arrays() for c in cases]
+    for k in so.SPEED_ATTRS:
+        data[k] = (("gap", "primary"), np.stack([t[k] for t in tables]))
+    data["detachment_contact_by_fraction"] = (
+        ("gap", "trough_fraction"), np.array([c["by_fraction"] for c in cases], dtype=float))
+    data["trough_ratio"] = (("gap", "contact"), np.stack([c["ratio"] for c in cases]))
+    comp = ds["compression"]
+    data["compression"] = (tuple("gap" if d == "member" else d for d in comp.dims), comp.values)
+    out = xr.Dataset(data, coords={
+        "gap": ("gap", np.array(gaps)),
+        "soliton": ("soliton", list(LABELS), {"long_name": "soliton label"}),
+        "primary": ("primary", list(PRIMARIES), {"long_name": "primary soliton label"}),
+        "trough_fraction": ("trough_fraction", np.array(DETACH_FRACTIONS)),
+        "contact": ("contact", contacts),
+        "compression_time": ("compression_time", ds["compression_time"].values)})
+    out.attrs.update({
+        **so.common_attrs(so.FIT_WINDOW // 2), **so.run_attrs(ds),
+        "secondary_definition": (
+            "strongest non-primary track whose first peak lies 0 < lag <= max_lag behind the 2nd primary and "
+            "whose generation contact is >= 0"),
+        "generation_definition": (
+            f"intersection of straight lines t = a + b j fitted to the first {so.GENERATION_FIT} peaks of the "
+            "secondary and to the 2nd primary on the same contacts"),
+        "detachment_definition": (
+            "first contact where min(compression between the 2nd primary's and the secondary's arrival) / "
+            f"secondary peak < {so.DETACH_FRACTION}, log-linearly interpolated"),
+        "detach_fraction": so.DETACH_FRACTION, "generation_fit": so.GENERATION_FIT, "max_lag": so.MAX_LAG,
+        "end_margin": so.END_MARGIN,
+        "grains": so.physics_of(ds, members[0]).grains,
+    })
+    return out
+
+
+# ------------------------------------------------------------------------------ page
+
+
+def numbers(ds: xr.Dataset) -> list[str]:
+    """Per gap: the secondary's generation, first resolved and detachment contacts, where 22
+    starts to slow, the secondary's amplitude; the detachment for the other trough fractions."""
+    rows = []
+    for g in ds["gap"].values:
+        rows.append(
+            [
+                f"{float(g):g}",
+                fixed(value(ds, "generation_contact", gap=g), 2),
+                index(value(ds, "first_resolved_contact", gap=g)),
+                fixed(value(ds, "detachment_contact", gap=g), 2),
+                index(value(ds, "speed_max_contact", gap=g, primary="22")),
+                num(value(ds, "secondary_max_amplitude", gap=g), 3),
+                num(value(ds, "secondary_amplitude_ratio", gap=g), 3),
+            ]
+        )
+    lines = table(
+        [
+            "Δx12",
+            "generation contact",
+            "first resolved contact",
+            "detachment contact",
+            "soliton 22 starts to slow at contact",
+            "secondary max compression (diam.)",
+            "secondary / 22 amplitude",
+        ],
+        rows,
+    )
+    if "detachment_contact_by_fraction" in ds:
+        fr = ds["trough_fraction"].values
+        sens = "; ".join(
+            f"Δx12 = {float(g):g}: "
+            + ", ".join(
+                f"{fixed(value(ds, 'detachment_contact_by_fraction', gap=g, trough_fraction=f), 1)} "
+                f"({float(f):g})"
+                for f in fr
+            )
+            for g in ds["gap"].values
+        )
+        lines += [
+            "",
+            f"Detachment contact for other trough/peak fractions (fraction in brackets; the table uses "
+            f"{num(attr(ds, 'detach_fraction'), 2)}): {sens}.",
+        ]
+    lines += [
+        "",
+        "The paper: the secondary soliton is generated at about the eighth contact and detaches at "
+        "around the 22nd (Δx12 = 0), where the second soliton starts to slow down; much smaller "
+        "secondary waves at Δx12 = 0.3.",
+    ]
+    return lines
+
+
+# ------------------------------------------------------------------------------ claims
+
+
+def secondary_generation_measure(evidence: Evidence) -> Measurement:
+    """Touching strikers: the generation contact of the secondary soliton."""
+    ds = at_value(evidence["fig4"], "gap", 0.0)
+    g = float(variable(ds, "generation_contact"))
+    return Measurement(
+        g,
+        0.5,
+        "contacts",
+        expected=8.0,
+        tolerance=1.5,
+        note=f"first resolved as a separate maximum at contact {int(ds['first_resolved_contact'])}",
+    )
+
+
+def secondary_detachment_measure(evidence: Evidence) -> Measurement:
+    """Touching strikers: the detachment contact of the secondary soliton."""
+    ds = at_value(evidence["fig4"], "gap", 0.0)
+    d = float(variable(ds, "detachment_contact"))
+    frac = evidence["fig4"].attrs.get("detach_fraction", "?")
+    return Measurement(
+        d,
+        0.5,
+        "contacts",
+        expected=22.0,
+        tolerance=1.5,
+        note=f"trough/secondary-peak ratio below {frac}; first whole contact "
+        f"{int(ds['detachment_first_contact'])}",
+    )
+
+
+SPEED_MAX_RESOLUTION = 1.0
+"""Resolution (contacts) of ``speed_max_contact``: an integer contact, the argmax of the
+central-difference speed 2 / (t_{j+1} - t_{j-1}), which spans contacts j-1..j+1.  Measured on Fig.
+4(b) (touching strikers): 10 with bm4 at 0.02 and 0.01 A/v0, with gear4 at dt = 1e-4 and with a peak
+threshold 1e-3 instead of 1e-4 (no change at all); 9.5 from forward differences 1 / (t_{j+1} - t_j),
+10 from a 5-contact line fit, 9.78 from a parabola through the three central speeds at the top (the
+top is flat: speeds at 9, 10, 11 within 4e-4 relative).  Every estimate lies within ±1 contact."""
+
+GENERATION_FIT_SPREAD = 0.1
+"""How far (contacts) ``generation_contact`` of Fig. 4(b) moves with the length of its line fits:
+8.476, 8.441, 8.407 (the analysis's 5 peaks), 8.373, 8.340, 8.310 for 3..8 peaks; the largest move
+from 8.407 is 0.10.  It does not move with the integrator or the step (same four settings as
+``SPEED_MAX_RESOLUTION``: 8.4067 with all)."""
+
+
+def _second_slows_numbers(evidence: Evidence) -> dict[str, float]:
+    """Fig. 4(b), touching strikers: contact of the speed maximum of soliton 22 (``jmax``), the
+    secondary's generation contact (``gen``), first resolved contact (``first``), detachment contact
+    (``det``) and its range over the reported trough fractions (``det_lo``, ``det_hi``), and the
+    contact where 22 has settled (``settled``)."""
+    ds = at_value(evidence["fig4"], "gap", 0.0)
+    prim = [str(x) for x in variable(ds, "primary").values]
+    i22 = prim.index("22")
+    jmax = float(np.asarray(variable(ds, "speed_max_contact").values)[i22])
+    if jmax < 0:
+        raise NotEvaluated("soliton 22 has no speed maximum (no overshoot)")
+    by_frac = np.asarray(variable(ds, "detachment_contact_by_fraction").values, dtype=float)
+    return {
+        "jmax": jmax,
+        "gen": float(variable(ds, "generation_contact")),
+        "first": float(variable(ds, "first_resolved_contact")),
+        "det": float(variable(ds, "detachment_contact")),
+        "det_lo": float(np.nanmin(by_frac)),
+        "det_hi": float(np.nanmax(by_frac)),
+        "settled": float(np.asarray(variable(ds, "settled_contact").values)[i22]),
+    }
+
+
+def _gapped_note(evidence: Evidence) -> str:
+    """What the gapped run (Delta x12 = 0.3) shows, where present: the speed maximum of 22 against
+    the secondary's generation contact."""
+    try:
+        g = at_value(evidence["fig4"], "gap", 0.3)
+        prim = [str(x) for x in variable(g, "primary").values]
+        jm = int(np.asarray(variable(g, "speed_max_contact").values)[prim.index("22")])
+        gen = float(variable(g, "generation_contact"))
+    except KeyError:
+        return ""
+    return (f"; at Δx12 = 0.3 soliton 22 is fastest at contact {jm} while the secondary branches off at "
+            f"{gen:.2f}: there the speed maximum does not follow the generation point, so we assert the "
+            "link for the touching case only")
+
+
+def _second_slows_note(n: dict[str, float]) -> str:
+    return (
+        f"soliton 22 is fastest at contact {n['jmax']:.0f}, {n['jmax'] - n['gen']:+.1f} contacts from the "
+        f"secondary's generation ({n['gen']:.2f}; first resolved as a separate maximum at contact "
+        f"{n['first']:.0f}); it slows from there and has settled (speed within the settle tolerance of its "
+        f"asymptotic value) from contact {n['settled']:.0f}, where the secondary detaches ({n['det']:.2f}; "
+        f"{n['det_lo']:.2f}-{n['det_hi']:.2f} over the trough fractions); the speed maximum is "
+        f"{abs(n['jmax'] - n['det']):.1f} contacts from the detachment"
+    )
+
+
+def second_slows_measure(evidence: Evidence) -> Measurement:
+    """Fig. 4(b), the paper read literally: "this" is the point named just before, the
+    detachment of the secondary (~22nd contact).  Value: the contact of the speed maximum of
+    soliton 22 (where it starts to slow down); expected: the detachment contact; tolerance: the
+    resolution of the speed maximum plus the largest move of the detachment contact over the
+    reported trough fractions (0.5 .. 0.05) -- read as generously to the paper as the data allows."""
+    n = _second_slows_numbers(evidence)
+    spread = max(abs(n["det_lo"] - n["det"]), abs(n["det_hi"] - n["det"]))
+    return Measurement(n["jmax"], SPEED_MAX_RESOLUTION, "contacts", expected=n["det"],
+                       tolerance=SPEED_MAX_RESOLUTION + spread, note=_second_slows_note(n))
+
+
+def second_slows_finding_measure(evidence: Evidence) -> Measurement:
+    """What we find instead (post hoc): the speed maximum of soliton 22 lies where the secondary
+    soliton is born, between the branch point of its track (``generation_contact``) and the first
+    contact where it is a separate maximum (``first_resolved_contact``), each end widened by the
+    resolution of the speed maximum and the lower end by the fit-length spread of the generation
+    contact."""
+    n = _second_slows_numbers(evidence)
+    return Measurement(
+        n["jmax"],
+        SPEED_MAX_RESOLUTION,
+        "contacts",
+        lower=n["gen"] - GENERATION_FIT_SPREAD - SPEED_MAX_RESOLUTION,
+        upper=n["first"] + SPEED_MAX_RESOLUTION,
+        note=_second_slows_note(n) + _gapped_note(evidence),
+    )
+
+
+SECOND_SLOWS_DIFFERS = (
+    "Read literally, 'this' is the detachment point (~22nd contact) just named, and the paper says "
+    "soliton 22 starts to slow down there. Ours does not: it is fastest next to the secondary's "
+    "generation point, slows from there, and has settled by the contact where the secondary detaches "
+    "(the detachment marks where the slowing ends, not where it starts); the contacts of this run are "
+    "in the note. The generation point is not a reading we substitute for the paper's: it is our own "
+    "finding, stated post hoc and asserted separately."
+)
+
+
+def weaker_secondary_measure(evidence: Evidence) -> Measurement:
+    """Fig. 4(d): secondary amplitude (relative to the 2nd primary) at gap 0.3 over that at gap 0;
+    "much smaller" = at most 1/2, "still noticeable" = resolved as a separate maximum."""
+    ds = evidence["fig4"]
+    a0 = float(variable(at_value(ds, "gap", 0.0), "secondary_amplitude_ratio"))
+    g3 = at_value(ds, "gap", 0.3)
+    a3 = float(variable(g3, "secondary_amplitude_ratio"))
+    resolved = int(g3["first_resolved_contact"]) >= 0 and math.isfinite(a3) and a3 > 0
+    ratio = a3 / a0 if resolved else math.nan
+    return Measurement(
+        ratio,
+        0.0,
+        "1",
+        lower=0.0,
+        upper=0.5,
+        note=f"secondary / 2nd primary amplitude: {a0:.4f} at gap 0, {a3:.4f} at gap 0.3"
+        + ("" if resolved else "; not resolved at gap 0.3"),
+    )
+
+
+_ABOUT = (
+    "'about' read as ±1 contact, +0.5 for the contact resolution of the paper's grey-scale picture; the "
+    "measured point depends on the analysis's definition (see the note and pipeline/solitons.py)"
+)
+
+CLAIMS = [
+    Claim(
+        "fig4-secondary-generation",
+        "fig4",
+        "Figure 4(a) shows the solitons generated by the collision of two slightly touching balls hitting "
+        "the chain. Its magnified picture, Fig. 4(b), shows that the secondary soliton is generated at "
+        "about the eighth contact from the impact point",
+        secondary_generation_measure,
+        within_tolerance,
+        f"8 ± 1.5 contacts: {_ABOUT}; here the branch point of the secondary's track off the 2nd "
+        "primary's",
+        "Sec. III B; Fig. 4(b)",
+        "contact 8",
+    ),
+    Claim(
+        "fig4-secondary-detachment",
+        "fig4",
+        "and it is detached from the two primary solitons at around the 22nd contact.",
+        secondary_detachment_measure,
+        within_tolerance,
+        f"22 ± 1.5 contacts: {_ABOUT}; here where the trough between the 2nd primary and the secondary "
+        "falls below a fraction of the secondary's peak",
+        "Sec. III B; Fig. 4(b)",
+        "contact 22",
+    ),
+    Claim(
+        "fig4-second-slows",
+        "fig4",
+        "and it is detached from the two primary solitons at around the 22nd contact. We observed that "
+        "this is the same point where the velocity of the second soliton starts to decrease.",
+        second_slows_measure,
+        within_tolerance,
+        "|speed maximum of 22 − detachment contact| ≤ 1 + the largest move of the detachment contact over "
+        "the reported trough fractions (0.5 … 0.05; ≈ 5.5 contacts): 1 contact is the resolution of the "
+        "speed maximum (argmax of central-difference speeds, measured: every estimator and integrator "
+        "setting within ±1, see SPEED_MAX_RESOLUTION); the detachment's definition dependence is granted "
+        "to the paper. The literal reading, 'this' = the detachment point named in the sentence before",
+        "Sec. III B; Fig. 4(b) and Fig. 3",
+        "the detachment contact",
+        differs=SECOND_SLOWS_DIFFERS,
+        finding=Finding(
+            "Our own finding, stated post hoc (after seeing this run; not a prediction): with touching "
+            "strikers soliton 22 is fastest where the secondary soliton is born -- its speed maximum lies "
+            "between the branch point of the secondary's track (generation contact) and the first contact "
+            "where the secondary is a separate maximum -- and not where it detaches. The gapped run "
+            "(Δx12 = 0.3) does not show this link (see the note).",
+            second_slows_finding_measure,
+            in_bounds,
+            "speed maximum in [generation contact − 0.1 − 1, first resolved contact + 1]: 1 contact is the "
+            "measured resolution of the speed maximum (integer argmax of central-difference speeds; bm4 at "
+            "two steps, gear4 at dt = 1e-4, another peak threshold: no move; forward differences, a "
+            "5-contact line fit, a parabola through the top: 9.5-10), 0.1 the measured move of the "
+            "generation contact with its fit length (3-8 peaks: 8.31-8.48). Post hoc: the bracket was "
+            "chosen after seeing the data; an earlier version asserted ±2 contacts of the generation "
+            "contact, which the measured resolutions (1 + 0.1) do not support for a 1.6-contact offset",
+        ),
+    ),
+    Claim(
+        "fig4-gap-weaker-secondary",
+        "fig4",
+        "Figure 4(c) has the same simulation conditions as (a) except for the initial gap … Δx12(t=0)=0.3. "
+        "… Its magnified picture (d) with resolution the same as (b) shows that there are much smaller "
+        "but still noticeable secondary waves.",
+        weaker_secondary_measure,
+        in_bounds,
+        "'much smaller' read as at most half the touching case's relative amplitude, 'still noticeable' "
+        "as resolved as a separate compression maximum",
+        "Sec. III B; Fig. 4(d)",
+        "in (0, 1/2], resolved",
+    ),
+]
+
+
+# ------------------------------------------------------------------------------ drawing
 
 ZOOM_CONTACTS = 55
 ZOOM_TIME = 55.0

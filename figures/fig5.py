@@ -42,7 +42,7 @@ VARIABLES = {
     "reach_gap": Variable((), "grain diameters",
                           "smallest Delta x12 from which on both solitons are within reach_tolerance of C0'_11"),
     "gap": Variable(("gap",), "grain diameters", "initial gap Delta x12"),
-    "generation": Variable(("generation",), "1", "order of generation (1 = first)"),
+    "generation": Variable(("generation",), None, "order of generation (1 = first)"),
 }
 
 

@@ -1,20 +1,295 @@
 """Fig. 6: (a) kinetic energy while one soliton propagates, inset one steady cycle with its
-extrema a, b, c; (b) grain velocities at a, b, c.  Drawing only: every number comes from the
-derived dataset of ``pipeline.analysis.spectra.analyse_fig6``.
+extrema a, b, c; (b) grain velocities at a, b, c.
 
-Units: m = 1, P = 10, grain diameter 2R = 1; time in the resulting unit; grains counted from 0 at
-the struck end (the paper counts from 1, so its grains 21 and 22 are our 20 and 21).
+Runs ``fig6.yaml``: one group, one striker, with the kinetic energy (energy_time), the compression
+peaks and a ``velocity`` field (velocity_time, grain) over a short window holding one steady
+cycle.  Derived: the KE series and its spectrum in the steady window; its frequency f, the
+soliton speed c and lambda = c / f (the paper: 1 grain diameter); the KE at the extrema a, b, c
+(cycle) of one steady cycle and the velocity profiles there (cycle, grain).
+
+Units: m = 1, P = 10, grain diameter 2R = 1; time in the resulting unit; frequencies in cycles per
+time unit; grains counted from 0 at the struck end (the paper counts from 1, so its grains 21 and
+22 are our 20 and 21).
 """
 
 from __future__ import annotations
 
+import json
+import math
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import solitons as so
+from pipeline.analysis import spectra as sp
+from pipeline.analysis.travelling_wave import solitary_wave
+from pipeline.publish.claims import (
+    Claim,
+    Evidence,
+    Measurement,
+    in_bounds,
+    scalar,
+    variable,
+    within_tolerance,
+)
 from pipeline.publish.plotting import TIME_LABEL, save_figure
+from pipeline.publish.text import MISSING, fixed, index, num, pm, table, value
+from pipeline.store.variables import Variable
+
+PAPER_FIGURE = 6
+HEADING = "Fig. 6: kinetic-energy oscillation of one soliton"
+CAPTION = (
+    "FIG. 6. (a) Kinetic energy of the chain along which a soliton propagates. The inset is an "
+    "expanded figure for one full cycle. (b) Velocities of each of the spheres where the "
+    "soliton passes at three different times corresponding to *a*, *b*, and *c* in (a)."
+)
+
+_F = sp.FREQUENCY_UNITS
+_C = sp.SPEED_UNITS
+_E = sp.ENERGY_UNITS
+
+VARIABLES = {
+    "kinetic_energy": Variable(("time",), _E, "kinetic energy (chain and striker)"),
+    "ke_spectrum": Variable(("frequency",), _E,
+                            "amplitude spectrum of the detrended KE in the steady window (Hann)"),
+    "ke_frequency": Variable((), _F, "KE oscillation frequency f (least-squares line)"),
+    "ke_frequency_uncertainty": Variable((), _F, "uncertainty of f: sqrt(fit se^2 + half-window split^2)"),
+    "ke_frequency_se": Variable((), _F, "formal least-squares standard error of f"),
+    "ke_frequency_split": Variable((), _F, "half the difference of f on the two half-windows"),
+    "ke_frequency_resolution": Variable((), _F, "Rayleigh resolution 1/T of the window"),
+    "ke_frequency_periodogram": Variable((), _F, "interpolated periodogram peak of the KE"),
+    "ke_oscillation_amplitude": Variable((), _E, "amplitude of the KE oscillation at f"),
+    "ke_mean": Variable((), _E, "mean KE in the steady window"),
+    "soliton_speed": Variable((), _C, "soliton speed c from peak arrival times in the window"),
+    "soliton_speed_uncertainty": Variable((), _C, "standard error of c (line fit)"),
+    "soliton_amplitude": Variable((), "grain diameters", "peak compression of the soliton in the window"),
+    "wavelength": Variable((), "grain diameters", "lambda = c / f (paper: 1 grain diameter)"),
+    "wavelength_uncertainty": Variable((), "grain diameters", "uncertainty of lambda (propagated)"),
+    "window_start": Variable((), "time units", "start of the steady window"),
+    "window_end": Variable((), "time units", "end of the steady window"),
+    "window_start_contact": Variable((), "1", "contact of the soliton at window start"),
+    "window_end_contact": Variable((), "1", "contact of the soliton at window end"),
+    "cycle_time": Variable(("cycle",), "time units", "times a, b, c: KE maximum, minimum, maximum"),
+    "cycle_kinetic_energy": Variable(("cycle",), _E, "KE at a, b, c (refined extrema)"),
+    "velocity_profile": Variable(("cycle", "grain"), _C, "grain velocity at a, b, c"),
+    "profile_kinetic_energy": Variable(("cycle",), _E, "KE of the recorded grains at a, b, c"),
+    "profile_top2_fraction": Variable(("cycle",), "1",
+                                      "share of the positive velocity carried by the two fastest grains"),
+    "ke_peak_to_peak": Variable((), _E, "KE oscillation peak to peak: max(KE(a), KE(c)) - KE(b)"),
+    "travelling_wave_ke_peak_to_peak": Variable(
+        (), _E, "the same for the exact solitary wave of the measured amplitude "
+        "(pipeline.analysis.travelling_wave, lattice sums)"),
+    "profile_top2_grains": Variable(("cycle", "pair"), "1",
+                                    "the two fastest grains at a, b, c (0 = struck end)"),
+    "time": Variable(("time",), "time units", "time"),
+    "frequency": Variable(("frequency",), _F, "frequency"),
+    "grain": Variable(("grain",), "1", "grain index (0 = struck end)"),
+}
+"""The coordinate ``cycle`` (labels a, b, c) carries only a long name, set by :func:`analyse`."""
+
+
+# ------------------------------------------------------------------------------ analysis
+
+
+def travelling_wave_ke_peak_to_peak(raw: xr.Dataset, amplitude: float) -> float:
+    """Peak-to-peak oscillation (energy units) of the lattice kinetic energy of the exact
+    solitary wave of peak compression ``amplitude`` (grain diameters; no time stepping:
+    :mod:`pipeline.analysis.travelling_wave`), over one phase period sampled at 64 phases.  The
+    law and grain mass are those of the run's ``scene_json`` (P = 10, n = 3/2, m = 1 without it)."""
+    law = json.loads(raw.attrs["scene_json"])["law"] if "scene_json" in raw.attrs else {"P": 10.0, "n": 1.5}
+    mass = json.loads(raw.attrs["scene_json"])["chain"]["mass"] if "scene_json" in raw.attrs else 1.0
+    wave = solitary_wave(float(law["n"]), float(law["P"]), float(mass), amplitude)
+    ke = [wave.lattice_energies(p)[0] for p in np.linspace(0.0, 1.0, 64, endpoint=False)]
+    return float(max(ke) - min(ke))
+
+
+def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
+    """The KE oscillation of one soliton, its frequency, the soliton speed, lambda = c/f, and the
+    velocity profiles at the KE maximum, minimum, maximum (a, b, c) of one steady cycle.
+
+    The profiles are taken at the refined KE extrema by cubic interpolation in time of the
+    recorded field (one pass: no second run at the extremum times is needed; Fig. 6 samples the
+    field ~95 times per KE period)."""
+    (raw,) = raws.values()
+    t, ke = sp.energy_series(raw)
+    tracks = so.primary_tracks(*so.member_peaks(raw), 1)
+    w = sp.steady_window(tracks, sp.chain_grains(raw))
+    (c, c_se), = sp.speeds_in_window(tracks, w)
+    m = sp.in_window(t, w)
+    line, = sp.measure_lines(t[m], ke[m], 1, (0.2 * c, 2.0 * c), harmonics=sp.HARMONICS)
+    f, df = line.frequency, line.uncertainty
+    lam = c / f
+    dlam = lam * float(np.hypot(df / f, c_se / c))
+    freq, amp = sp.spectrum(t[m], ke[m])
+    keep = freq <= 4.0 * f
+    # the steady cycle inside the velocity field window
+    vt = raw["velocity_time"].values
+    grain = raw["grain"].values
+    tc, kc = sp.cycle_extrema(t, ke, float(vt[0]), float(vt[-1]), 1.0 / f)
+    if tc[0] < w.start or tc[-1] > w.end:
+        raise ValueError(f"the cycle a-c ({tc[0]:.4g}..{tc[-1]:.4g}) is not in the steady window "
+                         f"[{w.start:.4g}, {w.end:.4g}]; move the velocity field window")
+    prof = sp.profiles_at(vt, raw["velocity"].values, tc)
+    pos = np.maximum(prof, 0.0)
+    top2 = np.sort(pos, axis=1)[:, -2:].sum(axis=1) / pos.sum(axis=1)
+    top_grains = np.sort(grain[np.argsort(-prof, axis=1)[:, :2]], axis=1)
+    lead = tracks[0]
+    amp_at = lead.amplitude[(lead.contact >= w.start_contact) & (lead.contact <= w.end_contact)]
+    tw_pp = travelling_wave_ke_peak_to_peak(raw, float(np.mean(amp_at)))
+    ds = xr.Dataset(
+        {
+            "kinetic_energy": (("time",), ke),
+            "ke_spectrum": (("frequency",), amp[keep]),
+            "ke_frequency": ((), f),
+            "ke_frequency_uncertainty": ((), df),
+            "ke_frequency_se": ((), line.se),
+            "ke_frequency_split": ((), line.split),
+            "ke_frequency_resolution": ((), line.resolution),
+            "ke_frequency_periodogram": ((), line.periodogram_frequency),
+            "ke_oscillation_amplitude": ((), line.amplitude),
+            "ke_mean": ((), float(np.mean(ke[m]))),
+            "soliton_speed": ((), c),
+            "soliton_speed_uncertainty": ((), c_se),
+            "soliton_amplitude": ((), float(np.mean(amp_at))),
+            "wavelength": ((), lam),
+            "wavelength_uncertainty": ((), dlam),
+            "window_start": ((), w.start),
+            "window_end": ((), w.end),
+            "window_start_contact": ((), w.start_contact),
+            "window_end_contact": ((), w.end_contact),
+            "cycle_time": (("cycle",), tc),
+            "cycle_kinetic_energy": (("cycle",), kc),
+            "velocity_profile": (("cycle", "grain"), prof),
+            "profile_kinetic_energy": (("cycle",), 0.5 * np.sum(prof**2, axis=1)),
+            "profile_top2_fraction": (("cycle",), top2),
+            "ke_peak_to_peak": ((), float(max(kc[0], kc[2]) - kc[1])),
+            "travelling_wave_ke_peak_to_peak": ((), tw_pp),
+            "profile_top2_grains": (("cycle", "pair"), top_grains.astype(np.int32)),
+        },
+        coords={
+            "time": ("time", t),
+            "frequency": ("frequency", freq[keep]),
+            "cycle": ("cycle", np.array(["a", "b", "c"]), {"long_name": "point of the cycle"}),
+            "grain": ("grain", grain.astype(np.int32)),
+        },
+    )
+    ds.attrs.update({"analysis": "figures/fig6.py: analyse",
+                     "integrator": raw.attrs.get("integrator", ""), "dt": raw.attrs.get("dt", np.nan)})
+    return ds
+
+
+# ------------------------------------------------------------------------------ page
+
+
+def numbers(ds: xr.Dataset) -> list[str]:
+    """f, c, lambda, the steady window and the KE peak to peak; then the KE and the two fastest
+    grains at a, b, c."""
+    top = ds["profile_top2_grains"] if "profile_top2_grains" in ds else None
+    cycles = []
+    for c in ds["cycle"].values:
+        pair = [int(x) for x in top.sel(cycle=c).values] if top is not None else []
+        cycles.append([
+            str(c),
+            fixed(value(ds, "cycle_time", cycle=c), 4),
+            fixed(value(ds, "cycle_kinetic_energy", cycle=c), 6),
+            f"{pair[0]}, {pair[1]} (paper: {pair[0] + 1}, {pair[1] + 1})" if len(pair) == 2 else MISSING,
+            num(value(ds, "profile_top2_fraction", cycle=c), 3),
+        ])
+    summary = [
+        ["KE oscillation frequency f (cycles/time)",
+         pm(value(ds, "ke_frequency"), value(ds, "ke_frequency_uncertainty"))],
+        ["soliton speed c (diam./time)",
+         pm(value(ds, "soliton_speed"), value(ds, "soliton_speed_uncertainty"))],
+        ["wavelength λ = c / f (diameters; paper: 1)",
+         pm(value(ds, "wavelength"), value(ds, "wavelength_uncertainty"))],
+        ["steady window",
+         f"t = {fixed(value(ds, 'window_start'), 2)} – {fixed(value(ds, 'window_end'), 2)} "
+         f"(contacts {index(value(ds, 'window_start_contact'))} – "
+         f"{index(value(ds, 'window_end_contact'))})"],
+        ["KE peak to peak (exact solitary wave)",
+         f"{num(value(ds, 'ke_peak_to_peak'), 4)} ({num(value(ds, 'travelling_wave_ke_peak_to_peak'), 4)})"],
+    ]
+    return [
+        *table(["quantity", "measured"], summary, align="lr"),
+        "",
+        *table(["point", "time", "kinetic energy", "two fastest grains (ours, from 0)",
+                "their share of the positive velocity"], cycles),
+        "",
+        'a and c: KE maxima, b: the minimum between them, of one steady cycle. The paper: "two consecutive '
+        'spheres indexed as 21 and 22 have most of the positive velocity"; we count grains from 0.',
+    ]
+
+
+# ------------------------------------------------------------------------------ claims
+
+
+def wavelength_measure(evidence: Evidence) -> Measurement:
+    """lambda = c / f (grain diameters) with its uncertainty."""
+    ds = evidence["fig6"]
+    lam, dlam = scalar(ds, "wavelength"), scalar(ds, "wavelength_uncertainty")
+    return Measurement(
+        lam,
+        dlam,
+        "grain diameters",
+        expected=1.0,
+        tolerance=3.0 * dlam,
+        note=f"c = {scalar(ds, 'soliton_speed'):.6g}, f = {scalar(ds, 'ke_frequency'):.6g}",
+    )
+
+
+def two_grains_measure(evidence: Evidence) -> Measurement:
+    """Fig. 6(b): the smallest share, over the profiles a, b, c, of the positive velocity carried
+    by the two fastest grains (which must be neighbours)."""
+    ds = evidence["fig6"]
+    frac = np.asarray(variable(ds, "profile_top2_fraction").values, dtype=float)
+    grains = np.asarray(variable(ds, "profile_top2_grains").values)
+    adjacent = bool(np.all(np.abs(np.diff(np.sort(grains, axis=-1), axis=-1)) == 1))
+    share = float(np.min(frac)) if adjacent else math.nan
+    return Measurement(
+        share,
+        0.0,
+        "1",
+        lower=0.5,
+        note="fastest pairs (grain 0 = struck end): "
+        + ", ".join(f"{a}-{b}" for a, b in np.sort(grains, axis=-1))
+        + ("" if adjacent else " (not neighbours)"),
+    )
+
+
+CLAIMS = [
+    Claim(
+        "fig6-wavelength",
+        "fig6",
+        "the frequency of the kinetic energy oscillation is related to the velocity of the soliton as "
+        "c = fλ, where f is the frequency of the energy oscillation and λ is the effective wavelength of "
+        "the soliton in the energy transfer process. From Fig. 6, we find λ to be one grain diameter "
+        "length",
+        wavelength_measure,
+        within_tolerance,
+        "3 × the measurement uncertainty of λ = c/f (line-fit standard error and half-window split of f, "
+        "standard error of c): a steady wave repeats after one grain and a time 1/c, so λ = 1 exactly and "
+        "only the measurement limits the check",
+        "Sec. III C; Fig. 6",
+        "1 grain diameter",
+    ),
+    Claim(
+        "fig6-two-grains",
+        "fig6",
+        "Two consecutive spheres indexed as 21 and 22 have most of the positive velocity throughout the "
+        "chain.",
+        two_grains_measure,
+        in_bounds,
+        "'most' read as more than half: the two fastest grains are neighbours and carry ≥ 0.5 of the "
+        "positive velocity at each of a, b, c (the paper's grain labels are 1-based)",
+        "Sec. III C; Fig. 6(b)",
+        "> 1/2",
+    ),
+]
+
+
+# ------------------------------------------------------------------------------ drawing
 
 ENERGY = "kinetic energy  (m = 1, 2R = 1)"
 COLORS = {"a": "tab:red", "b": "tab:blue", "c": "tab:green"}

@@ -1,10 +1,17 @@
 """Fig. 7: beats of the kinetic energy when two solitons propagate, initial gap Delta x12 = 0, 0.1,
 0.2, 0.3 (rows a-d).  Left: KE against time with the Hilbert envelope of its oscillation in the
 steady window; right: the KE spectrum there, with the two lines and the speeds c1, c2 of the
-solitons (expected at f = c / lambda, lambda = 1 grain diameter).  Drawing only: every number
-comes from the derived dataset of ``pipeline.analysis.spectra.analyse_fig7``.
+solitons (expected at f = c / lambda, lambda = 1 grain diameter).
 
-Units: m = 1, P = 10, grain diameter 2R = 1; time in the resulting unit.
+Runs ``fig7.yaml``: one group, two strikers, the gap swept (dim ``member``, coordinate ``gap``),
+with the kinetic energy and the compression peaks.  Derived on ``member`` (first) and ``time``,
+``frequency`` (a common grid), ``line`` (1 = higher frequency) or ``soliton`` (1 = first
+generated): the KE with its envelope, its spectrum, the two lines f1 > f2, the speeds c1 > c2,
+the beat frequency from the envelope, and the comparisons f_i vs c_i / lambda and beat vs
+f1 - f2 vs (c1 - c2) / lambda.
+
+Units: m = 1, P = 10, grain diameter 2R = 1; time in the resulting unit; frequencies in cycles per
+time unit.
 """
 
 from __future__ import annotations
@@ -12,9 +19,228 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib.pyplot as plt
+import numpy as np
 import xarray as xr
 
+from pipeline.analysis import solitons as so
+from pipeline.analysis import spectra as sp
+from pipeline.publish.claims import Claim, Evidence, Measurement, variable, within_tolerance
 from pipeline.publish.plotting import TIME_LABEL, save_figure
+from pipeline.publish.text import PAREN_NOTE, fixed, paren, table, value
+from pipeline.store.variables import Variable
+
+PAPER_FIGURE = 7
+HEADING = "Fig. 7: beats of the kinetic energy of two solitons"
+CAPTION = (
+    "FIG. 7. Beats of kinetic energy when two solitons propagate along the chain with four "
+    "different initial conditions: (a) $\\Delta x_{12}(t=0)=0$, (b) $\\Delta x_{12}(t=0)=0.1$, "
+    "(c) $\\Delta x_{12}(t=0)=0.2$, and (d) $\\Delta x_{12}(t=0)=0.3$."
+)
+
+SPECTRUM_GRID = 5e-4
+"""Frequency step (cycles per time unit) of the common grid the spectra are stored on."""
+WAVELENGTH = 1.0
+"""The paper's lambda (grain diameters), used to predict the lines from the speeds."""
+
+_F = sp.FREQUENCY_UNITS
+_C = sp.SPEED_UNITS
+_E = sp.ENERGY_UNITS
+_M = ("member",)
+
+VARIABLES = {
+    "kinetic_energy": Variable((*_M, "time"), _E, "kinetic energy (chain and strikers)"),
+    "ke_envelope_upper": Variable((*_M, "time"), _E,
+                                  "KE trend + Hilbert envelope of its band-passed oscillation"),
+    "ke_envelope_lower": Variable((*_M, "time"), _E,
+                                  "KE trend - Hilbert envelope of its band-passed oscillation"),
+    "line_frequency": Variable((*_M, "line"), _F, "the two KE lines (least squares), line 1 the higher"),
+    "line_frequency_uncertainty": Variable((*_M, "line"), _F,
+                                           "uncertainty of the lines: sqrt(fit se^2 + split^2)"),
+    "line_amplitude": Variable((*_M, "line"), _E, "amplitude of each KE line"),
+    "line_frequency_resolution": Variable(_M, _F, "Rayleigh resolution 1/T of the window"),
+    "soliton_speed": Variable((*_M, "soliton"), _C, "speed of soliton 1 (leading) and 2 in the window"),
+    "soliton_speed_uncertainty": Variable((*_M, "soliton"), _C, "standard error of the speeds (line fit)"),
+    "soliton_amplitude": Variable((*_M, "soliton"), "grain diameters",
+                                  "peak compression of each soliton in the window"),
+    "predicted_line_frequency": Variable((*_M, "soliton"), _F, "c_i / lambda with lambda = 1 grain diameter"),
+    "line_wavelength": Variable((*_M, "line"), "grain diameters", "c_i / f_i (line i paired with soliton i)"),
+    "line_wavelength_uncertainty": Variable((*_M, "line"), "grain diameters", "uncertainty of c_i / f_i"),
+    "line_difference": Variable(_M, _F, "f1 - f2 from the two lines"),
+    "line_difference_uncertainty": Variable(_M, _F, "uncertainty of f1 - f2"),
+    "speed_difference_frequency": Variable(_M, _F, "(c1 - c2) / lambda, lambda = 1 grain diameter"),
+    "speed_difference_frequency_uncertainty": Variable(_M, _F, "uncertainty of (c1 - c2) / lambda"),
+    "beat_frequency": Variable(_M, _F, "beat frequency: fundamental of the Hilbert envelope of the KE"),
+    "beat_frequency_uncertainty": Variable(_M, _F, "uncertainty of the beat frequency"),
+    "beat_minus_line_difference": Variable(_M, _F, "beat frequency - (f1 - f2)"),
+    "beat_period": Variable(_M, "time units", "1 / beat frequency"),
+    "beats_in_window": Variable(_M, "1", "beat periods in the steady window"),
+    "window_start": Variable(_M, "time units", "start of the steady window"),
+    "window_end": Variable(_M, "time units", "end of the steady window"),
+    "window_start_contact": Variable(_M, "1", "contact of the last soliton to settle at window start"),
+    "window_end_contact": Variable(_M, "1", "contact of the leading soliton at window end"),
+    "ke_spectrum": Variable((*_M, "frequency"), _E,
+                            "amplitude spectrum of the detrended KE in the steady window (Hann)"),
+    "gap": Variable(_M, "grain diameters", "initial gap Delta x12"),
+    "time": Variable(("time",), "time units", "time"),
+    "frequency": Variable(("frequency",), _F, "frequency"),
+}
+"""The coordinates ``line`` and ``soliton`` (labels 1, 2) carry only a long name, set by
+:func:`analyse`; ``member`` (0, 1, ...) carries none."""
+
+
+# ------------------------------------------------------------------------------ analysis
+
+
+def member_numbers(raw: xr.Dataset, grains: int) -> dict[str, np.ndarray | float]:
+    """Every derived number of one run with two strikers (see :func:`analyse`), keyed by the
+    variable names of VARIABLES without the ``member`` dim, and ``"_spectrum"``: (frequency,
+    amplitude) of the KE in the steady window on the FFT's own grid."""
+    t_all = raw["energy_time"].values
+    ke_all = raw["kinetic_energy"].values
+    t, ke = sp.energy_series(raw)
+    tracks = so.primary_tracks(*so.member_peaks(raw), 2)
+    w = sp.steady_window(tracks, grains)
+    speeds = sp.speeds_in_window(tracks, w)
+    m = sp.in_window(t, w)
+    c_mean = float(np.mean([s for s, _ in speeds]))
+    band = (0.5 * c_mean / WAVELENGTH, 1.5 * c_mean / WAVELENGTH)
+    lines = sp.measure_lines(t[m], ke[m], 2, band, harmonics=sp.HARMONICS)
+    beat, te, env = sp.beat_frequency(t[m], ke[m], band)
+    trend = ke[m] - sp.detrend(t[m], ke[m])
+    at = np.searchsorted(t_all, te)
+    upper, lower = np.full(t_all.size, np.nan), np.full(t_all.size, np.nan)
+    base = np.interp(te, t[m], trend)
+    upper[at], lower[at] = base + env, base - env
+    f = np.array([ln.frequency for ln in lines])
+    df = np.array([ln.uncertainty for ln in lines])
+    c = np.array([s for s, _ in speeds])
+    dc = np.array([e for _, e in speeds])
+    amp = np.array([float(np.mean(tr.amplitude[sp.in_window(tr.time, w)])) for tr in tracks])
+    freq, spec = sp.spectrum(t[m], ke[m])
+    return {
+        "kinetic_energy": ke_all, "ke_envelope_upper": upper, "ke_envelope_lower": lower,
+        "line_frequency": f, "line_frequency_uncertainty": df,
+        "line_amplitude": np.array([ln.amplitude for ln in lines]),
+        "line_frequency_resolution": lines[0].resolution,
+        "soliton_speed": c, "soliton_speed_uncertainty": dc, "soliton_amplitude": amp,
+        "predicted_line_frequency": c / WAVELENGTH,
+        "line_wavelength": c / f, "line_wavelength_uncertainty": (c / f) * np.hypot(df / f, dc / c),
+        "line_difference": f[0] - f[1], "line_difference_uncertainty": float(np.hypot(*df)),
+        "speed_difference_frequency": (c[0] - c[1]) / WAVELENGTH,
+        "speed_difference_frequency_uncertainty": float(np.hypot(*dc)) / WAVELENGTH,
+        "beat_frequency": beat.frequency, "beat_frequency_uncertainty": beat.uncertainty,
+        "beat_minus_line_difference": beat.frequency - (f[0] - f[1]),
+        "beat_period": 1.0 / beat.frequency, "beats_in_window": beat.frequency * (w.end - w.start),
+        "window_start": w.start, "window_end": w.end,
+        "window_start_contact": w.start_contact, "window_end_contact": w.end_contact,
+        "_spectrum": (freq, spec),
+    }
+
+
+def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
+    """For each initial gap Delta x12 (sweep dim ``gap`` on ``member``; a single run becomes one
+    member at gap 0) the numbers of :func:`member_numbers`, the spectra interpolated onto one
+    grid of step ``SPECTRUM_GRID`` from 0.9 f2 to 1.1 f1 (lowest and highest line of all runs)."""
+    (raw,) = raws.values()
+    grains = sp.chain_grains(raw)
+    if "member" in raw.dims:
+        rows = [member_numbers(raw.isel(member=i), grains) for i in range(raw.sizes["member"])]
+    else:
+        rows = [member_numbers(raw, grains)]
+    t = raw["energy_time"].values
+    data = {name: (VARIABLES[name].dims, np.array([row[name] for row in rows]))
+            for name in rows[0] if name != "_spectrum"}
+    f_lo = 0.9 * min(float(row["line_frequency"][1]) for row in rows)
+    f_hi = 1.1 * max(float(row["line_frequency"][0]) for row in rows)
+    grid = np.arange(f_lo, f_hi, SPECTRUM_GRID)
+    data["ke_spectrum"] = (("member", "frequency"),
+                           np.array([np.interp(grid, *row["_spectrum"]) for row in rows]))
+    gap = raw["gap"].values if "gap" in raw.coords else np.zeros(len(rows))
+    ds = xr.Dataset(data, coords={
+        "member": ("member", np.arange(len(rows), dtype=np.int32)),
+        "gap": ("member", np.asarray(gap, float)),
+        "time": ("time", t),
+        "frequency": ("frequency", grid),
+        "line": ("line", np.array([1, 2], np.int32), {"long_name": "KE line (1: higher frequency)"}),
+        "soliton": ("soliton", np.array([1, 2], np.int32), {"long_name": "soliton (1: first generated)"}),
+    })
+    ds.attrs.update({"analysis": "figures/fig7.py: analyse"})
+    return ds
+
+
+# ------------------------------------------------------------------------------ page
+
+
+def numbers(ds: xr.Dataset) -> list[str]:
+    """Per gap: the two lines, the beat frequency, f1 - f2, (c1 - c2)/lambda, the beat period and
+    the beats in the window."""
+    rows = []
+    for i in range(ds.sizes["member"]):
+        d = ds.isel(member=i)
+        rows.append([
+            f"{float(d['gap'].values):g}",
+            paren(value(d, "line_frequency", line=1), value(d, "line_frequency_uncertainty", line=1), 7),
+            paren(value(d, "line_frequency", line=2), value(d, "line_frequency_uncertainty", line=2), 7),
+            paren(value(d, "beat_frequency"), value(d, "beat_frequency_uncertainty"), 7),
+            paren(value(d, "line_difference"), value(d, "line_difference_uncertainty"), 7),
+            paren(value(d, "speed_difference_frequency"),
+                  value(d, "speed_difference_frequency_uncertainty"), 7),
+            fixed(value(d, "beat_period"), 3),
+            fixed(value(d, "beats_in_window"), 1),
+        ])
+    return [
+        *table(["Δx12", "f1", "f2", "beat frequency", "f1 − f2", "(c1 − c2)/λ", "beat period",
+                "beats in window"], rows),
+        "",
+        "Frequencies in cycles per time unit: f1, f2 the two lines of the KE spectrum; the beat frequency "
+        "from the Hilbert envelope of the KE (independent of the lines); c1, c2 the speeds of the two "
+        "solitons from their peak arrival times, λ = 1 grain diameter. " + PAREN_NOTE,
+    ]
+
+
+# ------------------------------------------------------------------------------ claims
+
+
+def beat_measure(evidence: Evidence) -> Measurement:
+    """Beat frequency vs f1 - f2 of the two KE lines (cycles per time unit), the run furthest from
+    agreement (in units of its combined uncertainty)."""
+    ds = evidence["fig7"]
+    b = np.atleast_1d(variable(ds, "beat_frequency").values).astype(float)
+    db = np.atleast_1d(variable(ds, "beat_frequency_uncertainty").values).astype(float)
+    d = np.atleast_1d(variable(ds, "line_difference").values).astype(float)
+    dd = np.atleast_1d(variable(ds, "line_difference_uncertainty").values).astype(float)
+    sigma = np.hypot(db, dd)
+    z = np.abs(b - d) / sigma
+    k = int(np.nanargmax(z)) if np.any(np.isfinite(z)) else 0
+    gap = f"gap {float(ds['gap'].values[k]):g}" if "gap" in ds.coords else f"run {k}"
+    return Measurement(
+        float(b[k]),
+        float(db[k]),
+        "1 / time unit",
+        expected=float(d[k]),
+        tolerance=3.0 * float(sigma[k]),
+        note=f"worst of {b.size} runs ({gap}, z = {z[k]:.2f})",
+    )
+
+
+CLAIMS = [
+    Claim(
+        "fig7-beats",
+        "fig7",
+        "These different velocities will give rise to the oscillations of kinetic energy with different "
+        "frequencies. Two neighboring frequency oscillations make beats as a function of the difference "
+        "in frequencies.",
+        beat_measure,
+        within_tolerance,
+        "3 × the combined uncertainty of the beat frequency (Hilbert envelope) and of f1 − f2 (two-line "
+        "fit) in the run that agrees worst: the two are measured independently from the same series",
+        "Sec. III C; Fig. 7",
+        "f1 − f2",
+    ),
+]
+
+
+# ------------------------------------------------------------------------------ drawing
 
 ENERGY = "kinetic energy\n(m = 1, 2R = 1)"
 LETTERS = "abcdefgh"

@@ -2,7 +2,7 @@
 
 Each test runs small variants of the figures' scenarios through the whole pipeline (simulate ->
 analyse -> claims) into a temporary data folder, with the model broken by a monkeypatch, and
-evaluates the relevant claims of ``pipeline.publish.claims.CLAIMS`` on them.  The variants are scenario
+evaluates the relevant claims of the figure modules on them.  The variants are scenario
 files written into the temporary folder under the figures' stems (``fig3.yaml``,
 ``exponents.yaml``), so the figures' own analyses and the claims' own measures are used; they
 ``extends`` the real ``figures/paper.yaml``:
@@ -43,17 +43,19 @@ What each breakage does (measured, with these variants):
 from __future__ import annotations
 
 import dataclasses
+import shutil
 from pathlib import Path
 
 import pytest
 
 from pipeline.engine import chain, integrators
 from pipeline.engine.simulate import resolve_dt, safe_dt
-from pipeline.publish.claims import CLAIMS, ClaimResult, evaluate_claims
+from pipeline.publish.claims import ClaimResult, evaluate_claims, found_claims
 from pipeline.scenes.loading import load_scenario
 from pipeline.workflow import stages
 
 PAPER_YAML = stages.FIGURES / "paper.yaml"
+CLAIMS = found_claims(stages.collection(stages.Paths()))
 
 EXPONENT_CLAIMS = ("exponent-v0-hertz", "exponent-P-hertz", "exponent-m-hertz", "exponent-v0-hertz-paper-method")
 TW_CLAIM = "single-c0-travelling-wave"
@@ -134,7 +136,10 @@ def evaluate(folder: Path, ids: tuple[str, ...] = ALL) -> dict[str, ClaimResult]
     chosen = [c for c in CLAIMS if c.id in ids]
     chosen = [dataclasses.replace(c, needs=STEMS) if c.figure == "all" else c for c in chosen]
     assert {c.id for c in chosen} == set(ids)
-    results = evaluate_claims(stages.Paths(folder / "data", folder / "out"), chosen, figures=folder)
+    for name in ("paper", *STEMS):  # the figures' own modules beside the small scenario variants
+        shutil.copy(stages.FIGURES / f"{name}.py", folder / f"{name}.py")
+    shutil.copy(PAPER_YAML, folder / "paper.yaml")
+    results = evaluate_claims(stages.Paths(folder / "data", folder / "out", folder), chosen)
     return {r.claim.id: r for r in results}
 
 

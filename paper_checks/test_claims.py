@@ -1,4 +1,4 @@
-"""Every claim of the paper (defined once, in ``pipeline/claims.py``) must pass on the datasets
+"""Every claim of the paper (defined once, in the figure modules ``figures/*.py``) must pass on the datasets
 the pipeline produces, or -- where the claim documents a known disagreement with the paper
 (``Claim.differs``) -- must differ as documented while our own finding (``Claim.finding``)
 holds.  Each claim carries its tolerance and the reason for it; the replication report prints
@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import pytest
 
-from pipeline.publish.claims import CLAIMS, ClaimResult
+from pipeline.publish.claims import ClaimResult, found_claims
+from pipeline.workflow import stages
+
+CLAIMS = found_claims(stages.collection(stages.Paths()))
 
 
 def _detail(r: ClaimResult) -> str:

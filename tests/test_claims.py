@@ -10,9 +10,15 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from figure_modules import figure_module
 from pipeline.publish import claims as cl
 from pipeline.publish import report as rp
 from pipeline.workflow import stages
+
+
+def _figure_claims() -> list[cl.Claim]:
+    """The claims of the paper's figures, as their modules define them."""
+    return [c for i in range(1, 8) for c in figure_module(f"fig{i}").CLAIMS]
 
 
 def _measure(offset: float) -> cl.Measure:
@@ -66,7 +72,7 @@ def test_documented_difference_in_the_report(tmp_path: Path) -> None:
 
 
 def test_the_fig4_claim_documents_its_difference() -> None:
-    claim = next(c for c in cl.CLAIMS if c.id == "fig4-second-slows")
+    claim = next(c for c in _figure_claims() if c.id == "fig4-second-slows")
     assert claim.differs and claim.finding is not None
     assert claim.expected_text == "the detachment contact"
     ds = xr.Dataset(
@@ -97,7 +103,7 @@ def test_the_fig4_claim_documents_its_difference() -> None:
 
 
 def _claim_by_id(claim_id: str) -> cl.Claim:
-    return next(c for c in cl.CLAIMS if c.id == claim_id)
+    return next(c for c in _figure_claims() if c.id == claim_id)
 
 
 def _fig1(t21: np.ndarray, t22: np.ndarray, dt: float = 1e-4) -> cl.Evidence:
@@ -227,11 +233,11 @@ def _tw_evidence(speed: float, exp_integrator: str = "bm4", step_error: float = 
 
 
 def test_travelling_wave_claim() -> None:
-    claim = next(c for c in cl.CLAIMS if c.id == "single-c0-travelling-wave")
+    claim = next(c for c in _figure_claims() if c.id == "single-c0-travelling-wave")
     assert claim.stems() == ("fig3", "exponents")
     assert cl.evaluate_claim(claim, _tw_evidence(1.0 + 1e-9)).status == "pass"
     assert cl.evaluate_claim(claim, _tw_evidence(1.0 + 1e-6)).status == "fail"  # outside the budget
     r = cl.evaluate_claim(claim, _tw_evidence(1.0, step_error=2e-6))  # budget too large to mean anything
-    assert r.status == "fail" and r.measurement.tolerance > cl.TW_ERROR_BUDGET * r.measurement.expected
+    assert r.status == "fail" and r.measurement.tolerance > figure_module("fig3").TW_ERROR_BUDGET * r.measurement.expected
     r = cl.evaluate_claim(claim, _tw_evidence(1.0, exp_integrator="gear4"))  # step error not measured
     assert r.status == "not evaluated" and "no measured step error applies" in r.reason

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from pipeline.cli import main
 from pipeline.workflow import stages
-from pipeline.workflow.cli import main
 
 FIG3_SMALL = """\
 extends: {paper}

@@ -38,6 +38,7 @@ from pipeline.engine.kernels.forces import accelerations
 from pipeline.engine.record import plan_record
 from pipeline.engine.reference import run_dop853
 from pipeline.scenes.model import (
+    FIXED_STEP,
     Chain,
     Energy,
     Field_,
@@ -53,7 +54,7 @@ from pipeline.scenes.model import (
     Tolerance,
 )
 
-FIXED = ("gear4", "verlet", "rkn4", "bm4")
+FIXED = FIXED_STEP
 
 
 ONE_STRIKER, PAPER_LAW, NOTHING = Strikers(), Law(), Record()

@@ -1,5 +1,5 @@
-"""Tests of the exponent study (pipeline.analysis.exponents), the claims (pipeline.publish.claims) and the
-replication report (pipeline.publish.report).
+"""Tests of the exponent study (pipeline.analysis.exponents and figures/exponents.py), the claims
+(pipeline.publish.claims) and the replication report (pipeline.publish.report).
 
 Units are the project's (m = 1, P = 10, 2R = 1; speeds in grain diameters per time unit).
 """
@@ -15,10 +15,12 @@ import pytest
 import xarray as xr
 from scipy import stats
 
+from figure_modules import figure_module
 from pipeline.analysis import exponents as ex
 from pipeline.publish import claims as cl
 from pipeline.publish import report as rp
 from pipeline.scenes.loading import load_scenario_text
+from pipeline.store.variables import apply_declared
 from pipeline.workflow import stages
 
 PAPER = Path("/work/shared/paper/multisoliton-granular-chain.txt")
@@ -117,8 +119,9 @@ scenes:
 def small_derived(tmp_path_factory: pytest.TempPathFactory) -> xr.Dataset:
     scenario = load_scenario_text(SMALL, "exponents.yaml", stages.FIGURES)
     root = tmp_path_factory.mktemp("exponents")
-    derived, _ = stages.analyse_scenario(scenario, stages.Paths(root / "data", root / "out"))
-    return derived
+    raws = stages.simulate_scenario(scenario, stages.Paths(root / "data", root / "out"))
+    figure = figure_module("exponents")
+    return apply_declared(figure.analyse(raws), figure.VARIABLES, "figures/exponents.py")
 
 
 def test_real_sweep_gives_one_fifth_within_the_stated_tolerance(small_derived: xr.Dataset):
@@ -127,7 +130,7 @@ def test_real_sweep_gives_one_fifth_within_the_stated_tolerance(small_derived: x
     tol = float(row.exponent_tolerance)
     assert 1e-14 < tol < 1e-6  # derived from a measured step error of ~1e-9 over 5 decades
     assert abs(float(row.exponent) - 0.2) <= tol
-    measured = cl.exponent_measure("v0_n1.5")(cl.Evidence({"exponents": small_derived}))
+    measured = figure_module("exponents").exponent_measure("v0_n1.5")(cl.Evidence({"exponents": small_derived}))
     assert cl.within_tolerance(measured)
 
 
@@ -252,7 +255,8 @@ def test_value_formatting():
 
 
 def test_claim_ids_unique_and_quotes_are_the_papers_words():
-    ids = [c.id for c in cl.CLAIMS]
+    claims = cl.found_claims(stages.collection(stages.Paths()))
+    ids = [c.id for c in claims]
     assert len(ids) == len(set(ids))
     if not PAPER.exists():
         pytest.skip("paper text not available")
@@ -260,7 +264,7 @@ def test_claim_ids_unique_and_quotes_are_the_papers_words():
     # figure captions interrupt the running text at page breaks: search with and without them
     body = "\n".join(x for x in text.splitlines() if not x.strip().startswith("FIG."))
     paper = _normalise(text) + " || " + _normalise(body)
-    for c in cl.CLAIMS:
+    for c in claims:
         fragments = [f.strip(" .,") for f in c.paper_words.split("…")]
         prose = [f for f in fragments if f and "^" not in f]  # formulas are LaTeX in the paper
         assert prose, c.id

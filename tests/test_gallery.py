@@ -16,6 +16,7 @@ import pytest
 import xarray as xr
 
 from pipeline.publish import page as gallery
+from pipeline.publish import text as fmt
 from pipeline.workflow import stages
 
 NAN = np.nan
@@ -237,9 +238,9 @@ def paths(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> stages.Paths:
         if stem != "fig7":
             (p.out / f"{stem}.png").write_bytes(b"\x89PNG fake")
 
-    def fake_load(stem: str, paths: stages.Paths, compute: bool = True):
-        assert stem in FAKES, stem
-        return FAKES[stem](), ""
+    def fake_load(fig, paths: stages.Paths, compute: bool = True):
+        assert fig.name in FAKES, fig.name
+        return FAKES[fig.name](), ""
 
     monkeypatch.setattr(gallery, "load_derived", fake_load)
     return p
@@ -267,13 +268,14 @@ def test_page_has_every_section_and_is_well_formed(paths: stages.Paths) -> None:
     path = gallery.write_gallery(paths)
     assert path == paths.out / "index.md"
     text = path.read_text(encoding="utf-8")
-    assert not list(paths.out.glob(".*.tmp")), "temporary file left behind"
-    for fig in gallery.FIGURES:
+    assert not list(paths.out.glob(".*.tmp*")), "temporary file left behind"
+    figures = stages.collection(paths).figures
+    assert {f.name for f in figures} == set(FAKES)
+    for fig in figures:
         assert f"## {fig.heading}" in text
         assert f"(#{gallery._heading_anchor(fig.heading)})" in text  # table of contents
-    for stem, caption in gallery.CAPTIONS.items():
-        assert caption in text, stem  # verbatim
-        assert f"`figures/{stem}.yaml`" in text
+        assert " ".join(fig.caption.split()) in text, fig.name  # verbatim
+        assert f"`figures/{fig.name}.yaml`" in text
     for stem in FAKES:
         if stem != "fig7":
             assert f"]({stem}.png)" in text
@@ -302,12 +304,12 @@ def test_measured_numbers_appear(paths: stages.Paths) -> None:
 
 
 def test_missing_dataset_and_cache_only_figures(paths: stages.Paths, monkeypatch: pytest.MonkeyPatch) -> None:
-    def loader(stem: str, paths: stages.Paths, compute: bool = True):
-        if stem == "fig3":
+    def loader(fig, paths: stages.Paths, compute: bool = True):
+        if fig.name == "fig3":
             return None, "ValueError: broken"
         if not compute:
             return None, "not cached"
-        return FAKES[stem](), ""
+        return FAKES[fig.name](), ""
 
     monkeypatch.setattr(gallery, "load_derived", loader)
     text = gallery.render(paths, image_dir="out/")
@@ -328,11 +330,11 @@ def test_missing_dataset_and_cache_only_figures(paths: stages.Paths, monkeypatch
     ],
 )
 def test_paren(v: float, u: float, expected: str) -> None:
-    assert gallery.paren(v, u) == expected
+    assert fmt.paren(v, u) == expected
 
 
 def test_pm_and_index() -> None:
-    assert gallery.pm(2.111262899, 6.0e-7) == "2.1112629 ± 6e-07"
-    assert gallery.pm(NAN, 1.0) == "—"
-    assert gallery.index(-1) == "—" and gallery.index(12) == "12" and gallery.index(NAN) == "—"
+    assert fmt.pm(2.111262899, 6.0e-7) == "2.1112629 ± 6e-07"
+    assert fmt.pm(NAN, 1.0) == "—"
+    assert fmt.index(-1) == "—" and fmt.index(12) == "12" and fmt.index(NAN) == "—"
     assert gallery.short(1e-4) == "1e-4" and gallery.short(0.0108843) == "0.0109"

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from figure_modules import figure_module
 from pipeline.analysis import solitons as so
 from pipeline.engine.simulate import simulate
 from pipeline.scenes.model import Law, Scene
@@ -205,8 +206,8 @@ def test_trough_ratio_reads_the_field_between_the_two_pulses() -> None:
 def test_reach_gap_interpolates_the_last_crossing() -> None:
     g = np.array([0.0, 0.5, 1.0, 1.5, 2.0])
     dev = np.array([0.1, 0.01, 0.002, 0.0005, 0.0001])
-    assert so._reach_gap(g, dev, 1e-3) == pytest.approx(1.0 + 0.5 * (0.002 - 1e-3) / (0.002 - 0.0005))
-    assert math.isnan(so._reach_gap(g, np.full(5, 0.1), 1e-3))
+    assert figure_module("fig5").reach_gap(g, dev, 1e-3) == pytest.approx(1.0 + 0.5 * (0.002 - 1e-3) / (0.002 - 0.0005))
+    assert math.isnan(figure_module("fig5").reach_gap(g, np.full(5, 0.1), 1e-3))
 
 
 # ------------------------------------------------------------------ one small real run
@@ -250,7 +251,7 @@ def test_real_run_fig4_analysis(two_strikers: xr.Dataset) -> None:
     ds["run_energy_rel_drift"] = ("member", [two_strikers.attrs["energy_rel_drift"]])
     for v in ("peak_contact", "peak_time", "peak_compression", "compression"):
         ds[v] = two_strikers[v].expand_dims(member=1)
-    out = so.ANALYSES["fig4"]({"two_strikers": ds})
+    out = figure_module("fig4").analyse({"two_strikers": ds})
     assert 4 <= float(out["generation_contact"][0]) <= 14
     assert 15 <= float(out["detachment_contact"][0]) <= 30
     assert int(out["first_resolved_contact"][0]) > float(out["generation_contact"][0])

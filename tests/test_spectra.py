@@ -1,6 +1,6 @@
 """Tests for pipeline.analysis.spectra: the frequency, line and beat estimators on synthetic signals with
-known answers, and two small real runs (one soliton: f = c / 1 diameter; two solitons: lines at
-c1, c2 and beats at f1 - f2).
+known answers, and two small real runs through the analyses of figures/fig6.py (one soliton:
+f = c / 1 diameter) and figures/fig7.py (two solitons: lines at c1, c2 and beats at f1 - f2).
 
 Accuracy stated (and asserted) here, for series sampled every 0.01 over T = 40-60 time units,
 i.e. like the kinetic energy of Figs. 6 and 7:
@@ -20,10 +20,12 @@ import json
 import numpy as np
 import pytest
 
+from figure_modules import figure_module
 from pipeline.analysis import solitons as sol
 from pipeline.analysis import spectra as sp
 from pipeline.engine.simulate import simulate
 from pipeline.scenes.model import Scene
+from pipeline.store.variables import apply_declared
 
 DT = 0.01
 
@@ -177,7 +179,8 @@ def test_one_soliton_frequency_is_speed_over_one_diameter():
         "record": {"peaks": {"contacts": "chain", "threshold": 1e-2}, "energy": {"every": 0.01},
                    "fields": [{"quantity": "velocity", "at": {"first": 12, "last": 30}, "every": 0.005,
                                "window": [10.0, 11.0]}]}})
-    d = sp.analyse_fig6(raws)
+    d = figure_module("fig6").analyse(raws)
+    apply_declared(d, figure_module("fig6").VARIABLES, "fig6")  # raises unless it matches VARIABLES
     f, df = float(d["ke_frequency"]), float(d["ke_frequency_uncertainty"])
     c, dc = float(d["soliton_speed"]), float(d["soliton_speed_uncertainty"])
     assert abs(f - c / 1.0) < 3 * np.hypot(df, dc)
@@ -200,7 +203,8 @@ def test_two_solitons_lines_at_their_speeds_and_beats():
         "name": "two", "chain": {"grains": 100}, "strikers": {"count": 2},
         "method": {"integrator": "bm4", "dt_natural": 0.02}, "stop": {"time": 47.0},
         "record": {"peaks": {"contacts": "chain", "threshold": 1e-2}, "energy": {"every": 0.02}}})
-    d = sp.analyse_fig7(raws)
+    d = figure_module("fig7").analyse(raws)
+    apply_declared(d, figure_module("fig7").VARIABLES, "fig7")  # raises unless it matches VARIABLES
     f = d["line_frequency"].values[0]
     df = d["line_frequency_uncertainty"].values[0]
     c = d["soliton_speed"].values[0]

@@ -21,6 +21,7 @@ from pipeline.analysis import stiff_cases as sc
 from pipeline.engine import chain as ch
 from pipeline.engine.outcome import SimulationError
 from pipeline.engine.simulate import check_step, resolve_dt, safe_dt, simulate
+from pipeline.scenes.model import FIXED_STEP
 
 
 def _run_slow(config: pytest.Config) -> bool:
@@ -137,7 +138,7 @@ def test_1e7_steps_of_bm4(slow: None) -> None:
 # ------------------------------------------------------------------------------- the step guard
 
 
-@pytest.mark.parametrize("integrator", ["gear4", "verlet", "rkn4", "bm4"])
+@pytest.mark.parametrize("integrator", FIXED_STEP)
 @pytest.mark.parametrize("strikers", [1, 2])
 def test_step_just_under_the_guard_is_finite_and_bounded(integrator: str, strikers: int) -> None:
     scene = sc.guard_scene(integrator, sc.GUARD_UNDER, strikers)
@@ -146,7 +147,7 @@ def test_step_just_under_the_guard_is_finite_and_bounded(integrator: str, strike
     assert ds.attrs["energy_rel_drift"] <= sc.GUARD_BOUND
 
 
-@pytest.mark.parametrize("integrator", ["gear4", "verlet", "rkn4", "bm4"])
+@pytest.mark.parametrize("integrator", FIXED_STEP)
 def test_step_just_over_the_guard_is_refused_up_front(integrator: str) -> None:
     scene = sc.guard_scene(integrator, sc.GUARD_OVER, 2)
     huge = scene.model_copy(update={"stop": scene.stop.model_copy(update={"time": 1e12})})  # ~1e13 steps

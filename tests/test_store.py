@@ -500,51 +500,6 @@ def test_dataset_path_format() -> None:
 # --------------------------------------------------------------------------- provenance
 
 
-def _make_package(root: Path, name: str) -> Path:
-    pkg = root / name
-    (pkg / "sub").mkdir(parents=True)
-    (pkg / "__init__.py").write_text("")
-    (pkg / "mod.py").write_text("X = 1\n")
-    (pkg / "sub" / "__init__.py").write_text("")
-    (pkg / "sub" / "deep.py").write_text("Y = 2\n")
-    return pkg
-
-
-def test_code_hash_tracks_source(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    name = f"tmp_codehash_pkg_{os.getpid()}"
-    pkg = _make_package(tmp_path, name)
-    monkeypatch.syspath_prepend(str(tmp_path))
-
-    whole = provenance.code_hash([name])
-    mod = provenance.code_hash([f"{name}.mod"])
-    assert re.fullmatch(r"[0-9a-f]{64}", whole) and whole != mod
-    assert provenance.code_hash([name]) == whole
-    assert provenance.code_hash([f"{name}.mod", name]) == provenance.code_hash([name, f"{name}.mod"])
-
-    (pkg / "sub" / "deep.py").write_text("Y = 3\n")  # the package changes, the module does not
-    whole2 = provenance.code_hash([name])
-    assert whole2 != whole
-    assert provenance.code_hash([f"{name}.mod"]) == mod
-
-    (pkg / "mod.py").write_text("X = 2\n")
-    assert provenance.code_hash([f"{name}.mod"]) != mod
-    assert provenance.code_hash([name]) != whole2
-
-    before_new = provenance.code_hash([name])
-    (pkg / "extra.py").write_text("")
-    assert provenance.code_hash([name]) != before_new
-
-    with pytest.raises(ModuleNotFoundError):
-        provenance.code_hash([f"{name}_missing"])
-    sys.modules.pop(name, None)
-
-
-def test_code_hash_of_project_modules() -> None:
-    h = provenance.code_hash(["pipeline.store.netcdf", "pipeline.store.provenance"])
-    assert h == provenance.code_hash(["pipeline.store.provenance", "pipeline.store.netcdf"])
-    assert h != provenance.code_hash(["pipeline"])
-
-
 def test_package_versions_keys() -> None:
     versions = provenance.package_versions()
     assert set(versions) == {

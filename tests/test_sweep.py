@@ -25,8 +25,9 @@ import pytest
 import xarray as xr
 from distributed import Client, LocalCluster, get_task_stream
 
+from pipeline import cli
 from pipeline.scenes.loading import Member, Scenario, load_scenario
-from pipeline.workflow import cli, stages, sweep
+from pipeline.workflow import stages, sweep
 
 SCENARIO = """\
 title: "sweep test"

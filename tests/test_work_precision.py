@@ -1,7 +1,7 @@
-"""The work-precision study (``pipeline.analysis.work_precision``): its helpers, the choice of the cheapest
-setting and of the recommendation, the long energy cases against the figures they stand for, the
-figures' own step against every member of Figs. 2, 5 and 7 (a few seconds), and the analysis end
-to end on a five-setting study (a few seconds)."""
+"""The work-precision study (``pipeline.analysis.work_precision``, ``figures/work_precision.py``): its
+helpers, the choice of the cheapest setting and of the recommendation, the long energy cases
+against the figures they stand for, the figures' own step against every member of Figs. 2, 5 and
+7 (a few seconds), and the analysis end to end on a five-setting study (a few seconds)."""
 
 from __future__ import annotations
 
@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from figure_modules import figure_module
+from pipeline.analysis import fits
 from pipeline.analysis import work_precision as wp
 from pipeline.engine.simulate import simulate
 from pipeline.scenes.loading import load_scenario
@@ -24,7 +26,7 @@ def test_soliton_arrivals_take_the_first_big_peaks_in_time_order() -> None:
     contact = np.array([30, 30, 30, 34, 34, np.nan])
     time = np.array([5.0, 1.0, 3.0, 2.0, 4.0, np.nan])
     value = np.array([0.5, 0.8, 0.01, 0.8, 0.5, np.nan])  # 0.01: a secondary wave, ignored
-    arr = wp.soliton_arrivals(contact, time, value, np.array([30, 34, 38]), 0.1, 2)
+    arr = fits.first_arrivals(contact, time, np.array([30, 34, 38]), 2, value, 0.1)
     assert arr[:, 0].tolist() == [1.0, 5.0] and arr[:, 1].tolist() == [2.0, 4.0]
     assert np.isnan(arr[:, 2]).all()
 
@@ -201,7 +203,8 @@ def test_analysis_end_to_end(tmp_path: Path) -> None:
     f.write_text(SMALL.format(paper=FIGURES / "paper.yaml"))
     sc = load_scenario(f)
     raws = stages.simulate_scenario(sc, stages.Paths(data=tmp_path / "data", out=tmp_path / "out"))
-    ds = wp.analyse(raws, repeats=2, pair_repeats=2)
+    figure = figure_module("work_precision")
+    ds = figure.analyse(raws, repeats=2, pair_repeats=2)
     labels = list(ds["setting"].values)
     assert ds.attrs["paper_setting"] == "gear4 dt=1e-4 (paper)"
     assert ds.attrs["reruns_reproduce_raw"] == 1
@@ -221,7 +224,7 @@ def test_analysis_end_to_end(tmp_path: Path) -> None:
     want = f"{paper.integrator} dt_natural={paper.dt_natural:g}"
     assert ds.attrs["figures_method"] == want
     assert ds.attrs["figures_setting"] == (want if want in labels else "none")
-    table = wp.markdown_table(ds)
+    table = figure.markdown_table(ds)
     assert "Recommended default" in table and table.count("\n| ") >= 1 + len(labels)
     assert "The figures use (figures/paper.yaml)" in table
     # the candidates were timed on the figures' run, and the recommendation is one of them

@@ -53,13 +53,13 @@ dt/(A/v0) is largest (the fastest impact).
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis.fits import first_arrivals, fit_line
 from pipeline.analysis.solitons import fit_speed
 
 EPS_FLOOR = 1e-13
@@ -72,53 +72,8 @@ SLOPE_BIAS_FACTOR = 3.0
 SE_FACTOR = 3.0
 """Standard errors allowed on top of the step-error bound."""
 
-PAPER_P = 10.0
-"""Force constant of the v0 sweeps when the raw data does not say (the paper's, from
-figures/paper.yaml; m = 1), used to turn their speed at v0 = 1 into C0'(n)."""
-
 
 # ------------------------------------------------------------------------------- fits
-
-
-@dataclass(frozen=True)
-class LineFit:
-    """``y = intercept + slope x`` by ordinary least squares, with standard errors and the RMS
-    residual."""
-
-    slope: float
-    slope_se: float
-    intercept: float
-    intercept_se: float
-    rms_residual: float
-    points: int
-
-
-def fit_line(x: np.ndarray, y: np.ndarray) -> LineFit:
-    """OLS line through finite (x, y) pairs; standard errors from the residuals with N - 2
-    degrees of freedom (NaN with fewer than 3 points)."""
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
-    ok = np.isfinite(x) & np.isfinite(y)
-    x, y = x[ok], y[ok]
-    n = x.size
-    if n < 2:
-        return LineFit(math.nan, math.nan, math.nan, math.nan, math.nan, n)
-    xm, ym = x.mean(), y.mean()
-    dx = x - xm
-    sxx = float(dx @ dx)
-    if sxx == 0.0:
-        return LineFit(math.nan, math.nan, math.nan, math.nan, math.nan, n)
-    slope = float(dx @ (y - ym)) / sxx
-    intercept = float(ym - slope * xm)
-    resid = y - (intercept + slope * x)
-    rss = float(resid @ resid)
-    if n > 2:
-        s2 = rss / (n - 2)
-        slope_se = math.sqrt(s2 / sxx)
-        intercept_se = math.sqrt(s2 * (1.0 / n + xm * xm / sxx))
-    else:
-        slope_se = intercept_se = math.nan
-    return LineFit(slope, slope_se, intercept, intercept_se, math.sqrt(rss / n), n)
 
 
 @dataclass(frozen=True)
@@ -165,12 +120,8 @@ def leading_arrivals(peak_contact: np.ndarray, peak_time: np.ndarray) -> tuple[n
     ignored."""
     pc = np.asarray(peak_contact, dtype=float)
     pt = np.asarray(peak_time, dtype=float)
-    ok = np.isfinite(pc) & np.isfinite(pt)
-    pc, pt = pc[ok].astype(np.int64), pt[ok]
-    order = np.lexsort((pt, pc))  # by contact, then time
-    pc, pt = pc[order], pt[order]
-    first = np.r_[True, pc[1:] != pc[:-1]] if pc.size else np.zeros(0, bool)
-    return pc[first], pt[first]
+    contacts = np.unique(pc[np.isfinite(pc) & np.isfinite(pt)].astype(np.int64))
+    return contacts, first_arrivals(pc, pt, contacts)[0]
 
 
 def member_speeds(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
@@ -187,300 +138,6 @@ def member_speeds(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
     return c, se
 
 
-def _coord(ds: xr.Dataset, dim: str) -> np.ndarray:
-    return np.asarray(ds[dim].values, dtype=float)
-
-
-def _match(main: xr.Dataset, halved: xr.Dataset, dims: tuple[str, ...]) -> list[tuple[int, int]]:
-    """(main member, halved member) pairs with equal sweep coordinates ``dims``."""
-    pairs = []
-    for h in range(halved.sizes["member"]):
-        want = [float(halved[d].values[h]) for d in dims]
-        hit = [
-            m
-            for m in range(main.sizes["member"])
-            if all(np.isclose(float(main[d].values[m]), w, rtol=1e-12, atol=0) for d, w in zip(dims, want))
-        ]
-        if not hit:
-            raise ValueError(
-                f"no member of the main sweep has {dict(zip(dims, want))} (needed for the step check)"
-            )
-        pairs.append((hit[0], h))
-    return pairs
-
-
-# ------------------------------------------------------------------------------- analysis
-
-
-@dataclass(frozen=True)
-class Row:
-    """One fitted law: ``c ~ variable^expected`` at exponent n with one method."""
-
-    label: str
-    variable: str
-    n: float
-    method: str
-    expected: float
-    fit: PowerLawFit
-    step_error: float
-
-    @property
-    def tolerance(self) -> float:
-        return exponent_tolerance(self.step_error, self.fit.log_range, self.fit.exponent_se)
-
-
-def _label(n: float) -> str:
-    return f"{n:g}"
-
-
-def _residuals(x: np.ndarray, c: np.ndarray, fit: PowerLawFit) -> np.ndarray:
-    """Relative departure of each speed from the fitted power law, c / (prefactor x^p) - 1."""
-    return c / (fit.prefactor * x**fit.exponent) - 1.0
-
-
-def analyse_exponents(raws: dict[str, xr.Dataset]) -> xr.Dataset:
-    """Derived dataset of ``figures/exponents.yaml`` (see the module docstring).
-
-    Dims: ``n`` (force exponent of the v0 sweeps), ``v0``, ``P``, ``mass``, ``v0_paper`` and
-    ``fit`` (one row per fitted law).  Speeds in grain diameters per time unit; exponents and
-    their standard errors, expected values, tolerances and step errors are per ``fit`` row.
-    """
-    vel = _stack([raws[g] for g in VELOCITY_GROUPS if g in raws])
-    vel_h = raws["velocity_halved"]
-    c_vel, se_vel = member_speeds(vel)
-    n_vals = np.unique(_coord(vel, "n"))
-    v_vals = np.unique(_coord(vel, "v0"))
-    speed = np.full((n_vals.size, v_vals.size), np.nan)
-    speed_se = np.full_like(speed, np.nan)
-    for m in range(vel.sizes["member"]):
-        i = int(np.searchsorted(n_vals, float(vel["n"].values[m])))
-        k = int(np.searchsorted(v_vals, float(vel["v0"].values[m])))
-        speed[i, k], speed_se[i, k] = c_vel[m], se_vel[m]
-    c_half, _ = member_speeds(vel_h)
-    eps_n = np.full(n_vals.size, np.nan)
-    for m, h in _match(vel, vel_h, ("n", "v0")):
-        eps_n[int(np.searchsorted(n_vals, float(vel["n"].values[m])))] = step_error(c_vel[m], c_half[h])
-    eps_hertz = float(eps_n[int(np.argmin(abs(n_vals - 1.5)))])
-
-    rows: list[Row] = []
-    for i, n in enumerate(n_vals):
-        rows.append(
-            Row(
-                f"v0_n{_label(n)}",
-                "v0",
-                float(n),
-                method_label(vel),
-                (n - 1) / (n + 1),
-                fit_power_law(v_vals, speed[i]),
-                float(eps_n[i]),
-            )
-        )
-
-    extra: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
-    for group, dim, expected in (("stiffness", "P", 0.4), ("mass", "mass", -0.4)):
-        ds = raws[group]
-        c, se = member_speeds(ds)
-        x = _coord(ds, dim)
-        extra[dim] = (x, c, se)
-        rows.append(
-            Row(f"{dim}_n1.5", dim, 1.5, method_label(ds), expected, fit_power_law(x, c), eps_hertz)
-        )
-
-    pap, pap_h = raws["paper_setting"], raws["paper_setting_halved"]
-    c_pap, se_pap = member_speeds(pap)
-    c_pap_h, _ = member_speeds(pap_h)
-    eps_pap = max(step_error(c_pap[m], c_pap_h[h]) for m, h in _match(pap, pap_h, ("v0",)))
-    x_pap = _coord(pap, "v0")
-    rows.append(
-        Row("v0_n1.5_gear4", "v0", 1.5, "gear4 dt=1e-4 (paper)", 0.2, fit_power_law(x_pap, c_pap), eps_pap)
-    )
-
-    fits = {r.label: r for r in rows}
-    out = xr.Dataset(
-        coords={
-            "n": ("n", n_vals, {"units": "1", "long_name": "force exponent n of F = P overlap^n"}),
-            "v0": ("v0", v_vals, {"units": "grain diameters per time unit", "long_name": "impact velocity"}),
-            "P": (
-                "P",
-                extra["P"][0],
-                {"units": "force per grain diameter^n", "long_name": "force constant P"},
-            ),
-            "mass": (
-                "mass",
-                extra["mass"][0],
-                {"units": "mass units", "long_name": "grain and striker mass m"},
-            ),
-            "v0_paper": (
-                "v0_paper",
-                x_pap,
-                {
-                    "units": "grain diameters per time unit",
-                    "long_name": "impact velocity (paper-setting sweep)",
-                },
-            ),
-            "fit": (
-                "fit",
-                [r.label for r in rows],
-                {"long_name": "fitted law: <swept variable>_n<exponent>[_method]"},
-            ),
-        }
-    )
-    spd = {"units": "grain diameters per time unit"}
-    out["speed_v0"] = (("n", "v0"), speed, {**spd, "long_name": "leading-soliton speed, v0 sweeps (bm4)"})
-    out["speed_v0_se"] = (("n", "v0"), speed_se, {**spd, "long_name": "fit standard error of speed_v0"})
-    out["residual_v0"] = (
-        ("n", "v0"),
-        np.array([_residuals(v_vals, speed[i], rows[i].fit) for i in range(n_vals.size)]),
-        {"units": "1", "long_name": "relative departure of speed_v0 from its fitted power law"},
-    )
-    for dim, label in (("P", "P_n1.5"), ("mass", "mass_n1.5")):
-        x, c, se = extra[dim]
-        out[f"speed_{dim}"] = (
-            (dim,),
-            c,
-            {**spd, "long_name": f"leading-soliton speed, {dim} sweep (n = 3/2, v0 = 1)"},
-        )
-        out[f"speed_{dim}_se"] = ((dim,), se, {**spd, "long_name": f"fit standard error of speed_{dim}"})
-        out[f"residual_{dim}"] = (
-            (dim,),
-            _residuals(x, c, fits[label].fit),
-            {"units": "1", "long_name": f"relative departure of speed_{dim} from its fitted power law"},
-        )
-    out["speed_paper"] = (
-        ("v0_paper",),
-        c_pap,
-        {**spd, "long_name": "leading-soliton speed, gear4 dt = 1e-4"},
-    )
-    out["speed_paper_se"] = (("v0_paper",), se_pap, {**spd, "long_name": "fit standard error of speed_paper"})
-    out["residual_paper"] = (
-        ("v0_paper",),
-        _residuals(x_pap, c_pap, fits["v0_n1.5_gear4"].fit),
-        {"units": "1", "long_name": "relative departure of speed_paper from its fitted power law"},
-    )
-    out["step_error_v0"] = (
-        ("n",),
-        eps_n,
-        {"units": "1", "long_name": f"relative speed error of {method_label(vel)}: 2 |c(dt)/c(dt/2) - 1|"},
-    )
-    P, m = _force_constant_and_mass(vel)
-    out["C0_prime"] = (
-        ("n",),
-        np.array([r.fit.prefactor for r in rows[: n_vals.size]]) / (P / m) ** (1.0 / (n_vals + 1.0)),
-        {
-            "units": "1",
-            "long_name": "C0'(n) = c / ((P/m)^(1/(n+1)) v0^((n-1)/(n+1))), c at v0 = 1 from the fitted law",
-        },
-    )
-
-    def per_fit(name: str, values: list, attrs: dict) -> None:
-        out[name] = (("fit",), np.asarray(values), attrs)
-
-    per_fit(
-        "exponent",
-        [r.fit.exponent for r in rows],
-        {"units": "1", "long_name": "fitted exponent p of c ~ x^p"},
-    )
-    per_fit(
-        "exponent_se",
-        [r.fit.exponent_se for r in rows],
-        {"units": "1", "long_name": "standard error of the fitted exponent (OLS in ln x, ln c)"},
-    )
-    per_fit(
-        "exponent_expected",
-        [r.expected for r in rows],
-        {
-            "units": "1",
-            "long_name": "exponent of the paper's law: (n-1)/(n+1) for v0, 1/(n+1) for P, -1/(n+1) for m",
-        },
-    )
-    per_fit(
-        "exponent_tolerance",
-        [r.tolerance for r in rows],
-        {
-            "units": "1",
-            "long_name": "allowed |exponent - expected|: 3 max(step_error, 1e-13) / log_range + 3 exponent_se",
-        },
-    )
-    per_fit(
-        "fit_step_error",
-        [r.step_error for r in rows],
-        {"units": "1", "long_name": "relative speed error of the sweep's step, 2 |c(dt)/c(dt/2) - 1|"},
-    )
-    per_fit(
-        "fit_log_range", [r.fit.log_range for r in rows], {"units": "1", "long_name": "ln(x_max / x_min)"}
-    )
-    per_fit(
-        "fit_prefactor",
-        [r.fit.prefactor for r in rows],
-        {**spd, "long_name": "fitted speed at x = 1 (other parameters at their paper values)"},
-    )
-    per_fit("fit_points", [r.fit.points for r in rows], {"units": "1", "long_name": "runs in the fit"})
-    per_fit("fit_n", [r.n for r in rows], {"units": "1", "long_name": "force exponent n"})
-    per_fit("fit_variable", [r.variable for r in rows], {"long_name": "swept variable"})
-    per_fit("fit_method", [r.method for r in rows], {"long_name": "integrator and step"})
-
-    drifts = [ds[v].values for ds in raws.values() for v in ("run_energy_rel_drift",) if v in ds]
-    moms = [ds[v].values for ds in raws.values() for v in ("run_momentum_rel_drift",) if v in ds]
-    out["energy_drift_max"] = (
-        (),
-        float(np.max(np.concatenate(drifts))) if drifts else np.nan,
-        {"units": "1", "long_name": "largest relative total-energy drift over every run of the figure"},
-    )
-    out["momentum_drift_max"] = (
-        (),
-        float(np.max(np.concatenate(moms))) if moms else np.nan,
-        {"units": "1", "long_name": "largest relative momentum drift over every run of the figure"},
-    )
-    first, last = _window(vel)
-    out.attrs.update(
-        {
-            "fit_first_contact": first,
-            "fit_last_contact": last,
-            "speed_method": "OLS of first-peak arrival times t_j = t0 + j/c over the recorded contacts",
-            "exponent_method": "OLS of ln c on ln x",
-        }
-    )
-    return out
-
-
-VELOCITY_GROUPS = ("velocity", "velocity_other_n")
-"""Groups of the scenario file holding v0 sweeps (dims ``n`` and ``v0``), analysed together."""
-
-
-def _stack(parts: list[xr.Dataset]) -> xr.Dataset:
-    """Sweep datasets of the same kind as one, members renumbered (ragged peaks NaN-padded)."""
-    if len(parts) == 1:
-        return parts[0]
-    ds = xr.concat(parts, dim="member", join="outer", data_vars="all", coords="different", compat="equals")
-    return ds.assign_coords(member=("member", np.arange(ds.sizes["member"])))
-
-
-def _force_constant_and_mass(ds: xr.Dataset) -> tuple[float, float]:
-    """(P, m) of the runs of a sweep, from the per-member scene JSON the stages store
-    (``run_scene_json``), else the paper's values (PAPER_P, 1); all members must agree."""
-    if "run_scene_json" not in ds:
-        return PAPER_P, 1.0
-    scenes = [json.loads(str(s)) for s in np.atleast_1d(ds["run_scene_json"].values)]
-    values = {(float(s["law"]["P"]), float(s["chain"]["mass"])) for s in scenes}
-    if len(values) != 1:
-        raise ValueError(f"the v0 sweeps must share P and m, found {sorted(values)}")
-    return values.pop()
-
-
-def _window(ds: xr.Dataset) -> tuple[int, int]:
-    """First and last contact with a recorded peak (the fit window of the speeds)."""
-    pc = np.asarray(ds["peak_contact"].values, dtype=float)
-    pc = pc[np.isfinite(pc)]
-    return int(pc.min()), int(pc.max())
-
-
-ANALYSES = {"exponents": analyse_exponents}
-
-
-def method_label(ds: xr.Dataset) -> str:
-    """``"<integrator> dt=<dt_natural> A/v0"`` (or ``dt=<dt>``) of a combined sweep's runs."""
-    scene = json.loads(str(np.atleast_1d(ds["run_scene_json"].values)[0]))
-    method = scene["method"]
-    if method.get("dt_natural") is not None:
-        return f"{method['integrator']} dt={method['dt_natural']:g} A/v0"
-    return f"{method['integrator']} dt={method['dt']:g}"
+def power_law_residuals(x: np.ndarray, y: np.ndarray, fit: PowerLawFit) -> np.ndarray:
+    """Relative departure of each y from the fitted power law, y / (prefactor x^p) - 1."""
+    return y / (fit.prefactor * x**fit.exponent) - 1.0

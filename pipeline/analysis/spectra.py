@@ -33,32 +33,15 @@ Estimators (each defined in its docstring, tested in ``tests/test_spectra.py``)
   times against contact inside the steady window (:func:`pipeline.analysis.solitons.fit_speed`);
 * :func:`steady_window` -- the steady part of the run: from the time every soliton has settled
   (its peak compression stays within ``STEADY_TOL`` of its final value) to the time the leading
-  soliton reaches contact N-1-``END_MARGIN`` (before the far end is felt).
+  soliton reaches contact N-1-``END_MARGIN`` (before the far end is felt);
+* :func:`cycle_extrema`, :func:`profiles_at` -- one steady KE cycle (maximum, minimum, maximum)
+  and the grain velocities at its extrema, interpolated in a recorded velocity field;
+* :func:`in_window`, :func:`energy_series`, :func:`chain_grains` -- reading a raw run: the times
+  inside a window, the finite kinetic-energy samples, the chain length of the resolved scene.
 
-Analyses: ``ANALYSES = {"fig6": analyse_fig6, "fig7": analyse_fig7}``.
-
-Derived variables (each with ``units`` and ``long_name``)
----------------------------------------------------------
-fig6 (scalars unless a dim is given): ``kinetic_energy`` (time), ``ke_spectrum`` (frequency),
-``ke_frequency`` f, ``ke_frequency_uncertainty``, ``ke_frequency_se``, ``ke_frequency_split``,
-``ke_frequency_resolution``, ``ke_frequency_periodogram``, ``ke_oscillation_amplitude``,
-``ke_mean``, ``soliton_speed`` c, ``soliton_speed_uncertainty``, ``soliton_amplitude``,
-``wavelength`` lambda = c/f, ``wavelength_uncertainty``, ``window_start``, ``window_end``,
-``window_start_contact``, ``window_end_contact``, ``cycle_time`` (cycle = a, b, c),
-``cycle_kinetic_energy`` (cycle), ``velocity_profile`` (cycle, grain), ``profile_kinetic_energy``
-(cycle), ``profile_top2_fraction`` (cycle), ``profile_top2_grains`` (cycle, pair),
-``ke_peak_to_peak``, ``travelling_wave_ke_peak_to_peak``.
-
-fig7 (dim ``member`` with coordinate ``gap`` = Delta x12 first; ``line`` 1 = higher frequency,
-``soliton`` 1 = first generated): ``kinetic_energy``, ``ke_envelope_upper``, ``ke_envelope_lower``
-(member, time); ``ke_spectrum`` (member, frequency); ``line_frequency``,
-``line_frequency_uncertainty``, ``line_amplitude``, ``line_wavelength``,
-``line_wavelength_uncertainty`` (member, line); ``soliton_speed``, ``soliton_speed_uncertainty``,
-``soliton_amplitude``, ``predicted_line_frequency`` (member, soliton); ``line_frequency_resolution``,
-``line_difference``, ``line_difference_uncertainty``, ``speed_difference_frequency``,
-``speed_difference_frequency_uncertainty``, ``beat_frequency``, ``beat_frequency_uncertainty``,
-``beat_minus_line_difference``, ``beat_period``, ``beats_in_window``, ``window_start``,
-``window_end``, ``window_start_contact``, ``window_end_contact`` (member).
+The figures that use them (``figures/fig6.py``: one soliton, f = c / lambda and the velocity
+profiles; ``figures/fig7.py``: two solitons, their lines and beats) own their analyses and
+declare their derived variables there.
 """
 
 from __future__ import annotations
@@ -70,7 +53,7 @@ import numpy as np
 import xarray as xr
 from scipy.interpolate import CubicSpline
 
-from pipeline.analysis.solitons import Track, fit_speed, member_peaks, primary_tracks
+from pipeline.analysis.solitons import Track, fit_speed
 
 PAD = 16
 """Zero padding: the FFT length is ``PAD`` times the (power-of-two rounded) series length."""
@@ -92,10 +75,6 @@ HARMONICS = 3
 tones, are periodic but not sinusoidal."""
 ENVELOPE_TRIM = 0.05
 """Fraction of the window cut from each end of the Hilbert envelope (end effects of the FFT)."""
-SPECTRUM_GRID = 5e-4
-"""Frequency step (cycles per time unit) of the common grid the Fig. 7 spectra are stored on."""
-WAVELENGTH = 1.0
-"""The paper's lambda (grain diameters), used to predict the lines of Fig. 7 from the speeds."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -406,9 +385,10 @@ def steady_window(tracks: list[Track], grains: int, tol: float = STEADY_TOL) -> 
     return Window(start, t_end, start_contact, end_contact)
 
 
-def _in_window(tr: Track, window: Window) -> np.ndarray:
-    """Mask of the track's arrivals inside the window (time units, ends included)."""
-    return (tr.time >= window.start) & (tr.time <= window.end)
+def in_window(t: np.ndarray, window: Window) -> np.ndarray:
+    """Mask of the times ``t`` (time units) inside the window, ends included (for a track's
+    arrivals: ``in_window(track.time, window)``)."""
+    return (t >= window.start) & (t <= window.end)
 
 
 def speeds_in_window(tracks: list[Track], window: Window) -> list[tuple[float, float]]:
@@ -417,7 +397,7 @@ def speeds_in_window(tracks: list[Track], window: Window) -> list[tuple[float, f
     (:func:`pipeline.analysis.solitons.fit_speed`)."""
     out = []
     for i, tr in enumerate(tracks):
-        m = _in_window(tr, window)
+        m = in_window(tr.time, window)
         if m.sum() < 3:
             raise ValueError(f"soliton {i + 1}: fewer than 3 arrivals in the steady window")
         out.append(fit_speed(tr.contact[m], tr.time[m]))
@@ -471,30 +451,30 @@ def profiles_at(field_time: np.ndarray, velocity: np.ndarray, times: np.ndarray)
     return CubicSpline(field_time, velocity, axis=0)(times)
 
 
+
 # --------------------------------------------------------------------------------------------
-# The analyses
+# Reading a raw run
 # --------------------------------------------------------------------------------------------
 
-_F = "cycles per time unit"
-_C = "grain diameters per time unit"
-_E = "energy units (m = 1, diameter = 1)"
+FREQUENCY_UNITS = "cycles per time unit"
+SPEED_UNITS = "grain diameters per time unit"
+ENERGY_UNITS = "energy units (m = 1, diameter = 1)"
+"""The units of the quantities above, as the derived datasets spell them."""
 
 
-def _var(data, dims, units: str, long_name: str, **extra) -> xr.DataArray:
-    return xr.DataArray(data, dims=dims, attrs={"units": units, "long_name": long_name, **extra})
-
-
-def _series(raw: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
+def energy_series(raw: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
+    """(time, kinetic energy) of one run, the samples where the kinetic energy is finite (a
+    combined sweep pads shorter runs with NaN)."""
     t = raw["energy_time"].values
     ke = raw["kinetic_energy"].values
     ok = np.isfinite(ke)
     return t[ok], ke[ok]
 
 
-def _grains(raw: xr.Dataset) -> int:
+def chain_grains(raw: xr.Dataset) -> int:
     """Grains of the chain, from the resolved scene: the ``scene_json`` attribute of a single
-    run, or the ``run_scene_json`` variable of a combined sweep (first member; a sweep of
-    Fig. 7 does not change the chain)."""
+    run, or the ``run_scene_json`` variable of a combined sweep (first member; a sweep that
+    changes the chain is not supported)."""
     if "scene_json" in raw.attrs:
         text = raw.attrs["scene_json"]
     elif "run_scene_json" in raw:
@@ -502,216 +482,3 @@ def _grains(raw: xr.Dataset) -> int:
     else:
         raise ValueError("raw dataset without scene_json / run_scene_json: chain length unknown")
     return int(json.loads(text)["chain"]["grains"])
-
-
-def _in(t: np.ndarray, w: Window) -> np.ndarray:
-    return (t >= w.start) & (t <= w.end)
-
-
-def _travelling_wave_ke_peak_to_peak(raw: xr.Dataset, amplitude: float) -> float:
-    """Peak-to-peak oscillation of the lattice kinetic energy of the exact solitary wave of peak
-    compression ``amplitude`` (no time stepping: :mod:`pipeline.analysis.travelling_wave`), over one
-    phase period sampled at 64 phases."""
-    from pipeline.analysis.travelling_wave import solitary_wave
-
-    law = json.loads(raw.attrs["scene_json"])["law"] if "scene_json" in raw.attrs else {"P": 10.0, "n": 1.5}
-    mass = json.loads(raw.attrs["scene_json"])["chain"]["mass"] if "scene_json" in raw.attrs else 1.0
-    wave = solitary_wave(float(law["n"]), float(law["P"]), float(mass), amplitude)
-    ke = [wave.lattice_energies(p)[0] for p in np.linspace(0.0, 1.0, 64, endpoint=False)]
-    return float(max(ke) - min(ke))
-
-
-def analyse_fig6(raws: dict[str, xr.Dataset]) -> xr.Dataset:
-    """Fig. 6: the KE oscillation of one soliton, its frequency, the soliton speed, lambda = c/f,
-    and the velocity profiles at the KE maximum, minimum, maximum (a, b, c) of one steady cycle.
-
-    Input: one group with ``kinetic_energy`` (energy_time), peaks, and a ``velocity`` field
-    (velocity_time, grain) over a short window holding one steady cycle.  The derived variables
-    are listed in the module docstring.  The profiles are taken at the refined KE extrema by
-    cubic interpolation in time of the recorded field (one pass: no second run at the extremum
-    times is needed; Fig. 6 samples the field ~95 times per KE period)."""
-    (raw,) = raws.values()
-    t, ke = _series(raw)
-    tracks = primary_tracks(*member_peaks(raw), 1)
-    w = steady_window(tracks, _grains(raw))
-    (c, c_se), = speeds_in_window(tracks, w)
-    m = _in(t, w)
-    line, = measure_lines(t[m], ke[m], 1, (0.2 * c, 2.0 * c), harmonics=HARMONICS)
-    f, df = line.frequency, line.uncertainty
-    lam = c / f
-    dlam = lam * float(np.hypot(df / f, c_se / c))
-    freq, amp = spectrum(t[m], ke[m])
-    keep = freq <= 4.0 * f
-    # the steady cycle inside the velocity field window
-    vt = raw["velocity_time"].values
-    grain = raw["grain"].values
-    tc, kc = cycle_extrema(t, ke, float(vt[0]), float(vt[-1]), 1.0 / f)
-    if tc[0] < w.start or tc[-1] > w.end:
-        raise ValueError(f"the cycle a-c ({tc[0]:.4g}..{tc[-1]:.4g}) is not in the steady window "
-                         f"[{w.start:.4g}, {w.end:.4g}]; move the velocity field window")
-    prof = profiles_at(vt, raw["velocity"].values, tc)
-    pos = np.maximum(prof, 0.0)
-    top2 = np.sort(pos, axis=1)[:, -2:].sum(axis=1) / pos.sum(axis=1)
-    top_grains = np.sort(grain[np.argsort(-prof, axis=1)[:, :2]], axis=1)
-    lead = tracks[0]
-    amp_at = lead.amplitude[(lead.contact >= w.start_contact) & (lead.contact <= w.end_contact)]
-    tw_pp = _travelling_wave_ke_peak_to_peak(raw, float(np.mean(amp_at)))
-    ds = xr.Dataset(
-        {
-            "kinetic_energy": _var(ke, ("time",), _E, "kinetic energy (chain and striker)"),
-            "ke_spectrum": _var(amp[keep], ("frequency",), _E,
-                                "amplitude spectrum of the detrended KE in the steady window (Hann)"),
-            "ke_frequency": _var(f, (), _F, "KE oscillation frequency f (least-squares line)"),
-            "ke_frequency_uncertainty": _var(df, (), _F, "uncertainty of f: sqrt(fit se^2 + half-window split^2)"),
-            "ke_frequency_se": _var(line.se, (), _F, "formal least-squares standard error of f"),
-            "ke_frequency_split": _var(line.split, (), _F, "half the difference of f on the two half-windows"),
-            "ke_frequency_resolution": _var(line.resolution, (), _F, "Rayleigh resolution 1/T of the window"),
-            "ke_frequency_periodogram": _var(line.periodogram_frequency, (), _F,
-                                             "interpolated periodogram peak of the KE"),
-            "ke_oscillation_amplitude": _var(line.amplitude, (), _E, "amplitude of the KE oscillation at f"),
-            "ke_mean": _var(float(np.mean(ke[m])), (), _E, "mean KE in the steady window"),
-            "soliton_speed": _var(c, (), _C, "soliton speed c from peak arrival times in the window"),
-            "soliton_speed_uncertainty": _var(c_se, (), _C, "standard error of c (line fit)"),
-            "soliton_amplitude": _var(float(np.mean(amp_at)), (), "grain diameters",
-                                      "peak compression of the soliton in the window"),
-            "wavelength": _var(lam, (), "grain diameters", "lambda = c / f (paper: 1 grain diameter)"),
-            "wavelength_uncertainty": _var(dlam, (), "grain diameters", "uncertainty of lambda (propagated)"),
-            "window_start": _var(w.start, (), "time units", "start of the steady window"),
-            "window_end": _var(w.end, (), "time units", "end of the steady window"),
-            "window_start_contact": _var(w.start_contact, (), "1", "contact of the soliton at window start"),
-            "window_end_contact": _var(w.end_contact, (), "1", "contact of the soliton at window end"),
-            "cycle_time": _var(tc, ("cycle",), "time units", "times a, b, c: KE maximum, minimum, maximum"),
-            "cycle_kinetic_energy": _var(kc, ("cycle",), _E, "KE at a, b, c (refined extrema)"),
-            "velocity_profile": _var(prof, ("cycle", "grain"), _C, "grain velocity at a, b, c"),
-            "profile_kinetic_energy": _var(0.5 * np.sum(prof**2, axis=1), ("cycle",), _E,
-                                           "KE of the recorded grains at a, b, c"),
-            "profile_top2_fraction": _var(top2, ("cycle",), "1",
-                                          "share of the positive velocity carried by the two fastest grains"),
-            "ke_peak_to_peak": _var(float(max(kc[0], kc[2]) - kc[1]), (), _E,
-                                    "KE oscillation peak to peak: max(KE(a), KE(c)) - KE(b)"),
-            "travelling_wave_ke_peak_to_peak": _var(tw_pp, (), _E,
-                                                    "the same for the exact solitary wave of the measured "
-                                                    "amplitude (pipeline.analysis.travelling_wave, lattice sums)"),
-            "profile_top2_grains": _var(top_grains.astype(np.int32), ("cycle", "pair"), "1",
-                                        "the two fastest grains at a, b, c (0 = struck end)"),
-        },
-        coords={
-            "time": _var(t, ("time",), "time units", "time"),
-            "frequency": _var(freq[keep], ("frequency",), _F, "frequency"),
-            "cycle": ("cycle", np.array(["a", "b", "c"]), {"long_name": "point of the cycle"}),
-            "grain": _var(grain.astype(np.int32), ("grain",), "1", "grain index (0 = struck end)"),
-        },
-    )
-    ds.attrs.update({"analysis": "pipeline.analysis.spectra.analyse_fig6",
-                     "integrator": raw.attrs.get("integrator", ""), "dt": raw.attrs.get("dt", np.nan)})
-    return ds
-
-
-def _fig7_member(raw: xr.Dataset, grains: int) -> dict[str, np.ndarray | float]:
-    """All Fig. 7 numbers of one run with two strikers (see :func:`analyse_fig7`)."""
-    t_all = raw["energy_time"].values
-    ke_all = raw["kinetic_energy"].values
-    t, ke = _series(raw)
-    tracks = primary_tracks(*member_peaks(raw), 2)
-    w = steady_window(tracks, grains)
-    speeds = speeds_in_window(tracks, w)
-    m = _in(t, w)
-    c_mean = float(np.mean([s for s, _ in speeds]))
-    band = (0.5 * c_mean / WAVELENGTH, 1.5 * c_mean / WAVELENGTH)
-    lines = measure_lines(t[m], ke[m], 2, band, harmonics=HARMONICS)
-    beat, te, env = beat_frequency(t[m], ke[m], band)
-    trend = ke[m] - detrend(t[m], ke[m])
-    at = np.searchsorted(t_all, te)
-    upper, lower = np.full(t_all.size, np.nan), np.full(t_all.size, np.nan)
-    tr = np.interp(te, t[m], trend)
-    upper[at], lower[at] = tr + env, tr - env
-    f = np.array([ln.frequency for ln in lines])
-    df = np.array([ln.uncertainty for ln in lines])
-    c = np.array([s for s, _ in speeds])
-    dc = np.array([e for _, e in speeds])
-    amp = np.array([float(np.mean(tr.amplitude[_in_window(tr, w)])) for tr in tracks])
-    freq, spec = spectrum(t[m], ke[m])
-    return {
-        "kinetic_energy": ke_all, "ke_envelope_upper": upper, "ke_envelope_lower": lower,
-        "line_frequency": f, "line_frequency_uncertainty": df,
-        "line_amplitude": np.array([ln.amplitude for ln in lines]),
-        "line_frequency_resolution": lines[0].resolution,
-        "soliton_speed": c, "soliton_speed_uncertainty": dc, "soliton_amplitude": amp,
-        "predicted_line_frequency": c / WAVELENGTH,
-        "line_wavelength": c / f, "line_wavelength_uncertainty": (c / f) * np.hypot(df / f, dc / c),
-        "line_difference": f[0] - f[1], "line_difference_uncertainty": float(np.hypot(*df)),
-        "speed_difference_frequency": (c[0] - c[1]) / WAVELENGTH,
-        "speed_difference_frequency_uncertainty": float(np.hypot(*dc)) / WAVELENGTH,
-        "beat_frequency": beat.frequency, "beat_frequency_uncertainty": beat.uncertainty,
-        "beat_minus_line_difference": beat.frequency - (f[0] - f[1]),
-        "beat_period": 1.0 / beat.frequency, "beats_in_window": beat.frequency * (w.end - w.start),
-        "window_start": w.start, "window_end": w.end,
-        "window_start_contact": w.start_contact, "window_end_contact": w.end_contact,
-        "_spectrum": (freq, spec),
-    }
-
-
-_FIG7_META = {
-    "kinetic_energy": (("time",), _E, "kinetic energy (chain and strikers)"),
-    "ke_envelope_upper": (("time",), _E, "KE trend + Hilbert envelope of its band-passed oscillation"),
-    "ke_envelope_lower": (("time",), _E, "KE trend - Hilbert envelope of its band-passed oscillation"),
-    "line_frequency": (("line",), _F, "the two KE lines (least squares), line 1 the higher"),
-    "line_frequency_uncertainty": (("line",), _F, "uncertainty of the lines: sqrt(fit se^2 + split^2)"),
-    "line_amplitude": (("line",), _E, "amplitude of each KE line"),
-    "line_frequency_resolution": ((), _F, "Rayleigh resolution 1/T of the window"),
-    "soliton_speed": (("soliton",), _C, "speed of soliton 1 (leading) and 2 in the window"),
-    "soliton_speed_uncertainty": (("soliton",), _C, "standard error of the speeds (line fit)"),
-    "soliton_amplitude": (("soliton",), "grain diameters", "peak compression of each soliton in the window"),
-    "predicted_line_frequency": (("soliton",), _F, "c_i / lambda with lambda = 1 grain diameter"),
-    "line_wavelength": (("line",), "grain diameters", "c_i / f_i (line i paired with soliton i)"),
-    "line_wavelength_uncertainty": (("line",), "grain diameters", "uncertainty of c_i / f_i"),
-    "line_difference": ((), _F, "f1 - f2 from the two lines"),
-    "line_difference_uncertainty": ((), _F, "uncertainty of f1 - f2"),
-    "speed_difference_frequency": ((), _F, "(c1 - c2) / lambda, lambda = 1 grain diameter"),
-    "speed_difference_frequency_uncertainty": ((), _F, "uncertainty of (c1 - c2) / lambda"),
-    "beat_frequency": ((), _F, "beat frequency: fundamental of the Hilbert envelope of the KE"),
-    "beat_frequency_uncertainty": ((), _F, "uncertainty of the beat frequency"),
-    "beat_minus_line_difference": ((), _F, "beat frequency - (f1 - f2)"),
-    "beat_period": ((), "time units", "1 / beat frequency"),
-    "beats_in_window": ((), "1", "beat periods in the steady window"),
-    "window_start": ((), "time units", "start of the steady window"),
-    "window_end": ((), "time units", "end of the steady window"),
-    "window_start_contact": ((), "1", "contact of the last soliton to settle at window start"),
-    "window_end_contact": ((), "1", "contact of the leading soliton at window end"),
-}
-
-
-def analyse_fig7(raws: dict[str, xr.Dataset]) -> xr.Dataset:
-    """Fig. 7: for each initial gap Delta x12 (sweep dim ``gap`` on ``member``) the KE series,
-    its two lines f1 > f2, the soliton speeds c1 > c2, the beat frequency from the envelope, and
-    the comparisons f_i vs c_i / lambda and beat vs f1 - f2 vs (c1 - c2)/lambda."""
-    (raw,) = raws.values()
-    grains = _grains(raw)
-    if "member" in raw.dims:
-        rows = [_fig7_member(raw.isel(member=i), grains) for i in range(raw.sizes["member"])]
-    else:
-        rows = [_fig7_member(raw, grains)]
-    t = raw["energy_time"].values
-    data = {}
-    for name, (dims, units, long_name) in _FIG7_META.items():
-        data[name] = _var(np.array([row[name] for row in rows]), ("member", *dims), units, long_name)
-    f_lo = 0.9 * min(float(row["line_frequency"][1]) for row in rows)
-    f_hi = 1.1 * max(float(row["line_frequency"][0]) for row in rows)
-    grid = np.arange(f_lo, f_hi, SPECTRUM_GRID)
-    data["ke_spectrum"] = _var(np.array([np.interp(grid, *row["_spectrum"]) for row in rows]),
-                               ("member", "frequency"), _E,
-                               "amplitude spectrum of the detrended KE in the steady window (Hann)")
-    gap = raw["gap"].values if "gap" in raw.coords else np.zeros(len(rows))
-    ds = xr.Dataset(data, coords={
-        "member": ("member", np.arange(len(rows), dtype=np.int32)),
-        "gap": _var(np.asarray(gap, float), ("member",), "grain diameters", "initial gap Delta x12"),
-        "time": _var(t, ("time",), "time units", "time"),
-        "frequency": _var(grid, ("frequency",), _F, "frequency"),
-        "line": ("line", np.array([1, 2], np.int32), {"long_name": "KE line (1: higher frequency)"}),
-        "soliton": ("soliton", np.array([1, 2], np.int32), {"long_name": "soliton (1: first generated)"}),
-    })
-    ds.attrs.update({"analysis": "pipeline.analysis.spectra.analyse_fig7"})
-    return ds
-
-
-ANALYSES = {"fig6": analyse_fig6, "fig7": analyse_fig7}

@@ -27,10 +27,11 @@ Families (paper units unless said: m = 1, P = 10, 2R = 1, n = 3/2, v0 = 1; one s
 * ``step guard``       every fixed-step integrator just under the guard's limit runs finite and
   bounded; just over it is refused up front.
 
-Speeds are fitted as in ``pipeline.analysis.work_precision`` (first peaks above 10% of A at each contact,
-least squares of arrival time against contact).  ``SAFE_FRACTION``: a run that should not test the
-guard uses dt = min(dt_natural * A/v0, SAFE_FRACTION * safe_dt), because dt_natural is a fraction
-of the *striker's* time scale, which for a heavy striker is much slower than the chain's contacts.
+Speeds are fitted as in ``pipeline.analysis.work_precision`` (``fits.first_arrivals``: first peaks
+above 10% of A at each contact, least squares of arrival time against contact).
+``SAFE_FRACTION``: a run that should not test the guard uses dt = min(dt_natural * A/v0,
+SAFE_FRACTION * safe_dt), because dt_natural is a fraction of the *striker's* time scale, which for
+a heavy striker is much slower than the chain's contacts.
 """
 
 from __future__ import annotations
@@ -43,9 +44,9 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis.fits import first_arrivals
 from pipeline.analysis.solitons import fit_speed
 from pipeline.analysis.travelling_wave import speed_at_amplitude
-from pipeline.analysis.work_precision import soliton_arrivals
 from pipeline.engine import chain as ch
 from pipeline.engine.outcome import SimulationError
 from pipeline.engine.simulate import check_step, resolve_dt, safe_dt, simulate
@@ -135,7 +136,7 @@ def soliton_speeds(ds: xr.Dataset, count: int = 1, rel: float = 0.2) -> tuple[np
     contacts = np.unique(contact[np.isfinite(contact)].astype(np.int64))
     last = contact == contacts[-1]
     big = rel * float(np.max(v[last]))
-    arr = soliton_arrivals(contact, t, v, contacts, big, count)
+    arr = first_arrivals(contact, t, contacts, count, v, big)
     speeds = np.array([fit_speed(contacts, arr[q])[0] for q in range(count)])
     keep = last & (v > big)
     amps = v[keep][np.argsort(t[keep])][:count]

@@ -1,97 +1,10 @@
-"""Exact solitary travelling wave of the granular chain: an independent reference for its speed.
+"""Exact solitary travelling wave of the granular chain, by Petviashvili iteration on a periodic
+grid: an independent reference for the soliton speed (nothing is integrated in time).
 
-Nothing here integrates the equations of motion in time.  The travelling wave is found as the
-fixed point of an integral (Fourier-multiplier) equation, solved by Petviashvili's iteration on a
-periodic grid, to round-off accuracy.
-
-Physics and conventions
------------------------
-Grains of mass ``m``, just touching, force ``F = P [overlap]_+^n`` (n = 3/2: Hertz).  As in
-:mod:`pipeline.scenes.model`, contact ``j`` lies between grain ``j-1`` and grain ``j`` and its overlap
-(strain) is ``r_j = u_{j-1} - u_j``; lengths are in grain diameters.  With ``f(r) = [r]_+^n``::
-
-    m u_j''  = P f(r_j) - P f(r_{j+1})
-    m r_j''  = P ( f(r_{j+1}) - 2 f(r_j) + f(r_{j-1}) ).
-
-A wave travelling towards increasing ``j`` at speed ``c`` (grain diameters per unit time) is
-``r_j(t) = R(xi)``, ``xi = j - c t``, with the advance-delay equation::
-
-    m c^2 R''(xi) = P ( f(R(xi+1)) - 2 f(R(xi)) + f(R(xi-1)) ).                    (AD)
-
-Fourier transform (``R^(k) = int R e^{-ik xi}``, shifts become ``e^{+-ik}``)::
-
-    m c^2 k^2 R^ = 4 P sin^2(k/2) F^,      F = f(R),
-    =>  R^ = lam * sinc^2(k/2) * F^,       lam = P / (m c^2),  sinc(x) = sin(x)/x.       (FP)
-
-The multiplier ``sinc^2(k/2)`` is regular at k = 0 (value 1), so no special case is needed;
-in real space it is convolution with the unit tent ``T(x) = [1 - |x|]_+``:
-``R(xi) = lam * int T(xi - s) f(R(s)) ds``.  (Integrating (AD) twice with decay at
-infinity gives the same.)  For n > 1 the solution is a positive, even hump of width ~5 grains
-for Hertz whose tails decay super-exponentially (doubly exponentially, ``R(xi+1) ~ R(xi)^n``),
-so a periodic box of a few tens of grains holds it to round-off and the trigonometric
-interpolant of f(R) converges spectrally in the grid spacing.  For n = 1 there is no solitary
-wave (linear chain; (FP) has no localized solution) and n <= 1 is refused.  As n -> 1 the wave
-widens like ``1/(n-1)`` and its tails decay more slowly; the box is widened automatically, but
-the cost grows, and n < 1.1 is not supported here.
-
-Method: Petviashvili's iteration for the degree-n homogeneous equation ``R = lam M f(R)``::
-
-    R <- S^gamma * lam M f(R),     S = <R, R> / <R, lam M f(R)>,     gamma = n / (n-1),
-
-started from the continuum compacton, with even symmetry imposed (real Fourier coefficients
-about xi = 0), which removes the neutral translation mode.  The stabilising factor S removes the
-single unstable direction (the wave itself, eigenvalue n of the linearisation); it tends to 1 at
-the fixed point.  This is cheaper and more robust than Newton-Krylov here (a few tens of FFTs
-for n >= 1.5) and converges to the round-off floor (residual ~1e-15).  Why not Newton: nothing
-to gain, the linear rate of Petviashvili is already fast and needs no Jacobian.
-
-Scaling symmetry: if (R, c) solves (AD), so does (s R, s^{(n-1)/2} c) for any s > 0, and c
-scales as sqrt(P/m).  Hence one solved wave (lam = 1) gives all of them, and
-``c = C0(n) (P/m)^{1/2} A^{(n-1)/2}`` (Eq. 3 of the paper) with ``A = max R``.
-
-Grain velocities (derivation)
------------------------------
-Write ``v_j(t) = V(j - c t)``.  Newton for grain j: ``m v_j' = P f(r_j) - P f(r_{j+1})``, i.e.
-``-m c V'(xi) = P ( f(R(xi)) - f(R(xi+1)) )``.  Integrating from +infinity (grains ahead of the
-wave are at rest)::
-
-    V(xi) = P / (m c) * int_xi^{xi+1} f(R(s)) ds,      V^ = (P/(m c)) e^{ik/2} sinc(k/2) F^.
-
-Grain j feels contacts j (behind it, at xi) and j+1 (ahead, at xi+1); its velocity is the force
-accumulated between them.  Kinematic check: ``r_j' = v_{j-1} - v_j`` gives
-``V(xi) - V(xi-1) = c R'(xi)``, which follows from (AD) -- tested.  Equivalently, with
-``u_j = U(j - ct)`` and ``u_j -> 0`` ahead of the wave, ``u_j = sum_{l >= j+1} r_l`` and
-``v_j = -c sum_{l >= 1} R'(xi + l)``; the closed form above avoids the infinite sum.  Total
-momentum ``m int V = m c int R`` (= m c times the total compression carried).
-
-Energy
-------
-On the lattice at time t (phase s = c t)::
-
-    E(s) = sum_j 1/2 m V(j - s)^2 + sum_j P/(n+1) [R(j - s)]_+^{n+1}
-
-(grains j and contacts j).  Each sum separately oscillates with the phase s (the discreteness
-oscillation of Fig. 6 of the paper), but E(s) is exactly constant because the travelling wave is
-an exact solution of the energy-conserving lattice.  A constant sum of samples equals its average
-over s in [0, 1), i.e. the integral, so::
-
-    E = int [ 1/2 m V(xi)^2 + P/(n+1) [R(xi)]_+^{n+1} ] dxi,
-
-computed by the (spectrally accurate) trapezoid rule on the periodic grid.  ``E(s)`` from lattice
-samples is also available (:meth:`TravellingWave.lattice_energies`) and tested to agree.  By
-scaling, ``E = e_n P A^{n+1}`` with ``e_n`` depending on n only.
-
-Impact-velocity constants
--------------------------
-The paper (Eq. 4) turns the amplitude into the striker's velocity by ``1/2 m v0^2 = P A^{n+1} /
-(n+1)`` -- all the striker's energy as the potential energy of ONE contact -- which with Eq. (3)
-gives Eq. (6), ``C0' = C0 ((n+1)/2)^{(n-1)/(2(n+1))}``: :func:`C0_prime_eq6`.  The travelling wave
-actually spreads its energy over several grains and contacts and carries kinetic energy too:
-``E = e_n P A^{n+1}`` with ``e_n`` != 1/(n+1).  If a single soliton carried all of the striker's
-kinetic energy, ``A = (m v0^2 / (2 e_n P))^{1/(n+1)}`` and
-``c = C0 (2 e_n)^{-(n-1)/(2(n+1))} (P/m)^{1/(n+1)} v0^{(n-1)/(n+1)}``: :func:`C0_prime_if_all_energy`.
-A real impact leaves part of the energy behind the leading soliton (rattling strikers, trailing
-waves), so the measured one-striker coefficient lies below C0_prime_if_all_energy.
+Units: m, P as given; lengths in grain diameters, speeds in grain diameters per time unit;
+contact j between grain j-1 and grain j, overlap r_j = u_{j-1} - u_j.  The derivation (the
+advance-delay equation, its fixed-point form, the iteration, grain velocities and energy) is in
+docs/travelling_wave.md.
 """
 
 from __future__ import annotations

@@ -27,3 +27,11 @@ class Recording:
     stop_reason: str
     final: np.ndarray
     force_evals: int
+
+
+def front_not_reached(scene_name: str, front: int, t_end: float) -> SimulationError:
+    """The error of a run whose front never reached its stop contact (the one wording for the
+    fixed-step loop and the reference)."""
+    return SimulationError(
+        f"scene {scene_name!r}: the front did not reach contact {front} by t = {t_end:.4g}; "
+        "raise stop.time or check the peak threshold")

@@ -34,8 +34,8 @@ from scipy.integrate import solve_ivp
 from pipeline.engine import chain as ch
 from pipeline.engine.kernels.forces import accelerations
 from pipeline.engine.kernels.observe import sample_groups
+from pipeline.engine.outcome import Recording, SimulationError, front_not_reached
 from pipeline.engine.record import RecordPlan
-from pipeline.engine.outcome import Recording, SimulationError
 from pipeline.scenes.model import Scene
 
 MAX_PEAK_CONTACTS = 64
@@ -189,9 +189,7 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
             raise SimulationError(f"scene {scene.name!r}: non-finite state in DOP853 by t = {t_end:.6g}")
         s_a = s_end
     if not arrived:
-        raise SimulationError(
-            f"scene {scene.name!r}: the front did not reach contact {front} by t = {nmax * dt:.4g}; "
-            "raise stop.time or check the peak threshold")
+        raise front_not_reached(scene.name, front, nmax * dt)
     peaks = None
     if n_obs:
         peaks = (np.concatenate(pk_c), np.concatenate(pk_t), np.concatenate(pk_v))

@@ -19,7 +19,7 @@ from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.kernels.advance import advance
 from pipeline.engine.kernels.observe import sample_groups
-from pipeline.engine.outcome import Recording, SimulationError
+from pipeline.engine.outcome import Recording, SimulationError, front_not_reached
 from pipeline.engine.record import RecordPlan, plan_record, recorded_variables
 from pipeline.engine.reference import run_dop853
 from pipeline.scenes.model import Scene
@@ -223,9 +223,7 @@ def _run_fixed_step(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float
     finally:
         bar.close()
     if not arrived:
-        raise SimulationError(
-            f"scene {scene.name!r}: the front did not reach contact {front} by t = {nmax * dt:.4g}; "
-            "raise stop.time or check the peak threshold")
+        raise front_not_reached(scene.name, front, nmax * dt)
     k = int(pk_n[0])
     peaks = (pk_c[:k], pk_t[:k], pk_v[:k]) if n_obs else None
     mom = abs(ch.momentum(y[1], bodies) - p0) / abs(p0)

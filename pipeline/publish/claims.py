@@ -326,13 +326,10 @@ class DataSource:
             raise NotEvaluated(f"no figure {name!r} in {self.figures.folder}") from exc
 
     def _derived(self, name: str) -> xr.Dataset:
-        figure = self._figure(name)
-        if self.compute:
-            return stages.analyse_figure(figure, self.paths)[0]
-        ds = stages.cached_derived(figure, self.paths)
-        if ds is None:
-            raise NotEvaluated(f"no cached derived dataset for {name} (run `figure {name}`)")
-        return ds
+        try:
+            return stages.load_derived(self._figure(name), self.paths, self.compute)
+        except stages.NotCached as exc:
+            raise NotEvaluated(str(exc)) from exc
 
     def raws(self, name: str) -> dict[str, xr.Dataset]:
         """Raw datasets (group -> combined) of a figure, through the cache; kept for the session."""

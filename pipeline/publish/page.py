@@ -171,10 +171,9 @@ def load_derived(fig: Figure, paths: stages.Paths, compute: bool = True) -> tupl
     """The derived dataset of a figure (cached, or computed when ``compute``) and '' -- or None
     and the reason it is missing."""
     try:
-        if compute:
-            return stages.analyse_figure(fig, paths)[0], ""
-        ds = stages.cached_derived(fig, paths)
-        return (ds, "") if ds is not None else (None, f"no cached derived dataset (run `figure {fig.name}`)")
+        return stages.load_derived(fig, paths, compute), ""
+    except stages.NotCached as exc:
+        return None, str(exc)
     except Exception as exc:  # noqa: BLE001 -- one broken figure must not hide the others
         return None, f"{type(exc).__name__}: {exc}"
 

@@ -28,14 +28,18 @@ which makes a run invariant under the scaling symmetry of the chain (any v0, any
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Literal, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-INTEGRATORS = ("gear4", "verlet", "rkn4", "bm4", "dop853")
+IntegratorName = Literal["gear4", "verlet", "rkn4", "bm4", "dop853"]
+INTEGRATORS: tuple[str, ...] = get_args(IntegratorName)
 """Known integrators: the paper's 4th-order Gear predictor-corrector, velocity Verlet, the
 classical 3-stage 4th-order Runge-Kutta-Nystrom method, Blanes & Moan's optimised 6-stage
 4th-order symplectic RKN method (SRKN6b), and scipy's adaptive DOP853 (a reference)."""
+REFERENCE = "dop853"
+"""The adaptive reference integrator; every other one takes a fixed step."""
+FIXED_STEP: tuple[str, ...] = tuple(i for i in INTEGRATORS if i != REFERENCE)
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
@@ -97,7 +101,7 @@ class Method(_Frozen):
     ``dt_natural`` (fraction of the natural time scale A / v0).  ``rtol``/``atol`` are used by
     the adaptive ``dop853`` reference only (``atol`` relative to the natural scales)."""
 
-    integrator: Literal["gear4", "verlet", "rkn4", "bm4", "dop853"] = "bm4"
+    integrator: IntegratorName = "bm4"
     dt: PositiveFloat | None = None
     dt_natural: PositiveFloat | None = None
     rtol: Annotated[float, Field(gt=0, lt=1)] = 1e-12

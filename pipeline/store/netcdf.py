@@ -1,7 +1,7 @@
 """Result store: content-addressed, atomically written, self-checking netCDF files.
 
 Layout: ``root/<stage>/<scenario>/<name>-<key[:12]>.nc`` where ``key`` is :func:`scene_hash` of
-the resolved scene and of the code that computes it (:func:`pipeline.store.provenance.code_hash`).
+the resolved scene and of the code that computes it (:mod:`pipeline.store.codehash`).
 
 Every file written here carries two global attributes:
 

@@ -3,8 +3,7 @@
 * :func:`code_version` -- the git commit of the working tree and whether it has uncommitted
   changes to tracked files (outputs under ``data/`` do not count);
 * :func:`package_versions` -- versions of the interpreter and the scientific stack;
-* :func:`code_hash` -- a digest of the *source* of the modules that compute a result, so that a
-  cache entry is invalidated when that code changes, committed or not.
+(the digest of the code that computed a result is :mod:`pipeline.store.codehash`'s).
 
 Nothing here raises for a missing git or a missing package: provenance is best effort, and an
 unknown value is written as ``"unknown"`` / ``"absent"``.
@@ -13,14 +12,12 @@ unknown value is written as ``"unknown"`` / ``"absent"``.
 from __future__ import annotations
 
 import functools
-import hashlib
 import importlib.metadata
 import importlib.util
 import os
 import platform
 import subprocess
 import tomllib
-from collections.abc import Iterable
 from pathlib import Path
 
 PROJECT = "granular-multisoliton"
@@ -126,42 +123,3 @@ def project_version() -> str:
             return str(tomllib.load(fh)["project"]["version"])
     except (OSError, KeyError, tomllib.TOMLDecodeError):
         return "unknown"
-
-
-def module_files(name: str) -> list[tuple[str, Path]]:
-    """Source files of an importable module: ``[(label, path)]``.
-
-    A plain module gives its own ``.py`` file; a package gives every ``.py`` file under its
-    directories, sorted by path relative to the package (labels are ``name/rel/path.py``).
-    Raises ``ModuleNotFoundError`` for an unknown name and ``ValueError`` for a module without
-    a source file (built-in, frozen).
-    """
-    spec = importlib.util.find_spec(name)
-    if spec is None:
-        raise ModuleNotFoundError(f"no module named {name!r}")
-    if spec.submodule_search_locations:
-        files: list[tuple[str, Path]] = []
-        for location in spec.submodule_search_locations:
-            base = Path(location)
-            for path in base.rglob("*.py"):
-                files.append((f"{name}/{path.relative_to(base).as_posix()}", path))
-        return sorted(files)
-    if spec.origin is None or not Path(spec.origin).is_file():
-        raise ValueError(f"module {name!r} has no source file (origin {spec.origin!r})")
-    return [(name, Path(spec.origin))]
-
-
-def code_hash(modules: Iterable[str]) -> str:
-    """SHA-256 (hex) over the source bytes of the given modules (see :func:`module_files`).
-
-    Module names are de-duplicated and sorted, so the order they are given in does not matter.
-    Each file enters the digest with its label and length, so moving code between files, or
-    renaming a file, also changes the hash.
-    """
-    digest = hashlib.sha256()
-    for name in sorted(set(modules)):
-        for label, path in module_files(name):
-            data = path.read_bytes()
-            digest.update(f"{label}\0{len(data)}\0".encode())
-            digest.update(data)
-    return digest.hexdigest()

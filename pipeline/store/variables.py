@@ -18,10 +18,11 @@ import xarray as xr
 @dataclass(frozen=True)
 class Variable:
     """One derived variable: its dims (in order), units (CF spelling or plain words; ``"1"`` for
-    a dimensionless number) and long name."""
+    a dimensionless number; None for labels and counters, which carry no units attribute) and
+    long name."""
 
     dims: tuple[str, ...]
-    units: str
+    units: str | None
     long_name: str
 
 
@@ -44,5 +45,8 @@ def apply_declared(ds: xr.Dataset, declared: Mapping[str, Variable], where: str)
         raise DeclarationError(f"{where}: derived dataset does not match VARIABLES: " + "; ".join(problems))
     out = ds.copy()
     for name, var in declared.items():
-        out[name].attrs = {**out[name].attrs, "units": var.units, "long_name": var.long_name}
+        attrs = {**out[name].attrs, "long_name": var.long_name}
+        if var.units is not None:
+            attrs["units"] = var.units
+        out[name].attrs = attrs
     return out

@@ -152,9 +152,25 @@ def analyse_figure(figure: Figure, paths: Paths, force: bool = False,
     return store.cached(derived_path(figure, paths), compute, force=force)
 
 
+class NotCached(LookupError):
+    """A derived dataset asked for from the cache only, and not there."""
+
+
 def cached_derived(figure: Figure, paths: Paths) -> xr.Dataset | None:
     """The figure's derived dataset when it is cached and valid, else None (computes nothing)."""
     return store.read_dataset(derived_path(figure, paths))
+
+
+def load_derived(figure: Figure, paths: Paths, compute: bool = True) -> xr.Dataset:
+    """The figure's derived dataset, computed (and cached) when missing -- or, with ``compute``
+    False, from the cache only (:class:`NotCached` when it is not there).  What the report, the
+    page and the checks read."""
+    if compute:
+        return analyse_figure(figure, paths)[0]
+    ds = cached_derived(figure, paths)
+    if ds is None:
+        raise NotCached(f"no cached derived dataset for {figure.name} (run `figure {figure.name}`)")
+    return ds
 
 
 # ----------------------------------------------------------------------------- plot
@@ -204,7 +220,11 @@ def make_figure(figure: Figure, paths: Paths = Paths(), force: bool = False,
 
 
 def resolve_figure(target: str, paths: Paths) -> Figure:
-    """A figure by its paper number (``4``) or its name (``fig4``)."""
+    """A figure by its paper number (``4``), its name (``fig4``), or the path of its scenario
+    file (``other/fig4.yaml``: the figure of that name in that file's folder)."""
+    p = Path(target)
+    if p.suffix in (".yaml", ".yml") and p.is_file():
+        return find_figures(p.parent).get(p.stem)
     figures = collection(paths)
     if target.isdigit():
         for f in figures.figures:
@@ -217,9 +237,8 @@ def resolve_scenario(target: str, paths: Paths) -> tuple[Scenario, Figure | None
     """A figure (number or name) or a scenario file path: its scenario, and its figure if any."""
     p = Path(target)
     if p.suffix in (".yaml", ".yml") and p.is_file():
-        figures = collection(paths) if p.resolve().parent == Path(paths.figures).resolve() else None
-        figure = next((f for f in figures.figures if f.scenario_file.resolve() == p.resolve()), None) if figures else None
-        return load_scenario(p), figure
+        if not (p.with_suffix(".py").is_file() or (p.parent / p.stem / "__init__.py").is_file()):
+            return load_scenario(p), None  # a plain scene file: no figure module beside it
     figure = resolve_figure(target, paths)
     return figure.scenario, figure
 

@@ -2,72 +2,11 @@
 
     runner = dask_runner(workers=2)                 # LocalCluster: 2 processes, 1 thread each
     runner = dask_runner(address="tcp://host:8786") # an existing scheduler
-    stages.make_figure("fig5", paths, runner=runner)
 
-``dask_runner`` returns a :data:`pipeline.workflow.stages.MemberRunner`, the same contract as
-``stages.run_members_serial``: ``runner(scenario, members, paths, force) -> list[xr.Dataset]``
-in member order, each dataset the member's raw dataset as the cache stores it.
-
-What a call does
-----------------
-1. **Cache first, in the client.**  Each member has its own cache file
-   (``stages.member_path``: ``data/raw/<scenario>/<member>-<key>.nc``).  The client reads every
-   valid file itself; only the missing (or unreadable) members are shipped to the cluster, so a
-   rerun computes -- and sends -- only what is missing.  Nothing is started when all are cached,
-   and a single missing member runs in the client (a cluster cannot make one task faster).
-2. **Tasks.**  Each missing member is one task, ``stages.simulate_member`` on a worker, which
-   writes the member's file atomically (``store.cached``) and returns the dataset.  If the file
-   is not visible to the client afterwards (a remote cluster without a shared disk), the client
-   writes the returned dataset into its own cache.
-3. **Failures.**  A member that raises loses none of the others: its name, sweep coordinates and
-   error are printed when it lands, and once every other member has landed (and been cached)
-   the call raises :class:`SweepError` listing every failure.  The CLI maps it to exit status 1.
-4. **One progress bar** over the members (tqdm over ``as_completed``), counting cached ones.
-
-Clusters
---------
-``dask_runner(address=None, workers=N)`` starts a ``LocalCluster`` of N worker *processes* with
-one thread each (N = the CPUs this process may use when not given) the first time a sweep has
-more than one member to compute, and keeps it for the rest of the interpreter: the CLI builds a
-runner per figure, and they share the cluster (closed at exit).  ``address`` connects to an
-existing scheduler instead (``--scheduler`` or ``$DASK_SCHEDULER_ADDRESS``); its workers must be
-able to import this package (same checkout) and, to share the cache, see the same data folder.
-
-numba on workers
-----------------
-The kernels are ``@njit(cache=True)``; a fresh process either compiles them (~5 s) or loads them
-from the on-disk cache in ``$NUMBA_CACHE_DIR`` (~0.7 s, set per kernel-source hash in
-``pipeline/__init__.py`` and inherited by the worker processes).  Each file of numba's cache is
-written atomically (temporary file + ``os.replace``), but the *index* of a function is a
-read-modify-write: two processes saving different overloads of one function at the same time (a
-different signature, or a different CPU on a shared disk) can both pick data file ``.1.nbc`` and
-leave an index whose entry points at the other's code.  :func:`warm_numba` makes this safe: the
-first process to warm a given (kernel sources, numba, CPU) combination compiles under an
-*exclusive* ``flock`` on ``$NUMBA_CACHE_DIR/pipeline-warm.lock`` and then writes a marker; every
-later process finds the marker and loads under a *shared* lock (in parallel, no writes).  Each
-worker is warmed once when the cluster is first used (``client.run``), and every task calls
-:func:`warm_numba` again (a no-op once the process is warm), so a worker that joins or restarts
-later is warmed before its first member -- compilation happens once per worker, never once per
-member, and never two writers at a time.
-
-netCDF on workers
------------------
-Cache files are read and written under :func:`netcdf_io`: one thread of a process at a time
-(netCDF4/HDF5 here crash when two threads of a process do I/O at once, xarray's locks
-notwithstanding), with xarray's local write lock instead of the ``distributed.Lock`` it would
-otherwise take inside a worker (one scheduler round trip per HDF5 call).  Worker processes have
-one thread each, so nothing waits there; thread workers (``processes=False``, used by the tests)
-run members one at a time.
-
-When it pays
-------------
-Starting the cluster and loading the kernels on its workers costs ~3-7 s on the 2-core
-development machine; the sweeps of the paper's figures take seconds each at the project's
-method, so there the serial runner is faster (``benchmarks/bench_sweep.py`` measures both).
-Use ``--workers`` / ``--scheduler`` for sweeps of minutes on machines with idle cores.
-
-This module imports ``dask.distributed`` only when a cluster is needed, so ``from .sweep import
-SweepError`` costs nothing.
+The cache is read in the client (only missing members are shipped), a failed member loses none
+of the others (:class:`SweepError` lists them all), numba is warmed once per worker under a file
+lock, and netCDF I/O is serialised per process.  Why each of these, and when a cluster pays:
+docs/sweeps.md.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Command line: ``python -m pipeline {list,plan,run,figure,simulate,analyse,plot,report,gallery}``.
 
 Exit status: 0 success; 1 a run or a check failed; 2 bad input (a scenario file that does not
-validate, an unknown figure).
+validate, an unknown figure, a figure module that breaks the contract).
 """
 
 from __future__ import annotations
@@ -13,7 +13,8 @@ from pathlib import Path
 
 from pipeline.engine.outcome import SimulationError
 from pipeline.engine.simulate import max_steps, resolve_dt
-from pipeline.scenes.loading import ScenarioError
+from pipeline.scenes.issues import ScenarioError
+from pipeline.store.variables import DeclarationError
 from pipeline.workflow import stages
 from pipeline.workflow.figures import FigureError
 from pipeline.workflow.sweep import SweepError
@@ -167,7 +168,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ScenarioError, FigureError, KeyError) as exc:
+    except (ScenarioError, FigureError, DeclarationError, KeyError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except SimulationError as exc:

@@ -1,0 +1,20 @@
+"""A figure module of figures/, loaded the way the pipeline loads it, for tests that call a
+figure's analysis, numbers or claims directly."""
+
+from __future__ import annotations
+
+import functools
+import types
+
+from pipeline.workflow import stages
+from pipeline.workflow.figures import check_contract, load_module
+
+
+@functools.cache
+def figure_module(name: str) -> types.ModuleType:
+    """The module of figure ``name`` (``"fig4"``), loaded once per test session and checked
+    against the figure contract."""
+    source = stages.FIGURES / f"{name}.py"
+    module = load_module(source, f"_tested_figure_{name}")
+    check_contract(module, source)
+    return module

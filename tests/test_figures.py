@@ -1,0 +1,114 @@
+"""The figure contract: a figure is its own files, found by the pipeline.
+
+A copy of Fig. 5 under another name works alone (figure, page, report) with no other file
+edited; a figure file that breaks the contract gets a message naming the file and the part."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from pipeline.cli import main
+from pipeline.workflow import stages
+from pipeline.workflow.figures import FigureError, find_figures
+
+
+def _folder(tmp_path: Path, *names: str) -> Path:
+    """A figures folder with the collection module and the given figures copied from figures/."""
+    figs = tmp_path / "figs"
+    figs.mkdir()
+    for name in ("paper", *names):
+        for suffix in (".yaml", ".py"):
+            shutil.copy(stages.FIGURES / f"{name}{suffix}", figs / f"{name}{suffix}")
+    return figs
+
+
+def _copy_as(figs: Path, src: str, dst: str, number: int) -> None:
+    """Copy figure ``src`` to ``dst``, renaming inside as a contributor would."""
+    for suffix in (".yaml", ".py"):
+        text = (figs / f"{src}{suffix}").read_text(encoding="utf-8")
+        n = src.removeprefix("fig")
+        text = text.replace(src, dst).replace(f"Fig. {n}", f"Fig. {number}").replace(f"FIG. {n}", f"FIG. {number}")
+        text = text.replace(f"PAPER_FIGURE = {n}", f"PAPER_FIGURE = {number}")
+        (figs / f"{dst}{suffix}").write_text(text, encoding="utf-8")
+
+
+def _cli(figs: Path, tmp_path: Path, *args: str) -> int:
+    return main(["--figures", str(figs), "--data", str(tmp_path / "data"), "--out", str(tmp_path / "out"), *args])
+
+
+def test_a_copied_figure_works_alone(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    figs = _folder(tmp_path, "fig5")
+    _copy_as(figs, "fig5", "fig8", 8)
+    assert find_figures(figs).names() == ["fig5", "fig8"]
+    assert _cli(figs, tmp_path, "figure", "8") == 0
+    assert (tmp_path / "out" / "fig8.png").stat().st_size > 10_000
+    assert (tmp_path / "data" / "derived" / "fig8").is_dir()
+    assert _cli(figs, tmp_path, "gallery") == 0
+    page = (tmp_path / "out" / "index.md").read_text(encoding="utf-8")
+    assert "## Fig. 8: soliton speeds against the initial gap" in page and "![" in page
+    assert "fig8-gap-single-speed" in page
+    assert _cli(figs, tmp_path, "report") == 0
+    report = (tmp_path / "out" / "replication_report.md").read_text(encoding="utf-8")
+    assert "### fig8-gap-single-speed: PASS" in report and "### fig5-gap-single-speed: PASS" in report
+    # the claims about every run now cover the copy's runs too
+    assert "in 2 figures" in report
+
+
+def test_deleting_a_figure_removes_it(tmp_path: Path) -> None:
+    figs = _folder(tmp_path, "fig5")
+    _copy_as(figs, "fig5", "fig8", 8)
+    for suffix in (".yaml", ".py"):
+        (figs / f"fig8{suffix}").unlink()
+    assert find_figures(figs).names() == ["fig5"]
+
+
+@pytest.mark.parametrize("part", ["CAPTION", "VARIABLES", "analyse", "plot"])
+def test_a_missing_part_is_named(tmp_path: Path, part: str, capsys: pytest.CaptureFixture[str]) -> None:
+    figs = _folder(tmp_path, "fig5")
+    text = (figs / "fig5.py").read_text(encoding="utf-8")
+    (figs / "fig5.py").write_text(text + f"\ndel {part}\n", encoding="utf-8")
+    with pytest.raises(FigureError, match=f"fig5.py: the figure module lacks {part}"):
+        find_figures(figs)
+    assert _cli(figs, tmp_path, "list") == 2
+    err = capsys.readouterr().err
+    assert "fig5.py" in err and part in err and "Traceback" not in err
+
+
+def test_module_without_scenario_file(tmp_path: Path) -> None:
+    figs = _folder(tmp_path, "fig5")
+    (figs / "fig5.yaml").unlink()
+    with pytest.raises(FigureError, match="no scenario file fig5.yaml beside it"):
+        find_figures(figs)
+
+
+def test_module_that_fails_to_import_names_file_and_line(tmp_path: Path) -> None:
+    figs = _folder(tmp_path, "fig5")
+    (figs / "fig5.py").write_text("HEADING = 'x'\nCAPTION = (\n", encoding="utf-8")
+    with pytest.raises(FigureError, match=r"fig5.py:\d+: the figure module fails to import: SyntaxError"):
+        find_figures(figs)
+
+
+def test_two_figures_with_one_number(tmp_path: Path) -> None:
+    figs = _folder(tmp_path, "fig5")
+    _copy_as(figs, "fig5", "fig8", 5)
+    with pytest.raises(FigureError, match="PAPER_FIGURE = 5 is also fig5's"):
+        find_figures(figs)
+
+
+def test_undeclared_variable_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    figs = _folder(tmp_path, "fig5")
+    text = (figs / "fig5.py").read_text(encoding="utf-8")
+    text = text.replace('"deviation": (("gap",), dev),', '"deviation": (("gap",), dev), "extra": ((), 1.0),')
+    (figs / "fig5.py").write_text(text, encoding="utf-8")
+    assert _cli(figs, tmp_path, "analyse", "fig5") == 2
+    err = capsys.readouterr().err
+    assert "fig5.py" in err and "extra: computed but not declared in VARIABLES" in err
+
+
+def test_paper_figures_first_then_supplementary() -> None:
+    names = find_figures(stages.FIGURES).names()
+    assert names[:7] == [f"fig{i}" for i in range(1, 8)]
+    assert set(names[7:]) >= {"exponents", "work_precision"}
