@@ -1,12 +1,12 @@
 """Sessions: figures, figure, tests, paper_checks, bench, lint.
 
-    nox -s figures            every figure (PNG + PDF in figures/out/), the replication report and
-                              the figure page (figures/out/index.md)
-    nox -s figure -- 4        one figure (by number, stem or scenario file); add --force to recompute
-    nox -s tests              the unit tests and the paper checks (what CI runs)
-    nox -s paper_checks       only the paper's claims as tolerance tests
-    nox -s bench              benchmarks: ratios measured side by side in one run
-    nox -s lint               ruff check and ruff format --check
+nox -s figures            every figure (PNG + PDF in figures/out/), the replication report and
+                          the figure page (figures/out/index.md)
+nox -s figure -- 4        one figure (by number, stem or scenario file); add --force to recompute
+nox -s tests              the unit tests and the paper checks (what CI runs)
+nox -s paper_checks       only the paper's claims as tolerance tests
+nox -s bench              benchmarks: ratios measured side by side in one run
+nox -s lint               ruff check and ruff format --check
 """
 
 import nox

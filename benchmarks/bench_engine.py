@@ -46,8 +46,14 @@ NAMES = FIXED_STEP
 
 
 def scene(integrator: str, record: Record | None = None, **method) -> Scene:
-    return Scene(name=f"bench-{integrator}", chain=Chain(grains=GRAINS), method=Method(integrator=integrator, **method),
-                 stop=Stop(time=T_END), record=record or Record(), tolerance=Tolerance(energy=1.0))
+    return Scene(
+        name=f"bench-{integrator}",
+        chain=Chain(grains=GRAINS),
+        method=Method(integrator=integrator, **method),
+        stop=Stop(time=T_END),
+        record=record or Record(),
+        tolerance=Tolerance(energy=1.0),
+    )
 
 
 FIT_RECORD = Record(peaks=Peaks(contacts=Span(first=FIT[0], last=FIT[1])))
@@ -70,8 +76,9 @@ def front_speed(ds) -> float:
 
 
 @njit(cache=True)
-def force_loop(u: np.ndarray, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, n: float, acc: np.ndarray,
-               reps: int) -> float:
+def force_loop(
+    u: np.ndarray, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, n: float, acc: np.ndarray, reps: int
+) -> float:
     """The floor: ``reps`` force evaluations on a fixed state, nothing else."""
     s = 0.0
     for _ in range(reps):
@@ -87,15 +94,20 @@ def main() -> None:
     bodies = ch.build_bodies(base)
     M = bodies.size
     T_nat = ch.scales_of(base).time
-    print(f"reference scene: 1 striker + {GRAINS} grains, P = 10, v0 = 1, n = 3/2, t = {T_END:g}; "
-          f"A/v0 = {T_nat:.4f}, stability limit dt_natural <= {safe_dt(base) / T_nat:.4f}; "
-          f"median of {REPEATS} repeats")
+    print(
+        f"reference scene: 1 striker + {GRAINS} grains, P = 10, v0 = 1, n = 3/2, t = {T_END:g}; "
+        f"A/v0 = {T_nat:.4f}, stability limit dt_natural <= {safe_dt(base) / T_nat:.4f}; "
+        f"median of {REPEATS} repeats"
+    )
 
     # warm-up: compile (or load) every kernel once
     for name in NAMES:
         simulate(scene(name, record=FIT_RECORD, dt_natural=0.05 if name != "verlet" else 0.02))
-    mid = simulate(scene("bm4", record=Record(final_state=True), dt_natural=0.01).model_copy(
-        update={"stop": Stop(time=T_END / 2)}))
+    mid = simulate(
+        scene("bm4", record=Record(final_state=True), dt_natural=0.01).model_copy(
+            update={"stop": Stop(time=T_END / 2)}
+        )
+    )
     u_mid = np.ascontiguousarray(mid.final_displacement.values)
     acc = np.zeros(M)
     force_loop(u_mid, bodies.gap, bodies.P, 1.0 / bodies.mass, bodies.n, acc, 10)
@@ -114,11 +126,15 @@ def main() -> None:
         force_loop(u_mid, bodies.gap, bodies.P, inv_mass, bodies.n, acc, reps)
         return (time.perf_counter() - t0) / (reps * M) * 1e9
 
-    print(f"\ncost per grain and step (whole run, dt_natural = {dt_cost}: no recording / peaks at all "
-          f"{M - 1} contacts), against the bare force loop (numba, fixed state at t = {T_END / 2:g})")
+    print(
+        f"\ncost per grain and step (whole run, dt_natural = {dt_cost}: no recording / peaks at all "
+        f"{M - 1} contacts), against the bare force loop (numba, fixed state at t = {T_END / 2:g})"
+    )
     print("(medians; in brackets: from the fastest repeats)")
-    print(f"{'integrator':>10} {'evals/step':>10} {'floor ns':>9} {'ns/grain/step':>16} {'ns/grain/eval':>14} "
-          f"{'x floor':>8} {'peaks: +ns/grain/step':>22} {'= x one eval':>12}")
+    print(
+        f"{'integrator':>10} {'evals/step':>10} {'floor ns':>9} {'ns/grain/step':>16} {'ns/grain/eval':>14} "
+        f"{'x floor':>8} {'peaks: +ns/grain/step':>22} {'= x one eval':>12}"
+    )
     floors = []
     for name in NAMES:
         ev = INTEGRATORS[name].force_evals
@@ -137,19 +153,27 @@ def main() -> None:
         ratio = statistics.median([x / ev / y for x, y in zip(per, fl)])
         o_ratio = statistics.median([x / y for x, y in zip(over, fl)])
         o_least = min(with_pk) - min(per)
-        print(f"{name:>10} {ev:>10d} {f:>9.3f} {p:>7.3f} ({min(per):>6.3f}) {p / ev:>14.3f} {ratio:>8.2f} "
-              f"{statistics.median(over):>12.3f} ({o_least:>7.3f}) {o_ratio:>6.2f} ({o_least / min(fl):>4.2f})")
-    print(f"bare force loop over all repeats: median {statistics.median(floors):.3f}, "
-          f"least {min(floors):.3f} ns per grain per evaluation")
+        print(
+            f"{name:>10} {ev:>10d} {f:>9.3f} {p:>7.3f} ({min(per):>6.3f}) {p / ev:>14.3f} {ratio:>8.2f} "
+            f"{statistics.median(over):>12.3f} ({o_least:>7.3f}) {o_ratio:>6.2f} ({o_least / min(fl):>4.2f})"
+        )
+    print(
+        f"bare force loop over all repeats: median {statistics.median(floors):.3f}, "
+        f"least {min(floors):.3f} ns per grain per evaluation"
+    )
 
     # 3. time to the target accuracy of the leading soliton's speed
     c_ref = front_speed(simulate(scene("bm4", record=FIT_RECORD, dt_natural=0.001)))
     limit = safe_dt(base) / T_nat
     grid = limit * 2.0 ** (-0.25 * np.arange(0, 40))
-    print(f"\ntime to the leading soliton's speed (contacts {FIT[0]}..{FIT[1]}) within {TARGET:g} relative "
-          f"(converged c = {c_ref:.12f}, C0' = {c_ref / 10**0.4:.6f})")
-    print(f"{'integrator':>10} {'dt_natural':>10} {'dt':>9} {'steps':>7} {'rel. error':>10} {'wall s':>8} {'min s':>8} "
-          f"{'LAMMPS 0.5 s /':>14} {'our verlet dt=1e-3 /':>20}")
+    print(
+        f"\ntime to the leading soliton's speed (contacts {FIT[0]}..{FIT[1]}) within {TARGET:g} relative "
+        f"(converged c = {c_ref:.12f}, C0' = {c_ref / 10**0.4:.6f})"
+    )
+    print(
+        f"{'integrator':>10} {'dt_natural':>10} {'dt':>9} {'steps':>7} {'rel. error':>10} {'wall s':>8} {'min s':>8} "
+        f"{'LAMMPS 0.5 s /':>14} {'our verlet dt=1e-3 /':>20}"
+    )
     chosen: dict[str, tuple[float, float]] = {}
     scan: dict[str, list[str]] = {}
     for name in NAMES:
@@ -180,8 +204,10 @@ def main() -> None:
         w, w_min = statistics.median(walls[key]), min(walls[key])
         err = front_speed(ds) / c_ref - 1
         note = "   (our verlet at LAMMPS's step)" if key == "verlet@1e-3" else ""
-        print(f"{key.split('@')[0]:>10} {ds.attrs['dt_natural']:>10.4g} {ds.attrs['dt']:>9.3g} {ds.attrs['steps']:>7d} "
-              f"{err:>10.2e} {w:>8.4f} {w_min:>8.4f} {LAMMPS_S / w:>14.1f} {w_v / w:>20.1f}{note}")
+        print(
+            f"{key.split('@')[0]:>10} {ds.attrs['dt_natural']:>10.4g} {ds.attrs['dt']:>9.3g} {ds.attrs['steps']:>7d} "
+            f"{err:>10.2e} {w:>8.4f} {w_min:>8.4f} {LAMMPS_S / w:>14.1f} {w_v / w:>20.1f}{note}"
+        )
     for name in NAMES:
         if name not in chosen:
             print(f"{name:>10}   no step on the grid reaches {TARGET:g}")
@@ -189,11 +215,15 @@ def main() -> None:
     for name in NAMES:
         print(f"  {name:>6}: " + "  ".join(scan[name]))
     ds_v = last["verlet@1e-3"]
-    print(f"\nLAMMPS: {LAMMPS_S} s is quoted from the issue (velocity Verlet, dt = 1e-3, this scene, this machine), "
-          f"= {LAMMPS_S / (ds_v.attrs['steps'] * M) * 1e9:.1f} ns per grain per step; not measured here.")
+    print(
+        f"\nLAMMPS: {LAMMPS_S} s is quoted from the issue (velocity Verlet, dt = 1e-3, this scene, this machine), "
+        f"= {LAMMPS_S / (ds_v.attrs['steps'] * M) * 1e9:.1f} ns per grain per step; not measured here."
+    )
     print(f"our runs include peak recording at contacts {FIT[0]}..{FIT[1]} (the figure of merit needs it).")
-    print("ratios use the medians; 'min s' is the fastest repeat (the machine may be shared: load averages "
-          f"{load0[0]:.2f} at the start, {os.getloadavg()[0]:.2f} at the end, on {os.cpu_count()} cores)")
+    print(
+        "ratios use the medians; 'min s' is the fastest repeat (the machine may be shared: load averages "
+        f"{load0[0]:.2f} at the start, {os.getloadavg()[0]:.2f} at the end, on {os.cpu_count()} cores)"
+    )
     print(f"benchmark wall time: {time.perf_counter() - t_start:.1f} s")
 
 

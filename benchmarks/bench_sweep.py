@@ -91,8 +91,12 @@ def time_dask(sc: Scenario, members: list[Member], root: Path, workers: int) -> 
 
     paths = fresh(root, "dask")
     t0 = time.perf_counter()
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                      dashboard_address="127.0.0.1:0") as cluster, Client(cluster) as client:
+    with (
+        LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0"
+        ) as cluster,
+        Client(cluster) as client,
+    ):
         client.run(sweep.warm_numba, ["fixed", "dop853"] if _needs_dop853(members) else ["fixed"])
         t1 = time.perf_counter()
         sweep.DaskRunner(client=client, local_below=0)(sc, members, paths, False)
@@ -107,8 +111,11 @@ def _needs_dop853(members: list[Member]) -> bool:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--scenario", help="a scenario file (default: a built-in Fig. 5-like sweep of 31 members)")
-    p.add_argument("--paper-method", action="store_true",
-                   help="built-in sweep with the paper's gear4 at dt = 1e-4 (8 dearer members)")
+    p.add_argument(
+        "--paper-method",
+        action="store_true",
+        help="built-in sweep with the paper's gear4 at dt = 1e-4 (8 dearer members)",
+    )
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--repeat", type=int, default=1, help="alternate serial and dask this many times")
     args = p.parse_args()
@@ -123,9 +130,11 @@ def main() -> None:
             serial = time_serial(sc, members, root)
             total, alone = time_dask(sc, members, root, args.workers)
             load1 = os.getloadavg()[0]
-            print(f"[{r + 1}] serial {serial:7.2f} s | dask {args.workers} workers: total {total:7.2f} s "
-                  f"(sweep alone {alone:7.2f} s) | ratio serial/dask: total {serial / total:5.2f}, "
-                  f"sweep alone {serial / alone:5.2f} | load average {load0:.1f} -> {load1:.1f}")
+            print(
+                f"[{r + 1}] serial {serial:7.2f} s | dask {args.workers} workers: total {total:7.2f} s "
+                f"(sweep alone {alone:7.2f} s) | ratio serial/dask: total {serial / total:5.2f}, "
+                f"sweep alone {serial / alone:5.2f} | load average {load0:.1f} -> {load1:.1f}"
+            )
 
 
 if __name__ == "__main__":

@@ -74,18 +74,23 @@ VARIABLES = {
     "residual_mass": Variable(("mass",), "1", "relative departure of speed_mass from its fitted power law"),
     "speed_paper": Variable(("v0_paper",), _SPEED, "leading-soliton speed, gear4 dt = 1e-4"),
     "speed_paper_se": Variable(("v0_paper",), _SPEED, "fit standard error of speed_paper"),
-    "residual_paper": Variable(("v0_paper",), "1",
-                               "relative departure of speed_paper from its fitted power law"),
-    "step_error_v0": Variable(("n",), "1",
-                              "relative speed error of the v0 sweeps' method (attr method): 2 |c(dt)/c(dt/2) - 1|"),
-    "C0_prime": Variable(("n",), "1",
-                         "C0'(n) = c / ((P/m)^(1/(n+1)) v0^((n-1)/(n+1))), c at v0 = 1 from the fitted law"),
+    "residual_paper": Variable(
+        ("v0_paper",), "1", "relative departure of speed_paper from its fitted power law"
+    ),
+    "step_error_v0": Variable(
+        ("n",), "1", "relative speed error of the v0 sweeps' method (attr method): 2 |c(dt)/c(dt/2) - 1|"
+    ),
+    "C0_prime": Variable(
+        ("n",), "1", "C0'(n) = c / ((P/m)^(1/(n+1)) v0^((n-1)/(n+1))), c at v0 = 1 from the fitted law"
+    ),
     "exponent": _per_fit("fitted exponent p of c ~ x^p"),
     "exponent_se": _per_fit("standard error of the fitted exponent (OLS in ln x, ln c)"),
     "exponent_expected": _per_fit(
-        "exponent of the paper's law: (n-1)/(n+1) for v0, 1/(n+1) for P, -1/(n+1) for m"),
+        "exponent of the paper's law: (n-1)/(n+1) for v0, 1/(n+1) for P, -1/(n+1) for m"
+    ),
     "exponent_tolerance": _per_fit(
-        "allowed |exponent - expected|: 3 max(step_error, 1e-13) / log_range + 3 exponent_se"),
+        "allowed |exponent - expected|: 3 max(step_error, 1e-13) / log_range + 3 exponent_se"
+    ),
     "fit_step_error": _per_fit("relative speed error of the sweep's step, 2 |c(dt)/c(dt/2) - 1|"),
     "fit_log_range": _per_fit("ln(x_max / x_min)"),
     "fit_prefactor": _per_fit("fitted speed at x = 1 (other parameters at their paper values)", _SPEED),
@@ -209,8 +214,15 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     rows: list[Row] = []
     for i, n in enumerate(n_vals):
         rows.append(
-            Row(f"v0_n{n:g}", "v0", float(n), method_label(vel), (n - 1) / (n + 1),
-                ex.fit_power_law(v_vals, speed[i]), float(eps_n[i]))
+            Row(
+                f"v0_n{n:g}",
+                "v0",
+                float(n),
+                method_label(vel),
+                (n - 1) / (n + 1),
+                ex.fit_power_law(v_vals, speed[i]),
+                float(eps_n[i]),
+            )
         )
 
     extra: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
@@ -219,8 +231,9 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
         c, se = ex.member_speeds(ds)
         x = _coord(ds, dim)
         extra[dim] = (x, c, se)
-        rows.append(Row(f"{dim}_n1.5", dim, 1.5, method_label(ds), expected, ex.fit_power_law(x, c),
-                        eps_hertz))
+        rows.append(
+            Row(f"{dim}_n1.5", dim, 1.5, method_label(ds), expected, ex.fit_power_law(x, c), eps_hertz)
+        )
 
     pap, pap_h = raws["paper_setting"], raws["paper_setting_halved"]
     c_pap, se_pap = ex.member_speeds(pap)

@@ -44,11 +44,15 @@ FIG1_WINDOW = 10
 """Contacts in the late fit window (50 grains: a shorter window than the other figures')."""
 
 VARIABLES = {
-    "compression": Variable(("compression_time", "contact"), "grain diameters", "compression (overlap) at contact"),
+    "compression": Variable(
+        ("compression_time", "contact"), "grain diameters", "compression (overlap) at contact"
+    ),
     **so.track_variables(("soliton", "contact")),
     **so.speed_variables(("soliton",)),
     "compression_time": Variable(("compression_time",), "time units", "time of the compression samples"),
-    "contact": Variable(("contact",), "1", "contact index (contact j between grain j-1 and grain j; 0 = impact point)"),
+    "contact": Variable(
+        ("contact",), "1", "contact index (contact j between grain j-1 and grain j; 0 = impact point)"
+    ),
     "soliton": Variable(("soliton",), None, "soliton label kq (k strikers, q-th generated)"),
 }
 
@@ -65,15 +69,27 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     arrays = so.track_arrays(prim, contacts)
     speeds = so.SpeedTable()
     for tr in prim:
-        speeds.add(so.truncated(tr, phys.grains - 1 - so.END_MARGIN), phys, FIG1_WINDOW, 0, so.SETTLE_TOLERANCE)
+        speeds.add(
+            so.truncated(tr, phys.grains - 1 - so.END_MARGIN), phys, FIG1_WINDOW, 0, so.SETTLE_TOLERANCE
+        )
     labels = [so.soliton_label(phys.strikers, q + 1) for q in range(len(prim))]
     out = xr.Dataset(
-        {"compression": ds["compression"],
-         **{k: (("soliton", "contact"), v) for k, v in arrays.items()},
-         **{k: (("soliton",), v) for k, v in speeds.arrays().items()}},
-        coords={"soliton": ("soliton", labels), "contact": ds["contact"]})
-    out.attrs.update({**so.common_attrs(FIG1_WINDOW), **so.run_attrs(ds), "grains": phys.grains,
-                      "strikers": phys.strikers, "gap": json.loads(ds.attrs["scene_json"])["strikers"]["gaps"]})
+        {
+            "compression": ds["compression"],
+            **{k: (("soliton", "contact"), v) for k, v in arrays.items()},
+            **{k: (("soliton",), v) for k, v in speeds.arrays().items()},
+        },
+        coords={"soliton": ("soliton", labels), "contact": ds["contact"]},
+    )
+    out.attrs.update(
+        {
+            **so.common_attrs(FIG1_WINDOW),
+            **so.run_attrs(ds),
+            "grains": phys.grains,
+            "strikers": phys.strikers,
+            "gap": json.loads(ds.attrs["scene_json"])["strikers"]["gaps"],
+        }
+    )
     return out
 
 
@@ -93,8 +109,16 @@ def numbers(ds: xr.Dataset) -> list[str]:
         for s in ds["soliton"].values
     ]
     return [
-        *table(["soliton", "speed c (diam./time)", "C0'(3/2)", "fit window (contacts)", "transient ends at contact"],
-               rows),
+        *table(
+            [
+                "soliton",
+                "speed c (diam./time)",
+                "C0'(3/2)",
+                "fit window (contacts)",
+                "transient ends at contact",
+            ],
+            rows,
+        ),
         "",
         f"Largest relative energy drift of the run: {num(attr(ds, 'max_energy_rel_drift'), 2)}.",
     ]
@@ -199,18 +223,35 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
         ok = np.isfinite(at) & (derived["contact"].values <= contacts.max())
         j_lab = int(contacts.max() * 0.75)
         if ok[j_lab]:
-            ax.annotate(str(s), xy=(at[j_lab], j_lab + HEIGHT * 0.8), xytext=(at[j_lab] - 3.5, j_lab + 7),
-                        arrowprops={"arrowstyle": "->", "lw": 0.8}, fontsize=11, zorder=500)
+            ax.annotate(
+                str(s),
+                xy=(at[j_lab], j_lab + HEIGHT * 0.8),
+                xytext=(at[j_lab] - 3.5, j_lab + 7),
+                arrowprops={"arrowstyle": "->", "lw": 0.8},
+                fontsize=11,
+                zorder=500,
+            )
     bar = HEIGHT * 0.1 / vmax  # 0.1 grain diameter of compression
     x0, y0 = t[0] + 0.06 * (t[-1] - t[0]), contacts.max() - 4
     ax.plot([x0, x0], [y0, y0 + bar], color="C3", lw=3, solid_capstyle="butt", zorder=600)
-    ax.text(x0 + 0.4, y0 + bar / 2, "compression 0.1\n(grain diameters)", color="C3", va="center",
-            fontsize=9, zorder=600, bbox={"fc": "white", "ec": "none", "pad": 1})
+    ax.text(
+        x0 + 0.4,
+        y0 + bar / 2,
+        "compression 0.1\n(grain diameters)",
+        color="C3",
+        va="center",
+        fontsize=9,
+        zorder=600,
+        bbox={"fc": "white", "ec": "none", "pad": 1},
+    )
     ax.set_xlim(t[0], t[-1])
     ax.set_ylim(-1, contacts.max() + HEIGHT + 1)
     ax.set_xlabel("time t (units: m = 1, P = 10, 2R = 1)")
     ax.set_ylabel("contact j (0 = impact point); trace height = compression")
-    ax.set_title(f"Two colliding spheres, $v_{{01}} = v_{{02}} = 1$, $\\Delta x_{{12}} = 0$, "
-                 f"{derived.attrs.get('grains', '')} spheres", fontsize=10)
+    ax.set_title(
+        f"Two colliding spheres, $v_{{01}} = v_{{02}} = 1$, $\\Delta x_{{12}} = 0$, "
+        f"{derived.attrs.get('grains', '')} spheres",
+        fontsize=10,
+    )
     fig.tight_layout()
     return save_figure(fig, stem_path)

@@ -50,7 +50,9 @@ neighbouring hierarchy level(s)."""
 
 VARIABLES = {
     **so.speed_variables(("strikers", "generation")),
-    "settle_to_gap": Variable(("strikers", "generation"), "1", "|settle| / C0' gap to the neighbouring level"),
+    "settle_to_gap": Variable(
+        ("strikers", "generation"), "1", "|settle| / C0' gap to the neighbouring level"
+    ),
     "grains": Variable(("strikers",), "1", "chain length"),
     "strikers": Variable(("strikers",), None, "number of colliding spheres k"),
     "generation": Variable(("generation",), None, "order of generation q (1 = first generated)"),
@@ -69,7 +71,9 @@ def _gap_matrix(c: np.ndarray) -> np.ndarray:
         for q in range(row.size):
             if not math.isfinite(row[q]):
                 continue
-            near = [abs(row[q] - row[p]) for p in (q - 1, q + 1) if 0 <= p < row.size and math.isfinite(row[p])]
+            near = [
+                abs(row[q] - row[p]) for p in (q - 1, q + 1) if 0 <= p < row.size and math.isfinite(row[p])
+            ]
             if near:
                 gaps[i, q] = min(near)
     return gaps
@@ -100,25 +104,34 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     ordered = all(np.all(np.diff(row[np.isfinite(row)]) < 0) for row in c)
     dims = ("strikers", "generation")
     out = xr.Dataset(
-        {**{k: (dims, v) for k, v in arr.items()},
-         "settle_to_gap": (dims, ratio),
-         "grains": (("strikers",), np.array(grains, dtype=np.int32))},
-        coords={"strikers": ("strikers", np.array(sorted(ks), dtype=np.int32)),
-                "generation": ("generation", np.arange(1, kmax + 1, dtype=np.int32))})
+        {
+            **{k: (dims, v) for k, v in arr.items()},
+            "settle_to_gap": (dims, ratio),
+            "grains": (("strikers",), np.array(grains, dtype=np.int32)),
+        },
+        coords={
+            "strikers": ("strikers", np.array(sorted(ks), dtype=np.int32)),
+            "generation": ("generation", np.arange(1, kmax + 1, dtype=np.int32)),
+        },
+    )
     max_ratio = float(np.nanmax(ratio)) if np.isfinite(ratio).any() else math.nan
-    out.attrs.update({
-        **so.common_attrs(so.FIT_WINDOW), **so.run_attrs(ds),
-        "c0_prime_travelling_wave": C0_prime_if_all_energy(n),
-        "max_settle_to_gap": max_ratio,
-        "max_abs_settle": float(np.nanmax(np.abs(arr["c0_prime_settle"]))),
-        "settle_to_gap_limit": SETTLE_TO_GAP_LIMIT,
-        "settled": int(max_ratio < SETTLE_TO_GAP_LIMIT),
-        "hierarchy_ordered": int(ordered),
-        "settle_note": (
-            "speeds have settled: the change of C0' between the late window and the adjacent earlier "
-            f"window ({so.FIT_WINDOW} contacts each) is at most max_settle_to_gap times the C0' gap between "
-            "neighbouring hierarchy levels"),
-    })
+    out.attrs.update(
+        {
+            **so.common_attrs(so.FIT_WINDOW),
+            **so.run_attrs(ds),
+            "c0_prime_travelling_wave": C0_prime_if_all_energy(n),
+            "max_settle_to_gap": max_ratio,
+            "max_abs_settle": float(np.nanmax(np.abs(arr["c0_prime_settle"]))),
+            "settle_to_gap_limit": SETTLE_TO_GAP_LIMIT,
+            "settled": int(max_ratio < SETTLE_TO_GAP_LIMIT),
+            "hierarchy_ordered": int(ordered),
+            "settle_note": (
+                "speeds have settled: the change of C0' between the late window and the adjacent earlier "
+                f"window ({so.FIT_WINDOW} contacts each) is at most max_settle_to_gap times the C0' gap between "
+                "neighbouring hierarchy levels"
+            ),
+        }
+    )
     return out
 
 
@@ -134,7 +147,9 @@ def numbers(ds: xr.Dataset) -> list[str]:
         for q in qs:
             v = value(ds, "c0_prime", strikers=k, generation=q)
             row.append(
-                paren(v, value(ds, "c0_prime_uncertainty", strikers=k, generation=q)) if q <= k and finite(v) else ""
+                paren(v, value(ds, "c0_prime_uncertainty", strikers=k, generation=q))
+                if q <= k and finite(v)
+                else ""
             )
         rows.append(row)
     return [
@@ -153,7 +168,10 @@ def numbers(ds: xr.Dataset) -> list[str]:
                 ],
                 ["max abs settle of C0'", num(attr(ds, "max_abs_settle"), 2)],
                 ["hierarchy ordered (earlier generated faster)", yes_no(ds.attrs.get("hierarchy_ordered"))],
-                ["C0' of one wave with all of one striker's energy", num(attr(ds, "c0_prime_travelling_wave"), 6)],
+                [
+                    "C0' of one wave with all of one striker's energy",
+                    num(attr(ds, "c0_prime_travelling_wave"), 6),
+                ],
                 ["chain", f"{int(ds['grains'].values[0])} grains" if "grains" in ds else MISSING],
             ],
             align="lr",
@@ -223,7 +241,9 @@ def leading_grows_measure(evidence: Evidence) -> Measurement:
     d = np.diff(c[:, 0])
     s = np.hypot(u[1:, 0], u[:-1, 0])
     m = _least_significant(d, s, [f"{k}1-{k + 1}1" for k in ks[:-1]], "steps k -> k+1")
-    return dataclasses.replace(m, note=m.note + "; C0'(k,1), k = 1..10: " + ", ".join(f"{x:.5f}" for x in c[:, 0]))
+    return dataclasses.replace(
+        m, note=m.note + "; C0'(k,1), k = 1..10: " + ", ".join(f"{x:.5f}" for x in c[:, 0])
+    )
 
 
 def settled_measure(evidence: Evidence) -> Measurement:
@@ -258,7 +278,9 @@ def k_dependence_measure(evidence: Evidence) -> Measurement:
     d = np.array([abs(c[i, 0] - c[i1, 0]) for i in range(len(ks)) if i != i1])
     s = np.array([math.hypot(u[i, 0], u[i1, 0]) for i in range(len(ks)) if i != i1])
     if not np.all(np.isfinite(d / s)):
-        return Measurement(math.nan, math.nan, "1", lower=0.0, note="a leading C0' or its uncertainty is undefined")
+        return Measurement(
+            math.nan, math.nan, "1", lower=0.0, note="a leading C0' or its uncertainty is undefined"
+        )
     j = int(np.argmin(d / s))
     return Measurement(
         float(d[j]),
@@ -313,8 +335,7 @@ CLAIMS = [
     Claim(
         "fig2-settled",
         "fig2",
-        "When we needed more spheres for the velocity to settle down, we increased the grain number to "
-        "200.",
+        "When we needed more spheres for the velocity to settle down, we increased the grain number to 200.",
         settled_measure,
         below_upper,
         "largest |C0'(late window) − C0'(adjacent earlier window)| / (C0' gap to the neighbouring level) "
@@ -350,15 +371,25 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
         ax.plot(ks[ok], y[ok], "-", color=col, lw=0.8, alpha=0.6)
         ax.errorbar(ks[ok], y[ok], yerr=e[ok], fmt="o", ms=4.5, color=col, capsize=3, label=f"q = {q}")
     ref = derived.attrs["c0_prime_travelling_wave"]
-    ax.axhline(ref, color="C3", ls="--", lw=1, label=f"one solitary wave with all\nof one ball's energy ({ref:.4f})")
+    ax.axhline(
+        ref, color="C3", ls="--", lw=1, label=f"one solitary wave with all\nof one ball's energy ({ref:.4f})"
+    )
     ax.set_xlim(0.5, ks.max() + 0.5)
     ax.set_xticks(ks)
     ax.set_xlabel("number of colliding spheres k")
     ax.set_ylabel(r"$C_0'(3/2) = c\,/\,[(P/m)^{2/5} v_0^{1/5}]$")
-    ax.legend(title="generation q (kq)", fontsize=7.5, title_fontsize=8, loc="center left",
-              bbox_to_anchor=(1.02, 0.5), frameon=False)
-    ax.set_title(f"speeds fitted over the last {derived.attrs['fit_window']} contacts of each soliton's track\n"
-                 f"error bars (fit error and window-to-window change) at most {np.nanmax(u.values):.0e}",
-                 fontsize=8)
+    ax.legend(
+        title="generation q (kq)",
+        fontsize=7.5,
+        title_fontsize=8,
+        loc="center left",
+        bbox_to_anchor=(1.02, 0.5),
+        frameon=False,
+    )
+    ax.set_title(
+        f"speeds fitted over the last {derived.attrs['fit_window']} contacts of each soliton's track\n"
+        f"error bars (fit error and window-to-window change) at most {np.nanmax(u.values):.0e}",
+        fontsize=8,
+    )
     fig.tight_layout()
     return save_figure(fig, stem_path)

@@ -87,12 +87,17 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
             speeds.add(tr, phys, so.FIT_WINDOW, 0, so.SETTLE_TOLERANCE)
     arrays = so.track_arrays(tracks, contacts)
     out = xr.Dataset(
-        {**{k: (("soliton", "contact"), v) for k, v in arrays.items()},
-         **{k: (("soliton",), v) for k, v in speeds.arrays().items()}},
-        coords={"soliton": ("soliton", labels),
-                "strikers": ("soliton", np.array(kk, dtype=np.int32)),
-                "generation": ("soliton", np.array(qq, dtype=np.int32)),
-                "contact": ("contact", contacts)})
+        {
+            **{k: (("soliton", "contact"), v) for k, v in arrays.items()},
+            **{k: (("soliton",), v) for k, v in speeds.arrays().items()},
+        },
+        coords={
+            "soliton": ("soliton", labels),
+            "strikers": ("soliton", np.array(kk, dtype=np.int32)),
+            "generation": ("soliton", np.array(qq, dtype=np.int32)),
+            "contact": ("contact", contacts),
+        },
+    )
     out.attrs.update({**so.common_attrs(so.FIT_WINDOW), **so.run_attrs(ds)})
     return out
 
@@ -105,7 +110,9 @@ def numbers(ds: xr.Dataset) -> list[str]:
     rows = []
     for s in ds["soliton"].values:
         jmax = value(ds, "speed_max_contact", soliton=s)
-        vmax = value(ds, "speed", soliton=s, contact=int(jmax)) if finite(jmax) and jmax >= 0 else float("nan")
+        vmax = (
+            value(ds, "speed", soliton=s, contact=int(jmax)) if finite(jmax) and jmax >= 0 else float("nan")
+        )
         rows.append(
             [
                 str(s),
@@ -116,8 +123,16 @@ def numbers(ds: xr.Dataset) -> list[str]:
             ]
         )
     return [
-        *table(["soliton kq", "asymptotic speed c", "C0'(3/2)", "transient ends at contact",
-                "speed maximum (overshoot)"], rows),
+        *table(
+            [
+                "soliton kq",
+                "asymptotic speed c",
+                "C0'(3/2)",
+                "transient ends at contact",
+                "speed maximum (overshoot)",
+            ],
+            rows,
+        ),
         "",
         "Transient: the first contact from which the speed stays within "
         f"{num(100 * attr(ds, 'settle_tolerance'), 2)} % of its asymptotic value (the paper: five or six "
@@ -263,7 +278,10 @@ def _step_error_at(evidence: Evidence, scene: dict, dt: float) -> tuple[float, s
     if "v0_paper" in ex.coords and "speed_paper" in ex and math.isclose(n, 1.5):
         vp = np.asarray(ex["v0_paper"].values, dtype=float)
         vv = np.asarray(ex["v0"].values, dtype=float)
-        hp, hv = np.flatnonzero(np.isclose(vp, v0, rtol=1e-12)), np.flatnonzero(np.isclose(vv, v0, rtol=1e-12))
+        hp, hv = (
+            np.flatnonzero(np.isclose(vp, v0, rtol=1e-12)),
+            np.flatnonzero(np.isclose(vv, v0, rtol=1e-12)),
+        )
         if hp.size and hv.size:
             c_ours = float(np.asarray(ex["speed_v0"].values)[i, hv[0]])
             c_paper = float(np.asarray(ex["speed_paper"].values)[hp[0]])
@@ -293,7 +311,9 @@ def travelling_wave_measure(evidence: Evidence) -> Measurement:
         raise NotEvaluated("soliton 11 has no late fit window")
     contacts = np.asarray(ds["contact"].values)
     win = (contacts >= j0) & (contacts <= j1)
-    amp = np.asarray(variable(ds, "peak_amplitude").values, dtype=float)[list(ds["soliton"].values).index("11")][win]
+    amp = np.asarray(variable(ds, "peak_amplitude").values, dtype=float)[
+        list(ds["soliton"].values).index("11")
+    ][win]
     amp = amp[np.isfinite(amp)]
     if amp.size < 3:
         raise NotEvaluated("soliton 11 has fewer than 3 amplitudes in its fit window")
@@ -375,8 +395,7 @@ CLAIMS = [
         "On the contrary, multisolitons have a much longer transient period.",
         multi_transient_measure,
         in_bounds,
-        "'much longer' read as at least twice as long: shorter settling contact of 21, 22 ≥ 2 × that "
-        "of 11",
+        "'much longer' read as at least twice as long: shorter settling contact of 21, 22 ≥ 2 × that of 11",
         "Sec. III A; Fig. 3",
         "≥ 2 × (11)",
     ),
@@ -451,8 +470,10 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
     ax_b.set_xlabel("contact j (0 = impact point)")
     ax_b.set_xlim(0, min(last, SHOWN) + 7)
     ax_b.legend(title="kq", ncol=5, fontsize=8, title_fontsize=8, loc="lower right")
-    ax_a.set_title("kq: q-th soliton of k colliding spheres.  Ticks in (b): end of the transient\n"
-                   f"(speed within {derived.attrs['settle_tolerance'] * 100:g} % of its final value from there on)",
-                   fontsize=9)
+    ax_a.set_title(
+        "kq: q-th soliton of k colliding spheres.  Ticks in (b): end of the transient\n"
+        f"(speed within {derived.attrs['settle_tolerance'] * 100:g} % of its final value from there on)",
+        fontsize=9,
+    )
     fig.tight_layout()
     return save_figure(fig, stem_path)

@@ -60,29 +60,47 @@ PRIMARIES = ("21", "22")
 
 VARIABLES = {
     "generation_contact": Variable(
-        ("gap",), "1", "contact where the line through the secondary's first peaks meets the 2nd primary's line"),
+        ("gap",),
+        "1",
+        "contact where the line through the secondary's first peaks meets the 2nd primary's line",
+    ),
     "first_resolved_contact": Variable(
-        ("gap",), "1", "first contact where the secondary soliton is a separate compression maximum"),
+        ("gap",), "1", "first contact where the secondary soliton is a separate compression maximum"
+    ),
     "detachment_contact": Variable(
-        ("gap",), "1", "contact where trough/secondary peak first falls below detach_fraction (log-interpolated)"),
+        ("gap",),
+        "1",
+        "contact where trough/secondary peak first falls below detach_fraction (log-interpolated)",
+    ),
     "detachment_first_contact": Variable(
-        ("gap",), "1", "first whole contact with trough/secondary peak below detach_fraction"),
+        ("gap",), "1", "first whole contact with trough/secondary peak below detach_fraction"
+    ),
     "secondary_max_amplitude": Variable(
-        ("gap",), "grain diameters", "largest peak compression of the secondary soliton in the recorded window"),
+        ("gap",),
+        "grain diameters",
+        "largest peak compression of the secondary soliton in the recorded window",
+    ),
     "secondary_amplitude_ratio": Variable(
-        ("gap",), "1", "secondary_max_amplitude / median peak compression of the 2nd primary"),
+        ("gap",), "1", "secondary_max_amplitude / median peak compression of the 2nd primary"
+    ),
     **so.track_variables(("gap", "soliton", "contact")),
     **so.speed_variables(("gap", "primary")),
     "detachment_contact_by_fraction": Variable(
-        ("gap", "trough_fraction"), "1", "detachment contact for other trough-to-peak fractions (sensitivity)"),
+        ("gap", "trough_fraction"), "1", "detachment contact for other trough-to-peak fractions (sensitivity)"
+    ),
     "trough_ratio": Variable(
-        ("gap", "contact"), "1", "smallest compression between 2nd primary and secondary / secondary peak"),
-    "compression": Variable(("gap", "compression_time", "contact"), "grain diameters",
-                            "compression (overlap) at contact"),
+        ("gap", "contact"), "1", "smallest compression between 2nd primary and secondary / secondary peak"
+    ),
+    "compression": Variable(
+        ("gap", "compression_time", "contact"), "grain diameters", "compression (overlap) at contact"
+    ),
     "gap": Variable(("gap",), "grain diameters", "initial gap Delta x12"),
-    "trough_fraction": Variable(("trough_fraction",), "1", "trough-to-peak fraction of the detachment criterion"),
-    "contact": Variable(("contact",), "1",
-                        "contact index (contact j between grain j-1 and grain j; 0 = impact point)"),
+    "trough_fraction": Variable(
+        ("trough_fraction",), "1", "trough-to-peak fraction of the detachment criterion"
+    ),
+    "contact": Variable(
+        ("contact",), "1", "contact index (contact j between grain j-1 and grain j; 0 = impact point)"
+    ),
     "compression_time": Variable(("compression_time",), "time units", "time of the compression samples"),
 }
 """The label coordinates ``soliton`` and ``primary`` carry a long name only (set in :func:`analyse`)."""
@@ -104,11 +122,16 @@ def _secondary_case(ds: xr.Dataset, member: int | None, contacts: np.ndarray) ->
     speeds = so.SpeedTable()
     for tr in prim:
         speeds.add(so.truncated(tr, last), phys, so.FIT_WINDOW // 2, 0, so.SETTLE_TOLERANCE)
-    res: dict[str, object] = {"tracks": so.track_arrays(prim + ([sec] if sec else []), contacts), "table": speeds,
-                              "by_fraction": [math.nan] * len(DETACH_FRACTIONS)}
+    res: dict[str, object] = {
+        "tracks": so.track_arrays(prim + ([sec] if sec else []), contacts),
+        "table": speeds,
+        "by_fraction": [math.nan] * len(DETACH_FRACTIONS),
+    }
     ratio = np.full(contacts.size, np.nan)
     if sec is None:
-        res.update(generation=math.nan, first=-1, detach=math.nan, detach_first=-1, amp=math.nan, amp_ratio=math.nan)
+        res.update(
+            generation=math.nan, first=-1, detach=math.nan, detach_first=-1, amp=math.nan, amp_ratio=math.nan
+        )
     else:
         js, r = so.trough_ratio(field_, prim[-1], sec)
         pos = {int(j): i for i, j in enumerate(contacts)}
@@ -119,9 +142,14 @@ def _secondary_case(ds: xr.Dataset, member: int | None, contacts: np.ndarray) ->
         below = js[r < so.DETACH_FRACTION]
         a2 = np.nanmedian(prim[-1].amplitude)
         res["by_fraction"] = [so.detachment_contact(js, r, f) for f in DETACH_FRACTIONS]
-        res.update(generation=so.generation_contact(sec, prim[-1], so.GENERATION_FIT), first=sec.first, detach=d,
-                   detach_first=int(below[0]) if below.size else -1, amp=float(np.max(sec.amplitude)),
-                   amp_ratio=float(np.max(sec.amplitude) / a2))
+        res.update(
+            generation=so.generation_contact(sec, prim[-1], so.GENERATION_FIT),
+            first=sec.first,
+            detach=d,
+            detach_first=int(below[0]) if below.size else -1,
+            amp=float(np.max(sec.amplitude)),
+            amp_ratio=float(np.max(sec.amplitude) / a2),
+        )
     if len(prim) < 3:
         arr = res["tracks"]
         for k in arr:
@@ -149,39 +177,54 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     contacts = ds["contact"].values
     cases = [_secondary_case(ds, m, contacts) for m in members]
     data: dict[str, tuple] = {
-        name: (("gap",), np.array([c[key] for c in cases], dtype=dt)) for name, (key, dt) in _PER_GAP.items()}
+        name: (("gap",), np.array([c[key] for c in cases], dtype=dt)) for name, (key, dt) in _PER_GAP.items()
+    }
     for k in so.TRACK_ATTRS:
         data[k] = (("gap", "soliton", "contact"), np.stack([c["tracks"][k] for c in cases]))
     tables = [c["table"].arrays() for c in cases]
     for k in so.SPEED_ATTRS:
         data[k] = (("gap", "primary"), np.stack([t[k] for t in tables]))
     data["detachment_contact_by_fraction"] = (
-        ("gap", "trough_fraction"), np.array([c["by_fraction"] for c in cases], dtype=float))
+        ("gap", "trough_fraction"),
+        np.array([c["by_fraction"] for c in cases], dtype=float),
+    )
     data["trough_ratio"] = (("gap", "contact"), np.stack([c["ratio"] for c in cases]))
     comp = ds["compression"]
     data["compression"] = (tuple("gap" if d == "member" else d for d in comp.dims), comp.values)
-    out = xr.Dataset(data, coords={
-        "gap": ("gap", np.array(gaps)),
-        "soliton": ("soliton", list(LABELS), {"long_name": "soliton label"}),
-        "primary": ("primary", list(PRIMARIES), {"long_name": "primary soliton label"}),
-        "trough_fraction": ("trough_fraction", np.array(DETACH_FRACTIONS)),
-        "contact": ("contact", contacts),
-        "compression_time": ("compression_time", ds["compression_time"].values)})
-    out.attrs.update({
-        **so.common_attrs(so.FIT_WINDOW // 2), **so.run_attrs(ds),
-        "secondary_definition": (
-            "strongest non-primary track whose first peak lies 0 < lag <= max_lag behind the 2nd primary and "
-            "whose generation contact is >= 0"),
-        "generation_definition": (
-            f"intersection of straight lines t = a + b j fitted to the first {so.GENERATION_FIT} peaks of the "
-            "secondary and to the 2nd primary on the same contacts"),
-        "detachment_definition": (
-            "first contact where min(compression between the 2nd primary's and the secondary's arrival) / "
-            f"secondary peak < {so.DETACH_FRACTION}, log-linearly interpolated"),
-        "detach_fraction": so.DETACH_FRACTION, "generation_fit": so.GENERATION_FIT, "max_lag": so.MAX_LAG,
-        "end_margin": so.END_MARGIN,
-        "grains": so.physics_of(ds, members[0]).grains,
-    })
+    out = xr.Dataset(
+        data,
+        coords={
+            "gap": ("gap", np.array(gaps)),
+            "soliton": ("soliton", list(LABELS), {"long_name": "soliton label"}),
+            "primary": ("primary", list(PRIMARIES), {"long_name": "primary soliton label"}),
+            "trough_fraction": ("trough_fraction", np.array(DETACH_FRACTIONS)),
+            "contact": ("contact", contacts),
+            "compression_time": ("compression_time", ds["compression_time"].values),
+        },
+    )
+    out.attrs.update(
+        {
+            **so.common_attrs(so.FIT_WINDOW // 2),
+            **so.run_attrs(ds),
+            "secondary_definition": (
+                "strongest non-primary track whose first peak lies 0 < lag <= max_lag behind the 2nd primary and "
+                "whose generation contact is >= 0"
+            ),
+            "generation_definition": (
+                f"intersection of straight lines t = a + b j fitted to the first {so.GENERATION_FIT} peaks of the "
+                "secondary and to the 2nd primary on the same contacts"
+            ),
+            "detachment_definition": (
+                "first contact where min(compression between the 2nd primary's and the secondary's arrival) / "
+                f"secondary peak < {so.DETACH_FRACTION}, log-linearly interpolated"
+            ),
+            "detach_fraction": so.DETACH_FRACTION,
+            "generation_fit": so.GENERATION_FIT,
+            "max_lag": so.MAX_LAG,
+            "end_margin": so.END_MARGIN,
+            "grains": so.physics_of(ds, members[0]).grains,
+        }
+    )
     return out
 
 
@@ -322,9 +365,11 @@ def _gapped_note(evidence: Evidence) -> str:
         gen = float(variable(g, "generation_contact"))
     except KeyError:
         return ""
-    return (f"; at Δx12 = 0.3 soliton 22 is fastest at contact {jm} while the secondary branches off at "
-            f"{gen:.2f}: there the speed maximum does not follow the generation point, so we assert the "
-            "link for the touching case only")
+    return (
+        f"; at Δx12 = 0.3 soliton 22 is fastest at contact {jm} while the secondary branches off at "
+        f"{gen:.2f}: there the speed maximum does not follow the generation point, so we assert the "
+        "link for the touching case only"
+    )
 
 
 def _second_slows_note(n: dict[str, float]) -> str:
@@ -346,8 +391,14 @@ def second_slows_measure(evidence: Evidence) -> Measurement:
     reported trough fractions (0.5 .. 0.05) -- read as generously to the paper as the data allows."""
     n = _second_slows_numbers(evidence)
     spread = max(abs(n["det_lo"] - n["det"]), abs(n["det_hi"] - n["det"]))
-    return Measurement(n["jmax"], SPEED_MAX_RESOLUTION, "contacts", expected=n["det"],
-                       tolerance=SPEED_MAX_RESOLUTION + spread, note=_second_slows_note(n))
+    return Measurement(
+        n["jmax"],
+        SPEED_MAX_RESOLUTION,
+        "contacts",
+        expected=n["det"],
+        tolerance=SPEED_MAX_RESOLUTION + spread,
+        note=_second_slows_note(n),
+    )
 
 
 def second_slows_finding_measure(evidence: Evidence) -> Measurement:
@@ -411,8 +462,7 @@ CLAIMS = [
         "about the eighth contact from the impact point",
         secondary_generation_measure,
         within_tolerance,
-        f"8 ± 1.5 contacts: {_ABOUT}; here the branch point of the secondary's track off the 2nd "
-        "primary's",
+        f"8 ± 1.5 contacts: {_ABOUT}; here the branch point of the secondary's track off the 2nd primary's",
         "Sec. III B; Fig. 4(b)",
         "contact 8",
     ),
@@ -490,8 +540,16 @@ def _panel(ax: plt.Axes, derived: xr.Dataset, g: int, vmax: float, zoom: bool) -
     j = derived["contact"].values
     dt_s = float(t[1] - t[0])
     extent = (t[0] - dt_s / 2, t[-1] + dt_s / 2, j[0] - 0.5, j[-1] + 0.5)
-    mesh = ax.imshow(np.clip(comp.values.T, 0.0, None), origin="lower", extent=extent, aspect="auto",
-                     interpolation="nearest", cmap=CMAP, vmin=0.0, vmax=vmax)
+    mesh = ax.imshow(
+        np.clip(comp.values.T, 0.0, None),
+        origin="lower",
+        extent=extent,
+        aspect="auto",
+        interpolation="nearest",
+        cmap=CMAP,
+        vmin=0.0,
+        vmax=vmax,
+    )
     ax.set_xlabel("time t (units: m = 1, P = 10, 2R = 1)")
     ax.set_ylabel("contact j (0 = impact point)")
     gap = float(derived["gap"].values[g])
@@ -501,14 +559,23 @@ def _panel(ax: plt.Axes, derived: xr.Dataset, g: int, vmax: float, zoom: bool) -
         at = derived["arrival_time"].isel(gap=g).sel(soliton="secondary").values
         ok = np.isfinite(at)
         ax.plot(at[ok], j[ok], ":", color="c", lw=1.4, label="secondary soliton (its peaks)")
-        for name, style, what in (("generation_contact", "--", "generation"),
-                                  ("detachment_contact", "-.", "detachment")):
+        for name, style, what in (
+            ("generation_contact", "--", "generation"),
+            ("detachment_contact", "-.", "detachment"),
+        ):
             v = float(derived[name].values[g])
             if np.isfinite(v):
                 ax.axhline(v, color="C2" if what == "generation" else "C0", ls=style, lw=1.0)
-                ax.text(ZOOM_TIME * 0.98, v + 0.6, f"{what}: j = {v:.1f}", ha="right", va="bottom",
-                        fontsize=8, color="C2" if what == "generation" else "C0",
-                        bbox={"fc": "white", "ec": "none", "alpha": 0.7, "pad": 1})
+                ax.text(
+                    ZOOM_TIME * 0.98,
+                    v + 0.6,
+                    f"{what}: j = {v:.1f}",
+                    ha="right",
+                    va="bottom",
+                    fontsize=8,
+                    color="C2" if what == "generation" else "C0",
+                    bbox={"fc": "white", "ec": "none", "alpha": 0.7, "pad": 1},
+                )
         ax.set_title(f"magnified, $\\Delta x_{{12}} = {gap:g}$", fontsize=9)
     else:
         ax.set_xlim(t[0], t[-1])
@@ -527,15 +594,34 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
         m_full = _panel(axes[g, 0], derived, g, full, zoom=False)
         m_zoom = _panel(axes[g, 1], derived, g, zoom, zoom=True)
     for ax, letter in zip(axes.ravel(), "abcd"):
-        ax.text(0.02, 0.97, f"({letter})", transform=ax.transAxes, va="top", fontsize=11, fontweight="bold",
-                bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1})
-    for col, mesh, label, ext in ((0, m_full, "compression (grain diameters)", "neither"),
-                                  (1, m_zoom, "compression (grain diameters), saturated", "max")):
+        ax.text(
+            0.02,
+            0.97,
+            f"({letter})",
+            transform=ax.transAxes,
+            va="top",
+            fontsize=11,
+            fontweight="bold",
+            bbox={"fc": "white", "ec": "none", "alpha": 0.8, "pad": 1},
+        )
+    for col, mesh, label, ext in (
+        (0, m_full, "compression (grain diameters)", "neither"),
+        (1, m_zoom, "compression (grain diameters), saturated", "max"),
+    ):
         box = axes[1, col].get_position()
-        cax = fig.add_axes((box.x1 + 0.012, box.y0 + 0.2 * box.height, 0.012,
-                            axes[0, col].get_position().y1 - box.y0 - 0.4 * box.height))
+        cax = fig.add_axes(
+            (
+                box.x1 + 0.012,
+                box.y0 + 0.2 * box.height,
+                0.012,
+                axes[0, col].get_position().y1 - box.y0 - 0.4 * box.height,
+            )
+        )
         fig.colorbar(mesh, cax=cax, label=label, extend=ext)
     axes[0, 1].legend(loc="lower right", fontsize=8)
-    fig.suptitle(f"Two strikers, $v_0 = 1$, {derived.attrs.get('grains', '')} grains.  Detachment: trough "
-                 f"between 22 and the secondary < {derived.attrs['detach_fraction']:g} of its peak", fontsize=10)
+    fig.suptitle(
+        f"Two strikers, $v_0 = 1$, {derived.attrs.get('grains', '')} grains.  Detachment: trough "
+        f"between 22 and the secondary < {derived.attrs['detach_fraction']:g} of its peak",
+        fontsize=10,
+    )
     return save_figure(fig, stem_path)

@@ -39,8 +39,11 @@ VARIABLES = {
     "deviation": Variable(("gap",), "1", "max over both solitons of |C0'/C0'_11 - 1|"),
     "c0_prime_single": Variable((), "1", "C0' of the one-ball (single striker) soliton"),
     "c0_prime_single_uncertainty": Variable((), "1", "uncertainty of c0_prime_single"),
-    "reach_gap": Variable((), "grain diameters",
-                          "smallest Delta x12 from which on both solitons are within reach_tolerance of C0'_11"),
+    "reach_gap": Variable(
+        (),
+        "grain diameters",
+        "smallest Delta x12 from which on both solitons are within reach_tolerance of C0'_11",
+    ),
     "gap": Variable(("gap",), "grain diameters", "initial gap Delta x12"),
     "generation": Variable(("generation",), None, "order of generation (1 = first)"),
 }
@@ -85,16 +88,25 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     dev = np.max(np.abs(arr["c0_prime"] / c11 - 1.0), axis=1)
     dims = ("gap", "generation")
     out = xr.Dataset(
-        {**{k: (dims, v) for k, v in arr.items()},
-         "deviation": (("gap",), dev),
-         "c0_prime_single": ((), c11),
-         "c0_prime_single_uncertainty": ((), u11),
-         "reach_gap": ((), reach_gap(gaps[order], dev, REACH_TOLERANCE))},
-        coords={"gap": ("gap", gaps[order]), "generation": ("generation", np.array([1, 2], dtype=np.int32))})
-    out.attrs.update({**so.common_attrs(so.FIT_WINDOW), **so.run_attrs(sweep), "reach_tolerance": REACH_TOLERANCE,
-                      "c0_prime_travelling_wave": C0_prime_if_all_energy(phys1.law.n),
-                      "grains": so.physics_of(sweep, members[0]).grains,
-                      "max_abs_settle": float(np.nanmax(np.abs(arr["c0_prime_settle"])))})
+        {
+            **{k: (dims, v) for k, v in arr.items()},
+            "deviation": (("gap",), dev),
+            "c0_prime_single": ((), c11),
+            "c0_prime_single_uncertainty": ((), u11),
+            "reach_gap": ((), reach_gap(gaps[order], dev, REACH_TOLERANCE)),
+        },
+        coords={"gap": ("gap", gaps[order]), "generation": ("generation", np.array([1, 2], dtype=np.int32))},
+    )
+    out.attrs.update(
+        {
+            **so.common_attrs(so.FIT_WINDOW),
+            **so.run_attrs(sweep),
+            "reach_tolerance": REACH_TOLERANCE,
+            "c0_prime_travelling_wave": C0_prime_if_all_energy(phys1.law.n),
+            "grains": so.physics_of(sweep, members[0]).grains,
+            "max_abs_settle": float(np.nanmax(np.abs(arr["c0_prime_settle"]))),
+        }
+    )
     return out
 
 
@@ -106,22 +118,35 @@ def numbers(ds: xr.Dataset) -> list[str]:
     rows = [
         [
             f"{float(g):.1f}",
-            paren(value(ds, "c0_prime", gap=g, generation=1), value(ds, "c0_prime_uncertainty", gap=g, generation=1)),
-            paren(value(ds, "c0_prime", gap=g, generation=2), value(ds, "c0_prime_uncertainty", gap=g, generation=2)),
+            paren(
+                value(ds, "c0_prime", gap=g, generation=1),
+                value(ds, "c0_prime_uncertainty", gap=g, generation=1),
+            ),
+            paren(
+                value(ds, "c0_prime", gap=g, generation=2),
+                value(ds, "c0_prime_uncertainty", gap=g, generation=2),
+            ),
             num(value(ds, "deviation", gap=g), 3),
         ]
         for g in ds["gap"].values
     ]
     summary = [
-        ["C0' of one striker (one-ball value)", pm(value(ds, "c0_prime_single"), value(ds, "c0_prime_single_uncertainty"))],
-        [f"reach gap: both within {num(100 * attr(ds, 'reach_tolerance'), 2)} % of it from Δx12 =",
-         f"{fixed(value(ds, 'reach_gap'), 3)} diameters"],
+        [
+            "C0' of one striker (one-ball value)",
+            pm(value(ds, "c0_prime_single"), value(ds, "c0_prime_single_uncertainty")),
+        ],
+        [
+            f"reach gap: both within {num(100 * attr(ds, 'reach_tolerance'), 2)} % of it from Δx12 =",
+            f"{fixed(value(ds, 'reach_gap'), 3)} diameters",
+        ],
         ["C0' of one wave with all of one striker's energy", num(attr(ds, "c0_prime_travelling_wave"), 6)],
     ]
     return [
         *table(["check", "value"], summary, align="lr"),
         "",
-        *table(["Δx12", "C0' first generated (21)", "C0' second generated (22)", "max |C0'/C0'_11 − 1|"], rows),
+        *table(
+            ["Δx12", "C0' first generated (21)", "C0' second generated (22)", "max |C0'/C0'_11 − 1|"], rows
+        ),
         "",
         PAREN_NOTE,
     ]
@@ -166,8 +191,9 @@ def gap_monotone_measure(evidence: Evidence) -> Measurement:
     )
 
 
-_WORDS = ("In Fig. 5, the velocities of the two solitons approach that of a single soliton as Δx12(t=0) "
-          "increases.")
+_WORDS = (
+    "In Fig. 5, the velocities of the two solitons approach that of a single soliton as Δx12(t=0) increases."
+)
 
 CLAIMS = [
     Claim(
@@ -208,20 +234,34 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
     c11 = float(derived["c0_prime_single"])
     tol = derived.attrs["reach_tolerance"]
     ax.axhline(c11, color="k", lw=1, label=f"one-ball collision (11): {c11:.4f}")
-    ax.axhspan(c11 * (1 - tol), c11 * (1 + tol), color="k", alpha=0.12, lw=0,
-               label=f"within {tol * 100:g} % of the one-ball value")
+    ax.axhspan(
+        c11 * (1 - tol),
+        c11 * (1 + tol),
+        color="k",
+        alpha=0.12,
+        lw=0,
+        label=f"within {tol * 100:g} % of the one-ball value",
+    )
     tw = derived.attrs["c0_prime_travelling_wave"]
     ax.axhline(tw, color="C3", ls=":", lw=1, label=f"solitary wave with all the energy: {tw:.4f}")
     reach = float(derived["reach_gap"])
     if np.isfinite(reach):
         ax.axvline(reach, color="0.4", ls="--", lw=0.8)
-        ax.text(reach + 0.02, ax.get_ylim()[0] + 0.1 * np.ptp(ax.get_ylim()),
-                f"both within {tol * 100:g} %\nfrom $\\Delta x_{{12}}$ = {reach:.2f}", fontsize=8, color="0.3")
+        ax.text(
+            reach + 0.02,
+            ax.get_ylim()[0] + 0.1 * np.ptp(ax.get_ylim()),
+            f"both within {tol * 100:g} %\nfrom $\\Delta x_{{12}}$ = {reach:.2f}",
+            fontsize=8,
+            color="0.3",
+        )
     ax.set_xlabel(r"initial gap $\Delta x_{12}(t=0)$ (grain diameters)")
     ax.set_ylabel(r"$C_0'(3/2) = c\,/\,[(P/m)^{2/5} v_0^{1/5}]$")
     ax.set_xlim(g.min() - 0.03, g.max() + 0.03)
     ax.legend(fontsize=7.5, loc="upper right")
-    ax.set_title(f"two strikers, $v_{{01}} = v_{{02}} = 1$, {derived.attrs.get('grains', '')} grains; "
-                 f"error bars < {np.nanmax(derived['c0_prime_uncertainty'].values):.0e}", fontsize=9)
+    ax.set_title(
+        f"two strikers, $v_{{01}} = v_{{02}} = 1$, {derived.attrs.get('grains', '')} grains; "
+        f"error bars < {np.nanmax(derived['c0_prime_uncertainty'].values):.0e}",
+        fontsize=9,
+    )
     fig.tight_layout()
     return save_figure(fig, stem_path)

@@ -52,8 +52,9 @@ _E = sp.ENERGY_UNITS
 
 VARIABLES = {
     "kinetic_energy": Variable(("time",), _E, "kinetic energy (chain and striker)"),
-    "ke_spectrum": Variable(("frequency",), _E,
-                            "amplitude spectrum of the detrended KE in the steady window (Hann)"),
+    "ke_spectrum": Variable(
+        ("frequency",), _E, "amplitude spectrum of the detrended KE in the steady window (Hann)"
+    ),
     "ke_frequency": Variable((), _F, "KE oscillation frequency f (least-squares line)"),
     "ke_frequency_uncertainty": Variable((), _F, "uncertainty of f: sqrt(fit se^2 + half-window split^2)"),
     "ke_frequency_se": Variable((), _F, "formal least-squares standard error of f"),
@@ -75,14 +76,19 @@ VARIABLES = {
     "cycle_kinetic_energy": Variable(("cycle",), _E, "KE at a, b, c (refined extrema)"),
     "velocity_profile": Variable(("cycle", "grain"), _C, "grain velocity at a, b, c"),
     "profile_kinetic_energy": Variable(("cycle",), _E, "KE of the recorded grains at a, b, c"),
-    "profile_top2_fraction": Variable(("cycle",), "1",
-                                      "share of the positive velocity carried by the two fastest grains"),
+    "profile_top2_fraction": Variable(
+        ("cycle",), "1", "share of the positive velocity carried by the two fastest grains"
+    ),
     "ke_peak_to_peak": Variable((), _E, "KE oscillation peak to peak: max(KE(a), KE(c)) - KE(b)"),
     "travelling_wave_ke_peak_to_peak": Variable(
-        (), _E, "the same for the exact solitary wave of the measured amplitude "
-        "(pipeline.analysis.travelling_wave, lattice sums)"),
-    "profile_top2_grains": Variable(("cycle", "pair"), "1",
-                                    "the two fastest grains at a, b, c (0 = struck end)"),
+        (),
+        _E,
+        "the same for the exact solitary wave of the measured amplitude "
+        "(pipeline.analysis.travelling_wave, lattice sums)",
+    ),
+    "profile_top2_grains": Variable(
+        ("cycle", "pair"), "1", "the two fastest grains at a, b, c (0 = struck end)"
+    ),
     "time": Variable(("time",), "time units", "time"),
     "frequency": Variable(("frequency",), _F, "frequency"),
     "grain": Variable(("grain",), "1", "grain index (0 = struck end)"),
@@ -116,9 +122,9 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     t, ke = sp.energy_series(raw)
     tracks = so.primary_tracks(*so.member_peaks(raw), 1)
     w = sp.steady_window(tracks, sp.chain_grains(raw))
-    (c, c_se), = sp.speeds_in_window(tracks, w)
+    ((c, c_se),) = sp.speeds_in_window(tracks, w)
     m = sp.in_window(t, w)
-    line, = sp.measure_lines(t[m], ke[m], 1, (0.2 * c, 2.0 * c), harmonics=sp.HARMONICS)
+    (line,) = sp.measure_lines(t[m], ke[m], 1, (0.2 * c, 2.0 * c), harmonics=sp.HARMONICS)
     f, df = line.frequency, line.uncertainty
     lam = c / f
     dlam = lam * float(np.hypot(df / f, c_se / c))
@@ -129,8 +135,10 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     grain = raw["grain"].values
     tc, kc = sp.cycle_extrema(t, ke, float(vt[0]), float(vt[-1]), 1.0 / f)
     if tc[0] < w.start or tc[-1] > w.end:
-        raise ValueError(f"the cycle a-c ({tc[0]:.4g}..{tc[-1]:.4g}) is not in the steady window "
-                         f"[{w.start:.4g}, {w.end:.4g}]; move the velocity field window")
+        raise ValueError(
+            f"the cycle a-c ({tc[0]:.4g}..{tc[-1]:.4g}) is not in the steady window "
+            f"[{w.start:.4g}, {w.end:.4g}]; move the velocity field window"
+        )
     prof = sp.profiles_at(vt, raw["velocity"].values, tc)
     pos = np.maximum(prof, 0.0)
     top2 = np.sort(pos, axis=1)[:, -2:].sum(axis=1) / pos.sum(axis=1)
@@ -175,8 +183,13 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
             "grain": ("grain", grain.astype(np.int32)),
         },
     )
-    ds.attrs.update({"analysis": "figures/fig6.py: analyse",
-                     "integrator": raw.attrs.get("integrator", ""), "dt": raw.attrs.get("dt", np.nan)})
+    ds.attrs.update(
+        {
+            "analysis": "figures/fig6.py: analyse",
+            "integrator": raw.attrs.get("integrator", ""),
+            "dt": raw.attrs.get("dt", np.nan),
+        }
+    )
     return ds
 
 
@@ -190,32 +203,52 @@ def numbers(ds: xr.Dataset) -> list[str]:
     cycles = []
     for c in ds["cycle"].values:
         pair = [int(x) for x in top.sel(cycle=c).values] if top is not None else []
-        cycles.append([
-            str(c),
-            fixed(value(ds, "cycle_time", cycle=c), 4),
-            fixed(value(ds, "cycle_kinetic_energy", cycle=c), 6),
-            f"{pair[0]}, {pair[1]} (paper: {pair[0] + 1}, {pair[1] + 1})" if len(pair) == 2 else MISSING,
-            num(value(ds, "profile_top2_fraction", cycle=c), 3),
-        ])
+        cycles.append(
+            [
+                str(c),
+                fixed(value(ds, "cycle_time", cycle=c), 4),
+                fixed(value(ds, "cycle_kinetic_energy", cycle=c), 6),
+                f"{pair[0]}, {pair[1]} (paper: {pair[0] + 1}, {pair[1] + 1})" if len(pair) == 2 else MISSING,
+                num(value(ds, "profile_top2_fraction", cycle=c), 3),
+            ]
+        )
     summary = [
-        ["KE oscillation frequency f (cycles/time)",
-         pm(value(ds, "ke_frequency"), value(ds, "ke_frequency_uncertainty"))],
-        ["soliton speed c (diam./time)",
-         pm(value(ds, "soliton_speed"), value(ds, "soliton_speed_uncertainty"))],
-        ["wavelength λ = c / f (diameters; paper: 1)",
-         pm(value(ds, "wavelength"), value(ds, "wavelength_uncertainty"))],
-        ["steady window",
-         f"t = {fixed(value(ds, 'window_start'), 2)} – {fixed(value(ds, 'window_end'), 2)} "
-         f"(contacts {index(value(ds, 'window_start_contact'))} – "
-         f"{index(value(ds, 'window_end_contact'))})"],
-        ["KE peak to peak (exact solitary wave)",
-         f"{num(value(ds, 'ke_peak_to_peak'), 4)} ({num(value(ds, 'travelling_wave_ke_peak_to_peak'), 4)})"],
+        [
+            "KE oscillation frequency f (cycles/time)",
+            pm(value(ds, "ke_frequency"), value(ds, "ke_frequency_uncertainty")),
+        ],
+        [
+            "soliton speed c (diam./time)",
+            pm(value(ds, "soliton_speed"), value(ds, "soliton_speed_uncertainty")),
+        ],
+        [
+            "wavelength λ = c / f (diameters; paper: 1)",
+            pm(value(ds, "wavelength"), value(ds, "wavelength_uncertainty")),
+        ],
+        [
+            "steady window",
+            f"t = {fixed(value(ds, 'window_start'), 2)} – {fixed(value(ds, 'window_end'), 2)} "
+            f"(contacts {index(value(ds, 'window_start_contact'))} – "
+            f"{index(value(ds, 'window_end_contact'))})",
+        ],
+        [
+            "KE peak to peak (exact solitary wave)",
+            f"{num(value(ds, 'ke_peak_to_peak'), 4)} ({num(value(ds, 'travelling_wave_ke_peak_to_peak'), 4)})",
+        ],
     ]
     return [
         *table(["quantity", "measured"], summary, align="lr"),
         "",
-        *table(["point", "time", "kinetic energy", "two fastest grains (ours, from 0)",
-                "their share of the positive velocity"], cycles),
+        *table(
+            [
+                "point",
+                "time",
+                "kinetic energy",
+                "two fastest grains (ours, from 0)",
+                "their share of the positive velocity",
+            ],
+            cycles,
+        ),
         "",
         'a and c: KE maxima, b: the minimum between them, of one steady cycle. The paper: "two consecutive '
         'spheres indexed as 21 and 22 have most of the positive velocity"; we count grains from 0.',
@@ -300,18 +333,35 @@ NAMES = {"a": "KE max", "b": "KE min", "c": "KE max"}
 def _panel_a(ax: plt.Axes, d: xr.Dataset) -> None:
     t, ke = d["time"].values, d["kinetic_energy"].values
     ax.plot(t, ke, color="k", lw=0.5)
-    ax.axvspan(float(d["window_start"]), float(d["window_end"]), color="0.9", zorder=0,
-               label="steady window (spectrum)")
+    ax.axvspan(
+        float(d["window_start"]),
+        float(d["window_end"]),
+        color="0.9",
+        zorder=0,
+        label="steady window (spectrum)",
+    )
     f, df = float(d["ke_frequency"]), float(d["ke_frequency_uncertainty"])
     c, dc = float(d["soliton_speed"]), float(d["soliton_speed_uncertainty"])
     lam, dlam = float(d["wavelength"]), float(d["wavelength_uncertainty"])
-    ax.text(0.97, 0.42, f"f = {f:.6f} ± {df:.1g}\nc = {c:.6f} ± {dc:.1g}\n"
-            f"λ = c / f = {lam:.6f} ± {dlam:.1g} diameters",
-            transform=ax.transAxes, ha="right", va="top", fontsize=8,
-            bbox={"fc": "white", "ec": "0.7"})
+    ax.text(
+        0.97,
+        0.42,
+        f"f = {f:.6f} ± {df:.1g}\nc = {c:.6f} ± {dc:.1g}\nλ = c / f = {lam:.6f} ± {dlam:.1g} diameters",
+        transform=ax.transAxes,
+        ha="right",
+        va="top",
+        fontsize=8,
+        bbox={"fc": "white", "ec": "0.7"},
+    )
     tb, kmax = float(d["cycle_time"][1]), float(d["cycle_kinetic_energy"].max())
-    ax.annotate("inset", (tb, kmax), xytext=(tb, kmax + 0.04), ha="center", fontsize=8,
-                arrowprops={"arrowstyle": "->", "lw": 0.8})
+    ax.annotate(
+        "inset",
+        (tb, kmax),
+        xytext=(tb, kmax + 0.04),
+        ha="center",
+        fontsize=8,
+        arrowprops={"arrowstyle": "->", "lw": 0.8},
+    )
     ax.set_xlabel(TIME_LABEL)
     ax.set_ylabel(ENERGY)
     ax.set_xlim(0, t[-1])
@@ -328,8 +378,16 @@ def _inset(ax: plt.Axes, d: xr.Dataset) -> None:
     ins.plot(t[m], ke[m], color="k", lw=1)
     for lab, tt, kk in zip(d["cycle"].values, tc, kc):
         ins.plot(tt, kk, MARKERS[lab], color=COLORS[lab], ms=6)
-        ins.annotate(lab, (tt, kk), xytext=(0, 6 if lab != "b" else -12), textcoords="offset points",
-                     ha="center", fontsize=9, color=COLORS[lab], fontweight="bold")
+        ins.annotate(
+            lab,
+            (tt, kk),
+            xytext=(0, 6 if lab != "b" else -12),
+            textcoords="offset points",
+            ha="center",
+            fontsize=9,
+            color=COLORS[lab],
+            fontweight="bold",
+        )
     ins.set_title("one steady cycle", fontsize=8)
     ins.tick_params(labelsize=7)
     ins.set_xlabel("t", fontsize=7, labelpad=1)
@@ -344,8 +402,15 @@ def _panel_b(ax: plt.Axes, d: xr.Dataset) -> None:
     share = d["profile_top2_fraction"].values
     for i, lab in enumerate(d["cycle"].values):
         t = float(d["cycle_time"][i])
-        ax.plot(g, prof[i], marker=MARKERS[lab], color=COLORS[lab], lw=1, ms=5,
-                label=f"{lab}: t = {t:.3f} ({NAMES[lab]}); two fastest grains carry {100 * share[i]:.0f}%")
+        ax.plot(
+            g,
+            prof[i],
+            marker=MARKERS[lab],
+            color=COLORS[lab],
+            lw=1,
+            ms=5,
+            label=f"{lab}: t = {t:.3f} ({NAMES[lab]}); two fastest grains carry {100 * share[i]:.0f}%",
+        )
     peak = int(np.argmax(prof.max(axis=0)))
     ax.set_xlim(g[peak] - 7.5, g[peak] + 7.5)
     ax.axhline(0, color="0.6", lw=0.5)

@@ -49,19 +49,23 @@ _M = ("member",)
 
 VARIABLES = {
     "kinetic_energy": Variable((*_M, "time"), _E, "kinetic energy (chain and strikers)"),
-    "ke_envelope_upper": Variable((*_M, "time"), _E,
-                                  "KE trend + Hilbert envelope of its band-passed oscillation"),
-    "ke_envelope_lower": Variable((*_M, "time"), _E,
-                                  "KE trend - Hilbert envelope of its band-passed oscillation"),
+    "ke_envelope_upper": Variable(
+        (*_M, "time"), _E, "KE trend + Hilbert envelope of its band-passed oscillation"
+    ),
+    "ke_envelope_lower": Variable(
+        (*_M, "time"), _E, "KE trend - Hilbert envelope of its band-passed oscillation"
+    ),
     "line_frequency": Variable((*_M, "line"), _F, "the two KE lines (least squares), line 1 the higher"),
-    "line_frequency_uncertainty": Variable((*_M, "line"), _F,
-                                           "uncertainty of the lines: sqrt(fit se^2 + split^2)"),
+    "line_frequency_uncertainty": Variable(
+        (*_M, "line"), _F, "uncertainty of the lines: sqrt(fit se^2 + split^2)"
+    ),
     "line_amplitude": Variable((*_M, "line"), _E, "amplitude of each KE line"),
     "line_frequency_resolution": Variable(_M, _F, "Rayleigh resolution 1/T of the window"),
     "soliton_speed": Variable((*_M, "soliton"), _C, "speed of soliton 1 (leading) and 2 in the window"),
     "soliton_speed_uncertainty": Variable((*_M, "soliton"), _C, "standard error of the speeds (line fit)"),
-    "soliton_amplitude": Variable((*_M, "soliton"), "grain diameters",
-                                  "peak compression of each soliton in the window"),
+    "soliton_amplitude": Variable(
+        (*_M, "soliton"), "grain diameters", "peak compression of each soliton in the window"
+    ),
     "predicted_line_frequency": Variable((*_M, "soliton"), _F, "c_i / lambda with lambda = 1 grain diameter"),
     "line_wavelength": Variable((*_M, "line"), "grain diameters", "c_i / f_i (line i paired with soliton i)"),
     "line_wavelength_uncertainty": Variable((*_M, "line"), "grain diameters", "uncertainty of c_i / f_i"),
@@ -78,8 +82,9 @@ VARIABLES = {
     "window_end": Variable(_M, "time units", "end of the steady window"),
     "window_start_contact": Variable(_M, "1", "contact of the last soliton to settle at window start"),
     "window_end_contact": Variable(_M, "1", "contact of the leading soliton at window end"),
-    "ke_spectrum": Variable((*_M, "frequency"), _E,
-                            "amplitude spectrum of the detrended KE in the steady window (Hann)"),
+    "ke_spectrum": Variable(
+        (*_M, "frequency"), _E, "amplitude spectrum of the detrended KE in the steady window (Hann)"
+    ),
     "gap": Variable(_M, "grain diameters", "initial gap Delta x12"),
     "time": Variable(("time",), "time units", "time"),
     "frequency": Variable(("frequency",), _F, "frequency"),
@@ -118,21 +123,32 @@ def member_numbers(raw: xr.Dataset, grains: int) -> dict[str, np.ndarray | float
     amp = np.array([float(np.mean(tr.amplitude[sp.in_window(tr.time, w)])) for tr in tracks])
     freq, spec = sp.spectrum(t[m], ke[m])
     return {
-        "kinetic_energy": ke_all, "ke_envelope_upper": upper, "ke_envelope_lower": lower,
-        "line_frequency": f, "line_frequency_uncertainty": df,
+        "kinetic_energy": ke_all,
+        "ke_envelope_upper": upper,
+        "ke_envelope_lower": lower,
+        "line_frequency": f,
+        "line_frequency_uncertainty": df,
         "line_amplitude": np.array([ln.amplitude for ln in lines]),
         "line_frequency_resolution": lines[0].resolution,
-        "soliton_speed": c, "soliton_speed_uncertainty": dc, "soliton_amplitude": amp,
+        "soliton_speed": c,
+        "soliton_speed_uncertainty": dc,
+        "soliton_amplitude": amp,
         "predicted_line_frequency": c / WAVELENGTH,
-        "line_wavelength": c / f, "line_wavelength_uncertainty": (c / f) * np.hypot(df / f, dc / c),
-        "line_difference": f[0] - f[1], "line_difference_uncertainty": float(np.hypot(*df)),
+        "line_wavelength": c / f,
+        "line_wavelength_uncertainty": (c / f) * np.hypot(df / f, dc / c),
+        "line_difference": f[0] - f[1],
+        "line_difference_uncertainty": float(np.hypot(*df)),
         "speed_difference_frequency": (c[0] - c[1]) / WAVELENGTH,
         "speed_difference_frequency_uncertainty": float(np.hypot(*dc)) / WAVELENGTH,
-        "beat_frequency": beat.frequency, "beat_frequency_uncertainty": beat.uncertainty,
+        "beat_frequency": beat.frequency,
+        "beat_frequency_uncertainty": beat.uncertainty,
         "beat_minus_line_difference": beat.frequency - (f[0] - f[1]),
-        "beat_period": 1.0 / beat.frequency, "beats_in_window": beat.frequency * (w.end - w.start),
-        "window_start": w.start, "window_end": w.end,
-        "window_start_contact": w.start_contact, "window_end_contact": w.end_contact,
+        "beat_period": 1.0 / beat.frequency,
+        "beats_in_window": beat.frequency * (w.end - w.start),
+        "window_start": w.start,
+        "window_end": w.end,
+        "window_start_contact": w.start_contact,
+        "window_end_contact": w.end_contact,
         "_spectrum": (freq, spec),
     }
 
@@ -148,22 +164,30 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     else:
         rows = [member_numbers(raw, grains)]
     t = raw["energy_time"].values
-    data = {name: (VARIABLES[name].dims, np.array([row[name] for row in rows]))
-            for name in rows[0] if name != "_spectrum"}
+    data = {
+        name: (VARIABLES[name].dims, np.array([row[name] for row in rows]))
+        for name in rows[0]
+        if name != "_spectrum"
+    }
     f_lo = 0.9 * min(float(row["line_frequency"][1]) for row in rows)
     f_hi = 1.1 * max(float(row["line_frequency"][0]) for row in rows)
     grid = np.arange(f_lo, f_hi, SPECTRUM_GRID)
-    data["ke_spectrum"] = (("member", "frequency"),
-                           np.array([np.interp(grid, *row["_spectrum"]) for row in rows]))
+    data["ke_spectrum"] = (
+        ("member", "frequency"),
+        np.array([np.interp(grid, *row["_spectrum"]) for row in rows]),
+    )
     gap = raw["gap"].values if "gap" in raw.coords else np.zeros(len(rows))
-    ds = xr.Dataset(data, coords={
-        "member": ("member", np.arange(len(rows), dtype=np.int32)),
-        "gap": ("member", np.asarray(gap, float)),
-        "time": ("time", t),
-        "frequency": ("frequency", grid),
-        "line": ("line", np.array([1, 2], np.int32), {"long_name": "KE line (1: higher frequency)"}),
-        "soliton": ("soliton", np.array([1, 2], np.int32), {"long_name": "soliton (1: first generated)"}),
-    })
+    ds = xr.Dataset(
+        data,
+        coords={
+            "member": ("member", np.arange(len(rows), dtype=np.int32)),
+            "gap": ("member", np.asarray(gap, float)),
+            "time": ("time", t),
+            "frequency": ("frequency", grid),
+            "line": ("line", np.array([1, 2], np.int32), {"long_name": "KE line (1: higher frequency)"}),
+            "soliton": ("soliton", np.array([1, 2], np.int32), {"long_name": "soliton (1: first generated)"}),
+        },
+    )
     ds.attrs.update({"analysis": "figures/fig7.py: analyse"})
     return ds
 
@@ -177,20 +201,36 @@ def numbers(ds: xr.Dataset) -> list[str]:
     rows = []
     for i in range(ds.sizes["member"]):
         d = ds.isel(member=i)
-        rows.append([
-            f"{float(d['gap'].values):g}",
-            paren(value(d, "line_frequency", line=1), value(d, "line_frequency_uncertainty", line=1), 7),
-            paren(value(d, "line_frequency", line=2), value(d, "line_frequency_uncertainty", line=2), 7),
-            paren(value(d, "beat_frequency"), value(d, "beat_frequency_uncertainty"), 7),
-            paren(value(d, "line_difference"), value(d, "line_difference_uncertainty"), 7),
-            paren(value(d, "speed_difference_frequency"),
-                  value(d, "speed_difference_frequency_uncertainty"), 7),
-            fixed(value(d, "beat_period"), 3),
-            fixed(value(d, "beats_in_window"), 1),
-        ])
+        rows.append(
+            [
+                f"{float(d['gap'].values):g}",
+                paren(value(d, "line_frequency", line=1), value(d, "line_frequency_uncertainty", line=1), 7),
+                paren(value(d, "line_frequency", line=2), value(d, "line_frequency_uncertainty", line=2), 7),
+                paren(value(d, "beat_frequency"), value(d, "beat_frequency_uncertainty"), 7),
+                paren(value(d, "line_difference"), value(d, "line_difference_uncertainty"), 7),
+                paren(
+                    value(d, "speed_difference_frequency"),
+                    value(d, "speed_difference_frequency_uncertainty"),
+                    7,
+                ),
+                fixed(value(d, "beat_period"), 3),
+                fixed(value(d, "beats_in_window"), 1),
+            ]
+        )
     return [
-        *table(["Δx12", "f1", "f2", "beat frequency", "f1 − f2", "(c1 − c2)/λ", "beat period",
-                "beats in window"], rows),
+        *table(
+            [
+                "Δx12",
+                "f1",
+                "f2",
+                "beat frequency",
+                "f1 − f2",
+                "(c1 − c2)/λ",
+                "beat period",
+                "beats in window",
+            ],
+            rows,
+        ),
         "",
         "Frequencies in cycles per time unit: f1, f2 the two lines of the KE spectrum; the beat frequency "
         "from the Hilbert envelope of the KE (independent of the lines); c1, c2 the speeds of the two "
@@ -260,9 +300,16 @@ def _trace(ax: plt.Axes, d: xr.Dataset, i: int) -> None:
     ax.set_xlim(0, t[-1])
     fb, dfb = float(d["beat_frequency"][i]), float(d["beat_frequency_uncertainty"][i])
     dl = float(d["line_difference"][i])
-    ax.text(0.045, 0.97, f"Δx12 = {float(d['gap'][i]):.1f}:  beat {fb:.5f} ± {dfb:.0e} "
-            f"(period {float(d['beat_period'][i]):.2f}),  f1 − f2 = {dl:.5f}",
-            transform=ax.transAxes, va="top", fontsize=8, bbox={"fc": "white", "ec": "none", "alpha": 0.8})
+    ax.text(
+        0.045,
+        0.97,
+        f"Δx12 = {float(d['gap'][i]):.1f}:  beat {fb:.5f} ± {dfb:.0e} "
+        f"(period {float(d['beat_period'][i]):.2f}),  f1 − f2 = {dl:.5f}",
+        transform=ax.transAxes,
+        va="top",
+        fontsize=8,
+        bbox={"fc": "white", "ec": "none", "alpha": 0.8},
+    )
     ax.set_ylabel(ENERGY, fontsize=8)
 
 
@@ -270,11 +317,15 @@ def _spectrum(ax: plt.Axes, d: xr.Dataset, i: int) -> None:
     f = d["frequency"].values
     ax.plot(f, d["ke_spectrum"].values[i], color="k", lw=0.8)
     for k, color in ((0, "tab:blue"), (1, "tab:orange")):
-        ax.axvline(float(d["soliton_speed"][i, k]), color=color, ls="--", lw=0.8,
-                   label=f"c{k + 1} = {float(d['soliton_speed'][i, k]):.4f}")
+        ax.axvline(
+            float(d["soliton_speed"][i, k]),
+            color=color,
+            ls="--",
+            lw=0.8,
+            label=f"c{k + 1} = {float(d['soliton_speed'][i, k]):.4f}",
+        )
         fl = float(d["line_frequency"][i, k])
-        ax.plot(fl, float(d["line_amplitude"][i, k]), "v", color=color, ms=5,
-                label=f"f{k + 1} = {fl:.4f}")
+        ax.plot(fl, float(d["line_amplitude"][i, k]), "v", color=color, ms=5, label=f"f{k + 1} = {fl:.4f}")
     ax.legend(fontsize=6, loc="upper left", frameon=False, ncol=1)
     ax.set_ylabel("KE spectrum", fontsize=8)
     ax.set_ylim(0, 1.35 * float(d["ke_spectrum"].values[i].max()))
@@ -284,13 +335,21 @@ def _spectrum(ax: plt.Axes, d: xr.Dataset, i: int) -> None:
 def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
     """Write ``<stem_path>.png`` and ``.pdf``; returns their paths."""
     n = derived.sizes["member"]
-    fig, axes = plt.subplots(n, 2, figsize=(11, 2.1 * n + 0.6), sharex="col",
-                             gridspec_kw={"width_ratios": [3.3, 1]}, squeeze=False)
+    fig, axes = plt.subplots(
+        n, 2, figsize=(11, 2.1 * n + 0.6), sharex="col", gridspec_kw={"width_ratios": [3.3, 1]}, squeeze=False
+    )
     for i in range(n):
         _trace(axes[i, 0], derived, i)
         _spectrum(axes[i, 1], derived, i)
-        axes[i, 0].text(0.006, 0.97, f"({LETTERS[i]})", transform=axes[i, 0].transAxes,
-                        fontsize=11, fontweight="bold", va="top")
+        axes[i, 0].text(
+            0.006,
+            0.97,
+            f"({LETTERS[i]})",
+            transform=axes[i, 0].transAxes,
+            fontsize=11,
+            fontweight="bold",
+            va="top",
+        )
     axes[0, 0].legend(loc="upper right", fontsize=7, frameon=False)
     axes[-1, 0].set_xlabel(TIME_LABEL)
     axes[-1, 1].set_xlabel("frequency (cycles per time unit)\n(dashed: c / λ, λ = 1 diameter)", fontsize=8)

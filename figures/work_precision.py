@@ -72,26 +72,48 @@ VARIABLES = {
     "dt_natural": Variable(("setting",), "A/v0", "step in natural time units"),
     "rtol": Variable(("setting",), "1", "dop853 relative tolerance"),
     "steps": Variable(("setting",), "1", "steps (dop853: sampling-grid points)"),
-    "wall_time_s": Variable(("setting",), "s", "median wall time of the timed reruns (their number: attr repeats)"),
+    "wall_time_s": Variable(
+        ("setting",), "s", "median wall time of the timed reruns (their number: attr repeats)"
+    ),
     "wall_time_min_s": Variable(("setting",), "s", "fastest rerun"),
     "wall_time_max_s": Variable(("setting",), "s", "slowest rerun"),
-    "cost_model_s": Variable(("setting",), "s", "modelled wall time: robust line through the integrator's ladder"),
+    "cost_model_s": Variable(
+        ("setting",), "s", "modelled wall time: robust line through the integrator's ladder"
+    ),
     **{f"error_{key}": Variable(("setting",), "1", text) for key, text in _ERRORS.items()},
-    **{f"floor_{key}": Variable((), "1", "reference_check against the reference: " + text)
-       for key, text in _ERRORS.items()},
-    "error_energy_case": Variable(("long_case", "setting"), "1",
-                                  "max |E(t)-E(0)|/E(0) over the long case (NaN: not run)"),
-    "error_energy_long": Variable(("setting",), "1", "max |E(t)-E(0)|/E(0), worst of the long cases (NaN: not run)"),
-    **{f"meets_{chk}": Variable(("setting",), "1", f"error <= {wp.TOLERANCES[chk]:g}"
-                                + (" (energy: in the study run and every long case)" if chk == "energy" else ""))
-       for chk in wp.CHECKS},
+    **{
+        f"floor_{key}": Variable((), "1", "reference_check against the reference: " + text)
+        for key, text in _ERRORS.items()
+    },
+    "error_energy_case": Variable(
+        ("long_case", "setting"), "1", "max |E(t)-E(0)|/E(0) over the long case (NaN: not run)"
+    ),
+    "error_energy_long": Variable(
+        ("setting",), "1", "max |E(t)-E(0)|/E(0), worst of the long cases (NaN: not run)"
+    ),
+    **{
+        f"meets_{chk}": Variable(
+            ("setting",),
+            "1",
+            f"error <= {wp.TOLERANCES[chk]:g}"
+            + (" (energy: in the study run and every long case)" if chk == "energy" else ""),
+        )
+        for chk in wp.CHECKS
+    },
     "meets_all": Variable(("setting",), "1", "meets every tolerance"),
-    "margin": Variable(("setting",), "1", "least over the checks of tolerance / error (energy: the worst run)"),
+    "margin": Variable(
+        ("setting",), "1", "least over the checks of tolerance / error (energy: the worst run)"
+    ),
     "reference_c0_prime": Variable(("soliton",), "1", "C0' of the reference"),
-    "reference_arrival_time": Variable((), "time units",
-                                       "arrival of soliton 1 at the last observed contact (attr contact)"),
-    "figure_wall_time_s": Variable(("setting",), "s", "median wall time of the timed runs of the figures' run "
-                                   "(candidates for the recommendation only; their number: attr repeats)"),
+    "reference_arrival_time": Variable(
+        (), "time units", "arrival of soliton 1 at the last observed contact (attr contact)"
+    ),
+    "figure_wall_time_s": Variable(
+        ("setting",),
+        "s",
+        "median wall time of the timed runs of the figures' run "
+        "(candidates for the recommendation only; their number: attr repeats)",
+    ),
     "setting": Variable(("setting",), None, "integrator and step (or rtol)"),
     "long_case": Variable(("long_case",), None, "long energy case"),
     "soliton": Variable(("soliton",), None, "soliton (1: generated first)"),
@@ -101,8 +123,12 @@ VARIABLES = {
 # ------------------------------------------------------------------------------ analysis
 
 
-def analyse(raws: dict[str, xr.Dataset], repeats: int = wp.REPEATS, pair_repeats: int = PAIR_REPEATS,
-            figure_repeats: int = FIGURE_REPEATS) -> xr.Dataset:
+def analyse(
+    raws: dict[str, xr.Dataset],
+    repeats: int = wp.REPEATS,
+    pair_repeats: int = PAIR_REPEATS,
+    figure_repeats: int = FIGURE_REPEATS,
+) -> xr.Dataset:
     """Derived dataset of the study (see the module docstring): one entry per setting of ``study``;
     the candidates for the recommendation (and the figures' own setting) are timed on the figures'
     run in ``figure_repeats`` interleaved passes; the paper's setting and the recommended default
@@ -129,8 +155,10 @@ def analyse(raws: dict[str, xr.Dataset], repeats: int = wp.REPEATS, pair_repeats
         m = study.isel(member=i)
         end = float(m["run_end_time"])
         if abs(end - t_end) > END_TIME_RTOL * t_end:
-            raise ValueError(f"study[{labels[i]}] ends at t = {end!r}, not at the reference's {t_end!r}: "
-                             "its step does not divide the stop time")
+            raise ValueError(
+                f"study[{labels[i]}] ends at t = {end!r}, not at the reference's {t_end!r}: "
+                "its step does not divide the stop time"
+            )
         run = wp.run_observables(m, contacts, law, grain_mass, v0, overlap)
         run["energy"] = max(run["energy"], float(m["run_energy_rel_drift"]))
         for key, val in wp.errors(run, ref, overlap, v0).items():
@@ -140,8 +168,12 @@ def analyse(raws: dict[str, xr.Dataset], repeats: int = wp.REPEATS, pair_repeats
 
     scenes = [wp.timed_scene(sc) for sc in wp.member_scenes(study)]
     walls, reruns = wp.time_settings(scenes, repeats)
-    same = all(np.array_equal(r["final_velocity"].values, study["final_velocity"].isel(member=i).values
-                              [: r.sizes["grain_all"]]) for i, r in enumerate(reruns))
+    same = all(
+        np.array_equal(
+            r["final_velocity"].values, study["final_velocity"].isel(member=i).values[: r.sizes["grain_all"]]
+        )
+        for i, r in enumerate(reruns)
+    )
 
     parsed = [wp.parse_label(x) for x in labels]
     dt = np.asarray(study["run_dt"].values, float)
@@ -181,15 +213,25 @@ def analyse(raws: dict[str, xr.Dataset], repeats: int = wp.REPEATS, pair_repeats
     if wp.FIGURES_GROUP in raws and figure_repeats > 0:
         out = time_on_figure_run(out, raws[wp.FIGURES_GROUP], scenes, figure_repeats)
     out.attrs.update(_summary(out, contacts, overlap, tscale, t_end, repeats))
-    out.attrs.update({"grains": int(scene["chain"]["grains"]), "strikers": int(scene["strikers"]["count"]),
-                      "reruns_reproduce_raw": int(same)})
+    out.attrs.update(
+        {
+            "grains": int(scene["chain"]["grains"]),
+            "strikers": int(scene["strikers"]["count"]),
+            "reruns_reproduce_raw": int(same),
+        }
+    )
     if out.attrs["recommended"] in labels and pair_repeats > 0:
         ip, ir = wp.paper_index(out), labels.index(out.attrs["recommended"])
         pair, _ = wp.time_settings([scenes[ip], scenes[ir]], pair_repeats)
         med = np.median(pair, axis=0)
-        out.attrs.update({"pair_repeats": pair_repeats, "paired_paper_wall_time_s": float(med[0]),
-                          "paired_recommended_wall_time_s": float(med[1]),
-                          "speedup_recommended_vs_paper_paired": float(med[0] / med[1])})
+        out.attrs.update(
+            {
+                "pair_repeats": pair_repeats,
+                "paired_paper_wall_time_s": float(med[0]),
+                "paired_recommended_wall_time_s": float(med[1]),
+                "speedup_recommended_vs_paper_paired": float(med[0] / med[1]),
+            }
+        )
     return out
 
 
@@ -203,33 +245,46 @@ def time_on_figure_run(out: xr.Dataset, fig_ds: xr.Dataset, scenes: list[Scene],
     labels = [str(x) for x in out["setting"].values]
     fig = out.attrs.get("figures_setting", "none")
     cost = out["cost_model_s"].values
-    if (fig in labels and labels.index(fig) not in timed and timed
-            and cost[labels.index(fig)] <= wp.CANDIDATE_COST_FACTOR * cost[timed[0]]):  # not a slow one
+    if (
+        fig in labels
+        and labels.index(fig) not in timed
+        and timed
+        and cost[labels.index(fig)] <= wp.CANDIDATE_COST_FACTOR * cost[timed[0]]
+    ):  # not a slow one
         timed.append(labels.index(fig))
     wall = np.full(len(labels), np.nan)
     if timed:
         base = wp.timed_scene(Scene.model_validate(json.loads(fig_ds.attrs["scene_json"])))
-        walls, _ = wp.time_settings([base.model_copy(update={"method": scenes[i].method}) for i in timed], repeats)
+        walls, _ = wp.time_settings(
+            [base.model_copy(update={"method": scenes[i].method}) for i in timed], repeats
+        )
         wall[timed] = np.median(walls, axis=0)
     out["figure_wall_time_s"] = ("setting", wall, {"repeats": repeats})
     out.attrs["figure_repeats"] = repeats
     return out
 
 
-def _summary(ds: xr.Dataset, contacts: np.ndarray, overlap: float, tscale: float, t_end: float,
-             repeats: int) -> dict:
+def _summary(
+    ds: xr.Dataset, contacts: np.ndarray, overlap: float, tscale: float, t_end: float, repeats: int
+) -> dict:
     """Attributes: what the study recommends and how it compares with the paper's setting."""
     labels = ds["setting"].values
     wall = ds["wall_time_s"].values
     ip = wp.paper_index(ds)
     attrs: dict = {
-        "overlap_scale": overlap, "time_scale": tscale, "end_time": t_end,
-        "fit_contacts": contacts.astype(np.int64), "far_contact": int(contacts[-1]),
+        "overlap_scale": overlap,
+        "time_scale": tscale,
+        "end_time": t_end,
+        "fit_contacts": contacts.astype(np.int64),
+        "far_contact": int(contacts[-1]),
         "repeats": repeats,
-        "paper_setting": str(labels[ip]), "paper_wall_time_s": float(wall[ip]),
+        "paper_setting": str(labels[ip]),
+        "paper_wall_time_s": float(wall[ip]),
         **{f"tolerance_{c}": wp.TOLERANCES[c] for c in wp.CHECKS},
-        "timing_note": (f"median of {repeats} fresh runs per setting, timed by the analysis in interleaved "
-                        "passes after a warm-up run: every timing comes from one process and one moment"),
+        "timing_note": (
+            f"median of {repeats} fresh runs per setting, timed by the analysis in interleaved "
+            "passes after a warm-up run: every timing comes from one process and one moment"
+        ),
     }
     for chk in wp.CHECKS:
         i = wp.cheapest(ds, ds[f"meets_{chk}"].values.astype(bool))
@@ -250,8 +305,11 @@ def _summary(ds: xr.Dataset, contacts: np.ndarray, overlap: float, tscale: float
     attrs["recommendation_ties"] = json.dumps([str(labels[j]) for j in near])
     attrs["recommended_margin"] = float(ds["margin"].values[i])
     if "error_energy_case" in ds:
-        k = int(np.nanargmax(ds["error_energy_case"].values[:, i])) if np.isfinite(
-            ds["error_energy_case"].values[:, i]).any() else -1
+        k = (
+            int(np.nanargmax(ds["error_energy_case"].values[:, i]))
+            if np.isfinite(ds["error_energy_case"].values[:, i]).any()
+            else -1
+        )
         if k >= 0:
             attrs["recommended_hardest_case"] = str(ds["long_case"].values[k])
             attrs["recommended_hardest_drift"] = float(ds["error_energy_case"].values[k, i])
@@ -261,11 +319,13 @@ def _summary(ds: xr.Dataset, contacts: np.ndarray, overlap: float, tscale: float
         attrs[f"speedup_{key}_vs_paper"] = float(wall[ip] / wall[j])
         attrs[f"speedup_{key}_vs_paper_model"] = float(cost[ip] / cost[j])
 
-    attrs.update({
-        "recommended_integrator": str(ds["integrator"].values[i]),
-        "recommended_dt_natural": float(ds["dt_natural"].values[i]),
-        "recommended_wall_time_s": float(wall[i]),
-    })
+    attrs.update(
+        {
+            "recommended_integrator": str(ds["integrator"].values[i]),
+            "recommended_dt_natural": float(ds["dt_natural"].values[i]),
+            "recommended_wall_time_s": float(wall[i]),
+        }
+    )
     speedup("recommended", i)
     ic = wp.cheapest(ds, ds["meets_c0"].values.astype(bool))
     speedup("c0_tolerance", ic)
@@ -360,19 +420,50 @@ def _panel(ax: plt.Axes, ds: xr.Dataset, chk: str) -> None:
         if not sel.any():
             continue
         st = STYLE[name]
-        ax.plot(wall[sel], _clip(ds[f"error_{chk}"].values[sel]), "-", color=st["color"], marker=st["marker"],
-                ms=4.5, lw=1.3, label=st["label"])
+        ax.plot(
+            wall[sel],
+            _clip(ds[f"error_{chk}"].values[sel]),
+            "-",
+            color=st["color"],
+            marker=st["marker"],
+            ms=4.5,
+            lw=1.3,
+            label=st["label"],
+        )
         if chk == "energy" and np.isfinite(ds["error_energy_long"].values[sel]).any():
-            ax.plot(wall[sel], _clip(ds["error_energy_long"].values[sel]), "--", color=st["color"],
-                    marker=st["marker"], mfc="none", ms=5, lw=1.0)
+            ax.plot(
+                wall[sel],
+                _clip(ds["error_energy_long"].values[sel]),
+                "--",
+                color=st["color"],
+                marker=st["marker"],
+                mfc="none",
+                ms=5,
+                lw=1.0,
+            )
     tol = ds.attrs[f"tolerance_{chk}"]
     ax.axhline(tol, color="k", ls="--", lw=0.9)
-    ax.text(0.99, tol, f"tolerance {tol:g}", transform=ax.get_yaxis_transform(), ha="right", va="bottom",
-            fontsize=8)
+    ax.text(
+        0.99,
+        tol,
+        f"tolerance {tol:g}",
+        transform=ax.get_yaxis_transform(),
+        ha="right",
+        va="bottom",
+        fontsize=8,
+    )
     floor = float(ds[f"floor_{chk}"])
     ax.axhline(max(floor, FLOOR), color="0.6", ls=":", lw=1.0)
-    ax.text(0.01, max(floor, FLOOR), "reference floor", transform=ax.get_yaxis_transform(), ha="left",
-            va="top", fontsize=7, color="0.4")
+    ax.text(
+        0.01,
+        max(floor, FLOOR),
+        "reference floor",
+        transform=ax.get_yaxis_transform(),
+        ha="left",
+        va="top",
+        fontsize=7,
+        color="0.4",
+    )
     _marks(ax, ds, chk)
     letter, title, ylabel = PANELS[chk]
     ax.set_xscale("log")
@@ -397,9 +488,16 @@ def _marks(ax: plt.Axes, ds: xr.Dataset, chk: str) -> None:
     ip = wp.paper_index(ds)
     y = _clip(_error(ds, chk))
     ax.plot(wall[ip], y[ip], "*", ms=16, mfc="gold", mec="k", zorder=5)
-    ax.annotate(f"paper: gear4, dt = 1e-4\n{wall[ip]:.2g} s, error {y[ip]:.1e}", (wall[ip], y[ip]),
-                xytext=(-12, 16), textcoords="offset points", ha="right", fontsize=7.5, bbox=BOX,
-                arrowprops={"arrowstyle": "-", "lw": 0.6})
+    ax.annotate(
+        f"paper: gear4, dt = 1e-4\n{wall[ip]:.2g} s, error {y[ip]:.1e}",
+        (wall[ip], y[ip]),
+        xytext=(-12, 16),
+        textcoords="offset points",
+        ha="right",
+        fontsize=7.5,
+        bbox=BOX,
+        arrowprops={"arrowstyle": "-", "lw": 0.6},
+    )
     rec = ds.attrs.get("recommended", "none")
     fig = ds.attrs.get("figures_setting", "none")
     labels = [str(x) for x in ds["setting"].values]
@@ -407,22 +505,37 @@ def _marks(ax: plt.Axes, ds: xr.Dataset, chk: str) -> None:
         i = labels.index(rec)
         used = " = paper.yaml's" if fig == rec else ""
         ax.plot(wall[i], y[i], "o", ms=15, mfc="none", mec="k", mew=1.6, zorder=5)
-        ax.annotate(f"recommended{used}: {ds.attrs['recommended_integrator']}, dt_natural = "
-                    f"{ds.attrs['recommended_dt_natural']:.3g}\n{wall[i] * 1e3:.2g} ms, error {y[i]:.1e}, "
-                    f"{_speedup(ds):.0f}x faster than the paper's",
-                    (wall[i], y[i]), xytext=(14, -34), textcoords="offset points", fontsize=7.5, bbox=BOX,
-                    arrowprops={"arrowstyle": "-", "lw": 0.6})
+        ax.annotate(
+            f"recommended{used}: {ds.attrs['recommended_integrator']}, dt_natural = "
+            f"{ds.attrs['recommended_dt_natural']:.3g}\n{wall[i] * 1e3:.2g} ms, error {y[i]:.1e}, "
+            f"{_speedup(ds):.0f}x faster than the paper's",
+            (wall[i], y[i]),
+            xytext=(14, -34),
+            textcoords="offset points",
+            fontsize=7.5,
+            bbox=BOX,
+            arrowprops={"arrowstyle": "-", "lw": 0.6},
+        )
     if fig in labels and fig != rec:
         i = labels.index(fig)
         ax.plot(wall[i], y[i], "s", ms=14, mfc="none", mec="m", mew=1.6, zorder=5)
-        ax.annotate(f"used by the figures (paper.yaml): {fig}\n{wall[i] * 1e3:.2g} ms, error {y[i]:.1e}",
-                    (wall[i], y[i]), xytext=(14, 22), textcoords="offset points", fontsize=7.5, bbox=BOX,
-                    color="m", arrowprops={"arrowstyle": "-", "lw": 0.6, "color": "m"})
+        ax.annotate(
+            f"used by the figures (paper.yaml): {fig}\n{wall[i] * 1e3:.2g} ms, error {y[i]:.1e}",
+            (wall[i], y[i]),
+            xytext=(14, 22),
+            textcoords="offset points",
+            fontsize=7.5,
+            bbox=BOX,
+            color="m",
+            arrowprops={"arrowstyle": "-", "lw": 0.6, "color": "m"},
+        )
 
 
 def _speedup(ds: xr.Dataset) -> float:
     """The headline speed-up: from the interleaved pair timings when the analysis made them."""
-    return float(ds.attrs.get("speedup_recommended_vs_paper_paired", ds.attrs["speedup_recommended_vs_paper"]))
+    return float(
+        ds.attrs.get("speedup_recommended_vs_paper_paired", ds.attrs["speedup_recommended_vs_paper"])
+    )
 
 
 def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
@@ -431,23 +544,37 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
     for ax, chk in zip(axes.ravel(), wp.CHECKS):
         _panel(ax, derived, chk)
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    cases = [wp.case_short(str(c)) for c in derived["long_case"].values] if "long_case" in derived.coords else []
-    handles += [plt.Line2D([], [], ls="--", color="k", marker="o", mfc="none", lw=1.0),
-                plt.Line2D([], [], ls="", marker="*", ms=12, mfc="gold", mec="k"),
-                plt.Line2D([], [], ls="", marker="o", ms=11, mfc="none", mec="k", mew=1.5)]
-    labels += ["(b) dashed, open: worst of the figures' hardest energy runs\n(" + "; ".join(cases)
-               + "; Fig. 5 on the finer settings only)",
-               "the paper's setting (gear4, dt = 1e-4)",
-               "recommended default" + (" (= paper.yaml's)" if derived.attrs.get("figures_setting")
-                                        == derived.attrs.get("recommended") else "")]
+    cases = (
+        [wp.case_short(str(c)) for c in derived["long_case"].values] if "long_case" in derived.coords else []
+    )
+    handles += [
+        plt.Line2D([], [], ls="--", color="k", marker="o", mfc="none", lw=1.0),
+        plt.Line2D([], [], ls="", marker="*", ms=12, mfc="gold", mec="k"),
+        plt.Line2D([], [], ls="", marker="o", ms=11, mfc="none", mec="k", mew=1.5),
+    ]
+    labels += [
+        "(b) dashed, open: worst of the figures' hardest energy runs\n("
+        + "; ".join(cases)
+        + "; Fig. 5 on the finer settings only)",
+        "the paper's setting (gear4, dt = 1e-4)",
+        "recommended default"
+        + (
+            " (= paper.yaml's)"
+            if derived.attrs.get("figures_setting") == derived.attrs.get("recommended")
+            else ""
+        ),
+    ]
     fig_setting = derived.attrs.get("figures_setting", "none")
     if fig_setting not in ("none", derived.attrs.get("recommended")):
         handles.append(plt.Line2D([], [], ls="", marker="s", ms=10, mfc="none", mec="m", mew=1.5))
         labels.append("the setting the figures use (paper.yaml)")
     fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8.5, frameon=False)
     at = derived.attrs
-    fig.suptitle(f"Work-precision: {at['strikers']} touching strikers on {at['grains']} grains "
-                 "(m = 1, P = 10, 2R = 1, v0 = 1), errors against DOP853 at rtol 1e-13", fontsize=12)
+    fig.suptitle(
+        f"Work-precision: {at['strikers']} touching strikers on {at['grains']} grains "
+        "(m = 1, P = 10, 2R = 1, v0 = 1), errors against DOP853 at rtol 1e-13",
+        fontsize=12,
+    )
     stem_path = Path(stem_path)
     out = [stem_path.with_suffix(".png"), stem_path.with_suffix(".pdf")]
     fig.savefig(out[0], dpi=130)
@@ -473,14 +600,19 @@ def setting_marks(ds: xr.Dataset) -> dict[str, str]:
     if rec != "none":
         marks.setdefault(rec, []).append("recommended")
     if fig != "none":
-        marks.setdefault(fig, []).append("used by the figures, paper.yaml" if fig != rec else "paper.yaml default")
+        marks.setdefault(fig, []).append(
+            "used by the figures, paper.yaml" if fig != rec else "paper.yaml default"
+        )
     return {k: "; ".join(v) for k, v in marks.items()}
 
 
 def _case_columns(ds: xr.Dataset) -> list[tuple[str, np.ndarray]]:
     if "error_energy_case" not in ds:
         return []
-    return [(wp.case_short(str(c)), ds["error_energy_case"].values[k]) for k, c in enumerate(ds["long_case"].values)]
+    return [
+        (wp.case_short(str(c)), ds["error_energy_case"].values[k])
+        for k, c in enumerate(ds["long_case"].values)
+    ]
 
 
 def _figures_lines(ds: xr.Dataset) -> list[str]:
@@ -490,24 +622,37 @@ def _figures_lines(ds: xr.Dataset) -> list[str]:
         return []
     labels = [str(x) for x in ds["setting"].values]
     fig, rec = at["figures_setting"], at.get("recommended", "none")
-    run = (f"on {at['figures_case']} its energy drift is {_e(at['figures_case_drift'])} "
-           f"(tolerance {at['tolerance_energy']:g})")
+    run = (
+        f"on {at['figures_case']} its energy drift is {_e(at['figures_case_drift'])} "
+        f"(tolerance {at['tolerance_energy']:g})"
+    )
     if fig == rec:
-        return ["", f"The figures use (figures/paper.yaml) {at['figures_method']}, the recommended default; {run}."]
+        return [
+            "",
+            f"The figures use (figures/paper.yaml) {at['figures_method']}, the recommended default; {run}.",
+        ]
     if fig == "none":
-        return ["", f"**The figures use (figures/paper.yaml) {at['figures_method']}, which is not on the "
-                f"ladders**; {run}."]
+        return [
+            "",
+            f"**The figures use (figures/paper.yaml) {at['figures_method']}, which is not on the "
+            f"ladders**; {run}.",
+        ]
     i = labels.index(fig)
     failed = [f"({k})" for k, c in zip("abcd", wp.CHECKS) if not ds[f"meets_{c}"].values[i]]
-    verdict = ("meets every tolerance" if not failed else "**fails check " + ", ".join(failed) + "**")
+    verdict = "meets every tolerance" if not failed else "**fails check " + ", ".join(failed) + "**"
     cost = f"modelled cost {1e3 * ds['cost_model_s'].values[i]:.3g} ms"
     if "figure_wall_time_s" in ds and rec in labels:
         fw = ds["figure_wall_time_s"].values
         ir = labels.index(rec)
         if np.isfinite(fw[i]) and np.isfinite(fw[ir]):
             cost += f", {1e3 * fw[i]:.3g} ms on the figures' run against {1e3 * fw[ir]:.3g} ms for {rec}"
-    return ["", (f"**The figures use (figures/paper.yaml) {fig}, not the recommended default**: it "
-                 f"{verdict}, margin {ds['margin'].values[i]:.2g}, {cost}; {run}.")]
+    return [
+        "",
+        (
+            f"**The figures use (figures/paper.yaml) {fig}, not the recommended default**: it "
+            f"{verdict}, margin {ds['margin'].values[i]:.2g}, {cost}; {run}."
+        ),
+    ]
 
 
 def _without_margin(ds: xr.Dataset) -> str:
@@ -517,8 +662,10 @@ def _without_margin(ds: xr.Dataset) -> str:
     if cheap in ("none", at.get("recommended")):
         return ""
     i = [str(x) for x in ds["setting"].values].index(cheap)
-    return (f" Without the margin the cheapest setting meeting every tolerance would be {cheap} "
-            f"(modelled {1e3 * ds['cost_model_s'].values[i]:.3g} ms, margin {ds['margin'].values[i]:.2g}).")
+    return (
+        f" Without the margin the cheapest setting meeting every tolerance would be {cheap} "
+        f"(modelled {1e3 * ds['cost_model_s'].values[i]:.3g} ms, margin {ds['margin'].values[i]:.2g})."
+    )
 
 
 def markdown_table(ds: xr.Dataset) -> str:
@@ -532,26 +679,37 @@ def markdown_table(ds: xr.Dataset) -> str:
     lines = [
         "# Work-precision study",
         "",
-        (f"Case (figures/work_precision.yaml): {at['strikers']} touching strikers on {at['grains']} grains, "
-        f"paper units (m = 1, P = 10, 2R = 1, n = 3/2, v0 = 1), every run to T = {at['end_time']:.6g} "
-        "(100 A/v0), the free-end ejection included. Errors are relative, against DOP853 at rtol 1e-13: "
-        "(a) final state, max |u-u_ref|/A and |v-v_ref|/v0; (b) max |E(t)-E(0)|/E(0), measured as the "
-        "engine does (chunk ends and the energy series, sampled every 0.01); (c) C0' of each "
-        f"soliton (fit over contacts {at['fit_contacts'][0]}..{at['fit_contacts'][-1]}); (d) arrival time "
-        f"of soliton 1 at contact {at['far_contact']}; (b, long) the same energy drift over the paper "
-        "figures' hardest energy runs (coarser settings only; the Fig. 5 cases from near the "
-        "tolerance down): "
-        + "; ".join(cases) + ". Check (b) takes the worst of the study run and those. Wall time: median "
-        f"(min-max) of {at['repeats']} fresh runs timed side by side by the analysis."),
+        (
+            f"Case (figures/work_precision.yaml): {at['strikers']} touching strikers on {at['grains']} grains, "
+            f"paper units (m = 1, P = 10, 2R = 1, n = 3/2, v0 = 1), every run to T = {at['end_time']:.6g} "
+            "(100 A/v0), the free-end ejection included. Errors are relative, against DOP853 at rtol 1e-13: "
+            "(a) final state, max |u-u_ref|/A and |v-v_ref|/v0; (b) max |E(t)-E(0)|/E(0), measured as the "
+            "engine does (chunk ends and the energy series, sampled every 0.01); (c) C0' of each "
+            f"soliton (fit over contacts {at['fit_contacts'][0]}..{at['fit_contacts'][-1]}); (d) arrival time "
+            f"of soliton 1 at contact {at['far_contact']}; (b, long) the same energy drift over the paper "
+            "figures' hardest energy runs (coarser settings only; the Fig. 5 cases from near the "
+            "tolerance down): "
+            + "; ".join(cases)
+            + ". Check (b) takes the worst of the study run and those. Wall time: median "
+            f"(min-max) of {at['repeats']} fresh runs timed side by side by the analysis."
+        ),
         "",
-        "Tolerances: " + ", ".join(f"({k}) {at[f'tolerance_{c}']:g}" for k, c in zip("abcd", wp.CHECKS)) + ".",
+        "Tolerances: "
+        + ", ".join(f"({k}) {at[f'tolerance_{c}']:g}" for k, c in zip("abcd", wp.CHECKS))
+        + ".",
         "",
-        ("| setting | dt_natural | steps | wall time ms | model ms | figure run ms | (a) state | (b) energy "
-         + "".join(f"| (b) {name} " for name, _ in cols)
-         + "| (c) C0' sol. 1 | (c) C0' sol. 2 | (d) arrival | all met | margin |"),
+        (
+            "| setting | dt_natural | steps | wall time ms | model ms | figure run ms | (a) state | (b) energy "
+            + "".join(f"| (b) {name} " for name, _ in cols)
+            + "| (c) C0' sol. 1 | (c) C0' sol. 2 | (d) arrival | all met | margin |"
+        ),
         "|---|---:|---:|---:|---:|---:|---:|---:|" + "---:|" * len(cols) + "---:|---:|---:|:---:|---:|",
     ]
-    fig_wall = ds["figure_wall_time_s"].values if "figure_wall_time_s" in ds else np.full(ds.sizes["setting"], np.nan)
+    fig_wall = (
+        ds["figure_wall_time_s"].values
+        if "figure_wall_time_s" in ds
+        else np.full(ds.sizes["setting"], np.nan)
+    )
     for i, label in enumerate(ds["setting"].values):
         mark = f" **({marks[str(label)]})**" if str(label) in marks else ""
         w, lo, hi = (1e3 * ds[v].values[i] for v in ("wall_time_s", "wall_time_min_s", "wall_time_max_s"))
@@ -564,21 +722,26 @@ def markdown_table(ds: xr.Dataset) -> str:
             + "".join(f"{_e(col[i])} | " for _, col in cols)
             + f"{_e(ds['error_c0_1'].values[i])} | {_e(ds['error_c0_2'].values[i])} | "
             f"{_e(ds['error_arrival'].values[i])} | {'yes' if ds['meets_all'].values[i] else 'no'} | "
-            f"{ds['margin'].values[i]:.2g} |")
+            f"{ds['margin'].values[i]:.2g} |"
+        )
     c0 = ds["reference_c0_prime"].values
     lines += [
         "",
-        (f"Reference: C0' = {c0[0]:.7f} (soliton 1), {c0[1]:.7f} (soliton 2); soliton 1 reaches contact "
-        f"{at['far_contact']} at t = {float(ds['reference_arrival_time']):.8f}."),
+        (
+            f"Reference: C0' = {c0[0]:.7f} (soliton 1), {c0[1]:.7f} (soliton 2); soliton 1 reaches contact "
+            f"{at['far_contact']} at t = {float(ds['reference_arrival_time']):.8f}."
+        ),
         "Reference floor (reference_check, bm4 at dt_natural 0.002, against the reference): "
         + ", ".join(f"({k}) {_e(float(ds[f'floor_{c}']))}" for k, c in zip("abcd", wp.CHECKS))
         + "; errors near it are not resolved.",
         "Observed order (slope of log error against log dt, above 10x the floor): "
-        + "; ".join(f"({k}) {at[f'observed_order_{c}']}" for k, c in zip("abcd", wp.CHECKS)) + ".",
+        + "; ".join(f"({k}) {at[f'observed_order_{c}']}" for k, c in zip("abcd", wp.CHECKS))
+        + ".",
         "",
         "Cheapest setting meeting each check (per integrator the coarsest step from which every finer "
         "one meets it, then the least modelled cost): "
-        + "; ".join(f"({k}) {at[f'cheapest_{c}']}" for k, c in zip("abcd", wp.CHECKS)) + ".",
+        + "; ".join(f"({k}) {at[f'cheapest_{c}']}" for k, c in zip("abcd", wp.CHECKS))
+        + ".",
         "Margin: the least, over the four checks, of tolerance / error (energy: the worst run).",
     ]
     if rec != "none":
@@ -589,51 +752,79 @@ def markdown_table(ds: xr.Dataset) -> str:
         used = fig_wall if on_figure else ds["cost_model_s"].values
         cost = {str(lab): 1e3 * c for lab, c in zip(ds["setting"].values, used)}
         marg = {str(lab): m for lab, m in zip(ds["setting"].values, ds["margin"].values)}
-        cands = [str(lab) for lab, c in zip(ds["setting"].values, used) if np.isfinite(c)] if on_figure else ties
-        where = (f"on the figures' run ({at.get('figures_case', '?')}, its own recording, the energy series "
-                 f"left out; median of {at.get('figure_repeats')} interleaved passes)" if on_figure
-                 else "by modelled cost")
-        why = (f" Candidates (per integrator the coarsest setting meeting every check with the margin from "
-               f"there on, within {wp.CANDIDATE_COST_FACTOR:g}x of the least modelled cost), timed {where}: "
-               + ", ".join(f"{t} ({cost[t]:.3g} ms, margin {marg[t]:.2g})"
-                           for t in sorted(cands, key=lambda t: cost[t])) + ".")
+        cands = (
+            [str(lab) for lab, c in zip(ds["setting"].values, used) if np.isfinite(c)] if on_figure else ties
+        )
+        where = (
+            f"on the figures' run ({at.get('figures_case', '?')}, its own recording, the energy series "
+            f"left out; median of {at.get('figure_repeats')} interleaved passes)"
+            if on_figure
+            else "by modelled cost"
+        )
+        why = (
+            f" Candidates (per integrator the coarsest setting meeting every check with the margin from "
+            f"there on, within {wp.CANDIDATE_COST_FACTOR:g}x of the least modelled cost), timed {where}: "
+            + ", ".join(
+                f"{t} ({cost[t]:.3g} ms, margin {marg[t]:.2g})" for t in sorted(cands, key=lambda t: cost[t])
+            )
+            + "."
+        )
         if len(ties) > 1:
-            why += (f" Within {100 * at['cost_tie']:.0f} % of the least, i.e. equal within the timing noise: "
-                    + ", ".join(ties) + "; the one of largest margin is recommended.")
+            why += (
+                f" Within {100 * at['cost_tie']:.0f} % of the least, i.e. equal within the timing noise: "
+                + ", ".join(ties)
+                + "; the one of largest margin is recommended."
+            )
         hard = ""
         if "recommended_hardest_case" in at:
-            hard = (f" Its worst energy drift over the long cases: {_e(at['recommended_hardest_drift'])} "
-                    f"({at['recommended_hardest_case']}).")
+            hard = (
+                f" Its worst energy drift over the long cases: {_e(at['recommended_hardest_drift'])} "
+                f"({at['recommended_hardest_case']})."
+            )
         paired = []
         if "speedup_recommended_vs_paper_paired" in at:
-            paired = [(f"- the recommended default, timed in {at['pair_repeats']} interleaved pairs with it: "
-                      f"**{at['speedup_recommended_vs_paper_paired']:.0f}x** "
-                      f"({1e3 * at['paired_paper_wall_time_s']:.3g} ms against "
-                      f"{1e3 * at['paired_recommended_wall_time_s']:.3g} ms, medians);")]
+            paired = [
+                (
+                    f"- the recommended default, timed in {at['pair_repeats']} interleaved pairs with it: "
+                    f"**{at['speedup_recommended_vs_paper_paired']:.0f}x** "
+                    f"({1e3 * at['paired_paper_wall_time_s']:.3g} ms against "
+                    f"{1e3 * at['paired_recommended_wall_time_s']:.3g} ms, medians);"
+                )
+            ]
         lines += [
             "",
-            (f"**Recommended default: {at['recommended_integrator']} at dt_natural = "
-            f"{at['recommended_dt_natural']:.4g}**, the cheapest setting meeting every tolerance with a "
-            f"margin of at least {at['recommend_margin']:g} ({1e3 * at['recommended_wall_time_s']:.3g} ms, "
-            f"modelled {1e3 * ds['cost_model_s'].values[irec]:.3g} ms, margin "
-            f"{at['recommended_margin']:.2g}).{why}{hard}{_without_margin(ds)}"),
+            (
+                f"**Recommended default: {at['recommended_integrator']} at dt_natural = "
+                f"{at['recommended_dt_natural']:.4g}**, the cheapest setting meeting every tolerance with a "
+                f"margin of at least {at['recommend_margin']:g} ({1e3 * at['recommended_wall_time_s']:.3g} ms, "
+                f"modelled {1e3 * ds['cost_model_s'].values[irec]:.3g} ms, margin "
+                f"{at['recommended_margin']:.2g}).{why}{hard}{_without_margin(ds)}"
+            ),
             *_figures_lines(ds),
             "",
-            (f"The paper's setting (gear4, dt = 1e-4): {1e3 * paper_wall:.3g} ms, C0' error "
-            f"{_e(float(ds['error_c0'].values[ip]))}, energy drift "
-            f"{_e(float(ds['error_energy'].values[ip]))}. "
-            "Speed-up over it, as the ratio of median wall times measured side by side in this run "
-            "(in brackets: of modelled costs), of"),
+            (
+                f"The paper's setting (gear4, dt = 1e-4): {1e3 * paper_wall:.3g} ms, C0' error "
+                f"{_e(float(ds['error_c0'].values[ip]))}, energy drift "
+                f"{_e(float(ds['error_energy'].values[ip]))}. "
+                "Speed-up over it, as the ratio of median wall times measured side by side in this run "
+                "(in brackets: of modelled costs), of"
+            ),
             *paired,
-            (f"- the recommended default, from the ladder's timings: "
-             f"{at['speedup_recommended_vs_paper']:.0f}x ({at['speedup_recommended_vs_paper_model']:.0f}x);"),
-            (f"- the cheapest setting meeting the C0' tolerance ({at['cheapest_c0']}): "
-             f"{at['speedup_c0_tolerance_vs_paper']:.0f}x "
-             f"({at['speedup_c0_tolerance_vs_paper_model']:.0f}x);"),
-            (f"- the cheapest setting with a C0' error at or below the paper's "
-             f"(max of its error and the reference floor, {at['equal_c0_accuracy_target']:.1e}; "
-             f"{at['equal_c0_accuracy_setting']}): {at['speedup_equal_c0_accuracy_vs_paper']:.1f}x "
-             f"({at['speedup_equal_c0_accuracy_vs_paper_model']:.1f}x)."),
+            (
+                f"- the recommended default, from the ladder's timings: "
+                f"{at['speedup_recommended_vs_paper']:.0f}x ({at['speedup_recommended_vs_paper_model']:.0f}x);"
+            ),
+            (
+                f"- the cheapest setting meeting the C0' tolerance ({at['cheapest_c0']}): "
+                f"{at['speedup_c0_tolerance_vs_paper']:.0f}x "
+                f"({at['speedup_c0_tolerance_vs_paper_model']:.0f}x);"
+            ),
+            (
+                f"- the cheapest setting with a C0' error at or below the paper's "
+                f"(max of its error and the reference floor, {at['equal_c0_accuracy_target']:.1e}; "
+                f"{at['equal_c0_accuracy_setting']}): {at['speedup_equal_c0_accuracy_vs_paper']:.1f}x "
+                f"({at['speedup_equal_c0_accuracy_vs_paper_model']:.1f}x)."
+            ),
         ]
     else:
         lines += [*_figures_lines(ds)]

@@ -57,7 +57,12 @@ from pipeline.workflow import stages
 PAPER_YAML = stages.FIGURES / "paper.yaml"
 CLAIMS = found_claims(stages.collection(stages.Paths()))
 
-EXPONENT_CLAIMS = ("exponent-v0-hertz", "exponent-P-hertz", "exponent-m-hertz", "exponent-v0-hertz-paper-method")
+EXPONENT_CLAIMS = (
+    "exponent-v0-hertz",
+    "exponent-P-hertz",
+    "exponent-m-hertz",
+    "exponent-v0-hertz-paper-method",
+)
 TW_CLAIM = "single-c0-travelling-wave"
 ENERGY_CLAIM = "conservation-energy"
 MOMENTUM_CLAIM = "conservation-momentum"
@@ -65,15 +70,17 @@ ALL = (*EXPONENT_CLAIMS, TW_CLAIM, ENERGY_CLAIM, MOMENTUM_CLAIM)
 STEMS = ("fig3", "exponents")
 
 
-def write_scenarios(folder: Path, integrator: str = "bm4", dt_natural: float = 0.02,
-                    energy_tolerance: float | None = None) -> Path:
+def write_scenarios(
+    folder: Path, integrator: str = "bm4", dt_natural: float = 0.02, energy_tolerance: float | None = None
+) -> Path:
     """Write the small ``fig3.yaml`` and ``exponents.yaml`` variants into ``folder`` (see the
     module docstring); every run but the paper-method ones uses ``integrator`` at
     ``dt_natural`` (fraction of A/v0), the half-step runs half of it."""
     folder.mkdir(parents=True, exist_ok=True)
     method = f"method: {{integrator: {integrator}, dt_natural: {dt_natural}}}"
     tol = f"\n  tolerance: {{energy: {energy_tolerance}}}" if energy_tolerance is not None else ""
-    (folder / "fig3.yaml").write_text(f"""extends: {PAPER_YAML}
+    (folder / "fig3.yaml").write_text(
+        f"""extends: {PAPER_YAML}
 title: "bite test: soliton 11"
 defaults:
   {method}{tol}
@@ -86,8 +93,11 @@ scenes:
       peaks: {{contacts: chain, threshold: 1.0e-3}}
     sweep:
       - {{dim: strikers, path: strikers.count, values: [1]}}
-""", encoding="utf-8")
-    (folder / "exponents.yaml").write_text(f"""extends: {PAPER_YAML}
+""",
+        encoding="utf-8",
+    )
+    (folder / "exponents.yaml").write_text(
+        f"""extends: {PAPER_YAML}
 title: "bite test: speed exponents"
 defaults:
   chain: {{grains: 35}}
@@ -126,7 +136,9 @@ scenes:
     method: {{integrator: gear4, dt: 5.0e-5, dt_natural: null}}
     sweep:
       - {{dim: v0, path: strikers.velocity, values: [10.0]}}
-""", encoding="utf-8")
+""",
+        encoding="utf-8",
+    )
     return folder
 
 
@@ -187,8 +199,9 @@ def test_wrong_gear_coefficient(tmp_path: Path, monkeypatch: pytest.MonkeyPatch)
     method passes, see the control): the energy drifts past 1e-6 and the travelling-wave
     comparison's error budget exceeds 1e-6."""
     _wrong_gear(monkeypatch, 1, 1.0)
-    results = evaluate(write_scenarios(tmp_path, "gear4", 0.01, energy_tolerance=1.0),
-                       (TW_CLAIM, ENERGY_CLAIM))
+    results = evaluate(
+        write_scenarios(tmp_path, "gear4", 0.01, energy_tolerance=1.0), (TW_CLAIM, ENERGY_CLAIM)
+    )
     assert_status(results, (TW_CLAIM, ENERGY_CLAIM), "fail")
 
 
@@ -197,8 +210,9 @@ def test_destabilising_gear_coefficient(tmp_path: Path, monkeypatch: pytest.Monk
     stops the run at the first non-finite state, and the claims are not evaluated (a failure of
     the report), never passed."""
     _wrong_gear(monkeypatch, 4, 0.5)
-    results = evaluate(write_scenarios(tmp_path, energy_tolerance=1.0),
-                       ("exponent-v0-hertz-paper-method", ENERGY_CLAIM))
+    results = evaluate(
+        write_scenarios(tmp_path, energy_tolerance=1.0), ("exponent-v0-hertz-paper-method", ENERGY_CLAIM)
+    )
     for r in results.values():
         assert r.status == "not evaluated" and "non-finite" in r.reason, _why(r)
 

@@ -16,8 +16,11 @@ CLAIMS = found_claims(stages.collection(stages.Paths()))
 
 def _detail(r: ClaimResult) -> str:
     m = r.measurement
-    measured = (f"measured {m.value:.6g} ± {m.uncertainty:.2g} {m.unit}; {m.note}"
-                if m is not None else "not measured")
+    measured = (
+        f"measured {m.value:.6g} ± {m.uncertainty:.2g} {m.unit}; {m.note}"
+        if m is not None
+        else "not measured"
+    )
     return f"{r.claim.paper_words!r} -> {measured}; {r.reason}; tolerance: {r.claim.tolerance_text}"
 
 
@@ -35,4 +38,3 @@ def test_documented_difference(claim_id: str, claim_results: dict[str, ClaimResu
     assert r.status == "differs", f"{claim_id} ({r.claim.figure}): {r.status}; {_detail(r)}"
     f = r.finding
     assert r.finding_passed and f is not None, f"{claim_id}: our finding fails: {r.claim.finding.text}"
-

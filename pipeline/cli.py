@@ -57,8 +57,11 @@ def cmd_plan(args: argparse.Namespace) -> int:
     total_missing = 0.0
     for t in targets:
         sc, fig = stages.resolve_scenario(t, paths)
-        derived = "" if fig is None else (
-            f": derived data {'cached' if stages.derived_path(fig, paths).exists() else 'to compute'}")
+        derived = (
+            ""
+            if fig is None
+            else (f": derived data {'cached' if stages.derived_path(fig, paths).exists() else 'to compute'}")
+        )
         print(f"{sc.file.name}{derived}")
         for m in (m for g in sc.groups.values() for m in g.members):
             p = stages.member_path(sc, m, paths)
@@ -68,11 +71,15 @@ def cmd_plan(args: argparse.Namespace) -> int:
             work = max_steps(m.scene, dt) * evals * (m.scene.chain.grains + m.scene.strikers.count)
             state = "cached" if p.exists() else "to compute"
             total_missing += 0 if p.exists() else work
-            print(f"    {m.scene.name:40s} {state:10s} {m.scene.method.integrator:6s} dt={dt:.3g} "
-                  f"~{work:.2g} grain-evaluations")
+            print(
+                f"    {m.scene.name:40s} {state:10s} {m.scene.method.integrator:6s} dt={dt:.3g} "
+                f"~{work:.2g} grain-evaluations"
+            )
     seconds = total_missing * NS_PER_GRAIN_EVALUATION * 1e-9
-    print(f"left to simulate: ~{total_missing:.3g} grain-evaluations, ~{seconds:.1f} s "
-          f"(an upper bound for runs that stop at a front)")
+    print(
+        f"left to simulate: ~{total_missing:.3g} grain-evaluations, ~{seconds:.1f} s "
+        f"(an upper bound for runs that stop at a front)"
+    )
     return 0
 
 
@@ -80,7 +87,9 @@ def cmd_figure(args: argparse.Namespace) -> int:
     paths = _paths(args)
     targets = args.targets or stages.collection(paths).names()
     for t in targets:
-        files = stages.make_figure(stages.resolve_figure(t, paths), paths, force=args.force, runner=_runner(args))
+        files = stages.make_figure(
+            stages.resolve_figure(t, paths), paths, force=args.force, runner=_runner(args)
+        )
         for f in files:
             print(f)
     return 0
@@ -108,8 +117,11 @@ def cmd_plot(args: argparse.Namespace) -> int:
         fig = stages.resolve_figure(t, _paths(args))
         ds = stages.cached_derived(fig, _paths(args))
         if ds is None:
-            print(f"error: no valid derived dataset for {t} at {stages.derived_path(fig, _paths(args))}; "
-                  f"run `analyse {t}` first", file=sys.stderr)
+            print(
+                f"error: no valid derived dataset for {t} at {stages.derived_path(fig, _paths(args))}; "
+                f"run `analyse {t}` first",
+                file=sys.stderr,
+            )
             return 1
         for f in stages.plot_figure(fig, ds, _paths(args)):
             print(f)
@@ -135,8 +147,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m pipeline", description=__doc__.splitlines()[0])
     p.add_argument("--data", default=str(stages.DATA), help="dataset folder (default: data/)")
     p.add_argument("--out", default=str(stages.OUT), help="figure folder (default: figures/out/)")
-    p.add_argument("--figures", default=str(stages.FIGURES),
-                   help="folder the figures are found in (default: figures/)")
+    p.add_argument(
+        "--figures", default=str(stages.FIGURES), help="folder the figures are found in (default: figures/)"
+    )
     sub = p.add_subparsers(dest="command", required=True)
     sub.add_parser("list", help="figures, their scenes and sweep sizes").set_defaults(func=cmd_list)
     pl = sub.add_parser("plan", help="what would be computed and what is cached, without running")
@@ -151,16 +164,22 @@ def build_parser() -> argparse.ArgumentParser:
         sp = sub.add_parser(name, help=help_)
         sp.add_argument("targets", nargs="*" if name == "figure" else "+")
         sp.add_argument("--force", action="store_true", help="recompute even what is cached")
-        sp.add_argument("--scheduler", default=None,
-                        help="dask scheduler address for sweeps (default: $DASK_SCHEDULER_ADDRESS or serial)")
-        sp.add_argument("--workers", type=int, default=None, help="run sweeps on a local dask cluster of N workers")
+        sp.add_argument(
+            "--scheduler",
+            default=None,
+            help="dask scheduler address for sweeps (default: $DASK_SCHEDULER_ADDRESS or serial)",
+        )
+        sp.add_argument(
+            "--workers", type=int, default=None, help="run sweeps on a local dask cluster of N workers"
+        )
         sp.set_defaults(func=func)
     pp = sub.add_parser("plot", help="stage 3: derived dataset -> figure PNG and PDF")
     pp.add_argument("targets", nargs="+")
     pp.set_defaults(func=cmd_plot)
     sub.add_parser("report", help="write the replication report").set_defaults(func=cmd_report)
-    sub.add_parser("gallery", help="write the figure page (figures beside captions and numbers)").set_defaults(
-        func=cmd_gallery)
+    sub.add_parser(
+        "gallery", help="write the figure page (figures beside captions and numbers)"
+    ).set_defaults(func=cmd_gallery)
     return p
 
 

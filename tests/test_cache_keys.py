@@ -51,8 +51,15 @@ def repo(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def keys(root: Path) -> dict[str, dict[str, str]]:
     env = {**os.environ, "PYTHONPATH": str(root), "NUMBA_CACHE_DIR": str(root / ".numba")}
-    done = subprocess.run([sys.executable, "-c", KEYS, str(root)], cwd=root, env=env, capture_output=True,
-                          text=True, timeout=300, check=False)
+    done = subprocess.run(
+        [sys.executable, "-c", KEYS, str(root)],
+        cwd=root,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
     assert done.returncode == 0, done.stderr[-3000:]
     return json.loads(done.stdout)
 
@@ -81,9 +88,13 @@ def test_edits_recompute_what_they_touch(repo: Path, base: dict) -> None:
     fig5 = repo / "figures" / "fig5.py"
 
     # the caption, the page, the report: nothing
-    edit(fig5, 'CAPTION = (\n', 'CAPTION = (\n    "(edited) "\n')
-    edit(repo / "pipeline" / "publish" / "page.py", 'PAGE_NAME = "index.md"', 'PAGE_NAME = "index.md"  # edited')
-    edit(repo / "pipeline" / "publish" / "report.py", 'REPORT_NAME = ', '# edited\nREPORT_NAME = ')
+    edit(fig5, "CAPTION = (\n", 'CAPTION = (\n    "(edited) "\n')
+    edit(
+        repo / "pipeline" / "publish" / "page.py",
+        'PAGE_NAME = "index.md"',
+        'PAGE_NAME = "index.md"  # edited',
+    )
+    edit(repo / "pipeline" / "publish" / "report.py", "REPORT_NAME = ", "# edited\nREPORT_NAME = ")
     now = keys(repo)
     assert now == base
 

@@ -23,8 +23,14 @@ def _figure_claims() -> list[cl.Claim]:
 
 def _measure(offset: float) -> cl.Measure:
     def measure(ev: cl.Evidence) -> cl.Measurement:
-        return cl.Measurement(float(ev["fake"]["x"]) + offset, 0.1, "contacts", expected=22.0, tolerance=2.0,
-                              note=f"x = {float(ev['fake']['x'])}")
+        return cl.Measurement(
+            float(ev["fake"]["x"]) + offset,
+            0.1,
+            "contacts",
+            expected=22.0,
+            tolerance=2.0,
+            note=f"x = {float(ev['fake']['x'])}",
+        )
 
     return measure
 
@@ -37,8 +43,16 @@ def _finding(offset: float) -> cl.Finding:
 
 
 def _claim(paper_offset: float, finding: cl.Finding | None, differs: str = "we find x elsewhere") -> cl.Claim:
-    return cl.Claim("c", "fake", "words", _measure(paper_offset), cl.within_tolerance, "± 2", differs=differs,
-                    finding=finding)
+    return cl.Claim(
+        "c",
+        "fake",
+        "words",
+        _measure(paper_offset),
+        cl.within_tolerance,
+        "± 2",
+        differs=differs,
+        finding=finding,
+    )
 
 
 EV = cl.Evidence({"fake": xr.Dataset({"x": ((), 10.0)})})
@@ -90,7 +104,9 @@ def test_the_fig4_claim_documents_its_difference() -> None:
     r = cl.evaluate_claim(claim, cl.Evidence({"fig4": ds}))
     assert r.status == "differs" and r.finding_passed
     # literal reading: tolerance = resolution + the detachment's move over the trough fractions
-    assert r.measurement.expected == pytest.approx(22.8) and r.measurement.tolerance == pytest.approx(1.0 + 5.5)
+    assert r.measurement.expected == pytest.approx(22.8) and r.measurement.tolerance == pytest.approx(
+        1.0 + 5.5
+    )
     # our finding: inside [generation - 0.1 - 1, first resolved + 1]
     assert r.finding.lower == pytest.approx(8.4 - 1.1) and r.finding.upper == pytest.approx(14.0)
     assert "post hoc" in claim.finding.text
@@ -108,7 +124,10 @@ def _claim_by_id(claim_id: str) -> cl.Claim:
 
 def _fig1(t21: np.ndarray, t22: np.ndarray, dt: float = 1e-4) -> cl.Evidence:
     ds = xr.Dataset(
-        {"arrival_time": (("soliton", "contact"), np.vstack([t21, t22])), "c0_prime": ("soliton", [0.88, 0.77])},
+        {
+            "arrival_time": (("soliton", "contact"), np.vstack([t21, t22])),
+            "c0_prime": ("soliton", [0.88, 0.77]),
+        },
         coords={"soliton": ["21", "22"], "contact": np.arange(t21.size)},
         attrs={"dt": dt, "fit_window": 10},
     )
@@ -123,7 +142,9 @@ def test_fig1_two_solitons_need_distinct_tracks_with_a_growing_delay() -> None:
     r = cl.evaluate_claim(claim, _fig1(t21, 1.0 + t21))  # a constant delay: the same speed
     assert r.status == "fail"
     assert cl.evaluate_claim(claim, _fig1(t21, 1.0 + j / 2.2)).status == "fail"  # a shrinking delay
-    assert cl.evaluate_claim(claim, _fig1(t21, t21 + j * 1e-3)).status == "fail"  # the same pulse at contact 0
+    assert (
+        cl.evaluate_claim(claim, _fig1(t21, t21 + j * 1e-3)).status == "fail"
+    )  # the same pulse at contact 0
     short = np.where(j < 15, 1.0 + j / 1.9, np.nan)  # 15 shared contacts < 2 fit windows
     r = cl.evaluate_claim(claim, _fig1(t21, short))
     assert r.status == "fail" and "shared contacts" in r.measurement.note
@@ -132,13 +153,19 @@ def test_fig1_two_solitons_need_distinct_tracks_with_a_growing_delay() -> None:
 def _fig2(c: np.ndarray, u: float = 1e-6, ratio: float = 0.02) -> cl.Evidence:
     k = c.shape[0]
     ds = xr.Dataset(
-        {"c0_prime": (("strikers", "generation"), c),
-         "c0_prime_uncertainty": (("strikers", "generation"), np.where(np.isfinite(c), u, np.nan)),
-         "settle_to_gap": (("strikers", "generation"), np.where(np.isfinite(c), ratio, np.nan)),
-         "grains": ("strikers", np.full(k, 300))},
+        {
+            "c0_prime": (("strikers", "generation"), c),
+            "c0_prime_uncertainty": (("strikers", "generation"), np.where(np.isfinite(c), u, np.nan)),
+            "settle_to_gap": (("strikers", "generation"), np.where(np.isfinite(c), ratio, np.nan)),
+            "grains": ("strikers", np.full(k, 300)),
+        },
         coords={"strikers": np.arange(1, k + 1), "generation": np.arange(1, k + 1)},
-        attrs={"max_settle_to_gap": ratio, "settle_to_gap_limit": 0.05, "max_abs_settle": 1e-4,
-               "fit_window": 30},
+        attrs={
+            "max_settle_to_gap": ratio,
+            "settle_to_gap_limit": 0.05,
+            "max_abs_settle": 1e-4,
+            "fit_window": 30,
+        },
     )
     return cl.Evidence({"fig2": ds})
 
@@ -210,8 +237,12 @@ def _raw(scene: dict, dt: float) -> xr.Dataset:
 
 
 def _scene(n: float = 1.5, integrator: str = "bm4") -> dict:
-    return {"law": {"P": 10.0, "n": n}, "chain": {"mass": 1.0, "grains": 100},
-            "strikers": {"count": 1, "mass": 1.0, "velocity": 1.0}, "method": {"integrator": integrator}}
+    return {
+        "law": {"P": 10.0, "n": n},
+        "chain": {"mass": 1.0, "grains": 100},
+        "strikers": {"count": 1, "mass": 1.0, "velocity": 1.0},
+        "method": {"integrator": integrator},
+    }
 
 
 def _exponents(step_error: float) -> xr.Dataset:
@@ -225,10 +256,12 @@ def _tw_evidence(speed: float, exp_integrator: str = "bm4", step_error: float = 
 
     A = 0.2955
     c_tw = speed_at_amplitude(1.5, 10.0, 1.0, A)
-    fig3 = _fig3(np.full(50, A), speed * c_tw, speed * c_tw / 10.0 ** 0.4)
+    fig3 = _fig3(np.full(50, A), speed * c_tw, speed * c_tw / 10.0**0.4)
     dt = 0.02 * natural_scales(Law(P=10.0, n=1.5), 1.0, 1.0).time
-    raws = {"fig3": {"strikers": _raw(_scene(), dt)},
-            "exponents": {"velocity": _raw(_scene(integrator=exp_integrator), dt)}}
+    raws = {
+        "fig3": {"strikers": _raw(_scene(), dt)},
+        "exponents": {"velocity": _raw(_scene(integrator=exp_integrator), dt)},
+    }
     return cl.Evidence({"fig3": fig3, "exponents": _exponents(step_error)}, raws.__getitem__)
 
 
@@ -238,6 +271,9 @@ def test_travelling_wave_claim() -> None:
     assert cl.evaluate_claim(claim, _tw_evidence(1.0 + 1e-9)).status == "pass"
     assert cl.evaluate_claim(claim, _tw_evidence(1.0 + 1e-6)).status == "fail"  # outside the budget
     r = cl.evaluate_claim(claim, _tw_evidence(1.0, step_error=2e-6))  # budget too large to mean anything
-    assert r.status == "fail" and r.measurement.tolerance > figure_module("fig3").TW_ERROR_BUDGET * r.measurement.expected
+    assert (
+        r.status == "fail"
+        and r.measurement.tolerance > figure_module("fig3").TW_ERROR_BUDGET * r.measurement.expected
+    )
     r = cl.evaluate_claim(claim, _tw_evidence(1.0, exp_integrator="gear4"))  # step error not measured
     assert r.status == "not evaluated" and "no measured step error applies" in r.reason

@@ -67,7 +67,9 @@ def test_figure_keeps_an_up_to_date_drawing_and_force_redraws(tmp_path: Path, sm
     assert raw.stat().st_mtime_ns > before  # --force recomputes the runs too
 
 
-def test_plan_reports_cached_and_missing(tmp_path: Path, small_fig3: Path, capsys: pytest.CaptureFixture) -> None:
+def test_plan_reports_cached_and_missing(
+    tmp_path: Path, small_fig3: Path, capsys: pytest.CaptureFixture
+) -> None:
     assert _run(tmp_path, "plan", str(small_fig3)) == 0
     out = capsys.readouterr().out
     assert out.count(" to compute") == 3 and "grain-evaluations" in out  # two runs and the derived data
@@ -87,8 +89,10 @@ def test_list_names_every_figure(capsys: pytest.CaptureFixture) -> None:
 
 def test_bad_input_exits_2_with_the_file_and_key(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     bad = tmp_path / "bad.yaml"
-    bad.write_text(f"extends: {stages.FIGURES / 'paper.yaml'}\nscenes:\n  s:\n    law: {{n: 0.5}}\n"
-                   "    stop: {time: 1}\n")
+    bad.write_text(
+        f"extends: {stages.FIGURES / 'paper.yaml'}\nscenes:\n  s:\n    law: {{n: 0.5}}\n"
+        "    stop: {time: 1}\n"
+    )
     assert _run(tmp_path, "simulate", str(bad)) == 2
     err = capsys.readouterr().err
     assert "bad.yaml:4" in err and "scenes.s.law.n" in err and ">= 1" in err
@@ -98,8 +102,10 @@ def test_bad_input_exits_2_with_the_file_and_key(tmp_path: Path, capsys: pytest.
 
 def test_a_failing_run_exits_1_and_writes_nothing(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     bad = tmp_path / "steep.yaml"
-    bad.write_text(f"extends: {stages.FIGURES / 'paper.yaml'}\nscenes:\n  s:\n    chain: {{grains: 20}}\n"
-                   "    method: {dt_natural: 0.5}\n    stop: {time: 5}\n")
+    bad.write_text(
+        f"extends: {stages.FIGURES / 'paper.yaml'}\nscenes:\n  s:\n    chain: {{grains: 20}}\n"
+        "    method: {dt_natural: 0.5}\n    stop: {time: 5}\n"
+    )
     assert _run(tmp_path, "simulate", str(bad)) == 1
     assert "too large" in capsys.readouterr().err
     assert not list((tmp_path / "data").rglob("*.nc"))

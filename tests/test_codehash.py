@@ -52,7 +52,8 @@ def test_digest_changes_with_the_closure_only(tmp_path: Path) -> None:
 def test_definition_closure_keeps_what_the_roots_reach(tmp_path: Path) -> None:
     pkg = _package(tmp_path)
     fig = tmp_path / "fig.py"
-    fig.write_text(textwrap.dedent('''
+    fig.write_text(
+        textwrap.dedent("""
         from pipeline import a
         from pipeline import lone
         K = 3
@@ -66,7 +67,8 @@ def test_definition_closure_keeps_what_the_roots_reach(tmp_path: Path) -> None:
 
         def plot(ds):
             return lone.X
-    '''))
+    """)
+    )
     c = codehash.definition_closure(fig, ["analyse"], pkg)
     assert c.modules == ("pipeline.a", "pipeline.b", "pipeline.sub.c")
     assert any("def helper" in s for s in c.segments) and any(s.startswith("K = 3") for s in c.segments)

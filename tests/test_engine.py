@@ -60,13 +60,28 @@ FIXED = FIXED_STEP
 ONE_STRIKER, PAPER_LAW, NOTHING = Strikers(), Law(), Record()
 
 
-def make_scene(integrator: str = "bm4", grains: int = 20, time: float = 10.0, strikers: Strikers = ONE_STRIKER,
-               law: Law = PAPER_LAW, record: Record = NOTHING, tolerance: float = 1.0, **method) -> Scene:
+def make_scene(
+    integrator: str = "bm4",
+    grains: int = 20,
+    time: float = 10.0,
+    strikers: Strikers = ONE_STRIKER,
+    law: Law = PAPER_LAW,
+    record: Record = NOTHING,
+    tolerance: float = 1.0,
+    **method,
+) -> Scene:
     if integrator != "dop853" and "dt" not in method and "dt_natural" not in method:
         method["dt_natural"] = 0.01
-    return Scene(name=f"test-{integrator}", chain=Chain(grains=grains), strikers=strikers, law=law,
-                 method=Method(integrator=integrator, **method), stop=Stop(time=time), record=record,
-                 tolerance=Tolerance(energy=tolerance))
+    return Scene(
+        name=f"test-{integrator}",
+        chain=Chain(grains=grains),
+        strikers=strikers,
+        law=law,
+        method=Method(integrator=integrator, **method),
+        stop=Stop(time=time),
+        record=record,
+        tolerance=Tolerance(energy=tolerance),
+    )
 
 
 def fitted_order(h: np.ndarray, err: np.ndarray) -> float:
@@ -95,8 +110,16 @@ def start_derivatives(bodies: ch.Bodies, u: np.ndarray, v: np.ndarray) -> tuple[
     return a, acc(f1), acc(f2)
 
 
-def run_kernel(name: str, bodies: ch.Bodies, dt: float, nsteps: int, record: Record = NOTHING,
-               overlap_scale: float = 1.0, cap: int = 1 << 20, exact_start: bool = True):
+def run_kernel(
+    name: str,
+    bodies: ch.Bodies,
+    dt: float,
+    nsteps: int,
+    record: Record = NOTHING,
+    overlap_scale: float = 1.0,
+    cap: int = 1 << 20,
+    exact_start: bool = True,
+):
     """The stepping loop called directly (no guards, no chunks), from u = 0, v = bodies.v_init.
     Returns (state, plan, peaks (q, t, v) in recording order)."""
     integ = INTEGRATORS[name]
@@ -114,9 +137,42 @@ def run_kernel(name: str, bodies: ch.Bodies, dt: float, nsteps: int, record: Rec
     prev_r = y[1, pk] - y[1, pk + 1]
     pk_c, pk_t, pk_v = np.zeros(cap, np.int64), np.zeros(cap), np.zeros(cap)
     pk_n = np.zeros(1, np.int64)
-    done = advance(integ.code, y, np.zeros((3, m)), 0, nsteps, dt, bodies.gap, bodies.P, 1.0 / bodies.mass,
-                   bodies.mass, bodies.n, integ.coef_a, integ.coef_b, pk, plan.peak_threshold, prev_d, prev_r,
-                   pk_c, pk_t, pk_v, pk_n, stride, first, last, p0g, p1g, base, energy, kind, idx, out, -1, 0, np.zeros(2))
+    done = advance(
+        integ.code,
+        y,
+        np.zeros((3, m)),
+        0,
+        nsteps,
+        dt,
+        bodies.gap,
+        bodies.P,
+        1.0 / bodies.mass,
+        bodies.mass,
+        bodies.n,
+        integ.coef_a,
+        integ.coef_b,
+        pk,
+        plan.peak_threshold,
+        prev_d,
+        prev_r,
+        pk_c,
+        pk_t,
+        pk_v,
+        pk_n,
+        stride,
+        first,
+        last,
+        p0g,
+        p1g,
+        base,
+        energy,
+        kind,
+        idx,
+        out,
+        -1,
+        0,
+        np.zeros(2),
+    )
     assert done == nsteps
     k = int(pk_n[0])
     return y, plan, (pk_c[:k], pk_t[:k], pk_v[:k])
@@ -125,6 +181,7 @@ def run_kernel(name: str, bodies: ch.Bodies, dt: float, nsteps: int, record: Rec
 # --------------------------------------------------------------------------------------------
 # Two-grain Hertz collision
 # --------------------------------------------------------------------------------------------
+
 
 def two_grain_contact(P: float, m: float, v0: float, n: float) -> tuple[float, float]:
     """(largest overlap A2, contact duration t_c) for two equal masses m, one at rest.
@@ -144,8 +201,12 @@ def two_grain_contact(P: float, m: float, v0: float, n: float) -> tuple[float, f
 def test_contact_time_formula(n: float) -> None:
     P, m, v0 = 10.0, 1.0, 1.0
     a2, tc = two_grain_contact(P, m, v0, n)
-    num = 2.0 * quad(lambda d: 1.0 / math.sqrt(v0**2 - 4.0 * P * d ** (n + 1) / ((n + 1) * m)), 0.0, a2,
-                     limit=200)[0]
+    num = (
+        2.0
+        * quad(lambda d: 1.0 / math.sqrt(v0**2 - 4.0 * P * d ** (n + 1) / ((n + 1) * m)), 0.0, a2, limit=200)[
+            0
+        ]
+    )
     assert tc == pytest.approx(num, rel=1e-10)  # measured 5e-13 .. 2e-12 (quad at the endpoint singularity)
     if n == 1.0:  # a linear spring: half a period of sqrt(2P/m)
         assert tc == pytest.approx(math.pi / math.sqrt(2.0 * P / m), rel=1e-14)
@@ -155,10 +216,10 @@ def test_contact_time_formula(n: float) -> None:
 # |v_grain - v0|/v0, relative contact-time error, relative error of the largest overlap (peak)
 TWO_GRAIN_BOUNDS = {
     #          velocity  t_c     peak      measured: velocity, t_c, peak
-    "gear4": (3e-7, 5e-7, 2e-6),    # 7.5e-8, 1.3e-7, 5.1e-7
-    "verlet": (3e-7, 3e-5, 3e-5),   # 7.5e-8, 1.0e-5, 9.6e-6
-    "rkn4": (5e-8, 5e-8, 2e-7),     # 1.3e-8, 1.3e-8, 5.0e-8
-    "bm4": (3e-8, 1e-8, 3e-8),      # 7.7e-9, 1.7e-9, 7.1e-9
+    "gear4": (3e-7, 5e-7, 2e-6),  # 7.5e-8, 1.3e-7, 5.1e-7
+    "verlet": (3e-7, 3e-5, 3e-5),  # 7.5e-8, 1.0e-5, 9.6e-6
+    "rkn4": (5e-8, 5e-8, 2e-7),  # 1.3e-8, 1.3e-8, 5.0e-8
+    "bm4": (3e-8, 1e-8, 3e-8),  # 7.7e-9, 1.7e-9, 7.1e-9
     "dop853": (3e-11, 3e-12, 3e-12),  # 7.0e-13, 1.2e-13, 1.7e-13 (rtol 1e-12)
 }
 
@@ -167,8 +228,14 @@ TWO_GRAIN_BOUNDS = {
 def test_two_grain_collision(integrator: str) -> None:
     P, v0, n = 10.0, 1.0, 1.5
     a2, tc = two_grain_contact(P, 1.0, v0, n)
-    scene = make_scene(integrator, grains=1, time=1.5 * tc, law=Law(P=P, n=n), dt_natural=0.01,
-                       record=Record(final_state=True, peaks=Peaks(contacts="all")))
+    scene = make_scene(
+        integrator,
+        grains=1,
+        time=1.5 * tc,
+        law=Law(P=P, n=n),
+        dt_natural=0.01,
+        record=Record(final_state=True, peaks=Peaks(contacts="all")),
+    )
     ds = sim.simulate(scene)
     u, v = ds.final_displacement.values, ds.final_velocity.values  # [striker, grain]
     bv, btc, bpk = TWO_GRAIN_BOUNDS[integrator]
@@ -193,9 +260,9 @@ def test_two_grain_collision(integrator: str) -> None:
 
 # (integrator, method, bound on the largest relative energy deviation over the run, measured)
 CONSERVATION = [
-    ("gear4", {"dt": 1e-4}, 3e-10),            # the paper's step: measured 7.6e-11 (steady from t = 1)
+    ("gear4", {"dt": 1e-4}, 3e-10),  # the paper's step: measured 7.6e-11 (steady from t = 1)
     ("verlet", {"dt_natural": 0.005}, 1.1e-5),  # measured 3.6e-6: bounded oscillation during contacts
-    ("bm4", {"dt_natural": 0.01}, 1.7e-7),      # measured 5.7e-8: steps at kinks, no secular drift
+    ("bm4", {"dt_natural": 0.01}, 1.7e-7),  # measured 5.7e-8: steps at kinks, no secular drift
 ]
 
 
@@ -205,8 +272,10 @@ def test_energy_and_momentum_conservation(integrator: str, method: dict, bound: 
     ds = sim.simulate(scene)
     e, p = ds.total_energy.values, ds.momentum.values
     dev = np.abs(e - e[0]) / e[0]
-    print(f"{integrator} {method}: largest relative energy deviation {dev.max():.3g}, at the end {dev[-1]:.3g}, "
-          f"momentum {np.abs(p - p[0]).max() / p[0]:.3g}")
+    print(
+        f"{integrator} {method}: largest relative energy deviation {dev.max():.3g}, at the end {dev[-1]:.3g}, "
+        f"momentum {np.abs(p - p[0]).max() / p[0]:.3g}"
+    )
     assert dev.max() < bound
     assert ds.attrs["energy_rel_drift"] < bound
     assert np.abs(p - p[0]).max() / p[0] < 1e-12  # measured 1e-13 (rounding)
@@ -217,17 +286,25 @@ def test_energy_and_momentum_conservation(integrator: str, method: dict, bound: 
 # Convergence orders
 # --------------------------------------------------------------------------------------------
 
+
 @pytest.fixture(scope="module")
 def smooth_problem():
     """Three grains, both contacts precompressed (overlap 0.05) and closing further
     (v = 0.6, 0, -0.3): over t in [0, 1] the overlaps stay in [0.05, 0.25], so the force is
     smooth.  Reference: dop853 at rtol 1e-13 (its error, against rkn4 at dt = 1/2560, < 4e-14)."""
-    bodies = ch.Bodies(0, 3, np.ones(3), np.array([-0.05, -0.05]), np.full(2, 10.0), 1.5,
-                       np.array([0.6, 0.0, -0.3]))
-    scene = Scene(name="smooth", chain=Chain(grains=3), method=Method(integrator="dop853", rtol=1e-13, atol=1e-15),
-                  stop=Stop(time=1.0))
+    bodies = ch.Bodies(
+        0, 3, np.ones(3), np.array([-0.05, -0.05]), np.full(2, 10.0), 1.5, np.array([0.6, 0.0, -0.3])
+    )
+    scene = Scene(
+        name="smooth",
+        chain=Chain(grains=3),
+        method=Method(integrator="dop853", rtol=1e-13, atol=1e-15),
+        stop=Stop(time=1.0),
+    )
     dt, n = 1e-3, 1000
-    plan = plan_record(Record(fields=(Field_(quantity="compression", at="all", every=dt),)), bodies, dt, n, 1.0)
+    plan = plan_record(
+        Record(fields=(Field_(quantity="compression", at="all", every=dt),)), bodies, dt, n, 1.0
+    )
     rec = run_dop853(scene, bodies, plan, dt, n)
     assert rec.out.min() >= 0.05 - 1e-12  # the contacts never open
     return bodies, rec.final
@@ -235,9 +312,9 @@ def smooth_problem():
 
 SMOOTH_STEPS = {  # steps over t = 1, halved four times; errors 1e-4 .. 1e-12, above the reference's
     "gear4": [160, 320, 640, 1280],  # local slopes 4.22 3.97 3.96 (4.3-4.8 at coarser steps)
-    "verlet": [20, 40, 80, 160],     # 2.01 2.00 2.00
-    "rkn4": [20, 40, 80, 160],       # 4.05 4.03 4.01
-    "bm4": [10, 20, 40, 80],         # 4.01 4.01 4.00
+    "verlet": [20, 40, 80, 160],  # 2.01 2.00 2.00
+    "rkn4": [20, 40, 80, 160],  # 4.05 4.03 4.01
+    "bm4": [10, 20, 40, 80],  # 4.01 4.01 4.00
 }
 
 
@@ -273,16 +350,20 @@ def test_gear4_start_up_matters(smooth_problem) -> None:
 CHAIN_T = 10.0
 CHAIN_STEPS = {  # steps over t = 10 (dt_natural 0.046 .. 0.0007), and the measured fitted order
     "gear4": ([1000, 2000, 4000, 8000, 16000, 32000], 2.63),  # local slopes 2.2 3.4 1.8 2.3 3.9
-    "verlet": ([1000, 2000, 4000, 8000, 16000], 2.00),         # 2.00 2.00 2.00 2.00
-    "rkn4": ([500, 1000, 2000, 4000, 8000, 16000], 2.29),      # 4.4 0.03 3.2 3.4 0.3
-    "bm4": ([500, 1000, 2000, 4000, 8000, 16000], 2.18),       # 0.9 2.8 3.3 0.8 2.7
+    "verlet": ([1000, 2000, 4000, 8000, 16000], 2.00),  # 2.00 2.00 2.00 2.00
+    "rkn4": ([500, 1000, 2000, 4000, 8000, 16000], 2.29),  # 4.4 0.03 3.2 3.4 0.3
+    "bm4": ([500, 1000, 2000, 4000, 8000, 16000], 2.18),  # 0.9 2.8 3.3 0.8 2.7
 }
 
 
 def chain_scene(integrator: str, steps: int, **method) -> Scene:
     every = 0.1
-    rec = Record(fields=(Field_(quantity="compression", at="all", every=every),
-                         Field_(quantity="velocity", at="all", every=every)))
+    rec = Record(
+        fields=(
+            Field_(quantity="compression", at="all", every=every),
+            Field_(quantity="velocity", at="all", every=every),
+        )
+    )
     return make_scene(integrator, grains=20, time=CHAIN_T, record=rec, dt=CHAIN_T / steps, **method)
 
 
@@ -302,8 +383,12 @@ def test_order_on_hertz_chain(integrator: str, chain_reference) -> None:
     for n in steps:
         ds = sim.simulate(chain_scene(integrator, n))
         assert np.array_equal(ds.compression_time.values, ref.compression_time.values)
-        err.append(max(np.abs(ds.compression.values - ref.compression.values).max() / A,
-                       np.abs(ds.velocity.values - ref.velocity.values).max()))
+        err.append(
+            max(
+                np.abs(ds.compression.values - ref.compression.values).max() / A,
+                np.abs(ds.velocity.values - ref.velocity.values).max(),
+            )
+        )
     err = np.array(err)
     order = fitted_order(CHAIN_T / np.array(steps), err)
     print(f"{integrator}: errors {err}, local slopes {np.log2(err[:-1] / err[1:])}, fitted order {order:.3f}")
@@ -316,6 +401,7 @@ def test_order_on_hertz_chain(integrator: str, chain_reference) -> None:
 # Scaling invariance
 # --------------------------------------------------------------------------------------------
 
+
 def test_scaling_invariance() -> None:
     """With dt_natural fixed, v0 over 1e-4..1e4 and P over 1e-2..1e4 give the same run in
     natural units: C0' (leading soliton, contacts 20..80 of 100 grains) equal to rounding
@@ -324,17 +410,28 @@ def test_scaling_invariance() -> None:
     for v0, P in [(1.0, 10.0), (1e-4, 1e-2), (1e-4, 1e4), (1e4, 1e-2), (1e4, 1e4)]:
         law = Law(P=P)
         scales = ch.natural_scales(law, 1.0, v0)
-        scene = Scene(name="scaling", chain=Chain(grains=100), strikers=Strikers(velocity=v0), law=law,
-                      method=Method(integrator="bm4", dt_natural=0.02), stop=Stop(time=130.01 * scales.time),
-                      record=Record(peaks=Peaks(contacts=Span(first=20, last=80)),
-                                    fields=(Field_(quantity="compression", at=[10, 50, 90], every=scales.time),)))
+        scene = Scene(
+            name="scaling",
+            chain=Chain(grains=100),
+            strikers=Strikers(velocity=v0),
+            law=law,
+            method=Method(integrator="bm4", dt_natural=0.02),
+            stop=Stop(time=130.01 * scales.time),
+            record=Record(
+                peaks=Peaks(contacts=Span(first=20, last=80)),
+                fields=(Field_(quantity="compression", at=[10, 50, 90], every=scales.time),),
+            ),
+        )
         ds = sim.simulate(scene)
         c, t = ds.peak_contact.values, ds.peak_time.values
         contacts = np.arange(20, 81)
         first = np.array([t[c == j].min() for j in contacts])
         speed = 1.0 / np.polyfit(contacts, first, 1)[0]
-        results[(v0, P)] = (ch.c0_prime(speed, law, 1.0, v0), ds.compression.values / scales.overlap,
-                            ds.attrs["steps"])
+        results[(v0, P)] = (
+            ch.c0_prime(speed, law, 1.0, v0),
+            ds.compression.values / scales.overlap,
+            ds.attrs["steps"],
+        )
     c_ref, f_ref, n_ref = results[(1.0, 10.0)]
     assert 0.8 < c_ref < 0.9  # 0.8405 with this fit window
     for key, (c0p, f, n) in results.items():
@@ -347,13 +444,24 @@ def test_scaling_invariance() -> None:
 # Peaks
 # --------------------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("count", [1, 2])
 def test_peak_times_far_below_dt(count: int) -> None:
     """The Hermite-refined peak times of bm4 at dt_natural 0.02 agree with those at 0.002 to
     about 2e-5 dt (measured: 2.1e-5 dt, one striker; 2.1e-5 dt, two)."""
+
     def run(dtn: float):
-        return sim.simulate(make_scene("bm4", grains=60, time=30.0, strikers=Strikers(count=count), dt_natural=dtn,
-                                       record=Record(peaks=Peaks(contacts="all", threshold=0.01))))
+        return sim.simulate(
+            make_scene(
+                "bm4",
+                grains=60,
+                time=30.0,
+                strikers=Strikers(count=count),
+                dt_natural=dtn,
+                record=Record(peaks=Peaks(contacts="all", threshold=0.01)),
+            )
+        )
+
     coarse, fine = run(0.02), run(0.002)
     dt = coarse.attrs["dt"]
     assert coarse.peak_time.size == fine.peak_time.size > 50
@@ -368,14 +476,26 @@ def test_peak_buffer_growth() -> None:
     """A heavy double striker rattles the first contacts: 3325 peaks at 64 observed contacts,
     three times the engine's first buffer (1024), which grows twice; the peaks equal those of
     one uninterrupted loop with a buffer big enough from the start."""
-    scene = Scene(name="buffer", chain=Chain(grains=100), strikers=Strikers(count=2, mass=100.0, gaps=(0.3,)),
-                  method=Method(integrator="bm4", dt_natural=0.01), stop=Stop(time=300.0),
-                  record=Record(peaks=Peaks(contacts=Span(first=-1, last=62), threshold=1e-9)))
+    scene = Scene(
+        name="buffer",
+        chain=Chain(grains=100),
+        strikers=Strikers(count=2, mass=100.0, gaps=(0.3,)),
+        method=Method(integrator="bm4", dt_natural=0.01),
+        stop=Stop(time=300.0),
+        record=Record(peaks=Peaks(contacts=Span(first=-1, last=62), threshold=1e-9)),
+    )
     ds = sim.simulate(scene)
     assert ds.peak_time.size > 2048
     bodies = ch.build_bodies(scene)
-    _, plan, (q, t, v) = run_kernel("bm4", bodies, ds.attrs["dt"], ds.attrs["steps"], record=scene.record,
-                                    overlap_scale=ds.attrs["overlap_scale"], exact_start=False)
+    _, plan, (q, t, v) = run_kernel(
+        "bm4",
+        bodies,
+        ds.attrs["dt"],
+        ds.attrs["steps"],
+        record=scene.record,
+        overlap_scale=ds.attrs["overlap_scale"],
+        exact_start=False,
+    )
     order = np.argsort(t, kind="stable")
     assert np.array_equal(plan.peak_contacts[q[order]], ds.peak_contact.values)
     assert np.array_equal(t[order], ds.peak_time.values)
@@ -385,6 +505,7 @@ def test_peak_buffer_growth() -> None:
 # --------------------------------------------------------------------------------------------
 # Guards
 # --------------------------------------------------------------------------------------------
+
 
 def test_too_large_step_is_refused_naming_the_safe_step() -> None:
     scene = make_scene("bm4", dt_natural=0.5)
@@ -431,16 +552,25 @@ def test_energy_tolerance_violation_suggests_a_smaller_step() -> None:
 def test_front_contact_must_be_observed() -> None:
     """Refused when the scene is validated, before anything runs."""
     with pytest.raises(ValueError, match="not among record.peaks.contacts"):
-        Scene(name="front", chain=Chain(grains=80), method=Method(integrator="bm4", dt_natural=0.02),
-              stop=Stop(front_contact=50, time=200.0), record=Record(peaks=Peaks(contacts=[5, 60])))
+        Scene(
+            name="front",
+            chain=Chain(grains=80),
+            method=Method(integrator="bm4", dt_natural=0.02),
+            stop=Stop(front_contact=50, time=200.0),
+            record=Record(peaks=Peaks(contacts=[5, 60])),
+        )
 
 
 def test_front_stop_and_profiles() -> None:
     """A front stop ends ``after`` time units after the first peak at the front contact (to the
     step, when ``after`` spans several of the engine's look-out chunks)."""
-    scene = Scene(name="front", chain=Chain(grains=80), method=Method(integrator="bm4", dt_natural=0.02),
-                  stop=Stop(front_contact=40, after=5.0),
-                  record=Record(peaks=Peaks(contacts=[10, 40, 60]), profiles=Profiles(times=(1.0, 20.0))))
+    scene = Scene(
+        name="front",
+        chain=Chain(grains=80),
+        method=Method(integrator="bm4", dt_natural=0.02),
+        stop=Stop(front_contact=40, after=5.0),
+        record=Record(peaks=Peaks(contacts=[10, 40, 60]), profiles=Profiles(times=(1.0, 20.0))),
+    )
     ds = sim.simulate(scene)
     dt = ds.attrs["dt"]
     hit = ds.peak_time.values[ds.peak_contact.values == 40].min()
@@ -453,10 +583,19 @@ def test_profiles_after_the_end_are_refused() -> None:
     """A profile time past stop.time is refused at validation; one that a front stop never
     reaches fails the run instead of being silently dropped."""
     with pytest.raises(ValueError, match="after stop.time"):
-        Scene(name="late", chain=Chain(grains=20), method=Method(integrator="bm4", dt_natural=0.02),
-              stop=Stop(time=5.0), record=Record(profiles=Profiles(times=(50.0,))))
-    scene = Scene(name="late", chain=Chain(grains=40), method=Method(integrator="bm4", dt_natural=0.02),
-                  stop=Stop(front_contact=10, after=0.5, time=200.0),
-                  record=Record(peaks=Peaks(contacts="chain"), profiles=Profiles(times=(150.0,))))
+        Scene(
+            name="late",
+            chain=Chain(grains=20),
+            method=Method(integrator="bm4", dt_natural=0.02),
+            stop=Stop(time=5.0),
+            record=Record(profiles=Profiles(times=(50.0,))),
+        )
+    scene = Scene(
+        name="late",
+        chain=Chain(grains=40),
+        method=Method(integrator="bm4", dt_natural=0.02),
+        stop=Stop(front_contact=10, after=0.5, time=200.0),
+        record=Record(peaks=Peaks(contacts="chain"), profiles=Profiles(times=(150.0,))),
+    )
     with pytest.raises(sim.SimulationError, match="after the end of the run"):
         sim.simulate(scene)

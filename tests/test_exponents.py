@@ -130,7 +130,9 @@ def test_real_sweep_gives_one_fifth_within_the_stated_tolerance(small_derived: x
     tol = float(row.exponent_tolerance)
     assert 1e-14 < tol < 1e-6  # derived from a measured step error of ~1e-9 over 5 decades
     assert abs(float(row.exponent) - 0.2) <= tol
-    measured = figure_module("exponents").exponent_measure("v0_n1.5")(cl.Evidence({"exponents": small_derived}))
+    measured = figure_module("exponents").exponent_measure("v0_n1.5")(
+        cl.Evidence({"exponents": small_derived})
+    )
     assert cl.within_tolerance(measured)
 
 

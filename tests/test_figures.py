@@ -30,13 +30,19 @@ def _copy_as(figs: Path, src: str, dst: str, number: int) -> None:
     for suffix in (".yaml", ".py"):
         text = (figs / f"{src}{suffix}").read_text(encoding="utf-8")
         n = src.removeprefix("fig")
-        text = text.replace(src, dst).replace(f"Fig. {n}", f"Fig. {number}").replace(f"FIG. {n}", f"FIG. {number}")
+        text = (
+            text.replace(src, dst)
+            .replace(f"Fig. {n}", f"Fig. {number}")
+            .replace(f"FIG. {n}", f"FIG. {number}")
+        )
         text = text.replace(f"PAPER_FIGURE = {n}", f"PAPER_FIGURE = {number}")
         (figs / f"{dst}{suffix}").write_text(text, encoding="utf-8")
 
 
 def _cli(figs: Path, tmp_path: Path, *args: str) -> int:
-    return main(["--figures", str(figs), "--data", str(tmp_path / "data"), "--out", str(tmp_path / "out"), *args])
+    return main(
+        ["--figures", str(figs), "--data", str(tmp_path / "data"), "--out", str(tmp_path / "out"), *args]
+    )
 
 
 def test_a_copied_figure_works_alone(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

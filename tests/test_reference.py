@@ -30,9 +30,11 @@ from pipeline.scenes.model import (
 
 RECORD = Record(
     peaks=Peaks(contacts="all", threshold=1e-3),
-    fields=(Field_(quantity="compression", at=Span(first=-1, last=10), every=0.05),
-            Field_(quantity="velocity", at="all", every=0.5, window=(2.0, 6.0)),
-            Field_(quantity="displacement", at="all", every=0.25)),  # velocity and displacement
+    fields=(
+        Field_(quantity="compression", at=Span(first=-1, last=10), every=0.05),
+        Field_(quantity="velocity", at="all", every=0.5, window=(2.0, 6.0)),
+        Field_(quantity="displacement", at="all", every=0.25),
+    ),  # velocity and displacement
     # share the "grain" dimension, so they must select the same grains (a limit of pipeline.engine.record)
     energy=Energy(every=0.1),
     profiles=Profiles(times=(0.0, 3.3, 9.0)),
@@ -42,9 +44,16 @@ RECORD = Record(
 
 def scene(integrator: str, **kw) -> Scene:
     method = {"dt_natural": 0.005} if integrator != "dop853" else {"dt_natural": 0.005, "rtol": 1e-12}
-    return Scene(name=f"ref-{integrator}", chain=Chain(grains=20), strikers=Strikers(count=2, gaps=(0.1,)),
-                 method=Method(integrator=integrator, **method), stop=kw.pop("stop", Stop(time=10.0)),
-                 record=kw.pop("record", RECORD), tolerance=Tolerance(energy=1e-5), **kw)
+    return Scene(
+        name=f"ref-{integrator}",
+        chain=Chain(grains=20),
+        strikers=Strikers(count=2, gaps=(0.1,)),
+        method=Method(integrator=integrator, **method),
+        stop=kw.pop("stop", Stop(time=10.0)),
+        record=kw.pop("record", RECORD),
+        tolerance=Tolerance(energy=1e-5),
+        **kw,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -60,8 +69,16 @@ def test_same_recording_as_the_engine(pair) -> None:
         assert ref[name].dims == eng[name].dims, name
         assert ref[name].shape == eng[name].shape, name
         assert ref[name].attrs == eng[name].attrs, name
-    for name in ("compression_time", "velocity_time", "displacement_time", "energy_time", "profile_time",
-                 "contact", "grain", "grain_all"):
+    for name in (
+        "compression_time",
+        "velocity_time",
+        "displacement_time",
+        "energy_time",
+        "profile_time",
+        "contact",
+        "grain",
+        "grain_all",
+    ):
         np.testing.assert_array_equal(ref[name].values, eng[name].values, err_msg=name)
     assert ref.attrs["steps"] == eng.attrs["steps"]
     assert ref.attrs["stop_reason"] == eng.attrs["stop_reason"] == "time"
@@ -108,8 +125,13 @@ def test_front_that_never_arrives_is_an_error() -> None:
 
 
 def test_refuses_many_peak_contacts() -> None:
-    s = Scene(name="many", chain=Chain(grains=100), method=Method(integrator="dop853"), stop=Stop(time=1.0),
-              record=Record(peaks=Peaks(contacts="chain")))
+    s = Scene(
+        name="many",
+        chain=Chain(grains=100),
+        method=Method(integrator="dop853"),
+        stop=Stop(time=1.0),
+        record=Record(peaks=Peaks(contacts="chain")),
+    )
     with pytest.raises(sim.SimulationError, match=f"at most {reference.MAX_PEAK_CONTACTS} observed contacts"):
         sim.simulate(s)
 
@@ -131,9 +153,15 @@ def test_force_evals_counts_rhs_calls(monkeypatch) -> None:
 def test_precompressed_bodies() -> None:
     """The reference takes any Bodies, here three grains squeezed together (negative gaps):
     energy and momentum are conserved to the tolerance."""
-    bodies = ch.Bodies(0, 3, np.ones(3), np.array([-0.05, -0.05]), np.full(2, 10.0), 1.5, np.array([0.6, 0.0, -0.3]))
-    s = Scene(name="squeezed", chain=Chain(grains=3), method=Method(integrator="dop853", rtol=1e-12),
-              stop=Stop(time=5.0))
+    bodies = ch.Bodies(
+        0, 3, np.ones(3), np.array([-0.05, -0.05]), np.full(2, 10.0), 1.5, np.array([0.6, 0.0, -0.3])
+    )
+    s = Scene(
+        name="squeezed",
+        chain=Chain(grains=3),
+        method=Method(integrator="dop853", rtol=1e-12),
+        stop=Stop(time=5.0),
+    )
     dt = 1e-2
     plan = plan_record(Record(energy=Energy(every=dt)), bodies, dt, 500, 1.0)
     rec = reference.run_dop853(s, bodies, plan, dt, 500)
@@ -148,10 +176,14 @@ def test_field_sampled_every_step() -> None:
     """Thousands of samples per segment (evaluated in batches) land on the same grid as the
     engine's and agree with it."""
     rec = Record(fields=(Field_(quantity="compression", at=[0, 7], every=1e-9),))
-    ref = sim.simulate(scene("dop853", record=rec).model_copy(
-        update={"method": Method(integrator="dop853", dt_natural=0.002, rtol=1e-12)}))
-    eng = sim.simulate(scene("bm4", record=rec).model_copy(
-        update={"method": Method(integrator="bm4", dt_natural=0.002)}))
+    ref = sim.simulate(
+        scene("dop853", record=rec).model_copy(
+            update={"method": Method(integrator="dop853", dt_natural=0.002, rtol=1e-12)}
+        )
+    )
+    eng = sim.simulate(
+        scene("bm4", record=rec).model_copy(update={"method": Method(integrator="bm4", dt_natural=0.002)})
+    )
     assert ref.compression.shape == eng.compression.shape == (ref.attrs["steps"] + 1, 2)
     assert ref.attrs["steps"] > 2 * reference._SAMPLE_BATCH
     np.testing.assert_array_equal(ref.compression_time.values, eng.compression_time.values)

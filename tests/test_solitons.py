@@ -187,26 +187,34 @@ def test_trough_ratio_reads_the_field_between_the_two_pulses() -> None:
     w = 0.5
     field = np.zeros((t.size, contacts.size))
     for j in contacts:
-        field[:, j] += 0.2 * np.exp(-((t - lead.time_at(j)) / w) ** 2)
+        field[:, j] += 0.2 * np.exp(-(((t - lead.time_at(j)) / w) ** 2))
         if j >= 10:
-            field[:, j] += 0.01 * np.exp(-((t - trail.time_at(j)) / w) ** 2)
-    da = xr.DataArray(field, dims=("compression_time", "contact"),
-                      coords={"compression_time": t, "contact": contacts})
+            field[:, j] += 0.01 * np.exp(-(((t - trail.time_at(j)) / w) ** 2))
+    da = xr.DataArray(
+        field, dims=("compression_time", "contact"), coords={"compression_time": t, "contact": contacts}
+    )
     js, r = so.trough_ratio(da, lead, trail)
     np.testing.assert_array_equal(js, contacts[10:])
     assert np.all(np.diff(r) < 0)  # the pulses separate
     j = 25
     sep = trail.time_at(j) - lead.time_at(j)
     x = np.linspace(lead.time_at(j), trail.time_at(j), 200001)
-    expect = np.min(0.2 * np.exp(-((x - lead.time_at(j)) / w) ** 2)
-                    + 0.01 * np.exp(-((x - trail.time_at(j)) / w) ** 2)) / 0.01
+    expect = (
+        np.min(
+            0.2 * np.exp(-(((x - lead.time_at(j)) / w) ** 2))
+            + 0.01 * np.exp(-(((x - trail.time_at(j)) / w) ** 2))
+        )
+        / 0.01
+    )
     assert sep > 0 and r[j - 10] == pytest.approx(expect, rel=1e-3)
 
 
 def test_reach_gap_interpolates_the_last_crossing() -> None:
     g = np.array([0.0, 0.5, 1.0, 1.5, 2.0])
     dev = np.array([0.1, 0.01, 0.002, 0.0005, 0.0001])
-    assert figure_module("fig5").reach_gap(g, dev, 1e-3) == pytest.approx(1.0 + 0.5 * (0.002 - 1e-3) / (0.002 - 0.0005))
+    assert figure_module("fig5").reach_gap(g, dev, 1e-3) == pytest.approx(
+        1.0 + 0.5 * (0.002 - 1e-3) / (0.002 - 0.0005)
+    )
     assert math.isnan(figure_module("fig5").reach_gap(g, np.full(5, 0.1), 1e-3))
 
 
@@ -216,11 +224,19 @@ def test_reach_gap_interpolates_the_last_crossing() -> None:
 @pytest.fixture(scope="module")
 def two_strikers() -> xr.Dataset:
     """Two touching strikers on 60 grains, bm4 at the project's step, peaks and a field."""
-    scene = Scene.model_validate({
-        "name": "test_two", "chain": {"grains": 60}, "strikers": {"count": 2, "gaps": [0.0]},
-        "method": {"integrator": "bm4", "dt_natural": 0.02}, "stop": {"time": 30.0},
-        "record": {"peaks": {"contacts": "chain", "threshold": 1e-4},
-                   "fields": [{"quantity": "compression", "at": {"first": 0, "last": 40}, "every": 0.05}]}})
+    scene = Scene.model_validate(
+        {
+            "name": "test_two",
+            "chain": {"grains": 60},
+            "strikers": {"count": 2, "gaps": [0.0]},
+            "method": {"integrator": "bm4", "dt_natural": 0.02},
+            "stop": {"time": 30.0},
+            "record": {
+                "peaks": {"contacts": "chain", "threshold": 1e-4},
+                "fields": [{"quantity": "compression", "at": {"first": 0, "last": 40}, "every": 0.05}],
+            },
+        }
+    )
     ds = simulate(scene)
     ds.attrs["scene_json"] = json.dumps(scene.model_dump(mode="json"))
     return ds
@@ -275,7 +291,9 @@ def test_fit_speed_recovers_speed_and_its_standard_error() -> None:
     rng = np.random.default_rng(7)
     j = np.arange(15, 31)
     c_true, s = 2.1112, 1e-4
-    fits = np.array([so.fit_speed(j, 3.0 + j / c_true + s * rng.standard_normal(j.size)) for _ in range(2000)])
+    fits = np.array(
+        [so.fit_speed(j, 3.0 + j / c_true + s * rng.standard_normal(j.size)) for _ in range(2000)]
+    )
     c, se = fits[:, 0], fits[:, 1]
     assert c.mean() == pytest.approx(c_true, rel=1e-6)
     assert np.std(c, ddof=1) == pytest.approx(math.sqrt(np.mean(se**2)), rel=0.06)

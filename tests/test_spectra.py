@@ -38,8 +38,13 @@ def _t(T: float) -> np.ndarray:
 def test_noise_free_tone_with_harmonic_and_trend_is_exact():
     t = _t(40.0)
     f = 2.111262
-    y = 0.28 + 0.006 * np.cos(2 * np.pi * f * t + 0.3) + 5e-4 * np.cos(4 * np.pi * f * t + 1.0) \
-        - 2e-3 * t / 40 + 1e-3 * (t / 40) ** 2
+    y = (
+        0.28
+        + 0.006 * np.cos(2 * np.pi * f * t + 0.3)
+        + 5e-4 * np.cos(4 * np.pi * f * t + 1.0)
+        - 2e-3 * t / 40
+        + 1e-3 * (t / 40) ** 2
+    )
     (line,) = sp.measure_lines(t, y, 1, (0.5, 5.0), harmonics=sp.HARMONICS)
     assert abs(line.frequency - f) < 1e-9 * f
     assert line.uncertainty < 1e-9
@@ -98,7 +103,7 @@ def test_least_squares_helper_matches_lstsq():
 CASES = [  # f1, f2, a1, a2, T
     (2.2084, 1.9399, 0.0091, 0.0025, 60.0),  # like Fig. 7(a)
     (2.1538, 2.0577, 0.0071, 0.0045, 60.0),  # like Fig. 7(d)
-    (2.10, 2.0667, 0.005, 0.004, 60.0),      # 2/T apart: 2 beats in the window
+    (2.10, 2.0667, 0.005, 0.004, 60.0),  # 2/T apart: 2 beats in the window
 ]
 
 
@@ -106,8 +111,13 @@ CASES = [  # f1, f2, a1, a2, T
 def test_two_lines_and_beat(f1, f2, a1, a2, T):
     rng = np.random.default_rng(7)
     t = _t(T)
-    y = 0.56 + a1 * np.cos(2 * np.pi * f1 * t + 0.4) + a2 * np.cos(2 * np.pi * f2 * t + 2.0) \
-        + 1e-4 * rng.standard_normal(t.size) + 1e-3 * t / T
+    y = (
+        0.56
+        + a1 * np.cos(2 * np.pi * f1 * t + 0.4)
+        + a2 * np.cos(2 * np.pi * f2 * t + 2.0)
+        + 1e-4 * rng.standard_normal(t.size)
+        + 1e-3 * t / T
+    )
     lines = sp.measure_lines(t, y, 2, (1.0, 3.3), harmonics=sp.HARMONICS)
     assert lines[0].frequency > lines[1].frequency
     for line, f, a in zip(lines, (f1, f2), (a1, a2)):
@@ -130,8 +140,11 @@ def test_beat_uncertainty_is_honest(seed):
     rng = np.random.default_rng(seed)
     t = _t(60.0)
     f1, f2 = 2.154, 2.058
-    y = 0.0059 * np.cos(2 * np.pi * f1 * t + rng.uniform(0, 6)) \
-        + 0.0037 * np.cos(2 * np.pi * f2 * t + rng.uniform(0, 6)) + 1e-4 * rng.standard_normal(t.size)
+    y = (
+        0.0059 * np.cos(2 * np.pi * f1 * t + rng.uniform(0, 6))
+        + 0.0037 * np.cos(2 * np.pi * f2 * t + rng.uniform(0, 6))
+        + 1e-4 * rng.standard_normal(t.size)
+    )
     beat, _, _ = sp.beat_frequency(t, y, (1.0, 3.3))
     assert abs(beat.frequency - (f1 - f2)) < 4 * beat.uncertainty
 
@@ -173,12 +186,26 @@ def _run(scene: dict) -> dict:
 
 
 def test_one_soliton_frequency_is_speed_over_one_diameter():
-    raws = _run({
-        "name": "one", "chain": {"grains": 60}, "method": {"integrator": "bm4", "dt_natural": 0.02},
-        "stop": {"time": 25.0},
-        "record": {"peaks": {"contacts": "chain", "threshold": 1e-2}, "energy": {"every": 0.01},
-                   "fields": [{"quantity": "velocity", "at": {"first": 12, "last": 30}, "every": 0.005,
-                               "window": [10.0, 11.0]}]}})
+    raws = _run(
+        {
+            "name": "one",
+            "chain": {"grains": 60},
+            "method": {"integrator": "bm4", "dt_natural": 0.02},
+            "stop": {"time": 25.0},
+            "record": {
+                "peaks": {"contacts": "chain", "threshold": 1e-2},
+                "energy": {"every": 0.01},
+                "fields": [
+                    {
+                        "quantity": "velocity",
+                        "at": {"first": 12, "last": 30},
+                        "every": 0.005,
+                        "window": [10.0, 11.0],
+                    }
+                ],
+            },
+        }
+    )
     d = figure_module("fig6").analyse(raws)
     apply_declared(d, figure_module("fig6").VARIABLES, "fig6")  # raises unless it matches VARIABLES
     f, df = float(d["ke_frequency"]), float(d["ke_frequency_uncertainty"])
@@ -199,10 +226,16 @@ def test_one_soliton_frequency_is_speed_over_one_diameter():
 
 
 def test_two_solitons_lines_at_their_speeds_and_beats():
-    raws = _run({
-        "name": "two", "chain": {"grains": 100}, "strikers": {"count": 2},
-        "method": {"integrator": "bm4", "dt_natural": 0.02}, "stop": {"time": 47.0},
-        "record": {"peaks": {"contacts": "chain", "threshold": 1e-2}, "energy": {"every": 0.02}}})
+    raws = _run(
+        {
+            "name": "two",
+            "chain": {"grains": 100},
+            "strikers": {"count": 2},
+            "method": {"integrator": "bm4", "dt_natural": 0.02},
+            "stop": {"time": 47.0},
+            "record": {"peaks": {"contacts": "chain", "threshold": 1e-2}, "energy": {"every": 0.02}},
+        }
+    )
     d = figure_module("fig7").analyse(raws)
     apply_declared(d, figure_module("fig7").VARIABLES, "fig7")  # raises unless it matches VARIABLES
     f = d["line_frequency"].values[0]

@@ -65,8 +65,12 @@ def test_steel_beads_engine_handles_si_units() -> None:
     st = sc.steel_beads()
     assert st["P"] == pytest.approx(1.03605e10, rel=1e-4)  # Eq. (1): 2Y/(3(1-s^2)) sqrt(R/2)
     assert st["mass"] == pytest.approx(0.032673, rel=1e-4)  # 7800 kg/m^3 x 4/3 pi (1 cm)^3
-    steel = sc.scene("steel", chain={"mass": st["mass"], "diameter": st["diameter"]},
-                     strikers={"mass": st["mass"]}, law={"P": st["P"]})
+    steel = sc.scene(
+        "steel",
+        chain={"mass": st["mass"], "diameter": st["diameter"]},
+        strikers={"mass": st["mass"]},
+        law={"P": st["P"]},
+    )
     paper = sc.scene("paper")
     a, b = simulate(steel), simulate(paper)
     A_s, A_p = a.attrs["overlap_scale"], b.attrs["overlap_scale"]
@@ -97,8 +101,9 @@ def test_mass_ratio_1em2_to_1e3_speeds_and_heavy_striker_trains() -> None:
 
 
 def test_heavy_striker_train_amplitudes_decrease() -> None:
-    base = sc.scene("M=30", grains=300, strikers={"mass": 30.0}, peaks=[150, 200, 250, 290],
-                    stop={"time": 150.0})
+    base = sc.scene(
+        "M=30", grains=300, strikers={"mass": 30.0}, peaks=[150, 200, 250, 290], stop={"time": 150.0}
+    )
     ds = simulate(sc.guarded(base))
     speeds, amps = sc.soliton_speeds(ds, 4)
     assert np.all(np.isfinite(amps)) and np.all(np.diff(amps) < 0)
@@ -174,8 +179,13 @@ def test_refusal_names_a_safe_step_that_is_accepted_and_runs(case: str) -> None:
     kw = CASES_REFUSED[case]
     if kw == "steel":
         st = sc.steel_beads()
-        scene = sc.scene("steel", chain={"mass": st["mass"], "diameter": st["diameter"]},
-                         strikers={"mass": st["mass"]}, law={"P": st["P"]}, dt=1e-4)
+        scene = sc.scene(
+            "steel",
+            chain={"mass": st["mass"], "diameter": st["diameter"]},
+            strikers={"mass": st["mass"]},
+            law={"P": st["P"]},
+            dt=1e-4,
+        )
     else:
         scene = sc.scene(case.replace(" ", "_").replace(",", ""), **kw)
     with pytest.raises(SimulationError) as err:
@@ -187,8 +197,12 @@ def test_refusal_names_a_safe_step_that_is_accepted_and_runs(case: str) -> None:
     assert dt <= safe_dt(scene) and dt == pytest.approx(safe_dt(scene), rel=1e-3)
     check_step(scene, dt)
     check_step(scene, dtn * ch.scales_of(scene).time)
-    ok = scene.model_copy(update={"method": scene.method.model_copy(update={"dt": None, "dt_natural": dtn}),
-                                  "tolerance": scene.tolerance.model_copy(update={"energy": sc.GUARD_BOUND})})
+    ok = scene.model_copy(
+        update={
+            "method": scene.method.model_copy(update={"dt": None, "dt_natural": dtn}),
+            "tolerance": scene.tolerance.model_copy(update={"energy": sc.GUARD_BOUND}),
+        }
+    )
     ds = simulate(ok)
     assert math.isfinite(ds.attrs["energy_rel_drift"]) and ds.attrs["energy_rel_drift"] <= sc.GUARD_BOUND
 

@@ -96,8 +96,9 @@ def assert_same_members(a: list[xr.Dataset], b: list[xr.Dataset]) -> None:
 def two_workers(processes: bool) -> Iterator[Client]:
     """A LocalCluster of 2 workers (1 thread each) and a client that is not the default one, as
     in the CLI."""
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=processes,
-                           dashboard_address="127.0.0.1:0")
+    cluster = LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=processes, dashboard_address="127.0.0.1:0"
+    )
     with cluster, Client(cluster, set_as_default=False) as c:
         yield c
 
@@ -204,9 +205,12 @@ def test_cli_scheduler_and_exit_status(client, tmp_path, monkeypatch, capsys, no
 
 def test_cache_lock_excludes_other_processes(tmp_path):
     lock = sweep.numba_cache_dir() / "pipeline-warm.lock"
-    probe = (f"import fcntl; f = open({str(lock)!r}, 'a+b')\n"
-             "try:\n    fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB); print('free')\n"
-             "except BlockingIOError:\n    print('held')\n")
+    probe = (
+        f"import fcntl; f = open({str(lock)!r}, 'a+b')\n"
+        "try:\n    fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB); print('free')\n"
+        "except BlockingIOError:\n    print('held')\n"
+    )
+
     def run_probe() -> str:
         done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
         return done.stdout

@@ -41,10 +41,15 @@ def test_theil_sen_ignores_one_outlier() -> None:
 
 def _toy(errors: list[float], steps: list[float], walls: list[float], integ: list[str]) -> xr.Dataset:
     n = len(errors)
-    ds = xr.Dataset({"integrator": ("setting", np.array(integ)), "steps": ("setting", np.array(steps, float)),
-                     "rtol": ("setting", np.full(n, np.nan)),
-                     "wall_time_s": ("setting", np.array(walls, float))},
-                    coords={"setting": [f"s{i}" for i in range(n)]})
+    ds = xr.Dataset(
+        {
+            "integrator": ("setting", np.array(integ)),
+            "steps": ("setting", np.array(steps, float)),
+            "rtol": ("setting", np.full(n, np.nan)),
+            "wall_time_s": ("setting", np.array(walls, float)),
+        },
+        coords={"setting": [f"s{i}" for i in range(n)]},
+    )
     ds["cost_model_s"] = ("setting", wp.cost_model(ds))
     ds["error_x"] = ("setting", np.array(errors))
     return ds
@@ -52,8 +57,12 @@ def _toy(errors: list[float], steps: list[float], walls: list[float], integ: lis
 
 def test_cheapest_is_converged_from_there_on_then_least_cost() -> None:
     # integrator a: the coarsest passes by luck (cancellation) but the next one fails
-    ds = _toy([1e-7, 1e-3, 1e-5, 1e-7, 1e-6, 1e-9], [100, 200, 400, 100, 200, 400],
-              [1.0, 2.0, 4.0, 3.0, 6.0, 12.0], ["a", "a", "a", "b", "b", "b"])
+    ds = _toy(
+        [1e-7, 1e-3, 1e-5, 1e-7, 1e-6, 1e-9],
+        [100, 200, 400, 100, 200, 400],
+        [1.0, 2.0, 4.0, 3.0, 6.0, 12.0],
+        ["a", "a", "a", "b", "b", "b"],
+    )
     ok = ds["error_x"].values <= 1e-4
     assert wp.converged_from(ds, ok, "a") == 2  # not 0: setting 1 fails
     assert wp.converged_from(ds, ok, "b") == 3
@@ -63,8 +72,12 @@ def test_cheapest_is_converged_from_there_on_then_least_cost() -> None:
 
 def test_recommend_needs_the_margin_and_breaks_cost_ties_by_it() -> None:
     # three integrators, each converged from its coarsest setting; costs 3.0, 3.3, 2.9
-    ds = _toy([0.0] * 6, [100, 200, 100, 200, 100, 200], [3.0, 6.0, 3.3, 6.6, 2.9, 5.8],
-              ["a", "a", "b", "b", "c", "c"])
+    ds = _toy(
+        [0.0] * 6,
+        [100, 200, 100, 200, 100, 200],
+        [3.0, 6.0, 3.3, 6.6, 2.9, 5.8],
+        ["a", "a", "b", "b", "c", "c"],
+    )
     ds["cost_model_s"] = ds["wall_time_s"]
     ds["margin"] = ("setting", np.array([1.9, 3.0, 4.0, 8.0, 1.2, 3.0]))
     ok = np.ones(6, bool)
@@ -84,13 +97,19 @@ def test_recommend_needs_the_margin_and_breaks_cost_ties_by_it() -> None:
 
 
 def test_case_labels() -> None:
-    scene = {"strikers": {"count": 2, "gaps": [1.4000000000000001]}, "chain": {"grains": 300},
-             "stop": {"time": 130.0}}
+    scene = {
+        "strikers": {"count": 2, "gaps": [1.4000000000000001]},
+        "chain": {"grains": 300},
+        "stop": {"time": 130.0},
+    }
     label = wp.case_label("long_fig5_gap1_4", scene, 130.01)
     assert label == "Fig. 5: 2 strikers, Δx12 = 1.4, 300 grains, T = 130"
     assert wp.case_short(label) == "Fig. 5, Δx12 = 1.4"
-    assert wp.case_label("long_fig7a", {**scene, "chain": {"grains": 200}, "stop": {"time": 95.0},
-                                       "strikers": {"count": 2, "gaps": [0.0]}}, 95.0).startswith("Fig. 7(a): ")
+    assert wp.case_label(
+        "long_fig7a",
+        {**scene, "chain": {"grains": 200}, "stop": {"time": 95.0}, "strikers": {"count": 2, "gaps": [0.0]}},
+        95.0,
+    ).startswith("Fig. 7(a): ")
     assert wp.case_label("figures_default", scene, 130.0) == "2 strikers, Δx12 = 1.4, 300 grains, T = 130"
 
 
@@ -110,13 +129,20 @@ def test_labels_parse() -> None:
 
 def test_the_study_file_loads_and_every_step_divides_the_stop_time() -> None:
     sc = load_scenario(FIGURES / "work_precision.yaml")
-    assert set(sc.groups) == {"reference", "reference_check", "study", "long_fig7a", "long_fig5_gap1_4",
-                              "long_fig5_gap1_3", "figures_default"}
+    assert set(sc.groups) == {
+        "reference",
+        "reference_check",
+        "study",
+        "long_fig7a",
+        "long_fig5_gap1_4",
+        "long_fig5_gap1_3",
+        "figures_default",
+    }
     study = sc.groups["study"].members
     T = study[0].scene.stop.time
     for m in study:
         if m.scene.method.integrator != "dop853":
-            k = T / (m.scene.method.dt_natural * 0.125 ** 0.4)
+            k = T / (m.scene.method.dt_natural * 0.125**0.4)
             assert abs(k - round(k)) < 1e-9, m.scene.name
     for name in ("long_fig7a", "long_fig5_gap1_4", "long_fig5_gap1_3"):
         labels = [str(m.coords["setting"]) for m in sc.groups[name].members]
@@ -133,8 +159,12 @@ def test_the_long_cases_are_the_figures_runs_and_figures_default_uses_paper_yaml
     fig5 = {m.coords["gap"]: m.scene for m in load_scenario(FIGURES / "fig5.yaml").groups["gap"].members}
     fig7a = load_scenario(FIGURES / "fig7.yaml").groups["two_strikers"].members[0]
     assert fig7a.coords["gap"] == 0.0
-    want = {"long_fig7a": fig7a.scene, "long_fig5_gap1_4": fig5[1.4000000000000001],
-            "long_fig5_gap1_3": fig5[1.3], "figures_default": fig5[1.4000000000000001]}
+    want = {
+        "long_fig7a": fig7a.scene,
+        "long_fig5_gap1_4": fig5[1.4000000000000001],
+        "long_fig5_gap1_3": fig5[1.3],
+        "figures_default": fig5[1.4000000000000001],
+    }
     for name, figure_scene in want.items():
         for m in sc.groups[name].members:
             assert _physics(m.scene) == _physics(figure_scene), m.scene.name
@@ -154,7 +184,9 @@ def test_the_figures_step_meets_the_energy_tolerance_on_every_member_of_figs_2_5
                 d = m.scene.model_dump()
                 d["record"] = {"energy": {"every": 1e-6}}
                 ds = simulate(Scene.model_validate(d))  # raises past the scene's own tolerance
-                worst = max(worst, ds.attrs["energy_rel_drift"] * wp.RECOMMEND_MARGIN / m.scene.tolerance.energy)
+                worst = max(
+                    worst, ds.attrs["energy_rel_drift"] * wp.RECOMMEND_MARGIN / m.scene.tolerance.energy
+                )
     assert worst <= 1.0
 
 
@@ -229,5 +261,8 @@ def test_analysis_end_to_end(tmp_path: Path) -> None:
     assert "The figures use (figures/paper.yaml)" in table
     # the candidates were timed on the figures' run, and the recommendation is one of them
     fw = ds["figure_wall_time_s"].values
-    assert np.isfinite(fw[labels.index(ds.attrs["recommended"])]) and ds.attrs["recommendation_cost"] == "figure run"
+    assert (
+        np.isfinite(fw[labels.index(ds.attrs["recommended"])])
+        and ds.attrs["recommendation_cost"] == "figure run"
+    )
     assert np.isfinite(fw).sum() <= 5

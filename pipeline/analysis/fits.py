@@ -56,8 +56,14 @@ def fit_line(x: np.ndarray, y: np.ndarray) -> LineFit:
     return LineFit(slope, slope_se, intercept, intercept_se, math.sqrt(rss / n), n)
 
 
-def first_arrivals(contact: np.ndarray, time: np.ndarray, contacts: np.ndarray, count: int = 1,
-                   value: np.ndarray | None = None, min_value: float = -math.inf) -> np.ndarray:
+def first_arrivals(
+    contact: np.ndarray,
+    time: np.ndarray,
+    contacts: np.ndarray,
+    count: int = 1,
+    value: np.ndarray | None = None,
+    min_value: float = -math.inf,
+) -> np.ndarray:
     """Arrival times (count, len(contacts)) of the first ``count`` peaks at each contact of
     ``contacts``, in time order; with ``value`` (the peaks' compressions) only peaks above
     ``min_value`` count.  NaN where a contact has fewer.  ``contact``/``time``/``value`` are the

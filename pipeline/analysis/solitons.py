@@ -89,8 +89,17 @@ def _by_contact(contact: np.ndarray, time: np.ndarray, amplitude: np.ndarray) ->
     return out
 
 
-def _next_peak(cands: np.ndarray, used: np.ndarray, t_now: float, a_now: float, step_prev: float | None,
-               direction: int, time: np.ndarray, amplitude: np.ndarray, p: TrackParams) -> int | None:
+def _next_peak(
+    cands: np.ndarray,
+    used: np.ndarray,
+    t_now: float,
+    a_now: float,
+    step_prev: float | None,
+    direction: int,
+    time: np.ndarray,
+    amplitude: np.ndarray,
+    p: TrackParams,
+) -> int | None:
     """The peak among ``cands`` that continues a track now at (t_now, a_now), or None.
 
     ``direction`` +1 looks at the next contact (later arrival), -1 at the previous one (earlier
@@ -117,8 +126,16 @@ def _next_peak(cands: np.ndarray, used: np.ndarray, t_now: float, a_now: float, 
     return best
 
 
-def _grow(seed: int, direction: int, groups: dict[int, np.ndarray], used: np.ndarray, contact: np.ndarray,
-          time: np.ndarray, amplitude: np.ndarray, p: TrackParams) -> list[int]:
+def _grow(
+    seed: int,
+    direction: int,
+    groups: dict[int, np.ndarray],
+    used: np.ndarray,
+    contact: np.ndarray,
+    time: np.ndarray,
+    amplitude: np.ndarray,
+    p: TrackParams,
+) -> list[int]:
     """Peaks that continue the track from ``seed`` in one direction (seed excluded)."""
     out: list[int] = []
     cur, step_prev = seed, None
@@ -135,8 +152,9 @@ def _grow(seed: int, direction: int, groups: dict[int, np.ndarray], used: np.nda
         cur = nxt
 
 
-def link_tracks(contact: np.ndarray, time: np.ndarray, amplitude: np.ndarray,
-                params: TrackParams = TrackParams()) -> list[Track]:
+def link_tracks(
+    contact: np.ndarray, time: np.ndarray, amplitude: np.ndarray, params: TrackParams = TrackParams()
+) -> list[Track]:
     """Link peaks into tracks, strongest first (see the module docstring, "track").
 
     ``contact``, ``time``, ``amplitude``: one entry per peak (NaN padding is ignored).  The
@@ -192,7 +210,7 @@ def generation_order(tracks: list[Track]) -> list[Track]:
         t = tr.time_at(ref)
         if math.isfinite(t):
             return t
-        b, a = np.polyfit(tr.contact[-min(len(tr), 10):], tr.time[-min(len(tr), 10):], 1)
+        b, a = np.polyfit(tr.contact[-min(len(tr), 10) :], tr.time[-min(len(tr), 10) :], 1)
         return float(a + b * ref)
 
     return sorted(tracks, key=arrival)
@@ -232,8 +250,9 @@ def generation_contact(secondary: Track, primary: Track, fit: int = 5) -> float:
     return float(j) if j <= secondary.first else math.nan
 
 
-def find_secondary(tracks: list[Track], primaries: list[Track], max_lag: float = 6.0,
-                   fit: int = 5) -> Track | None:
+def find_secondary(
+    tracks: list[Track], primaries: list[Track], max_lag: float = 6.0, fit: int = 5
+) -> Track | None:
     """The secondary soliton (see module docstring), or None.
 
     Among tracks that are not primaries: its first peak lies 0 < t - t_last_primary <= max_lag
@@ -346,8 +365,9 @@ def asymptotic_speed(track: Track, window: int, fit_end: int = 0) -> SpeedFit:
     c, se = fit_speed(track.contact[late], track.time[late])
     c0, _ = fit_speed(track.contact[early], track.time[early])
     settle = c - c0
-    return SpeedFit(c, se, settle, math.hypot(se, settle), int(track.contact[late][0]),
-                    int(track.contact[late][-1]))
+    return SpeedFit(
+        c, se, settle, math.hypot(se, settle), int(track.contact[late][0]), int(track.contact[late][-1])
+    )
 
 
 def settled_contact(track: Track, speed: float, tolerance: float = 1e-3, last: int | None = None) -> int:
@@ -441,16 +461,19 @@ DEFINITIONS = {
     "track_definition": (
         "one peak of compression per contact on consecutive contacts; arrival-time step 0 < s <= "
         "max_step, each step within step_tolerance (relative) of the previous one, amplitude within a "
-        "factor amplitude_ratio of the previous one; grown greedily from the strongest unused peak"),
+        "factor amplitude_ratio of the previous one; grown greedily from the strongest unused peak"
+    ),
     "primary_definition": "the k strongest tracks (median amplitude) of a k-striker run, ordered by arrival",
     "speed_definition": "c_j = 2 / (t_{j+1} - t_{j-1}) in grain diameters per time unit (central difference)",
     "c0_prime_definition": (
         "C0' = c / ((P/m)^(1/(n+1)) v0^((n-1)/(n+1))), c the least-squares slope of contact vs arrival "
         "time over the late window (the last fit_window contacts of the track); uncertainty = "
-        "sqrt(stderr^2 + settle^2), settle = c(late window) - c(adjacent earlier window)"),
+        "sqrt(stderr^2 + settle^2), settle = c(late window) - c(adjacent earlier window)"
+    ),
     "transient_definition": (
         "settled_contact: first contact from which the speed stays within settle_tolerance (relative) of "
-        "the asymptotic speed"),
+        "the asymptotic speed"
+    ),
 }
 
 
@@ -473,9 +496,14 @@ def track_arrays(tracks: list[Track], contacts: np.ndarray) -> dict[str, np.ndar
 
 TRACK_ATTRS = {
     "arrival_time": {"units": "time units", "long_name": "arrival time of the soliton's compression maximum"},
-    "peak_amplitude": {"units": "grain diameters", "long_name": "maximum compression of the soliton at the contact"},
-    "speed": {"units": "grain diameters per time unit",
-              "long_name": "soliton speed at the contact, 2 / (t_{j+1} - t_{j-1})"},
+    "peak_amplitude": {
+        "units": "grain diameters",
+        "long_name": "maximum compression of the soliton at the contact",
+    },
+    "speed": {
+        "units": "grain diameters per time unit",
+        "long_name": "soliton speed at the contact, 2 / (t_{j+1} - t_{j-1})",
+    },
 }
 
 SPEED_ATTRS = {
@@ -483,16 +511,24 @@ SPEED_ATTRS = {
     "c0_prime": {"units": "1", "long_name": "C0'(n) of Eq. (5) from the late-window speed"},
     "c0_prime_uncertainty": {"units": "1", "long_name": "sqrt(stderr^2 + settle^2) of C0'"},
     "c0_prime_stderr": {"units": "1", "long_name": "least-squares standard error of C0'"},
-    "c0_prime_settle": {"units": "1",
-                        "long_name": "C0' of the late window minus C0' of the adjacent earlier window"},
+    "c0_prime_settle": {
+        "units": "1",
+        "long_name": "C0' of the late window minus C0' of the adjacent earlier window",
+    },
     "fit_first_contact": {"units": "1", "long_name": "first contact of the late fit window"},
     "fit_last_contact": {"units": "1", "long_name": "last contact of the late fit window"},
-    "settled_contact": {"units": "1",
-                        "long_name": "first contact from which the speed stays within settle_tolerance of "
-                                     "the asymptotic speed (end of the transient)"},
-    "speed_max_contact": {"units": "1", "long_name": (
-        "contact of the soliton's largest speed when it overshoots the asymptotic speed by more than "
-        "settle_tolerance (where it starts to slow down); -1: no overshoot")},
+    "settled_contact": {
+        "units": "1",
+        "long_name": "first contact from which the speed stays within settle_tolerance of "
+        "the asymptotic speed (end of the transient)",
+    },
+    "speed_max_contact": {
+        "units": "1",
+        "long_name": (
+            "contact of the soliton's largest speed when it overshoots the asymptotic speed by more than "
+            "settle_tolerance (where it starts to slow down); -1: no overshoot"
+        ),
+    },
 }
 
 
@@ -512,7 +548,9 @@ class SpeedTable:
 
     values: dict[str, list[float]] = field(default_factory=lambda: {k: [] for k in SPEED_ATTRS})
 
-    def add(self, tr: Track | None, phys: Physics, window: int, fit_end: int, settle_tolerance: float) -> None:
+    def add(
+        self, tr: Track | None, phys: Physics, window: int, fit_end: int, settle_tolerance: float
+    ) -> None:
         v = self.values
         if tr is None:
             for k in v:
@@ -557,8 +595,9 @@ END_MARGIN = 15
 PARAMS = TrackParams()
 
 
-def primary_tracks(peak_contact: np.ndarray, peak_time: np.ndarray, peak_value: np.ndarray,
-                   count: int) -> list[Track]:
+def primary_tracks(
+    peak_contact: np.ndarray, peak_time: np.ndarray, peak_value: np.ndarray, count: int
+) -> list[Track]:
     """The ``count`` primary solitons of a run: peaks linked into tracks (:func:`link_tracks`
     with :data:`PARAMS`), the ``count`` strongest in generation order (:func:`primary_solitons`),
     so element 0 is soliton 1, the first generated (leading, fastest) one.  Peaks: contact index, time (time units), compression (grain
@@ -581,7 +620,7 @@ def common_attrs(window: int) -> dict[str, object]:
         "track_amplitude_ratio": PARAMS.amplitude_ratio,
         "track_min_length": PARAMS.min_length,
         "units": "time: paper units (m = 1, P = 10, 2R = 1); lengths: grain diameters; contact j "
-                 "between grain j-1 and grain j, contact 0 = impact point",
+        "between grain j-1 and grain j, contact 0 = impact point",
     }
 
 
@@ -606,8 +645,14 @@ def run_attrs(ds: xr.Dataset) -> dict[str, object]:
     """Integrator, step (time units) and largest relative energy drift of a run or a sweep."""
     if "member" not in ds.dims:
         a = ds.attrs
-        return {"integrator": a.get("integrator"), "dt": a.get("dt"),
-                "max_energy_rel_drift": a.get("energy_rel_drift")}
+        return {
+            "integrator": a.get("integrator"),
+            "dt": a.get("dt"),
+            "max_energy_rel_drift": a.get("energy_rel_drift"),
+        }
     methods = {json.loads(str(t))["method"]["integrator"] for t in ds["run_scene_json"].values}
-    return {"integrator": ", ".join(sorted(methods)), "dt": float(np.max(ds["run_dt"].values)),
-            "max_energy_rel_drift": float(np.max(ds["run_energy_rel_drift"].values))}
+    return {
+        "integrator": ", ".join(sorted(methods)),
+        "dt": float(np.max(ds["run_dt"].values)),
+        "max_energy_rel_drift": float(np.max(ds["run_energy_rel_drift"].values)),
+    }

@@ -123,8 +123,9 @@ def detrend(t: np.ndarray, y: np.ndarray, degree: int = DETREND_DEGREE) -> np.nd
     return y - V @ coef
 
 
-def spectrum(t: np.ndarray, y: np.ndarray, pad: int = PAD, degree: int = DETREND_DEGREE
-             ) -> tuple[np.ndarray, np.ndarray]:
+def spectrum(
+    t: np.ndarray, y: np.ndarray, pad: int = PAD, degree: int = DETREND_DEGREE
+) -> tuple[np.ndarray, np.ndarray]:
     """Amplitude spectrum of ``y(t)``: polynomial trend of ``degree`` removed, Hann window,
     zero-padded to ``pad`` x (next power of two of) the length.  Returns (frequency in cycles per
     time unit, amplitude in units of ``y``), normalised so that ``a cos(2 pi f t + phi)`` gives a
@@ -144,15 +145,21 @@ def _interpolated_peak(freq: np.ndarray, amp: np.ndarray, k: int) -> tuple[float
     the bin spacing)."""
     if k <= 0 or k >= amp.size - 1:
         return float(freq[k]), float(amp[k])
-    la, lb, lc = np.log(np.maximum(amp[k - 1: k + 2], 1e-300))
+    la, lb, lc = np.log(np.maximum(amp[k - 1 : k + 2], 1e-300))
     den = la - 2.0 * lb + lc
     d = 0.0 if den >= 0 else 0.5 * (la - lc) / den
     d = float(np.clip(d, -0.5, 0.5))
     return float(freq[k] + d * (freq[1] - freq[0])), float(np.exp(lb - 0.25 * (la - lc) * d))
 
 
-def periodogram_peaks(freq: np.ndarray, amp: np.ndarray, count: int, band: tuple[float, float],
-                      min_separation: float, min_ratio: float = MIN_LINE_RATIO) -> list[tuple[float, float]]:
+def periodogram_peaks(
+    freq: np.ndarray,
+    amp: np.ndarray,
+    count: int,
+    band: tuple[float, float],
+    min_separation: float,
+    min_ratio: float = MIN_LINE_RATIO,
+) -> list[tuple[float, float]]:
     """The ``count`` highest local maxima of ``amp`` with frequency in ``band``, at least
     ``min_separation`` apart and at least ``min_ratio`` times the highest one (so that side
     lobes of the Hann window, -31 dB, are not taken for lines), strongest first, each refined by
@@ -196,11 +203,12 @@ def _design(t: np.ndarray, f: np.ndarray, degree: int, harmonics: int) -> tuple[
     return np.hstack(cols), tau
 
 
-def _jacobian(t: np.ndarray, f: np.ndarray, beta: np.ndarray, degree: int, harmonics: int
-              ) -> tuple[np.ndarray, np.ndarray]:
+def _jacobian(
+    t: np.ndarray, f: np.ndarray, beta: np.ndarray, degree: int, harmonics: int
+) -> tuple[np.ndarray, np.ndarray]:
     """(design matrix X, full Jacobian [X, d model / d f_k]) of the tone model at (beta, f)."""
     X, tau = _design(t, f, degree, harmonics)
-    ab = beta[degree + 1:].reshape(f.size, harmonics, 2)
+    ab = beta[degree + 1 :].reshape(f.size, harmonics, 2)
     dcols = []
     for k, fk in enumerate(f):
         d = np.zeros_like(tau)
@@ -212,8 +220,13 @@ def _jacobian(t: np.ndarray, f: np.ndarray, beta: np.ndarray, degree: int, harmo
     return X, np.column_stack([X, *dcols])
 
 
-def fit_tones(t: np.ndarray, y: np.ndarray, f_init: list[float] | np.ndarray,
-              degree: int = DETREND_DEGREE, harmonics: int = 1) -> ToneFit:
+def fit_tones(
+    t: np.ndarray,
+    y: np.ndarray,
+    f_init: list[float] | np.ndarray,
+    degree: int = DETREND_DEGREE,
+    harmonics: int = 1,
+) -> ToneFit:
     """Nonlinear least-squares fit of len(f_init) periodic tones plus a polynomial trend of
     ``degree``: tone k is ``sum_{h=1..harmonics} A_kh cos(2 pi h f_k tau + phi_kh)`` (``harmonics =
     1``: a sinusoid; more: a periodic signal of fundamental f_k, as the KE of a steady soliton is),
@@ -252,7 +265,7 @@ def fit_tones(t: np.ndarray, y: np.ndarray, f_init: list[float] | np.ndarray,
     dof = max(t.size - J.shape[1], 1)
     cov = rss / dof * np.linalg.pinv(np.einsum("ij,ik->jk", J, J))  # einsum: see _lsq
     se = np.sqrt(np.maximum(np.diag(cov)[p:], 0.0))
-    ab = beta[degree + 1:].reshape(f.size, harmonics, 2)
+    ab = beta[degree + 1 :].reshape(f.size, harmonics, 2)
     return ToneFit(f, se, np.hypot(ab[:, 0, 0], ab[:, 0, 1]), float(np.sqrt(rss / t.size)))
 
 
@@ -275,8 +288,15 @@ class Line:
     amplitude: float
 
 
-def measure_lines(t: np.ndarray, y: np.ndarray, count: int, band: tuple[float, float],
-                  degree: int = DETREND_DEGREE, pad: int = PAD, harmonics: int = 1) -> list[Line]:
+def measure_lines(
+    t: np.ndarray,
+    y: np.ndarray,
+    count: int,
+    band: tuple[float, float],
+    degree: int = DETREND_DEGREE,
+    pad: int = PAD,
+    harmonics: int = 1,
+) -> list[Line]:
     """The ``count`` strongest lines of ``y(t)`` in ``band`` (cycles per time unit).
 
     1. :func:`spectrum` (trend of ``degree`` removed, Hann, zero padding ``pad``); the ``count``
@@ -291,22 +311,40 @@ def measure_lines(t: np.ndarray, y: np.ndarray, count: int, band: tuple[float, f
     freq, amp = spectrum(t, y, pad, degree)
     peaks = periodogram_peaks(freq, amp, count, band, 1.0 / T)
     if len(peaks) < count:
-        raise ValueError(f"found {len(peaks)} spectral line(s) in {band}, wanted {count} "
-                         f"(window T = {T:.4g}, resolution {1 / T:.3g})")
+        raise ValueError(
+            f"found {len(peaks)} spectral line(s) in {band}, wanted {count} "
+            f"(window T = {T:.4g}, resolution {1 / T:.3g})"
+        )
     f_start = np.array(sorted((f for f, _ in peaks), reverse=True))
     full = fit_tones(t, y, f_start, degree, harmonics)
     mid = t.size // 2
-    halves = [fit_tones(t[:mid], y[:mid], full.frequency, degree, harmonics).frequency,
-              fit_tones(t[mid:], y[mid:], full.frequency, degree, harmonics).frequency]
+    halves = [
+        fit_tones(t[:mid], y[:mid], full.frequency, degree, harmonics).frequency,
+        fit_tones(t[mid:], y[mid:], full.frequency, degree, harmonics).frequency,
+    ]
     split = 0.5 * np.abs(halves[0] - halves[1])
     order = np.argsort(-full.frequency)
-    return [Line(float(full.frequency[i]), float(np.hypot(full.frequency_se[i], split[i])),
-                 float(full.frequency_se[i]), float(split[i]), float(1.0 / T), float(f_start[i]),
-                 float(full.amplitude[i])) for i in order]
+    return [
+        Line(
+            float(full.frequency[i]),
+            float(np.hypot(full.frequency_se[i], split[i])),
+            float(full.frequency_se[i]),
+            float(split[i]),
+            float(1.0 / T),
+            float(f_start[i]),
+            float(full.amplitude[i]),
+        )
+        for i in order
+    ]
 
 
-def envelope(t: np.ndarray, y: np.ndarray, band: tuple[float, float], degree: int = DETREND_DEGREE,
-             trim: float = ENVELOPE_TRIM) -> tuple[np.ndarray, np.ndarray]:
+def envelope(
+    t: np.ndarray,
+    y: np.ndarray,
+    band: tuple[float, float],
+    degree: int = DETREND_DEGREE,
+    trim: float = ENVELOPE_TRIM,
+) -> tuple[np.ndarray, np.ndarray]:
     """Hilbert envelope of ``y`` band-passed to ``band``: trend of ``degree`` removed, the
     analytic signal built in one FFT (positive frequencies inside ``band`` doubled, all else
     zeroed), its modulus taken.  ``trim`` x T is cut from each end (the FFT treats the window as
@@ -323,9 +361,13 @@ def envelope(t: np.ndarray, y: np.ndarray, band: tuple[float, float], degree: in
     return t[keep], np.abs(z[keep])
 
 
-def beat_frequency(t: np.ndarray, y: np.ndarray, carrier_band: tuple[float, float],
-                   degree: int = DETREND_DEGREE, harmonics: int = HARMONICS
-                   ) -> tuple[Line, np.ndarray, np.ndarray]:
+def beat_frequency(
+    t: np.ndarray,
+    y: np.ndarray,
+    carrier_band: tuple[float, float],
+    degree: int = DETREND_DEGREE,
+    harmonics: int = HARMONICS,
+) -> tuple[Line, np.ndarray, np.ndarray]:
     """Beat frequency of ``y(t)``: the strongest line of the Hilbert :func:`envelope` of ``y``
     band-passed to ``carrier_band``, searched in [1.5/T_env, band width] (T_env the trimmed
     window; a beat slower than that is not measurable in the window), measured by
@@ -370,8 +412,9 @@ def steady_window(tracks: list[Track], grains: int, tol: float = STEADY_TOL) -> 
         raise ValueError(f"the leading soliton was not tracked to contact {end_contact}; run longer")
     start, start_contact = -np.inf, MIN_START_CONTACT
     for i, tr in enumerate(tracks):
-        reached = np.nonzero((tr.time <= t_end) & (tr.contact <= end_contact)
-                             & (tr.contact >= MIN_START_CONTACT))[0]
+        reached = np.nonzero(
+            (tr.time <= t_end) & (tr.contact <= end_contact) & (tr.contact >= MIN_START_CONTACT)
+        )[0]
         if reached.size < 3:
             raise ValueError(f"soliton {i + 1} barely tracked before t = {t_end:.4g}")
         amp = tr.amplitude[reached]
@@ -421,8 +464,9 @@ def refined_extremum(t: np.ndarray, y: np.ndarray, k: int, half: int) -> tuple[f
     return float(t[k] + dtau), float(c0 + c1 * dtau + c2 * dtau * dtau)
 
 
-def cycle_extrema(t: np.ndarray, ke: np.ndarray, lo: float, hi: float, period: float
-                  ) -> tuple[np.ndarray, np.ndarray]:
+def cycle_extrema(
+    t: np.ndarray, ke: np.ndarray, lo: float, hi: float, period: float
+) -> tuple[np.ndarray, np.ndarray]:
     """One steady cycle of the kinetic energy inside [lo, hi]: b = the minimum nearest the middle
     of [lo, hi], a = the maximum before it, c = the maximum after it.  Extrema are refined by
     :func:`refined_extremum` over +-period/8.  Returns (times (3,), values (3,)) for a, b, c."""
@@ -437,8 +481,10 @@ def cycle_extrema(t: np.ndarray, ke: np.ndarray, lo: float, hi: float, period: f
     kb = mins[np.argmin(np.abs(t[mins] - 0.5 * (lo + hi)))]
     before, after = maxs[maxs < kb], maxs[maxs > kb]
     if before.size == 0 or after.size == 0:
-        raise ValueError(f"[{lo}, {hi}] does not hold a full cycle max-min-max around t = {t[kb]:.4g}; "
-                         "widen the velocity field window")
+        raise ValueError(
+            f"[{lo}, {hi}] does not hold a full cycle max-min-max around t = {t[kb]:.4g}; "
+            "widen the velocity field window"
+        )
     pts = [refined_extremum(t, ke, int(k), half) for k in (before[-1], kb, after[0])]
     return np.array([p[0] for p in pts]), np.array([p[1] for p in pts])
 
@@ -449,7 +495,6 @@ def profiles_at(field_time: np.ndarray, velocity: np.ndarray, times: np.ndarray)
     if times.min() < field_time[0] or times.max() > field_time[-1]:
         raise ValueError("profile times outside the recorded velocity field")
     return CubicSpline(field_time, velocity, axis=0)(times)
-
 
 
 # --------------------------------------------------------------------------------------------

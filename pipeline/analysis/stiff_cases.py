@@ -100,10 +100,20 @@ def steel_beads() -> dict[str, float]:
     return {"P": P, "mass": m, "diameter": 2.0 * STEEL_RADIUS}
 
 
-def scene(name: str, grains: int = 60, strikers: dict | None = None, law: dict | None = None,
-          chain: dict | None = None, integrator: str = "bm4", dt_natural: float | None = DT_NATURAL,
-          dt: float | None = None, stop: dict | None = None, peaks: list[int] | None = None,
-          energy_every: float | None = None, tolerance: float = ENERGY_BOUND) -> Scene:
+def scene(
+    name: str,
+    grains: int = 60,
+    strikers: dict | None = None,
+    law: dict | None = None,
+    chain: dict | None = None,
+    integrator: str = "bm4",
+    dt_natural: float | None = DT_NATURAL,
+    dt: float | None = None,
+    stop: dict | None = None,
+    peaks: list[int] | None = None,
+    energy_every: float | None = None,
+    tolerance: float = ENERGY_BOUND,
+) -> Scene:
     """A case scene: ``peaks`` are the observed contacts (threshold 1e-3 A), the stop defaults to
     the front reaching the last of them."""
     peaks = peaks if peaks is not None else list(range(20, 51, 5))
@@ -111,10 +121,18 @@ def scene(name: str, grains: int = 60, strikers: dict | None = None, law: dict |
     if energy_every is not None:
         record["energy"] = {"every": energy_every}
     method = {"integrator": integrator, "dt": dt, "dt_natural": None if dt is not None else dt_natural}
-    return Scene.model_validate({
-        "name": name, "chain": {"grains": grains, **(chain or {})}, "strikers": strikers or {},
-        "law": law or {}, "method": method, "stop": stop or {"front_contact": peaks[-1], "after": 0.0},
-        "record": record, "tolerance": {"energy": tolerance}})
+    return Scene.model_validate(
+        {
+            "name": name,
+            "chain": {"grains": grains, **(chain or {})},
+            "strikers": strikers or {},
+            "law": law or {},
+            "method": method,
+            "stop": stop or {"front_contact": peaks[-1], "after": 0.0},
+            "record": record,
+            "tolerance": {"energy": tolerance},
+        }
+    )
 
 
 def guarded(sc: Scene) -> Scene:
@@ -149,15 +167,44 @@ def c0_of(ds: xr.Dataset, sc: Scene, q: int = 0) -> float:
     return ch.c0_prime(float(speeds[q]), sc.law, sc.chain.mass, sc.strikers.velocity)
 
 
-def _row(family: str, case: str, sc: Scene, ds: xr.Dataset | None, measured: str, expected: str,
-         ok: bool, wall: float | None = None) -> Row:
+def _row(
+    family: str,
+    case: str,
+    sc: Scene,
+    ds: xr.Dataset | None,
+    measured: str,
+    expected: str,
+    ok: bool,
+    wall: float | None = None,
+) -> Row:
     if ds is None:
         dt = resolve_dt(sc)
-        return Row(family, case, sc.method.integrator, dt, dt / ch.scales_of(sc).time, 0,
-                   wall or 0.0, math.nan, measured, expected, ok)
-    return Row(family, case, sc.method.integrator, float(ds.attrs["dt"]), float(ds.attrs["dt_natural"]),
-               int(ds.attrs["steps"]), float(ds.attrs["wall_time_s"]), float(ds.attrs["energy_rel_drift"]),
-               measured, expected, ok)
+        return Row(
+            family,
+            case,
+            sc.method.integrator,
+            dt,
+            dt / ch.scales_of(sc).time,
+            0,
+            wall or 0.0,
+            math.nan,
+            measured,
+            expected,
+            ok,
+        )
+    return Row(
+        family,
+        case,
+        sc.method.integrator,
+        float(ds.attrs["dt"]),
+        float(ds.attrs["dt_natural"]),
+        int(ds.attrs["steps"]),
+        float(ds.attrs["wall_time_s"]),
+        float(ds.attrs["energy_rel_drift"]),
+        measured,
+        expected,
+        ok,
+    )
 
 
 def refusal(sc: Scene) -> tuple[str | None, float]:
@@ -174,9 +221,17 @@ def refused_row(family: str, case: str, sc: Scene) -> Row:
     """A case that must be refused up front, naming the step and a safe one."""
     msg, took = refusal(sc)
     ok = msg is not None and "too large" in msg and f"{resolve_dt(sc):.4g}" in msg and "use dt <=" in msg
-    shown = (msg.split(": ", 1)[1] if msg else "not refused")
-    return _row(family, case, sc, None, f"refused in {took * 1e3:.2f} ms: {shown}",
-                "refused up front, with the cause and a safe step", ok, took)
+    shown = msg.split(": ", 1)[1] if msg else "not refused"
+    return _row(
+        family,
+        case,
+        sc,
+        None,
+        f"refused in {took * 1e3:.2f} ms: {shown}",
+        "refused up front, with the cause and a safe step",
+        ok,
+        took,
+    )
 
 
 # ------------------------------------------------------------------------------------------ families
@@ -193,11 +248,17 @@ def family_impact_velocity() -> list[Row]:
     for v0, (sc, ds, c0) in runs.items():
         dev = abs(c0 / c_ref - 1.0)
         A = float(ds.attrs["overlap_scale"])
-        rows.append(_row("impact velocity", f"v0 = {v0:g} (A = {A:.3g} diameters)", sc, ds,
-                         f"C0' = {c0:.9f}, c = {c0 * sc.law.P ** 0.4 * v0 ** 0.2:.6g}; "
-                         f"|C0'/C0'(v0=1) - 1| = {dev:.1e}",
-                         f"same C0' (c ~ v0^(1/5)) to {SCALING_RTOL:g}; energy <= {ENERGY_BOUND:g}",
-                         dev <= SCALING_RTOL and float(ds.attrs["energy_rel_drift"]) <= ENERGY_BOUND))
+        rows.append(
+            _row(
+                "impact velocity",
+                f"v0 = {v0:g} (A = {A:.3g} diameters)",
+                sc,
+                ds,
+                f"C0' = {c0:.9f}, c = {c0 * sc.law.P**0.4 * v0**0.2:.6g}; |C0'/C0'(v0=1) - 1| = {dev:.1e}",
+                f"same C0' (c ~ v0^(1/5)) to {SCALING_RTOL:g}; energy <= {ENERGY_BOUND:g}",
+                dev <= SCALING_RTOL and float(ds.attrs["energy_rel_drift"]) <= ENERGY_BOUND,
+            )
+        )
     return rows
 
 
@@ -209,23 +270,42 @@ def family_force_constant() -> list[Row]:
         ds = simulate(sc)
         runs[f"P = {P:g}"] = (sc, ds, c0_of(ds, sc), "")
     st = steel_beads()
-    sc = scene("steel", chain={"mass": st["mass"], "diameter": st["diameter"]},
-               strikers={"mass": st["mass"], "velocity": 1.0}, law={"P": st["P"]})
+    sc = scene(
+        "steel",
+        chain={"mass": st["mass"], "diameter": st["diameter"]},
+        strikers={"mass": st["mass"], "velocity": 1.0},
+        law={"P": st["P"]},
+    )
     ds = simulate(sc)
     c0 = c0_of(ds, sc)
     c = c0 * (st["P"] / st["mass"]) ** 0.4
-    note = (f"; A = {ds.attrs['overlap_scale']:.3g} m, A/v0 = {ds.attrs['time_scale'] * 1e6:.3g} us, "
-            f"dt = {ds.attrs['dt'] * 1e9:.3g} ns, c = {c:.4g} grains/s = {c * st['diameter']:.4g} m/s")
+    note = (
+        f"; A = {ds.attrs['overlap_scale']:.3g} m, A/v0 = {ds.attrs['time_scale'] * 1e6:.3g} us, "
+        f"dt = {ds.attrs['dt'] * 1e9:.3g} ns, c = {c:.4g} grains/s = {c * st['diameter']:.4g} m/s"
+    )
     case = f"steel beads, SI (P = {st['P']:.4g} N/m^1.5, m = {st['mass']:.4g} kg, v0 = 1 m/s)"
     runs[case] = (sc, ds, c0, note)
     c_ref = runs["P = 10"][2]
     for case, (sc, ds, c0, note) in runs.items():
         dev = abs(c0 / c_ref - 1.0)
-        rows.append(_row("force constant", case, sc, ds, f"C0' = {c0:.9f}; deviation {dev:.1e}{note}",
-                         f"same C0' (c ~ (P/m)^(2/5)) to {SCALING_RTOL:g}; energy <= {ENERGY_BOUND:g}",
-                         dev <= SCALING_RTOL and float(ds.attrs["energy_rel_drift"]) <= ENERGY_BOUND))
-    paper_dt = scene("steel-dt1e-4", chain={"mass": st["mass"], "diameter": st["diameter"]},
-                     strikers={"mass": st["mass"], "velocity": 1.0}, law={"P": st["P"]}, dt=1e-4)
+        rows.append(
+            _row(
+                "force constant",
+                case,
+                sc,
+                ds,
+                f"C0' = {c0:.9f}; deviation {dev:.1e}{note}",
+                f"same C0' (c ~ (P/m)^(2/5)) to {SCALING_RTOL:g}; energy <= {ENERGY_BOUND:g}",
+                dev <= SCALING_RTOL and float(ds.attrs["energy_rel_drift"]) <= ENERGY_BOUND,
+            )
+        )
+    paper_dt = scene(
+        "steel-dt1e-4",
+        chain={"mass": st["mass"], "diameter": st["diameter"]},
+        strikers={"mass": st["mass"], "velocity": 1.0},
+        law={"P": st["P"]},
+        dt=1e-4,
+    )
     rows.append(refused_row("force constant", "steel beads, SI, with the paper's dt = 1e-4 (s)", paper_dt))
     return rows
 
@@ -236,8 +316,13 @@ def family_mass_ratio() -> list[Row]:
     for ratio in (1e-2, 1e-1, 1.0, 10.0, 100.0, 1e3):
         heavy = ratio > 1.0
         if heavy:  # a train: give it room to separate (300 grains, peaks from contact 150 on)
-            base = scene(f"M/m={ratio:g}", grains=300, strikers={"mass": ratio},
-                         peaks=[150, 175, 200, 225, 250, 290], stop={"time": 150.0})
+            base = scene(
+                f"M/m={ratio:g}",
+                grains=300,
+                strikers={"mass": ratio},
+                peaks=[150, 175, 200, 225, 250, 290],
+                stop={"time": 150.0},
+            )
         else:
             base = scene(f"M/m={ratio:g}", grains=70, strikers={"mass": ratio}, peaks=[20, 30, 40, 50, 60])
         if refusal(base)[0] is not None:
@@ -246,18 +331,33 @@ def family_mass_ratio() -> list[Row]:
         ds = simulate(sc)
         count = TRAIN if heavy else 1
         speeds, amps = soliton_speeds(ds, count)
-        wave = np.array([speed_at_amplitude(sc.law.n, sc.law.P, sc.chain.mass, a) if np.isfinite(a)
-                         else np.nan for a in amps])
+        wave = np.array(
+            [
+                speed_at_amplitude(sc.law.n, sc.law.P, sc.chain.mass, a) if np.isfinite(a) else np.nan
+                for a in amps
+            ]
+        )
         dev = np.abs(speeds / wave - 1.0)
         ok = bool(np.all(dev <= WAVE_RTOL)) and float(ds.attrs["energy_rel_drift"]) <= ENERGY_BOUND
-        measured = (f"amplitudes {np.array2string(amps, precision=4)} grain diameters, "
-                    f"|c/c_wave - 1| <= {np.max(dev):.1e}")
+        measured = (
+            f"amplitudes {np.array2string(amps, precision=4)} grain diameters, "
+            f"|c/c_wave - 1| <= {np.max(dev):.1e}"
+        )
         expected = f"c = exact solitary wave's at its amplitude (to {WAVE_RTOL:g})"
         if heavy:
             ok = ok and bool(np.all(np.diff(amps) < 0) and np.all(np.diff(speeds) < 0))
             expected += f"; the first {TRAIN} of a train, amplitude and speed decreasing"
-        rows.append(_row("mass ratio", f"M/m = {ratio:g}" + (" (step: guard/10)" if sc is not base else ""),
-                         sc, ds, measured, expected, ok))
+        rows.append(
+            _row(
+                "mass ratio",
+                f"M/m = {ratio:g}" + (" (step: guard/10)" if sc is not base else ""),
+                sc,
+                ds,
+                measured,
+                expected,
+                ok,
+            )
+        )
     return rows
 
 
@@ -282,10 +382,17 @@ def family_exponent() -> list[Row]:
             wave_dev, what, tol = abs(speeds[0] / ref - 1.0), "sound speed sqrt(P/m)", 0.1
         drift = max(float(ds.attrs["energy_rel_drift"]), float(ds2.attrs["energy_rel_drift"]))
         ok = dev <= SCALING_RTOL and wave_dev <= tol and drift <= ENERGY_BOUND
-        rows.append(_row("exponent", f"n = {n:g}", sc, ds,
-                         f"C0' = {c0:.7f}, at v0 = 1e-3 deviation {dev:.1e}; c/{what} - 1 = {wave_dev:.1e}",
-                         f"C0' independent of v0 (c ~ v0^((n-1)/(n+1))) to {SCALING_RTOL:g}; "
-                         f"c = {what} to {tol:g}", ok))
+        rows.append(
+            _row(
+                "exponent",
+                f"n = {n:g}",
+                sc,
+                ds,
+                f"C0' = {c0:.7f}, at v0 = 1e-3 deviation {dev:.1e}; c/{what} - 1 = {wave_dev:.1e}",
+                f"C0' independent of v0 (c ~ v0^((n-1)/(n+1))) to {SCALING_RTOL:g}; c = {what} to {tol:g}",
+                ok,
+            )
+        )
     return rows
 
 
@@ -302,11 +409,18 @@ def family_chain_length(lengths: tuple[int, ...] = (1_000, 10_000, 100_000)) -> 
         t = np.asarray(ds["peak_time"].values)
         same = t.shape == t_ref.shape and float(np.max(np.abs(t - t_ref))) <= 1e-12 * float(t_ref.max())
         ns = 1e9 * float(ds.attrs["wall_time_s"]) / (float(ds.attrs["force_evaluations"]) * (N + 1))
-        rows.append(_row("chain length", f"N = {N:g}", sc, ds,
-                         f"peak times {'equal' if same else 'differ from'} the 60-grain chain's; "
-                         f"{ns:.2g} ns per grain and force evaluation",
-                         "the short chain's peaks (to 1e-12); energy <= 1e-6",
-                         same and float(ds.attrs["energy_rel_drift"]) <= ENERGY_BOUND))
+        rows.append(
+            _row(
+                "chain length",
+                f"N = {N:g}",
+                sc,
+                ds,
+                f"peak times {'equal' if same else 'differ from'} the 60-grain chain's; "
+                f"{ns:.2g} ns per grain and force evaluation",
+                "the short chain's peaks (to 1e-12); energy <= 1e-6",
+                same and float(ds.attrs["energy_rel_drift"]) <= ENERGY_BOUND,
+            )
+        )
     return rows
 
 
@@ -321,10 +435,17 @@ def family_large_gap(gaps: tuple[float, ...] = (10.0, 100.0, 1000.0)) -> list[Ro
         c0 = c0_of(ds, sc)
         dev = abs(c0 / c_one - 1.0)
         case = f"Delta x12 = {g:g} diameters ({g / ch.scales_of(sc).overlap:.3g} A)"
-        rows.append(_row("large gap", case, sc, ds,
-                         f"soliton 1: C0' = {c0:.9f}, |C0'/C0'(one striker) - 1| = {dev:.1e}",
-                         f"the one-striker C0' to {SCALING_RTOL:g}; energy <= {ENERGY_BOUND:g}",
-                         dev <= SCALING_RTOL and float(ds.attrs["energy_rel_drift"]) <= ENERGY_BOUND))
+        rows.append(
+            _row(
+                "large gap",
+                case,
+                sc,
+                ds,
+                f"soliton 1: C0' = {c0:.9f}, |C0'/C0'(one striker) - 1| = {dev:.1e}",
+                f"the one-striker C0' to {SCALING_RTOL:g}; energy <= {ENERGY_BOUND:g}",
+                dev <= SCALING_RTOL and float(ds.attrs["energy_rel_drift"]) <= ENERGY_BOUND,
+            )
+        )
     return rows
 
 
@@ -336,16 +457,30 @@ def family_long_run(steps: int = 10_000_000, integrators: tuple[str, ...] = ("ge
         probe = scene("long", grains=10, integrator=integ, peaks=[5], stop={"time": 1.0})
         dt_nat = 1e-5
         T = steps * dt_nat * ch.scales_of(probe).time
-        sc = scene(f"long-{integ}", grains=10, integrator=integ, dt_natural=dt_nat, peaks=[5],
-                   stop={"time": T}, tolerance=1e-8)
+        sc = scene(
+            f"long-{integ}",
+            grains=10,
+            integrator=integ,
+            dt_natural=dt_nat,
+            peaks=[5],
+            stop={"time": T},
+            tolerance=1e-8,
+        )
         ds = simulate(sc)
         exact = int(ds.attrs["steps"]) == steps and abs(float(ds.attrs["end_time"]) - T) <= 1e-12 * T
         ns = 1e9 * float(ds.attrs["wall_time_s"]) / steps
-        rows.append(_row("long run", f"{steps:.0e} steps, 10 grains", sc, ds,
-                         f"{ds.attrs['steps']} steps to t = {ds.attrs['end_time']:.10g}, energy drift "
-                         f"{ds.attrs['energy_rel_drift']:.1e}; {ns:.0f} ns per step",
-                         "energy drift <= 1e-8 (round-off), exact step count and end time",
-                         exact and float(ds.attrs["energy_rel_drift"]) <= 1e-8))
+        rows.append(
+            _row(
+                "long run",
+                f"{steps:.0e} steps, 10 grains",
+                sc,
+                ds,
+                f"{ds.attrs['steps']} steps to t = {ds.attrs['end_time']:.10g}, energy drift "
+                f"{ds.attrs['energy_rel_drift']:.1e}; {ns:.0f} ns per step",
+                "energy drift <= 1e-8 (round-off), exact step count and end time",
+                exact and float(ds.attrs["energy_rel_drift"]) <= 1e-8,
+            )
+        )
     return rows
 
 
@@ -358,10 +493,16 @@ energy tolerance's business: the largest measured is gear4's, ~1e-2)."""
 def guard_scene(integrator: str, factor: float, strikers: int = 1) -> Scene:
     """The paper case (60 grains, to t = 60: the front crosses, ejects the last grains and the chain
     flies apart) at ``factor`` times the guard's limit."""
-    sc = scene(f"guard-{integrator}-{factor}", integrator=integrator, strikers={"count": strikers},
-               stop={"time": 60.0}, tolerance=1.0)
-    return sc.model_copy(update={"method": sc.method.model_copy(update={"dt": factor * safe_dt(sc),
-                                                                        "dt_natural": None})})
+    sc = scene(
+        f"guard-{integrator}-{factor}",
+        integrator=integrator,
+        strikers={"count": strikers},
+        stop={"time": 60.0},
+        tolerance=1.0,
+    )
+    return sc.model_copy(
+        update={"method": sc.method.model_copy(update={"dt": factor * safe_dt(sc), "dt_natural": None})}
+    )
 
 
 def family_step_guard() -> list[Row]:
@@ -372,12 +513,22 @@ def family_step_guard() -> list[Row]:
         ds = simulate(sc)
         drift = float(ds.attrs["energy_rel_drift"])
         finite = bool(np.all(np.isfinite(ds["peak_time"].values)))
-        rows.append(_row("step guard", f"{integ} at {GUARD_UNDER} x the limit (omega_max dt = "
-                         f"{GUARD_UNDER * 0.5:.4g}), 2 strikers", sc, ds,
-                         f"finite, energy drift {drift:.1e}", f"finite, energy drift <= {GUARD_BOUND:g}",
-                         finite and drift <= GUARD_BOUND))
-        rows.append(refused_row("step guard", f"{integ} at {GUARD_OVER} x the limit",
-                                guard_scene(integ, GUARD_OVER, 2)))
+        rows.append(
+            _row(
+                "step guard",
+                f"{integ} at {GUARD_UNDER} x the limit (omega_max dt = {GUARD_UNDER * 0.5:.4g}), 2 strikers",
+                sc,
+                ds,
+                f"finite, energy drift {drift:.1e}",
+                f"finite, energy drift <= {GUARD_BOUND:g}",
+                finite and drift <= GUARD_BOUND,
+            )
+        )
+        rows.append(
+            refused_row(
+                "step guard", f"{integ} at {GUARD_OVER} x the limit", guard_scene(integ, GUARD_OVER, 2)
+            )
+        )
     return rows
 
 
@@ -403,11 +554,15 @@ def run_cases(families: tuple[str, ...] | None = None) -> list[Row]:
 
 def markdown(rows: list[Row]) -> str:
     """The rows as a markdown table."""
-    head = ("| family | case | integrator | dt_natural | steps | wall s | energy drift | measured | expected "
-            "| ok |")
+    head = (
+        "| family | case | integrator | dt_natural | steps | wall s | energy drift | measured | expected "
+        "| ok |"
+    )
     lines = [head, "|---|---|---|---:|---:|---:|---:|---|---|:---:|"]
     for r in rows:
         drift = "-" if not math.isfinite(r.energy_drift) else f"{r.energy_drift:.1e}"
-        lines.append(f"| {r.family} | {r.case} | {r.integrator} | {r.dt_natural:.3g} | {r.steps} | "
-                     f"{r.wall_s:.3g} | {drift} | {r.measured} | {r.expected} | {'yes' if r.ok else 'NO'} |")
+        lines.append(
+            f"| {r.family} | {r.case} | {r.integrator} | {r.dt_natural:.3g} | {r.steps} | "
+            f"{r.wall_s:.3g} | {drift} | {r.measured} | {r.expected} | {'yes' if r.ok else 'NO'} |"
+        )
     return "\n".join(lines) + "\n"

@@ -147,18 +147,24 @@ _LABEL = re.compile(r"^(?P<integ>[a-z0-9]+) (?P<what>dt_natural|dt|rtol)=(?P<val
 
 
 def _peaks(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    return (np.asarray(ds["peak_contact"].values, float), np.asarray(ds["peak_time"].values, float),
-            np.asarray(ds["peak_compression"].values, float))
+    return (
+        np.asarray(ds["peak_contact"].values, float),
+        np.asarray(ds["peak_time"].values, float),
+        np.asarray(ds["peak_compression"].values, float),
+    )
 
 
-def run_observables(ds: xr.Dataset, contacts: np.ndarray, law: dict, grain_mass: float, v0: float,
-                    overlap: float) -> dict[str, np.ndarray | float]:
+def run_observables(
+    ds: xr.Dataset, contacts: np.ndarray, law: dict, grain_mass: float, v0: float, overlap: float
+) -> dict[str, np.ndarray | float]:
     """What the errors are made of, for one run: final state, energy drift, C0' of each soliton,
     arrival time of soliton 1 at the last contact of ``contacts``."""
     contact, time, value = _peaks(ds)
     arrivals = first_arrivals(contact, time, contacts, SOLITONS, value, SOLITON_MIN_FRACTION * overlap)
     lawm = Law(P=law["P"], n=law["n"])
-    c0 = np.array([c0_prime(fit_speed(contacts, arrivals[q])[0], lawm, grain_mass, v0) for q in range(SOLITONS)])
+    c0 = np.array(
+        [c0_prime(fit_speed(contacts, arrivals[q])[0], lawm, grain_mass, v0) for q in range(SOLITONS)]
+    )
     drift = relative_drift(ds["total_energy"].values)
     return {
         "u": np.asarray(ds["final_displacement"].values, float),
@@ -222,13 +228,16 @@ def long_drifts(raws: dict[str, xr.Dataset], labels: list[str]) -> tuple[list[st
         for j, lab in enumerate(str(x) for x in lg["setting"].values):
             if lab not in where:
                 raise ValueError(f"{name}[{lab}] is not a setting of study")
-            drift[k, where[lab]] = max(relative_drift(lg["total_energy"].isel(member=j).values),
-                                       float(lg["run_energy_rel_drift"].values[j]))
+            drift[k, where[lab]] = max(
+                relative_drift(lg["total_energy"].isel(member=j).values),
+                float(lg["run_energy_rel_drift"].values[j]),
+            )
     return cases, drift
 
 
-def figures_setting(raws: dict[str, xr.Dataset], labels: list[str], integ: np.ndarray,
-                    dt: np.ndarray, cases: list[str]) -> dict:
+def figures_setting(
+    raws: dict[str, xr.Dataset], labels: list[str], integ: np.ndarray, dt: np.ndarray, cases: list[str]
+) -> dict:
     """Attributes of the figures' own setting (group ``figures_default``, run with paper.yaml's
     method): ``figures_method`` in words, ``figures_integrator``, ``figures_dt_natural``, the study
     setting of the same integrator and step (``figures_setting``, "none" if not on the ladders), and
@@ -238,26 +247,39 @@ def figures_setting(raws: dict[str, xr.Dataset], labels: list[str], integ: np.nd
         return {}
     scene = json.loads(ds.attrs["scene_json"])
     name, step = scene["method"]["integrator"], float(ds.attrs["dt"])
-    hit = [i for i in range(len(labels)) if integ[i] == name and name != "dop853"
-           and abs(dt[i] / step - 1.0) <= DT_MATCH_RTOL]
-    method = (f"{name} rtol={scene['method']['rtol']:g}" if name == "dop853" else
-              f"{name} dt_natural={float(ds.attrs['dt_natural']):.6g}" if scene["method"].get("dt_natural")
-              else f"{name} dt={step:g}")
+    hit = [
+        i
+        for i in range(len(labels))
+        if integ[i] == name and name != "dop853" and abs(dt[i] / step - 1.0) <= DT_MATCH_RTOL
+    ]
+    method = (
+        f"{name} rtol={scene['method']['rtol']:g}"
+        if name == "dop853"
+        else f"{name} dt_natural={float(ds.attrs['dt_natural']):.6g}"
+        if scene["method"].get("dt_natural")
+        else f"{name} dt={step:g}"
+    )
     drift = max(relative_drift(ds["total_energy"].values), float(ds.attrs["energy_rel_drift"]))
     what = case_label(FIGURES_GROUP, scene, float(ds.attrs["end_time"]))
     named = [c for c in cases if c.endswith(": " + what)]
-    return {"figures_method": method, "figures_integrator": name,
-            "figures_dt_natural": float(ds.attrs["dt_natural"]),
-            "figures_setting": labels[hit[0]] if hit else "none",
-            "figures_case": named[0] if named else what, "figures_case_drift": drift}
+    return {
+        "figures_method": method,
+        "figures_integrator": name,
+        "figures_dt_natural": float(ds.attrs["dt_natural"]),
+        "figures_setting": labels[hit[0]] if hit else "none",
+        "figures_case": named[0] if named else what,
+        "figures_case_drift": drift,
+    }
 
 
 def parse_label(label: str) -> tuple[str, str, float]:
     """(integrator, kind, value) of a setting label: kind is dt_natural, dt or rtol."""
     m = _LABEL.match(label)
     if m is None:
-        raise ValueError(f"setting label {label!r} is not '<integrator> dt_natural=<x>', "
-                         "'<integrator> dt=<x> ...' or 'dop853 rtol=<r>'")
+        raise ValueError(
+            f"setting label {label!r} is not '<integrator> dt_natural=<x>', "
+            "'<integrator> dt=<x> ...' or 'dop853 rtol=<r>'"
+        )
     return m["integ"], m["what"], float(m["value"])
 
 
@@ -290,8 +312,9 @@ def time_settings(scenes: list[Scene], repeats: int = REPEATS) -> tuple[np.ndarr
 def member_scenes(ds: xr.Dataset) -> list[Scene]:
     """The scene of every member of a combined sweep dataset (from its ``run_scene_json``)."""
     if "run_scene_json" not in ds:
-        raise ValueError("the combined study dataset has no run_scene_json: its scenes cannot be rerun "
-                         "for timing")
+        raise ValueError(
+            "the combined study dataset has no run_scene_json: its scenes cannot be rerun for timing"
+        )
     return [Scene.model_validate(json.loads(str(x))) for x in ds["run_scene_json"].values]
 
 
@@ -327,8 +350,12 @@ def cheapest(ds: xr.Dataset, mask: np.ndarray, integrators: tuple[str, ...] | No
     return min(picks, key=lambda i: cost[i])
 
 
-def candidates(ds: xr.Dataset, mask: np.ndarray, min_margin: float = RECOMMEND_MARGIN,
-               factor: float = CANDIDATE_COST_FACTOR) -> list[int]:
+def candidates(
+    ds: xr.Dataset,
+    mask: np.ndarray,
+    min_margin: float = RECOMMEND_MARGIN,
+    factor: float = CANDIDATE_COST_FACTOR,
+) -> list[int]:
     """The settings the recommendation chooses from, cheapest (modelled cost) first: per integrator
     the coarsest setting from which every finer one meets ``mask`` with ``margin >= min_margin``
     (``converged_from``), if its modelled cost is within ``factor`` of the least of those."""
@@ -342,8 +369,13 @@ def candidates(ds: xr.Dataset, mask: np.ndarray, min_margin: float = RECOMMEND_M
     return sorted((i for i in picks if cost[i] <= factor * least), key=lambda i: cost[i])
 
 
-def recommend(ds: xr.Dataset, mask: np.ndarray, tie: float = COST_TIE, min_margin: float = RECOMMEND_MARGIN,
-              cost: np.ndarray | None = None) -> tuple[int | None, list[int]]:
+def recommend(
+    ds: xr.Dataset,
+    mask: np.ndarray,
+    tie: float = COST_TIE,
+    min_margin: float = RECOMMEND_MARGIN,
+    cost: np.ndarray | None = None,
+) -> tuple[int | None, list[int]]:
     """The recommended setting among the ``candidates`` (those meeting ``mask`` with the margin),
     and the near-ties it was chosen from (cheapest first): the candidates whose ``cost`` (default
     ``cost_model_s``; NaN: not a candidate) is within ``tie`` (relative) of the least; of those,

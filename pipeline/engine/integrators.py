@@ -29,10 +29,10 @@ class Integrator:
 _EMPTY = np.zeros(0)
 
 INTEGRATORS: dict[str, Integrator] = {
-    "gear4": Integrator("gear4", 4, 1, False, GEAR_CORRECTOR, _EMPTY,
-                        "Gear 5-value predictor-corrector (the paper's method)"),
+    "gear4": Integrator(
+        "gear4", 4, 1, False, GEAR_CORRECTOR, _EMPTY, "Gear 5-value predictor-corrector (the paper's method)"
+    ),
     "verlet": Integrator("verlet", 2, 1, True, _EMPTY, _EMPTY, "velocity Verlet"),
     "rkn4": Integrator("rkn4", 4, 3, False, _EMPTY, _EMPTY, "classical Runge-Kutta-Nystrom, order 4"),
-    "bm4": Integrator("bm4", 4, 6, True, BM4_DRIFTS, BM4_KICKS,
-                      "Blanes-Moan SRKN6b, symplectic, order 4"),
+    "bm4": Integrator("bm4", 4, 6, True, BM4_DRIFTS, BM4_KICKS, "Blanes-Moan SRKN6b, symplectic, order 4"),
 }

@@ -34,4 +34,5 @@ def front_not_reached(scene_name: str, front: int, t_end: float) -> SimulationEr
     fixed-step loop and the reference)."""
     return SimulationError(
         f"scene {scene_name!r}: the front did not reach contact {front} by t = {t_end:.4g}; "
-        "raise stop.time or check the peak threshold")
+        "raise stop.time or check the peak threshold"
+    )

@@ -71,7 +71,11 @@ class RecordPlan:
         p1 = np.cumsum(widths).astype(np.int64)
         p0 = (p1 - np.array(widths, dtype=np.int64)) if g else np.zeros(0, np.int64)
         sizes = [x.width * x.rows(self.max_steps) for x in g]
-        base = (np.cumsum(sizes) - np.array(sizes, dtype=np.int64)).astype(np.int64) if g else np.zeros(0, np.int64)
+        base = (
+            (np.cumsum(sizes) - np.array(sizes, dtype=np.int64)).astype(np.int64)
+            if g
+            else np.zeros(0, np.int64)
+        )
         energy = np.array([x.energy for x in g], dtype=np.bool_)
         kind = np.array([k for x in g for k in x.kind], dtype=np.int64)
         idx = np.array([i for x in g for i in x.index], dtype=np.int64)
@@ -79,7 +83,9 @@ class RecordPlan:
         return stride, first, last, p0, p1, base, energy, kind, idx, out
 
 
-def plan_record(record: Record, bodies: Bodies, dt: float, max_steps: int, overlap_scale: float) -> RecordPlan:
+def plan_record(
+    record: Record, bodies: Bodies, dt: float, max_steps: int, overlap_scale: float
+) -> RecordPlan:
     """Translate the scene's record into kernel arrays for a run of at most ``max_steps``."""
     k, N = bodies.strikers, bodies.grains
     if record.peaks is not None:
@@ -104,8 +110,19 @@ def plan_record(record: Record, bodies: Bodies, dt: float, max_steps: int, overl
         else:
             labels = np.array(resolve_indices(f.at, -k, N - 1), dtype=np.int64)
             index = list(labels + k)
-        groups.append(Group(f.quantity, stride, first, last, len(index), False,
-                            [_KIND[f.quantity]] * len(index), index, labels))
+        groups.append(
+            Group(
+                f.quantity,
+                stride,
+                first,
+                last,
+                len(index),
+                False,
+                [_KIND[f.quantity]] * len(index),
+                index,
+                labels,
+            )
+        )
     if record.energy is not None:
         stride = max(1, int(round(record.energy.every / dt)))
         first, last = span(record.energy.window, stride)
@@ -114,25 +131,34 @@ def plan_record(record: Record, bodies: Bodies, dt: float, max_steps: int, overl
         labels = np.arange(-k, N, dtype=np.int64)
         for t in record.profiles.times:
             s = int(round(t / dt))  # a time after the run's end gives no row (simulate refuses it)
-            groups.append(Group("profile", 1, s, s, k + N, False, [VELOCITY] * (k + N),
-                                list(range(k + N)), labels))
+            groups.append(
+                Group("profile", 1, s, s, k + N, False, [VELOCITY] * (k + N), list(range(k + N)), labels)
+            )
     return RecordPlan(internal, contacts, threshold, groups, max_steps)
 
 
-def recorded_variables(plan: RecordPlan, out: np.ndarray, base: np.ndarray, steps: int, dt: float,
-                       peaks: tuple[np.ndarray, np.ndarray, np.ndarray] | None) -> xr.Dataset:
+def recorded_variables(
+    plan: RecordPlan,
+    out: np.ndarray,
+    base: np.ndarray,
+    steps: int,
+    dt: float,
+    peaks: tuple[np.ndarray, np.ndarray, np.ndarray] | None,
+) -> xr.Dataset:
     """The recorded arrays as a Dataset with physics dims, ``units`` and ``long_name``."""
     data: dict[str, xr.DataArray] = {}
     profile_rows: list[np.ndarray] = []
     profile_times: list[float] = []
     for g, b in zip(plan.groups, base):
         rows = g.rows(steps)
-        block = out[b: b + rows * g.width].reshape(rows, g.width)
+        block = out[b : b + rows * g.width].reshape(rows, g.width)
         times = (g.first + g.stride * np.arange(rows)) * dt
         if g.energy:
             tdim = "energy_time"
             for col, (name, units, long_name) in enumerate(ENERGY_VARS):
-                data[name] = xr.DataArray(block[:, col], dims=(tdim,), attrs={"units": units, "long_name": long_name})
+                data[name] = xr.DataArray(
+                    block[:, col], dims=(tdim,), attrs={"units": units, "long_name": long_name}
+                )
             data[tdim] = _time_coord(tdim, times, "time of the energy samples")
         elif g.name == "profile":
             if rows:
@@ -142,24 +168,45 @@ def recorded_variables(plan: RecordPlan, out: np.ndarray, base: np.ndarray, step
             name, units, long_name = _FIELD_META[g.name]
             tdim = f"{g.name}_time"
             idim = "contact" if g.name == "compression" else "grain"
-            data[name] = xr.DataArray(block, dims=(tdim, idim), attrs={"units": units, "long_name": long_name})
+            data[name] = xr.DataArray(
+                block, dims=(tdim, idim), attrs={"units": units, "long_name": long_name}
+            )
             data[tdim] = _time_coord(tdim, times, f"time of the {g.name} samples")
             data[idim] = _index_coord(idim, g.labels)
     if profile_rows:
         data["velocity_profile"] = xr.DataArray(
-            np.array(profile_rows), dims=("profile_time", "grain_all"),
-            attrs={"units": "grain diameters per time unit", "long_name": "velocity of every grain (strikers: < 0)"})
-        data["profile_time"] = _time_coord("profile_time", np.array(profile_times), "time of the velocity profile")
+            np.array(profile_rows),
+            dims=("profile_time", "grain_all"),
+            attrs={
+                "units": "grain diameters per time unit",
+                "long_name": "velocity of every grain (strikers: < 0)",
+            },
+        )
+        data["profile_time"] = _time_coord(
+            "profile_time", np.array(profile_times), "time of the velocity profile"
+        )
         data["grain_all"] = _index_coord("grain_all", plan.groups[-1].labels)
     if peaks is not None:
         q, t, v = peaks
         order = np.argsort(t, kind="stable")
-        data["peak_contact"] = xr.DataArray(plan.peak_contacts[q[order]].astype(np.int32), dims=("peak",), attrs={
-            "units": "1", "long_name": "contact of the compression maximum (0 = impact point)"})
-        data["peak_time"] = xr.DataArray(t[order], dims=("peak",), attrs={
-            "units": "time units", "long_name": "time of the local compression maximum (Hermite-refined)"})
-        data["peak_compression"] = xr.DataArray(v[order], dims=("peak",), attrs={
-            "units": "grain diameters", "long_name": "value of the local compression maximum"})
+        data["peak_contact"] = xr.DataArray(
+            plan.peak_contacts[q[order]].astype(np.int32),
+            dims=("peak",),
+            attrs={"units": "1", "long_name": "contact of the compression maximum (0 = impact point)"},
+        )
+        data["peak_time"] = xr.DataArray(
+            t[order],
+            dims=("peak",),
+            attrs={
+                "units": "time units",
+                "long_name": "time of the local compression maximum (Hermite-refined)",
+            },
+        )
+        data["peak_compression"] = xr.DataArray(
+            v[order],
+            dims=("peak",),
+            attrs={"units": "grain diameters", "long_name": "value of the local compression maximum"},
+        )
     return xr.Dataset(data)
 
 
@@ -168,7 +215,11 @@ def _time_coord(dim: str, times: np.ndarray, long_name: str) -> xr.DataArray:
 
 
 def _index_coord(dim: str, labels: np.ndarray | None) -> xr.DataArray:
-    long = {"contact": "contact index (contact j between grain j-1 and grain j; 0 = impact point)",
-            "grain": "grain index (0 = first chain grain; strikers -1, -2, ...)",
-            "grain_all": "grain index (0 = first chain grain; strikers -1, -2, ...)"}[dim]
-    return xr.DataArray(np.asarray(labels, dtype=np.int32), dims=(dim,), attrs={"units": "1", "long_name": long})
+    long = {
+        "contact": "contact index (contact j between grain j-1 and grain j; 0 = impact point)",
+        "grain": "grain index (0 = first chain grain; strikers -1, -2, ...)",
+        "grain_all": "grain index (0 = first chain grain; strikers -1, -2, ...)",
+    }[dim]
+    return xr.DataArray(
+        np.asarray(labels, dtype=np.int32), dims=(dim,), attrs={"units": "1", "long_name": long}
+    )

@@ -95,7 +95,8 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
         raise SimulationError(
             f"scene {scene.name!r}: the dop853 reference records peaks with one Python event per "
             f"contact and accepts at most {MAX_PEAK_CONTACTS} observed contacts, not {n_obs}; "
-            "narrow record.peaks.contacts (a span or a list) or use a fixed-step integrator")
+            "narrow record.peaks.contacts (a span or a list) or use a fixed-step integrator"
+        )
     front = scene.stop.front_contact
     # Scene validation guarantees the front contact is among the observed ones
     front_q = int(np.searchsorted(plan.peak_contacts, front)) if front is not None else -1
@@ -103,7 +104,9 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
     scales = ch.scales_of(scene)
     v0 = scene.strikers.velocity
     rtol = scene.method.rtol
-    atol = np.concatenate([np.full(m, scene.method.atol * scales.overlap), np.full(m, scene.method.atol * v0)])
+    atol = np.concatenate(
+        [np.full(m, scene.method.atol * scales.overlap), np.full(m, scene.method.atol * v0)]
+    )
     inv_mass = 1.0 / bodies.mass
     gap, Pc, n = bodies.gap, bodies.P, float(bodies.n)
 
@@ -113,6 +116,7 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
     def make_event(b: int):
         def event(t: float, y: np.ndarray) -> float:
             return (y[m + b] - y[m + b + 1]) / v0 + _RATE_OFFSET
+
         event.direction = -1.0
         event.terminal = False
         return event
@@ -125,8 +129,9 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
     stride, first, last, p0g, p1g, base, energy, kind, idx, out = plan.kernel_groups()
     state = np.zeros((5, m))
     state[:2] = y0[:2]
-    sample_groups(0, state, gap, Pc, bodies.mass, n, stride, first, last, p0g, p1g, base, energy,
-                  kind, idx, out)
+    sample_groups(
+        0, state, gap, Pc, bodies.mass, n, stride, first, last, p0g, p1g, base, energy, kind, idx, out
+    )
 
     nfev = 0
     pk_c: list[np.ndarray] = []
@@ -142,11 +147,20 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
     while s_a < target:
         s_b = min(s_a + seg_steps, target)
         t_a, t_b = s_a * dt, s_b * dt
-        sol = solve_ivp(fun, (t_a, t_b), y, method="DOP853", rtol=rtol, atol=atol, dense_output=True,
-                        events=events or None)
+        sol = solve_ivp(
+            fun,
+            (t_a, t_b),
+            y,
+            method="DOP853",
+            rtol=rtol,
+            atol=atol,
+            dense_output=True,
+            events=events or None,
+        )
         if sol.status < 0:
-            raise SimulationError(f"scene {scene.name!r}: DOP853 failed at t in [{t_a:.6g}, {t_b:.6g}]: "
-                                  f"{sol.message}")
+            raise SimulationError(
+                f"scene {scene.name!r}: DOP853 failed at t in [{t_a:.6g}, {t_b:.6g}]: {sol.message}"
+            )
         nfev += sol.nfev
         seg_c, seg_t, seg_v = [], [], []
         for q, b in enumerate(plan.peak_internal):
@@ -175,14 +189,30 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
         pk_v.append(seg_v_a[keep])
         steps = _needed_steps(plan, s_a, s_end)
         for lo in range(0, steps.size, _SAMPLE_BATCH):  # batches bound the memory of the evaluation
-            batch = steps[lo: lo + _SAMPLE_BATCH]
+            batch = steps[lo : lo + _SAMPLE_BATCH]
             Y = sol.sol(batch * dt).reshape(2 * m, batch.size)
             drift = max(drift, float(np.max(np.abs(_energy_columns(Y, bodies) - e0))) / e0)
             for j, s in enumerate(batch):
                 state[0] = Y[:m, j]
                 state[1] = Y[m:, j]
-                sample_groups(int(s), state, gap, Pc, bodies.mass, n, stride, first, last, p0g, p1g,
-                              base, energy, kind, idx, out)
+                sample_groups(
+                    int(s),
+                    state,
+                    gap,
+                    Pc,
+                    bodies.mass,
+                    n,
+                    stride,
+                    first,
+                    last,
+                    p0g,
+                    p1g,
+                    base,
+                    energy,
+                    kind,
+                    idx,
+                    out,
+                )
         y = sol.y[:, -1].copy() if s_end == s_b else sol.sol(t_end)
         drift = max(drift, abs(float(_energy_columns(y[:, None], bodies)[0]) - e0) / e0)
         if not np.isfinite(y).all():

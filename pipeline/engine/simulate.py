@@ -78,21 +78,28 @@ def check_step(scene: Scene, dt: float) -> None:
             f"scene {scene.name!r}: step dt = {dt:.4g} is too large for the contact vibration: "
             f"omega_max*dt = {omega * dt:.4g} > {STABLE_OMEGA_DT} (omega_max = {omega:.4g}, the fastest "
             f"vibration if one contact held all the strikers' energy); use dt <= {_round_down(safe):.4g} "
-            f"(dt_natural <= {_round_down(safe / scales.time):.4g})")
+            f"(dt_natural <= {_round_down(safe / scales.time):.4g})"
+        )
 
 
 def max_steps(scene: Scene, dt: float) -> int:
     """Steps of the run (time stop) or an upper bound on them (front stop)."""
     if scene.stop.time is not None:
         return int(math.ceil(scene.stop.time / dt - 1e-9))
-    bound = 4.0 * (scene.stop.front_contact + 10) / _speed_estimate(scene) + scene.stop.after + 20 * ch.scales_of(scene).time
+    bound = (
+        4.0 * (scene.stop.front_contact + 10) / _speed_estimate(scene)
+        + scene.stop.after
+        + 20 * ch.scales_of(scene).time
+    )
     return int(math.ceil(bound / dt))
 
 
 def _speed_estimate(scene: Scene) -> float:
     """(P/m)^(1/(n+1)) v0^((n-1)/(n+1)): the single-soliton speed up to C0' (0.84 for Hertz)."""
     law = scene.law
-    return (law.P / scene.chain.mass) ** (1 / (law.n + 1)) * scene.strikers.velocity ** ((law.n - 1) / (law.n + 1))
+    return (law.P / scene.chain.mass) ** (1 / (law.n + 1)) * scene.strikers.velocity ** (
+        (law.n - 1) / (law.n + 1)
+    )
 
 
 def simulate(scene: Scene, progress: bool = False) -> xr.Dataset:
@@ -113,31 +120,40 @@ def simulate(scene: Scene, progress: bool = False) -> xr.Dataset:
     if missed:
         raise SimulationError(
             f"scene {scene.name!r}: record.profiles.times {missed} lie after the end of the run "
-            f"(t = {rec.steps * dt:.6g}, {rec.stop_reason})")
+            f"(t = {rec.steps * dt:.6g}, {rec.stop_reason})"
+        )
     ds = recorded_variables(plan, rec.out, rec.base, rec.steps, dt, rec.peaks)
     drift = _energy_drift(rec, ds)
     _check_drift(scene, drift, dt)
     if scene.record.final_state:
         labels = np.arange(-bodies.strikers, bodies.grains, dtype=np.int32)
-        ds["final_displacement"] = xr.DataArray(rec.final[0], dims=("grain_all",), attrs={
-            "units": "grain diameters", "long_name": "displacement at the end of the run"})
-        ds["final_velocity"] = xr.DataArray(rec.final[1], dims=("grain_all",), attrs={
-            "units": "grain diameters per time unit", "long_name": "velocity at the end of the run"})
+        ds["final_displacement"] = xr.DataArray(
+            rec.final[0],
+            dims=("grain_all",),
+            attrs={"units": "grain diameters", "long_name": "displacement at the end of the run"},
+        )
+        ds["final_velocity"] = xr.DataArray(
+            rec.final[1],
+            dims=("grain_all",),
+            attrs={"units": "grain diameters per time unit", "long_name": "velocity at the end of the run"},
+        )
         ds = ds.assign_coords(grain_all=("grain_all", labels, {"units": "1", "long_name": "grain index"}))
-    ds.attrs.update({
-        "integrator": scene.method.integrator,
-        "dt": dt,
-        "dt_natural": dt / scales.time,
-        "overlap_scale": scales.overlap,
-        "time_scale": scales.time,
-        "steps": rec.steps,
-        "force_evaluations": rec.force_evals,
-        "end_time": rec.steps * dt,
-        "stop_reason": rec.stop_reason,
-        "energy_rel_drift": drift,
-        "momentum_rel_drift": rec.momentum_drift,
-        "wall_time_s": wall,
-    })
+    ds.attrs.update(
+        {
+            "integrator": scene.method.integrator,
+            "dt": dt,
+            "dt_natural": dt / scales.time,
+            "overlap_scale": scales.overlap,
+            "time_scale": scales.time,
+            "steps": rec.steps,
+            "force_evaluations": rec.force_evals,
+            "end_time": rec.steps * dt,
+            "stop_reason": rec.stop_reason,
+            "energy_rel_drift": drift,
+            "momentum_rel_drift": rec.momentum_drift,
+            "wall_time_s": wall,
+        }
+    )
     return ds
 
 
@@ -156,18 +172,21 @@ def _check_drift(scene: Scene, drift: float, dt: float) -> None:
     if not math.isfinite(drift):
         raise SimulationError(
             f"scene {scene.name!r}: the total energy overflowed (state finite but huge) with "
-            f"{scene.method.integrator} at dt = {dt:.4g}; reduce the step below dt = {safe_dt(scene):.4g}")
+            f"{scene.method.integrator} at dt = {dt:.4g}; reduce the step below dt = {safe_dt(scene):.4g}"
+        )
     if drift > scene.tolerance.energy:
         order = INTEGRATORS[scene.method.integrator].order if scene.method.integrator in INTEGRATORS else 8
         suggest = 0.5 * dt * (scene.tolerance.energy / drift) ** (1.0 / order)
         raise SimulationError(
             f"scene {scene.name!r}: relative energy drift {drift:.3g} exceeds the tolerance "
             f"{scene.tolerance.energy:.3g} with {scene.method.integrator} at dt = {dt:.4g}; "
-            f"try dt <= {suggest:.3g} (dt_natural <= {suggest / scales.time:.3g})")
+            f"try dt <= {suggest:.3g} (dt_natural <= {suggest / scales.time:.3g})"
+        )
 
 
-def _run_fixed_step(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax: int,
-                    progress: bool) -> Recording:
+def _run_fixed_step(
+    scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax: int, progress: bool
+) -> Recording:
     integ = INTEGRATORS[scene.method.integrator]
     y = ch.initial_state(bodies)
     work = np.zeros((3, bodies.size))
@@ -183,8 +202,24 @@ def _run_fixed_step(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float
     pk_n = np.zeros(1, np.int64)
     prev_d = y[0, plan.peak_internal] - y[0, plan.peak_internal + 1] - bodies.gap[plan.peak_internal]
     prev_r = y[1, plan.peak_internal] - y[1, plan.peak_internal + 1]
-    sample_groups(0, y, bodies.gap, bodies.P, bodies.mass, bodies.n, stride, first, last, p0g, p1g,
-                  base, energy, kind, idx, out)
+    sample_groups(
+        0,
+        y,
+        bodies.gap,
+        bodies.P,
+        bodies.mass,
+        bodies.n,
+        stride,
+        first,
+        last,
+        p0g,
+        p1g,
+        base,
+        energy,
+        kind,
+        idx,
+        out,
+    )
     chunk = max(16, int(4e6 // (bodies.size * integ.force_evals)))
     front = scene.stop.front_contact
     target = nmax
@@ -196,16 +231,54 @@ def _run_fixed_step(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float
     step = 0
     seen = 0  # peaks already looked at for the front
     e_watch = np.array([e0, 0.0])  # E0 and the largest |E - E0| the loop has seen
-    bar = tqdm(total=target, desc=scene.name, unit="step", unit_scale=True, disable=not progress,
-               mininterval=0.5, leave=False)
+    bar = tqdm(
+        total=target,
+        desc=scene.name,
+        unit="step",
+        unit_scale=True,
+        disable=not progress,
+        mininterval=0.5,
+        leave=False,
+    )
     try:
         while step < target:
             todo = min(chunk, target - step)
-            done = advance(integ.code, y, work, step, todo, dt, bodies.gap, bodies.P, inv_mass,
-                           bodies.mass, bodies.n, integ.coef_a, integ.coef_b,
-                           plan.peak_internal, plan.peak_threshold, prev_d, prev_r, pk_c, pk_t, pk_v,
-                           pk_n, stride, first, last, p0g, p1g, base, energy, kind, idx, out,
-                           -1 if arrived else front_q, ENERGY_WATCH_EVERY, e_watch)
+            done = advance(
+                integ.code,
+                y,
+                work,
+                step,
+                todo,
+                dt,
+                bodies.gap,
+                bodies.P,
+                inv_mass,
+                bodies.mass,
+                bodies.n,
+                integ.coef_a,
+                integ.coef_b,
+                plan.peak_internal,
+                plan.peak_threshold,
+                prev_d,
+                prev_r,
+                pk_c,
+                pk_t,
+                pk_v,
+                pk_n,
+                stride,
+                first,
+                last,
+                p0g,
+                p1g,
+                base,
+                energy,
+                kind,
+                idx,
+                out,
+                -1 if arrived else front_q,
+                ENERGY_WATCH_EVERY,
+                e_watch,
+            )
             step += done
             bar.update(done)
             if pk_n[0] + n_obs > pk_t.shape[0]:  # no room for another step's peaks: grow
@@ -213,7 +286,7 @@ def _run_fixed_step(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float
             _check_finite(scene, y, step, dt, bodies)
             drift = max(drift, abs(ch.total_energy(y, bodies) - e0) / e0, e_watch[1] / e0)
             if not arrived:
-                hit = pk_t[seen: pk_n[0]][pk_c[seen: pk_n[0]] == front_q]
+                hit = pk_t[seen : pk_n[0]][pk_c[seen : pk_n[0]] == front_q]
                 seen = int(pk_n[0])
                 if hit.size:
                     arrived = True
@@ -227,8 +300,9 @@ def _run_fixed_step(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float
     k = int(pk_n[0])
     peaks = (pk_c[:k], pk_t[:k], pk_v[:k]) if n_obs else None
     mom = abs(ch.momentum(y[1], bodies) - p0) / abs(p0)
-    return Recording(out, base, peaks, step, dt, drift, mom, stop_reason, y[:2].copy(),
-                     step * integ.force_evals)
+    return Recording(
+        out, base, peaks, step, dt, drift, mom, stop_reason, y[:2].copy(), step * integ.force_evals
+    )
 
 
 def _check_finite(scene: Scene, y: np.ndarray, step: int, dt: float, bodies: ch.Bodies) -> None:
@@ -238,4 +312,5 @@ def _check_finite(scene: Scene, y: np.ndarray, step: int, dt: float, bodies: ch.
     grain = int(bodies.grain_of_body(int(bad[0])))
     raise SimulationError(
         f"scene {scene.name!r}: non-finite state at step {step} (t = {step * dt:.6g}), first at grain "
-        f"{grain} ({bad.size} grains affected); reduce the step below dt = {safe_dt(scene):.4g}")
+        f"{grain} ({bad.size} grains affected); reduce the step below dt = {safe_dt(scene):.4g}"
+    )

@@ -212,7 +212,6 @@ def below_upper(m: Measurement) -> bool:
     return m.upper is not None and math.isfinite(m.value) and m.value < m.upper
 
 
-
 # ------------------------------------------------------------------------------ reading derived data
 
 
@@ -229,8 +228,6 @@ def variable(ds: xr.Dataset, name: str) -> xr.DataArray:
     if name not in ds:
         raise KeyError(f"derived variable {name!r} is missing")
     return ds[name]
-
-
 
 
 def labelled(ds: xr.Dataset, dim: str, label: str) -> xr.Dataset:
@@ -288,7 +285,6 @@ def conservation_measure(name: str, limit: float) -> Measure:
         )
 
     return measure
-
 
 
 # ------------------------------------------------------------------------------ evaluation
@@ -398,12 +394,19 @@ def _documented(claim: Claim, m: Measurement, ok: bool, evidence: Evidence) -> C
         return ClaimResult(claim, "differs", m, "", fm, fok)
     if fok is None:
         return ClaimResult(claim, "not evaluated", m, why, fm, fok)
-    return ClaimResult(claim, "fail", m, f"documented disagreement, but our own finding fails too: "
-                       f"{claim.finding.text}", fm, fok)
+    return ClaimResult(
+        claim,
+        "fail",
+        m,
+        f"documented disagreement, but our own finding fails too: {claim.finding.text}",
+        fm,
+        fok,
+    )
 
 
-def evaluate_claims(paths: stages.Paths, claims: Sequence[Claim] | None = None,
-                    compute: bool = True) -> list[ClaimResult]:
+def evaluate_claims(
+    paths: stages.Paths, claims: Sequence[Claim] | None = None, compute: bool = True
+) -> list[ClaimResult]:
     """Evaluate ``claims`` (default: every claim found in ``paths.figures``) on the derived
     datasets under ``paths``, computing what is not cached unless ``compute`` is False."""
     figures = stages.collection(paths)

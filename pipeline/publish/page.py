@@ -130,7 +130,11 @@ def _claims_line(ids: Sequence[str], report_link: str) -> str:
 
 
 def section(
-    fig: Figure, ds: xr.Dataset | None, why: str, paths: stages.Paths, image_dir: str = "",
+    fig: Figure,
+    ds: xr.Dataset | None,
+    why: str,
+    paths: stages.Paths,
+    image_dir: str = "",
     claim_ids: Sequence[str] = (),
 ) -> list[str]:
     """One figure's section: heading, image, caption, scene, numbers, claims."""

@@ -40,8 +40,6 @@ STATUS_TEXT = {
 }
 
 
-
-
 def value_with_uncertainty(m: Measurement) -> str:
     """``value ± uncertainty unit`` with the value given to the uncertainty's first digit
     (at most 17 significant digits; 4 when the uncertainty is 0 or unknown)."""
@@ -169,13 +167,20 @@ def finding_lines(r: ClaimResult) -> list[str]:
     outcome = {True: "holds", False: "FAILS", None: "not evaluated"}[r.finding_passed]
     text = f"- **Our finding ({outcome}):** {' '.join(f.text.split())}"
     if fm is not None:
-        text += (f"; measured {value_with_uncertainty(fm)}, expected {number(fm.expected, 6)}, "
-                 f"{deviation_text(fm, f.check)} ({' '.join(f.tolerance_text.split())})")
+        text += (
+            f"; measured {value_with_uncertainty(fm)}, expected {number(fm.expected, 6)}, "
+            f"{deviation_text(fm, f.check)} ({' '.join(f.tolerance_text.split())})"
+        )
     return [text]
 
 
-def render(results: Sequence[ClaimResult], paths: stages.Paths, stamp: str | None = None,
-           citation: str | None = None, intro: str | None = None) -> str:
+def render(
+    results: Sequence[ClaimResult],
+    paths: stages.Paths,
+    stamp: str | None = None,
+    citation: str | None = None,
+    intro: str | None = None,
+) -> str:
     """The report as Markdown text; ``citation`` and ``intro`` (the units) default to the
     collection module's."""
     if citation is None or intro is None:

@@ -33,7 +33,6 @@ def number(x: float | None, digits: int = 3) -> str:
     return f"{x:.{max(digits - 1, 0)}e}"
 
 
-
 def finite(x: object) -> bool:
     try:
         return math.isfinite(float(x))  # type: ignore[arg-type]
@@ -120,5 +119,3 @@ def value(ds: xr.Dataset, name: str, **sel: object) -> float:
 def attr(ds: xr.Dataset, name: str) -> float:
     x = ds.attrs.get(name)
     return float(x) if finite(x) else float("nan")
-
-

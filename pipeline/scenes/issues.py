@@ -101,5 +101,3 @@ def dotted(path: Sequence[Key]) -> str:
 def parse_dotted(text: str) -> Loc:
     """The key path written as ``text`` (inverse of :func:`dotted`): all-digit parts are indices."""
     return tuple(int(c) if re.fullmatch(r"[0-9]+", c) else c for c in text.split("."))
-
-

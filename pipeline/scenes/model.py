@@ -231,7 +231,8 @@ class Scene(_Frozen):
             if self.stop.front_contact not in resolve_indices(self.record.peaks.contacts, lo_c, hi_c):
                 raise ValueError(
                     f"stop.front_contact {self.stop.front_contact} is not among record.peaks.contacts "
-                    "(the front is found from the peaks recorded there)")
+                    "(the front is found from the peaks recorded there)"
+                )
         if self.record.profiles is not None and self.stop.time is not None:
             late = [t for t in self.record.profiles.times if t > self.stop.time]
             if late:
@@ -242,7 +243,9 @@ class Scene(_Frozen):
                 raise ValueError(f"record.fields: {q} is recorded twice; give each quantity once")
         grain_sels = [f.at for f in self.record.fields if f.quantity != "compression"]
         if len(grain_sels) == 2 and grain_sels[0] != grain_sels[1]:
-            raise ValueError("record.fields: velocity and displacement share the grain axis; give them the same `at`")
+            raise ValueError(
+                "record.fields: velocity and displacement share the grain axis; give them the same `at`"
+            )
         sels: list[tuple[str, IndexSel, int, int, str]] = []
         if self.record.peaks is not None:
             sels.append(("record.peaks.contacts", self.record.peaks.contacts, lo_c, hi_c, "contacts"))

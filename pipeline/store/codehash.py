@@ -77,8 +77,11 @@ def module_closure(names: Iterable[str], package_dir: Path = PACKAGE_DIR) -> lis
         if path is None:
             raise ModuleNotFoundError(f"no module {name!r} under {package_dir}")
         if path.name == "__init__.py":
-            todo += [f"{name}.{p.relative_to(path.parent).with_suffix('').as_posix().replace('/', '.')}"
-                     for p in sorted(path.parent.rglob("*.py")) if p.name != "__init__.py"]
+            todo += [
+                f"{name}.{p.relative_to(path.parent).with_suffix('').as_posix().replace('/', '.')}"
+                for p in sorted(path.parent.rglob("*.py"))
+                if p.name != "__init__.py"
+            ]
         else:
             todo.append(name)
     seen: set[str] = set()
@@ -234,6 +237,10 @@ def current_modules_digest(names: Sequence[str], package_dir: Path = PACKAGE_DIR
 def current_definitions_digest(path: Path, roots: Sequence[str], package_dir: Path = PACKAGE_DIR) -> str:
     """:func:`definitions_digest`, recomputed only when the file, its folder's modules or a source
     file of the package changed."""
-    stamp = (_stamp(package_dir), _stamp(path.parent) if path.name == "__init__.py" else
-             ((str(path), path.stat().st_mtime_ns, path.stat().st_size),))
+    stamp = (
+        _stamp(package_dir),
+        _stamp(path.parent)
+        if path.name == "__init__.py"
+        else ((str(path), path.stat().st_mtime_ns, path.stat().st_size),),
+    )
     return _definitions_digest_at(Path(path), tuple(roots), package_dir, stamp)

@@ -22,11 +22,24 @@ def combine(group: SceneGroup, datasets: list[xr.Dataset]) -> xr.Dataset:
         p.attrs = {}
     # dims without an index whose length differs between members (peaks) cannot be aligned:
     # index them 0..len-1 so the outer join pads them with NaN, and drop that index afterwards
-    ragged = sorted({str(d) for p in parts for d in p.dims if d not in p.indexes
-                     and len({q.sizes.get(d) for q in parts}) > 1})
+    ragged = sorted(
+        {
+            str(d)
+            for p in parts
+            for d in p.dims
+            if d not in p.indexes and len({q.sizes.get(d) for q in parts}) > 1
+        }
+    )
     parts = [p.assign_coords({d: (d, list(range(p.sizes[d]))) for d in ragged if d in p.dims}) for p in parts]
-    ds = xr.concat(parts, dim="member", join="outer", combine_attrs="drop_conflicts",
-                   data_vars="all", coords="different", compat="equals")
+    ds = xr.concat(
+        parts,
+        dim="member",
+        join="outer",
+        combine_attrs="drop_conflicts",
+        data_vars="all",
+        coords="different",
+        compat="equals",
+    )
     ds = ds.drop_vars(ragged)
     ds = ds.assign_coords(member=("member", list(range(len(datasets)))))
     for dim in group.dims:
@@ -34,5 +47,3 @@ def combine(group: SceneGroup, datasets: list[xr.Dataset]) -> xr.Dataset:
     for name in RUN_ATTRS:
         ds[f"run_{name}"] = ("member", [d.attrs.get(name) for d in datasets])
     return ds
-
-

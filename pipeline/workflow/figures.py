@@ -140,7 +140,8 @@ def load_module(source: Path, unique: str) -> types.ModuleType:
     module can import its siblings relatively.  Import errors become :class:`FigureError`."""
     is_pkg = source.name == "__init__.py"
     spec = importlib.util.spec_from_file_location(
-        unique, source, submodule_search_locations=[str(source.parent)] if is_pkg else None)
+        unique, source, submodule_search_locations=[str(source.parent)] if is_pkg else None
+    )
     if spec is None or spec.loader is None:
         raise FigureError(f"{source}: cannot be imported")
     module = importlib.util.module_from_spec(spec)
@@ -159,9 +160,13 @@ def check_contract(module: types.ModuleType, source: Path) -> None:
     """Raise :class:`FigureError` naming ``source`` and every missing or malformed part."""
     missing = [n for n in REQUIRED if not hasattr(module, n)]
     if missing:
-        raise FigureError(f"{source}: the figure module lacks {', '.join(missing)} "
-                          f"(a figure provides {', '.join(REQUIRED)}; see pipeline/workflow/figures.py)")
-    bad = [n for n in ("analyse", "plot", "numbers") if hasattr(module, n) and not callable(getattr(module, n))]
+        raise FigureError(
+            f"{source}: the figure module lacks {', '.join(missing)} "
+            f"(a figure provides {', '.join(REQUIRED)}; see pipeline/workflow/figures.py)"
+        )
+    bad = [
+        n for n in ("analyse", "plot", "numbers") if hasattr(module, n) and not callable(getattr(module, n))
+    ]
     bad += [n for n in ("HEADING", "CAPTION") if not isinstance(getattr(module, n), str)]
     variables = module.VARIABLES
     if not isinstance(variables, Mapping) or not all(isinstance(v, Variable) for v in variables.values()):
@@ -183,7 +188,9 @@ def find_figures(folder: Path) -> Collection:
     tag = f"_figures_{abs(hash(folder.resolve())):x}"
     figures: list[Figure] = []
     collection_module = None
-    names = sorted({p.stem for p in folder.glob("*.py")} | {p.parent.name for p in folder.glob("*/__init__.py")})
+    names = sorted(
+        {p.stem for p in folder.glob("*.py")} | {p.parent.name for p in folder.glob("*/__init__.py")}
+    )
     for name in names:
         if name.startswith("_"):
             continue
@@ -191,13 +198,17 @@ def find_figures(folder: Path) -> Collection:
         assert source is not None
         scenario_file = folder / f"{name}.yaml"
         if not scenario_file.is_file():
-            raise FigureError(f"{source}: no scenario file {scenario_file.name} beside it "
-                              f"(a figure is {name}.yaml plus {name}.py)")
+            raise FigureError(
+                f"{source}: no scenario file {scenario_file.name} beside it "
+                f"(a figure is {name}.yaml plus {name}.py)"
+            )
         module = load_module(source, f"{tag}.{name}" if source.name != "__init__.py" else f"{tag}_{name}")
         if not hasattr(module, "analyse") and not load_scenario(scenario_file).groups:
             if collection_module is not None:
-                raise FigureError(f"{source}: a second collection module (the first is "
-                                  f"{collection_module.__file__}); only one scenario file may define no scenes")
+                raise FigureError(
+                    f"{source}: a second collection module (the first is "
+                    f"{collection_module.__file__}); only one scenario file may define no scenes"
+                )
             collection_module = module
             continue
         check_contract(module, source)
@@ -206,11 +217,17 @@ def find_figures(folder: Path) -> Collection:
     for f in figures:
         if f.paper_figure is not None:
             if f.paper_figure in numbers:
-                raise FigureError(f"{f.source}: PAPER_FIGURE = {f.paper_figure} is also "
-                                  f"{numbers[f.paper_figure]}'s")
+                raise FigureError(
+                    f"{f.source}: PAPER_FIGURE = {f.paper_figure} is also {numbers[f.paper_figure]}'s"
+                )
             numbers[f.paper_figure] = f.name
     figures.sort(key=lambda f: (f.paper_figure is None, f.paper_figure or 0, f.name))
     if collection_module is None:
         return Collection(folder, tuple(figures))
-    return Collection(folder, tuple(figures), str(getattr(collection_module, "CITATION", "")),
-                      str(getattr(collection_module, "INTRO", "")), tuple(getattr(collection_module, "CLAIMS", ())))
+    return Collection(
+        folder,
+        tuple(figures),
+        str(getattr(collection_module, "CITATION", "")),
+        str(getattr(collection_module, "INTRO", "")),
+        tuple(getattr(collection_module, "CLAIMS", ())),
+    )

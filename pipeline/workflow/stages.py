@@ -77,16 +77,19 @@ def member_path(scenario: Scenario, member: Member, paths: Paths) -> Path:
     return store.dataset_path(paths.data, "raw", scenario.file.stem, member.scene.name, member_key(member))
 
 
-def simulate_member(scenario: Scenario, member: Member, paths: Paths, force: bool = False,
-                    progress: bool = False) -> tuple[xr.Dataset, bool]:
+def simulate_member(
+    scenario: Scenario, member: Member, paths: Paths, force: bool = False, progress: bool = False
+) -> tuple[xr.Dataset, bool]:
     """Raw dataset of one member, from the cache when its key is unchanged.  Returns (ds, hit)."""
     scene_json = member.scene.model_dump(mode="json")
 
     def compute() -> xr.Dataset:
         ds = simulate(member.scene, progress=progress)
         ds.attrs = {
-            **store.cf_attrs(f"{scenario.title or scenario.file.stem}: {member.scene.name}",
-                             comment=member.scene.description),
+            **store.cf_attrs(
+                f"{scenario.title or scenario.file.stem}: {member.scene.name}",
+                comment=member.scene.description,
+            ),
             **store.provenance_attrs(scene_json, REPO, **ds.attrs),
             "sweep_coords": json.dumps(member.coords),
         }
@@ -98,7 +101,9 @@ def simulate_member(scenario: Scenario, member: Member, paths: Paths, force: boo
 MemberRunner = Callable[[Scenario, list[Member], Paths, bool], list[xr.Dataset]]
 
 
-def run_members_serial(scenario: Scenario, members: list[Member], paths: Paths, force: bool) -> list[xr.Dataset]:
+def run_members_serial(
+    scenario: Scenario, members: list[Member], paths: Paths, force: bool
+) -> list[xr.Dataset]:
     """Simulate members one after the other with one progress bar over them."""
     from tqdm import tqdm
 
@@ -108,13 +113,16 @@ def run_members_serial(scenario: Scenario, members: list[Member], paths: Paths, 
     return out
 
 
-def simulate_scenario(scenario: Scenario, paths: Paths, force: bool = False,
-                      runner: MemberRunner = run_members_serial) -> dict[str, xr.Dataset]:
+def simulate_scenario(
+    scenario: Scenario, paths: Paths, force: bool = False, runner: MemberRunner = run_members_serial
+) -> dict[str, xr.Dataset]:
     """Every group of a scenario file, simulated (or read back) and combined."""
     members = [m for g in scenario.groups.values() for m in g.members]
     results = runner(scenario, members, paths, force)
     by_name = {m.scene.name: ds for m, ds in zip(members, results)}
-    return {name: combine(g, [by_name[m.scene.name] for m in g.members]) for name, g in scenario.groups.items()}
+    return {
+        name: combine(g, [by_name[m.scene.name] for m in g.members]) for name, g in scenario.groups.items()
+    }
 
 
 # ----------------------------------------------------------------------------- analyse
@@ -122,10 +130,12 @@ def simulate_scenario(scenario: Scenario, paths: Paths, force: bool = False,
 
 def analysis_key(figure: Figure) -> str:
     """Digest of the code behind a figure's derived dataset (see the module docstring)."""
-    return codehash.digest([
-        ("analysis", codehash.current_definitions_digest(figure.source, ANALYSIS_ROOTS).encode()),
-        ("handover", codehash.current_modules_digest(HANDOVER).encode()),
-    ])
+    return codehash.digest(
+        [
+            ("analysis", codehash.current_definitions_digest(figure.source, ANALYSIS_ROOTS).encode()),
+            ("handover", codehash.current_modules_digest(HANDOVER).encode()),
+        ]
+    )
 
 
 def derived_path(figure: Figure, paths: Paths) -> Path:
@@ -135,8 +145,9 @@ def derived_path(figure: Figure, paths: Paths) -> Path:
     return store.dataset_path(paths.data, "derived", figure.name, figure.name, key)
 
 
-def analyse_figure(figure: Figure, paths: Paths, force: bool = False,
-                   runner: MemberRunner = run_members_serial) -> tuple[xr.Dataset, bool]:
+def analyse_figure(
+    figure: Figure, paths: Paths, force: bool = False, runner: MemberRunner = run_members_serial
+) -> tuple[xr.Dataset, bool]:
     """Derived dataset of a figure (simulating what is missing first).  Returns (ds, hit)."""
     scenario = figure.scenario
 
@@ -144,9 +155,12 @@ def analyse_figure(figure: Figure, paths: Paths, force: bool = False,
         raws = simulate_scenario(scenario, paths, force=force, runner=runner)
         t0 = time.perf_counter()
         ds = apply_declared(figure.analyse(raws), figure.variables, str(figure.source))
-        ds.attrs = {**store.cf_attrs(f"{scenario.title or figure.name}: derived"),
-                    **store.provenance_attrs({"scenario": str(scenario.file.name)}, REPO),
-                    **ds.attrs, "analysis_wall_time_s": time.perf_counter() - t0}
+        ds.attrs = {
+            **store.cf_attrs(f"{scenario.title or figure.name}: derived"),
+            **store.provenance_attrs({"scenario": str(scenario.file.name)}, REPO),
+            **ds.attrs,
+            "analysis_wall_time_s": time.perf_counter() - t0,
+        }
         return ds
 
     return store.cached(derived_path(figure, paths), compute, force=force)
@@ -184,8 +198,10 @@ def plot_figure(figure: Figure, derived: xr.Dataset, paths: Paths) -> list[Path]
 
 def drawing_key(figure: Figure, paths: Paths) -> str:
     """What a figure's files depend on: its derived dataset (by key) and what ``plot`` reaches."""
-    return store.scene_hash({"derived": derived_path(figure, paths).name},
-                            codehash.current_definitions_digest(figure.source, DRAWING_ROOTS))
+    return store.scene_hash(
+        {"derived": derived_path(figure, paths).name},
+        codehash.current_definitions_digest(figure.source, DRAWING_ROOTS),
+    )
 
 
 def _drawn_record(figure: Figure, paths: Paths) -> Path:
@@ -204,8 +220,9 @@ def up_to_date_drawing(figure: Figure, paths: Paths) -> list[Path] | None:
     return files
 
 
-def make_figure(figure: Figure, paths: Paths = Paths(), force: bool = False,
-                runner: MemberRunner = run_members_serial) -> list[Path]:
+def make_figure(
+    figure: Figure, paths: Paths = Paths(), force: bool = False, runner: MemberRunner = run_members_serial
+) -> list[Path]:
     """All stages for one figure; a figure already drawn from unchanged data and code is kept."""
     if not force and (files := up_to_date_drawing(figure, paths)) is not None:
         return files
@@ -241,4 +258,3 @@ def resolve_scenario(target: str, paths: Paths) -> tuple[Scenario, Figure | None
             return load_scenario(p), None  # a plain scene file: no figure module beside it
     figure = resolve_figure(target, paths)
     return figure.scenario, figure
-

@@ -74,8 +74,9 @@ class SweepError(RuntimeError):
     ``scenario``: the scenario file's stem.
     """
 
-    def __init__(self, scenario: str, failures: list[MemberFailure],
-                 results: list[xr.Dataset | None]) -> None:
+    def __init__(
+        self, scenario: str, failures: list[MemberFailure], results: list[xr.Dataset | None]
+    ) -> None:
         self.scenario = scenario
         self.failures = list(failures)
         self.results = list(results)
@@ -110,12 +111,23 @@ def _warmup_scene(family: str) -> Any:
 
     method = {"integrator": "dop853"} if family == "dop853" else {"integrator": "bm4", "dt_natural": 0.02}
     return Scene(
-        name=f"numba-warmup-{family}", chain={"grains": 3}, strikers={"count": 2, "gaps": [0.01]},
-        method=method, stop={"time": 0.5}, tolerance={"energy": 1.0},
-        record={"peaks": {"contacts": "all"},
-                "fields": [{"quantity": q, "at": "all", "every": 0.1}
-                           for q in ("compression", "velocity", "displacement")],
-                "energy": {"every": 0.1}, "profiles": {"times": [0.2]}, "final_state": True})
+        name=f"numba-warmup-{family}",
+        chain={"grains": 3},
+        strikers={"count": 2, "gaps": [0.01]},
+        method=method,
+        stop={"time": 0.5},
+        tolerance={"energy": 1.0},
+        record={
+            "peaks": {"contacts": "all"},
+            "fields": [
+                {"quantity": q, "at": "all", "every": 0.1}
+                for q in ("compression", "velocity", "displacement")
+            ],
+            "energy": {"every": 0.1},
+            "profiles": {"times": [0.2]},
+            "final_state": True,
+        },
+    )
 
 
 def _dispatchers(families: Iterable[str] = FAMILIES) -> dict[str, Any]:
@@ -144,9 +156,14 @@ def numba_stats(families: Iterable[str] = FAMILIES) -> dict[str, dict[str, int]]
     """This process's numba state per dispatcher: ``overloads`` compiled or loaded in memory,
     ``hits`` (loaded from the disk cache) and ``misses`` (compiled here).  For tests and
     diagnostics: run it on workers with ``client.run(numba_stats)``."""
-    return {name: {"overloads": len(d.overloads), "hits": sum(d.stats.cache_hits.values()),
-                   "misses": sum(d.stats.cache_misses.values())}
-            for name, d in _dispatchers(families).items()}
+    return {
+        name: {
+            "overloads": len(d.overloads),
+            "hits": sum(d.stats.cache_hits.values()),
+            "misses": sum(d.stats.cache_misses.values()),
+        }
+        for name, d in _dispatchers(families).items()
+    }
 
 
 def numba_cache_dir() -> Path:
@@ -219,8 +236,9 @@ def warm_numba(families: Iterable[str] = ("fixed",)) -> dict[str, str]:
                         # the marker outlived cache files someone removed: this process compiled
                         # under the shared lock; drop the marker so the next one takes the
                         # exclusive lock and rewrites the cache alone
-                        log.warning("numba cache in %s was incomplete; compiled %s",
-                                    marker.parent.parent, family)
+                        log.warning(
+                            "numba cache in %s was incomplete; compiled %s", marker.parent.parent, family
+                        )
                         marker.unlink(missing_ok=True)
                         how = "compiled"
             else:
@@ -350,8 +368,13 @@ def _session(address: str | None, workers: int | None, processes: bool) -> _Sess
             s = _Session(Client(address, set_as_default=False))
         else:
             n = workers or default_workers()
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes,
-                                   dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL)
+            cluster = LocalCluster(
+                n_workers=n,
+                threads_per_worker=1,
+                processes=processes,
+                dashboard_address="127.0.0.1:0",
+                silence_logs=logging.CRITICAL,
+            )
             s = _Session(Client(cluster, set_as_default=False), cluster)
         _sessions[key] = s
         return s
@@ -382,8 +405,16 @@ class DaskRunner:
     the client.  ``last`` holds the :class:`SweepStats` of the latest call.
     """
 
-    def __init__(self, address: str | None = None, workers: int | None = None, *, client: Any = None,
-                 processes: bool = True, progress: bool = True, local_below: int = LOCAL_BELOW) -> None:
+    def __init__(
+        self,
+        address: str | None = None,
+        workers: int | None = None,
+        *,
+        client: Any = None,
+        processes: bool = True,
+        progress: bool = True,
+        local_below: int = LOCAL_BELOW,
+    ) -> None:
         if workers is not None and workers < 1:
             raise ValueError(f"workers must be at least 1, not {workers}")
         self.address = address
@@ -402,8 +433,9 @@ class DaskRunner:
     def _session(self) -> _Session:
         return self._given or _session(self.address, self.workers, self.processes)
 
-    def __call__(self, scenario: Scenario, members: list[Member], paths: stages.Paths,
-                 force: bool) -> list[xr.Dataset]:
+    def __call__(
+        self, scenario: Scenario, members: list[Member], paths: stages.Paths, force: bool
+    ) -> list[xr.Dataset]:
         from tqdm import tqdm
 
         results: list[xr.Dataset | None] = [None] * len(members)
@@ -416,8 +448,14 @@ class DaskRunner:
                 results[i] = ds
         cached = len(members) - len(todo)
         failures: dict[int, MemberFailure] = {}
-        bar = tqdm(total=len(members), initial=cached, desc=scenario.file.stem, unit="run", leave=False,
-                   disable=not self.progress or len(members) < 2)
+        bar = tqdm(
+            total=len(members),
+            initial=cached,
+            desc=scenario.file.stem,
+            unit="run",
+            leave=False,
+            disable=not self.progress or len(members) < 2,
+        )
         local = len(todo) < self.local_below
         try:
             if not todo:
@@ -436,22 +474,28 @@ class DaskRunner:
                 bar.update(1)
         finally:
             bar.close()
-        self.last = SweepStats(cached=cached, local=len(todo) if local else 0,
-                               submitted=0 if local else len(todo), failed=len(failures))
+        self.last = SweepStats(
+            cached=cached,
+            local=len(todo) if local else 0,
+            submitted=0 if local else len(todo),
+            failed=len(failures),
+        )
         if failures:
             raise SweepError(scenario.file.stem, [failures[i] for i in sorted(failures)], results)
         return results  # type: ignore[return-value]
 
-    def _run_local(self, scenario: Scenario, members: list[Member], todo: list[int],
-                   paths: stages.Paths) -> Iterator[tuple[int, xr.Dataset | None, MemberFailure | None]]:
+    def _run_local(
+        self, scenario: Scenario, members: list[Member], todo: list[int], paths: stages.Paths
+    ) -> Iterator[tuple[int, xr.Dataset | None, MemberFailure | None]]:
         for i in todo:
             try:
                 yield i, compute_member(scenario, members[i], paths, True), None
             except Exception as exc:  # noqa: BLE001 -- reported with the member, others go on
                 yield i, None, MemberFailure.of(members[i], exc)
 
-    def _run_cluster(self, scenario: Scenario, members: list[Member], todo: list[int],
-                     paths: stages.Paths) -> Iterator[tuple[int, xr.Dataset | None, MemberFailure | None]]:
+    def _run_cluster(
+        self, scenario: Scenario, members: list[Member], todo: list[int], paths: stages.Paths
+    ) -> Iterator[tuple[int, xr.Dataset | None, MemberFailure | None]]:
         from distributed import as_completed
 
         session = self._session()

@@ -14,15 +14,42 @@ METHOD_CODES = {"gear4": GEAR4, "verlet": VERLET, "rkn4": RKN4, "bm4": BM4}
 
 
 @njit(cache=True)
-def advance(method: int, y: np.ndarray, work: np.ndarray, step0: int, nsteps: int, dt: float,
-            gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, mass: np.ndarray, n: float,
-            coef_a: np.ndarray, coef_b: np.ndarray,
-            pk_b: np.ndarray, pk_thr: float, pk_prev_d: np.ndarray, pk_prev_r: np.ndarray,
-            pk_c: np.ndarray, pk_t: np.ndarray, pk_v: np.ndarray, pk_n: np.ndarray,
-            g_stride: np.ndarray, g_first: np.ndarray, g_last: np.ndarray, g_p0: np.ndarray,
-            g_p1: np.ndarray, g_base: np.ndarray, g_energy: np.ndarray, prb_kind: np.ndarray,
-            prb_idx: np.ndarray, out: np.ndarray, watch: int, e_every: int,
-            e_watch: np.ndarray) -> int:
+def advance(
+    method: int,
+    y: np.ndarray,
+    work: np.ndarray,
+    step0: int,
+    nsteps: int,
+    dt: float,
+    gap: np.ndarray,
+    P: np.ndarray,
+    inv_mass: np.ndarray,
+    mass: np.ndarray,
+    n: float,
+    coef_a: np.ndarray,
+    coef_b: np.ndarray,
+    pk_b: np.ndarray,
+    pk_thr: float,
+    pk_prev_d: np.ndarray,
+    pk_prev_r: np.ndarray,
+    pk_c: np.ndarray,
+    pk_t: np.ndarray,
+    pk_v: np.ndarray,
+    pk_n: np.ndarray,
+    g_stride: np.ndarray,
+    g_first: np.ndarray,
+    g_last: np.ndarray,
+    g_p0: np.ndarray,
+    g_p1: np.ndarray,
+    g_base: np.ndarray,
+    g_energy: np.ndarray,
+    prb_kind: np.ndarray,
+    prb_idx: np.ndarray,
+    out: np.ndarray,
+    watch: int,
+    e_every: int,
+    e_watch: np.ndarray,
+) -> int:
     """Take up to ``nsteps`` steps from global step ``step0``; returns the steps taken.  Fewer
     when the peak buffer has no room for one more step (the caller grows it and goes on) or,
     with ``watch`` >= 0, right after the step that completed the first peak at observed
@@ -51,16 +78,47 @@ def advance(method: int, y: np.ndarray, work: np.ndarray, step0: int, nsteps: in
             watch_energy(y, gap, P, mass, n, e_watch)
         if n_obs > 0:
             before = pk_n[0]
-            observe_peaks(y, step * dt, dt, gap, pk_b, pk_thr, pk_prev_d, pk_prev_r,
-                          pk_c, pk_t, pk_v, pk_n)
+            observe_peaks(y, step * dt, dt, gap, pk_b, pk_thr, pk_prev_d, pk_prev_r, pk_c, pk_t, pk_v, pk_n)
             if watch >= 0:
                 for k in range(before, pk_n[0]):
                     if pk_c[k] == watch:
                         if has_samples:
-                            sample_groups(step, y, gap, P, mass, n, g_stride, g_first, g_last, g_p0,
-                                          g_p1, g_base, g_energy, prb_kind, prb_idx, out)
+                            sample_groups(
+                                step,
+                                y,
+                                gap,
+                                P,
+                                mass,
+                                n,
+                                g_stride,
+                                g_first,
+                                g_last,
+                                g_p0,
+                                g_p1,
+                                g_base,
+                                g_energy,
+                                prb_kind,
+                                prb_idx,
+                                out,
+                            )
                         return s + 1
         if has_samples:
-            sample_groups(step, y, gap, P, mass, n, g_stride, g_first, g_last, g_p0, g_p1,
-                          g_base, g_energy, prb_kind, prb_idx, out)
+            sample_groups(
+                step,
+                y,
+                gap,
+                P,
+                mass,
+                n,
+                g_stride,
+                g_first,
+                g_last,
+                g_p0,
+                g_p1,
+                g_base,
+                g_energy,
+                prb_kind,
+                prb_idx,
+                out,
+            )
     return nsteps

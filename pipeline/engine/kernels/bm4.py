@@ -21,8 +21,16 @@ BM4_KICKS = np.array([_B1, _B2, _B3, _B4, _B3, _B2, _B1])
 
 
 @njit(cache=True)
-def bm4_step(y: np.ndarray, dt: float, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray,
-             n: float, drifts: np.ndarray, kicks: np.ndarray) -> None:
+def bm4_step(
+    y: np.ndarray,
+    dt: float,
+    gap: np.ndarray,
+    P: np.ndarray,
+    inv_mass: np.ndarray,
+    n: float,
+    drifts: np.ndarray,
+    kicks: np.ndarray,
+) -> None:
     """Advance ``y`` (rows x, v, a with a = a(x) on entry and exit) by one step."""
     m = y.shape[1]
     for s in range(6):

@@ -20,8 +20,9 @@ def contact_force(overlap: float, P: float, n: float) -> float:
 
 
 @njit(cache=True)
-def accelerations(u: np.ndarray, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, n: float,
-                  acc: np.ndarray) -> None:
+def accelerations(
+    u: np.ndarray, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, n: float, acc: np.ndarray
+) -> None:
     """Write into ``acc`` the accelerations of bodies with displacements ``u``.
 
     Contact b joins body b and b+1 with overlap ``u[b] - u[b+1] - gap[b]``; a positive

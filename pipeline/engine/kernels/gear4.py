@@ -28,8 +28,16 @@ GEAR_CORRECTOR = np.array([19.0 / 120.0, 3.0 / 4.0, 1.0, 1.0 / 2.0, 1.0 / 12.0])
 
 
 @njit(cache=True)
-def gear4_step(y: np.ndarray, work: np.ndarray, dt: float, gap: np.ndarray, P: np.ndarray,
-               inv_mass: np.ndarray, n: float, corrector: np.ndarray) -> None:
+def gear4_step(
+    y: np.ndarray,
+    work: np.ndarray,
+    dt: float,
+    gap: np.ndarray,
+    P: np.ndarray,
+    inv_mass: np.ndarray,
+    n: float,
+    corrector: np.ndarray,
+) -> None:
     """Advance ``y`` (rows x, v, a, x''', x'''') by one step; ``work[0]`` is scratch."""
     m = y.shape[1]
     h2 = dt * dt / 2.0

@@ -44,15 +44,30 @@ def hermite_peak(d0: float, r0: float, d1: float, r1: float, h: float) -> tuple[
     tau = min(max(tau, 0.0), 1.0)
     t2_ = tau * tau
     t3_ = t2_ * tau
-    val = ((2.0 * t3_ - 3.0 * t2_ + 1.0) * d0 + (t3_ - 2.0 * t2_ + tau) * h * r0
-           + (-2.0 * t3_ + 3.0 * t2_) * d1 + (t3_ - t2_) * h * r1)
+    val = (
+        (2.0 * t3_ - 3.0 * t2_ + 1.0) * d0
+        + (t3_ - 2.0 * t2_ + tau) * h * r0
+        + (-2.0 * t3_ + 3.0 * t2_) * d1
+        + (t3_ - t2_) * h * r1
+    )
     return tau * h, val
 
 
 @njit(cache=True)
-def observe_peaks(y: np.ndarray, t_end: float, dt: float, gap: np.ndarray, pk_b: np.ndarray,
-                  threshold: float, prev_d: np.ndarray, prev_r: np.ndarray, pk_c: np.ndarray,
-                  pk_t: np.ndarray, pk_v: np.ndarray, pk_n: np.ndarray) -> None:
+def observe_peaks(
+    y: np.ndarray,
+    t_end: float,
+    dt: float,
+    gap: np.ndarray,
+    pk_b: np.ndarray,
+    threshold: float,
+    prev_d: np.ndarray,
+    prev_r: np.ndarray,
+    pk_c: np.ndarray,
+    pk_t: np.ndarray,
+    pk_v: np.ndarray,
+    pk_n: np.ndarray,
+) -> None:
     """Record the maxima completed in the step ending at ``t_end``.  The caller guarantees room
     for one peak per observed contact.  ``pk_b`` holds the observed internal contacts, sorted;
     a contiguous range (the usual case) is read without indirection."""
@@ -78,8 +93,9 @@ def observe_peaks(y: np.ndarray, t_end: float, dt: float, gap: np.ndarray, pk_b:
 
 
 @njit(cache=True)
-def energies(y: np.ndarray, gap: np.ndarray, P: np.ndarray, mass: np.ndarray,
-             n: float) -> tuple[float, float, float]:
+def energies(
+    y: np.ndarray, gap: np.ndarray, P: np.ndarray, mass: np.ndarray, n: float
+) -> tuple[float, float, float]:
     """(kinetic energy, potential energy, momentum) of the state ``y``, in one pass each."""
     ke, pe, mom = 0.0, 0.0, 0.0
     m = y.shape[1]
@@ -94,8 +110,9 @@ def energies(y: np.ndarray, gap: np.ndarray, P: np.ndarray, mass: np.ndarray,
 
 
 @njit(cache=True)
-def watch_energy(y: np.ndarray, gap: np.ndarray, P: np.ndarray, mass: np.ndarray, n: float,
-                 e_watch: np.ndarray) -> None:
+def watch_energy(
+    y: np.ndarray, gap: np.ndarray, P: np.ndarray, mass: np.ndarray, n: float, e_watch: np.ndarray
+) -> None:
     """Keep in ``e_watch[1]`` the largest |E - E0| seen so far, with E0 = ``e_watch[0]``."""
     ke, pe, _ = energies(y, gap, P, mass, n)
     dev = abs(ke + pe - e_watch[0])
@@ -104,10 +121,24 @@ def watch_energy(y: np.ndarray, gap: np.ndarray, P: np.ndarray, mass: np.ndarray
 
 
 @njit(cache=True)
-def sample_groups(step: int, y: np.ndarray, gap: np.ndarray, P: np.ndarray, mass: np.ndarray,
-                  n: float, g_stride: np.ndarray, g_first: np.ndarray, g_last: np.ndarray,
-                  g_p0: np.ndarray, g_p1: np.ndarray, g_base: np.ndarray, g_energy: np.ndarray,
-                  prb_kind: np.ndarray, prb_idx: np.ndarray, out: np.ndarray) -> None:
+def sample_groups(
+    step: int,
+    y: np.ndarray,
+    gap: np.ndarray,
+    P: np.ndarray,
+    mass: np.ndarray,
+    n: float,
+    g_stride: np.ndarray,
+    g_first: np.ndarray,
+    g_last: np.ndarray,
+    g_p0: np.ndarray,
+    g_p1: np.ndarray,
+    g_base: np.ndarray,
+    g_energy: np.ndarray,
+    prb_kind: np.ndarray,
+    prb_idx: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """Write every probe group that is due at global step ``step``."""
     for g in range(g_stride.shape[0]):
         if step < g_first[g] or step > g_last[g] or (step - g_first[g]) % g_stride[g] != 0:

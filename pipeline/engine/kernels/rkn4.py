@@ -13,8 +13,9 @@ from pipeline.engine.kernels.forces import accelerations
 
 
 @njit(cache=True)
-def rkn4_step(y: np.ndarray, work: np.ndarray, dt: float, gap: np.ndarray, P: np.ndarray,
-              inv_mass: np.ndarray, n: float) -> None:
+def rkn4_step(
+    y: np.ndarray, work: np.ndarray, dt: float, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, n: float
+) -> None:
     """Advance ``y`` (rows x, v, a with a = a(x) on entry and exit); ``work[0:2]`` is scratch."""
     m = y.shape[1]
     xs, k2 = work[0], work[1]

@@ -7,8 +7,9 @@ from pipeline.engine.kernels.forces import accelerations
 
 
 @njit(cache=True)
-def verlet_step(y: np.ndarray, dt: float, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray,
-                n: float) -> None:
+def verlet_step(
+    y: np.ndarray, dt: float, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, n: float
+) -> None:
     """Advance ``y`` (rows x, v, a with a = a(x) on entry and exit) by one step."""
     m = y.shape[1]
     half = 0.5 * dt
