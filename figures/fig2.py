@@ -340,7 +340,7 @@ CLAIMS = [
         below_upper,
         "largest |C0'(late window) − C0'(adjacent earlier window)| / (C0' gap to the neighbouring level) "
         "over every soliton < settle_to_gap_limit (0.05), the analysis's own settled criterion "
-        "(pipeline/solitons.py): from one 30-contact window to the next no speed moves by more than 5 % "
+        "(docs/solitons.md): from one 30-contact window to the next no speed moves by more than 5 % "
         "of its distance to the neighbouring level, small against the separations fig2-hierarchy and "
         "fig2-leading-grows resolve. The measured value (≈ 0.02, soliton (10,10)) is in the report; the "
         "limit, not the measured value, is what is asserted",

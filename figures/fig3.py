@@ -385,7 +385,7 @@ CLAIMS = [
         travelling_wave_check,
         _TW_TOLERANCE,
         "Sec. II, Eq. (3); independent reference: the discrete solitary wave as a travelling-wave "
-        "solution of the lattice (pipeline/travelling_wave.py), compared at the same amplitude",
+        "solution of the lattice (pipeline/analysis/travelling_wave.py), compared at the same amplitude",
         "C0' of the travelling wave of amplitude A",
         ("fig3", "exponents"),
     ),

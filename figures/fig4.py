@@ -450,7 +450,7 @@ def weaker_secondary_measure(evidence: Evidence) -> Measurement:
 
 _ABOUT = (
     "'about' read as ±1 contact, +0.5 for the contact resolution of the paper's grey-scale picture; the "
-    "measured point depends on the analysis's definition (see the note and pipeline/solitons.py)"
+    "measured point depends on the analysis's definition (see the note and docs/solitons.md)"
 )
 
 CLAIMS = [

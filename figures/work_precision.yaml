@@ -1,5 +1,5 @@
-# Work-precision study: error against run time for every integrator (analysis
-# pipeline/work_precision.py, drawing figures/work_precision.py, table work_precision.md beside the
+# Work-precision study: error against run time for every integrator (analysis and drawing
+# figures/work_precision.py on pipeline/analysis/work_precision.py, table work_precision.md beside the
 # figure).
 #
 # Group `study`, the case: two touching strikers (Delta x_12 = 0) hit a chain of 80 grains, paper
@@ -54,7 +54,7 @@
 # for bit.  The choice between integrators uses a robust line through each integrator's ladder of
 # timings, so one noisy millisecond timing does not decide it.  The recommended default must meet
 # every tolerance by a factor 1.5 (the long cases only sample the figures' members; see
-# RECOMMEND_MARGIN in pipeline/work_precision.py).  The candidates (per integrator the coarsest
+# RECOMMEND_MARGIN in pipeline/analysis/work_precision.py).  The candidates (per integrator the coarsest
 # setting that does, within 2x of the least modelled cost) are then timed on the figures' own run
 # (`figures_default`, 300 grains to T = 130, the energy series left out) in five interleaved
 # passes, since the 80-grain costs rank them differently (gear4 at dt_natural 0.00625 against bm4

@@ -131,7 +131,7 @@ def run_kernel(
     if exact_start:
         y[3], y[4] = a1, a2
     plan = plan_record(record, bodies, dt, nsteps, overlap_scale)
-    stride, first, last, p0g, p1g, base, energy, kind, idx, out = plan.kernel_groups()
+    groups = plan.kernel_groups()
     pk = plan.peak_internal
     prev_d = y[0, pk] - y[0, pk + 1] - bodies.gap[pk]
     prev_r = y[1, pk] - y[1, pk + 1]
@@ -159,16 +159,7 @@ def run_kernel(
         pk_t,
         pk_v,
         pk_n,
-        stride,
-        first,
-        last,
-        p0g,
-        p1g,
-        base,
-        energy,
-        kind,
-        idx,
-        out,
+        *groups,
         -1,
         0,
         np.zeros(2),

@@ -1,54 +1,11 @@
-"""The power laws of the solitary-wave speed (paper Eq. 5 and 7): raw sweeps -> fitted exponents.
+"""The power laws of the solitary-wave speed (paper Eq. 5 and 7): leading-soliton speeds of a
+sweep, the fitted exponent with its standard error, and its tolerance.
 
     c = C0'(n) (P/m)^(1/(n+1)) v0^((n-1)/(n+1))          (Eq. 5; Hertz n = 3/2: Eq. 7)
 
-Units and conventions are the project's (:mod:`pipeline.scenes.model`): m = 1, grain diameter 2R = 1,
-speeds in grain diameters per time unit; contact j lies between grain j-1 and grain j, contact 0
-is the impact point.
-
-Speed of the leading soliton
-----------------------------
-For every run, the arrival time of the leading soliton at contact j is the time of the FIRST
-recorded compression maximum at that contact (every peak above the scene's threshold is
-recorded, Hermite-refined; the leading soliton is the first to arrive, its tail and any later
-waves come after it).  The speed is the inverse slope of a least-squares line
-``t_j = t0 + j / c`` over every contact the scene recorded peaks at: the scenario file chooses
-that window (after the boundary transient), this module fits whatever it is given.
-(:mod:`pipeline.analysis.solitons`, written concurrently, tracks every soliton; one striker needs only
-the first arrival, so this small helper keeps this study independent of it.)
-
-Exponents
----------
-``ln c = a + p ln x`` by ordinary least squares over a sweep of x (v0, P or m); the standard
-error of p is the usual ``sqrt(RSS / (N - 2) / Sxx)``.  It measures scatter about a straight
-line, nothing else.
-
-Why the fit agrees with the law to rounding, and what the tolerance is
------------------------------------------------------------------------
-The equations of motion have a scaling symmetry (u -> alpha u, t -> beta t with beta^(n+1) =
-m alpha^(1-n) / P ...), and a step given as a fixed fraction of the natural time A/v0 (the
-project's ``dt_natural``) respects it: every member of such a sweep is the SAME dimensionless
-run, so ``c / x^p`` is the same number in every member up to floating-point rounding, the
-fitted exponent matches ``(n-1)/(n+1)`` (or ``1/(n+1)``, ``-1/(n+1)``) to ~1e-15 and its fit
-standard error is ~1e-16.  Neither number says how accurate a speed is: the numerical speed
-error ``eps`` of the step (measured by halving it: ``eps = 2 |c(dt)/c(dt/2) - 1|``, a bound for
-any convergence order >= 1) is the same in every member and cancels in the slope.
-
-The check is made able to fail by allowing only what a step error could do if it did NOT cancel:
-a relative error ``e(x)`` with ``0 <= |e| <= eps`` can tilt the least-squares line in
-``ln x`` by at most ``3 eps / L``, ``L = ln(x_max / x_min)`` (the slope of a +-eps step
-function about the mean of uniformly spaced points).  So
-
-    tolerance = 3 max(eps, EPS_FLOOR) / L  +  3 SE
-
-(``EPS_FLOOR`` is the rounding level of a speed measured from a few thousand steps).  What it
-catches: a wrong exponent n in the force or in the law (off by ~0.1), a force that is not
-homogeneous in the overlap (breaks the symmetry: the error is no longer the same in every
-member), a step that is not a fraction of A/v0 whose error changes across the sweep by more
-than eps, a peak threshold that is not relative to A (runs at small v0 lose their peaks -> NaN
-speed -> fail).  The paper-setting sweep (gear4 at an absolute dt = 1e-4) breaks the symmetry
-on purpose; its exponent carries the genuine numerical error and its eps is measured where
-dt/(A/v0) is largest (the fastest impact).
+Speeds in grain diameters per time unit; contact j between grain j-1 and grain j.  Why a sweep
+at a fixed fraction of A/v0 reproduces the law to rounding, and why the tolerance
+``3 max(eps, EPS_FLOOR) / L + 3 SE`` can still fail: docs/exponents.md.
 """
 
 from __future__ import annotations

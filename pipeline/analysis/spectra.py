@@ -1,47 +1,11 @@
-"""Energy oscillations and beats (paper Sec. III C, Figs. 6 and 7): spectra of the kinetic energy.
+"""Energy oscillations and beats (paper Sec. III C): spectra of the kinetic energy.
 
-Physics
--------
-A solitary wave travelling at speed ``c`` (grain diameters per time unit) along the discrete
-chain is invariant under "shift by one grain and wait 1/c", so every lattice sum over it -- the
-kinetic energy KE(t) in particular -- is periodic with frequency ``f = c / lambda``, lambda = 1
-grain diameter (the paper's ``c = f lambda``).  Two solitons of speeds c1 > c2, once apart, add
-two such oscillations of nearby frequencies f1 = c1/lambda, f2 = c2/lambda: the KE beats at
-f1 - f2.
-
-Units and conventions are those of :mod:`pipeline.scenes.model`: m = 1, P = 10, grain diameter 1; time in
-the paper's unit; frequencies in cycles per time unit; grains 0..N-1 from the struck end; contact
-j between grain j-1 and grain j (contact 0 = impact point).  "Soliton 1" is the first generated
-(leading, fastest) one, "soliton 2" the second.  The kinetic energy is the one the engine records:
-chain and strikers together (after the impact the strikers' share is constant, so it changes
-only the mean, not the oscillation).
-
-Estimators (each defined in its docstring, tested in ``tests/test_spectra.py``)
--------------------------------------------------------------------------------
-* :func:`spectrum` -- amplitude spectrum of a detrended, Hann-windowed, zero-padded series;
-* :func:`measure_lines` -- the ``count`` strongest spectral lines in a band: periodogram peaks
-  (log-parabolic interpolation), polished by a nonlinear least-squares fit (:func:`fit_tones`) of
-  ``count`` periodic tones (fundamental + ``HARMONICS - 1`` harmonics each) plus a polynomial
-  trend; uncertainty = sqrt(formal fit error^2 + (half the difference between the two
-  half-windows)^2), reported next to the Rayleigh resolution 1/T;
-* :func:`beat_frequency` -- the beat frequency as the fundamental of the Hilbert envelope of the
-  band-passed series, measured with :func:`measure_lines` (independent of the line estimates);
-* :func:`pipeline.analysis.solitons.primary_tracks` -- the solitons are those of Figs. 1-5: the primary tracks of
-  :mod:`pipeline.analysis.solitons` (``link_tracks``, ``primary_solitons``: the strikers' count of
-  strongest tracks, in generation order), from the recorded compression peaks;
-* :func:`speeds_in_window` -- each soliton's speed from the least-squares line of its arrival
-  times against contact inside the steady window (:func:`pipeline.analysis.solitons.fit_speed`);
-* :func:`steady_window` -- the steady part of the run: from the time every soliton has settled
-  (its peak compression stays within ``STEADY_TOL`` of its final value) to the time the leading
-  soliton reaches contact N-1-``END_MARGIN`` (before the far end is felt);
-* :func:`cycle_extrema`, :func:`profiles_at` -- one steady KE cycle (maximum, minimum, maximum)
-  and the grain velocities at its extrema, interpolated in a recorded velocity field;
-* :func:`in_window`, :func:`energy_series`, :func:`chain_grains` -- reading a raw run: the times
-  inside a window, the finite kinetic-energy samples, the chain length of the resolved scene.
-
-The figures that use them (``figures/fig6.py``: one soliton, f = c / lambda and the velocity
-profiles; ``figures/fig7.py``: two solitons, their lines and beats) own their analyses and
-declare their derived variables there.
+A solitary wave of speed c on the lattice makes every lattice sum, the kinetic energy among
+them, periodic with f = c / lambda, lambda = 1 grain diameter; two solitons beat at f1 - f2.
+Time in the paper's unit, frequencies in cycles per time unit, grains 0..N-1 from the struck
+end.  The estimators (spectrum, spectral lines with uncertainties, the Hilbert-envelope beat,
+the steady window, one KE cycle and its velocity profiles) are described in docs/spectra.md and
+each in its own docstring.
 """
 
 from __future__ import annotations

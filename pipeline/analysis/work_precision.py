@@ -1,76 +1,10 @@
-"""Work-precision study: the error of every integrator against its run time.
+"""Work-precision study: the error of every integrator against its run time, and the choice of
+the default.  The functions the study is made of (errors against the reference, timing in
+interleaved reruns, the cheapest setting per check, the recommendation with its safety margin,
+the cost model, observed orders); ``figures/work_precision.py`` assembles the figure from them.
 
-The functions the study is made of (errors, timing, the choice of the recommended default); the
-figure module ``figures/work_precision.py`` assembles its derived dataset and table from them.
-
-Scenario ``figures/work_precision.yaml``: two touching strikers hit a chain of 80 grains (paper
-units: m = 1, P = 10, 2R = 1, n = 3/2, v0 = 1); both solitons reach the free end and eject the
-last grains before every run stops at the same time T.  Groups:
-
-* ``reference``       -- adaptive DOP853 at rtol 1e-13: the converged reference;
-* ``reference_check`` -- bm4 at a small step: an independent check of the reference (its
-  disagreement with the reference is the floor below which errors are not resolved);
-* ``study`` -- the ladders of settings (dim ``setting``, labels ``"<integrator> dt_natural=<x>"``,
-  ``"gear4 dt=1e-4 (paper)"`` or ``"dop853 rtol=<r>"``);
-* ``long_<case>`` -- the energy drift of the coarser fixed-step settings over the paper
-  figures' hardest energy cases (``LONG_PREFIX`` groups; in the study file Fig. 7(a), 200 grains to
-  T = 95, where the secular drift of non-symplectic methods shows, and Fig. 5 at gaps 1.4 and 1.3,
-  300 grains to T = 130, the worst members at dt_natural 0.032 and 0.025);
-* ``figures_default`` -- the Fig. 5 gap-1.4 run (its own recording) with the method the figures
-  use (paper.yaml's defaults): the analysis reads that setting from it and marks it beside its
-  recommendation, and times the candidates for the recommendation on this run.
-
-Timings are not read from the cached raw datasets (their wall_time_s is from whichever session made
-them): the analysis reruns every scene of ``study`` ``REPEATS`` times, in interleaved passes after
-a warm-up run per integrator, and takes the median of the runs' own wall_time_s, so that all
-timings of the figure come from one process and one moment; the reruns are checked to reproduce
-the raw data bit for bit.  The reruns do not record the energy series (``timed_scene``): they time
-the integration the figures pay for, not the study's diagnostics.  The paper's setting and the recommended default are then timed again in
-interleaved pairs (``PAIR_REPEATS`` of the figure module): their ratio of medians is the headline speed-up.
-
-Errors, all dimensionless (against the reference):
-
-* ``error_state``   -- (a) max over grains of |u - u_ref| / A and |v - v_ref| / v0 at T (A the
-  overlap scale, v0 the striker velocity);
-* ``error_energy``  -- (b) max over the run of |E(t) - E(0)| / E(0), as the engine measures it
-  (``pipeline.engine.simulate._energy_drift``: chunk ends and the recorded series, here sampled every 0.01
-  time units); ``error_energy_case`` the same over each ``long_*`` run, ``error_energy_long`` the
-  worst of them, and check (b) takes the worst of the study run and those;
-* ``error_c0_1``, ``error_c0_2`` -- (c) |C0' - C0'_ref| / C0'_ref of soliton 1 (the first
-  generated, leading) and soliton 2; ``error_c0`` is the larger;
-* ``error_arrival`` -- (d) |t - t_ref| / t_ref, arrival of the leading soliton's peak at the last
-  observed contact (the far contact).
-
-Soliton speeds: at each observed contact the peaks above ``SOLITON_MIN_FRACTION`` x A are
-taken in time order; the first is soliton 1, the second
-soliton 2 (the two primary solitons, 0.81 A and 0.48 A, are the only maxima that large at the
-observed contacts 30..70; secondary waves stay below 0.02 A).  The speed c (grain diameters per
-time unit) is the inverse slope of the least-squares line through (contact, arrival time);
-C0' = c / ((P/m)^(2/5) v0^(1/5)) (Eq. 5).  (The soliton tracker of ``pipeline.analysis.solitons`` follows
-peaks from contact to contact; the study observes every 4th contact only, to keep the dop853
-reference's per-contact peak events few, so it keeps this simpler fit.)
-
-Defaults.  A check's tolerance (``TOLERANCES``) is met when the error is at or below it.  Errors
-are not monotone in the step (cancellations, and the kink of the force at zero overlap), and
-millisecond timings are noisy, so "the cheapest setting that meets a check" is chosen in two
-steps: for each integrator, the coarsest setting of its ladder from which every finer setting
-meets it too (its cost is then the smallest of the passing ones, deterministically: cost grows
-with the number of steps); then, among integrators, the one of least modelled cost
-(``cost_model_s``: a robust Theil-Sen line through the (steps, median wall time) points of the
-integrator's whole ladder, so a decision does not hang on one noisy millisecond timing).  The
-recommended default is that choice for all checks together, with two refinements (``recommend``):
-it must meet every tolerance by the factor ``RECOMMEND_MARGIN`` (``margin``, the least over the
-checks of tolerance / error, at least 1.5: the long cases only sample the figures' members); and
-the candidates (``candidates``: per integrator the coarsest setting that meets it from there on,
-within ``CANDIDATE_COST_FACTOR`` of the least modelled cost) are timed again on the figures' own run
-(``figures/work_precision.py``), whose costs rank them differently from the 80-grain study, and the least
-median wins, costs within ``COST_TIE`` of the least counting as equal (the largest margin then
-winning).  The figures' own setting (``figures_default``) is located on the ladders and reported
-beside the recommendation.  The paper's own setting (gear4, dt = 1e-4) is located and compared
-side by side: a speed-up is given both as the ratio of median wall times measured in the same run
-and as the ratio of modelled costs.  ``observed_order`` is
-the slope of log(error) against log(dt) of each fixed-step integrator, fitted where the error is
-above 10x the reference floor.
+Errors are dimensionless (state over A and v0, energy drift, C0', far arrival time); times in
+seconds.  The scenario, the error definitions and the decision rule: docs/work_precision.md.
 """
 
 from __future__ import annotations

@@ -8,6 +8,7 @@ Sampling happens on the step grid: a quantity sampled ``every`` time units is ta
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 import xarray as xr
@@ -51,6 +52,24 @@ class Group:
         return 0 if end < self.first else (end - self.first) // self.stride + 1
 
 
+class KernelGroups(NamedTuple):
+    """The sampled groups' arrays in the order the kernels take them (``sample_groups``,
+    ``advance``): per group its stride, first and last step, probe range [p0, p1), offset in
+    ``out`` and whether it is an energy group; per probe its kind and index; and ``out``, every
+    sample, NaN until written."""
+
+    stride: np.ndarray
+    first: np.ndarray
+    last: np.ndarray
+    p0: np.ndarray
+    p1: np.ndarray
+    base: np.ndarray
+    energy: np.ndarray
+    kind: np.ndarray
+    idx: np.ndarray
+    out: np.ndarray
+
+
 @dataclass
 class RecordPlan:
     """Kernel arrays for peaks and sampled groups, and the bookkeeping to read them back."""
@@ -61,8 +80,8 @@ class RecordPlan:
     groups: list[Group]
     max_steps: int
 
-    def kernel_groups(self) -> tuple[np.ndarray, ...]:
-        """(g_stride, g_first, g_last, g_p0, g_p1, g_base, g_energy, prb_kind, prb_idx, out)."""
+    def kernel_groups(self) -> KernelGroups:
+        """The sampled groups as the kernels take them (pass them on as ``*groups``)."""
         g = self.groups
         stride = np.array([x.stride for x in g], dtype=np.int64)
         first = np.array([x.first for x in g], dtype=np.int64)
@@ -80,7 +99,7 @@ class RecordPlan:
         kind = np.array([k for x in g for k in x.kind], dtype=np.int64)
         idx = np.array([i for x in g for i in x.index], dtype=np.int64)
         out = np.full(int(sum(sizes)), np.nan)
-        return stride, first, last, p0, p1, base, energy, kind, idx, out
+        return KernelGroups(stride, first, last, p0, p1, base, energy, kind, idx, out)
 
 
 def plan_record(

@@ -126,12 +126,10 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
     y0 = ch.initial_state(bodies)
     e0 = ch.total_energy(y0, bodies)
     p0 = ch.momentum(y0[1], bodies)
-    stride, first, last, p0g, p1g, base, energy, kind, idx, out = plan.kernel_groups()
+    groups = plan.kernel_groups()
     state = np.zeros((5, m))
     state[:2] = y0[:2]
-    sample_groups(
-        0, state, gap, Pc, bodies.mass, n, stride, first, last, p0g, p1g, base, energy, kind, idx, out
-    )
+    sample_groups(0, state, gap, Pc, bodies.mass, n, *groups)
 
     nfev = 0
     pk_c: list[np.ndarray] = []
@@ -202,16 +200,7 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
                     Pc,
                     bodies.mass,
                     n,
-                    stride,
-                    first,
-                    last,
-                    p0g,
-                    p1g,
-                    base,
-                    energy,
-                    kind,
-                    idx,
-                    out,
+                    *groups,
                 )
         y = sol.y[:, -1].copy() if s_end == s_b else sol.sol(t_end)
         drift = max(drift, abs(float(_energy_columns(y[:, None], bodies)[0]) - e0) / e0)
@@ -225,4 +214,4 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
         peaks = (np.concatenate(pk_c), np.concatenate(pk_t), np.concatenate(pk_v))
     final = np.stack([y[:m], y[m:]])
     mom = abs(ch.momentum(final[1], bodies) - p0) / abs(p0)
-    return Recording(out, base, peaks, int(s_a), dt, drift, mom, stop_reason, final, nfev)
+    return Recording(groups.out, groups.base, peaks, int(s_a), dt, drift, mom, stop_reason, final, nfev)

@@ -193,7 +193,7 @@ def _run_fixed_step(
     inv_mass = 1.0 / bodies.mass
     e0 = ch.total_energy(y, bodies)
     p0 = ch.momentum(y[1], bodies)
-    stride, first, last, p0g, p1g, base, energy, kind, idx, out = plan.kernel_groups()
+    groups = plan.kernel_groups()
     n_obs = plan.peak_internal.shape[0]
     cap = max(1024, 16 * n_obs)
     pk_c = np.zeros(cap, np.int64)
@@ -209,16 +209,7 @@ def _run_fixed_step(
         bodies.P,
         bodies.mass,
         bodies.n,
-        stride,
-        first,
-        last,
-        p0g,
-        p1g,
-        base,
-        energy,
-        kind,
-        idx,
-        out,
+        *groups,
     )
     chunk = max(16, int(4e6 // (bodies.size * integ.force_evals)))
     front = scene.stop.front_contact
@@ -265,16 +256,7 @@ def _run_fixed_step(
                 pk_t,
                 pk_v,
                 pk_n,
-                stride,
-                first,
-                last,
-                p0g,
-                p1g,
-                base,
-                energy,
-                kind,
-                idx,
-                out,
+                *groups,
                 -1 if arrived else front_q,
                 ENERGY_WATCH_EVERY,
                 e_watch,
@@ -301,7 +283,16 @@ def _run_fixed_step(
     peaks = (pk_c[:k], pk_t[:k], pk_v[:k]) if n_obs else None
     mom = abs(ch.momentum(y[1], bodies) - p0) / abs(p0)
     return Recording(
-        out, base, peaks, step, dt, drift, mom, stop_reason, y[:2].copy(), step * integ.force_evals
+        groups.out,
+        groups.base,
+        peaks,
+        step,
+        dt,
+        drift,
+        mom,
+        stop_reason,
+        y[:2].copy(),
+        step * integ.force_evals,
     )
 
 

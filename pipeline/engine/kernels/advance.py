@@ -76,32 +76,14 @@ def advance(
         step = step0 + s + 1
         if e_every > 0 and step % e_every == 0:
             watch_energy(y, gap, P, mass, n, e_watch)
+        arrived = False
         if n_obs > 0:
             before = pk_n[0]
             observe_peaks(y, step * dt, dt, gap, pk_b, pk_thr, pk_prev_d, pk_prev_r, pk_c, pk_t, pk_v, pk_n)
             if watch >= 0:
                 for k in range(before, pk_n[0]):
                     if pk_c[k] == watch:
-                        if has_samples:
-                            sample_groups(
-                                step,
-                                y,
-                                gap,
-                                P,
-                                mass,
-                                n,
-                                g_stride,
-                                g_first,
-                                g_last,
-                                g_p0,
-                                g_p1,
-                                g_base,
-                                g_energy,
-                                prb_kind,
-                                prb_idx,
-                                out,
-                            )
-                        return s + 1
+                        arrived = True
         if has_samples:
             sample_groups(
                 step,
@@ -121,4 +103,6 @@ def advance(
                 prb_idx,
                 out,
             )
+        if arrived:
+            return s + 1
     return nsteps
