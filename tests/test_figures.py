@@ -118,3 +118,24 @@ def test_paper_figures_first_then_supplementary() -> None:
     names = find_figures(stages.FIGURES).names()
     assert names[:7] == [f"fig{i}" for i in range(1, 8)]
     assert set(names[7:]) >= {"exponents", "work_precision"}
+
+
+def test_a_figure_may_be_a_folder(tmp_path: Path) -> None:
+    """``figures/<name>/__init__.py`` with sibling modules imported relatively: found, run, and
+    keyed by the siblings its analysis reaches."""
+    figs = _folder(tmp_path, "fig5")
+    _copy_as(figs, "fig5", "fig9", 9)
+    text = (figs / "fig9.py").read_text(encoding="utf-8")
+    (figs / "fig9.py").unlink()
+    (figs / "fig9").mkdir()
+    assert "REACH_TOLERANCE = 1e-3\n" in text
+    text = text.replace("REACH_TOLERANCE = 1e-3\n", "from .settings import REACH_TOLERANCE\n")
+    (figs / "fig9" / "__init__.py").write_text(text, encoding="utf-8")
+    (figs / "fig9" / "settings.py").write_text("REACH_TOLERANCE = 1e-3\n", encoding="utf-8")
+    paths = stages.Paths(tmp_path / "data", tmp_path / "out", figs)
+    fig = stages.resolve_figure("9", paths)
+    assert fig.source == figs / "fig9" / "__init__.py"
+    assert stages.make_figure(fig, paths)[0].name == "fig9.png"
+    key = stages.derived_path(fig, paths)
+    (figs / "fig9" / "settings.py").write_text("REACH_TOLERANCE = 2e-3\n", encoding="utf-8")
+    assert stages.derived_path(stages.resolve_figure("9", paths), paths) != key

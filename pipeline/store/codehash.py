@@ -68,6 +68,18 @@ def _parse(path: Path) -> ast.Module:
     return ast.parse(path.read_bytes(), filename=str(path))
 
 
+@functools.lru_cache(maxsize=1024)
+def _file_imports(path: Path, package_dir: Path, mtime_ns: int, size: int) -> frozenset[str]:
+    """:func:`imports_of` a file, parsed once per version of it (path, mtime, size)."""
+    return frozenset(imports_of(_parse(path), package_dir))
+
+
+def file_imports(path: Path, package_dir: Path = PACKAGE_DIR) -> frozenset[str]:
+    """The package modules a source file imports, anywhere in it."""
+    st = path.stat()
+    return _file_imports(path, package_dir, st.st_mtime_ns, st.st_size)
+
+
 def module_closure(names: Iterable[str], package_dir: Path = PACKAGE_DIR) -> list[str]:
     """``names`` and every ``pipeline`` module they import, transitively, sorted.  A package name
     stands for every module in it."""
@@ -92,7 +104,7 @@ def module_closure(names: Iterable[str], package_dir: Path = PACKAGE_DIR) -> lis
         seen.add(name)
         path = module_path(name, package_dir)
         assert path is not None
-        todo += sorted(imports_of(_parse(path), package_dir) - seen)
+        todo += sorted(file_imports(path, package_dir) - seen)
     return sorted(seen)
 
 
@@ -122,6 +134,12 @@ def _bound_names(stmt: ast.stmt) -> set[str]:
 
 def _used_names(stmt: ast.stmt) -> set[str]:
     return {n.id for n in ast.walk(stmt) if isinstance(n, ast.Name)}
+
+
+def _first_line(stmt: ast.stmt) -> int:
+    """First line of a top-level statement, its decorators included."""
+    decorators = getattr(stmt, "decorator_list", [])
+    return min([stmt.lineno, *(d.lineno for d in decorators)])
 
 
 def _local_imports(tree: ast.AST, folder: Path) -> set[Path]:
@@ -171,10 +189,10 @@ def definition_closure(path: Path, roots: Sequence[str], package_dir: Path = PAC
     while local - seen_local:
         p = sorted(local - seen_local)[0]
         seen_local.add(p)
-        t = _parse(p)
-        modules |= imports_of(t, package_dir)
-        local |= _local_imports(t, path.parent)
-    segments = tuple(ast.get_source_segment(source, s) or ast.unparse(s) for s in chosen)
+        modules |= file_imports(p, package_dir)
+        local |= _local_imports(_parse(p), path.parent)
+    lines = source.splitlines()
+    segments = tuple("\n".join(lines[_first_line(s) - 1 : s.end_lineno]) for s in chosen)
     return Closure(segments, tuple(module_closure(modules, package_dir)), tuple(sorted(seen_local)))
 
 

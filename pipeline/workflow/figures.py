@@ -27,6 +27,7 @@ adding its files.
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import sys
 import types
@@ -180,11 +181,22 @@ def check_contract(module: types.ModuleType, source: Path) -> None:
         raise FigureError(f"{source}: malformed {', '.join(bad)}")
 
 
+def _stamp(folder: Path) -> tuple[tuple[str, int, int], ...]:
+    files = sorted([*folder.glob("*.py"), *folder.glob("*/*.py"), *folder.glob("*.yaml")])
+    return tuple((str(f), f.stat().st_mtime_ns, f.stat().st_size) for f in files)
+
+
 def find_figures(folder: Path) -> Collection:
     """Every figure in ``folder`` (see the module docstring).  Raises :class:`FigureError` for a
     module without its scenario file, a module that breaks the contract, or two figures claiming
-    the same paper number; a scenario file without a module is a plain scene file, not a figure."""
-    folder = Path(folder)
+    the same paper number; a scenario file without a module is a plain scene file, not a figure.
+    The folder is read again only when one of its files changed (path, modification time, size)."""
+    folder = Path(folder).resolve()
+    return _find_figures(folder, _stamp(folder))
+
+
+@functools.lru_cache(maxsize=16)
+def _find_figures(folder: Path, stamp: tuple) -> Collection:
     tag = f"_figures_{abs(hash(folder.resolve())):x}"
     figures: list[Figure] = []
     collection_module = None

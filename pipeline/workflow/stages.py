@@ -69,12 +69,16 @@ def engine_key() -> str:
     return codehash.current_modules_digest(ENGINE)
 
 
-def member_key(member: Member) -> str:
-    return store.scene_hash(member.scene.model_dump(mode="json"), engine_key())
+def member_key(member: Member, engine: str | None = None) -> str:
+    """Key of a member's raw dataset: its resolved scene and the engine's digest (``engine``,
+    when the caller has it already for many members)."""
+    return store.scene_hash(member.scene.model_dump(mode="json"), engine or engine_key())
 
 
-def member_path(scenario: Scenario, member: Member, paths: Paths) -> Path:
-    return store.dataset_path(paths.data, "raw", scenario.file.stem, member.scene.name, member_key(member))
+def member_path(scenario: Scenario, member: Member, paths: Paths, engine: str | None = None) -> Path:
+    return store.dataset_path(
+        paths.data, "raw", scenario.file.stem, member.scene.name, member_key(member, engine)
+    )
 
 
 def simulate_member(
@@ -140,7 +144,8 @@ def analysis_key(figure: Figure) -> str:
 
 def derived_path(figure: Figure, paths: Paths) -> Path:
     scenario = figure.scenario
-    keys = [member_key(m) for g in scenario.groups.values() for m in g.members]
+    engine = engine_key()
+    keys = [member_key(m, engine) for g in scenario.groups.values() for m in g.members]
     key = store.scene_hash({"inputs": keys, "figure": figure.name}, analysis_key(figure))
     return store.dataset_path(paths.data, "derived", figure.name, figure.name, key)
 
