@@ -36,7 +36,7 @@ import xarray as xr
 
 from pipeline.analysis import work_precision as wp
 from pipeline.publish.text import MISSING, attr, num, table
-from pipeline.scenes.model import Scene
+from pipeline.scenes.model import INTEGRATORS, Scene
 from pipeline.store.variables import Variable
 
 HEADING = "Supplementary: work-precision study of the integrators"
@@ -415,7 +415,7 @@ def _clip(y: np.ndarray) -> np.ndarray:
 def _panel(ax: plt.Axes, ds: xr.Dataset, chk: str) -> None:
     wall = ds["wall_time_s"].values
     integ = ds["integrator"].values
-    for name in wp.INTEGRATOR_ORDER:
+    for name in INTEGRATORS:
         sel = integ == name
         if not sel.any():
             continue

@@ -12,6 +12,7 @@ import pytest
 import xarray as xr
 
 from figure_modules import figure_module
+from pipeline.analysis import fits
 from pipeline.analysis import solitons as so
 from pipeline.engine.simulate import simulate
 from pipeline.scenes.model import Law, Scene
@@ -88,11 +89,11 @@ def test_speed_per_contact_is_the_central_difference() -> None:
 def test_fit_speed_recovers_the_speed_and_its_standard_error() -> None:
     c = np.arange(50.0)
     t = 3.0 + c / 2.25
-    v, se = so.fit_speed(c, t)
+    v, se = fits.fit_speed(c, t)
     assert v == pytest.approx(2.25, rel=1e-12) and se < 1e-10
     # with a known residual pattern: slope error s_b from least squares, s_c = s_b c^2
     noise = 1e-3 * np.where(c % 2 == 0, 1.0, -1.0)
-    v, se = so.fit_speed(c, t + noise)
+    v, se = fits.fit_speed(c, t + noise)
     b, _ = np.polyfit(c, t + noise, 1)
     resid = t + noise - np.polyval(np.polyfit(c, t + noise, 1), c)
     s_b = math.sqrt(resid @ resid / (c.size - 2) / np.sum((c - c.mean()) ** 2))
@@ -106,8 +107,8 @@ def test_asymptotic_speed_settle_is_the_change_between_adjacent_windows() -> Non
     t = np.concatenate([[0.0], np.cumsum(1.0 / speed[1:])])
     tr = so.Track(c, t, np.ones(c.size))
     f = so.asymptotic_speed(tr, 30)
-    late, _ = so.fit_speed(c[170:200], t[170:200])
-    early, _ = so.fit_speed(c[140:170], t[140:170])
+    late, _ = fits.fit_speed(c[170:200], t[170:200])
+    early, _ = fits.fit_speed(c[140:170], t[140:170])
     assert (f.first, f.last) == (170, 199)
     assert f.speed == pytest.approx(late) and f.settle == pytest.approx(late - early)
     assert f.settle > 0 and f.uncertainty == pytest.approx(math.hypot(f.stderr, f.settle))
@@ -279,21 +280,21 @@ def test_fit_speed_is_the_inverse_slope_and_skips_what_is_not_a_line() -> None:
     analyses): exact on a line, NaN padding dropped, NaN below 3 points or for a non-positive
     slope."""
     j = np.arange(30, 71, 4)
-    assert so.fit_speed(j, 3.0 + j / 2.2)[0] == pytest.approx(2.2, rel=1e-12)
+    assert fits.fit_speed(j, 3.0 + j / 2.2)[0] == pytest.approx(2.2, rel=1e-12)
     t = 3.0 + j / 2.2
     t[[1, 4]] = np.nan
-    assert so.fit_speed(j, t)[0] == pytest.approx(2.2, rel=1e-12)
-    assert np.isnan(so.fit_speed(j[:2], j[:2] / 2.0)[0])
-    assert np.isnan(so.fit_speed(j, 5.0 - j / 2.2)[0])
+    assert fits.fit_speed(j, t)[0] == pytest.approx(2.2, rel=1e-12)
+    assert np.isnan(fits.fit_speed(j[:2], j[:2] / 2.0)[0])
+    assert np.isnan(fits.fit_speed(j, 5.0 - j / 2.2)[0])
 
 
 def test_fit_speed_recovers_speed_and_its_standard_error() -> None:
     rng = np.random.default_rng(7)
     j = np.arange(15, 31)
     c_true, s = 2.1112, 1e-4
-    fits = np.array(
-        [so.fit_speed(j, 3.0 + j / c_true + s * rng.standard_normal(j.size)) for _ in range(2000)]
+    results = np.array(
+        [fits.fit_speed(j, 3.0 + j / c_true + s * rng.standard_normal(j.size)) for _ in range(2000)]
     )
-    c, se = fits[:, 0], fits[:, 1]
+    c, se = results[:, 0], results[:, 1]
     assert c.mean() == pytest.approx(c_true, rel=1e-6)
     assert np.std(c, ddof=1) == pytest.approx(math.sqrt(np.mean(se**2)), rel=0.06)

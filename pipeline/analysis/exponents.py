@@ -16,8 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from pipeline.analysis.fits import first_arrivals, fit_line
-from pipeline.analysis.solitons import fit_speed
+from pipeline.analysis.fits import first_arrivals, fit_line, fit_speed
 
 EPS_FLOOR = 1e-13
 """Smallest relative speed error assumed: the rounding level of a speed fitted to arrival times

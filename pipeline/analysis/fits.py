@@ -1,8 +1,8 @@
 """Least-squares lines and the peak arrivals they are fitted to: one implementation each.
 
-``fit_line`` is the ordinary least-squares line with the textbook standard errors (the power laws
-of :mod:`pipeline.analysis.exponents` and the observed orders of
-:mod:`pipeline.analysis.work_precision` call it); ``first_arrivals`` reads the arrival times of
+``fit_line`` is the ordinary least-squares line with the textbook standard errors (every line of
+the project: power laws, observed orders, soliton tracks); ``fit_speed`` is a pulse's speed from
+its arrival times; ``first_arrivals`` reads the arrival times of
 the first peaks at each contact from a raw dataset's peak arrays (contact j between grain j-1 and
 grain j, times in the run's time units; NaN padding of ragged sweeps is ignored).
 """
@@ -45,7 +45,7 @@ def fit_line(x: np.ndarray, y: np.ndarray) -> LineFit:
         return LineFit(math.nan, math.nan, math.nan, math.nan, math.nan, n)
     slope = float(dx @ (y - ym)) / sxx
     intercept = float(ym - slope * xm)
-    resid = y - (intercept + slope * x)
+    resid = (y - ym) - slope * dx  # about the centroid: no cancellation against the intercept
     rss = float(resid @ resid)
     if n > 2:
         s2 = rss / (n - 2)
@@ -54,6 +54,18 @@ def fit_line(x: np.ndarray, y: np.ndarray) -> LineFit:
     else:
         slope_se = intercept_se = math.nan
     return LineFit(slope, slope_se, intercept, intercept_se, math.sqrt(rss / n), n)
+
+
+def fit_speed(contacts: np.ndarray, times: np.ndarray) -> tuple[float, float]:
+    """(speed, standard error) of a pulse: t = a + j / c fitted by :func:`fit_line` over the
+    finite (contact, arrival time) points, in grain diameters per time unit.  The slope's
+    standard error s_b gives s_c = s_b c^2.  NaN with fewer than 3 points or a slope that is not
+    positive (no travelling pulse).  The one speed fit of the project."""
+    line = fit_line(contacts, times)
+    if line.points < 3 or not line.slope > 0.0:
+        return math.nan, math.nan
+    c = 1.0 / line.slope
+    return c, line.slope_se * c * c
 
 
 def first_arrivals(

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis.fits import fit_line, fit_speed
 from pipeline.engine.chain import c0_prime
 from pipeline.scenes.model import Chain, Law, Strikers
 from pipeline.store.variables import Variable
@@ -210,8 +211,8 @@ def generation_order(tracks: list[Track]) -> list[Track]:
         t = tr.time_at(ref)
         if math.isfinite(t):
             return t
-        b, a = np.polyfit(tr.contact[-min(len(tr), 10) :], tr.time[-min(len(tr), 10) :], 1)
-        return float(a + b * ref)
+        last = fit_line(tr.contact[-min(len(tr), 10) :], tr.time[-min(len(tr), 10) :])
+        return last.intercept + last.slope * ref
 
     return sorted(tracks, key=arrival)
 
@@ -224,8 +225,8 @@ def primary_solitons(tracks: list[Track], k: int) -> list[Track]:
 
 def _line(contacts: np.ndarray, times: np.ndarray) -> tuple[float, float]:
     """(intercept, slope) of t = a + b j by least squares."""
-    b, a = np.polyfit(np.asarray(contacts, float), np.asarray(times, float), 1)
-    return float(a), float(b)
+    line = fit_line(contacts, times)
+    return line.intercept, line.slope
 
 
 def generation_contact(secondary: Track, primary: Track, fit: int = 5) -> float:
@@ -328,29 +329,6 @@ class SpeedFit:
     uncertainty: float
     first: int
     last: int
-
-
-def fit_speed(contacts: np.ndarray, times: np.ndarray) -> tuple[float, float]:
-    """(speed, standard error): t = a + j / c fitted by least squares over the finite points
-    (grain diameters per time unit).  The slope's standard error s_b gives s_c = s_b c^2.  NaN
-    with fewer than 3 points or a slope that is not positive (no travelling pulse).  The one speed
-    fit of the project: every analysis calls it."""
-    j = np.asarray(contacts, float)
-    t = np.asarray(times, float)
-    ok = np.isfinite(j) & np.isfinite(t)
-    j, t = j[ok], t[ok]
-    n = j.size
-    if n < 3:
-        return math.nan, math.nan
-    jm = j - j.mean()
-    sxx = float(jm @ jm)
-    b = float(jm @ (t - t.mean())) / sxx
-    resid = t - t.mean() - b * jm
-    if b <= 0.0:
-        return math.nan, math.nan
-    s_b = math.sqrt(float(resid @ resid) / (n - 2) / sxx)
-    c = 1.0 / b
-    return c, s_b * c * c
 
 
 def asymptotic_speed(track: Track, window: int, fit_end: int = 0) -> SpeedFit:

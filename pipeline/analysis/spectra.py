@@ -17,7 +17,8 @@ import numpy as np
 import xarray as xr
 from scipy.interpolate import CubicSpline
 
-from pipeline.analysis.solitons import Track, fit_speed
+from pipeline.analysis.fits import fit_speed
+from pipeline.analysis.solitons import Track
 
 PAD = 16
 """Zero padding: the FFT length is ``PAD`` times the (power-of-two rounded) series length."""
@@ -401,7 +402,7 @@ def in_window(t: np.ndarray, window: Window) -> np.ndarray:
 def speeds_in_window(tracks: list[Track], window: Window) -> list[tuple[float, float]]:
     """(speed, standard error) of each soliton (grain diameters per time unit): the
     least-squares line of arrival time against contact over its arrivals inside the window
-    (:func:`pipeline.analysis.solitons.fit_speed`)."""
+    (:func:`pipeline.analysis.fits.fit_speed`)."""
     out = []
     for i, tr in enumerate(tracks):
         m = in_window(tr.time, window)

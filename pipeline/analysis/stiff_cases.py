@@ -44,13 +44,12 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import xarray as xr
 
-from pipeline.analysis.fits import first_arrivals
-from pipeline.analysis.solitons import fit_speed
+from pipeline.analysis.fits import first_arrivals, fit_speed
 from pipeline.analysis.travelling_wave import speed_at_amplitude
 from pipeline.engine import chain as ch
 from pipeline.engine.outcome import SimulationError
 from pipeline.engine.simulate import check_step, resolve_dt, safe_dt, simulate
-from pipeline.scenes.model import Scene
+from pipeline.scenes.model import FIXED_STEP, Scene
 
 DT_NATURAL = 0.02
 """Step of the cases, in natural time units (the paper.yaml default when written; every check
@@ -508,7 +507,7 @@ def guard_scene(integrator: str, factor: float, strikers: int = 1) -> Scene:
 def family_step_guard() -> list[Row]:
     """Every fixed-step integrator just under the guard's limit runs; just over it is refused."""
     rows = []
-    for integ in ("gear4", "verlet", "rkn4", "bm4"):
+    for integ in FIXED_STEP:
         sc = guard_scene(integ, GUARD_UNDER, strikers=2)
         ds = simulate(sc)
         drift = float(ds.attrs["energy_rel_drift"])

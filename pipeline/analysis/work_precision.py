@@ -16,8 +16,7 @@ import re
 import numpy as np
 import xarray as xr
 
-from pipeline.analysis.fits import first_arrivals, fit_line
-from pipeline.analysis.solitons import fit_speed
+from pipeline.analysis.fits import first_arrivals, fit_line, fit_speed
 from pipeline.engine.chain import c0_prime, relative_drift
 from pipeline.engine.simulate import simulate
 from pipeline.scenes.model import Law, Scene
@@ -40,7 +39,6 @@ TOLERANCES: dict[str, float] = {
   ~1e-3 of the run)."""
 
 CHECKS = ("state", "energy", "c0", "arrival")
-INTEGRATOR_ORDER = ("gear4", "verlet", "rkn4", "bm4", "dop853")
 SOLITON_MIN_FRACTION = 0.1
 """Peaks below this fraction of the overlap scale A are not soliton peaks."""
 SOLITONS = 2
