@@ -73,8 +73,8 @@ class Measurement:
 
 
 class Evidence(Mapping[str, xr.Dataset]):
-    """The derived datasets a claim may read, by scenario stem, and -- for claims about every
-    run, such as conservation -- the raw datasets of a stem (``raws(stem)``: group -> combined
+    """The derived datasets a claim may read, by figure name, and -- for claims about every
+    run, such as conservation -- the raw datasets of a figure (``raws(name)``: group -> combined
     raw dataset), loaded on first use."""
 
     def __init__(
@@ -121,8 +121,9 @@ class Finding:
 
 @dataclass(frozen=True)
 class Claim:
-    """One claim of the paper.  ``figure``: the scenario stem it belongs to (``"all"`` for
-    claims about every run); ``needs``: the stems whose derived data ``measure`` reads
+    """One claim.  ``figure``: the figure it belongs to (filled in from the module it is written
+    in when left empty; ``"all"`` for the collection's claims about every run); ``needs``: the
+    figures whose derived data ``measure`` reads
     (default: ``figure``); ``where``: section / equation.
 
     ``differs``: a known, documented disagreement with the paper -- why our data does not
@@ -143,7 +144,7 @@ class Claim:
     finding: Finding | None = None
 
     def stems(self) -> tuple[str, ...]:
-        """The scenario stems whose derived data this claim reads."""
+        """The figures whose derived data this claim reads."""
         return self.needs or (self.figure,)
 
 
@@ -354,7 +355,7 @@ def found_claims(figures: Collection) -> list[Claim]:
 
 
 def evaluate_claim(claim: Claim, evidence: Evidence, missing: Mapping[str, str] | None = None) -> ClaimResult:
-    """Measure and check one claim on ``evidence``; ``missing``: stems that could not be
+    """Measure and check one claim on ``evidence``; ``missing``: figures that could not be
     loaded, with the reason."""
     missing = missing or {}
     lacking = [s for s in claim.stems() if s in missing or s not in evidence]

@@ -1,4 +1,4 @@
-"""The replication report: every claim of the paper (``pipeline.publish.claims.CLAIMS``), checked on the
+"""The replication report: every claim the pipeline finds (``pipeline.publish.claims.found_claims``), checked on the
 derived datasets, written as Markdown to ``<paths.out>/replication_report.md``.
 
 For each claim the report gives the paper's words (quoted), the measured value with its
