@@ -226,9 +226,16 @@ def up_to_date_drawing(figure: Figure, paths: Paths) -> list[Path] | None:
 
 
 def make_figure(
-    figure: Figure, paths: Paths = Paths(), force: bool = False, runner: MemberRunner = run_members_serial
+    figure: Figure | str,
+    paths: Paths = Paths(),
+    force: bool = False,
+    runner: MemberRunner = run_members_serial,
 ) -> list[Path]:
-    """All stages for one figure; a figure already drawn from unchanged data and code is kept."""
+    """All stages for one figure (a :class:`Figure`, or its number or name as for
+    :func:`resolve_figure`); a figure already drawn from unchanged data and code is kept.
+    Returns the files drawn (PNG, PDF and whatever else its ``plot`` writes)."""
+    if isinstance(figure, str):
+        figure = resolve_figure(figure, paths)
     if not force and (files := up_to_date_drawing(figure, paths)) is not None:
         return files
     derived, _ = analyse_figure(figure, paths, force=force, runner=runner)
