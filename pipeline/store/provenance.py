@@ -3,6 +3,8 @@
 * :func:`code_version` -- the git commit of the working tree and whether it has uncommitted
   changes to tracked files (outputs under ``data/`` do not count);
 * :func:`package_versions` -- versions of the interpreter and the scientific stack;
+* :func:`lock_status` -- whether the installed packages are the versions of the lock file
+  (``requirements/lock.txt``): ``"yes"``, ``"no: numpy 2.1.0 != 2.2.0; ..."`` or ``"no lock"``;
 (the digest of the code that computed a result is :mod:`pipeline.store.codehash`'s).
 
 Nothing here raises for a missing git or a missing package: provenance is best effort, and an
@@ -16,6 +18,7 @@ import importlib.metadata
 import importlib.util
 import os
 import platform
+import re
 import subprocess
 import tomllib
 from pathlib import Path
@@ -36,6 +39,11 @@ PACKAGES = {
 """Reported key -> distribution name."""
 
 _GIT_TIMEOUT_S = 10.0
+
+LOCK_FILE = "requirements/lock.txt"
+"""The lock file, relative to the repository root (made by ``nox -s lock``)."""
+
+_PIN = re.compile(r"^([A-Za-z0-9][A-Za-z0-9._-]*)==([^\s;\\]+)", re.MULTILINE)
 
 
 def _git(repo_root: Path, *args: str) -> str | None:
@@ -123,3 +131,47 @@ def project_version() -> str:
             return str(tomllib.load(fh)["project"]["version"])
     except (OSError, KeyError, tomllib.TOMLDecodeError):
         return "unknown"
+
+
+def _normal(name: str) -> str:
+    """A distribution name normalised as in PEP 503 (``PyYAML`` -> ``pyyaml``)."""
+    return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def locked_versions(text: str) -> dict[str, str]:
+    """``{normalised name: version}`` of the ``name==version`` pins of a lock file's text."""
+    return {_normal(name): version for name, version in _PIN.findall(text)}
+
+
+def compare_with_lock(locked: dict[str, str], installed: dict[str, str | None]) -> str:
+    """``"yes"`` when every locked package is installed at its locked version, else
+    ``"no: "`` and the differences (``name installed != locked``, ``name absent``)."""
+    diffs = []
+    for name, version in sorted(locked.items()):
+        have = installed.get(name)
+        if have is None:
+            diffs.append(f"{name} absent")
+        elif have != version:
+            diffs.append(f"{name} {have} != {version}")
+    return "yes" if not diffs else "no: " + "; ".join(diffs)
+
+
+@functools.lru_cache(maxsize=8)
+def lock_status(repo_root: Path) -> str:
+    """Whether the installed packages match the lock file under ``repo_root``
+    (:data:`LOCK_FILE`): ``"yes"``, ``"no: ..."`` (what differs) or ``"no lock"``.  Taken once
+    per process; never raises."""
+    try:
+        text = (Path(repo_root) / LOCK_FILE).read_text(encoding="utf-8")
+    except OSError:
+        return "no lock"
+    locked = locked_versions(text)
+    if not locked:
+        return "no lock"
+    installed: dict[str, str | None] = {}
+    for name in locked:
+        try:
+            installed[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            installed[name] = None
+    return compare_with_lock(locked, installed)
