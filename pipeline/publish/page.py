@@ -1,5 +1,8 @@
 """The figure page: every figure found beside its caption and the numbers measured for it,
-written as Markdown to ``<paths.out>/index.md`` (next to the ``<name>.png`` files it links).
+written as Markdown to ``<paths.out>/index.md`` and as HTML to ``index.html`` beside it (next to
+the ``<name>.png`` files they link).  The content is built once (:func:`build`, a :class:`Page`
+of :class:`Section` s) and rendered twice: :func:`to_markdown` and
+:func:`pipeline.publish.html.page_html`.
 
 For each figure (paper figures by number, then the supplementary ones; a figure with
 ``PAGE_COMPUTES = False`` only when its derived dataset is already cached) a section gives: the
@@ -20,8 +23,10 @@ from pathlib import Path
 import xarray as xr
 
 from pipeline.engine.simulate import resolve_dt
+from pipeline.publish import html
 from pipeline.publish.claims import found_claims
-from pipeline.publish.report import REPORT_NAME, anchor
+from pipeline.publish.content import ClaimLink, Page, Section
+from pipeline.publish.report import CLAIMS_NAME, REPORT_NAME, anchor, read_claims, shown_folder
 from pipeline.publish.text import MISSING, cell
 from pipeline.scenes.loading import Scenario
 from pipeline.store import atomic, provenance
@@ -29,6 +34,7 @@ from pipeline.workflow import stages
 from pipeline.workflow.figures import Collection, Figure
 
 PAGE_NAME = "index.md"
+HTML_PAGE_NAME = "index.html"
 
 
 # ------------------------------------------------------------------------------ the scene
@@ -122,11 +128,29 @@ def scene_lines(scenario: Scenario) -> list[str]:
 # ------------------------------------------------------------------------------- the page
 
 
-def _claims_line(ids: Sequence[str], report_link: str) -> str:
-    if not ids:
+def _made_line(ds: xr.Dataset) -> str:
+    commit = str(ds.attrs.get("code_commit", ""))[:12]
+    made = str(ds.attrs.get("history", "")).replace(" created", "")
+    if not (commit or made):
         return ""
-    links = ", ".join(f"[{i}]({report_link}#{anchor(i)})" for i in ids)
-    return f"Checked in the replication report: {links}."
+    dirty = " (uncommitted changes)" if str(ds.attrs.get("code_dirty", "0")) == "1" else ""
+    return f"<sub>Derived dataset made {made or MISSING}, code `{commit or MISSING}`{dirty}.</sub>"
+
+
+def _numbers_lines(fig: Figure, ds: xr.Dataset | None, why: str) -> list[str]:
+    if ds is None:
+        return [f"*Not available: {cell(why)}*"]
+    try:
+        return list(fig.numbers(ds)) if fig.numbers is not None else []
+    except Exception as exc:  # noqa: BLE001 -- a derived variable renamed must not break the page
+        return [f"*Could not read the numbers: {type(exc).__name__}: {cell(exc)}*"]
+
+
+def _scene(fig: Figure) -> list[str]:
+    try:
+        return scene_lines(fig.scenario)
+    except Exception as exc:  # noqa: BLE001
+        return [f"*Scenario file could not be read: {type(exc).__name__}: {cell(exc)}*"]
 
 
 def section(
@@ -135,40 +159,22 @@ def section(
     why: str,
     paths: stages.Paths,
     image_dir: str = "",
-    claim_ids: Sequence[str] = (),
-) -> list[str]:
+    claims: Sequence[ClaimLink] = (),
+) -> Section:
     """One figure's section: heading, image, caption, scene, numbers, claims."""
-    lines = [f"## {fig.heading}", ""]
-    if (Path(paths.out) / f"{fig.name}.png").exists():
-        lines += [f"![{fig.heading}]({image_dir}{fig.name}.png)", ""]
-    else:
-        lines += [f"*Figure not drawn yet: `python -m pipeline figure {fig.name}`.*", ""]
-    who = "Paper" if fig.paper_figure is not None else "About"
-    lines += [f"> **{who}:** {' '.join(fig.caption.split())}", ""]
-    try:
-        lines += [*scene_lines(fig.scenario), ""]
-    except Exception as exc:  # noqa: BLE001
-        lines += [f"*Scenario file could not be read: {type(exc).__name__}: {cell(exc)}*", ""]
-    lines += ["**Measured**", ""]
-    if ds is None:
-        lines += [f"*Not available: {cell(why)}*", ""]
-    else:
-        try:
-            lines += [*(fig.numbers(ds) if fig.numbers is not None else []), ""]
-        except Exception as exc:  # noqa: BLE001 -- a derived variable renamed must not break the page
-            lines += [f"*Could not read the numbers: {type(exc).__name__}: {cell(exc)}*", ""]
-        commit = str(ds.attrs.get("code_commit", ""))[:12]
-        made = str(ds.attrs.get("history", "")).replace(" created", "")
-        if commit or made:
-            lines += [
-                f"<sub>Derived dataset made {made or MISSING}, code `{commit or MISSING}`"
-                f"{' (uncommitted changes)' if str(ds.attrs.get('code_dirty', '0')) == '1' else ''}.</sub>",
-                "",
-            ]
-    claims = _claims_line(claim_ids, f"{image_dir}{REPORT_NAME}")
-    if claims:
-        lines += [claims, ""]
-    return lines
+    drawn = (Path(paths.out) / f"{fig.name}.png").exists()
+    return Section(
+        heading=fig.heading,
+        anchor=_heading_anchor(fig.heading),
+        image=f"{image_dir}{fig.name}.png" if drawn else None,
+        draw_hint=f"python -m pipeline figure {fig.name}",
+        caption_label="Paper" if fig.paper_figure is not None else "About",
+        caption=" ".join(fig.caption.split()),
+        scene=tuple(_scene(fig)),
+        numbers=tuple(_numbers_lines(fig, ds, why)),
+        made=_made_line(ds) if ds is not None else "",
+        claims=tuple(claims),
+    )
 
 
 def load_derived(fig: Figure, paths: stages.Paths, compute: bool = True) -> tuple[xr.Dataset | None, str]:
@@ -194,6 +200,84 @@ def sections(paths: stages.Paths, figures: Collection) -> list[tuple[Figure, xr.
     return out
 
 
+def build(
+    paths: stages.Paths,
+    image_dir: str = "",
+    stamp: str | None = None,
+    loaded: Sequence[tuple[Figure, xr.Dataset | None, str]] | None = None,
+) -> Page:
+    """The page's content, once: ``image_dir`` is the prefix of the image and report links
+    (``""`` for the page in ``paths.out``)."""
+    figures = stages.collection(paths)
+    loaded = sections(paths, figures) if loaded is None else loaded
+    statuses = read_statuses(paths)
+    links: dict[str, list[ClaimLink]] = {}
+    for c in found_claims(figures):
+        links.setdefault(c.figure, []).append(ClaimLink(c.id, anchor(c.id), statuses.get(c.id, "unknown")))
+    version = provenance.code_version(stages.REPO)
+    stamp = stamp or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+    generated = (
+        f"Generated {stamp} from the derived datasets under `{shown_folder(paths.data)}`; code commit "
+        f"`{version['commit'][:12]}`{' (uncommitted changes)' if version['dirty'] else ''}."
+    )
+    return Page(
+        title="Figures of the paper, replicated",
+        citation=figures.citation,
+        generated=generated,
+        intro=figures.intro,
+        sections=tuple(
+            section(fig, ds, why, paths, image_dir, links.get(fig.name, ())) for fig, ds, why in loaded
+        ),
+        footer="Regenerate: `nox -s figures`, or `python -m pipeline --data DATA --out OUT gallery`.",
+        link_dir=image_dir,
+    )
+
+
+def read_statuses(paths: stages.Paths) -> dict[str, str]:
+    """Each claim's status from the report's ``claims.json`` in ``paths.out`` ({} without one)."""
+    try:
+        return {c["id"]: c["status"] for c in read_claims(Path(paths.out) / CLAIMS_NAME)}
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
+
+
+def _section_markdown(s: Section, report_link: str) -> list[str]:
+    lines = [f"## {s.heading}", ""]
+    if s.image is not None:
+        lines += [f"![{s.heading}]({s.image})", ""]
+    else:
+        lines += [f"*Figure not drawn yet: `{s.draw_hint}`.*", ""]
+    lines += [f"> **{s.caption_label}:** {s.caption}", ""]
+    lines += [*s.scene, "", "**Measured**", "", *s.numbers, ""]
+    if s.made:
+        lines += [s.made, ""]
+    if s.claims:
+        links = ", ".join(f"[{c.id}]({report_link}#{c.anchor})" for c in s.claims)
+        lines += [f"Checked in the replication report: {links}.", ""]
+    return lines
+
+
+def to_markdown(page: Page) -> str:
+    """The page as Markdown (links to ``replication_report.md``)."""
+    report_link = f"{page.link_dir}{REPORT_NAME}"
+    lines = [
+        f"# {page.title}",
+        "",
+        f"*{page.citation}*",
+        "",
+        f"{page.generated} Every claim is checked in the [replication report]({report_link}).",
+        "",
+        page.intro,
+        "",
+        *[f"- [{s.heading}](#{s.anchor})" for s in page.sections],
+        "",
+    ]
+    for s in page.sections:
+        lines += _section_markdown(s, report_link)
+    lines += ["---", "", page.footer, ""]
+    return "\n".join(lines)
+
+
 def render(
     paths: stages.Paths,
     image_dir: str = "",
@@ -202,39 +286,7 @@ def render(
 ) -> str:
     """The page as Markdown.  ``image_dir``: prefix of the image and report links (``""`` for
     the page in ``paths.out``; ``"out/"`` for a page in ``figures/``)."""
-    figures = stages.collection(paths)
-    loaded = sections(paths, figures) if loaded is None else loaded
-    claim_ids: dict[str, list[str]] = {}
-    for c in found_claims(figures):
-        claim_ids.setdefault(c.figure, []).append(c.id)
-    version = provenance.code_version(stages.REPO)
-    stamp = stamp or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
-    toc = [f"- [{f.heading}](#{_heading_anchor(f.heading)})" for f, _, _ in loaded]
-    lines = [
-        "# Figures of the paper, replicated",
-        "",
-        f"*{figures.citation}*",
-        "",
-        (
-            f"Generated {stamp} from the derived datasets under `{paths.data}`; code commit "
-            f"`{version['commit'][:12]}`{' (uncommitted changes)' if version['dirty'] else ''}. "
-            f"Every claim is checked in the [replication report]({image_dir}{REPORT_NAME})."
-        ),
-        "",
-        figures.intro,
-        "",
-        *toc,
-        "",
-    ]
-    for fig, ds, why in loaded:
-        lines += section(fig, ds, why, paths, image_dir, claim_ids.get(fig.name, ()))
-    lines += [
-        "---",
-        "",
-        "Regenerate: `nox -s figures`, or `python -m pipeline --data DATA --out OUT gallery`.",
-        "",
-    ]
-    return "\n".join(lines)
+    return to_markdown(build(paths, image_dir, stamp, loaded))
 
 
 def _heading_anchor(heading: str) -> str:
@@ -244,6 +296,9 @@ def _heading_anchor(heading: str) -> str:
 
 
 def write_gallery(paths: stages.Paths) -> Path:
-    """Write ``paths.out / "index.md"`` (atomically: a temporary file of this process, renamed into
-    place) and return its path.  Derived datasets are read from the cache or computed."""
-    return atomic.write_text(Path(paths.out) / PAGE_NAME, render(paths))
+    """Write ``paths.out / "index.md"`` and, with the same content, ``index.html`` (each
+    atomically: a temporary file of this process, renamed into place); return the Markdown's
+    path.  Derived datasets are read from the cache or computed."""
+    page = build(paths)
+    atomic.write_text(Path(paths.out) / HTML_PAGE_NAME, html.page_html(page))
+    return atomic.write_text(Path(paths.out) / PAGE_NAME, to_markdown(page))

@@ -1,5 +1,7 @@
 """The replication report: every claim of the paper (``pipeline.publish.claims.CLAIMS``), checked on the
-derived datasets, written as Markdown to ``<paths.out>/replication_report.md``.
+derived datasets, written as Markdown to ``<paths.out>/replication_report.md``, as HTML beside it
+(``replication_report.html``) and machine-readable (``claims.json``: status, value, uncertainty,
+tolerance of each claim).
 
 For each claim the report gives the paper's words (quoted), the measured value with its
 uncertainty, the expected value, the tolerance and its reason, pass / fail / not evaluated, and
@@ -13,11 +15,13 @@ Command line: ``python -m pipeline --data DIR --out DIR report`` (exit status 1 
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
 
+from pipeline.publish import html
 from pipeline.publish.claims import (
     Claim,
     ClaimResult,
@@ -32,6 +36,9 @@ from pipeline.store import atomic, provenance
 from pipeline.workflow import stages
 
 REPORT_NAME = "replication_report.md"
+HTML_REPORT_NAME = "replication_report.html"
+CLAIMS_NAME = "claims.json"
+"""Every claim's status and measurement, machine-readable (:func:`claims_record`)."""
 STATUS_TEXT = {
     "pass": "PASS",
     "differs": "DIFFERS FROM PAPER (documented)",
@@ -190,7 +197,7 @@ def render(
     out_dir = Path(paths.out)
     counts = {s: sum(r.status == s for r in results) for s in STATUS_TEXT}
     ok = bool(results) and all(r.ok for r in results)
-    version = provenance.code_version(Path(__file__).resolve().parents[2])
+    version = provenance.code_version(stages.REPO)
     stamp = stamp or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     lines = [
         "# Replication report",
@@ -198,9 +205,12 @@ def render(
         f"*{citation}*",
         "",
         (
-            f"Generated {stamp} from the derived datasets under `{paths.data}`; code commit "
+            f"Generated {stamp} from the derived datasets under `{shown_folder(paths.data)}`; code commit "
             f"`{version['commit'][:12]}`{' (uncommitted changes)' if version['dirty'] else ''}."
         ),
+        "",
+        f"Environment: {environment_text(provenance.lock_status(stages.REPO))}.",
+        "",
         intro,
         "",
         (
@@ -233,6 +243,60 @@ def render(
     return "\n".join(lines)
 
 
+def shown_folder(folder: Path) -> str:
+    """A data folder as the page and report show it: relative to the repository when inside it,
+    else its name only (a published page carries no machine paths)."""
+    folder = Path(folder).resolve()
+    if folder.is_relative_to(stages.REPO):
+        return folder.relative_to(stages.REPO).as_posix() or "."
+    return f"…/{folder.name}"
+
+
+def environment_text(status: str) -> str:
+    """The report's words for :func:`pipeline.store.provenance.lock_status`."""
+    lock = f"`{provenance.LOCK_FILE}`"
+    if status == "yes":
+        return f"the installed packages match the lock {lock}"
+    if status == "no lock":
+        return f"no lock file {lock} to compare the installed packages with"
+    return f"the installed packages do not match the lock {lock} ({status.removeprefix('no: ')})"
+
+
+def claims_record(results: Sequence[ClaimResult]) -> list[dict]:
+    """Each claim's id, figure, status and measurement (value, uncertainty, unit, expected, and
+    ``tolerance``: the claim's own, or for a bound the margin of the value to it), for the
+    snapshot and the page's status colours."""
+    out = []
+    for r in results:
+        m = r.measurement
+        entry: dict = {"id": r.claim.id, "figure": r.claim.figure, "status": r.status}
+        if m is not None:
+            entry.update(value=m.value, uncertainty=m.uncertainty, unit=m.unit, tolerance=_tolerance(m))
+            entry.update(expected=m.expected, lower=m.lower, upper=m.upper)
+        out.append({k: _json_number(v) for k, v in entry.items()})
+    return out
+
+
+def _tolerance(m: Measurement) -> float | None:
+    if m.tolerance is not None:
+        return m.tolerance
+    margins = [abs(m.value - b) for b in (m.lower, m.upper) if b is not None and math.isfinite(b)]
+    return min(margins) if margins and math.isfinite(m.value) else None
+
+
+def _json_number(v: object) -> object:
+    """NaN and infinities as strings (JSON has none); numpy scalars as Python floats."""
+    if isinstance(v, str) or v is None:
+        return v
+    x = float(v)  # type: ignore[arg-type]
+    return x if math.isfinite(x) else str(x)
+
+
+def read_claims(path: Path) -> list[dict]:
+    """The entries of a ``claims.json`` written by :func:`write_results`."""
+    return json.loads(Path(path).read_text(encoding="utf-8"))["claims"]
+
+
 def write_report(paths, claims: Sequence[Claim] | None = None, compute: bool = True) -> tuple[Path, bool]:
     """Evaluate the claims on the derived datasets under ``paths`` (a ``stages.Paths``; cached or
     computed) and write ``paths.out / "replication_report.md"``.  Returns (path, every claim
@@ -242,7 +306,13 @@ def write_report(paths, claims: Sequence[Claim] | None = None, compute: bool = T
 
 
 def write_results(results: Sequence[ClaimResult], paths) -> tuple[Path, bool]:
-    """Write the report of already evaluated ``results``; returns (path, every claim passed or
-    differs in a documented way)."""
-    path = atomic.write_text(Path(paths.out) / REPORT_NAME, render(results, paths))
+    """Write the report of already evaluated ``results`` as Markdown, as HTML beside it, and the
+    claims as ``claims.json``; returns (the Markdown's path, every claim passed or differs in a
+    documented way)."""
+    out = Path(paths.out)
+    text = render(results, paths)
+    record = {"claims": claims_record(results)}
+    atomic.write_text(out / CLAIMS_NAME, json.dumps(record, indent=1, ensure_ascii=False) + "\n")
+    atomic.write_text(out / HTML_REPORT_NAME, html.document_html("Replication report", text))
+    path = atomic.write_text(out / REPORT_NAME, text)
     return path, bool(results) and all(r.ok for r in results)
