@@ -1,4 +1,4 @@
-"""Command line: ``python -m pipeline {list,plan,run,figure,simulate,analyse,plot,report,gallery}``.
+"""Command line: ``python -m pipeline {list,plan,run,figure,simulate,analyse,plot,report,gallery,snapshot}``.
 
 Exit status: 0 success; 1 a run or a check failed; 2 bad input (a scenario file that does not
 validate, an unknown figure, a figure module that breaks the contract).
@@ -18,6 +18,8 @@ from pipeline.store.variables import DeclarationError
 from pipeline.workflow import stages
 from pipeline.workflow.figures import FigureError
 from pipeline.workflow.sweep import SweepError
+
+SNAPSHOT_DIR = stages.REPO / "docs" / "snapshot"
 
 
 def _paths(args: argparse.Namespace) -> stages.Paths:
@@ -143,6 +145,18 @@ def cmd_gallery(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_snapshot(args: argparse.Namespace) -> int:
+    from pipeline.publish.snapshot import SnapshotError, size_bytes, write_snapshot
+
+    try:
+        written = write_snapshot(Path(args.out), Path(args.to))
+    except SnapshotError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"{args.to}: {len(written)} files, {size_bytes(Path(args.to)) / 1e6:.2f} MB")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m pipeline", description=__doc__.splitlines()[0])
     p.add_argument("--data", default=str(stages.DATA), help="dataset folder (default: data/)")
@@ -180,6 +194,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser(
         "gallery", help="write the figure page (figures beside captions and numbers)"
     ).set_defaults(func=cmd_gallery)
+    sn = sub.add_parser("snapshot", help="copy the page, report and compact PNGs into docs/snapshot/")
+    sn.add_argument("--to", default=str(SNAPSHOT_DIR), help="snapshot folder (default: docs/snapshot/)")
+    sn.set_defaults(func=cmd_snapshot)
     return p
 
 

@@ -1,0 +1,86 @@
+"""The committed snapshot for readers: the figure page, the replication report, the claims and a
+compact PNG of every figure, copied from a run's output folder into a folder of the repository
+(``docs/snapshot/``) where a hosting site shows them without running anything.
+
+The PNGs are re-encoded with a 256-colour palette (Pillow, matplotlib's own dependency), which
+keeps the whole snapshot near 1 MB.  A snapshot is refused when a page names a machine path
+(``/tmp``, ``/home``, ``/root``, ``/work`` or the repository's own folder): its links are
+relative.  ``claims.json`` in it is what ``paper_checks/test_snapshot.py`` compares with a fresh
+evaluation.
+
+Command line: ``python -m pipeline --out OUT snapshot [--to docs/snapshot]`` (``nox -s snapshot``).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from PIL import Image
+
+from pipeline.publish.page import HTML_PAGE_NAME, PAGE_NAME
+from pipeline.publish.report import CLAIMS_NAME, HTML_REPORT_NAME, REPORT_NAME
+from pipeline.store import atomic
+from pipeline.workflow import stages
+
+SNAPSHOT = stages.REPO / "docs" / "snapshot"
+DOCUMENTS = (PAGE_NAME, HTML_PAGE_NAME, REPORT_NAME, HTML_REPORT_NAME, CLAIMS_NAME)
+_IMAGE = re.compile(r"""(?:\]\(|src=")([A-Za-z0-9_.-]+\.png)[)"]""")
+_MACHINE = re.compile(r"(?<![\w.])/(?:tmp|home|root|work|Users)/")
+
+
+class SnapshotError(Exception):
+    """The run's output folder cannot make a snapshot (a file missing, a machine path)."""
+
+
+def machine_paths(text: str, repo: Path = stages.REPO) -> list[str]:
+    """Absolute paths of a machine named in ``text`` (the repository's folder included)."""
+    found = [m.group(0) for m in _MACHINE.finditer(text)]
+    return found + ([str(repo)] if str(repo) in text else [])
+
+
+def linked_images(text: str) -> list[str]:
+    """The PNG file names a page links (Markdown ``](x.png)`` or HTML ``src="x.png"``)."""
+    return list(dict.fromkeys(_IMAGE.findall(text)))
+
+
+def compact_png(source: Path, target: Path, colours: int = 256) -> Path:
+    """``source`` re-encoded as a palette PNG of ``colours`` colours, written atomically."""
+    with Image.open(source) as im:
+        small = im.convert("RGB").quantize(colors=colours, method=Image.Quantize.MEDIANCUT)
+    return atomic.write_with(target, lambda tmp: small.save(tmp, format="PNG", optimize=True))
+
+
+def write_snapshot(out: Path, target: Path = SNAPSHOT) -> list[Path]:
+    """Copy the page, the report and ``claims.json`` from ``out`` into ``target`` with a compact
+    copy of every PNG they link; remove PNGs of ``target`` no longer linked.  Returns the files
+    written.  Raises :class:`SnapshotError` naming what is missing or which machine path a
+    document names."""
+    out, target = Path(out), Path(target)
+    missing = [name for name in DOCUMENTS if not (out / name).is_file()]
+    if missing:
+        raise SnapshotError(
+            f"{out}: no {', '.join(missing)}; run `nox -s figures` (or `python -m pipeline figure`, "
+            "`report` and `gallery`) first"
+        )
+    texts = {name: (out / name).read_text(encoding="utf-8") for name in DOCUMENTS}
+    for name, text in texts.items():
+        found = machine_paths(text)
+        if found:
+            raise SnapshotError(f"{out / name} names a machine path ({found[0]}); a snapshot must not")
+    images = list(dict.fromkeys(i for t in texts.values() for i in linked_images(t)))
+    absent = [i for i in images if not (out / i).is_file()]
+    if absent:
+        raise SnapshotError(f"{out}: linked images not drawn: {', '.join(absent)}")
+    target.mkdir(parents=True, exist_ok=True)
+    written = [atomic.write_text(target / name, text) for name, text in texts.items()]
+    written += [compact_png(out / i, target / i) for i in images]
+    for stale in target.glob("*.png"):
+        if stale.name not in images:
+            stale.unlink()
+    return written
+
+
+def size_bytes(folder: Path) -> int:
+    """Total size of the files in ``folder`` (not recursive)."""
+    return sum(p.stat().st_size for p in Path(folder).iterdir() if p.is_file())
