@@ -8,14 +8,17 @@ show neither as "nan".
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
+from markupsafe import escape
 
 from pipeline.publish import page as gallery
+from pipeline.publish import report
 from pipeline.publish import text as fmt
 from pipeline.workflow import stages
 
@@ -338,3 +341,28 @@ def test_pm_and_index() -> None:
     assert fmt.pm(NAN, 1.0) == "—"
     assert fmt.index(-1) == "—" and fmt.index(12) == "12" and fmt.index(NAN) == "—"
     assert gallery.short(1e-4) == "1e-4" and gallery.short(0.0108843) == "0.0109"
+
+
+def test_html_page_has_the_same_content(paths: stages.Paths) -> None:
+    """index.html beside index.md: every section with its anchor, image, caption and tables; the
+    claim links coloured by the statuses of the report's claims.json and pointing into the
+    HTML report."""
+    figures = stages.collection(paths).figures
+    ids = [c.id for c in gallery.found_claims(stages.collection(paths))]
+    record = {"claims": [{"id": ids[0], "status": "pass"}, {"id": ids[1], "status": "fail"}]}
+    (paths.out / "claims.json").write_text(json.dumps(record), encoding="utf-8")
+    gallery.write_gallery(paths)
+    text = (paths.out / "index.html").read_text(encoding="utf-8")
+    assert text.startswith("<!DOCTYPE html>")
+    for fig in figures:
+        anchor = gallery._heading_anchor(fig.heading)
+        assert f'<h2 id="{anchor}">' in text and f'href="#{anchor}"' in text
+        assert str(escape(" ".join(fig.caption.split()))) in text, fig.name
+    for stem in FAKES:
+        assert (f'<img src="{stem}.png"' in text) == (stem != "fig7")
+    assert text.count("<table>") == len(_tables((paths.out / "index.md").read_text(encoding="utf-8")))
+    assert f'class="claim status-pass" href="replication_report.html#{report.anchor(ids[0])}"' in text
+    assert f'class="claim status-fail" href="replication_report.html#{report.anchor(ids[1])}"' in text
+    assert f'class="claim status-unknown" href="replication_report.html#{report.anchor(ids[2])}"' in text
+    assert "|---" not in text and "**" not in text, "Markdown left unconverted"
+    assert not re.search(r"\b(nan|inf)\b", text, re.IGNORECASE)
