@@ -277,3 +277,25 @@ def test_travelling_wave_claim() -> None:
     )
     r = cl.evaluate_claim(claim, _tw_evidence(1.0, exp_integrator="gear4"))  # step error not measured
     assert r.status == "not evaluated" and "no measured step error applies" in r.reason
+
+
+def test_report_writes_claims_json_and_html(tmp_path: Path) -> None:
+    """Beside the Markdown report: claims.json (status, value, tolerance -- a bound's margin when
+    the claim has no tolerance) and the same report as HTML, its claim anchors kept."""
+    bound = cl.Claim(
+        "b", "fake", "words", lambda ev: cl.Measurement(0.25, 0.01, upper=1.0), cl.in_bounds, "≤ 1"
+    )
+    results = [cl.evaluate_claim(_claim(0.0, _finding(0.0)), EV), cl.evaluate_claim(bound, EV)]
+    out = stages.Paths(tmp_path / "data", tmp_path / "out")
+    rp.write_results(results, out)
+    record = {c["id"]: c for c in rp.read_claims(out.out / rp.CLAIMS_NAME)}
+    assert (
+        record["c"]["status"] == "differs"
+        and record["c"]["value"] == 10.0
+        and record["c"]["tolerance"] == 2.0
+    )
+    assert (
+        record["b"]["status"] == "pass" and record["b"]["tolerance"] == 0.75 and record["b"]["upper"] == 1.0
+    )
+    text = (out.out / rp.HTML_REPORT_NAME).read_text(encoding="utf-8")
+    assert f'<a id="{rp.anchor("c")}"></a>' in text and "<table>" in text and "<h3>" in text
