@@ -81,7 +81,7 @@ def browser(session: nox.Session) -> None:
     figures/out/screenshot.png."""
     _install(session)
     _all_figures(session)
-    session.run("python", "-m", "pytest", "browser_checks", "-q", "-rs", *session.posargs)
+    session.run("python", "-m", "pytest", "browser_checks", "-q", "-rs", "-s", *session.posargs)
 
 
 @nox.session(python=PYTHON)

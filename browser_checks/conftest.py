@@ -14,7 +14,9 @@ import pytest
 
 BROWSERS = ("chromium", "chromium-browser", "google-chrome")
 DRIVERS = ("chromedriver", "chromium-driver")
-INSTALL = "apt-get install chromium chromium-driver, and pip install selenium (nox -s browser does)"
+INSTALL = (
+    "apt-get install chromium chromium-driver (.ci/run does), and pip install selenium (nox -s browser does)"
+)
 
 
 def _which(env: str, names: tuple[str, ...]) -> str | None:
