@@ -294,7 +294,7 @@ def test_page_has_every_section_and_is_well_formed(paths: stages.Paths) -> None:
 
 
 def test_measured_numbers_appear(paths: stages.Paths) -> None:
-    text = gallery.render(paths, stamp="2026-01-01 00:00 UTC")
+    text = gallery.to_markdown(gallery.build(paths, stamp="2026-01-01 00:00 UTC"))
     assert "0.87917 ± 4e-05" in text  # fig1, C0' of 21
     assert "| k = 10 |" in text and "0.841043" in text  # fig2 table and travelling-wave value
     assert "2.0500 at contact 10" in text and "none (no overshoot)" in text  # fig3
@@ -315,7 +315,7 @@ def test_missing_dataset_and_cache_only_figures(paths: stages.Paths, monkeypatch
         return FAKES[fig.name](), ""
 
     monkeypatch.setattr(gallery, "load_derived", loader)
-    text = gallery.render(paths, image_dir="out/")
+    text = gallery.to_markdown(gallery.build(paths, image_dir="out/"))
     assert "*Not available: ValueError: broken*" in text
     assert "work-precision" not in text.lower()  # cache-only section left out when not cached
     assert "](out/fig1.png)" in text and "](out/replication_report.md" in text

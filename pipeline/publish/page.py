@@ -258,7 +258,8 @@ def _section_markdown(s: Section, report_link: str) -> list[str]:
 
 
 def to_markdown(page: Page) -> str:
-    """The page as Markdown (links to ``replication_report.md``)."""
+    """The page as Markdown (links to ``replication_report.md``): ``to_markdown(build(paths))``;
+    ``build(paths, image_dir="out/")`` for a page in ``figures/``."""
     report_link = f"{page.link_dir}{REPORT_NAME}"
     lines = [
         f"# {page.title}",
@@ -276,17 +277,6 @@ def to_markdown(page: Page) -> str:
         lines += _section_markdown(s, report_link)
     lines += ["---", "", page.footer, ""]
     return "\n".join(lines)
-
-
-def render(
-    paths: stages.Paths,
-    image_dir: str = "",
-    stamp: str | None = None,
-    loaded: Sequence[tuple[Figure, xr.Dataset | None, str]] | None = None,
-) -> str:
-    """The page as Markdown.  ``image_dir``: prefix of the image and report links (``""`` for
-    the page in ``paths.out``; ``"out/"`` for a page in ``figures/``)."""
-    return to_markdown(build(paths, image_dir, stamp, loaded))
 
 
 def _heading_anchor(heading: str) -> str:
