@@ -27,11 +27,8 @@ jobs:
           restore-keys: numba-${{ runner.os }}-
       - name: the README's test command
         run: python3 -m pip install nox && nox -s tests
-      - name: the HTML pages in headless Chromium
-        run: |
-          sudo apt-get update -qq
-          sudo apt-get install -y -qq chromium-browser chromium-chromedriver || sudo apt-get install -y -qq chromium chromium-driver
-          nox -s browser
+      - name: the HTML pages in headless Chrome (the runner's google-chrome and chromedriver)
+        run: nox -s browser
       - uses: actions/upload-artifact@v4
         if: always()
         with:
