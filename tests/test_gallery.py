@@ -8,14 +8,17 @@ show neither as "nan".
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
+from markupsafe import escape
 
 from pipeline.publish import page as gallery
+from pipeline.publish import report
 from pipeline.publish import text as fmt
 from pipeline.workflow import stages
 
@@ -291,7 +294,7 @@ def test_page_has_every_section_and_is_well_formed(paths: stages.Paths) -> None:
 
 
 def test_measured_numbers_appear(paths: stages.Paths) -> None:
-    text = gallery.render(paths, stamp="2026-01-01 00:00 UTC")
+    text = gallery.to_markdown(gallery.build(paths, stamp="2026-01-01 00:00 UTC"))
     assert "0.87917 ± 4e-05" in text  # fig1, C0' of 21
     assert "| k = 10 |" in text and "0.841043" in text  # fig2 table and travelling-wave value
     assert "2.0500 at contact 10" in text and "none (no overshoot)" in text  # fig3
@@ -312,7 +315,7 @@ def test_missing_dataset_and_cache_only_figures(paths: stages.Paths, monkeypatch
         return FAKES[fig.name](), ""
 
     monkeypatch.setattr(gallery, "load_derived", loader)
-    text = gallery.render(paths, image_dir="out/")
+    text = gallery.to_markdown(gallery.build(paths, image_dir="out/"))
     assert "*Not available: ValueError: broken*" in text
     assert "work-precision" not in text.lower()  # cache-only section left out when not cached
     assert "](out/fig1.png)" in text and "](out/replication_report.md" in text
@@ -338,3 +341,28 @@ def test_pm_and_index() -> None:
     assert fmt.pm(NAN, 1.0) == "—"
     assert fmt.index(-1) == "—" and fmt.index(12) == "12" and fmt.index(NAN) == "—"
     assert gallery.short(1e-4) == "1e-4" and gallery.short(0.0108843) == "0.0109"
+
+
+def test_html_page_has_the_same_content(paths: stages.Paths) -> None:
+    """index.html beside index.md: every section with its anchor, image, caption and tables; the
+    claim links coloured by the statuses of the report's claims.json and pointing into the
+    HTML report."""
+    figures = stages.collection(paths).figures
+    ids = [c.id for c in gallery.found_claims(stages.collection(paths))]
+    record = {"claims": [{"id": ids[0], "status": "pass"}, {"id": ids[1], "status": "fail"}]}
+    (paths.out / "claims.json").write_text(json.dumps(record), encoding="utf-8")
+    gallery.write_gallery(paths)
+    text = (paths.out / "index.html").read_text(encoding="utf-8")
+    assert text.startswith("<!DOCTYPE html>")
+    for fig in figures:
+        anchor = gallery._heading_anchor(fig.heading)
+        assert f'<h2 id="{anchor}">' in text and f'href="#{anchor}"' in text
+        assert str(escape(" ".join(fig.caption.split()))) in text, fig.name
+    for stem in FAKES:
+        assert (f'<img src="{stem}.png"' in text) == (stem != "fig7")
+    assert text.count("<table>") == len(_tables((paths.out / "index.md").read_text(encoding="utf-8")))
+    assert f'class="claim status-pass" href="replication_report.html#{report.anchor(ids[0])}"' in text
+    assert f'class="claim status-fail" href="replication_report.html#{report.anchor(ids[1])}"' in text
+    assert f'class="claim status-unknown" href="replication_report.html#{report.anchor(ids[2])}"' in text
+    assert "|---" not in text and "**" not in text, "Markdown left unconverted"
+    assert not re.search(r"\b(nan|inf)\b", text, re.IGNORECASE)
