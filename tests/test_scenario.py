@@ -17,6 +17,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from pipeline.scenes.issues import HIDDEN
 from pipeline.scenes.loading import (
     MISSING,
     Member,
@@ -259,8 +260,8 @@ def test_yaml_syntax_error(tmp_path: Path) -> None:
     err = error_of(f)
     assert err.path == "" and err.file == str(f)
     assert err.line == 7 and "must be valid YAML" in err.allowed
-    assert err.value == "record: {}"
-    assert str(err).startswith(f"{f}:7: 'record: {{}}': not allowed; must be valid YAML")
+    assert err.value is HIDDEN  # the line's text is not quoted: the file may be anything
+    assert str(err).startswith(f"{f}:7: not allowed; must be valid YAML") and "record" not in str(err)
 
 
 def test_python_tag_refused(tmp_path: Path) -> None:
@@ -290,7 +291,7 @@ def test_missing_file(tmp_path: Path) -> None:
 
 def test_top_level_not_a_mapping(tmp_path: Path) -> None:
     f = write(tmp_path, "- 1\n- 2\n")
-    check(error_of(f), file=f, path="", line=1, value=[1, 2], allowed="the file must be a mapping")
+    check(error_of(f), file=f, path="", line=1, value=HIDDEN, allowed="the file must be a mapping")
 
 
 def test_scenes_missing(tmp_path: Path) -> None:
@@ -343,8 +344,9 @@ def test_extends_missing_file(tmp_path: Path) -> None:
         path="extends",
         line=6,
         value="nowhere.yaml",
-        allowed="must name an existing file",
+        allowed="must name a readable scenario file",
     )
+    assert "nowhere.yaml: it does not exist" in str(error_of(f))
 
 
 def test_error_in_extended_defaults_points_there(tmp_path: Path) -> None:

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pipeline.scenes.model import Law, Scene
+from pipeline.scenes.model import Law, NaturalScales, Scene, natural_scales
+from pipeline.scenes.model import fastest_angular_frequency as fastest_angular_frequency
 
 
 @dataclass(frozen=True)
@@ -63,33 +64,8 @@ def build_bodies(scene: Scene) -> Bodies:
     return Bodies(k, N, mass, gap, np.full(k + N - 1, scene.law.P), scene.law.n, v)
 
 
-@dataclass(frozen=True)
-class NaturalScales:
-    """Overlap scale A from 1/2 m_s v0^2 = P A^(n+1)/(n+1) (Eq. 4, m_s the striker mass) and
-    time scale A / v0.  Both in the scene's units (grain diameters, time units)."""
-
-    overlap: float
-    time: float
-
-
-def natural_scales(law: Law, striker_mass: float, v0: float) -> NaturalScales:
-    A = ((law.n + 1.0) * striker_mass * v0**2 / (2.0 * law.P)) ** (1.0 / (law.n + 1.0))
-    return NaturalScales(A, A / v0)
-
-
 def scales_of(scene: Scene) -> NaturalScales:
     return natural_scales(scene.law, scene.strikers.mass, scene.strikers.velocity)
-
-
-def fastest_angular_frequency(scene: Scene) -> float:
-    """An upper bound on the fastest vibration of the run, 2 sqrt(n P A_max^(n-1) / m_min),
-    with A_max the overlap one contact would take if it stored all the strikers' kinetic
-    energy.  The step must resolve it: see ``pipeline.engine.simulate.check_step``."""
-    law = scene.law
-    e_total = 0.5 * scene.strikers.count * scene.strikers.mass * scene.strikers.velocity**2
-    a_max = ((law.n + 1.0) * e_total / law.P) ** (1.0 / (law.n + 1.0))
-    m_min = min(scene.strikers.mass, scene.chain.mass)
-    return 2.0 * np.sqrt(law.n * law.P * a_max ** (law.n - 1.0) / m_min)
 
 
 def initial_state(bodies: Bodies) -> np.ndarray:

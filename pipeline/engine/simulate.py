@@ -23,6 +23,7 @@ from pipeline.engine.outcome import Recording, SimulationError, front_not_reache
 from pipeline.engine.record import RecordPlan, plan_record, recorded_variables
 from pipeline.engine.reference import run_dop853
 from pipeline.scenes.model import Scene
+from pipeline.scenes.model import resolve_dt as resolve_dt
 
 STABLE_OMEGA_DT = 0.5
 """Largest allowed omega_max * dt, omega_max the bound of ``chain.fastest_angular_frequency``
@@ -40,16 +41,6 @@ ENERGY_WATCH_EVERY = 32
 """The loop measures the total energy every this many steps (one pass over the bodies, about a
 fifth of a force evaluation spread over 32 steps: ~1 % of a one-evaluation step), so the drift
 stored with every run does not depend on what the scene records."""
-
-
-def resolve_dt(scene: Scene) -> float:
-    """The absolute step: ``method.dt`` or ``method.dt_natural`` times A / v0."""
-    m = scene.method
-    if m.dt is not None:
-        return m.dt
-    if m.dt_natural is not None:
-        return m.dt_natural * ch.scales_of(scene).time
-    return 1e-3 * ch.scales_of(scene).time  # dop853: only the sampling grid
 
 
 def safe_dt(scene: Scene) -> float:

@@ -34,6 +34,21 @@ MISSING: Any = _Missing()
 """``ScenarioError.value`` when a required key is absent."""
 
 
+class _Hidden:
+    """The value of an issue whose text must not be shown (it came from a file that is not a
+    scenario file, or from a line that is not valid YAML)."""
+
+    def __repr__(self) -> str:
+        return "<not shown>"
+
+    def __reduce__(self) -> str:
+        return "HIDDEN"
+
+
+HIDDEN: Any = _Hidden()
+"""``Issue.value`` when the offending text is not quoted (it may be any file's contents)."""
+
+
 @dataclass(frozen=True)
 class Issue:
     """One problem: where it is (``file``, 1-based ``line`` or None, dotted ``path``), the
@@ -49,6 +64,8 @@ class Issue:
         where = f"{self.file}:{self.line}" if self.line else self.file
         if self.value is MISSING:
             return f"{where}: {self.path}: missing; {self.allowed}"
+        if self.value is HIDDEN:
+            return f"{where}: {self.path + ': ' if self.path else ''}not allowed; {self.allowed}"
         subject = f"{self.path} = {show(self.value)}" if self.path else show(self.value)
         return f"{where}: {subject}: not allowed; {self.allowed}"
 

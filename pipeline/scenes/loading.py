@@ -29,7 +29,9 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
 import re
+import stat
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -37,7 +39,7 @@ from typing import Any
 import numpy as np
 from pydantic import ValidationError
 
-from pipeline.scenes.issues import MISSING, Issue, Loc, ScenarioError, dotted, parse_dotted, show
+from pipeline.scenes.issues import HIDDEN, MISSING, Issue, Loc, ScenarioError, dotted, parse_dotted, show
 from pipeline.scenes.messages import allowed_keys, is_int_field, sweep_target_problem, validation_issues
 from pipeline.scenes.model import Scene
 from pipeline.scenes.yaml_source import Located, parse_located, to_plain
@@ -61,6 +63,8 @@ RESERVED_DIMS = ("time", "contact", "grain", "peak", "member")
 SCENE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_-]*")
 MAX_MEMBERS = 100_000
 MAX_AXIS_POINTS = 10_000
+MAX_FILE_BYTES = 1_000_000
+"""The largest scenario file read (the paper's largest is ~4 kB)."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -94,8 +98,9 @@ class _PathError(Exception):
 
 
 def _put(y: Located | None, comps: Loc, leaf: Located, walked: Loc = ()) -> Located:
-    """A copy of ``y`` with ``leaf`` at ``comps``: missing mappings are created, a list too
-    short for a final index is filled with 0.0."""
+    """A copy of ``y`` with ``leaf`` at ``comps``: missing mappings are created; an index must
+    lie inside the list it indexes (``strikers.gaps`` is first filled to ``count - 1``
+    entries: :func:`_pad_gaps`)."""
     if not comps:
         return leaf
     head, rest = comps[0], comps[1:]
@@ -106,9 +111,11 @@ def _put(y: Located | None, comps: Loc, leaf: Located, walked: Loc = ()) -> Loca
         if current is not None and not isinstance(current, list):
             raise _PathError(f"{dotted(walked)} is {show(to_plain(y))}, not a list")
         items = list(current or [])
-        if head >= len(items) and rest:
-            raise _PathError(f"{dotted(walked)} has no entry {head}")
-        items.extend(Located(0.0, leaf.file, leaf.line) for _ in range(head + 1 - len(items)))
+        if head >= len(items):
+            raise _PathError(
+                f"{dotted(walked)} has no entry {head}; it has {len(items)} entr"
+                f"{'y' if len(items) == 1 else 'ies'}"
+            )
         items[head] = _put(items[head], rest, leaf, here)
         return Located(items, *where)
     if current is not None and not isinstance(current, dict):
@@ -124,13 +131,8 @@ def _pad_gaps(y: Located) -> Located:
     if strikers is None or not isinstance(strikers.value, dict):
         return y
     count = to_plain(strikers.value.get("count")) if "count" in strikers.value else 1
-    gaps = strikers.value.get("gaps")
-    if (
-        not isinstance(count, int)
-        or isinstance(count, bool)
-        or gaps is None
-        or not isinstance(gaps.value, list)
-    ):
+    gaps = strikers.value.get("gaps", Located([], strikers.file, strikers.line))
+    if not isinstance(count, int) or isinstance(count, bool) or not isinstance(gaps.value, list):
         return y
     missing = min(count - 1, MAX_AXIS_POINTS) - len(gaps.value)
     if missing <= 0:
@@ -488,17 +490,22 @@ def _sweep_group(
 def _member_body(
     merged: Located, by_dim: dict[str, list[_Axis]], idx: dict[str, int], axes: list[_Axis]
 ) -> Located:
-    """The scene body of one member: every axis value set at its path."""
+    """The scene body of one member: every axis value set at its path (the striker gaps last,
+    once ``strikers.gaps`` is filled to the member's striker count)."""
     y = merged
-    for dim, group in by_dim.items():
-        for ax in group:
-            try:
-                y = _put(y, ax.comps, Located(ax.values[idx[dim]], ax.file, ax.line))
-            except _PathError as exc:
-                exc.axis = ax
-                raise
-    if any(ax.comps[:2] == ("strikers", "gaps") for ax in axes):
-        y = _pad_gaps(y)
+    gaps = [ax for ax in axes if ax.comps[:2] == ("strikers", "gaps")]
+    for late in (False, True):
+        if late and gaps:
+            y = _pad_gaps(y)
+        for dim, group in by_dim.items():
+            for ax in group:
+                if (ax in gaps) != late:
+                    continue
+                try:
+                    y = _put(y, ax.comps, Located(ax.values[idx[dim]], ax.file, ax.line))
+                except _PathError as exc:
+                    exc.axis = ax
+                    raise
     return y
 
 
@@ -556,30 +563,101 @@ class _Doc:
     scenes: Located | None
 
 
+def _file_kind(mode: int) -> str:
+    """What a non-regular file is, in words."""
+    for test, word in (
+        (stat.S_ISDIR, "a directory"),
+        (stat.S_ISFIFO, "a named pipe"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
+        if test(mode):
+            return word
+    return "not a regular file"
+
+
+class _Unreadable(Exception):
+    """A file that is not read, and why (``str(exc)``: "it is a directory")."""
+
+
+def _read_source(path: Path) -> str:
+    """The text of the file at ``path``.  Only a regular file of at most
+    :data:`MAX_FILE_BYTES` is read (checked before opening, so a named pipe cannot block the
+    loader, and while reading, for files whose size the system does not know)."""
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        raise _Unreadable("it does not exist") from None
+    except (OSError, ValueError) as exc:  # ValueError: NUL in the path
+        raise _Unreadable(str(exc)) from None
+    if not stat.S_ISREG(info.st_mode):
+        raise _Unreadable(f"it is {_file_kind(info.st_mode)}")
+    if info.st_size > MAX_FILE_BYTES:
+        raise _Unreadable(f"it has {info.st_size} bytes; a scenario file has at most {MAX_FILE_BYTES}")
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise _Unreadable(exc.strerror or str(exc)) from None
+    if len(data) > MAX_FILE_BYTES:
+        raise _Unreadable(f"it has more than {MAX_FILE_BYTES} bytes, the most a scenario file may have")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise _Unreadable(f"it is not UTF-8 text (byte {exc.start})") from None
+
+
 def _read_text(path: Path, file: str) -> str:
     """The text of the scenario file at ``path`` (named ``file`` in messages)."""
     try:
-        return path.read_text(encoding="utf-8")
-    except (OSError, ValueError) as exc:  # ValueError: UnicodeDecodeError, NUL in the path
-        raise ScenarioError.single(file, "", file, f"must be a readable UTF-8 file ({exc})", None) from None
+        return _read_source(path)
+    except _Unreadable as exc:
+        raise ScenarioError.single(file, "", file, f"must be a readable UTF-8 file; {exc}", None) from None
 
 
-def _read(path: Path, file: str, seen: tuple[Path, ...]) -> _Doc:
-    """Read and check a file that another one extends."""
-    return _document(_read_text(path, file), file, path.parent, seen, require_scenes=False)
+def _read(text: str, path: Path, file: str, seen: tuple[Path, ...], ext: Located, by: str) -> _Doc:
+    """Check the text of a file that another one extends (``ext``, written in file ``by``).  A
+    file that does not parse as a scenario file is refused at the ``extends`` line, quoting
+    nothing of it (it may be any file: ``extends: /etc/passwd``)."""
+    try:
+        root = parse_located(text, file)
+    except ScenarioError as exc:
+        raise _not_a_scenario(ext, by, f"it is not valid YAML (line {exc.line or '?'})") from None
+    if not _is_scenario(root):
+        raise _not_a_scenario(ext, by, "it is not a YAML mapping with keys " + ", ".join(TOP_KEYS))
+    return _document(root, file, path.parent, seen, require_scenes=False)
 
 
-def _document(text: str, file: str, base_dir: Path, seen: tuple[Path, ...], require_scenes: bool) -> _Doc:
-    """Parse and check the top level of a scenario document, following ``extends``."""
-    root = parse_located(text, file)
-    if root is None or not isinstance(root.value, dict):
+def _is_scenario(root: Located | None) -> bool:
+    """Whether a parsed document looks like a scenario file: a mapping with a top-level key."""
+    return root is not None and isinstance(root.value, dict) and any(k in root.value for k in TOP_KEYS)
+
+
+def _not_a_scenario(ext: Located, by: str, why: str) -> ScenarioError:
+    return ScenarioError.single(
+        by,
+        "extends",
+        ext.value,
+        f"must name a scenario file; {why} (its contents are not shown)",
+        ext.line,
+    )
+
+
+def _document(
+    root: Located | None, file: str, base_dir: Path, seen: tuple[Path, ...], require_scenes: bool
+) -> _Doc:
+    """Check the top level of a parsed scenario document, following ``extends``.  A document
+    that is not a mapping with one of :data:`TOP_KEYS` is refused without quoting it."""
+    if not _is_scenario(root):
         raise ScenarioError.single(
             file,
             "",
-            to_plain(root),
-            "the file must be a mapping with keys: " + ", ".join(TOP_KEYS),
+            HIDDEN,
+            "the file must be a mapping with keys: " + ", ".join(TOP_KEYS) + " (its contents are not shown)",
             root.line if root else 1,
         )
+    assert root is not None
     top: dict[str, Located] = root.value
     issues = [
         Issue(file, key, to_plain(y), "unknown key; allowed keys are: " + ", ".join(TOP_KEYS), y.line)
@@ -626,9 +704,8 @@ def _extends(ext: Located | None, file: str, base_dir: Path, seen: tuple[Path, .
         )
     try:
         path = (base_dir / ext.value).resolve()
-        exists = path.is_file()
-    except (OSError, ValueError):
-        path, exists = base_dir / ext.value, False
+    except (OSError, ValueError, RuntimeError):
+        path = base_dir / ext.value
     shown = str(base_dir / ext.value)
     if path in seen:
         cycle = " -> ".join(str(p.name) for p in (*seen[seen.index(path) :], path))
@@ -639,11 +716,13 @@ def _extends(ext: Located | None, file: str, base_dir: Path, seen: tuple[Path, .
             f"extends cycle ({cycle}); a file may not extend itself, directly or through others",
             ext.line,
         )
-    if not exists:
+    try:
+        text = _read_source(path)
+    except _Unreadable as exc:
         raise ScenarioError.single(
-            file, "extends", ext.value, f"must name an existing file; {path} does not exist", ext.line
-        )
-    return _read(path, shown, (*seen, path)).defaults
+            file, "extends", ext.value, f"must name a readable scenario file; {path}: {exc}", ext.line
+        ) from None
+    return _read(text, path, shown, (*seen, path), ext, file).defaults
 
 
 def _scenario(doc: _Doc, file: Path) -> Scenario:
@@ -665,7 +744,8 @@ def load_scenario(path: str | Path) -> Scenario:
     """Load a scenario file (see the module docstring); raise :class:`ScenarioError`."""
     path = Path(path)
     file = str(path)
-    doc = _document(_read_text(path, file), file, path.parent, (path.resolve(),), require_scenes=True)
+    root = parse_located(_read_text(path, file), file)
+    doc = _document(root, file, path.parent, (path.resolve(),), require_scenes=True)
     return _scenario(doc, path)
 
 
@@ -673,5 +753,5 @@ def load_scenario_text(text: str, file: str = "<string>", base_dir: Path | None 
     """Load a scenario from YAML text; ``file`` names it in messages, ``extends`` is relative to
     ``base_dir`` (default: the current directory)."""
     base = Path(base_dir) if base_dir is not None else Path(".")
-    doc = _document(text, file, base, (), require_scenes=True)
+    doc = _document(parse_located(text, file), file, base, (), require_scenes=True)
     return _scenario(doc, Path(file))

@@ -28,9 +28,13 @@ which makes a run invariant under the scaling symmetry of the chain (any v0, any
 
 from __future__ import annotations
 
-from typing import Annotated, Literal, get_args
+import math
+import sys
+from dataclasses import dataclass
+from typing import Annotated, Any, Literal, get_args
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 IntegratorName = Literal["gear4", "verlet", "rkn4", "bm4", "dop853"]
 INTEGRATORS: tuple[str, ...] = get_args(IntegratorName)
@@ -46,8 +50,28 @@ NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 
 
+def _takes_bool(tp: Any) -> bool:
+    """Whether the annotation ``tp`` accepts a boolean anywhere (``bool`` among its types)."""
+    return tp is bool or any(_takes_bool(a) for a in get_args(tp))
+
+
+def _has_bool(value: Any) -> bool:
+    return isinstance(value, bool) or (
+        isinstance(value, list | tuple) and any(isinstance(v, bool) for v in value)
+    )
+
+
 class _Frozen(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_bool_as_number(cls, value: Any, info: ValidationInfo) -> Any:
+        """Booleans are not numbers: ``grains: true`` is refused, not read as 1."""
+        field = cls.model_fields.get(info.field_name or "")
+        if field is not None and _has_bool(value) and not _takes_bool(field.annotation):
+            raise ValueError("must not be true or false; give a number (or what the key allows)")
+        return value
 
 
 class Chain(_Frozen):
@@ -202,6 +226,90 @@ class Tolerance(_Frozen):
     energy: Annotated[float, Field(gt=0, le=1)] = 1e-6
 
 
+@dataclass(frozen=True)
+class NaturalScales:
+    """Overlap scale A from 1/2 m_s v0^2 = P A^(n+1)/(n+1) (Eq. 4, m_s the striker mass) and
+    time scale A / v0.  Both in the scene's units (grain diameters, time units)."""
+
+    overlap: float
+    time: float
+
+
+def natural_scales(law: Law, striker_mass: float, v0: float) -> NaturalScales:
+    """The natural scales of a law and the strikers' mass and speed (may raise OverflowError)."""
+    A = ((law.n + 1.0) * striker_mass * v0**2 / (2.0 * law.P)) ** (1.0 / (law.n + 1.0))
+    return NaturalScales(A, A / v0)
+
+
+def fastest_angular_frequency(scene: Scene) -> float:
+    """An upper bound on the fastest vibration of the run, 2 sqrt(n P A_max^(n-1) / m_min),
+    with A_max the overlap one contact would take if it stored all the strikers' kinetic
+    energy.  The step must resolve it: see ``pipeline.engine.simulate.check_step``."""
+    law = scene.law
+    e_total = 0.5 * scene.strikers.count * scene.strikers.mass * scene.strikers.velocity**2
+    a_max = ((law.n + 1.0) * e_total / law.P) ** (1.0 / (law.n + 1.0))
+    m_min = min(scene.strikers.mass, scene.chain.mass)
+    return 2.0 * np.sqrt(law.n * law.P * a_max ** (law.n - 1.0) / m_min)
+
+
+def resolve_dt(scene: Scene) -> float:
+    """The absolute step: ``method.dt`` or ``method.dt_natural`` times A / v0 (dop853: the
+    sampling grid, 1e-3 A / v0)."""
+    m = scene.method
+    if m.dt is not None:
+        return m.dt
+    scales = natural_scales(scene.law, scene.strikers.mass, scene.strikers.velocity)
+    if m.dt_natural is not None:
+        return m.dt_natural * scales.time
+    return 1e-3 * scales.time
+
+
+def _normal(x: float) -> bool:
+    """A finite float far enough from 0 to compute with (not subnormal)."""
+    return math.isfinite(x) and abs(x) >= sys.float_info.min
+
+
+_PAPER_VALUES = (
+    ("strikers.velocity", "strikers", "velocity", 1.0),
+    ("law.P", "law", "P", 10.0),
+    ("strikers.mass", "strikers", "mass", 1.0),
+    ("chain.mass", "chain", "mass", 1.0),
+)
+"""The inputs of the natural scales and the paper's value of each."""
+
+
+def scale_problem(scene: Scene) -> str | None:
+    """None when the scene's natural scales (A, A/v0, omega_max) and step are finite, normal
+    floats and the run is at least one step long; otherwise what is wrong, starting with the
+    key path of the input farthest from the paper's value (the likely culprit)."""
+    inputs = {key: getattr(getattr(scene, part), name) for key, part, name, _ in _PAPER_VALUES}
+    culprit = max(_PAPER_VALUES, key=lambda p: abs(math.log10(inputs[p[0]] / p[3])))[0]
+    given = ", ".join(f"{k} = {v:g}" for k, v in inputs.items() if k != culprit)
+    try:
+        scales = natural_scales(scene.law, scene.strikers.mass, scene.strikers.velocity)
+        values = {
+            "overlap scale A": scales.overlap,
+            "time scale A/v0": scales.time,
+            "omega_max": float(fastest_angular_frequency(scene)),
+            "step": resolve_dt(scene),
+        }
+        bad = [f"{k} = {v:.3g}" for k, v in values.items() if not _normal(v)]
+    except (OverflowError, ZeroDivisionError):
+        bad, values = ["they overflow"], {}
+    if bad:
+        return (
+            f"{culprit}: with {given} the natural scales are out of floating-point range "
+            f"({', '.join(bad)}); choose values nearer the paper's (v0 = 1, P = 10, m = 1)"
+        )
+    dt = values["step"]
+    if scene.stop.time is not None and scene.method.integrator in FIXED_STEP and scene.stop.time < dt:
+        return (
+            f"stop.time {scene.stop.time:g} is shorter than one step (dt = {dt:.3g}, with "
+            f"{culprit} = {inputs[culprit]:g}); raise stop.time or lower the step"
+        )
+    return None
+
+
 class Scene(_Frozen):
     """One run.  See the module docstring for units and indexing."""
 
@@ -217,6 +325,9 @@ class Scene(_Frozen):
 
     @model_validator(mode="after")
     def _consistent(self) -> Scene:
+        problem = scale_problem(self)
+        if problem is not None:
+            raise ValueError(problem)
         if self.stop.front_contact is not None:
             if self.stop.front_contact >= self.chain.grains:
                 raise ValueError(

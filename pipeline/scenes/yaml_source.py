@@ -9,7 +9,10 @@ YAML is read with a ``SafeLoader`` subclass that refuses duplicate keys and any 
 plain strings, numbers, booleans, null, lists and mappings, reads ``1e-4`` as a float (PyYAML's
 YAML 1.1 resolver wants a dot) and keeps dates and ``=`` as strings.  Merge keys (``<<: *a``)
 are honoured; an alias that refers to a value containing it is refused, and a document of more
-than :data:`MAX_NODES` values after alias expansion (an "alias bomb") is refused.
+than :data:`MAX_NODES` values after alias expansion (an "alias bomb") is refused.  The loader
+counts nodes while it composes them, so a document of too many values is refused as soon as it
+has them, not after PyYAML has read it all.  Messages never quote the text of a line that is not
+valid YAML (the file may be anything: a password file named by ``extends``).
 """
 
 from __future__ import annotations
@@ -20,10 +23,13 @@ from typing import Any
 
 import yaml
 
-from pipeline.scenes.issues import Issue, Loc, ScenarioError, dotted
+from pipeline.scenes.issues import HIDDEN, Issue, Loc, ScenarioError, dotted
 
 MAX_NODES = 200_000
 """The most values a document may hold, counted after alias expansion."""
+MAX_WRITTEN_NODES = 50_000
+"""The most values a document may have as written (counted while parsing; the largest paper
+file has about 300, a sweep axis at most 10 000)."""
 
 _TAG = "tag:yaml.org,2002:"
 _SCALAR_TAGS = {_TAG + t for t in ("str", "int", "float", "bool", "null")}
@@ -39,8 +45,27 @@ _FLOAT_RE = re.compile(
 )
 
 
+class _TooManyNodes(Exception):
+    """Raised by the loader when a document composes more than :data:`MAX_WRITTEN_NODES` nodes."""
+
+    def __init__(self, line: int) -> None:
+        super().__init__(line)
+        self.line = line
+
+
 class _Loader(yaml.SafeLoader):
-    """SafeLoader with the float fix (``1e-4`` is a float) and no date or ``=`` resolution."""
+    """SafeLoader with the float fix (``1e-4`` is a float), no date or ``=`` resolution, and a
+    count of the nodes it composes (refused above :data:`MAX_WRITTEN_NODES`)."""
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self.composed = 0
+
+    def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node:
+        self.composed += 1
+        if self.composed > MAX_WRITTEN_NODES:
+            raise _TooManyNodes(self.peek_event().start_mark.line + 1)
+        return super().compose_node(parent, index)
 
 
 def _implicit_resolvers() -> dict[str, list[tuple[str, re.Pattern[str]]]]:
@@ -141,8 +166,8 @@ class _Builder:
             return Located(None, self.file, line)
         try:
             value = self.loader.construct_object(node)
-        except (yaml.YAMLError, ValueError, OverflowError) as exc:
-            self._refuse(path, node.value, f"not a valid {_tag_name(node.tag)} value ({exc})", line)
+        except (yaml.YAMLError, ValueError, OverflowError):
+            self._refuse(path, HIDDEN, f"not a valid {_tag_name(node.tag)} value", line)
             value = None
         return Located(value, self.file, line)
 
@@ -218,6 +243,10 @@ def parse_located(text: str, file: str) -> Located | None:
         root = builder.build(node, (), _line(node))
     except yaml.YAMLError as exc:
         raise ScenarioError([_yaml_issue(exc, text, file)]) from None
+    except _TooManyNodes as exc:
+        raise ScenarioError.single(
+            file, "", HIDDEN, f"document too large (more than {MAX_WRITTEN_NODES} values)", exc.line
+        ) from None
     except RecursionError:
         raise ScenarioError.single(file, "", "...", "the document is nested too deeply", None) from None
     finally:
@@ -228,7 +257,7 @@ def parse_located(text: str, file: str) -> Located | None:
 
 
 def _yaml_issue(exc: yaml.YAMLError, text: str, file: str) -> Issue:
-    """A YAML syntax (or reader) error as an issue pointing at its line."""
+    """A YAML syntax (or reader) error as an issue pointing at its line (its text not shown)."""
     if isinstance(exc, yaml.MarkedYAMLError) and exc.problem_mark is not None:
         line = exc.problem_mark.line + 1
         problem = exc.problem or exc.context or "invalid YAML"
@@ -240,7 +269,5 @@ def _yaml_issue(exc: yaml.YAMLError, text: str, file: str) -> Issue:
             else str(exc.reason)
         )
     else:
-        line, problem = None, str(exc)
-    lines = text.splitlines()
-    shown = lines[line - 1].strip() if line and line <= len(lines) else ""
-    return Issue(file, "", shown, f"must be valid YAML: {problem}", line)
+        line, problem = None, "invalid YAML"
+    return Issue(file, "", HIDDEN, f"must be valid YAML: {problem}", line)

@@ -245,7 +245,9 @@ def resolve_figure(target: str, paths: Paths) -> Figure:
     """A figure by its paper number (``4``), its name (``fig4``), or the path of its scenario
     file (``other/fig4.yaml``: the figure of that name in that file's folder)."""
     p = Path(target)
-    if p.suffix in (".yaml", ".yml") and p.is_file():
+    if p.suffix in (".yaml", ".yml"):
+        if not p.is_file():
+            load_scenario(p)  # raises, saying what the path is instead of a readable file
         return find_figures(p.parent).get(p.stem)
     figures = collection(paths)
     if target.isdigit():
@@ -258,8 +260,10 @@ def resolve_figure(target: str, paths: Paths) -> Figure:
 def resolve_scenario(target: str, paths: Paths) -> tuple[Scenario, Figure | None]:
     """A figure (number or name) or a scenario file path: its scenario, and its figure if any."""
     p = Path(target)
-    if p.suffix in (".yaml", ".yml") and p.is_file():
-        if not (p.with_suffix(".py").is_file() or (p.parent / p.stem / "__init__.py").is_file()):
+    if p.suffix in (".yaml", ".yml"):
+        if not p.is_file() or not (
+            p.with_suffix(".py").is_file() or (p.parent / p.stem / "__init__.py").is_file()
+        ):
             return load_scenario(p), None  # a plain scene file: no figure module beside it
     figure = resolve_figure(target, paths)
     return figure.scenario, figure
