@@ -1,37 +1,92 @@
 """Command line: ``python -m pipeline {list,plan,run,figure,simulate,analyse,plot,report,gallery}``.
 
-Exit status: 0 success; 1 a run or a check failed; 2 bad input (a scenario file that does not
-validate, an unknown figure, a figure module that breaks the contract).
+Exit status: 0 success; 1 a run or a check failed (or was refused before it started: it would
+not fit in memory or not finish in time); 2 bad input (a scenario file that does not validate,
+an unknown figure, a figure module that breaks the contract, a bad option); 130 interrupted.
+Every failure is one or two lines on stderr saying what happened and what to do; ``--debug``
+adds the traceback.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import os
 import sys
+import traceback
 from pathlib import Path
 
+from pipeline.engine import budget
 from pipeline.engine.outcome import SimulationError
-from pipeline.engine.simulate import max_steps, resolve_dt
+from pipeline.engine.simulate import resolve_dt
 from pipeline.scenes.issues import ScenarioError
+from pipeline.scenes.model import Limits
 from pipeline.store.variables import DeclarationError
 from pipeline.workflow import stages
 from pipeline.workflow.figures import FigureError
-from pipeline.workflow.sweep import SweepError
+from pipeline.workflow.sweep import ClusterError, SweepError, default_workers
+
+
+class UsageError(ValueError):
+    """A command-line option that cannot be used (exit status 2)."""
 
 
 def _paths(args: argparse.Namespace) -> stages.Paths:
+    folders = {"--data": args.data, "--out": args.out, "--figures": args.figures}
+    for flag, folder in folders.items():
+        if Path(folder).exists() and not Path(folder).is_dir():
+            raise UsageError(
+                f"{flag} {folder} is a file, not a folder; give a folder (it is created if missing)"
+            )
     return stages.Paths(data=Path(args.data), out=Path(args.out), figures=Path(args.figures))
+
+
+def _limits(args: argparse.Namespace) -> Limits:
+    """The budgets the command line sets (None: the scenes' own, else the defaults)."""
+    return Limits(
+        memory_gb=getattr(args, "max_memory_gb", None),
+        wall_time_s=float("inf") if getattr(args, "allow_long", False) else None,
+    )
 
 
 def _runner(args: argparse.Namespace) -> stages.MemberRunner:
     address = getattr(args, "scheduler", None) or os.environ.get("DASK_SCHEDULER_ADDRESS")
     workers = getattr(args, "workers", None)
-    if address is None and not workers:
+    if address is None and workers is None:
         return stages.run_members_serial
     from pipeline.workflow.sweep import dask_runner
 
+    if address is None and workers is not None and workers > default_workers():
+        print(
+            f"warning: --workers {workers} is more than the {default_workers()} CPU(s) this process "
+            f"may use; using {default_workers()}",
+            file=sys.stderr,
+        )
+        workers = default_workers()
     return dask_runner(address=address, workers=workers)
+
+
+def _workers(text: str) -> int:
+    """``--workers``: a whole number of at least 1."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"must be a whole number of worker processes, not {text!r}"
+        ) from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, not {n}")
+    return n
+
+
+def _positive(text: str) -> float:
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, not {text!r}") from None
+    if not (x > 0 and x < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a positive number, not {text!r}")
+    return x
 
 
 def cmd_list(args: argparse.Namespace) -> int:
@@ -44,17 +99,13 @@ def cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
-NS_PER_GRAIN_EVALUATION = 3.0
-"""Cost of one force evaluation per grain with recording, measured by ``nox -s bench`` on a
-2-core machine (2.3 ns bare, ~3 ns with peaks); the plan's time estimate uses it."""
-
-
 def cmd_plan(args: argparse.Namespace) -> int:
-    from pipeline.engine.integrators import INTEGRATORS
-
     paths = _paths(args)
+    limits = _limits(args)
     targets = args.targets or stages.collection(paths).names()
-    total_missing = 0.0
+    engine = stages.engine_key()
+    total_missing = seconds = 0.0
+    refused = 0
     for t in targets:
         sc, fig = stages.resolve_scenario(t, paths)
         derived = (
@@ -64,21 +115,27 @@ def cmd_plan(args: argparse.Namespace) -> int:
         )
         print(f"{sc.file.name}{derived}")
         for m in (m for g in sc.groups.values() for m in g.members):
-            p = stages.member_path(sc, m, paths)
-            dt = resolve_dt(m.scene)
-            integ = INTEGRATORS.get(m.scene.method.integrator)
-            evals = integ.force_evals if integ else 12  # dop853: ~12 evaluations per accepted step
-            work = max_steps(m.scene, dt) * evals * (m.scene.chain.grains + m.scene.strikers.count)
-            state = "cached" if p.exists() else "to compute"
-            total_missing += 0 if p.exists() else work
+            cached = stages.member_path(sc, m, paths, engine).exists()
+            est = budget.estimate(m.scene)
+            note = ""
+            try:
+                budget.check(m.scene, budget.budget_of(m.scene, limits.memory_gb, limits.wall_time_s))
+            except budget.BudgetError as exc:
+                refused += 0 if cached else 1
+                note = "  REFUSED: " + str(exc).split(": refused before it starts: ", 1)[-1]
+            if not cached:
+                total_missing += est.grain_evaluations
+                seconds += est.seconds
             print(
-                f"    {m.scene.name:40s} {state:10s} {m.scene.method.integrator:6s} dt={dt:.3g} "
-                f"~{work:.2g} grain-evaluations"
+                f"    {m.scene.name:40s} {'cached' if cached else 'to compute':10s} "
+                f"{m.scene.method.integrator:6s} dt={resolve_dt(m.scene):.3g} "
+                f"~{est.grain_evaluations:.2g} grain-evaluations, ~{budget.duration(est.seconds)}, "
+                f"~{budget.size(est.memory_bytes)}{note}"
             )
-    seconds = total_missing * NS_PER_GRAIN_EVALUATION * 1e-9
     print(
-        f"left to simulate: ~{total_missing:.3g} grain-evaluations, ~{seconds:.1f} s "
-        f"(an upper bound for runs that stop at a front)"
+        f"left to simulate: ~{total_missing:.3g} grain-evaluations, ~{budget.duration(seconds)} "
+        f"(at {budget.NS_PER_GRAIN_EVALUATION} ns per grain-evaluation)"
+        + (f"; {refused} run(s) would be refused" if refused else "")
     )
     return 0
 
@@ -88,7 +145,11 @@ def cmd_figure(args: argparse.Namespace) -> int:
     targets = args.targets or stages.collection(paths).names()
     for t in targets:
         files = stages.make_figure(
-            stages.resolve_figure(t, paths), paths, force=args.force, runner=_runner(args)
+            stages.resolve_figure(t, paths),
+            paths,
+            force=args.force,
+            runner=_runner(args),
+            limits=_limits(args),
         )
         for f in files:
             print(f)
@@ -98,7 +159,9 @@ def cmd_figure(args: argparse.Namespace) -> int:
 def cmd_simulate(args: argparse.Namespace) -> int:
     for t in args.targets:
         sc, _ = stages.resolve_scenario(t, _paths(args))
-        raws = stages.simulate_scenario(sc, _paths(args), force=args.force, runner=_runner(args))
+        raws = stages.simulate_scenario(
+            sc, _paths(args), force=args.force, runner=_runner(args), limits=_limits(args)
+        )
         for name, ds in raws.items():
             print(f"{sc.file.stem}/{name}: {dict(ds.sizes)}")
     return 0
@@ -107,7 +170,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 def cmd_analyse(args: argparse.Namespace) -> int:
     for t in args.targets:
         fig = stages.resolve_figure(t, _paths(args))
-        _, hit = stages.analyse_figure(fig, _paths(args), force=args.force, runner=_runner(args))
+        _, hit = stages.analyse_figure(
+            fig, _paths(args), force=args.force, runner=_runner(args), limits=_limits(args)
+        )
         print(f"{stages.derived_path(fig, _paths(args))} ({'cached' if hit else 'computed'})")
     return 0
 
@@ -143,8 +208,23 @@ def cmd_gallery(args: argparse.Namespace) -> int:
     return 0
 
 
+def _budget_options(sp: argparse.ArgumentParser) -> None:
+    sp.add_argument(
+        "--allow-long",
+        action="store_true",
+        help=f"start runs estimated to take longer than {budget.duration(budget.DEFAULT_WALL_TIME_S)}",
+    )
+    sp.add_argument(
+        "--max-memory-gb",
+        type=_positive,
+        default=None,
+        help="memory a run may take (default: the scene's limits.memory_gb, else half the memory available)",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m pipeline", description=__doc__.splitlines()[0])
+    p.add_argument("--debug", action="store_true", help="show the traceback of a failure")
     p.add_argument("--data", default=str(stages.DATA), help="dataset folder (default: data/)")
     p.add_argument("--out", default=str(stages.OUT), help="figure folder (default: figures/out/)")
     p.add_argument(
@@ -154,6 +234,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("list", help="figures, their scenes and sweep sizes").set_defaults(func=cmd_list)
     pl = sub.add_parser("plan", help="what would be computed and what is cached, without running")
     pl.add_argument("targets", nargs="*", help="figure numbers, stems or scenario files (default: all)")
+    _budget_options(pl)
     pl.set_defaults(func=cmd_plan)
     for name, func, help_ in (
         ("figure", cmd_figure, "regenerate figures (all stages; default: every figure)"),
@@ -170,8 +251,12 @@ def build_parser() -> argparse.ArgumentParser:
             help="dask scheduler address for sweeps (default: $DASK_SCHEDULER_ADDRESS or serial)",
         )
         sp.add_argument(
-            "--workers", type=int, default=None, help="run sweeps on a local dask cluster of N workers"
+            "--workers",
+            type=_workers,
+            default=None,
+            help="run sweeps on a local dask cluster of N workers (at most the CPUs available)",
         )
+        _budget_options(sp)
         sp.set_defaults(func=func)
     pp = sub.add_parser("plot", help="stage 3: derived dataset -> figure PNG and PDF")
     pp.add_argument("targets", nargs="+")
@@ -183,16 +268,54 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+_SPACE = {errno.ENOSPC, errno.EDQUOT}
+_PERMISSION = {errno.EACCES, errno.EPERM, errno.EROFS}
+
+
+def describe(exc: BaseException) -> tuple[int, str]:
+    """Exit status and the message for a failure (see the module docstring)."""
+    if isinstance(exc, ScenarioError | FigureError | DeclarationError | UsageError):
+        return 2, f"error: {exc}"
+    if isinstance(exc, budget.BudgetError):
+        return 1, f"error: {exc}"
+    if isinstance(exc, SimulationError):
+        return 1, f"run failed: {exc}"
+    if isinstance(exc, SweepError):
+        return 1, f"sweep failed: {exc}"
+    if isinstance(exc, ClusterError):
+        return 1, f"dask failed: {exc}"
+    if isinstance(exc, MemoryError):
+        return 1, "out of memory; record less, or raise the budget only if the machine has the memory"
+    if isinstance(exc, OSError):
+        where = exc.filename or "?"
+        if exc.errno in _SPACE:
+            return (
+                1,
+                f"no space left on the device holding {where}; free space there or give --data/--out elsewhere",
+            )
+        if exc.errno in _PERMISSION:
+            return (
+                1,
+                f"permission denied: {where}; make it writable or give --data/--out a folder you may write",
+            )
+        return 1, f"error: {exc.strerror or exc}: {where}"
+    first = (str(exc).splitlines() or [""])[0]
+    return 1, f"internal error: {type(exc).__name__}: {first} (run with --debug for the traceback)"
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run a command; the one place failures become messages and exit statuses."""
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ScenarioError, FigureError, DeclarationError, KeyError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except SimulationError as exc:
-        print(f"run failed: {exc}", file=sys.stderr)
-        return 1
-    except SweepError as exc:
-        print(f"sweep failed: {exc}", file=sys.stderr)
-        return 1
+    except KeyboardInterrupt:
+        if args.debug:
+            traceback.print_exc()
+        print("interrupted; what was finished is kept (no half-written file is left)", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 -- the error boundary: every failure becomes a message
+        if args.debug:
+            traceback.print_exc()
+        code, message = describe(exc)
+        print(message, file=sys.stderr)
+        return code

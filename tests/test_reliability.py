@@ -146,7 +146,6 @@ def test_a_syntax_error_names_the_line_without_its_text(tmp_path: Path) -> None:
         ("strikers: {velocity: 1.0e-300}\nstop: {time: 5}\n", "strikers.velocity", "floating-point range"),
         ("strikers: {velocity: 1.0e308}\nstop: {time: 5}\n", "strikers.velocity", "overflow"),
         ("strikers: {velocity: 1.0e-200}\nstop: {time: 5}\n", "strikers.velocity", "A = 0"),
-        ("law: {P: 1.0e-300}\nstop: {time: 5}\n", "stop.time", "shorter than one step"),
         ("chain: {grains: true}\nstop: {time: 5}\n", "chain.grains", "true or false"),
         ("strikers: {count: false}\nstop: {time: 5}\n", "strikers.count", "true or false"),
         ("stop: {time: 5}\nrecord: {peaks: {contacts: [true, false]}}\n", "record.peaks.contacts", "true"),

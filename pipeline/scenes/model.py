@@ -280,8 +280,8 @@ _PAPER_VALUES = (
 
 def scale_problem(scene: Scene) -> str | None:
     """None when the scene's natural scales (A, A/v0, omega_max) and step are finite, normal
-    floats and the run is at least one step long; otherwise what is wrong, starting with the
-    key path of the input farthest from the paper's value (the likely culprit)."""
+    floats; otherwise what is wrong, starting with the key path of the input farthest from the
+    paper's value (the likely culprit)."""
     inputs = {key: getattr(getattr(scene, part), name) for key, part, name, _ in _PAPER_VALUES}
     culprit = max(_PAPER_VALUES, key=lambda p: abs(math.log10(inputs[p[0]] / p[3])))[0]
     given = ", ".join(f"{k} = {v:g}" for k, v in inputs.items() if k != culprit)
@@ -295,19 +295,22 @@ def scale_problem(scene: Scene) -> str | None:
         }
         bad = [f"{k} = {v:.3g}" for k, v in values.items() if not _normal(v)]
     except (OverflowError, ZeroDivisionError):
-        bad, values = ["they overflow"], {}
+        bad = ["they overflow"]
     if bad:
         return (
             f"{culprit}: with {given} the natural scales are out of floating-point range "
             f"({', '.join(bad)}); choose values nearer the paper's (v0 = 1, P = 10, m = 1)"
         )
-    dt = values["step"]
-    if scene.stop.time is not None and scene.method.integrator in FIXED_STEP and scene.stop.time < dt:
-        return (
-            f"stop.time {scene.stop.time:g} is shorter than one step (dt = {dt:.3g}, with "
-            f"{culprit} = {inputs[culprit]:g}); raise stop.time or lower the step"
-        )
     return None
+
+
+class Limits(_Frozen):
+    """Budgets a run must fit before it is started (``pipeline.engine.budget``); None: the
+    default (half the memory available, 30 minutes of estimated wall time).  They change
+    nothing a run computes, so they are not part of its cache key."""
+
+    memory_gb: PositiveFloat | None = None
+    wall_time_s: PositiveFloat | None = None
 
 
 class Scene(_Frozen):
@@ -322,6 +325,7 @@ class Scene(_Frozen):
     stop: Stop
     record: Record = Record()
     tolerance: Tolerance = Tolerance()
+    limits: Limits = Limits()
 
     @model_validator(mode="after")
     def _consistent(self) -> Scene:

@@ -49,6 +49,11 @@ class FigureError(ValueError):
     """A figure module that breaks the contract: names the file and what is wrong."""
 
 
+class UnknownFigure(FigureError, LookupError):
+    """A figure asked for by a name or number that no figure of the folder has; the message
+    lists the known ones."""
+
+
 @dataclass(frozen=True)
 class Figure:
     """One figure found in the folder: its files and what its module provides."""
@@ -119,7 +124,10 @@ class Collection:
         for f in self.figures:
             if f.name == name:
                 return f
-        raise KeyError(f"no figure {name!r} in {self.folder}; known: {', '.join(self.names()) or 'none'}")
+        raise UnknownFigure(
+            f"no figure {name!r} in {self.folder}; known: {', '.join(self.names()) or 'none'} "
+            "(a scenario file without a figure module beside it runs with `simulate FILE`)"
+        )
 
     def names(self) -> list[str]:
         return [f.name for f in self.figures]

@@ -24,16 +24,26 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import xarray as xr
 
+from pipeline.engine import budget
 from pipeline.engine.simulate import simulate
 from pipeline.scenes.loading import Member, Scenario, load_scenario
+from pipeline.scenes.model import Limits
 from pipeline.store import atomic, codehash
 from pipeline.store import netcdf as store
 from pipeline.store.variables import apply_declared
 from pipeline.workflow.combine import combine
-from pipeline.workflow.figures import ANALYSIS_ROOTS, DRAWING_ROOTS, Collection, Figure, find_figures
+from pipeline.workflow.figures import (
+    ANALYSIS_ROOTS,
+    DRAWING_ROOTS,
+    Collection,
+    Figure,
+    FigureError,
+    find_figures,
+)
 
 REPO = Path(__file__).resolve().parents[2]
 FIGURES = REPO / "figures"
@@ -72,7 +82,13 @@ def engine_key() -> str:
 def member_key(member: Member, engine: str | None = None) -> str:
     """Key of a member's raw dataset: its resolved scene and the engine's digest (``engine``,
     when the caller has it already for many members)."""
-    return store.scene_hash(member.scene.model_dump(mode="json"), engine or engine_key())
+    return store.scene_hash(scene_json(member), engine or engine_key())
+
+
+def scene_json(member: Member) -> dict:
+    """The member's resolved scene as JSON, without its ``limits`` (which change nothing a run
+    computes): its cache key and its provenance."""
+    return member.scene.model_dump(mode="json", exclude={"limits"})
 
 
 def member_path(scenario: Scenario, member: Member, paths: Paths, engine: str | None = None) -> Path:
@@ -85,7 +101,7 @@ def simulate_member(
     scenario: Scenario, member: Member, paths: Paths, force: bool = False, progress: bool = False
 ) -> tuple[xr.Dataset, bool]:
     """Raw dataset of one member, from the cache when its key is unchanged.  Returns (ds, hit)."""
-    scene_json = member.scene.model_dump(mode="json")
+    resolved = scene_json(member)
 
     def compute() -> xr.Dataset:
         ds = simulate(member.scene, progress=progress)
@@ -94,7 +110,7 @@ def simulate_member(
                 f"{scenario.title or scenario.file.stem}: {member.scene.name}",
                 comment=member.scene.description,
             ),
-            **store.provenance_attrs(scene_json, REPO, **ds.attrs),
+            **store.provenance_attrs(resolved, REPO, **ds.attrs),
             "sweep_coords": json.dumps(member.coords),
         }
         return ds
@@ -117,11 +133,30 @@ def run_members_serial(
     return out
 
 
+def check_budgets(
+    scenario: Scenario, members: list[Member], paths: Paths, force: bool, limits: Limits | None = None
+) -> None:
+    """Refuse (``budget.BudgetError``) before anything runs when a member to compute would not
+    fit in memory or not finish in time; ``limits`` (from the command line) override the
+    scenes' own."""
+    engine = engine_key()
+    over = limits or Limits()
+    for m in members:
+        if force or not member_path(scenario, m, paths, engine).exists():
+            budget.check(m.scene, budget.budget_of(m.scene, over.memory_gb, over.wall_time_s))
+
+
 def simulate_scenario(
-    scenario: Scenario, paths: Paths, force: bool = False, runner: MemberRunner = run_members_serial
+    scenario: Scenario,
+    paths: Paths,
+    force: bool = False,
+    runner: MemberRunner = run_members_serial,
+    limits: Limits | None = None,
 ) -> dict[str, xr.Dataset]:
-    """Every group of a scenario file, simulated (or read back) and combined."""
+    """Every group of a scenario file, simulated (or read back) and combined; no member starts
+    unless every member to compute fits its budgets (:func:`check_budgets`)."""
     members = [m for g in scenario.groups.values() for m in g.members]
+    check_budgets(scenario, members, paths, force, limits)
     results = runner(scenario, members, paths, force)
     by_name = {m.scene.name: ds for m, ds in zip(members, results)}
     return {
@@ -151,15 +186,19 @@ def derived_path(figure: Figure, paths: Paths) -> Path:
 
 
 def analyse_figure(
-    figure: Figure, paths: Paths, force: bool = False, runner: MemberRunner = run_members_serial
+    figure: Figure,
+    paths: Paths,
+    force: bool = False,
+    runner: MemberRunner = run_members_serial,
+    limits: Limits | None = None,
 ) -> tuple[xr.Dataset, bool]:
     """Derived dataset of a figure (simulating what is missing first).  Returns (ds, hit)."""
     scenario = figure.scenario
 
     def compute() -> xr.Dataset:
-        raws = simulate_scenario(scenario, paths, force=force, runner=runner)
+        raws = simulate_scenario(scenario, paths, force=force, runner=runner, limits=limits)
         t0 = time.perf_counter()
-        ds = apply_declared(figure.analyse(raws), figure.variables, str(figure.source))
+        ds = apply_declared(_figure_call(figure, "analyse", raws), figure.variables, str(figure.source))
         ds.attrs = {
             **store.cf_attrs(f"{scenario.title or figure.name}: derived"),
             **store.provenance_attrs({"scenario": str(scenario.file.name)}, REPO),
@@ -198,7 +237,23 @@ def load_derived(figure: Figure, paths: Paths, compute: bool = True) -> xr.Datas
 def plot_figure(figure: Figure, derived: xr.Dataset, paths: Paths) -> list[Path]:
     """Draw a figure from its derived dataset (PNG and PDF)."""
     paths.out.mkdir(parents=True, exist_ok=True)
-    return figure.plot(derived, paths.out / figure.name)
+    return _figure_call(figure, "plot", derived, paths.out / figure.name)
+
+
+def _figure_call(figure: Figure, name: str, *args: object) -> Any:
+    """The figure module's ``analyse`` or ``plot``; what it raises (but for an OS error or a
+    lack of memory, which are the machine's) becomes a :class:`FigureError` naming the module."""
+    try:
+        return getattr(figure, name)(*args)
+    except (OSError, MemoryError):
+        raise
+    except Exception as exc:  # noqa: BLE001 -- any failure of the figure's own code is the module's
+        first = (str(exc).splitlines() or [""])[0]
+        groups = ", ".join(figure.scenario.groups) or "none"
+        raise FigureError(
+            f"{figure.source}: {name} failed: {type(exc).__name__}: {first} (the scenario file's "
+            f"scene groups: {groups})"
+        ) from exc
 
 
 def drawing_key(figure: Figure, paths: Paths) -> str:
@@ -226,12 +281,16 @@ def up_to_date_drawing(figure: Figure, paths: Paths) -> list[Path] | None:
 
 
 def make_figure(
-    figure: Figure, paths: Paths = Paths(), force: bool = False, runner: MemberRunner = run_members_serial
+    figure: Figure,
+    paths: Paths = Paths(),
+    force: bool = False,
+    runner: MemberRunner = run_members_serial,
+    limits: Limits | None = None,
 ) -> list[Path]:
     """All stages for one figure; a figure already drawn from unchanged data and code is kept."""
     if not force and (files := up_to_date_drawing(figure, paths)) is not None:
         return files
-    derived, _ = analyse_figure(figure, paths, force=force, runner=runner)
+    derived, _ = analyse_figure(figure, paths, force=force, runner=runner, limits=limits)
     files = plot_figure(figure, derived, paths)
     record = {"key": drawing_key(figure, paths), "files": [str(f) for f in files]}
     atomic.write_text(_drawn_record(figure, paths), json.dumps(record))

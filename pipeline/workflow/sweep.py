@@ -21,6 +21,7 @@ import os
 import socket
 import sys
 import threading
+import time
 import traceback
 import uuid
 from collections.abc import Iterable, Iterator
@@ -38,6 +39,12 @@ log = logging.getLogger(__name__)
 
 LOCAL_BELOW = 2
 """A call with fewer members than this to compute runs them in the client, not on the cluster."""
+CONNECT_TIMEOUT_S = 10.0
+"""How long connecting to a scheduler may take before it is reported as unreachable."""
+WORKERLESS_WAIT_S = 60.0
+"""How long a sweep waits with no worker at all (all lost, none joining) before it fails."""
+POLL_S = 1.0
+"""How often a waiting sweep looks whether workers are left."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -64,6 +71,11 @@ class MemberFailure:
     def line(self) -> str:
         coords = ", ".join(f"{k}={v!r}" for k, v in self.coords.items()) or "no sweep coordinates"
         return f"{self.name} ({coords}): {self.error}"
+
+
+class ClusterError(RuntimeError):
+    """The dask scheduler cannot be reached, or was lost, or every worker was: what happened,
+    the address and what to do.  Members finished before are in the cache."""
 
 
 class SweepError(RuntimeError):
@@ -353,6 +365,22 @@ def close_all() -> None:
 atexit.register(close_all)
 
 
+def connect(address: str, timeout: float = CONNECT_TIMEOUT_S) -> Any:
+    """A client of the scheduler at ``address``; :class:`ClusterError` naming it when it does
+    not answer within ``timeout`` seconds (or is no address at all)."""
+    from distributed import Client
+
+    try:
+        return Client(address, timeout=timeout, set_as_default=False)
+    except Exception as exc:  # noqa: BLE001 -- OSError, TimeoutError, ValueError for a bad address
+        why = (str(exc).splitlines() or [type(exc).__name__])[0]
+        raise ClusterError(
+            f"cannot reach a dask scheduler at {address!r} within {timeout:g} s ({why}); start one "
+            "(`dask scheduler`) and give its address, or leave out --scheduler and "
+            "$DASK_SCHEDULER_ADDRESS to run serially"
+        ) from None
+
+
 def _session(address: str | None, workers: int | None, processes: bool) -> _Session:
     """The shared client for a scheduler address, or for a LocalCluster of that shape."""
     key = (address, workers if address is None else None, processes if address is None else None)
@@ -365,7 +393,7 @@ def _session(address: str | None, workers: int | None, processes: bool) -> _Sess
         # set_as_default=False: the user's dask default stays as it was (and xarray in this
         # process keeps its local netCDF locks)
         if address is not None:
-            s = _Session(Client(address, set_as_default=False))
+            s = _Session(connect(address))
         else:
             n = workers or default_workers()
             cluster = LocalCluster(
@@ -402,7 +430,8 @@ class DaskRunner:
     Give ``client`` (an existing ``distributed.Client``), or ``address`` (a scheduler), or
     neither (a LocalCluster of ``workers`` processes, 1 thread each, started on first need).
     ``progress``: show the tqdm bar; ``local_below``: fewer members than this to compute run in
-    the client.  ``last`` holds the :class:`SweepStats` of the latest call.
+    the client; ``workerless_wait``: seconds with no worker at all before the sweep fails.
+    ``last`` holds the :class:`SweepStats` of the latest call.
     """
 
     def __init__(
@@ -414,6 +443,7 @@ class DaskRunner:
         processes: bool = True,
         progress: bool = True,
         local_below: int = LOCAL_BELOW,
+        workerless_wait: float = WORKERLESS_WAIT_S,
     ) -> None:
         if workers is not None and workers < 1:
             raise ValueError(f"workers must be at least 1, not {workers}")
@@ -422,6 +452,7 @@ class DaskRunner:
         self.processes = processes
         self.progress = progress
         self.local_below = local_below
+        self.workerless_wait = workerless_wait
         self._given = _Session(client) if client is not None else None
         self.last = SweepStats()
 
@@ -496,8 +527,6 @@ class DaskRunner:
     def _run_cluster(
         self, scenario: Scenario, members: list[Member], todo: list[int], paths: stages.Paths
     ) -> Iterator[tuple[int, xr.Dataset | None, MemberFailure | None]]:
-        from distributed import as_completed
-
         session = self._session()
         client = session.client
         families = {family_of(members[i].scene.method.integrator) for i in todo} - session.warmed
@@ -512,22 +541,59 @@ class DaskRunner:
             m = members[i]
             key = f"{scenario.file.stem}-{store.safe_name(m.scene.name)}-{stages.member_key(m)[:12]}-{run_id}"
             futures[client.submit(compute_member, shell, m, remote_paths, True, key=key, pure=False)] = i
+        done_before = len(members) - len(todo)
+        idle_since: float | None = None
+        news = threading.Event()
+        for fut in futures:
+            fut.add_done_callback(lambda _: news.set())
         try:
-            for fut in as_completed(futures, loop=client.loop):
-                i = futures.pop(fut)
-                try:
-                    ds = fut.result()
-                except Exception as exc:  # noqa: BLE001 -- reported with the member, others go on
-                    yield i, None, MemberFailure.of(members[i], exc, fut.traceback())
+            while futures:
+                news.wait(POLL_S)
+                news.clear()
+                landed = [f for f in futures if f.done()]
+                if not landed:
+                    idle_since = self._alive(client, idle_since, len(futures), done_before)
                     continue
-                path = stages.member_path(scenario, members[i], paths)
-                if not path.exists():  # the worker's disk is not ours: keep a copy here
-                    with netcdf_io():
-                        store.write_dataset(ds, path)
-                yield i, ds, None
+                idle_since = None
+                for fut in landed:
+                    i = futures.pop(fut)
+                    try:
+                        ds = fut.result()
+                    except Exception as exc:  # noqa: BLE001 -- reported with the member, others go on
+                        if fut.status == "cancelled":  # the scheduler is gone, not the member
+                            self._alive(client, None, len(futures) + 1, done_before)
+                        yield i, None, MemberFailure.of(members[i], exc, fut.traceback())
+                        continue
+                    path = stages.member_path(scenario, members[i], paths)
+                    if not path.exists():  # the worker's disk is not ours: keep a copy here
+                        with netcdf_io():
+                            store.write_dataset(ds, path)
+                    done_before += 1
+                    yield i, ds, None
         finally:
             for fut in futures:  # interrupted: do not leave work behind on the cluster
                 fut.cancel()
+
+    def _alive(self, client: Any, idle_since: float | None, left: int, done: int) -> float | None:
+        """Raise :class:`ClusterError` when the scheduler is lost, or no worker has been there
+        for ``workerless_wait`` seconds; returns since when there has been no worker."""
+        where = self.address or "the local cluster"
+        kept = f"{done} member(s) done are in the cache, {left} not run; run again to compute the rest"
+        try:
+            workers = len(client.nthreads()) if client.status == "running" else -1
+        except Exception:  # noqa: BLE001 -- CommClosedError, OSError, TimeoutError: no scheduler
+            workers = -1
+        if workers < 0:
+            raise ClusterError(f"lost the dask scheduler at {where}; {kept}")
+        if workers:
+            return None
+        now = time.monotonic()
+        if idle_since is not None and now - idle_since > self.workerless_wait:
+            raise ClusterError(
+                f"no dask worker left at {where} for {self.workerless_wait:g} s (all lost, none "
+                f"joined); {kept}"
+            )
+        return idle_since if idle_since is not None else now
 
 
 def dask_runner(address: str | None = None, workers: int | None = None, **options: Any) -> DaskRunner:

@@ -1,0 +1,215 @@
+"""What a run will cost before it starts, and the budgets it must fit.
+
+:func:`estimate` counts a scene's steps, grain-evaluations, estimated wall time and the bytes of
+every array the run allocates (state, sampled fields, energy series, profiles, peak buffers and
+the index lists that select them) by arithmetic alone: nothing is allocated.  :func:`check`
+refuses, with a :class:`BudgetError` naming the estimate, the limit and what to change, a run
+shorter than one step or beyond its budgets: by default half the memory available on the machine and
+:data:`DEFAULT_WALL_TIME_S` of estimated wall time; a scene's ``limits`` (or the caller) can
+raise them.  The workflow checks every member before it starts any.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from pipeline.engine import chain as ch
+from pipeline.engine.integrators import INTEGRATORS
+from pipeline.engine.outcome import SimulationError
+from pipeline.engine.simulate import STABLE_OMEGA_DT, max_steps, resolve_dt
+from pipeline.scenes.model import FIXED_STEP, IndexSel, Scene, Span
+
+NS_PER_GRAIN_EVALUATION = 3.0
+"""Cost of one force evaluation per grain with recording, measured by ``nox -s bench`` on a
+2-core machine (2.3 ns bare, ~3 ns with peaks); the time estimate uses it."""
+DOP853_EVALUATIONS = 12
+"""Force evaluations per accepted step of the adaptive reference (about)."""
+DEFAULT_WALL_TIME_S = 1800.0
+"""Default budget of estimated wall time per run: half an hour."""
+MEMORY_FRACTION = 0.5
+"""Default memory budget per run: this fraction of the memory available when it starts."""
+_FLOAT = 8
+_PY_INT = 36  # a Python int in a list: the object and the pointer to it
+_STATE_ROWS = 12  # state (5 rows), work (3), masses, gaps, force constants, velocities
+
+
+class BudgetError(SimulationError):
+    """A run refused before it starts: it would not fit in memory or not finish in time."""
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """What one run costs: ``steps`` (an upper bound for a front stop), ``expected_steps`` (the
+    front's arrival at the speed of a single soliton), ``grain_evaluations`` and ``seconds`` of
+    the expected run, and ``arrays``: the bytes of each array it allocates (name -> bytes)."""
+
+    steps: int
+    expected_steps: int
+    grain_evaluations: float
+    seconds: float
+    arrays: dict[str, float]
+
+    @property
+    def memory_bytes(self) -> float:
+        return sum(self.arrays.values())
+
+
+@dataclass(frozen=True)
+class Budget:
+    """Largest memory (bytes) and estimated wall time (s) a run may take."""
+
+    memory_bytes: float
+    wall_time_s: float
+
+
+def _count(sel: IndexSel, lo_all: int, hi: int) -> int:
+    """Indices in a selection, without listing them."""
+    if sel == "all":
+        return hi - lo_all + 1
+    if sel == "chain":
+        return hi + 1
+    if isinstance(sel, Span):
+        return sel.last - sel.first + 1
+    return len(set(sel))
+
+
+def _rows(window: tuple[float, float] | None, every: float, dt: float, steps: int) -> int:
+    """Samples of a quantity taken every ``every`` inside ``window`` (``record.plan_record``)."""
+    stride = max(1, int(round(every / dt)))
+    first, last = (0, steps) if window is None else (int(round(window[0] / dt)), int(round(window[1] / dt)))
+    last = min(last, steps)
+    return 0 if last < first else (last - first) // stride + 1
+
+
+def _expected_steps(scene: Scene, dt: float, steps: int) -> int:
+    """Steps until the front reaches its contact at the speed of one soliton, plus ``after``."""
+    front = scene.stop.front_contact
+    if front is None:
+        return steps
+    speed = (scene.law.P / scene.chain.mass) ** (1 / (scene.law.n + 1)) * scene.strikers.velocity ** (
+        (scene.law.n - 1) / (scene.law.n + 1)
+    )
+    t = (front + 10) / (0.8 * speed) + scene.stop.after + 20 * ch.scales_of(scene).time
+    return min(steps, int(math.ceil(t / dt)))
+
+
+def estimate(scene: Scene) -> Estimate:
+    """The cost of running ``scene`` (see the module docstring)."""
+    dt = resolve_dt(scene)
+    steps = max_steps(scene, dt)
+    k, n = scene.strikers.count, scene.chain.grains
+    bodies = k + n
+    rec = scene.record
+    arrays: dict[str, float] = {"state": float(_STATE_ROWS * _FLOAT * bodies)}
+    sampled = 0.0
+    for f in rec.fields:
+        lo = -(k - 1) if f.quantity == "compression" else -k
+        width = _count(f.at, lo, n - 1)
+        rows = _rows(f.window, f.every, dt, steps)
+        arrays[f"record.fields {f.quantity}"] = float(width) * rows * _FLOAT
+        arrays[f"record.fields {f.quantity} index lists"] = 2.0 * width * _PY_INT
+        sampled += float(width) * rows * _FLOAT
+    if rec.energy is not None:
+        rows = _rows(rec.energy.window, rec.energy.every, dt, steps)
+        arrays["record.energy"] = 4.0 * rows * _FLOAT
+        sampled += 4.0 * rows * _FLOAT
+    if rec.profiles is not None:
+        arrays["record.profiles"] = float(len(rec.profiles.times)) * bodies * (_FLOAT + 2 * _PY_INT)
+    if sampled:
+        arrays["the dataset of the samples (copied once when it is written)"] = sampled
+    if rec.peaks is not None:
+        observed = _count(rec.peaks.contacts, -(k - 1), n - 1)
+        # 3 buffers of max(1024, 16 per contact) peaks, doubled once, sorted copies at the end;
+        # the index list that selects the contacts; the previous overlap and rate per contact
+        arrays["record.peaks buffers"] = 3.0 * max(1024, 16 * observed) * _FLOAT * 3
+        arrays["record.peaks contact list"] = float(observed) * (_PY_INT + 3 * _FLOAT)
+    integ = INTEGRATORS.get(scene.method.integrator)
+    evals = integ.force_evals if integ is not None else DOP853_EVALUATIONS
+    expected = _expected_steps(scene, dt, steps)
+    work = float(expected) * evals * bodies
+    return Estimate(steps, expected, work, work * NS_PER_GRAIN_EVALUATION * 1e-9, arrays)
+
+
+def available_memory() -> float:
+    """Bytes of memory available now (``MemAvailable`` of /proc/meminfo; else free pages)."""
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return float(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return float(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (OSError, ValueError):
+        return math.inf
+
+
+def budget_of(scene: Scene, memory_gb: float | None = None, wall_time_s: float | None = None) -> Budget:
+    """A run's budget: the caller's limits, else the scene's ``limits``, else the defaults."""
+    mem = memory_gb if memory_gb is not None else scene.limits.memory_gb
+    wall = wall_time_s if wall_time_s is not None else scene.limits.wall_time_s
+    return Budget(
+        mem * 1e9 if mem is not None else MEMORY_FRACTION * available_memory(),
+        wall if wall is not None else DEFAULT_WALL_TIME_S,
+    )
+
+
+def check(scene: Scene, budget: Budget | None = None) -> Estimate:
+    """The scene's :func:`estimate`; :class:`BudgetError` when it exceeds ``budget`` (default:
+    :func:`budget_of` the scene)."""
+    est = estimate(scene)
+    budget = budget or budget_of(scene)
+    dt = resolve_dt(scene)
+    stable = ch.fastest_angular_frequency(scene) * dt <= STABLE_OMEGA_DT  # else the step guard says
+    if (
+        stable
+        and scene.stop.time is not None
+        and scene.method.integrator in FIXED_STEP
+        and scene.stop.time < dt
+    ):
+        raise BudgetError(
+            f"scene {scene.name!r}: refused before it starts: stop.time {scene.stop.time:g} is shorter "
+            f"than one step (dt = {dt:.3g}: the natural time scale is {ch.scales_of(scene).time:.3g}); "
+            "raise stop.time or lower the step"
+        )
+    if est.memory_bytes > budget.memory_bytes:
+        largest = max(est.arrays, key=est.arrays.__getitem__)
+        raise BudgetError(
+            f"scene {scene.name!r}: refused before it starts: it would need ~{size(est.memory_bytes)} of "
+            f"memory (largest: {largest}, ~{size(est.arrays[largest])}; {est.steps:.3g} steps), over the "
+            f"limit of {size(budget.memory_bytes)}; record less (a coarser `every`, a `window`, fewer "
+            "contacts or grains), or raise limits.memory_gb in the scene"
+        )
+    if est.seconds > budget.wall_time_s:
+        raise BudgetError(
+            f"scene {scene.name!r}: refused before it starts: it would take ~{duration(est.seconds)} "
+            f"({est.expected_steps:.3g} steps of {scene.chain.grains + scene.strikers.count} bodies), "
+            f"over the limit of {duration(budget.wall_time_s)}; shorten stop.time or front_contact, "
+            "take a larger step, or raise limits.wall_time_s in the scene (or pass --allow-long)"
+        )
+    return est
+
+
+def duration(seconds: float) -> str:
+    """A duration in words a reader can take in: ``0.4 ms``, ``12 s``, ``3.2 h``, ``2e+17 years``."""
+    if not math.isfinite(seconds):
+        return "forever"
+    for unit, length in (("years", 3.156e7), ("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
+        if seconds >= 2 * length:
+            return f"{seconds / length:.3g} {unit}"
+    if seconds >= 1:
+        return f"{seconds:.3g} s"
+    return f"{seconds * 1e3:.2g} ms"
+
+
+def size(nbytes: float) -> str:
+    """A number of bytes in binary units: ``512 B``, ``13.7 GiB``."""
+    value = float(nbytes)
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB"):
+        if value < 1024 or unit == "TiB":
+            return f"{value:.3g} {unit}" if unit != "B" else f"{value:.0f} B"
+        value /= 1024
+    return f"{value:.3g} TiB"
