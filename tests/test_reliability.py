@@ -3,7 +3,11 @@ traceback or the contents of a file that is not a scenario file."""
 
 from __future__ import annotations
 
+import errno
+import math
 import os
+import re
+import shutil
 import textwrap
 import threading
 import time
@@ -11,10 +15,16 @@ from pathlib import Path
 
 import pytest
 
+from pipeline.cli import main
+from pipeline.engine import budget
+from pipeline.engine.simulate import max_steps, resolve_dt
 from pipeline.scenes.issues import HIDDEN
 from pipeline.scenes.loading import MAX_FILE_BYTES, ScenarioError, load_scenario
+from pipeline.scenes.model import Scene
 from pipeline.scenes.yaml_source import MAX_WRITTEN_NODES
+from pipeline.store import atomic
 from pipeline.workflow import stages
+from pipeline.workflow.sweep import ClusterError, DaskRunner, connect, default_workers
 
 PAPER = stages.FIGURES / "paper.yaml"
 SECRET = "hunter2-s3cr3t"
@@ -161,3 +171,219 @@ def test_out_of_range_and_boolean_numbers_are_bad_input(
 def test_a_boolean_where_a_boolean_belongs_is_kept(tmp_path: Path) -> None:
     f = scene_file(tmp_path, "chain: {grains: 5}\nstop: {time: 1}\nrecord: {final_state: true}\n")
     assert load_scenario(f).groups["s"].members[0].scene.record.final_state is True
+
+
+# ------------------------------------------------------------------------ the CLI's boundary
+
+TINY = "chain: {grains: 5}\nstop: {time: 1}\n"
+
+
+def cli(tmp_path: Path, capsys: pytest.CaptureFixture, *args: str) -> tuple[int, str]:
+    """Exit status and stderr of the CLI on folders under ``tmp_path``."""
+    code = main(["--data", str(tmp_path / "data"), "--out", str(tmp_path / "out"), *args])
+    err = capsys.readouterr().err
+    assert "Traceback" not in err or "--debug" in args
+    return code, err
+
+
+@pytest.mark.parametrize(
+    ("code", "words"),
+    [(errno.ENOSPC, "no space left on the device holding"), (errno.EACCES, "permission denied")],
+)
+def test_disk_faults_name_the_problem_and_the_place(
+    tmp_path: Path, capsys: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch, code: int, words: str
+) -> None:
+    def fail(path: Path) -> None:
+        raise OSError(code, os.strerror(code))  # as write() raises it: no file name
+
+    monkeypatch.setattr(atomic, "fsync_file", fail)
+    status, err = cli(tmp_path, capsys, "simulate", str(scene_file(tmp_path, TINY)))
+    assert status == 1 and words in err and str(tmp_path / "data" / "raw" / "s") in err
+    assert len(err.strip().split("\n")) <= 2  # the bar rewrites one line
+    assert not list((tmp_path / "data").rglob("*.tmp*"))
+
+
+def test_a_writer_failing_on_a_full_disk_is_reported_as_space(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def hdf_error(tmp: Path) -> None:
+        raise RuntimeError("NetCDF: HDF error")
+
+    monkeypatch.setattr(atomic.shutil, "disk_usage", lambda p: shutil._ntuple_diskusage(10**9, 10**9, 0))
+    with pytest.raises(OSError) as info:
+        atomic.write_with(tmp_path / "x.nc", hdf_error)
+    assert info.value.errno == errno.ENOSPC and info.value.filename == str(tmp_path / "x.nc")
+    monkeypatch.undo()
+    with pytest.raises(RuntimeError, match="HDF error"):  # with space left it stays what it was
+        atomic.write_with(tmp_path / "x.nc", hdf_error)
+
+
+def test_interrupt_exits_130_and_unexpected_errors_are_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    f = str(scene_file(tmp_path, TINY))
+
+    def interrupt(*args: object, **kwargs: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(stages, "simulate_scenario", interrupt)
+    status, err = cli(tmp_path, capsys, "simulate", f)
+    assert status == 130 and "interrupted" in err and "KeyboardInterrupt" not in err
+
+    def bug(*args: object, **kwargs: object) -> None:
+        raise ZeroDivisionError("float division by zero\nsecond line")
+
+    monkeypatch.setattr(stages, "simulate_scenario", bug)
+    status, err = cli(tmp_path, capsys, "simulate", f)
+    assert status == 1 and err.strip().splitlines() == [
+        "internal error: ZeroDivisionError: float division by zero (run with --debug for the traceback)"
+    ]
+    status, err = cli(tmp_path, capsys, "--debug", "simulate", f)
+    assert status == 1 and "Traceback" in err and "ZeroDivisionError" in err
+
+
+def test_bad_options_are_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    f = str(scene_file(tmp_path, TINY))
+    (tmp_path / "afile").write_text("")
+    status, err = cli(tmp_path, capsys, "--data", str(tmp_path / "afile"), "simulate", f)
+    assert status == 2 and "is a file, not a folder" in err
+    for bad in ("-1", "0", "x"):
+        with pytest.raises(SystemExit) as info:
+            main(["simulate", f, "--workers", bad])
+        assert info.value.code == 2
+    assert "--workers" in capsys.readouterr().err
+    status, err = cli(tmp_path, capsys, "figure", "99")
+    assert status == 2 and "no figure '99'" in err and "known: fig1" in err
+
+
+def test_workers_above_the_cores_are_capped_with_a_warning(capsys: pytest.CaptureFixture) -> None:
+    from pipeline.cli import _runner, build_parser
+
+    args = build_parser().parse_args(["simulate", "5", "--workers", str(default_workers() + 20)])
+    runner = _runner(args)
+    assert runner.workers == default_workers() and "warning" in capsys.readouterr().err
+
+
+def test_an_unreachable_scheduler_fails_fast_naming_it() -> None:
+    t0 = time.perf_counter()
+    for address in ("tcp://127.0.0.1:9", "not a url"):
+        with pytest.raises(ClusterError, match="cannot reach a dask scheduler at") as info:
+            connect(address, timeout=1)
+        assert address in str(info.value)
+    assert time.perf_counter() - t0 < 15
+
+
+def test_a_sweep_with_no_worker_left_fails_after_a_bounded_wait(tmp_path: Path) -> None:
+    from distributed import Client, LocalCluster
+
+    f = scene_file(tmp_path, TINY + "sweep:\n  - {dim: v, path: strikers.velocity, values: [1.0, 2.0]}\n")
+    sc = load_scenario(f)
+    members = [m for g in sc.groups.values() for m in g.members]
+    paths = stages.Paths(data=tmp_path / "data", out=tmp_path / "out")
+    with (
+        LocalCluster(n_workers=0, processes=False, dashboard_address=None) as cluster,
+        Client(cluster, set_as_default=False) as client,
+    ):
+        runner = DaskRunner(client=client, progress=False, local_below=0, workerless_wait=1.0)
+        t0 = time.perf_counter()
+        with pytest.raises(ClusterError, match="no dask worker left") as info:
+            runner(sc, members, paths, False)
+        assert time.perf_counter() - t0 < 10 and "0 member(s) done are in the cache, 2 not run" in str(
+            info.value
+        )
+
+
+# ------------------------------------------------------------------------------ budgets
+
+
+def paper_scene(**over: object) -> Scene:
+    """A scene with the paper's defaults and ``over`` (nested dicts) on top."""
+    body: dict = {
+        "name": "s",
+        "chain": {"grains": 50},
+        "method": {"integrator": "bm4", "dt_natural": 0.025},
+        "stop": {"time": 10},
+    }
+    for key, value in over.items():
+        body[key] = {**body.get(key, {}), **value} if isinstance(value, dict) else value
+    return Scene.model_validate(body)
+
+
+@pytest.mark.parametrize(
+    ("over", "words"),
+    [
+        ({"method": {"dt": 1e-30, "dt_natural": None}}, "would take"),
+        ({"method": {"dt_natural": 1e-30}}, "would take"),
+        ({"stop": {"time": 1e30}}, "would take"),
+        ({"law": {"P": 1e300}}, "would take"),
+        ({"law": {"P": 1e-300}}, "shorter than one step"),
+        ({"record": {"fields": [{"quantity": "velocity", "every": 1e-12}]}, "stop": {"time": 3e5}}, "memory"),
+        ({"record": {"energy": {"every": 1e-12}}, "stop": {"time": 3e6}}, "memory"),
+        (
+            {
+                "chain": {"grains": 10_000_000},
+                "stop": {"front_contact": 9_999_999, "time": None},
+                "record": {"peaks": {"contacts": "chain"}},
+            },
+            "record.peaks",
+        ),
+    ],
+)
+def test_runs_that_cannot_finish_or_fit_are_refused_before_they_start(over: dict, words: str) -> None:
+    scene = paper_scene(**over)
+    t0 = time.perf_counter()
+    with pytest.raises(budget.BudgetError, match="refused before it starts") as info:
+        budget.check(scene, budget.Budget(memory_bytes=3e9, wall_time_s=budget.DEFAULT_WALL_TIME_S))
+    assert words in str(info.value) and "limit" in str(info.value) or "shorter" in str(info.value)
+    assert time.perf_counter() - t0 < 2
+
+
+def test_the_memory_estimate_is_what_the_run_allocates() -> None:
+    from pipeline.engine.chain import build_bodies, scales_of
+    from pipeline.engine.record import plan_record
+
+    scene = paper_scene(
+        record={
+            "fields": [{"quantity": "compression", "every": 0.05, "window": [1.0, 7.0]}],
+            "energy": {"every": 0.01},
+        }
+    )
+    dt = resolve_dt(scene)
+    plan = plan_record(scene.record, build_bodies(scene), dt, max_steps(scene, dt), scales_of(scene).overlap)
+    est = budget.estimate(scene)
+    sampled = est.arrays["record.fields compression"] + est.arrays["record.energy"]
+    assert sampled == plan.kernel_groups().out.nbytes
+
+
+def test_budgets_are_raised_by_the_scene_and_the_command_line(tmp_path: Path) -> None:
+    long = paper_scene(stop={"time": 1e9})
+    with pytest.raises(budget.BudgetError):
+        budget.check(long)
+    assert budget.check(long, budget.budget_of(long, wall_time_s=math.inf)).seconds > 1800
+    raised = paper_scene(stop={"time": 1e9}, limits={"wall_time_s": 1e9, "memory_gb": 0.5})
+    assert budget.budget_of(raised) == budget.Budget(0.5e9, 1e9)
+    assert budget.check(raised).seconds > 1800
+    # limits change nothing computed: not in the cache key
+    plain, limited = (
+        load_scenario(scene_file(tmp_path, TINY + extra, name=f"{i}.yaml")).groups["s"].members[0]
+        for i, extra in enumerate(("", "limits: {wall_time_s: 5000}\n"))
+    )
+    assert stages.member_key(plain) == stages.member_key(limited)
+
+
+def test_the_cli_refuses_a_run_that_would_never_finish(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    f = str(scene_file(tmp_path, "chain: {grains: 10}\nmethod: {dt: 1.0e-30}\nstop: {time: 5}\n"))
+    t0 = time.perf_counter()
+    status, err = cli(tmp_path, capsys, "simulate", f)
+    assert status == 1 and "refused before it starts" in err and "--allow-long" in err
+    assert time.perf_counter() - t0 < 10 and not (tmp_path / "data").exists()
+    assert main(["--data", str(tmp_path / "data"), "plan", f]) == 0
+    out = capsys.readouterr().out
+    assert "years" in out and "REFUSED" in out and not re.search(r"[0-9]{10}", out)
+
+
+@pytest.mark.parametrize(
+    ("seconds", "text"), [(4e-4, "0.4 ms"), (12.0, "12 s"), (3 * 3600.0, "3 h"), (9.18e24, "2.91e+17 years")]
+)
+def test_durations_are_written_for_a_reader(seconds: float, text: str) -> None:
+    assert budget.duration(seconds) == text

@@ -4,17 +4,26 @@ The data go to a hidden temporary file beside the target (``.<name>.<pid>.<rando
 fsync'ed and renamed over it; on any exception (KeyboardInterrupt included) the temporary file
 is removed and the exception propagates.  The one implementation for datasets, figures, pages
 and records.
+
+A failure names the file: an ``OSError`` without a file name gets the target's, and a failure
+of a writer that does not speak of space (netCDF's "HDF error") on a disk with (almost) no free
+space becomes ``ENOSPC``, so the user reads that it is space, and where.
 """
 
 from __future__ import annotations
 
+import errno
 import logging
 import os
+import shutil
 import uuid
 from collections.abc import Callable
 from pathlib import Path
 
 log = logging.getLogger(__name__)
+
+FULL_BELOW = 16 * 2**20
+"""A disk with less free space than this (bytes) after a failed write is taken to be full."""
 
 
 def temp_path(path: Path) -> Path:
@@ -56,14 +65,31 @@ def write_with(path: Path, writer: Callable[[Path], None]) -> Path:
         writer(tmp)
         fsync_file(tmp)
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             tmp.unlink(missing_ok=True)
-        except OSError as exc:  # pragma: no cover - nothing more can be done
-            log.warning("could not remove temporary file %s: %s", tmp, exc)
+        except OSError as err:  # pragma: no cover - nothing more can be done
+            log.warning("could not remove temporary file %s: %s", tmp, err)
+        if isinstance(exc, Exception):
+            named = _named(exc, path)
+            if named is not exc:
+                raise named from exc
         raise
     fsync_dir(path.parent)
     return path
+
+
+def _named(exc: Exception, path: Path) -> Exception:
+    """``exc`` as an ``OSError`` naming ``path`` (see the module docstring), or ``exc`` itself."""
+    if isinstance(exc, OSError):
+        if exc.filename is None and exc.errno is not None:
+            return OSError(exc.errno, exc.strerror or str(exc), str(path))
+        return exc
+    try:
+        full = shutil.disk_usage(path.parent).free < FULL_BELOW
+    except OSError:
+        full = False
+    return OSError(errno.ENOSPC, f"No space left on device ({exc})", str(path)) if full else exc
 
 
 def write_text(path: Path, text: str) -> Path:
