@@ -35,8 +35,10 @@ import numpy as np
 import xarray as xr
 
 from pipeline.analysis import work_precision as wp
+from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import MISSING, attr, num, table
 from pipeline.scenes.model import INTEGRATORS, Scene
+from pipeline.store import atomic
 from pipeline.store.variables import Variable
 
 HEADING = "Supplementary: work-precision study of the integrators"
@@ -576,12 +578,8 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
         fontsize=12,
     )
     stem_path = Path(stem_path)
-    out = [stem_path.with_suffix(".png"), stem_path.with_suffix(".pdf")]
-    fig.savefig(out[0], dpi=130)
-    fig.savefig(out[1])
-    plt.close(fig)
-    table_path = stem_path.with_suffix(".md")
-    table_path.write_text(markdown_table(derived), encoding="utf-8")
+    out = save_figure(fig, stem_path, dpi=130)
+    table_path = atomic.write_text(stem_path.with_suffix(".md"), markdown_table(derived))
     return [*out, table_path]
 
 

@@ -387,3 +387,66 @@ def test_the_cli_refuses_a_run_that_would_never_finish(tmp_path: Path, capsys: p
 )
 def test_durations_are_written_for_a_reader(seconds: float, text: str) -> None:
     assert budget.duration(seconds) == text
+
+
+# --------------------------------------------------------------------- outputs like datasets
+
+FIG3_SMALL = """\
+extends: {paper}
+scenes:
+  strikers:
+    chain: {{grains: 40}}
+    stop: {{time: 14}}
+    record:
+      peaks: {{contacts: chain, threshold: 1.0e-3}}
+    sweep:
+      - {{dim: strikers, path: strikers.count, values: [1, 2]}}
+"""
+
+
+def test_damaged_drawings_are_redrawn_and_drawings_are_reproducible(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    folder = tmp_path / "scenes"
+    folder.mkdir()
+    (folder / "fig3.yaml").write_text(FIG3_SMALL.format(paper=PAPER))
+    shutil.copy(stages.FIGURES / "fig3.py", folder / "fig3.py")
+    target = str(folder / "fig3.yaml")
+    png, pdf = tmp_path / "out" / "fig3.png", tmp_path / "out" / "fig3.pdf"
+    assert cli(tmp_path, capsys, "figure", target)[0] == 0
+    first = {p: p.read_bytes() for p in (png, pdf)}
+    for damage in (
+        lambda: png.write_bytes(first[png][: len(first[png]) // 2]),  # truncated
+        lambda: pdf.write_bytes(b""),  # empty
+        lambda: png.write_bytes(first[png][:-20] + b"\0" * 20),  # same size, bytes changed
+    ):
+        damage()
+        assert cli(tmp_path, capsys, "figure", target)[0] == 0
+        assert {p: p.read_bytes() for p in (png, pdf)} == first  # redrawn, to the same bytes
+    stamp = png.stat().st_mtime_ns
+    assert cli(tmp_path, capsys, "figure", target)[0] == 0
+    assert png.stat().st_mtime_ns == stamp  # an intact drawing is kept
+    time.sleep(1.1)  # a PDF's creation date would differ now
+    assert cli(tmp_path, capsys, "figure", target, "--force")[0] == 0
+    assert {p: p.read_bytes() for p in (png, pdf)} == first
+
+
+def test_stale_temporary_files_of_killed_runs_are_removed(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    import subprocess
+    import sys
+
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    folder = tmp_path / "data" / "raw" / "s"
+    folder.mkdir(parents=True)
+    stale = folder / f".s-0123456789ab.{dead.pid}.0123456789ab.tmp.nc"
+    live = folder / f".s-0123456789ab.{os.getpid()}.0123456789ab.tmp.nc"  # a writer still running
+    other = folder / ".notes.tmp"  # not one of ours
+    for p in (stale, live, other):
+        p.write_bytes(b"partial")
+        os.utime(p, (time.time() - 600, time.time() - 600))
+    assert cli(tmp_path, capsys, "simulate", str(scene_file(tmp_path, TINY)))[0] == 0
+    assert not stale.exists() and live.exists() and other.exists()
+    assert atomic.remove_stale_temps(folder, before=time.time() - 3600) == []  # newer than that: kept

@@ -16,14 +16,19 @@ TIME_LABEL = "time t (m = 1, P = 10, 2R = 1)"
 """Time in the paper's units: grain mass 1, force constant P = 10, grain diameter 1."""
 
 
+METADATA = {".png": {"Software": None}, ".pdf": {"CreationDate": None, "Producer": None, "Creator": None}}
+"""Metadata written into the drawn files: none that varies (no creation date, no versions), so
+a figure drawn twice from the same data is the same bytes."""
+
+
 def save_figure(fig: plt.Figure, stem_path: Path, dpi: int = 150) -> list[Path]:
     """Write ``<stem_path>.png`` and ``<stem_path>.pdf``, close the figure, return both paths.
     Each file is drawn under a temporary name and renamed, so an interrupted drawing never
-    leaves a half-written figure."""
+    leaves a half-written figure; the files are byte-reproducible (:data:`METADATA`)."""
     out = [Path(f"{stem_path}.png"), Path(f"{stem_path}.pdf")]
     try:
         for p in out:
-            atomic.write_with(p, lambda tmp: fig.savefig(tmp, dpi=dpi))
+            atomic.write_with(p, lambda tmp: fig.savefig(tmp, dpi=dpi, metadata=METADATA[tmp.suffix]))
     finally:
         plt.close(fig)
     return out

@@ -15,7 +15,9 @@ from __future__ import annotations
 import errno
 import logging
 import os
+import re
 import shutil
+import time
 import uuid
 from collections.abc import Callable
 from pathlib import Path
@@ -30,6 +32,47 @@ def temp_path(path: Path) -> Path:
     """A unique hidden temporary name beside ``path``, keeping its suffix (matplotlib and
     netCDF choose the format by it)."""
     return path.with_name(f".{path.stem}.{os.getpid()}.{uuid.uuid4().hex[:12]}.tmp{path.suffix}")
+
+
+_TEMP = re.compile(r"^\..+\.(?P<pid>[0-9]+)\.[0-9a-f]{12}\.tmp(\.[^.]*)?$")
+STALE_AFTER_S = 86400.0
+"""A temporary file this old is stale even when its writer's process id is alive (reused)."""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # another user's process
+        return True
+    return True
+
+
+def remove_stale_temps(folder: Path, before: float | None = None) -> list[Path]:
+    """Remove the temporary files of writers killed before they could (``kill -9``): files named
+    by :func:`temp_path` in ``folder``, last modified before ``before`` (default: now) whose
+    writer is no longer running, or older than :data:`STALE_AFTER_S`.  Returns what it removed."""
+    before = time.time() if before is None else before
+    removed: list[Path] = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        m = _TEMP.match(entry.name)
+        if m is None or not entry.is_file(follow_symlinks=False):
+            continue
+        try:
+            mtime = entry.stat(follow_symlinks=False).st_mtime
+            if mtime < before and (not _alive(int(m["pid"])) or time.time() - mtime > STALE_AFTER_S):
+                os.unlink(entry.path)
+                removed.append(Path(entry.path))
+        except OSError:
+            continue
+    if removed:
+        log.info("removed %d stale temporary file(s) in %s", len(removed), folder)
+    return removed
 
 
 def fsync_file(path: Path) -> None:

@@ -19,6 +19,7 @@ recomputes the runs; editing a caption, the page, the report or the CLI recomput
 
 from __future__ import annotations
 
+import hashlib
 import json
 import time
 from collections.abc import Callable
@@ -157,6 +158,8 @@ def simulate_scenario(
     unless every member to compute fits its budgets (:func:`check_budgets`)."""
     members = [m for g in scenario.groups.values() for m in g.members]
     check_budgets(scenario, members, paths, force, limits)
+    if members:
+        atomic.remove_stale_temps(member_path(scenario, members[0], paths).parent)
     results = runner(scenario, members, paths, force)
     by_name = {m.scene.name: ds for m, ds in zip(members, results)}
     return {
@@ -207,7 +210,9 @@ def analyse_figure(
         }
         return ds
 
-    return store.cached(derived_path(figure, paths), compute, force=force)
+    path = derived_path(figure, paths)
+    atomic.remove_stale_temps(path.parent)
+    return store.cached(path, compute, force=force)
 
 
 class NotCached(LookupError):
@@ -237,6 +242,7 @@ def load_derived(figure: Figure, paths: Paths, compute: bool = True) -> xr.Datas
 def plot_figure(figure: Figure, derived: xr.Dataset, paths: Paths) -> list[Path]:
     """Draw a figure from its derived dataset (PNG and PDF)."""
     paths.out.mkdir(parents=True, exist_ok=True)
+    atomic.remove_stale_temps(paths.out)
     return _figure_call(figure, "plot", derived, paths.out / figure.name)
 
 
@@ -268,16 +274,48 @@ def _drawn_record(figure: Figure, paths: Paths) -> Path:
     return paths.out / f".{figure.name}.drawn.json"
 
 
+_SIGNATURES = {".png": (b"\x89PNG\r\n\x1a\n", b"IEND\xaeB`\x82"), ".pdf": (b"%PDF-", b"%%EOF")}
+"""How a complete file of each drawn format starts and ends."""
+
+
+def _file_stamp(path: Path) -> dict[str, object]:
+    """What a drawn file is checked against later: its path, size and SHA-256."""
+    data = path.read_bytes()
+    return {"path": str(path), "size": len(data), "sha256": hashlib.sha256(data).hexdigest()}
+
+
+def _intact(stamp: dict[str, object]) -> bool:
+    """Whether the drawn file of ``stamp`` is there, complete and unchanged."""
+    path = Path(str(stamp.get("path", "")))
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return False
+    head, tail = _SIGNATURES.get(path.suffix.lower(), (b"", b""))
+    return (
+        len(data) == stamp.get("size")
+        and data.startswith(head)
+        and data.rstrip().endswith(tail)
+        and hashlib.sha256(data).hexdigest() == stamp.get("sha256")
+    )
+
+
 def up_to_date_drawing(figure: Figure, paths: Paths) -> list[Path] | None:
-    """The figure's files when they were drawn from the current derived data and code."""
+    """The figure's files when they were drawn from the current derived data and code and
+    are intact (size, format signature and SHA-256 as recorded when drawn): a truncated, empty
+    or edited file is drawn again."""
     try:
         saved = json.loads(_drawn_record(figure, paths).read_text())
     except (OSError, ValueError):
         return None
-    files = [Path(f) for f in saved.get("files", [])]
-    if saved.get("key") != drawing_key(figure, paths) or not files or not all(f.exists() for f in files):
+    stamps = saved.get("files", []) if isinstance(saved, dict) else []
+    if (
+        saved.get("key") != drawing_key(figure, paths)
+        or not stamps
+        or not all(isinstance(st, dict) and _intact(st) for st in stamps)
+    ):
         return None
-    return files
+    return [Path(str(st["path"])) for st in stamps]
 
 
 def make_figure(
@@ -292,7 +330,7 @@ def make_figure(
         return files
     derived, _ = analyse_figure(figure, paths, force=force, runner=runner, limits=limits)
     files = plot_figure(figure, derived, paths)
-    record = {"key": drawing_key(figure, paths), "files": [str(f) for f in files]}
+    record = {"key": drawing_key(figure, paths), "files": [_file_stamp(Path(f)) for f in files]}
     atomic.write_text(_drawn_record(figure, paths), json.dumps(record))
     return files
 
