@@ -103,7 +103,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     paths = _paths(args)
     limits = _limits(args)
     targets = args.targets or stages.collection(paths).names()
-    engine = stages.engine_key()
+    available = budget.available_memory()
     total_missing = seconds = 0.0
     refused = 0
     for t in targets:
@@ -114,15 +114,14 @@ def cmd_plan(args: argparse.Namespace) -> int:
             else (f": derived data {'cached' if stages.derived_path(fig, paths).exists() else 'to compute'}")
         )
         print(f"{sc.file.name}{derived}")
-        for m in (m for g in sc.groups.values() for m in g.members):
-            cached = stages.member_path(sc, m, paths, engine).exists()
+        members = [m for g in sc.groups.values() for m in g.members]
+        for m, cached in zip(members, stages.cached_members(sc, members, paths), strict=True):
             est = budget.estimate(m.scene)
-            note = ""
-            try:
-                budget.check(m.scene, budget.budget_of(m.scene, limits.memory_gb, limits.wall_time_s))
-            except budget.BudgetError as exc:
-                refused += 0 if cached else 1
-                note = "  REFUSED: " + str(exc).split(": refused before it starts: ", 1)[-1]
+            why = budget.refusal(
+                m.scene, est, budget.budget_of(m.scene, limits.memory_gb, limits.wall_time_s, available)
+            )
+            refused += 0 if cached or why is None else 1
+            note = "" if why is None else f"  REFUSED: {why}"
             if not cached:
                 total_missing += est.grain_evaluations
                 seconds += est.seconds

@@ -450,3 +450,54 @@ def test_stale_temporary_files_of_killed_runs_are_removed(
     assert cli(tmp_path, capsys, "simulate", str(scene_file(tmp_path, TINY)))[0] == 0
     assert not stale.exists() and live.exists() and other.exists()
     assert atomic.remove_stale_temps(folder, before=time.time() - 3600) == []  # newer than that: kept
+
+
+# -------------------------------------------------------------------------------- big sweeps
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in stages.FIGURES.glob("*.yaml")))
+def test_sweep_members_built_from_the_base_equal_fully_validated_ones(
+    name: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from pipeline.scenes import loading
+
+    quick = load_scenario(stages.FIGURES / f"{name}.yaml")
+    monkeypatch.setattr(loading, "_swept_parts", lambda merged, axes: None)
+    full = load_scenario(stages.FIGURES / f"{name}.yaml")
+    dumps = [[m.scene.model_dump(mode="json") for m in g.members] for g in quick.groups.values()]
+    assert dumps == [[m.scene.model_dump(mode="json") for m in g.members] for g in full.groups.values()]
+
+
+def test_a_bad_member_of_a_quick_sweep_is_reported_where_it_was_written(tmp_path: Path) -> None:
+    f = scene_file(
+        tmp_path,
+        """\
+        chain: {grains: 10}
+        stop: {time: 1}
+        sweep:
+          - {dim: v, path: strikers.velocity, values: [1.0, -2.0, 1.0e-300]}
+        """,
+    )
+    err = load_error(f)
+    paths = {i.path for i in err.issues}
+    assert paths == {"scenes.s[v=-2.0].strikers.velocity", "scenes.s[v=1e-300].strikers.velocity"}
+    assert {i.line for i in err.issues} == {7}
+
+
+def test_a_300_by_300_sweep_plans_within_10_s(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    f = scene_file(
+        tmp_path,
+        """\
+        chain: {grains: 20}
+        strikers: {count: 2}
+        stop: {time: 5}
+        record: {peaks: {contacts: chain}}
+        sweep:
+          - {dim: v, path: strikers.velocity, logspace: [-2, 2, 300]}
+          - {dim: g, path: strikers.gaps.0, linspace: [0, 1, 300]}
+        """,
+    )
+    t0 = time.perf_counter()
+    assert main(["--data", str(tmp_path / "data"), "plan", str(f)]) == 0
+    assert time.perf_counter() - t0 < 10
+    assert capsys.readouterr().out.count(" to compute ") == 90_000

@@ -147,21 +147,26 @@ def available_memory() -> float:
         return math.inf
 
 
-def budget_of(scene: Scene, memory_gb: float | None = None, wall_time_s: float | None = None) -> Budget:
-    """A run's budget: the caller's limits, else the scene's ``limits``, else the defaults."""
+def budget_of(
+    scene: Scene,
+    memory_gb: float | None = None,
+    wall_time_s: float | None = None,
+    available: float | None = None,
+) -> Budget:
+    """A run's budget: the caller's limits, else the scene's ``limits``, else the defaults
+    (``available``: the bytes of memory available, when the caller has read them already)."""
     mem = memory_gb if memory_gb is not None else scene.limits.memory_gb
     wall = wall_time_s if wall_time_s is not None else scene.limits.wall_time_s
-    return Budget(
-        mem * 1e9 if mem is not None else MEMORY_FRACTION * available_memory(),
-        wall if wall is not None else DEFAULT_WALL_TIME_S,
-    )
+    if mem is not None:
+        memory = mem * 1e9
+    else:
+        memory = MEMORY_FRACTION * (available if available is not None else available_memory())
+    return Budget(memory, wall if wall is not None else DEFAULT_WALL_TIME_S)
 
 
-def check(scene: Scene, budget: Budget | None = None) -> Estimate:
-    """The scene's :func:`estimate`; :class:`BudgetError` when it exceeds ``budget`` (default:
-    :func:`budget_of` the scene)."""
-    est = estimate(scene)
-    budget = budget or budget_of(scene)
+def refusal(scene: Scene, est: Estimate, budget: Budget) -> str | None:
+    """Why a run of cost ``est`` may not start under ``budget`` (what it needs, the limit and
+    what to change), or None: a run shorter than one step, or over a budget."""
     dt = resolve_dt(scene)
     stable = ch.fastest_angular_frequency(scene) * dt <= STABLE_OMEGA_DT  # else the step guard says
     if (
@@ -170,26 +175,35 @@ def check(scene: Scene, budget: Budget | None = None) -> Estimate:
         and scene.method.integrator in FIXED_STEP
         and scene.stop.time < dt
     ):
-        raise BudgetError(
-            f"scene {scene.name!r}: refused before it starts: stop.time {scene.stop.time:g} is shorter "
-            f"than one step (dt = {dt:.3g}: the natural time scale is {ch.scales_of(scene).time:.3g}); "
-            "raise stop.time or lower the step"
+        return (
+            f"stop.time {scene.stop.time:g} is shorter than one step (dt = {dt:.3g}: the natural time "
+            f"scale is {ch.scales_of(scene).time:.3g}); raise stop.time or lower the step"
         )
     if est.memory_bytes > budget.memory_bytes:
         largest = max(est.arrays, key=est.arrays.__getitem__)
-        raise BudgetError(
-            f"scene {scene.name!r}: refused before it starts: it would need ~{size(est.memory_bytes)} of "
-            f"memory (largest: {largest}, ~{size(est.arrays[largest])}; {est.steps:.3g} steps), over the "
-            f"limit of {size(budget.memory_bytes)}; record less (a coarser `every`, a `window`, fewer "
-            "contacts or grains), or raise limits.memory_gb in the scene"
+        return (
+            f"it would need ~{size(est.memory_bytes)} of memory (largest: {largest}, "
+            f"~{size(est.arrays[largest])}; {est.steps:.3g} steps), over the limit of "
+            f"{size(budget.memory_bytes)}; record less (a coarser `every`, a `window`, fewer contacts "
+            "or grains), or raise limits.memory_gb in the scene"
         )
     if est.seconds > budget.wall_time_s:
-        raise BudgetError(
-            f"scene {scene.name!r}: refused before it starts: it would take ~{duration(est.seconds)} "
-            f"({est.expected_steps:.3g} steps of {scene.chain.grains + scene.strikers.count} bodies), "
-            f"over the limit of {duration(budget.wall_time_s)}; shorten stop.time or front_contact, "
-            "take a larger step, or raise limits.wall_time_s in the scene (or pass --allow-long)"
+        return (
+            f"it would take ~{duration(est.seconds)} ({est.expected_steps:.3g} steps of "
+            f"{scene.chain.grains + scene.strikers.count} bodies), over the limit of "
+            f"{duration(budget.wall_time_s)}; shorten stop.time or front_contact, take a larger step, "
+            "or raise limits.wall_time_s in the scene (or pass --allow-long)"
         )
+    return None
+
+
+def check(scene: Scene, budget: Budget | None = None) -> Estimate:
+    """The scene's :func:`estimate`; :class:`BudgetError` when it may not start (:func:`refusal`)
+    under ``budget`` (default: :func:`budget_of` the scene)."""
+    est = estimate(scene)
+    why = refusal(scene, est, budget or budget_of(scene))
+    if why is not None:
+        raise BudgetError(f"scene {scene.name!r}: refused before it starts: {why}")
     return est
 
 

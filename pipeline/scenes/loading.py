@@ -27,6 +27,7 @@ and ``MISSING`` are re-exported here.
 
 from __future__ import annotations
 
+import copy
 import itertools
 import math
 import os
@@ -37,7 +38,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
 from pipeline.scenes.issues import HIDDEN, MISSING, Issue, Loc, ScenarioError, dotted, parse_dotted, show
 from pipeline.scenes.messages import allowed_keys, is_int_field, sweep_target_problem, validation_issues
@@ -468,11 +469,18 @@ def _sweep_group(
         ]
     members: list[Member] = []
     issues = _Dedup(name, base_issues, total)
+    parts = _swept_parts(merged, axes) if base is not None else None
     for idx in itertools.product(*(range(len(v)) for v in dims.values())):
         coords = {d: dims[d][i] for d, i in zip(dims, idx, strict=True)}
         label = f"{name}[{','.join(f'{d}={_fmt(v)}' for d, v in coords.items())}]"
+        at = dict(zip(dims, idx, strict=True))
+        if base is not None and parts is not None:
+            scene = _quick_member(base, parts, by_dim, at, label)
+            if scene is not None:
+                members.append(Member(coords, scene))
+                continue
         try:
-            y = _member_body(merged, by_dim, dict(zip(dims, idx, strict=True)), axes)
+            y = _member_body(merged, by_dim, at, axes)
         except _PathError as exc:  # the body's structure, the same for every member
             ax = exc.axis
             where = f"scenes.{name}.sweep.{ax.index}.path"
@@ -485,6 +493,68 @@ def _sweep_group(
     if issues.items:
         return None, issues.result()
     return SceneGroup(name, dims, members, base), []
+
+
+def _swept_parts(merged: Located, axes: list[_Axis]) -> dict[str, Any] | None:
+    """The plain values of the top-level parts of the scene body the axes touch, when each is
+    a sub-model of Scene (``strikers``, ``record``, ...), the striker gaps filled to the
+    striker count when it is not swept; else None."""
+    out: dict[str, Located] = {}
+    for ax in axes:
+        head = ax.comps[0]
+        field = Scene.model_fields.get(head) if isinstance(head, str) else None
+        if field is None or not (
+            isinstance(field.annotation, type) and issubclass(field.annotation, BaseModel)
+        ):
+            return None
+        out[head] = merged.value.get(head, Located({}, merged.file, merged.line))
+    if any(ax.comps == ("strikers", "count") for ax in axes):
+        return None  # the gaps to fill differ from member to member
+    plain = to_plain(_pad_gaps(Located(out, merged.file, merged.line)))
+    return plain if all(isinstance(v, dict) for v in plain.values()) else None
+
+
+def _set_plain(data: dict[str, Any], comps: Loc, value: Any) -> bool:
+    """Set ``value`` at ``comps`` in plain ``data``, copying each container on the way (so the
+    original is unchanged); False when an index is outside its list or a part is no container
+    (the caller then builds the body the slow way, which says what is wrong)."""
+    node: Any = data
+    for i, comp in enumerate(comps):
+        last = i == len(comps) - 1
+        if isinstance(comp, int):
+            if not isinstance(node, list) or not 0 <= comp < len(node):
+                return False
+        elif not isinstance(node, dict):
+            return False
+        child = node[comp] if isinstance(comp, int) or comp in node else {}
+        if last:
+            node[comp] = value
+        else:
+            node[comp] = child = copy.copy(child) if isinstance(child, dict | list) else child
+            node = child
+    return True
+
+
+def _quick_member(
+    base: Scene, parts: dict[str, Any], by_dim: dict[str, list[_Axis]], at: dict[str, int], label: str
+) -> Scene | None:
+    """A member from the validated base scene: only the parts its axes touch (``parts``, their
+    plain values in the base) are validated again, then the scene-wide checks run.  None when
+    anything fails: the caller validates the whole body then, to say what and where."""
+    data = dict(parts)
+    for dim, group in by_dim.items():
+        for ax in group:
+            if not _set_plain(data, ax.comps, ax.values[at[dim]]):
+                return None
+    try:
+        update: dict[str, Any] = {
+            head: Scene.model_fields[head].annotation.model_validate(data.get(head, {})) for head in parts
+        }
+        scene = base.model_copy(update={**update, "name": label})
+        scene.check_consistent()
+    except (ValidationError, ValueError):
+        return None
+    return scene
 
 
 def _member_body(

@@ -28,13 +28,14 @@ which makes a run invariant under the scaling symmetry of the chain (any v0, any
 
 from __future__ import annotations
 
+import functools
 import math
 import sys
 from dataclasses import dataclass
 from typing import Annotated, Any, Literal, get_args
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 IntegratorName = Literal["gear4", "verlet", "rkn4", "bm4", "dop853"]
 INTEGRATORS: tuple[str, ...] = get_args(IntegratorName)
@@ -64,14 +65,23 @@ def _has_bool(value: Any) -> bool:
 class _Frozen(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
 
-    @field_validator("*", mode="before")
+    @model_validator(mode="before")
     @classmethod
-    def _no_bool_as_number(cls, value: Any, info: ValidationInfo) -> Any:
+    def _no_bool_as_number(cls, data: Any) -> Any:
         """Booleans are not numbers: ``grains: true`` is refused, not read as 1."""
-        field = cls.model_fields.get(info.field_name or "")
-        if field is not None and _has_bool(value) and not _takes_bool(field.annotation):
-            raise ValueError("must not be true or false; give a number (or what the key allows)")
-        return value
+        if isinstance(data, dict):
+            for key, value in data.items():
+                if _has_bool(value) and key in _numeric_fields(cls):
+                    raise ValueError(
+                        f"{key}: must not be true or false; give a number (or what the key allows)"
+                    )
+        return data
+
+
+@functools.cache
+def _numeric_fields(model: type[BaseModel]) -> frozenset[str]:
+    """The fields of ``model`` that take no boolean."""
+    return frozenset(k for k, f in model.model_fields.items() if not _takes_bool(f.annotation))
 
 
 class Chain(_Frozen):
@@ -282,9 +292,6 @@ def scale_problem(scene: Scene) -> str | None:
     """None when the scene's natural scales (A, A/v0, omega_max) and step are finite, normal
     floats; otherwise what is wrong, starting with the key path of the input farthest from the
     paper's value (the likely culprit)."""
-    inputs = {key: getattr(getattr(scene, part), name) for key, part, name, _ in _PAPER_VALUES}
-    culprit = max(_PAPER_VALUES, key=lambda p: abs(math.log10(inputs[p[0]] / p[3])))[0]
-    given = ", ".join(f"{k} = {v:g}" for k, v in inputs.items() if k != culprit)
     try:
         scales = natural_scales(scene.law, scene.strikers.mass, scene.strikers.velocity)
         values = {
@@ -296,12 +303,15 @@ def scale_problem(scene: Scene) -> str | None:
         bad = [f"{k} = {v:.3g}" for k, v in values.items() if not _normal(v)]
     except (OverflowError, ZeroDivisionError):
         bad = ["they overflow"]
-    if bad:
-        return (
-            f"{culprit}: with {given} the natural scales are out of floating-point range "
-            f"({', '.join(bad)}); choose values nearer the paper's (v0 = 1, P = 10, m = 1)"
-        )
-    return None
+    if not bad:
+        return None
+    inputs = {key: getattr(getattr(scene, part), name) for key, part, name, _ in _PAPER_VALUES}
+    culprit = max(_PAPER_VALUES, key=lambda p: abs(math.log10(inputs[p[0]] / p[3])))[0]
+    given = ", ".join(f"{k} = {v:g}" for k, v in inputs.items() if k != culprit)
+    return (
+        f"{culprit}: with {given} the natural scales are out of floating-point range "
+        f"({', '.join(bad)}); choose values nearer the paper's (v0 = 1, P = 10, m = 1)"
+    )
 
 
 class Limits(_Frozen):
@@ -329,6 +339,11 @@ class Scene(_Frozen):
 
     @model_validator(mode="after")
     def _consistent(self) -> Scene:
+        return self.check_consistent()
+
+    def check_consistent(self) -> Scene:
+        """The checks across parts of a scene (ValueError naming the problem); the loader runs
+        them alone on a sweep member whose parts it validated one by one."""
         problem = scale_problem(self)
         if problem is not None:
             raise ValueError(problem)

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -134,17 +135,33 @@ def run_members_serial(
     return out
 
 
+def cached_members(scenario: Scenario, members: list[Member], paths: Paths) -> list[bool]:
+    """Whether each member's raw dataset is in the cache.  A member's key is computed only when
+    its folder holds a file of its name, so a large sweep that never ran costs no keys."""
+    folder = store.dataset_path(paths.data, "raw", scenario.file.stem, "_", "0" * 12).parent
+    try:
+        names = {n.rsplit("-", 1)[0] for n in os.listdir(folder) if n.endswith(".nc")}
+    except OSError:
+        names = set()
+    engine = engine_key() if names else ""
+    return [
+        store.safe_name(m.scene.name) in names and member_path(scenario, m, paths, engine).exists()
+        for m in members
+    ]
+
+
 def check_budgets(
     scenario: Scenario, members: list[Member], paths: Paths, force: bool, limits: Limits | None = None
 ) -> None:
     """Refuse (``budget.BudgetError``) before anything runs when a member to compute would not
     fit in memory or not finish in time; ``limits`` (from the command line) override the
     scenes' own."""
-    engine = engine_key()
     over = limits or Limits()
-    for m in members:
-        if force or not member_path(scenario, m, paths, engine).exists():
-            budget.check(m.scene, budget.budget_of(m.scene, over.memory_gb, over.wall_time_s))
+    available = budget.available_memory()
+    cached = [False] * len(members) if force else cached_members(scenario, members, paths)
+    for m, hit in zip(members, cached, strict=True):
+        if not hit:
+            budget.check(m.scene, budget.budget_of(m.scene, over.memory_gb, over.wall_time_s, available))
 
 
 def simulate_scenario(
