@@ -501,3 +501,16 @@ def test_a_300_by_300_sweep_plans_within_10_s(tmp_path: Path, capsys: pytest.Cap
     assert main(["--data", str(tmp_path / "data"), "plan", str(f)]) == 0
     assert time.perf_counter() - t0 < 10
     assert capsys.readouterr().out.count(" to compute ") == 90_000
+
+
+def test_a_figure_whose_analysis_fails_names_its_module(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    folder = tmp_path / "scenes"
+    folder.mkdir()
+    (folder / "fig3.yaml").write_text(
+        f"extends: {PAPER}\nscenes:\n  other:\n    chain: {{grains: 5}}\n    stop: {{time: 1}}\n"
+    )
+    shutil.copy(stages.FIGURES / "fig3.py", folder / "fig3.py")
+    status, err = cli(tmp_path, capsys, "analyse", str(folder / "fig3.yaml"))
+    assert status == 2 and "fig3.py: analyse failed: " in err and "scene groups: other" in err
