@@ -369,10 +369,11 @@ def connect(address: str, timeout: float = CONNECT_TIMEOUT_S) -> Any:
     """A client of the scheduler at ``address``; :class:`ClusterError` naming it when it does
     not answer within ``timeout`` seconds (or is no address at all)."""
     from distributed import Client
-    from distributed.comm import get_address_host_port
+    from distributed.comm import get_address_host_port, parse_address
 
     try:
-        get_address_host_port(address)  # a malformed address: refused before a Client exists
+        if parse_address(address)[0] in ("tcp", "tls", "ws", "wss"):
+            get_address_host_port(address)  # a malformed address: refused before a Client exists
         return Client(address, timeout=timeout, set_as_default=False)
     except Exception as exc:  # noqa: BLE001 -- OSError, TimeoutError, ValueError for a bad address
         why = (str(exc).splitlines() or [type(exc).__name__])[0]
