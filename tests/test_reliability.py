@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import pytest
+from test_cli import FIG3_SMALL
 
 from pipeline.cli import main
 from pipeline.engine import budget
@@ -391,25 +392,13 @@ def test_durations_are_written_for_a_reader(seconds: float, text: str) -> None:
 
 # --------------------------------------------------------------------- outputs like datasets
 
-FIG3_SMALL = """\
-extends: {paper}
-scenes:
-  strikers:
-    chain: {{grains: 40}}
-    stop: {{time: 14}}
-    record:
-      peaks: {{contacts: chain, threshold: 1.0e-3}}
-    sweep:
-      - {{dim: strikers, path: strikers.count, values: [1, 2]}}
-"""
-
 
 def test_damaged_drawings_are_redrawn_and_drawings_are_reproducible(
     tmp_path: Path, capsys: pytest.CaptureFixture
 ) -> None:
     folder = tmp_path / "scenes"
     folder.mkdir()
-    (folder / "fig3.yaml").write_text(FIG3_SMALL.format(paper=PAPER))
+    (folder / "fig3.yaml").write_text(FIG3_SMALL.format(paper=PAPER))  # the CLI tests' small Fig. 3
     shutil.copy(stages.FIGURES / "fig3.py", folder / "fig3.py")
     target = str(folder / "fig3.yaml")
     png, pdf = tmp_path / "out" / "fig3.png", tmp_path / "out" / "fig3.pdf"
