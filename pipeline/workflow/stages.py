@@ -19,21 +19,33 @@ recomputes the runs; editing a caption, the page, the report or the CLI recomput
 
 from __future__ import annotations
 
+import hashlib
 import json
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import xarray as xr
 
+from pipeline.engine import budget
 from pipeline.engine.simulate import simulate
 from pipeline.scenes.loading import Member, Scenario, load_scenario
+from pipeline.scenes.model import Limits
 from pipeline.store import atomic, codehash
 from pipeline.store import netcdf as store
 from pipeline.store.variables import apply_declared
 from pipeline.workflow.combine import combine
-from pipeline.workflow.figures import ANALYSIS_ROOTS, DRAWING_ROOTS, Collection, Figure, find_figures
+from pipeline.workflow.figures import (
+    ANALYSIS_ROOTS,
+    DRAWING_ROOTS,
+    Collection,
+    Figure,
+    FigureError,
+    find_figures,
+)
 
 REPO = Path(__file__).resolve().parents[2]
 FIGURES = REPO / "figures"
@@ -72,7 +84,13 @@ def engine_key() -> str:
 def member_key(member: Member, engine: str | None = None) -> str:
     """Key of a member's raw dataset: its resolved scene and the engine's digest (``engine``,
     when the caller has it already for many members)."""
-    return store.scene_hash(member.scene.model_dump(mode="json"), engine or engine_key())
+    return store.scene_hash(scene_json(member), engine or engine_key())
+
+
+def scene_json(member: Member) -> dict:
+    """The member's resolved scene as JSON, without its ``limits`` (which change nothing a run
+    computes): its cache key and its provenance."""
+    return member.scene.model_dump(mode="json", exclude={"limits"})
 
 
 def member_path(scenario: Scenario, member: Member, paths: Paths, engine: str | None = None) -> Path:
@@ -85,7 +103,7 @@ def simulate_member(
     scenario: Scenario, member: Member, paths: Paths, force: bool = False, progress: bool = False
 ) -> tuple[xr.Dataset, bool]:
     """Raw dataset of one member, from the cache when its key is unchanged.  Returns (ds, hit)."""
-    scene_json = member.scene.model_dump(mode="json")
+    resolved = scene_json(member)
 
     def compute() -> xr.Dataset:
         ds = simulate(member.scene, progress=progress)
@@ -94,7 +112,7 @@ def simulate_member(
                 f"{scenario.title or scenario.file.stem}: {member.scene.name}",
                 comment=member.scene.description,
             ),
-            **store.provenance_attrs(scene_json, REPO, **ds.attrs),
+            **store.provenance_attrs(resolved, REPO, **ds.attrs),
             "sweep_coords": json.dumps(member.coords),
         }
         return ds
@@ -117,11 +135,48 @@ def run_members_serial(
     return out
 
 
+def cached_members(scenario: Scenario, members: list[Member], paths: Paths) -> list[bool]:
+    """Whether each member's raw dataset is in the cache.  A member's key is computed only when
+    its folder holds a file of its name, so a large sweep that never ran costs no keys."""
+    folder = store.dataset_path(paths.data, "raw", scenario.file.stem, "_", "0" * 12).parent
+    try:
+        names = {n.rsplit("-", 1)[0] for n in os.listdir(folder) if n.endswith(".nc")}
+    except OSError:
+        names = set()
+    engine = engine_key() if names else ""
+    return [
+        store.safe_name(m.scene.name) in names and member_path(scenario, m, paths, engine).exists()
+        for m in members
+    ]
+
+
+def check_budgets(
+    scenario: Scenario, members: list[Member], paths: Paths, force: bool, limits: Limits | None = None
+) -> None:
+    """Refuse (``budget.BudgetError``) before anything runs when a member to compute would not
+    fit in memory or not finish in time; ``limits`` (from the command line) override the
+    scenes' own."""
+    over = limits or Limits()
+    available = budget.available_memory()
+    cached = [False] * len(members) if force else cached_members(scenario, members, paths)
+    for m, hit in zip(members, cached, strict=True):
+        if not hit:
+            budget.check(m.scene, budget.budget_of(m.scene, over.memory_gb, over.wall_time_s, available))
+
+
 def simulate_scenario(
-    scenario: Scenario, paths: Paths, force: bool = False, runner: MemberRunner = run_members_serial
+    scenario: Scenario,
+    paths: Paths,
+    force: bool = False,
+    runner: MemberRunner = run_members_serial,
+    limits: Limits | None = None,
 ) -> dict[str, xr.Dataset]:
-    """Every group of a scenario file, simulated (or read back) and combined."""
+    """Every group of a scenario file, simulated (or read back) and combined; no member starts
+    unless every member to compute fits its budgets (:func:`check_budgets`)."""
     members = [m for g in scenario.groups.values() for m in g.members]
+    check_budgets(scenario, members, paths, force, limits)
+    if members:
+        atomic.remove_stale_temps(member_path(scenario, members[0], paths).parent)
     results = runner(scenario, members, paths, force)
     by_name = {m.scene.name: ds for m, ds in zip(members, results)}
     return {
@@ -151,15 +206,19 @@ def derived_path(figure: Figure, paths: Paths) -> Path:
 
 
 def analyse_figure(
-    figure: Figure, paths: Paths, force: bool = False, runner: MemberRunner = run_members_serial
+    figure: Figure,
+    paths: Paths,
+    force: bool = False,
+    runner: MemberRunner = run_members_serial,
+    limits: Limits | None = None,
 ) -> tuple[xr.Dataset, bool]:
     """Derived dataset of a figure (simulating what is missing first).  Returns (ds, hit)."""
     scenario = figure.scenario
 
     def compute() -> xr.Dataset:
-        raws = simulate_scenario(scenario, paths, force=force, runner=runner)
+        raws = simulate_scenario(scenario, paths, force=force, runner=runner, limits=limits)
         t0 = time.perf_counter()
-        ds = apply_declared(figure.analyse(raws), figure.variables, str(figure.source))
+        ds = apply_declared(_figure_call(figure, "analyse", raws), figure.variables, str(figure.source))
         ds.attrs = {
             **store.cf_attrs(f"{scenario.title or figure.name}: derived"),
             **store.provenance_attrs({"scenario": str(scenario.file.name)}, REPO),
@@ -168,7 +227,9 @@ def analyse_figure(
         }
         return ds
 
-    return store.cached(derived_path(figure, paths), compute, force=force)
+    path = derived_path(figure, paths)
+    atomic.remove_stale_temps(path.parent)
+    return store.cached(path, compute, force=force)
 
 
 class NotCached(LookupError):
@@ -198,7 +259,24 @@ def load_derived(figure: Figure, paths: Paths, compute: bool = True) -> xr.Datas
 def plot_figure(figure: Figure, derived: xr.Dataset, paths: Paths) -> list[Path]:
     """Draw a figure from its derived dataset (PNG and PDF)."""
     paths.out.mkdir(parents=True, exist_ok=True)
-    return figure.plot(derived, paths.out / figure.name)
+    atomic.remove_stale_temps(paths.out)
+    return _figure_call(figure, "plot", derived, paths.out / figure.name)
+
+
+def _figure_call(figure: Figure, name: str, *args: object) -> Any:
+    """The figure module's ``analyse`` or ``plot``; what it raises (but for an OS error or a
+    lack of memory, which are the machine's) becomes a :class:`FigureError` naming the module."""
+    try:
+        return getattr(figure, name)(*args)
+    except (OSError, MemoryError):
+        raise
+    except Exception as exc:  # noqa: BLE001 -- any failure of the figure's own code is the module's
+        first = (str(exc).splitlines() or [""])[0]
+        groups = ", ".join(figure.scenario.groups) or "none"
+        raise FigureError(
+            f"{figure.source}: {name} failed: {type(exc).__name__}: {first} (the scenario file's "
+            f"scene groups: {groups})"
+        ) from exc
 
 
 def drawing_key(figure: Figure, paths: Paths) -> str:
@@ -213,16 +291,48 @@ def _drawn_record(figure: Figure, paths: Paths) -> Path:
     return paths.out / f".{figure.name}.drawn.json"
 
 
+_SIGNATURES = {".png": (b"\x89PNG\r\n\x1a\n", b"IEND\xaeB`\x82"), ".pdf": (b"%PDF-", b"%%EOF")}
+"""How a complete file of each drawn format starts and ends."""
+
+
+def _file_stamp(path: Path) -> dict[str, object]:
+    """What a drawn file is checked against later: its path, size and SHA-256."""
+    data = path.read_bytes()
+    return {"path": str(path), "size": len(data), "sha256": hashlib.sha256(data).hexdigest()}
+
+
+def _intact(stamp: dict[str, object]) -> bool:
+    """Whether the drawn file of ``stamp`` is there, complete and unchanged."""
+    path = Path(str(stamp.get("path", "")))
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return False
+    head, tail = _SIGNATURES.get(path.suffix.lower(), (b"", b""))
+    return (
+        len(data) == stamp.get("size")
+        and data.startswith(head)
+        and data.rstrip().endswith(tail)
+        and hashlib.sha256(data).hexdigest() == stamp.get("sha256")
+    )
+
+
 def up_to_date_drawing(figure: Figure, paths: Paths) -> list[Path] | None:
-    """The figure's files when they were drawn from the current derived data and code."""
+    """The figure's files when they were drawn from the current derived data and code and
+    are intact (size, format signature and SHA-256 as recorded when drawn): a truncated, empty
+    or edited file is drawn again."""
     try:
         saved = json.loads(_drawn_record(figure, paths).read_text())
     except (OSError, ValueError):
         return None
-    files = [Path(f) for f in saved.get("files", [])]
-    if saved.get("key") != drawing_key(figure, paths) or not files or not all(f.exists() for f in files):
+    stamps = saved.get("files", []) if isinstance(saved, dict) else []
+    if (
+        saved.get("key") != drawing_key(figure, paths)
+        or not stamps
+        or not all(isinstance(st, dict) and _intact(st) for st in stamps)
+    ):
         return None
-    return files
+    return [Path(str(st["path"])) for st in stamps]
 
 
 def make_figure(
@@ -230,6 +340,7 @@ def make_figure(
     paths: Paths = Paths(),
     force: bool = False,
     runner: MemberRunner = run_members_serial,
+    limits: Limits | None = None,
 ) -> list[Path]:
     """All stages for one figure (a :class:`Figure`, or its number or name as for
     :func:`resolve_figure`); a figure already drawn from unchanged data and code is kept.
@@ -238,9 +349,9 @@ def make_figure(
         figure = resolve_figure(figure, paths)
     if not force and (files := up_to_date_drawing(figure, paths)) is not None:
         return files
-    derived, _ = analyse_figure(figure, paths, force=force, runner=runner)
+    derived, _ = analyse_figure(figure, paths, force=force, runner=runner, limits=limits)
     files = plot_figure(figure, derived, paths)
-    record = {"key": drawing_key(figure, paths), "files": [str(f) for f in files]}
+    record = {"key": drawing_key(figure, paths), "files": [_file_stamp(Path(f)) for f in files]}
     atomic.write_text(_drawn_record(figure, paths), json.dumps(record))
     return files
 
@@ -252,7 +363,9 @@ def resolve_figure(target: str, paths: Paths) -> Figure:
     """A figure by its paper number (``4``), its name (``fig4``), or the path of its scenario
     file (``other/fig4.yaml``: the figure of that name in that file's folder)."""
     p = Path(target)
-    if p.suffix in (".yaml", ".yml") and p.is_file():
+    if p.suffix in (".yaml", ".yml"):
+        if not p.is_file():
+            load_scenario(p)  # raises, saying what the path is instead of a readable file
         return find_figures(p.parent).get(p.stem)
     figures = collection(paths)
     if target.isdigit():
@@ -265,8 +378,10 @@ def resolve_figure(target: str, paths: Paths) -> Figure:
 def resolve_scenario(target: str, paths: Paths) -> tuple[Scenario, Figure | None]:
     """A figure (number or name) or a scenario file path: its scenario, and its figure if any."""
     p = Path(target)
-    if p.suffix in (".yaml", ".yml") and p.is_file():
-        if not (p.with_suffix(".py").is_file() or (p.parent / p.stem / "__init__.py").is_file()):
+    if p.suffix in (".yaml", ".yml"):
+        if not p.is_file() or not (
+            p.with_suffix(".py").is_file() or (p.parent / p.stem / "__init__.py").is_file()
+        ):
             return load_scenario(p), None  # a plain scene file: no figure module beside it
     figure = resolve_figure(target, paths)
     return figure.scenario, figure
