@@ -18,6 +18,10 @@ INTRO = (
     "and grain j, contact 0 is the impact point; soliton kq is the q-th generated of k strikers."
 )
 
+INVENTORY = "../paper_checks/inventory.yaml"
+"""Every assertion of the paper, sentence by sentence, with the claims that check it or why none
+can (relative to this folder; the report shows it, paper_checks/test_inventory.py asserts it)."""
+
 ENERGY_DRIFT_LIMIT = 1e-6
 MOMENTUM_DRIFT_LIMIT = 1e-9
 _CONSERVATION = (

@@ -27,6 +27,8 @@ from pipeline.publish.claims import (
     exceeds_lower,
     figure_png,
 )
+import yaml
+
 from pipeline.publish.text import cell, number
 from pipeline.store import atomic, provenance
 from pipeline.workflow import stages
@@ -124,6 +126,65 @@ def summary_table(results: Sequence[ClaimResult]) -> list[str]:
     return lines
 
 
+INVENTORY_KEYS = {"section", "text", "claims", "not_testable", "note"}
+
+
+def load_inventory(folder: Path, name: str) -> list[dict[str, object]]:
+    """The collection's inventory of assertions: the YAML list at ``folder / name`` (empty list
+    when ``name`` is empty).  Each row has ``section`` and ``text`` (the assertion, verbatim),
+    and either ``claims`` (the ids of the claims that check it) or ``not_testable`` (why no
+    claim can), optionally ``note``; a row breaking this raises ValueError naming it."""
+    if not name:
+        return []
+    path = Path(folder) / name
+    rows = yaml.safe_load(path.read_text(encoding="utf-8"))
+    if not isinstance(rows, list):
+        raise ValueError(f"{path}: the inventory must be a list of rows")
+    for i, row in enumerate(rows):
+        where = f"{path}: row {i + 1}"
+        if not isinstance(row, dict) or not {"section", "text"} <= set(row) or set(row) - INVENTORY_KEYS:
+            raise ValueError(f"{where}: needs section and text, allows only {sorted(INVENTORY_KEYS)}")
+        if ("claims" in row) == ("not_testable" in row):
+            raise ValueError(f"{where}: give either claims (a list of ids) or not_testable (a reason)")
+        if "claims" in row and not (isinstance(row["claims"], list) and row["claims"]):
+            raise ValueError(f"{where}: claims must be a non-empty list of claim ids")
+    return rows
+
+
+def inventory_lines(rows: Sequence[dict[str, object]], results: Sequence[ClaimResult]) -> list[str]:
+    """The inventory as a Markdown section: its counts and one table row per assertion, the
+    checking claims linked to their sections with their status."""
+    if not rows:
+        return []
+    status = {r.claim.id: r.status for r in results}
+    checked = [r for r in rows if "claims" in r]
+    ids = {i for r in checked for i in r["claims"]}
+    lines = [
+        "## Inventory of the assertions",
+        "",
+        (
+            f"{len(rows)} assertions, sentence by sentence: {len(checked)} checked by {len(ids)} claims, "
+            f"{len(rows) - len(checked)} not testable here (the reason is given)."
+        ),
+        "",
+        "| # | Section | Assertion | Checked by |",
+        "|---|---|---|---|",
+    ]
+    for k, r in enumerate(rows, 1):
+        if "claims" in r:
+            how = ", ".join(
+                f"[{i}](#{anchor(str(i))}) ({STATUS_TEXT.get(status.get(str(i), ''), 'not found').lower()})"
+                for i in r["claims"]
+            )
+        else:
+            how = f"not testable here: {r['not_testable']}"
+        if r.get("note"):
+            how += f"; {r['note']}"
+        text = " ".join(str(r["text"]).split())
+        lines.append(f"| {k} | {cell(str(r['section']))} | {cell('“' + text + '”')} | {cell(how)} |")
+    return [*lines, ""]
+
+
 def anchor(claim_id: str) -> str:
     """The Markdown heading anchor of a claim's section (GitHub style)."""
     return "claim-" + "".join(ch if ch.isalnum() or ch == "-" else "-" for ch in claim_id.lower())
@@ -183,10 +244,14 @@ def render(
 ) -> str:
     """The report as Markdown text; ``citation`` and ``intro`` (the units) default to the
     collection module's."""
-    if citation is None or intro is None:
-        figures = stages.collection(paths)
-        citation = figures.citation if citation is None else citation
-        intro = figures.intro if intro is None else intro
+    figures = stages.collection(paths)
+    citation = figures.citation if citation is None else citation
+    intro = figures.intro if intro is None else intro
+    try:
+        inventory = load_inventory(figures.folder, figures.inventory)
+        missing_inventory = ""
+    except FileNotFoundError as exc:
+        inventory, missing_inventory = [], f"The inventory of the assertions is missing: {exc}"
     out_dir = Path(paths.out)
     counts = {s: sum(r.status == s for r in results) for s in STATUS_TEXT}
     ok = bool(results) and all(r.ok for r in results)
@@ -221,6 +286,7 @@ def render(
     ]
     for r in results:
         lines += claim_section(r, out_dir, paths)
+    lines += inventory_lines(inventory, results) or ([missing_inventory, ""] if missing_inventory else [])
     lines += [
         "---",
         "",

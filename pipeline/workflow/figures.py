@@ -20,7 +20,9 @@ name               required  what
 
 A module whose scenario file defines no scenes (``paper.py`` beside ``paper.yaml``, the file the
 figures extend) is the *collection module*: optional ``CITATION``, ``INTRO`` (page text) and
-``CLAIMS`` about the whole collection; a claim there whose ``needs`` is ``("*",)`` reads every
+``CLAIMS`` about the whole collection, and ``INVENTORY``: the path (relative to the folder) of a
+YAML list of the source's assertions, each with the claim ids that check it or why none can (the
+report shows it as a table); a claim there whose ``needs`` is ``("*",)`` reads every
 figure whose ``EVERY_RUN`` is true.  Nothing is registered anywhere else: adding a figure is
 adding its files.
 """
@@ -114,6 +116,7 @@ class Collection:
     citation: str = ""
     intro: str = ""
     claims: tuple = ()
+    inventory: str = ""
 
     def get(self, name: str) -> Figure:
         for f in self.figures:
@@ -242,4 +245,5 @@ def _find_figures(folder: Path, stamp: tuple) -> Collection:
         str(getattr(collection_module, "CITATION", "")),
         str(getattr(collection_module, "INTRO", "")),
         tuple(getattr(collection_module, "CLAIMS", ())),
+        str(getattr(collection_module, "INVENTORY", "")),
     )
