@@ -28,6 +28,7 @@ import numpy as np
 import xarray as xr
 
 from pipeline.analysis import solitons as so
+from pipeline.analysis.fits import fit_speed
 from pipeline.publish.claims import (
     Claim,
     Evidence,
@@ -35,6 +36,7 @@ from pipeline.publish.claims import (
     Measurement,
     NotEvaluated,
     at_value,
+    below_upper,
     in_bounds,
     variable,
     within_tolerance,
@@ -83,6 +85,15 @@ VARIABLES = {
     "secondary_amplitude_ratio": Variable(
         ("gap",), "1", "secondary_max_amplitude / median peak compression of the 2nd primary"
     ),
+    "secondary_speed": Variable(
+        ("gap",),
+        "grain diameters per time unit",
+        "speed of the secondary soliton: line fit of its arrival times from its detachment on",
+    ),
+    "secondary_speed_se": Variable(
+        ("gap",), "grain diameters per time unit", "standard error of secondary_speed"
+    ),
+    "secondary_c0_prime": Variable(("gap",), "1", "C0' of the secondary soliton (Eq. 5 with its speed)"),
     **so.track_variables(("gap", "soliton", "contact")),
     **so.speed_variables(("gap", "primary")),
     "detachment_contact_by_fraction": Variable(
@@ -130,7 +141,15 @@ def _secondary_case(ds: xr.Dataset, member: int | None, contacts: np.ndarray) ->
     ratio = np.full(contacts.size, np.nan)
     if sec is None:
         res.update(
-            generation=math.nan, first=-1, detach=math.nan, detach_first=-1, amp=math.nan, amp_ratio=math.nan
+            generation=math.nan,
+            first=-1,
+            detach=math.nan,
+            detach_first=-1,
+            amp=math.nan,
+            amp_ratio=math.nan,
+            sec_speed=math.nan,
+            sec_speed_se=math.nan,
+            sec_c0=math.nan,
         )
     else:
         js, r = so.trough_ratio(field_, prim[-1], sec)
@@ -142,6 +161,7 @@ def _secondary_case(ds: xr.Dataset, member: int | None, contacts: np.ndarray) ->
         below = js[r < so.DETACH_FRACTION]
         a2 = np.nanmedian(prim[-1].amplitude)
         res["by_fraction"] = [so.detachment_contact(js, r, f) for f in DETACH_FRACTIONS]
+        c_sec, c_se = _secondary_speed(sec, int(below[0]) if below.size else -1)
         res.update(
             generation=so.generation_contact(sec, prim[-1], so.GENERATION_FIT),
             first=sec.first,
@@ -149,6 +169,9 @@ def _secondary_case(ds: xr.Dataset, member: int | None, contacts: np.ndarray) ->
             detach_first=int(below[0]) if below.size else -1,
             amp=float(np.max(sec.amplitude)),
             amp_ratio=float(np.max(sec.amplitude) / a2),
+            sec_speed=c_sec,
+            sec_speed_se=c_se,
+            sec_c0=phys.c0_prime(c_sec),
         )
     if len(prim) < 3:
         arr = res["tracks"]
@@ -158,6 +181,20 @@ def _secondary_case(ds: xr.Dataset, member: int | None, contacts: np.ndarray) ->
     return res
 
 
+SECONDARY_SPEED_MIN_PEAKS = 5
+"""Fewest peaks of the secondary after its detachment for its speed fit (else its whole track)."""
+
+
+def _secondary_speed(sec: so.Track, detached: int) -> tuple[float, float]:
+    """(speed, standard error) of the secondary soliton, grain diameters per time unit: a line
+    fit of its arrival times on the contacts from ``detached`` (its first detached contact) on,
+    or on its whole track when fewer than SECONDARY_SPEED_MIN_PEAKS peaks lie there."""
+    keep = sec.contact >= detached if detached >= 0 else np.ones(len(sec), bool)
+    if np.count_nonzero(keep) < SECONDARY_SPEED_MIN_PEAKS:
+        keep = np.ones(len(sec), bool)
+    return fit_speed(sec.contact[keep], sec.time[keep])
+
+
 _PER_GAP = {
     "generation_contact": ("generation", float),
     "first_resolved_contact": ("first", np.int32),
@@ -165,6 +202,9 @@ _PER_GAP = {
     "detachment_first_contact": ("detach_first", np.int32),
     "secondary_max_amplitude": ("amp", float),
     "secondary_amplitude_ratio": ("amp_ratio", float),
+    "secondary_speed": ("sec_speed", float),
+    "secondary_speed_se": ("sec_speed_se", float),
+    "secondary_c0_prime": ("sec_c0", float),
 }
 """Per-gap variables: the key of :func:`_secondary_case`'s result and the dtype."""
 
@@ -448,6 +488,57 @@ def weaker_secondary_measure(evidence: Evidence) -> Measurement:
     )
 
 
+MUCH_SLOWER = 0.5
+"""'Much slower' read as at most half the speed (docs/tolerances.md: 'much smaller' = at most 1/2)."""
+
+
+def _per_gap_values(ds: xr.Dataset, name: str) -> np.ndarray:
+    return np.atleast_1d(np.asarray(variable(ds, name).values, dtype=float))
+
+
+def secondary_slower_measure(evidence: Evidence) -> Measurement:
+    """The secondary soliton's speed over the 2nd primary's asymptotic speed, the largest over
+    the gaps (both are lengths per time; the slower primary is the stricter comparison)."""
+    ds = evidence["fig4"]
+    c_sec = _per_gap_values(ds, "secondary_speed")
+    se_sec = _per_gap_values(ds, "secondary_speed_se")
+    prim = [str(x) for x in variable(ds, "primary").values]
+    c_all = np.asarray(variable(ds, "asymptotic_speed").values, dtype=float)
+    c22 = c_all[:, prim.index("22")]
+    ratio = c_sec / c22
+    k = int(np.nanargmax(ratio)) if np.any(np.isfinite(ratio)) else 0
+    gaps = _per_gap_values(ds, "gap")
+    c0 = _per_gap_values(ds, "secondary_c0_prime")
+    per_gap = "; ".join(
+        f"Δx12 = {g:g}: secondary {c:.3f} (C0' {q:.3f}) vs 21 {a:.3f}, 22 {b:.3f}"
+        for g, c, q, a, b in zip(gaps, c_sec, c0, c_all[:, 0], c22)
+    )
+    return Measurement(
+        float(ratio[k]) if np.all(np.isfinite(ratio)) else math.nan,
+        float(se_sec[k] / c22[k]),
+        "1",
+        upper=MUCH_SLOWER,
+        note=f"largest ratio at Δx12 = {gaps[k]:g}; speeds in grain diameters per time unit: {per_gap}",
+    )
+
+
+def secondary_weaker_measure(evidence: Evidence) -> Measurement:
+    """The secondary soliton's largest peak compression over the 2nd primary's median one, the
+    largest over the gaps (a secondary not found at some gap: NaN, the check fails)."""
+    ds = evidence["fig4"]
+    ratio = _per_gap_values(ds, "secondary_amplitude_ratio")
+    gaps = _per_gap_values(ds, "gap")
+    k = int(np.nanargmax(ratio)) if np.any(np.isfinite(ratio)) else 0
+    return Measurement(
+        float(ratio[k]) if np.all(np.isfinite(ratio)) else math.nan,
+        0.0,
+        "1",
+        upper=1.0,
+        note="secondary / 2nd primary amplitude: "
+        + ", ".join(f"{r:.4f} at Δx12 = {g:g}" for r, g in zip(ratio, gaps)),
+    )
+
+
 _ABOUT = (
     "'about' read as ±1 contact, +0.5 for the contact resolution of the paper's grey-scale picture; the "
     "measured point depends on the analysis's definition (see the note and docs/solitons.md)"
@@ -521,6 +612,32 @@ CLAIMS = [
         "as resolved as a separate compression maximum",
         "Sec. III B; Fig. 4(d)",
         "in (0, 1/2], resolved",
+    ),
+    Claim(
+        "fig4-secondary-slower",
+        "fig4",
+        "there appear secondary solitons which are weaker in magnitude and much slower than the primary "
+        "ones [6]. Our results show that the generation of this secondary soliton is a general phenomenon",
+        secondary_slower_measure,
+        below_upper,
+        "'much slower' read as below half the speed of the slower primary (22) at every gap, as 'much "
+        "smaller' is read as at most 1/2 elsewhere (docs/tolerances.md); the secondary's speed is a line fit "
+        "of its arrival times from its first detached contact on (standard error ~1e-3 of the ratio)",
+        "Sec. III B; Fig. 4",
+        "< 1/2 of soliton 22's speed",
+    ),
+    Claim(
+        "fig4-secondary-weaker",
+        "fig4",
+        "there appear secondary solitons which are weaker in magnitude and much slower than the primary "
+        "ones [6]. Our results show that the generation of this secondary soliton is a general phenomenon",
+        secondary_weaker_measure,
+        below_upper,
+        "'weaker in magnitude' read literally: the secondary's largest peak compression below the median "
+        "peak compression of the weaker primary (22), at every gap; no margin is asked for, since the "
+        "paper gives none",
+        "Sec. III B; Fig. 4",
+        "< 1 × soliton 22's amplitude",
     ),
 ]
 

@@ -18,7 +18,7 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
-from pipeline.publish.claims import Claim, Evidence, Measurement, in_bounds, variable
+from pipeline.publish.claims import Claim, Evidence, Finding, Measurement, below_upper, in_bounds, variable
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import PAREN_NOTE, attr, fixed, num, paren, pm, table, value
 from pipeline.store.variables import Variable
@@ -39,6 +39,9 @@ VARIABLES = {
     "deviation": Variable(("gap",), "1", "max over both solitons of |C0'/C0'_11 - 1|"),
     "c0_prime_single": Variable((), "1", "C0' of the one-ball (single striker) soliton"),
     "c0_prime_single_uncertainty": Variable((), "1", "uncertainty of c0_prime_single"),
+    "settled_contact_single": Variable(
+        (), "1", "contact from which on the one-ball soliton's speed stays within settle_tolerance"
+    ),
     "reach_gap": Variable(
         (),
         "grain diameters",
@@ -93,6 +96,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
             "deviation": (("gap",), dev),
             "c0_prime_single": ((), c11),
             "c0_prime_single_uncertainty": ((), u11),
+            "settled_contact_single": ((), np.int32(one.arrays()["settled_contact"][0])),
             "reach_gap": ((), reach_gap(gaps[order], dev, REACH_TOLERANCE)),
         },
         coords={"gap": ("gap", gaps[order]), "generation": ("generation", np.array([1, 2], dtype=np.int32))},
@@ -191,6 +195,89 @@ def gap_monotone_measure(evidence: Evidence) -> Measurement:
     )
 
 
+SETTLE_RESOLUTION = 1
+"""Resolution (contacts) of ``settled_contact``: it moves by about 1 when the settle tolerance
+changes by a factor of about 3 (docs/tolerances.md, 'five or six')."""
+MUCH_LONGER = 2.0
+"""'Much longer' (a transient) = at least this times the one-ball one, as in Fig. 3's check."""
+RISE_MIN_GAP = 0.5
+"""Our finding: the settling distance rises at least up to this gap (grain diameters)."""
+
+
+def _settling(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
+    """(gaps, settled contacts (gap, generation)) of Fig. 5, -1 where a soliton never settles."""
+    gaps = np.asarray(ds["gap"].values, dtype=float)
+    return gaps, np.asarray(variable(ds, "settled_contact").values, dtype=float)
+
+
+def _settling_note(gaps: np.ndarray, settled: np.ndarray) -> str:
+    return (
+        "; ".join(
+            f"{label}: " + " ".join(f"{int(x)}" for x in settled[:, q])
+            for q, label in enumerate(("21", "22"))
+        )
+        + f" (settled contact at Δx12 = {gaps[0]:g} … {gaps[-1]:g}, step {gaps[1] - gaps[0]:g})"
+    )
+
+
+def settling_longer_measure(evidence: Evidence) -> Measurement:
+    """The paper read literally over Fig. 5's sweep: the largest decrease (contacts) of the
+    settled contact of either soliton from one gap to the next (a longer distance at every
+    larger gap means no decrease beyond the resolution)."""
+    gaps, settled = _settling(evidence["fig5"])
+    if np.any(settled < 0):
+        return Measurement(
+            math.nan, 0.0, "contacts", lower=-SETTLE_RESOLUTION, note="a soliton never settles"
+        )
+    steps = np.diff(settled, axis=0)
+    i, q = np.unravel_index(int(np.argmin(steps)), steps.shape)
+    return Measurement(
+        float(steps[i, q]),
+        float(SETTLE_RESOLUTION),
+        "contacts",
+        lower=-SETTLE_RESOLUTION,
+        note=f"largest decrease: soliton 2{q + 1} between Δx12 = {gaps[i]:g} and {gaps[i + 1]:g}; "
+        + _settling_note(gaps, settled),
+    )
+
+
+def settling_finding_measure(evidence: Evidence) -> Measurement:
+    """Our finding: each soliton's settled contact never falls (beyond the resolution) from gap 0
+    up to the gap of its largest value, which lies at RISE_MIN_GAP or beyond; value: from the
+    reach gap on (both speeds at the one-ball value), the largest settled contact over the one-ball
+    soliton's (NaN, with the reason in the note, when the rise fails)."""
+    ds = evidence["fig5"]
+    gaps, settled = _settling(ds)
+    single = float(variable(ds, "settled_contact_single"))
+    reach = float(variable(ds, "reach_gap"))
+    why = []
+    for q in range(settled.shape[1]):
+        top = int(np.argmax(settled[:, q]))
+        if gaps[top] < RISE_MIN_GAP:
+            why.append(f"soliton 2{q + 1} peaks at Δx12 = {gaps[top]:g} < {RISE_MIN_GAP:g}")
+        if np.any(np.diff(settled[: top + 1, q]) < -SETTLE_RESOLUTION):
+            why.append(f"soliton 2{q + 1} does not rise monotonically up to Δx12 = {gaps[top]:g}")
+    tops = ", ".join(f"2{q + 1} at Δx12 = {gaps[int(np.argmax(settled[:, q]))]:g}" for q in range(2))
+    beyond = settled[gaps >= reach] if math.isfinite(reach) else settled[:0]
+    value = float(np.max(beyond) / single) if beyond.size and single > 0 and not why else math.nan
+    return Measurement(
+        value,
+        float(SETTLE_RESOLUTION / single) if single > 0 else math.nan,
+        "1",
+        upper=MUCH_LONGER,
+        note=f"largest settled contacts: {tops}; one-ball soliton settles at contact {single:.0f}; reach gap "
+        f"{reach:.3g}; " + ("; ".join(why) + "; " if why else "") + _settling_note(gaps, settled),
+    )
+
+
+SETTLING_DIFFERS = (
+    "Read literally over Fig. 5's sweep (Δx12 = 0 … 1.6, the range over which the speeds approach the "
+    "one-ball value), the distance the solitons need to reach their final speed does not keep growing: it "
+    "grows up to Δx12 ≈ 0.8 and then collapses, between 0.8 and 1.0, to about a single soliton's transient, "
+    "once the two solitons no longer interact and each settles like a single soliton. The paper does not "
+    "state the range of its Fig. 5; over [0, 0.8] its words hold on our data. The numbers are in the note."
+)
+
 _WORDS = (
     "In Fig. 5, the velocities of the two solitons approach that of a single soliton as Δx12(t=0) increases."
 )
@@ -216,6 +303,31 @@ CLAIMS = [
         "uncertainties",
         "Sec. III B; Fig. 5",
         "non-increasing",
+    ),
+    Claim(
+        "fig5-settling-longer",
+        "fig5",
+        f"{_WORDS} But, the distance required for the solitons to reach their final velocity becomes longer.",
+        settling_longer_measure,
+        in_bounds,
+        "the settled contact (end of the transient: speed within the settle tolerance, 1e-3, of the "
+        "asymptotic one) of each soliton may not fall from one gap to the next by more than its 1-contact "
+        "resolution, over the whole sweep of Fig. 5",
+        "Sec. III B; Fig. 5",
+        "non-decreasing with Δx12",
+        differs=SETTLING_DIFFERS,
+        finding=Finding(
+            "Our own finding, stated post hoc: the settling distance of both solitons grows with the gap "
+            f"from Δx12 = 0 up to its largest value, at Δx12 ≥ {RISE_MIN_GAP:g}; from the gap where both "
+            "speeds have reached the one-ball value on, each soliton settles like a single one (its transient "
+            "is no longer 'much longer' than the one-ball soliton's).",
+            settling_finding_measure,
+            below_upper,
+            f"rise: no fall beyond the 1-contact resolution up to the maximum, which lies at Δx12 ≥ "
+            f"{RISE_MIN_GAP:g}; beyond the reach gap: settled contact < {MUCH_LONGER:g} × the one-ball "
+            "soliton's, the factor that reads 'much longer' in fig3-multi-transient. Post hoc: chosen after "
+            "seeing the sweep",
+        ),
     ),
 ]
 

@@ -29,6 +29,7 @@ from pipeline.publish.claims import (
     Claim,
     Evidence,
     Measurement,
+    exceeds_lower,
     in_bounds,
     scalar,
     variable,
@@ -63,6 +64,14 @@ VARIABLES = {
     "ke_frequency_periodogram": Variable((), _F, "interpolated periodogram peak of the KE"),
     "ke_oscillation_amplitude": Variable((), _E, "amplitude of the KE oscillation at f"),
     "ke_mean": Variable((), _E, "mean KE in the steady window"),
+    "potential_energy": Variable(("time",), _E, "potential (elastic) energy of all contacts"),
+    "pe_frequency": Variable((), _F, "PE oscillation frequency (least-squares line, steady window)"),
+    "pe_frequency_uncertainty": Variable((), _F, "uncertainty of pe_frequency: sqrt(fit se^2 + split^2)"),
+    "pe_oscillation_amplitude": Variable((), _E, "amplitude of the PE oscillation at pe_frequency"),
+    "total_energy_mean": Variable((), _E, "mean total energy in the steady window"),
+    "profile_effective_grains": Variable(
+        ("cycle",), "1", "evenness of the positive velocities v+: (sum v+)^2 / sum v+^2 (grains sharing them)"
+    ),
     "soliton_speed": Variable((), _C, "soliton speed c from peak arrival times in the window"),
     "soliton_speed_uncertainty": Variable((), _C, "standard error of c (line fit)"),
     "soliton_amplitude": Variable((), "grain diameters", "peak compression of the soliton in the window"),
@@ -111,6 +120,15 @@ def travelling_wave_ke_peak_to_peak(raw: xr.Dataset, amplitude: float) -> float:
     return float(max(ke) - min(ke))
 
 
+def effective_grains(profiles: np.ndarray) -> np.ndarray:
+    """Evenness of each velocity profile (rows: profiles, columns: grains): the participation
+    number (sum v+)^2 / sum v+^2 of its positive velocities v+, the number of grains that would
+    carry them if shared evenly (1: one grain moves; k: k equal velocities).  For a fixed sum of
+    velocities (momentum) the kinetic energy is least when this is largest."""
+    pos = np.maximum(np.asarray(profiles, dtype=float), 0.0)
+    return pos.sum(axis=-1) ** 2 / np.sum(pos**2, axis=-1)
+
+
 def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     """The KE oscillation of one soliton, its frequency, the soliton speed, lambda = c/f, and the
     velocity profiles at the KE maximum, minimum, maximum (a, b, c) of one steady cycle.
@@ -125,6 +143,10 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     ((c, c_se),) = sp.speeds_in_window(tracks, w)
     m = sp.in_window(t, w)
     (line,) = sp.measure_lines(t[m], ke[m], 1, (0.2 * c, 2.0 * c), harmonics=sp.HARMONICS)
+    pe, total = (
+        raw[k].values[np.isfinite(raw["kinetic_energy"].values)] for k in ("potential_energy", "total_energy")
+    )
+    (pe_line,) = sp.measure_lines(t[m], pe[m], 1, (0.2 * c, 2.0 * c), harmonics=sp.HARMONICS)
     f, df = line.frequency, line.uncertainty
     lam = c / f
     dlam = lam * float(np.hypot(df / f, c_se / c))
@@ -158,6 +180,12 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
             "ke_frequency_periodogram": ((), line.periodogram_frequency),
             "ke_oscillation_amplitude": ((), line.amplitude),
             "ke_mean": ((), float(np.mean(ke[m]))),
+            "potential_energy": (("time",), pe),
+            "pe_frequency": ((), pe_line.frequency),
+            "pe_frequency_uncertainty": ((), pe_line.uncertainty),
+            "pe_oscillation_amplitude": ((), abs(pe_line.amplitude)),
+            "total_energy_mean": ((), float(np.mean(total[m]))),
+            "profile_effective_grains": (("cycle",), effective_grains(prof)),
             "soliton_speed": ((), c),
             "soliton_speed_uncertainty": ((), c_se),
             "soliton_amplitude": ((), float(np.mean(amp_at))),
@@ -291,6 +319,53 @@ def two_grains_measure(evidence: Evidence) -> Measurement:
     )
 
 
+PE_MIN_RELATIVE = 1e-4
+"""Smallest PE oscillation amplitude, relative to the total energy, read as an oscillation:
+100 x the project's energy tolerance (1e-6, figures/paper.yaml), so no integration error can
+make it."""
+
+
+def potential_oscillates_measure(evidence: Evidence) -> Measurement:
+    """The PE oscillation amplitude over the mean total energy, in the steady window; NaN when
+    its frequency is not the KE's within 3 combined uncertainties (then it is not the same
+    oscillation)."""
+    ds = evidence["fig6"]
+    a, e = scalar(ds, "pe_oscillation_amplitude"), scalar(ds, "total_energy_mean")
+    fp, dfp = scalar(ds, "pe_frequency"), scalar(ds, "pe_frequency_uncertainty")
+    fk, dfk = scalar(ds, "ke_frequency"), scalar(ds, "ke_frequency_uncertainty")
+    z = abs(fp - fk) / math.hypot(dfp, dfk) if math.hypot(dfp, dfk) > 0 else math.inf
+    same = z <= 3.0
+    return Measurement(
+        a / e if same else math.nan,
+        0.0,
+        "1",
+        lower=PE_MIN_RELATIVE,
+        note=f"PE line at f = {fp:.7f} ± {dfp:.1g}, KE line at {fk:.7f} ± {dfk:.1g} ({z:.2f} σ apart); "
+        f"PE amplitude {a:.4g}, KE amplitude {scalar(ds, 'ke_oscillation_amplitude'):.4g}, total energy {e:.6g}",
+    )
+
+
+def ke_min_evenest_measure(evidence: Evidence) -> Measurement:
+    """Fig. 6(b): how much more even the profile at the KE minimum b is than the more even of
+    a and c (effective grains, :func:`effective_grains`); lower bound: 3 x |a - c|, the spread of
+    two profiles one period apart, which a steady wave makes equal (measurement noise)."""
+    ds = evidence["fig6"]
+    n = np.asarray(variable(ds, "profile_effective_grains").values, dtype=float)
+    ke = np.asarray(variable(ds, "cycle_kinetic_energy").values, dtype=float)
+    labels = [str(x) for x in variable(ds, "cycle").values]
+    ia, ib, ic = (labels.index(x) for x in "abc")
+    noise = abs(n[ia] - n[ic])
+    is_min = ke[ib] < min(ke[ia], ke[ic])
+    return Measurement(
+        float(n[ib] - max(n[ia], n[ic])) if is_min else math.nan,
+        noise,
+        "grains",
+        lower=3.0 * noise,
+        note=f"effective grains a, b, c: {n[ia]:.5f}, {n[ib]:.5f}, {n[ic]:.5f}; KE {ke[ia]:.6f}, {ke[ib]:.6f}, "
+        f"{ke[ic]:.6f}" + ("" if is_min else " (b is not the KE minimum)"),
+    )
+
+
 CLAIMS = [
     Claim(
         "fig6-wavelength",
@@ -318,6 +393,33 @@ CLAIMS = [
         "positive velocity at each of a, b, c (the paper's grain labels are 1-based)",
         "Sec. III C; Fig. 6(b)",
         "> 1/2",
+    ),
+    Claim(
+        "fig6-potential-oscillates",
+        "fig6",
+        "We find, however, oscillations in both the kinetic and potential energies.",
+        potential_oscillates_measure,
+        in_bounds,
+        f"the PE has a spectral line at the KE's frequency (within 3 combined uncertainties) whose amplitude is "
+        f"≥ {PE_MIN_RELATIVE:g} of the total energy: 100 × the energy tolerance, so the integration error "
+        "cannot make it",
+        "Sec. III C; Fig. 6",
+        f"≥ {PE_MIN_RELATIVE:g} of E",
+    ),
+    Claim(
+        "fig6-ke-min-evenest",
+        "fig6",
+        "The constraint of momentum conservation, Σp_i = const, makes the kinetic energy have its minimum "
+        "value when the velocities are evenly distributed. In our example of Fig. 6(b), the more evenly "
+        "distributed velocity profile which has a label b makes the total kinetic energy a minimum. The most "
+        "uneven distributions at points a and c correspond to the maximum kinetic energy.",
+        ke_min_evenest_measure,
+        exceeds_lower,
+        "evenness as the participation number (Σv+)²/Σv+² of the positive velocities; the profile at the KE "
+        "minimum b must be more even than both a and c by more than 3 × |a − c| (a and c are one period "
+        "apart, so their difference is the measurement's noise)",
+        "Sec. III C; Fig. 6(b)",
+        "b the most even",
     ),
 ]
 
