@@ -18,6 +18,8 @@ from collections.abc import Callable, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
 
+import yaml
+
 from pipeline.publish.claims import (
     Claim,
     ClaimResult,
@@ -27,8 +29,6 @@ from pipeline.publish.claims import (
     exceeds_lower,
     figure_png,
 )
-import yaml
-
 from pipeline.publish.text import cell, number
 from pipeline.store import atomic, provenance
 from pipeline.workflow import stages
