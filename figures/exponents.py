@@ -100,6 +100,38 @@ VARIABLES = {
     "fit_method": _per_fit("integrator and step", None),
     "energy_drift_max": Variable((), "1", "largest relative total-energy drift over every run of the figure"),
     "momentum_drift_max": Variable((), "1", "largest relative momentum drift over every run of the figure"),
+    "speed_two_v0": Variable(
+        ("two_soliton", "v0_two"),
+        _SPEED,
+        "speeds of solitons 21 and 22, two touching strikers, v0 sweep (bm4)",
+    ),
+    "speed_two_P": Variable(("two_soliton", "P_two"), _SPEED, "speeds of 21 and 22, P sweep (v0 = 1)"),
+    "speed_two_paper": Variable(
+        ("two_soliton", "v0_two_paper"), _SPEED, "speeds of 21 and 22, v0 sweep, gear4 dt = 1e-4"
+    ),
+    "exponent_two": Variable(("fit_two",), "1", "fitted exponent p of c ~ x^p, one soliton of two strikers"),
+    "exponent_two_se": Variable(("fit_two",), "1", "standard error of exponent_two"),
+    "exponent_two_expected": Variable(
+        ("fit_two",), "1", "the one-striker law's exponent: 1/5 for v0, 2/5 for P"
+    ),
+    "exponent_two_tolerance": Variable(
+        ("fit_two",),
+        "1",
+        "allowed |exponent - expected|: 3 max(step_error, 1e-13) / log_range + 3 exponent_se",
+    ),
+    "fit_two_step_error": Variable(
+        ("fit_two",), "1", "relative speed error of the sweep's step, per soliton"
+    ),
+    "fit_two_log_range": Variable(("fit_two",), "1", "ln(x_max / x_min)"),
+    "fit_two_points": Variable(("fit_two",), "1", "runs in the fit"),
+    "fit_two_method": Variable(("fit_two",), None, "integrator and step"),
+    "two_soliton": Variable(("two_soliton",), None, "soliton of two strikers: 21 first generated, 22 second"),
+    "v0_two": Variable(("v0_two",), _SPEED, "impact velocity (two-striker sweep)"),
+    "P_two": Variable(("P_two",), "force per grain diameter^n", "force constant P (two-striker sweep)"),
+    "v0_two_paper": Variable(
+        ("v0_two_paper",), _SPEED, "impact velocity (two-striker sweep, gear4 dt = 1e-4)"
+    ),
+    "fit_two": Variable(("fit_two",), None, "fitted law: <swept variable>_n1.5[_gear4]_<soliton>"),
     "n": Variable(("n",), "1", "force exponent n of F = P overlap^n"),
     "v0": Variable(("v0",), _SPEED, "impact velocity"),
     "P": Variable(("P",), "force per grain diameter^n", "force constant P"),
@@ -185,6 +217,68 @@ def _window(ds: xr.Dataset) -> tuple[int, int]:
     pc = np.asarray(ds["peak_contact"].values, dtype=float)
     pc = pc[np.isfinite(pc)]
     return int(pc.min()), int(pc.max())
+
+
+TWO_LABELS = ("21", "22")
+"""The solitons of two strikers whose exponents are fitted (first and second generated)."""
+_VELOCITY_STEP = ("two_velocity", "two_velocity_halved")
+TWO_SWEEPS = (
+    ("two_velocity", "v0", "v0_two", "speed_two_v0", 0.2, "", _VELOCITY_STEP),
+    ("two_stiffness", "P", "P_two", "speed_two_P", 0.4, "", _VELOCITY_STEP),
+    (
+        "two_paper_setting",
+        "v0",
+        "v0_two_paper",
+        "speed_two_paper",
+        0.2,
+        "_gear4",
+        ("two_paper_setting", "two_paper_setting_halved"),
+    ),
+)
+"""Two-striker sweeps: (group, swept variable, its dim, speed variable, the one-striker law's
+exponent, label suffix, (main, half-step) groups of its step error); the P sweep takes the step
+error of the v0 = 1 run, as the one-striker P sweep does."""
+
+
+def _two_step_errors(raws: dict[str, xr.Dataset], main: str, halved: str) -> np.ndarray:
+    """Per soliton (21, 22): the largest step error 2 |c(dt)/c(dt/2) - 1| over the members of
+    ``main`` rerun at half the step in ``halved`` (matched on v0)."""
+    c, _ = ex.primary_member_speeds(raws[main], 2)
+    c_h, _ = ex.primary_member_speeds(raws[halved], 2)
+    pairs = _match(raws[main], raws[halved], ("v0",))
+    return np.array([max(ex.step_error(c[m, q], c_h[h, q]) for m, h in pairs) for q in range(2)])
+
+
+def two_striker_fits(raws: dict[str, xr.Dataset]) -> tuple[dict[str, tuple], dict[str, tuple], list[Row]]:
+    """The exponents of both solitons of two touching strikers (``TWO_SWEEPS``): (coordinates,
+    speed variables (two_soliton, swept dim), one :class:`Row` per sweep and soliton labelled
+    ``<variable>_n1.5[_gear4]_<soliton>``).  A sweep absent from the scenario file gives an
+    empty dim and no rows."""
+    coords: dict[str, tuple] = {"two_soliton": ("two_soliton", list(TWO_LABELS))}
+    data: dict[str, tuple] = {}
+    rows: list[Row] = []
+    for group, var, dim, name, law, suffix, step in TWO_SWEEPS:
+        if group not in raws:
+            coords[dim], data[name] = (dim, np.zeros(0)), (("two_soliton", dim), np.zeros((2, 0)))
+            continue
+        c, _ = ex.primary_member_speeds(raws[group], 2)
+        x = _coord(raws[group], var)
+        eps = _two_step_errors(raws, *step)
+        method = method_label(raws[group])
+        rows += [
+            Row(
+                f"{var}_n1.5{suffix}_{label}",
+                var,
+                1.5,
+                method,
+                law,
+                ex.fit_power_law(x, c[:, q]),
+                float(eps[q]),
+            )
+            for q, label in enumerate(TWO_LABELS)
+        ]
+        coords[dim], data[name] = (dim, x), (("two_soliton", dim), c.T)
+    return coords, data, rows
 
 
 def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
@@ -291,6 +385,24 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     for name, values in per_fit.items():
         out[name] = (("fit",), np.asarray(values))
 
+    two_coords, two_data, two_rows = two_striker_fits(raws)
+    out = out.assign_coords(two_coords)
+    for name, v in two_data.items():
+        out[name] = v
+    out = out.assign_coords(fit_two=("fit_two", [r.label for r in two_rows]))
+    two_per_fit = {
+        "exponent_two": [r.fit.exponent for r in two_rows],
+        "exponent_two_se": [r.fit.exponent_se for r in two_rows],
+        "exponent_two_expected": [r.expected for r in two_rows],
+        "exponent_two_tolerance": [r.tolerance for r in two_rows],
+        "fit_two_step_error": [r.step_error for r in two_rows],
+        "fit_two_log_range": [r.fit.log_range for r in two_rows],
+        "fit_two_points": [r.fit.points for r in two_rows],
+    }
+    for name, values in two_per_fit.items():
+        out[name] = (("fit_two",), np.asarray(values, dtype=float))
+    out["fit_two_method"] = (("fit_two",), np.asarray([r.method for r in two_rows], dtype=str))
+
     drifts = [ds[v].values for ds in raws.values() for v in ("run_energy_rel_drift",) if v in ds]
     moms = [ds[v].values for ds in raws.values() for v in ("run_momentum_rel_drift",) if v in ds]
     out["energy_drift_max"] = ((), float(np.max(np.concatenate(drifts))) if drifts else np.nan)
@@ -335,31 +447,57 @@ def numbers(ds: xr.Dataset) -> list[str]:
         "",
         f"C0'(n) at v0 = 1 from the fitted laws: {c0}. Largest energy drift of all runs: "
         f"{num(value(ds, 'energy_drift_max'), 2)}.",
+        *_two_striker_lines(ds),
+    ]
+
+
+def _two_striker_lines(ds: xr.Dataset) -> list[str]:
+    """The exponents of both solitons of two touching strikers, one table row per fit."""
+    if "fit_two" not in ds.coords or not ds.sizes.get("fit_two"):
+        return []
+    rows = [
+        [
+            str(f),
+            str(ds["fit_two_method"].sel(fit_two=f).values),
+            f"{fixed(value(ds, 'exponent_two', fit_two=f), 10)} ± {num(value(ds, 'exponent_two_se', fit_two=f), 1)}",
+            fixed(value(ds, "exponent_two_expected", fit_two=f), 10),
+            num(value(ds, "exponent_two_tolerance", fit_two=f), 2),
+        ]
+        for f in ds["fit_two"].values
+    ]
+    return [
+        "",
+        "Two touching strikers, both solitons (21 first generated, 22 second):",
+        "",
+        *table(["fit", "method", "fitted exponent", "the one-striker law", "tolerance"], rows, align="llrrr"),
     ]
 
 
 # ------------------------------------------------------------------------------ claims
 
 
-def exponent_measure(fit: str) -> Measure:
+def exponent_measure(fit: str, table: str = "") -> Measure:
     """Measured exponent of fit row ``fit`` of the exponents dataset, with its fit standard
-    error, the law's value and the tolerance derived in :mod:`pipeline.analysis.exponents`."""
+    error, the law's value and the tolerance derived in :mod:`pipeline.analysis.exponents`;
+    ``table``: "" for the one-striker fits (dim ``fit``), "_two" for those of two strikers (dim
+    ``fit_two``, variables ``exponent_two``, ``fit_two_points``, ...)."""
 
     def measure(evidence: Evidence) -> Measurement:
         ds = evidence["exponents"]
-        if "fit" not in ds.coords or fit not in [str(f) for f in ds["fit"].values]:
+        dim, e = f"fit{table}", f"exponent{table}"
+        if dim not in ds.coords or fit not in [str(f) for f in ds[dim].values]:
             raise KeyError(f"fit row {fit!r} missing from the exponents dataset")
-        row = ds.sel(fit=fit)
+        row = ds.sel({dim: fit})
         return Measurement(
-            value=float(row["exponent"]),
-            uncertainty=float(row["exponent_se"]),
+            value=float(row[e]),
+            uncertainty=float(row[f"{e}_se"]),
             unit="1",
-            expected=float(row["exponent_expected"]),
-            tolerance=float(row["exponent_tolerance"]),
+            expected=float(row[f"{e}_expected"]),
+            tolerance=float(row[f"{e}_tolerance"]),
             note=(
-                f"{int(row['fit_points'])} runs over ln-range {float(row['fit_log_range']):.2f} "
-                f"({row['fit_method'].values!s}); speed error of the step eps = "
-                f"{float(row['fit_step_error']):.2e}"
+                f"{int(row[f'{dim}_points'])} runs over ln-range {float(row[f'{dim}_log_range']):.2f} "
+                f"({row[f'{dim}_method'].values!s}); speed error of the step eps = "
+                f"{float(row[f'{dim}_step_error']):.2e}"
             ),
         )
 
@@ -373,6 +511,12 @@ EXPONENT_TOLERANCE = (
     "nothing about accuracy. The tolerance is the most a speed error of size eps could tilt the "
     "log-log line if it did not cancel, so the check fails for a wrong n (Δp ~ 0.1), a force not "
     "homogeneous in the overlap, or a step whose error varies across the sweep by more than eps."
+)
+
+_PAPER_METHOD_TOLERANCE = EXPONENT_TOLERANCE.replace(
+    "With the step a fixed fraction",
+    "(Here the step is absolute, so the method breaks the scaling and the fit carries the genuine "
+    "numerical error; eps is measured at the fastest impact.) With the step a fixed fraction",
 )
 
 _EQ7 = (
@@ -434,15 +578,29 @@ CLAIMS = [
         "integration time is set to 10^{-4}.",
         exponent_measure("v0_n1.5_gear4"),
         within_tolerance,
-        EXPONENT_TOLERANCE.replace(
-            "With the step a fixed fraction",
-            "(Here the step is absolute, so the "
-            "method breaks the scaling and the fit carries the genuine numerical "
-            "error; eps is measured at the fastest impact.) With the step a fixed "
-            "fraction",
-        ),
+        _PAPER_METHOD_TOLERANCE,
         "Sec. II and III A; Eq. (7), gear4 at dt = 1e-4",
         "1/5",
+    ),
+    *(
+        Claim(
+            f"exponent-{name}-{label}",
+            "exponents",
+            "When two spheres collide, two solitons are generated … These two solitons have the same power "
+            "dependence on the impact velocity and the material constants as in the case of one colliding "
+            f"sphere. … {_EQ7_FORMULA} (7)",
+            exponent_measure(f"{row}_{label}", "_two"),
+            within_tolerance,
+            EXPONENT_TOLERANCE if "gear4" not in row else _PAPER_METHOD_TOLERANCE,
+            f"Sec. III A; Eq. (7), soliton {label} of two touching strikers{where}",
+            law,
+        )
+        for name, row, law, where in (
+            ("v0-hertz", "v0_n1.5", "1/5", ""),
+            ("P-hertz", "P_n1.5", "2/5", ", P swept at m = 1, v0 = 1"),
+            ("v0-hertz-paper-method", "v0_n1.5_gear4", "1/5", ", gear4 at dt = 1e-4"),
+        )
+        for label in TWO_LABELS
     ),
 ]
 

@@ -61,3 +61,59 @@ scenes:
     method: {integrator: gear4, dt: 5.0e-5}
     sweep:
       - {dim: v0, path: strikers.velocity, values: [100.0]}
+  # Two touching strikers: the exponents of BOTH solitons (21, the first generated, and 22), the
+  # paper's "These two solitons have the same power dependence on the impact velocity and the
+  # material constants as in the case of one colliding sphere".  100 grains; both primaries'
+  # speeds are fitted to their arrival times at contacts 40..80 (22 has settled by contact ~22,
+  # 21 by ~13), the run stops when the front reaches contact 80 (22 is then near contact 67).
+  # The soliton tracks link peaks at most 3 time units apart (pipeline.analysis.solitons.
+  # TrackParams.max_step), so soliton 22 (c = 1.94 v0^(1/5) (P/10)^(2/5)) is tracked only above
+  # ~0.33 diameters per time unit: the sweeps start at v0 = 1e-3 and P = 1, not lower.
+  two_velocity:
+    description: "two touching strikers, v0 sweep over 5 decades (bm4, the default step)"
+    chain: {grains: 100}
+    strikers: {count: 2}
+    stop: {front_contact: 80, time: 1.0e9}
+    record:
+      peaks: {contacts: {first: 40, last: 80}, threshold: 1.0e-2}
+    sweep:
+      - {dim: v0, path: strikers.velocity, logspace: [-3, 2, 6]}
+  two_velocity_halved:
+    description: "the v0 = 1 run of `two_velocity` at half the step: speed error of the step"
+    chain: {grains: 100}
+    strikers: {count: 2}
+    stop: {front_contact: 80, time: 1.0e9}
+    record:
+      peaks: {contacts: {first: 40, last: 80}, threshold: 1.0e-2}
+    method: {dt_natural: 0.0125}
+    sweep:
+      - {dim: v0, path: strikers.velocity, values: [1.0]}
+  two_stiffness:
+    description: "two touching strikers, force-constant sweep over 4 decades, v0 = 1"
+    chain: {grains: 100}
+    strikers: {count: 2}
+    stop: {front_contact: 80, time: 1.0e9}
+    record:
+      peaks: {contacts: {first: 40, last: 80}, threshold: 1.0e-2}
+    sweep:
+      - {dim: P, path: law.P, logspace: [0, 4, 5]}
+  two_paper_setting:
+    description: "two touching strikers, v0 sweep over 4 decades with the paper's method (gear4, dt = 1e-4)"
+    chain: {grains: 100}
+    strikers: {count: 2}
+    stop: {front_contact: 80, time: 1.0e9}
+    record:
+      peaks: {contacts: {first: 40, last: 80}, threshold: 1.0e-2}
+    method: {integrator: gear4, dt: 1.0e-4}
+    sweep:
+      - {dim: v0, path: strikers.velocity, logspace: [-2, 2, 5]}
+  two_paper_setting_halved:
+    description: "the fastest two_paper_setting run at dt = 5e-5: speed error of the paper's step"
+    chain: {grains: 100}
+    strikers: {count: 2}
+    stop: {front_contact: 80, time: 1.0e9}
+    record:
+      peaks: {contacts: {first: 40, last: 80}, threshold: 1.0e-2}
+    method: {integrator: gear4, dt: 5.0e-5}
+    sweep:
+      - {dim: v0, path: strikers.velocity, values: [100.0]}

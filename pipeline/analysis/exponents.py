@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import solitons as so
 from pipeline.analysis.fits import first_arrivals, fit_line, fit_speed
 
 EPS_FLOOR = 1e-13
@@ -91,6 +92,24 @@ def member_speeds(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
         j, t = leading_arrivals(pc[i], pt[i])
         if j.size >= 3:
             c[i], se[i] = fit_speed(j, t)
+    return c, se
+
+
+def primary_member_speeds(ds: xr.Dataset, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Speeds and fit standard errors, shape (members, k), of the k primary solitons of every
+    member of a combined sweep of k-striker runs (:func:`pipeline.analysis.solitons.primaries`,
+    column q - 1 = soliton kq, the q-th generated): each a line fit of its track's arrival times
+    over every recorded contact it reaches; NaN where a member has fewer than k tracks."""
+    members = so.members_of(ds)
+    c = np.full((len(members), k), np.nan)
+    se = np.full_like(c, np.nan)
+    for i, m in enumerate(members):
+        try:
+            _, prim = so.primaries(ds, m, k)
+        except ValueError:
+            continue
+        for q, tr in enumerate(prim):
+            c[i, q], se[i, q] = fit_speed(tr.contact, tr.time)
     return c, se
 
 
