@@ -10,7 +10,8 @@ files written into the temporary folder under the figures' stems (``fig3.yaml``,
 - ``fig3``: one striker on 100 grains until t = 42 (soliton 11, fit window of 30 contacts);
 - ``exponents``: the v0 sweep (4 runs over 3 decades), its half-step run, P and m sweeps
   (3 runs over 2 decades each) and the paper-method v0 sweep (gear4, dt = 1e-4, 3 runs) with
-  its half-step run.
+  its half-step run; for two strikers (70 grains) the v0 and P sweeps (3 runs over 2 decades)
+  and the paper-method v0 sweep, each with its half-step run.
 
 The conservation claims cover every run of the paper's figures; here they are evaluated on the
 runs of these two variants (``needs`` narrowed).  Where a broken model makes the energy drift
@@ -21,7 +22,8 @@ pass with the model intact, so each failure below is the breakage's doing.
 What each breakage does (measured, with these variants):
 
 - force exponent n = 1.6 in the bodies while the scene says 1.5: every Hertz exponent fails
-  (v0: 0.2308 for 1/5, P: 0.3846 for 2/5, m: -0.3846, paper method 0.2308), and C0' of soliton
+  (v0: 0.2308 for 1/5, P: 0.3846 for 2/5, m: -0.3846, paper method 0.2308; for both solitons of
+  two strikers the same), and C0' of soliton
   11 is 7 % below the travelling wave of the same amplitude; conservation holds (the energy is
   the n = 1.6 energy, conserved).
 - Gear corrector coefficient of the velocity 3/4 -> 1, gear4 at dt = 0.01 A/v0: energy drift
@@ -62,12 +64,25 @@ EXPONENT_CLAIMS = (
     "exponent-P-hertz",
     "exponent-m-hertz",
     "exponent-v0-hertz-paper-method",
+    *(
+        f"exponent-{name}-{q}"
+        for name in ("v0-hertz", "P-hertz", "v0-hertz-paper-method")
+        for q in ("21", "22")
+    ),
 )
 TW_CLAIM = "single-c0-travelling-wave"
 ENERGY_CLAIM = "conservation-energy"
 MOMENTUM_CLAIM = "conservation-momentum"
 ALL = (*EXPONENT_CLAIMS, TW_CLAIM, ENERGY_CLAIM, MOMENTUM_CLAIM)
 STEMS = ("fig3", "exponents")
+
+
+TWO_STRIKERS = (
+    "chain: {grains: 70}\n    strikers: {count: 2}\n    stop: {front_contact: 55, time: 1.0e9}\n"
+    "    record: {peaks: {contacts: {first: 30, last: 55}, threshold: 1.0e-2}}"
+)
+"""The two-striker exponent groups of the variant: 70 grains, both solitons' speeds from their
+arrivals at contacts 30..55 (22 is near contact 45 when the front reaches 55)."""
 
 
 def write_scenarios(
@@ -133,6 +148,34 @@ scenes:
       - {{dim: v0, path: strikers.velocity, logspace: [-1, 1, 3]}}
   paper_setting_halved:
     description: "the fastest paper-method run at half the step"
+    method: {{integrator: gear4, dt: 5.0e-5, dt_natural: null}}
+    sweep:
+      - {{dim: v0, path: strikers.velocity, values: [10.0]}}
+  two_velocity:
+    description: "two strikers, v0 sweep"
+    {TWO_STRIKERS}
+    sweep:
+      - {{dim: v0, path: strikers.velocity, logspace: [-1, 1, 3]}}
+  two_velocity_halved:
+    description: "two strikers, the v0 = 1 run at half the step"
+    {TWO_STRIKERS}
+    method: {{dt_natural: {dt_natural / 2}}}
+    sweep:
+      - {{dim: v0, path: strikers.velocity, values: [1.0]}}
+  two_stiffness:
+    description: "two strikers, P sweep"
+    {TWO_STRIKERS}
+    sweep:
+      - {{dim: P, path: law.P, logspace: [0, 2, 3]}}
+  two_paper_setting:
+    description: "two strikers, v0 sweep with the paper's method"
+    {TWO_STRIKERS}
+    method: {{integrator: gear4, dt: 1.0e-4, dt_natural: null}}
+    sweep:
+      - {{dim: v0, path: strikers.velocity, logspace: [-1, 1, 3]}}
+  two_paper_setting_halved:
+    description: "two strikers, the fastest paper-method run at half the step"
+    {TWO_STRIKERS}
     method: {{integrator: gear4, dt: 5.0e-5, dt_natural: null}}
     sweep:
       - {{dim: v0, path: strikers.velocity, values: [10.0]}}
