@@ -86,14 +86,20 @@ arrivals at contacts 30..55 (22 is near contact 45 when the front reaches 55).""
 
 
 def write_scenarios(
-    folder: Path, integrator: str = "bm4", dt_natural: float = 0.02, energy_tolerance: float | None = None
+    folder: Path,
+    integrator: str = "bm4",
+    dt_natural: float = 0.02,
+    energy_tolerance: float | None = None,
+    two_strikers: bool = True,
 ) -> Path:
     """Write the small ``fig3.yaml`` and ``exponents.yaml`` variants into ``folder`` (see the
     module docstring); every run but the paper-method ones uses ``integrator`` at
-    ``dt_natural`` (fraction of A/v0), the half-step runs half of it."""
+    ``dt_natural`` (fraction of A/v0), the half-step runs half of it; ``two_strikers`` False
+    leaves out the two-striker exponent groups (their analysis then has no rows)."""
     folder.mkdir(parents=True, exist_ok=True)
     method = f"method: {{integrator: {integrator}, dt_natural: {dt_natural}}}"
     tol = f"\n  tolerance: {{energy: {energy_tolerance}}}" if energy_tolerance is not None else ""
+    two_groups = _two_striker_groups(dt_natural) if two_strikers else ""
     (folder / "fig3.yaml").write_text(
         f"""extends: {PAPER_YAML}
 title: "bite test: soliton 11"
@@ -151,7 +157,15 @@ scenes:
     method: {{integrator: gear4, dt: 5.0e-5, dt_natural: null}}
     sweep:
       - {{dim: v0, path: strikers.velocity, values: [10.0]}}
-  two_velocity:
+{two_groups}""",
+        encoding="utf-8",
+    )
+    return folder
+
+
+def _two_striker_groups(dt_natural: float) -> str:
+    """The two-striker exponent groups of the variant (see TWO_STRIKERS)."""
+    return f"""  two_velocity:
     description: "two strikers, v0 sweep"
     {TWO_STRIKERS}
     sweep:
@@ -179,10 +193,7 @@ scenes:
     method: {{integrator: gear4, dt: 5.0e-5, dt_natural: null}}
     sweep:
       - {{dim: v0, path: strikers.velocity, values: [10.0]}}
-""",
-        encoding="utf-8",
-    )
-    return folder
+"""
 
 
 def evaluate(folder: Path, ids: tuple[str, ...] = ALL) -> dict[str, ClaimResult]:
@@ -261,10 +272,11 @@ def test_destabilising_gear_coefficient(tmp_path: Path, monkeypatch: pytest.Monk
 
 
 def test_too_large_step(tmp_path: Path) -> None:
-    """bm4 at 0.18 A/v0, which the stability guard still accepts: the energy drifts past 1e-6 and
+    """bm4 at 0.18 A/v0, which the stability guard still accepts (for one striker; the
+    two-striker groups, whose contacts vibrate faster, are left out): the energy drifts past 1e-6 and
     the travelling-wave comparison fails (its error budget, dominated by the measured step
     error, exceeds 1e-6)."""
-    folder = write_scenarios(tmp_path, "bm4", 0.18, energy_tolerance=1.0)
+    folder = write_scenarios(tmp_path, "bm4", 0.18, energy_tolerance=1.0, two_strikers=False)
     for stem in STEMS:
         for group in load_scenario(folder / f"{stem}.yaml").groups.values():
             for member in group.members:
