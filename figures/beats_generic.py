@@ -163,8 +163,16 @@ def numbers(ds: xr.Dataset) -> list[str]:
         lines = [
             [
                 str(int(i)),
-                paren(value(ds, f"{case}_line_frequency", **{f"line_{case}": i}), 1e-7, 7),
-                paren(value(ds, f"{case}_wavelength", **{f"line_{case}": i}), 1e-7, 7),
+                paren(
+                    value(ds, f"{case}_line_frequency", **{f"line_{case}": i}),
+                    value(ds, f"{case}_line_frequency_uncertainty", **{f"line_{case}": i}),
+                    7,
+                ),
+                paren(
+                    value(ds, f"{case}_wavelength", **{f"line_{case}": i}),
+                    value(ds, f"{case}_wavelength_uncertainty", **{f"line_{case}": i}),
+                    7,
+                ),
             ]
             for i in ds[f"line_{case}"].values
         ]

@@ -409,7 +409,7 @@ CLAIMS = [
     Claim(
         "fig6-ke-min-evenest",
         "fig6",
-        "The constraint of momentum conservation, Σp_i = const, makes the kinetic energy have its minimum "
+        "The constraint of momentum conservation, … makes the kinetic energy have its minimum "
         "value when the velocities are evenly distributed. In our example of Fig. 6(b), the more evenly "
         "distributed velocity profile which has a label b makes the total kinetic energy a minimum. The most "
         "uneven distributions at points a and c correspond to the maximum kinetic energy.",

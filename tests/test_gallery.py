@@ -195,6 +195,30 @@ def _exponents() -> xr.Dataset:
     )
 
 
+def _beats_generic() -> xr.Dataset:
+    data, coords = {}, {}
+    for case, f, pairs in (
+        ("three", [2.2436662, 2.0962439, 1.8181880], ["1-3", "2-3", "1-2"]),
+        ("n2", [1.7897805, 1.5948527], ["1-2"]),
+    ):
+        k = len(f)
+        diff = [f[int(p[0]) - 1] - f[int(p[2]) - 1] for p in pairs]
+        data.update(
+            {
+                f"{case}_line_frequency": (f"line_{case}", f),
+                f"{case}_line_frequency_uncertainty": (f"line_{case}", np.full(k, 5e-8)),
+                f"{case}_wavelength": (f"line_{case}", np.ones(k)),
+                f"{case}_wavelength_uncertainty": (f"line_{case}", np.full(k, 8e-8)),
+                f"{case}_difference": (f"pair_{case}", diff),
+                f"{case}_difference_uncertainty": (f"pair_{case}", np.full(len(pairs), 2e-7)),
+                f"{case}_envelope_frequency": (f"pair_{case}", np.array(diff) + 1e-6),
+                f"{case}_envelope_frequency_uncertainty": (f"pair_{case}", np.full(len(pairs), 1e-5)),
+            }
+        )
+        coords.update({f"line_{case}": np.arange(1, k + 1), f"pair_{case}": pairs})
+    return xr.Dataset(data, coords=coords)
+
+
 def _work_precision() -> xr.Dataset:
     return xr.Dataset(
         attrs={
@@ -225,6 +249,7 @@ FAKES = {
     "fig6": _fig6,
     "fig7": _fig7,
     "exponents": _exponents,
+    "beats_generic": _beats_generic,
     "work_precision": _work_precision,
 }
 

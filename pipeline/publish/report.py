@@ -153,7 +153,8 @@ def load_inventory(folder: Path, name: str) -> list[dict[str, object]]:
 
 def inventory_lines(rows: Sequence[dict[str, object]], results: Sequence[ClaimResult]) -> list[str]:
     """The inventory as a Markdown section: its counts and one table row per assertion, the
-    checking claims linked to their sections with their status."""
+    checking claims linked to their sections with their status (an id not among ``results`` is
+    named, unlinked)."""
     if not rows:
         return []
     status = {r.claim.id: r.status for r in results}
@@ -173,7 +174,9 @@ def inventory_lines(rows: Sequence[dict[str, object]], results: Sequence[ClaimRe
     for k, r in enumerate(rows, 1):
         if "claims" in r:
             how = ", ".join(
-                f"[{i}](#{anchor(str(i))}) ({STATUS_TEXT.get(status.get(str(i), ''), 'not found').lower()})"
+                f"[{i}](#{anchor(str(i))}) ({STATUS_TEXT[status[str(i)]].lower()})"
+                if str(i) in status
+                else f"{i} (not among the claims reported)"
                 for i in r["claims"]
             )
         else:
