@@ -155,6 +155,12 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
 # ------------------------------------------------------------------------------ page
 
 
+def _cell(ds: xr.Dataset, case: str, name: str, dim: str, at: object) -> str:
+    """``<case>_<name>`` with its uncertainty at entry ``at`` of dim ``<dim>_<case>``."""
+    where = {f"{dim}_{case}": at}
+    return paren(value(ds, f"{case}_{name}", **where), value(ds, f"{case}_{name}_uncertainty", **where), 7)
+
+
 def numbers(ds: xr.Dataset) -> list[str]:
     """Per case: the KE lines with lambda = c/f; the line differences against the power
     envelope's lines."""
@@ -163,32 +169,16 @@ def numbers(ds: xr.Dataset) -> list[str]:
         lines = [
             [
                 str(int(i)),
-                paren(
-                    value(ds, f"{case}_line_frequency", **{f"line_{case}": i}),
-                    value(ds, f"{case}_line_frequency_uncertainty", **{f"line_{case}": i}),
-                    7,
-                ),
-                paren(
-                    value(ds, f"{case}_wavelength", **{f"line_{case}": i}),
-                    value(ds, f"{case}_wavelength_uncertainty", **{f"line_{case}": i}),
-                    7,
-                ),
+                _cell(ds, case, "line_frequency", "line", i),
+                _cell(ds, case, "wavelength", "line", i),
             ]
             for i in ds[f"line_{case}"].values
         ]
         pairs = [
             [
                 str(p),
-                paren(
-                    value(ds, f"{case}_difference", **{f"pair_{case}": p}),
-                    value(ds, f"{case}_difference_uncertainty", **{f"pair_{case}": p}),
-                    7,
-                ),
-                paren(
-                    value(ds, f"{case}_envelope_frequency", **{f"pair_{case}": p}),
-                    value(ds, f"{case}_envelope_frequency_uncertainty", **{f"pair_{case}": p}),
-                    7,
-                ),
+                _cell(ds, case, "difference", "pair", p),
+                _cell(ds, case, "envelope_frequency", "pair", p),
             ]
             for p in ds[f"pair_{case}"].values
         ]

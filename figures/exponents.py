@@ -281,6 +281,23 @@ def two_striker_fits(raws: dict[str, xr.Dataset]) -> tuple[dict[str, tuple], dic
     return coords, data, rows
 
 
+def fit_columns(rows: list[Row]) -> dict[str, list]:
+    """The per-fit variables of fitted laws ``rows``, one list per variable name of dim ``fit``."""
+    return {
+        "exponent": [r.fit.exponent for r in rows],
+        "exponent_se": [r.fit.exponent_se for r in rows],
+        "exponent_expected": [r.expected for r in rows],
+        "exponent_tolerance": [r.tolerance for r in rows],
+        "fit_step_error": [r.step_error for r in rows],
+        "fit_log_range": [r.fit.log_range for r in rows],
+        "fit_prefactor": [r.fit.prefactor for r in rows],
+        "fit_points": [r.fit.points for r in rows],
+        "fit_n": [r.n for r in rows],
+        "fit_variable": [r.variable for r in rows],
+        "fit_method": [r.method for r in rows],
+    }
+
+
 def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     """Speeds of every run and the fitted laws (see the module docstring).
 
@@ -369,19 +386,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
         ("n",),
         np.array([r.fit.prefactor for r in rows[: n_vals.size]]) / (P / m) ** (1.0 / (n_vals + 1.0)),
     )
-    per_fit = {
-        "exponent": [r.fit.exponent for r in rows],
-        "exponent_se": [r.fit.exponent_se for r in rows],
-        "exponent_expected": [r.expected for r in rows],
-        "exponent_tolerance": [r.tolerance for r in rows],
-        "fit_step_error": [r.step_error for r in rows],
-        "fit_log_range": [r.fit.log_range for r in rows],
-        "fit_prefactor": [r.fit.prefactor for r in rows],
-        "fit_points": [r.fit.points for r in rows],
-        "fit_n": [r.n for r in rows],
-        "fit_variable": [r.variable for r in rows],
-        "fit_method": [r.method for r in rows],
-    }
+    per_fit = fit_columns(rows)
     for name, values in per_fit.items():
         out[name] = (("fit",), np.asarray(values))
 
@@ -391,13 +396,9 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
         out[name] = v
     out = out.assign_coords(fit_two=("fit_two", [r.label for r in two_rows]))
     two_per_fit = {
-        "exponent_two": [r.fit.exponent for r in two_rows],
-        "exponent_two_se": [r.fit.exponent_se for r in two_rows],
-        "exponent_two_expected": [r.expected for r in two_rows],
-        "exponent_two_tolerance": [r.tolerance for r in two_rows],
-        "fit_two_step_error": [r.step_error for r in two_rows],
-        "fit_two_log_range": [r.fit.log_range for r in two_rows],
-        "fit_two_points": [r.fit.points for r in two_rows],
+        name.replace("exponent", "exponent_two").replace("fit_", "fit_two_"): values
+        for name, values in fit_columns(two_rows).items()
+        if name not in ("fit_prefactor", "fit_n", "fit_variable", "fit_method")
     }
     for name, values in two_per_fit.items():
         out[name] = (("fit_two",), np.asarray(values, dtype=float))
