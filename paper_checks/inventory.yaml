@@ -54,10 +54,12 @@
   note: "our wave is the lattice's exact solitary wave at its amplitude; the experiment [3] is history, not testable here"
 - section: I. Introduction
   text: "It is well known that when one sphere collides with the linear chain at one end, a sphere at the opposite side is ejected from the chain."
-  not_testable: "not yet: no scene watches the free far end for leaving grains (issue 12, left open: the Newton's-cradle statement is known to hold only approximately for Hertz contacts)"
+  claims: [ejection-one-striker]
+  note: "the last grain leaves at 0.986 v0 with 97 % of the energy, the next at 0.149 v0 (2 %), two more very slowly; the striker recoils"
 - section: I. Introduction
   text: "If two spheres collide, then two spheres will be ejected."
-  not_testable: "not yet: as above, no scene watches the free far end (issue 12, left open)"
+  claims: [ejection-two-strikers]
+  note: "holds only as a count: the last two grains carry 97 % of the energy but leave at 1.23 v0 and 0.65 v0 (the Newton's cradle: both at v0), 14 more leave slowly; effective number 1.58"
 - section: I. Introduction
   text: "How does the impact get transmitted through the chain?"
   not_testable: "a question, not an assertion"

@@ -3,7 +3,8 @@ derived dataset that holds what a wrong model (or a wrong analysis) would give, 
 same dataset with the values we measure passes (the control), so each failure is the wrong
 value's doing.  Datasets this small are used where a full run of the figure would cost more than
 the whole test command may (the exponents of two strikers are bitten by a real wrong model in
-``test_checks_bite.py``).
+``test_checks_bite.py``; the ejection claims here, on the figure's own small scenes, by strikers
+heavier than the scene says).
 
 The measured values the controls use (figures/out/replication_report.md, 2026-12): secondary
 speed 0.840 / 0.825 (Δx12 = 0 / 0.3) against 1.940 / 2.058 for soliton 22; amplitude ratio 0.034 /
@@ -14,11 +15,16 @@ envelope lines at the differences within 5e-6.
 
 from __future__ import annotations
 
+import dataclasses
+import shutil
+from pathlib import Path
+
 import numpy as np
 import pytest
 import xarray as xr
 
-from pipeline.publish.claims import ClaimResult, Evidence, evaluate_claim, found_claims
+from pipeline.engine import chain
+from pipeline.publish.claims import ClaimResult, Evidence, evaluate_claim, evaluate_claims, found_claims
 from pipeline.workflow import stages
 
 CLAIMS = {c.id: c for c in found_claims(stages.collection(stages.Paths()))}
@@ -211,3 +217,45 @@ def test_other_n_beat(beat: float, status: str) -> None:
         coords={"pair_n2": ("pair_n2", ["1-2"])},
     )
     assert _evaluate("beats-other-n", "beats_generic", ds).status == status
+
+
+# ------------------------------------------------------------------------------ ejection
+
+
+def _ejection_results(folder: Path) -> dict[str, ClaimResult]:
+    """The ejection claims on the figure's own scenes and module, run into ``folder``."""
+    for name in ("paper", "ejection"):
+        shutil.copy(stages.FIGURES / f"{name}.py", folder / f"{name}.py")
+        shutil.copy(stages.FIGURES / f"{name}.yaml", folder / f"{name}.yaml")
+    chosen = [CLAIMS[i] for i in EJECTION]
+    results = evaluate_claims(stages.Paths(folder / "data", folder / "out", folder), chosen)
+    return {r.claim.id: r for r in results}
+
+
+EJECTION = ("ejection-one-striker", "ejection-two-strikers")
+
+
+def test_ejection_control(tmp_path: Path) -> None:
+    """The intact model passes both ejection claims (the figure's own scenes: 30 grains)."""
+    assert {i: r.status for i, r in _ejection_results(tmp_path).items()} == dict.fromkeys(EJECTION, "pass")
+
+
+def test_ejection_heavy_strikers(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Strikers five times as heavy as the scene says: a train of solitons reaches the far end
+    and more grains share the energy, so both counts fail.  Measured effective numbers (one
+    striker, two strikers) by mass factor: 1: 1.045, 1.578 (the intact model); 2: 1.13, 2.07
+    (both pass: the check cannot see it, and the two-striker count even comes closer to 2);
+    3: 1.35, 2.62 (only the two-striker claim fails); 5: 1.90, 3.80 (both fail)."""
+    right = chain.build_bodies
+
+    def heavy(scene):
+        bodies = right(scene)
+        mass = bodies.mass.copy()
+        mass[: bodies.strikers] *= 5.0
+        return dataclasses.replace(bodies, mass=mass)
+
+    monkeypatch.setattr(chain, "build_bodies", heavy)
+    results = _ejection_results(tmp_path)
+    assert {i: r.status for i, r in results.items()} == dict.fromkeys(EJECTION, "fail"), [
+        r.measurement.note for r in results.values() if r.measurement
+    ]

@@ -219,6 +219,21 @@ def _beats_generic() -> xr.Dataset:
     return xr.Dataset(data, coords=coords)
 
 
+def _ejection() -> xr.Dataset:
+    return xr.Dataset(
+        {
+            "far_velocity": (("strikers", "rank"), [[0.9857, 0.1486], [1.2342, 0.6456]]),
+            "far_energy_share": (("strikers", "rank"), [[0.972, 0.0221], [0.762, 0.208]]),
+            "far_left": (("strikers", "rank"), [[1, 1], [1, 1]]),
+            "left_count": ("strikers", [4, 16]),
+            "left_energy_share": ("strikers", [0.9937, 0.9921]),
+            "left_effective_count": ("strikers", [1.045, 1.578]),
+            "striker_velocity": (("strikers", "striker"), [[-0.0711, NAN], [-0.0480, -0.1126]]),
+        },
+        coords={"strikers": [1, 2], "rank": [1, 2], "striker": [1, 2]},
+    )
+
+
 def _work_precision() -> xr.Dataset:
     return xr.Dataset(
         attrs={
@@ -250,6 +265,7 @@ FAKES = {
     "fig7": _fig7,
     "exponents": _exponents,
     "beats_generic": _beats_generic,
+    "ejection": _ejection,
     "work_precision": _work_precision,
 }
 
