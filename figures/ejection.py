@@ -26,6 +26,7 @@ import xarray as xr
 from pipeline.publish.claims import Claim, Evidence, Measure, Measurement, variable, within_tolerance
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import fixed, num, table
+from pipeline.scenes.model import Strikers
 from pipeline.store.variables import Variable
 
 HEADING = "Supplementary: ejection from the free far end"
@@ -60,7 +61,7 @@ VARIABLES = {
         ("strikers",), "1", "participation number (sum e)^2 / sum e^2 of the leaving grains' energies e"
     ),
     "striker_velocity": Variable(("strikers", "striker"), _V, "final velocity of striker 1, 2 (NaN: none)"),
-    "impact_velocity": Variable(("strikers",), _V, "the strikers' initial velocity v0"),
+    "impact_velocity": Variable(("strikers",), _V, "striker 1's initial velocity v0"),
     "strikers": Variable(("strikers",), "1", "number of touching strikers"),
     "rank": Variable(("rank",), "1", "grain counted from the far end (1 = grain N-1)"),
     "striker": Variable(("striker",), "1", "striker (1 hits first)"),
@@ -101,10 +102,10 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     for c, k in enumerate(cases):
         raw = raws[GROUPS[k]]
         scene = json.loads(raw.attrs["scene_json"])
-        v0, ms = float(scene["strikers"]["velocity"]), float(scene["strikers"]["mass"])
+        st = Strikers(**scene["strikers"])
         m = float(scene["chain"]["mass"])
         u, v = raw["final_displacement"].values, raw["final_velocity"].values
-        energy0 = 0.5 * k * ms * v0**2
+        energy0 = 0.5 * sum(ms * vs**2 for ms, vs in zip(st.masses(), st.velocities()))
         e = 0.5 * m * v**2 / energy0
         left = left_mask(u, v, k)
         far = slice(None, -RANKS - 1, -1)
@@ -112,7 +113,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
         count[c], share[c] = int(left.sum()), float(e[left].sum())
         eff[c] = float(e[left].sum() ** 2 / np.sum(e[left] ** 2)) if left.any() else 0.0
         sv[c, :k] = v[:k][::-1]  # striker 1 is body k-1 (grain -1)
-        v0s[c] = v0
+        v0s[c] = st.v0
     return xr.Dataset(
         {
             "far_velocity": (("strikers", "rank"), fv),

@@ -417,7 +417,7 @@ def physics_of(ds: xr.Dataset, member: int | None = None) -> Physics:
     scene = json.loads(text)
     chain = Chain(**scene["chain"])
     strikers = Strikers(**{k: v for k, v in scene["strikers"].items() if k != "gaps"})
-    return Physics(Law(**scene["law"]), chain.mass, strikers.velocity, chain.grains, strikers.count)
+    return Physics(Law(**scene["law"]), chain.mass, strikers.v0, chain.grains, strikers.count)
 
 
 def member_peaks(ds: xr.Dataset, member: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

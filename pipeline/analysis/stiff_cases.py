@@ -163,7 +163,7 @@ def soliton_speeds(ds: xr.Dataset, count: int = 1, rel: float = 0.2) -> tuple[np
 def c0_of(ds: xr.Dataset, sc: Scene, q: int = 0) -> float:
     """C0' of the q-th soliton of a run (Eq. 5, with the chain's grain mass)."""
     speeds, _ = soliton_speeds(ds, q + 1)
-    return ch.c0_prime(float(speeds[q]), sc.law, sc.chain.mass, sc.strikers.velocity)
+    return ch.c0_prime(float(speeds[q]), sc.law, sc.chain.mass, sc.strikers.v0)
 
 
 def _row(

@@ -53,13 +53,14 @@ class Bodies:
 def build_bodies(scene: Scene) -> Bodies:
     """Bodies of a scene: k strikers (with the scene's gaps) then N grains at rest, touching."""
     k, N = scene.strikers.count, scene.chain.grains
-    mass = np.concatenate([np.full(k, scene.strikers.mass), np.full(N, scene.chain.mass)])
+    # striker s (1 = the first to hit) is body k - s
+    mass = np.concatenate([np.array(scene.strikers.masses()[::-1], float), np.full(N, scene.chain.mass)])
     gap = np.zeros(k + N - 1)
     for s, g in enumerate(scene.strikers.gap_list(), start=1):
         # gap between striker s and striker s+1 sits at internal contact k - s - 1
         gap[k - s - 1] = g
     v = np.zeros(k + N)
-    v[:k] = scene.strikers.velocity
+    v[:k] = scene.strikers.velocities()[::-1]
     return Bodies(k, N, mass, gap, np.full(k + N - 1, scene.law.P), scene.law.n, v)
 
 
@@ -78,7 +79,7 @@ def natural_scales(law: Law, striker_mass: float, v0: float) -> NaturalScales:
 
 
 def scales_of(scene: Scene) -> NaturalScales:
-    return natural_scales(scene.law, scene.strikers.mass, scene.strikers.velocity)
+    return natural_scales(scene.law, scene.strikers.m0, scene.strikers.v0)
 
 
 def fastest_angular_frequency(scene: Scene) -> float:
@@ -86,9 +87,10 @@ def fastest_angular_frequency(scene: Scene) -> float:
     with A_max the overlap one contact would take if it stored all the strikers' kinetic
     energy.  The step must resolve it: see ``pipeline.engine.simulate.check_step``."""
     law = scene.law
-    e_total = 0.5 * scene.strikers.count * scene.strikers.mass * scene.strikers.velocity**2
+    st = scene.strikers
+    e_total = 0.5 * sum(m * v**2 for m, v in zip(st.masses(), st.velocities()))
     a_max = ((law.n + 1.0) * e_total / law.P) ** (1.0 / (law.n + 1.0))
-    m_min = min(scene.strikers.mass, scene.chain.mass)
+    m_min = min(*st.masses(), scene.chain.mass)
     return 2.0 * np.sqrt(law.n * law.P * a_max ** (law.n - 1.0) / m_min)
 
 

@@ -102,7 +102,7 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
     front_q = int(np.searchsorted(plan.peak_contacts, front)) if front is not None else -1
 
     scales = ch.scales_of(scene)
-    v0 = scene.strikers.velocity
+    v0 = max(scene.strikers.velocities())
     rtol = scene.method.rtol
     atol = np.concatenate(
         [np.full(m, scene.method.atol * scales.overlap), np.full(m, scene.method.atol * v0)]

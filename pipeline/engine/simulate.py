@@ -95,9 +95,10 @@ def max_steps(scene: Scene, dt: float) -> int:
 
 
 def _speed_estimate(scene: Scene) -> float:
-    """(P/m)^(1/(n+1)) v0^((n-1)/(n+1)): the single-soliton speed up to C0' (0.84 for Hertz)."""
+    """(P/m)^(1/(n+1)) v0^((n-1)/(n+1)): the single-soliton speed up to C0' (0.84 for Hertz), v0
+    the slowest striker's velocity."""
     law = scene.law
-    return (law.P / scene.chain.mass) ** (1 / (law.n + 1)) * scene.strikers.velocity ** (
+    return (law.P / scene.chain.mass) ** (1 / (law.n + 1)) * min(scene.strikers.velocities()) ** (
         (law.n - 1) / (law.n + 1)
     )
 

@@ -113,7 +113,7 @@ def scene_lines(scenario: Scenario) -> list[str]:
             f"- `{name}`: {_description(g)}. {runs}; "
             f"{_join([str(s.chain.grains) for s in scenes])} grains, "
             f"{_join([str(s.strikers.count) for s in scenes])} striker(s) at "
-            f"v0 = {_join([f'{s.strikers.velocity:g}' for s in scenes])}; "
+            f"v0 = {_join([', '.join(f'{v:g}' for v in sorted(set(s.strikers.velocities()))) for s in scenes])}; "
             f"{methods_text(scenes)}; {_stop_text(scenes[0])}."
         )
     return lines

@@ -64,15 +64,17 @@ class Chain(_Frozen):
 
 
 class Strikers(_Frozen):
-    """``count`` strikers of one mass, all moving at ``velocity`` toward the chain at t = 0.
+    """``count`` strikers moving toward the chain at t = 0: one ``velocity`` and one ``mass`` for
+    all, or a list of ``count`` of each (striker 1, the one that hits first, first: the paper's
+    v01, v02, ...).
 
     ``gaps`` has ``count - 1`` entries (Delta x_12, Delta x_23, ...), in grain diameters; an
     empty list means all strikers just touch (gaps of 0).
     """
 
     count: Annotated[int, Field(ge=1, le=1000)] = 1
-    mass: PositiveFloat = 1.0
-    velocity: PositiveFloat = 1.0
+    mass: PositiveFloat | tuple[PositiveFloat, ...] = 1.0
+    velocity: PositiveFloat | tuple[PositiveFloat, ...] = 1.0
     gaps: tuple[NonNegFloat, ...] = ()
 
     @model_validator(mode="after")
@@ -82,11 +84,38 @@ class Strikers(_Frozen):
                 f"gaps has {len(self.gaps)} entries but {self.count} strikers need {self.count - 1} "
                 "(one per pair of consecutive strikers) or none (all touching)"
             )
+        for name in ("velocity", "mass"):
+            given = getattr(self, name)
+            if isinstance(given, tuple) and len(given) != self.count:
+                raise ValueError(
+                    f"{name} has {len(given)} entries but there are {self.count} strikers: give one "
+                    f"number for all or one per striker (striker 1 first)"
+                )
         return self
 
     def gap_list(self) -> tuple[float, ...]:
         """The ``count - 1`` initial gaps, zeros when none were given."""
         return self.gaps if self.gaps else (0.0,) * (self.count - 1)
+
+    def velocities(self) -> tuple[float, ...]:
+        """The ``count`` initial velocities, striker 1 (the first to hit) first."""
+        v = self.velocity
+        return tuple(v) if isinstance(v, tuple) else (float(v),) * self.count
+
+    def masses(self) -> tuple[float, ...]:
+        """The ``count`` masses, striker 1 first."""
+        m = self.mass
+        return tuple(m) if isinstance(m, tuple) else (float(m),) * self.count
+
+    @property
+    def v0(self) -> float:
+        """The impact velocity that sets the natural scales and C0' (Eq. 5): striker 1's."""
+        return self.velocities()[0]
+
+    @property
+    def m0(self) -> float:
+        """Striker 1's mass (with ``v0``, the natural scales)."""
+        return self.masses()[0]
 
 
 class Law(_Frozen):
