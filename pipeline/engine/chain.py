@@ -54,18 +54,19 @@ class Bodies:
 def build_bodies(scene: Scene) -> Bodies:
     """Bodies of a scene: k strikers (with the scene's gaps) then N grains at rest, touching."""
     k, N = scene.strikers.count, scene.chain.grains
-    mass = np.concatenate([np.full(k, scene.strikers.mass), np.full(N, scene.chain.mass)])
+    # striker s (1 = the first to hit) is body k - s
+    mass = np.concatenate([np.array(scene.strikers.masses()[::-1], float), np.full(N, scene.chain.mass)])
     gap = np.zeros(k + N - 1)
     for s, g in enumerate(scene.strikers.gap_list(), start=1):
         # gap between striker s and striker s+1 sits at internal contact k - s - 1
         gap[k - s - 1] = g
     v = np.zeros(k + N)
-    v[:k] = scene.strikers.velocity
+    v[:k] = scene.strikers.velocities()[::-1]
     return Bodies(k, N, mass, gap, np.full(k + N - 1, scene.law.P), scene.law.n, v)
 
 
 def scales_of(scene: Scene) -> NaturalScales:
-    return natural_scales(scene.law, scene.strikers.mass, scene.strikers.velocity)
+    return natural_scales(scene.law, scene.strikers.m0, scene.strikers.v0)
 
 
 def initial_state(bodies: Bodies) -> np.ndarray:

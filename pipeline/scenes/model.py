@@ -98,15 +98,17 @@ class Chain(_Frozen):
 
 
 class Strikers(_Frozen):
-    """``count`` strikers of one mass, all moving at ``velocity`` toward the chain at t = 0.
+    """``count`` strikers moving toward the chain at t = 0: one ``velocity`` and one ``mass`` for
+    all, or a list of ``count`` of each (striker 1, the one that hits first, first: the paper's
+    v01, v02, ...).
 
     ``gaps`` has ``count - 1`` entries (Delta x_12, Delta x_23, ...), in grain diameters; an
     empty list means all strikers just touch (gaps of 0).
     """
 
     count: Annotated[int, Field(ge=1, le=1000)] = 1
-    mass: PositiveFloat = 1.0
-    velocity: PositiveFloat = 1.0
+    mass: PositiveFloat | tuple[PositiveFloat, ...] = 1.0
+    velocity: PositiveFloat | tuple[PositiveFloat, ...] = 1.0
     gaps: tuple[NonNegFloat, ...] = ()
 
     @model_validator(mode="after")
@@ -116,11 +118,38 @@ class Strikers(_Frozen):
                 f"gaps has {len(self.gaps)} entries but {self.count} strikers need {self.count - 1} "
                 "(one per pair of consecutive strikers) or none (all touching)"
             )
+        for name in ("velocity", "mass"):
+            given = getattr(self, name)
+            if isinstance(given, tuple) and len(given) != self.count:
+                raise ValueError(
+                    f"{name} has {len(given)} entries but there are {self.count} strikers: give one "
+                    f"number for all or one per striker (striker 1 first)"
+                )
         return self
 
     def gap_list(self) -> tuple[float, ...]:
         """The ``count - 1`` initial gaps, zeros when none were given."""
         return self.gaps if self.gaps else (0.0,) * (self.count - 1)
+
+    def velocities(self) -> tuple[float, ...]:
+        """The ``count`` initial velocities, striker 1 (the first to hit) first."""
+        v = self.velocity
+        return tuple(v) if isinstance(v, tuple) else (float(v),) * self.count
+
+    def masses(self) -> tuple[float, ...]:
+        """The ``count`` masses, striker 1 first."""
+        m = self.mass
+        return tuple(m) if isinstance(m, tuple) else (float(m),) * self.count
+
+    @property
+    def v0(self) -> float:
+        """The impact velocity that sets the natural scales and C0' (Eq. 5): striker 1's."""
+        return self.velocities()[0]
+
+    @property
+    def m0(self) -> float:
+        """Striker 1's mass (with ``v0``, the natural scales)."""
+        return self.masses()[0]
 
 
 class Law(_Frozen):
@@ -256,9 +285,10 @@ def fastest_angular_frequency(scene: Scene) -> float:
     with A_max the overlap one contact would take if it stored all the strikers' kinetic
     energy.  The step must resolve it: see ``pipeline.engine.simulate.check_step``."""
     law = scene.law
-    e_total = 0.5 * scene.strikers.count * scene.strikers.mass * scene.strikers.velocity**2
+    st = scene.strikers
+    e_total = 0.5 * sum(m * v**2 for m, v in zip(st.masses(), st.velocities()))
     a_max = ((law.n + 1.0) * e_total / law.P) ** (1.0 / (law.n + 1.0))
-    m_min = min(scene.strikers.mass, scene.chain.mass)
+    m_min = min(*st.masses(), scene.chain.mass)
     return 2.0 * np.sqrt(law.n * law.P * a_max ** (law.n - 1.0) / m_min)
 
 
@@ -268,7 +298,7 @@ def resolve_dt(scene: Scene) -> float:
     m = scene.method
     if m.dt is not None:
         return m.dt
-    scales = natural_scales(scene.law, scene.strikers.mass, scene.strikers.velocity)
+    scales = natural_scales(scene.law, scene.strikers.m0, scene.strikers.v0)
     if m.dt_natural is not None:
         return m.dt_natural * scales.time
     return 1e-3 * scales.time
@@ -280,12 +310,13 @@ def _normal(x: float) -> bool:
 
 
 _PAPER_VALUES = (
-    ("strikers.velocity", "strikers", "velocity", 1.0),
+    ("strikers.velocity", "strikers", "v0", 1.0),
     ("law.P", "law", "P", 10.0),
-    ("strikers.mass", "strikers", "mass", 1.0),
+    ("strikers.mass", "strikers", "m0", 1.0),
     ("chain.mass", "chain", "mass", 1.0),
 )
-"""The inputs of the natural scales and the paper's value of each."""
+"""The inputs of the natural scales (key path, part, attribute; striker 1's velocity and mass
+set the scales) and the paper's value of each."""
 
 
 def scale_problem(scene: Scene) -> str | None:
@@ -293,7 +324,7 @@ def scale_problem(scene: Scene) -> str | None:
     floats; otherwise what is wrong, starting with the key path of the input farthest from the
     paper's value (the likely culprit)."""
     try:
-        scales = natural_scales(scene.law, scene.strikers.mass, scene.strikers.velocity)
+        scales = natural_scales(scene.law, scene.strikers.m0, scene.strikers.v0)
         values = {
             "overlap scale A": scales.overlap,
             "time scale A/v0": scales.time,
