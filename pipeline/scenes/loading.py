@@ -498,7 +498,7 @@ def _sweep_group(
 def _swept_parts(merged: Located, axes: list[_Axis]) -> dict[str, Any] | None:
     """The plain values of the top-level parts of the scene body the axes touch, when each is
     a sub-model of Scene (``strikers``, ``record``, ...), the striker gaps filled to the
-    striker count when it is not swept; else None."""
+    striker count when a gap is swept (and the count is not); else None."""
     out: dict[str, Located] = {}
     for ax in axes:
         head = ax.comps[0]
@@ -510,7 +510,10 @@ def _swept_parts(merged: Located, axes: list[_Axis]) -> dict[str, Any] | None:
         out[head] = merged.value.get(head, Located({}, merged.file, merged.line))
     if any(ax.comps == ("strikers", "count") for ax in axes):
         return None  # the gaps to fill differ from member to member
-    plain = to_plain(_pad_gaps(Located(out, merged.file, merged.line)))
+    body = Located(out, merged.file, merged.line)
+    if any(ax.comps[:2] == ("strikers", "gaps") for ax in axes):
+        body = _pad_gaps(body)  # a swept gap needs the list it indexes; otherwise keep it as written
+    plain = to_plain(body)
     return plain if all(isinstance(v, dict) for v in plain.values()) else None
 
 

@@ -105,8 +105,8 @@ def _branch(tp: Any, tag: Key) -> Any | None:
         elif get_origin(b) is not None:
             if tag.startswith(f"{get_origin(b).__name__}["):
                 return branch
-        elif isinstance(b, type) and tag == b.__name__:
-            return branch
+        elif isinstance(b, type) and tag in (b.__name__, f"constrained-{b.__name__}"):
+            return branch  # pydantic labels a constrained scalar (PositiveFloat) "constrained-float"
     return None
 
 
