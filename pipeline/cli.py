@@ -1,4 +1,4 @@
-"""Command line: ``python -m pipeline {list,plan,run,figure,simulate,analyse,plot,report,gallery,snapshot}``.
+"""Command line: ``python -m pipeline {list,plan,run,figure,simulate,analyse,plot,report,gallery,snapshot,compare}``.
 
 Exit status: 0 success; 1 a run or a check failed (or was refused before it started: it would
 not fit in memory or not finish in time); 2 bad input (a scenario file that does not validate,
@@ -222,6 +222,22 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_compare(args: argparse.Namespace) -> int:
+    from pipeline.store.compare import Comparison, compare_stores
+
+    results = compare_stores(Path(args.before), Path(args.after))
+    worst, clean = 0.0, bool(results)
+    for r in results:
+        print(r.line() if isinstance(r, Comparison) else r)
+        if not isinstance(r, Comparison):
+            clean = False
+            continue
+        worst = max(worst, r.largest)
+        clean &= not (r.only_before or r.only_after or r.mismatched)
+    print(f"largest difference over all: {worst:.3g}")
+    return 0 if clean and worst <= args.atol else 1
+
+
 def _budget_options(sp: argparse.ArgumentParser) -> None:
     sp.add_argument(
         "--allow-long",
@@ -279,6 +295,14 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser(
         "gallery", help="write the figure page (figures beside captions and numbers)"
     ).set_defaults(func=cmd_gallery)
+    cp = sub.add_parser(
+        "compare",
+        help="compare two data folders' derived datasets variable by variable (exit 1 if they differ)",
+    )
+    cp.add_argument("before", help="a data folder (holding derived/)")
+    cp.add_argument("after", help="another data folder")
+    cp.add_argument("--atol", type=float, default=0.0, help="largest absolute difference allowed (default 0)")
+    cp.set_defaults(func=cmd_compare)
     sn = sub.add_parser("snapshot", help="copy the page, report and compact PNGs into docs/snapshot/")
     sn.add_argument("--to", default=str(SNAPSHOT_DIR), help="snapshot folder (default: docs/snapshot/)")
     sn.set_defaults(func=cmd_snapshot)

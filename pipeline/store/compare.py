@@ -1,0 +1,113 @@
+"""Two stores' derived datasets compared variable by variable: what a redesign must leave alone.
+
+For each figure found in both ``derived/`` folders (the newest valid dataset of each), every
+common variable is compared: the largest absolute difference of numeric values (NaN patterns
+must match), equality of the others, and the variables' attributes; dataset attributes that
+record when, where and how long (dates, commits, provenance, wall times) are left out.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from pipeline.store.netcdf import read_dataset
+
+VOLATILE_ATTRS = frozenset(
+    {
+        "history",
+        "date_created",
+        "content_sha256",
+        "analysis_wall_time_s",
+        "code_commit",
+        "code_dirty",
+        "scene_json",
+        "packages",
+        "package_versions",
+        "environment_matches_lock",
+        "project_version",
+    }
+)
+"""Dataset attributes that say when, where and with which code a dataset was made."""
+
+
+@dataclass
+class Comparison:
+    """The differences between one figure's derived datasets in two stores."""
+
+    name: str
+    common: int = 0
+    identical: int = 0
+    largest: float = 0.0
+    largest_at: str = ""
+    only_before: list[str] = field(default_factory=list)
+    only_after: list[str] = field(default_factory=list)
+    mismatched: list[str] = field(default_factory=list)
+    """Variables whose shape, NaN pattern or non-numeric values differ."""
+    attrs: list[str] = field(default_factory=list)
+    """Dataset attributes that differ (volatile ones left out)."""
+    variable_attrs: list[str] = field(default_factory=list)
+
+    def line(self) -> str:
+        return (
+            f"{self.name}: {self.common} common variables ({self.identical} identical); largest |diff| "
+            f"{self.largest:.3g}{f' ({self.largest_at})' if self.largest_at else ''}; only before "
+            f"{self.only_before}, only after {self.only_after}; mismatched {self.mismatched}; attrs "
+            f"differing {self.attrs}; variables whose attrs differ {self.variable_attrs}"
+        )
+
+
+def _newest(folder: Path) -> xr.Dataset | None:
+    for path in sorted(folder.glob("*.nc"), key=lambda p: p.stat().st_mtime, reverse=True):
+        ds = read_dataset(path)
+        if ds is not None:
+            return ds
+    return None
+
+
+def compare_datasets(name: str, before: xr.Dataset, after: xr.Dataset) -> Comparison:
+    """Variable-by-variable differences of two derived datasets of figure ``name``."""
+    out = Comparison(name)
+    vb, va = set(map(str, before.variables)), set(map(str, after.variables))
+    out.only_before, out.only_after = sorted(vb - va), sorted(va - vb)
+    for v in sorted(vb & va):
+        out.common += 1
+        x, y = before[v].values, after[v].values
+        same = x.shape == y.shape
+        if same and (x.dtype.kind in "fc" or y.dtype.kind in "fc"):
+            x, y = x.astype(float), y.astype(float)
+            same = bool(np.array_equal(np.isnan(x), np.isnan(y)))
+            ok = np.isfinite(x) & np.isfinite(y)
+            d = float(np.max(np.abs(x[ok] - y[ok]))) if ok.any() else 0.0
+            if d > out.largest:
+                out.largest, out.largest_at = d, v
+            out.identical += same and d == 0.0
+        elif same:
+            same = bool(np.array_equal(x, y))
+            out.identical += same
+        if not same:
+            out.mismatched.append(v)
+        if {k: str(a) for k, a in before[v].attrs.items()} != {k: str(a) for k, a in after[v].attrs.items()}:
+            out.variable_attrs.append(v)
+    keys = (set(before.attrs) | set(after.attrs)) - VOLATILE_ATTRS
+    out.attrs = sorted(k for k in keys if str(before.attrs.get(k)) != str(after.attrs.get(k)))
+    return out
+
+
+def compare_stores(before: Path, after: Path) -> list[Comparison | str]:
+    """Every figure of ``before/derived`` and ``after/derived``: a :class:`Comparison`, or a
+    line saying which side lacks a valid dataset."""
+    out: list[Comparison | str] = []
+    names = sorted(
+        {p.name for p in (before / "derived").glob("*/")} | {p.name for p in (after / "derived").glob("*/")}
+    )
+    for name in names:
+        b, a = _newest(before / "derived" / name), _newest(after / "derived" / name)
+        if b is None or a is None:
+            out.append(f"{name}: no valid derived dataset {'before' if b is None else 'after'}")
+            continue
+        out.append(compare_datasets(name, b, a))
+    return out

@@ -1,0 +1,51 @@
+"""pipeline.store.compare and `python -m pipeline compare`: derived datasets of two data folders
+compared variable by variable."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from pipeline.cli import main
+from pipeline.store import netcdf
+from pipeline.store.compare import compare_datasets, compare_stores
+
+
+def _store(root: Path, x: np.ndarray, **attrs: object) -> Path:
+    ds = xr.Dataset(
+        {"c0_prime": ("gap", x), "label": ("gap", ["a", "b", "c"])}, attrs={"history": "now", **attrs}
+    )
+    ds["c0_prime"].attrs["units"] = "1"
+    netcdf.write_dataset(ds, root / "derived" / "figx" / "figx-abc.nc")
+    return root
+
+
+def test_identical_stores_compare_clean(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    a = _store(tmp_path / "a", np.array([0.1, np.nan, 0.3]))
+    b = _store(tmp_path / "b", np.array([0.1, np.nan, 0.3]), history="later")  # volatile attr
+    (r,) = compare_stores(a, b)
+    assert r.identical == r.common == 2 and r.largest == 0 and not r.attrs
+    assert main(["compare", str(a), str(b)]) == 0
+    assert "largest difference over all: 0" in capsys.readouterr().out
+
+
+def test_differences_are_found(tmp_path: Path) -> None:
+    before = xr.Dataset({"v": ("i", [1.0, 2.0, np.nan]), "w": ("i", [1, 2, 3])}, attrs={"tol": 1})
+    after = xr.Dataset({"v": ("i", [1.0, 2.5, 3.0]), "z": ("i", [1, 2, 3])}, attrs={"tol": 2})
+    after["v"].attrs["units"] = "s"
+    r = compare_datasets("f", before, after)
+    assert r.largest == 0.5 and r.largest_at == "v"
+    assert r.mismatched == ["v"]  # the NaN pattern differs
+    assert r.only_before == ["w"] and r.only_after == ["z"] and r.attrs == ["tol"]
+    assert r.variable_attrs == ["v"]
+
+
+def test_cli_fails_on_a_difference_and_a_missing_side(tmp_path: Path) -> None:
+    a = _store(tmp_path / "a", np.array([0.1, 0.2, 0.3]))
+    b = _store(tmp_path / "b", np.array([0.1, 0.2, 0.3 + 1e-12]))
+    assert main(["compare", str(a), str(b)]) == 1
+    assert main(["compare", str(a), str(b), "--atol", "1e-11"]) == 0
+    assert main(["compare", str(a), str(tmp_path / "empty")]) == 1
