@@ -18,8 +18,9 @@ LAYERS = {
     "store": set(),
     "engine": {"scenes"},
     "analysis": {"engine", "scenes", "store"},
-    "workflow": {"engine", "scenes", "store"},
-    "publish": {"workflow", "engine", "scenes", "store", "analysis"},
+    "peers": {"engine", "scenes", "store"},
+    "workflow": {"peers", "engine", "scenes", "store"},
+    "publish": {"workflow", "peers", "engine", "scenes", "store", "analysis"},
 }
 """Which subpackages each subpackage may import (besides itself).  The front door
 (``pipeline/cli.py``, ``__main__``) may import any."""

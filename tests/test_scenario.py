@@ -209,7 +209,7 @@ def test_unknown_integrator(tmp_path: Path) -> None:
         path="scenes.s.method.integrator",
         line=4,
         value="leapfrog",
-        allowed="must be one of 'gear4', 'verlet', 'rkn4', 'bm4' or 'dop853'",
+        allowed="must be one of 'gear4', 'verlet', 'rkn4', 'bm4', 'dop853' or 'lammps'",
     )
 
 

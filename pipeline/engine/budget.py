@@ -20,7 +20,7 @@ from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.outcome import SimulationError
 from pipeline.engine.simulate import STABLE_OMEGA_DT, max_steps, resolve_dt
-from pipeline.scenes.model import FIXED_STEP, IndexSel, Scene, Span
+from pipeline.scenes.model import FIXED_STEP, PEERS, IndexSel, Scene, Span
 
 NS_PER_GRAIN_EVALUATION = 3.0
 """Cost of one force evaluation per grain with recording, measured by ``nox -s bench`` on a
@@ -127,7 +127,7 @@ def estimate(scene: Scene) -> Estimate:
         arrays["record.peaks buffers"] = 3.0 * max(1024, 16 * observed) * _FLOAT * 3
         arrays["record.peaks contact list"] = float(observed) * (_PY_INT + 3 * _FLOAT)
     integ = INTEGRATORS.get(scene.method.integrator)
-    evals = integ.force_evals if integ is not None else DOP853_EVALUATIONS
+    evals = integ.force_evals if integ is not None else (1 if scene.method.integrator in PEERS else DOP853_EVALUATIONS)
     expected = _expected_steps(scene, dt, steps)
     work = float(expected) * evals * bodies
     return Estimate(steps, expected, work, work * NS_PER_GRAIN_EVALUATION * 1e-9, arrays)
@@ -172,7 +172,7 @@ def refusal(scene: Scene, est: Estimate, budget: Budget) -> str | None:
     if (
         stable
         and scene.stop.time is not None
-        and scene.method.integrator in FIXED_STEP
+        and scene.method.integrator in FIXED_STEP + PEERS
         and scene.stop.time < dt
     ):
         return (

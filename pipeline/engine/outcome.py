@@ -5,8 +5,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from pipeline.engine.chain import Bodies
+    from pipeline.engine.record import RecordPlan
+    from pipeline.scenes.model import Scene
 
 
 class SimulationError(RuntimeError):
@@ -27,6 +33,17 @@ class Recording:
     stop_reason: str
     final: np.ndarray
     force_evals: int
+
+
+class Runner(Protocol):
+    """Another code that integrates a scene and fills the same :class:`Recording`
+    (``pipeline.peers``); ``order`` is its method's order (for the suggested step)."""
+
+    order: int
+
+    def __call__(self, scene: Scene, bodies: Bodies, plan: RecordPlan, dt: float, nmax: int) -> Recording:
+        """Integrate ``scene`` (``nmax`` steps at most of ``dt``) observing ``plan``."""
+        ...
 
 
 def front_not_reached(scene_name: str, front: int, t_end: float) -> SimulationError:

@@ -19,10 +19,10 @@ from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.kernels.advance import advance
 from pipeline.engine.kernels.observe import sample_groups
-from pipeline.engine.outcome import Recording, SimulationError, front_not_reached
+from pipeline.engine.outcome import Recording, Runner, SimulationError, front_not_reached
 from pipeline.engine.record import RecordPlan, plan_record, recorded_variables
 from pipeline.engine.reference import run_dop853
-from pipeline.scenes.model import Scene
+from pipeline.scenes.model import PEERS, Scene
 from pipeline.scenes.model import resolve_dt as resolve_dt
 
 STABLE_OMEGA_DT = 0.5
@@ -94,8 +94,14 @@ def _speed_estimate(scene: Scene) -> float:
     )
 
 
-def simulate(scene: Scene, progress: bool = False) -> xr.Dataset:
-    """Run ``scene`` and return its raw dataset (recorded variables and run attributes)."""
+def simulate(scene: Scene, progress: bool = False, runner: Runner | None = None) -> xr.Dataset:
+    """Run ``scene`` and return its raw dataset (recorded variables and run attributes); a
+    scene whose integrator is another code's (``PEERS``) runs through that code's ``runner``."""
+    if (scene.method.integrator in PEERS) != (runner is not None):
+        raise SimulationError(
+            f"scene {scene.name!r}: integrator {scene.method.integrator!r} "
+            + ("is another code's: run it through pipeline.peers" if runner is None else "is the engine's")
+        )
     dt = resolve_dt(scene)
     check_step(scene, dt)
     bodies = ch.build_bodies(scene)
@@ -103,7 +109,9 @@ def simulate(scene: Scene, progress: bool = False) -> xr.Dataset:
     nmax = max_steps(scene, dt)
     plan = plan_record(scene.record, bodies, dt, nmax, scales.overlap)
     t0 = _time.perf_counter()
-    if scene.method.integrator == "dop853":
+    if runner is not None:
+        rec = runner(scene, bodies, plan, dt, nmax)
+    elif scene.method.integrator == "dop853":
         rec = run_dop853(scene, bodies, plan, dt, nmax)
     else:
         rec = _run_fixed_step(scene, bodies, plan, dt, nmax, progress)
@@ -116,7 +124,7 @@ def simulate(scene: Scene, progress: bool = False) -> xr.Dataset:
         )
     ds = recorded_variables(plan, rec.out, rec.base, rec.steps, dt, rec.peaks)
     drift = _energy_drift(rec, ds)
-    _check_drift(scene, drift, dt)
+    _check_drift(scene, drift, dt, runner.order if runner is not None else None)
     if scene.record.final_state:
         labels = np.arange(-bodies.strikers, bodies.grains, dtype=np.int32)
         ds["final_displacement"] = xr.DataArray(
@@ -159,7 +167,7 @@ def _energy_drift(rec: Recording, ds: xr.Dataset) -> float:
     return drift
 
 
-def _check_drift(scene: Scene, drift: float, dt: float) -> None:
+def _check_drift(scene: Scene, drift: float, dt: float, order: int | None = None) -> None:
     scales = ch.scales_of(scene)
     if not math.isfinite(drift):
         raise SimulationError(
@@ -167,7 +175,8 @@ def _check_drift(scene: Scene, drift: float, dt: float) -> None:
             f"{scene.method.integrator} at dt = {dt:.4g}; reduce the step below dt = {safe_dt(scene):.4g}"
         )
     if drift > scene.tolerance.energy:
-        order = INTEGRATORS[scene.method.integrator].order if scene.method.integrator in INTEGRATORS else 8
+        if order is None:
+            order = INTEGRATORS[scene.method.integrator].order if scene.method.integrator in INTEGRATORS else 8
         suggest = 0.5 * dt * (scene.tolerance.energy / drift) ** (1.0 / order)
         raise SimulationError(
             f"scene {scene.name!r}: relative energy drift {drift:.3g} exceeds the tolerance "

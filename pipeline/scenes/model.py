@@ -37,11 +37,16 @@ from typing import Annotated, Any, Literal, get_args
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-IntegratorName = Literal["gear4", "verlet", "rkn4", "bm4", "dop853"]
-INTEGRATORS: tuple[str, ...] = get_args(IntegratorName)
-"""Known integrators: the paper's 4th-order Gear predictor-corrector, velocity Verlet, the
+EngineIntegrator = Literal["gear4", "verlet", "rkn4", "bm4", "dop853"]
+PeerIntegrator = Literal["lammps"]
+IntegratorName = Literal[EngineIntegrator, PeerIntegrator]
+INTEGRATORS: tuple[str, ...] = get_args(EngineIntegrator)
+"""The engine's integrators: the paper's 4th-order Gear predictor-corrector, velocity Verlet, the
 classical 3-stage 4th-order Runge-Kutta-Nystrom method, Blanes & Moan's optimised 6-stage
 4th-order symplectic RKN method (SRKN6b), and scipy's adaptive DOP853 (a reference)."""
+PEERS: tuple[str, ...] = get_args(PeerIntegrator)
+"""Integrators of other codes (``pipeline.peers``): ``lammps`` is LAMMPS's velocity Verlet
+(GRANULAR package), at the scene's fixed step."""
 REFERENCE = "dop853"
 """The adaptive reference integrator; every other one takes a fixed step."""
 FIXED_STEP: tuple[str, ...] = tuple(i for i in INTEGRATORS if i != REFERENCE)

@@ -7,7 +7,7 @@
 Keys come from the code that computes (``pipeline.store.codehash``), found by reading it:
 
 * a raw dataset: its resolved scene and the engine, ``pipeline.engine.simulate`` with every
-  package module it imports;
+  package module it imports (a scene run by another code: that code's module, ``PEER_CODE``);
 * a derived dataset: the keys of its raw inputs, what the figure module's ``analyse`` and
   ``VARIABLES`` reach (top-level definitions and their imports), and the code that hands the
   raws over (``pipeline.workflow.combine``) and checks the result (``pipeline.store.variables``);
@@ -33,7 +33,8 @@ import xarray as xr
 from pipeline.engine import budget
 from pipeline.engine.simulate import simulate
 from pipeline.scenes.loading import Member, Scenario, load_scenario
-from pipeline.scenes.model import Limits
+from pipeline.peers import lammps
+from pipeline.scenes.model import Limits, Scene
 from pipeline.store import atomic, codehash
 from pipeline.store import netcdf as store
 from pipeline.store.variables import apply_declared
@@ -54,6 +55,8 @@ OUT = FIGURES / "out"
 
 ENGINE = ("pipeline.engine.simulate",)
 """Where a raw dataset is computed; its key follows this module's import closure."""
+PEER_CODE = {"lammps": "pipeline.peers.lammps"}
+"""Where a raw dataset of a scene run by another code is computed (by integrator name)."""
 HANDOVER = ("pipeline.workflow.combine", "pipeline.store.variables")
 """What stands between the raw datasets and a figure's analysis, and checks its result."""
 
@@ -76,15 +79,28 @@ def collection(paths: Paths) -> Collection:
 # ----------------------------------------------------------------------------- simulate
 
 
-def engine_key() -> str:
-    """Digest of the engine's source (``ENGINE`` and its import closure)."""
+def engine_key(integrator: str | None = None) -> str:
+    """Digest of the code that runs a scene: the engine's source (``ENGINE`` and its import
+    closure), or, for another code's integrator, its module's (``PEER_CODE``)."""
+    if integrator in PEER_CODE:
+        return codehash.current_modules_digest((PEER_CODE[integrator],))
     return codehash.current_modules_digest(ENGINE)
 
 
 def member_key(member: Member, engine: str | None = None) -> str:
     """Key of a member's raw dataset: its resolved scene and the engine's digest (``engine``,
-    when the caller has it already for many members)."""
+    when the caller has it already for many members; ignored for another code's scene)."""
+    integrator = member.scene.method.integrator
+    if integrator in PEER_CODE:
+        return store.scene_hash(scene_json(member), engine_key(integrator))
     return store.scene_hash(scene_json(member), engine or engine_key())
+
+
+def run_scene(scene: Scene, progress: bool = False) -> xr.Dataset:
+    """The raw dataset of ``scene``: the engine, or the other code its integrator names."""
+    if scene.method.integrator == lammps.NAME:
+        return lammps.simulate(scene, progress=progress)
+    return simulate(scene, progress=progress)
 
 
 def scene_json(member: Member) -> dict:
@@ -106,7 +122,7 @@ def simulate_member(
     resolved = scene_json(member)
 
     def compute() -> xr.Dataset:
-        ds = simulate(member.scene, progress=progress)
+        ds = run_scene(member.scene, progress=progress)
         ds.attrs = {
             **store.cf_attrs(
                 f"{scenario.title or scenario.file.stem}: {member.scene.name}",

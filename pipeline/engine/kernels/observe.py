@@ -164,3 +164,69 @@ def sample_groups(
             else:
                 val = y[0, i]
             out[o + p - g_p0[g]] = val
+
+
+@njit(cache=True, inline="always")
+def observe_step(
+    step: int,
+    y: np.ndarray,
+    dt: float,
+    gap: np.ndarray,
+    P: np.ndarray,
+    mass: np.ndarray,
+    n: float,
+    pk_b: np.ndarray,
+    pk_thr: float,
+    pk_prev_d: np.ndarray,
+    pk_prev_r: np.ndarray,
+    pk_c: np.ndarray,
+    pk_t: np.ndarray,
+    pk_v: np.ndarray,
+    pk_n: np.ndarray,
+    g_stride: np.ndarray,
+    g_first: np.ndarray,
+    g_last: np.ndarray,
+    g_p0: np.ndarray,
+    g_p1: np.ndarray,
+    g_base: np.ndarray,
+    g_energy: np.ndarray,
+    prb_kind: np.ndarray,
+    prb_idx: np.ndarray,
+    out: np.ndarray,
+    watch: int,
+    e_every: int,
+    e_watch: np.ndarray,
+) -> bool:
+    """Every observer after the step that ends at global step ``step`` (time ``step * dt``):
+    the energy watch (every ``e_every`` steps; 0: never), the peaks and the sampled groups.
+    Returns whether a peak at observed contact ``watch`` (>= 0) completed in this step."""
+    if e_every > 0 and step % e_every == 0:
+        watch_energy(y, gap, P, mass, n, e_watch)
+    arrived = False
+    if pk_b.shape[0] > 0:
+        before = pk_n[0]
+        observe_peaks(y, step * dt, dt, gap, pk_b, pk_thr, pk_prev_d, pk_prev_r, pk_c, pk_t, pk_v, pk_n)
+        if watch >= 0:
+            for k in range(before, pk_n[0]):
+                if pk_c[k] == watch:
+                    arrived = True
+    if g_stride.shape[0] > 0:
+        sample_groups(
+            step,
+            y,
+            gap,
+            P,
+            mass,
+            n,
+            g_stride,
+            g_first,
+            g_last,
+            g_p0,
+            g_p1,
+            g_base,
+            g_energy,
+            prb_kind,
+            prb_idx,
+            out,
+        )
+    return arrived

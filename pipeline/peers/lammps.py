@@ -1,0 +1,281 @@
+"""LAMMPS as a second code: one translation Scene -> LAMMPS input, run through LAMMPS's Python
+interface, observed by the engine's own peak finder and samplers, into the engine's raw dataset.
+
+* Model: grains on the x axis, ``atom_style sphere`` of the chain's diameter D, per-atom masses,
+  ``pair_style granular`` without damping or tangential force: ``hertz`` at k_n = P / sqrt(D/4)
+  (F = k_n sqrt(R_eff) delta^(3/2), R_eff = D/4) for n = 3/2, ``hooke`` at k_n = P for n = 1.
+  Body b starts at x = b D plus the gaps before it; transverse forces are zeroed (2d,
+  ``fix enforce2d``).  Other exponents cannot be written and are refused.
+* Method: LAMMPS's velocity Verlet (``fix nve``) at the scene's step (``dt`` or ``dt_natural``).
+* Observation: ``fix external`` calls back after the force of every step; the full-step velocity
+  is v_(n+1/2) + dt/2 f/m (the kick LAMMPS applies next) and the state goes through
+  ``pipeline.engine.kernels.observe.observe_step``: the same peaks (Hermite-refined), samples
+  and energy watch as the engine's loop.  The run goes in chunks (``run N pre no post no``);
+  between chunks the front stop and the finite state are checked.
+* Loading: the ``lammps`` wheel needs ``libmpi.so.12`` of the ``mpich`` wheel (in the
+  environment's ``lib/``); it is loaded with ``RTLD_GLOBAL`` before ``import lammps``.
+  Without them, :class:`PeerUnavailable` says what to install.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import glob
+import math
+import os
+import sys
+from types import ModuleType
+
+import numpy as np
+import xarray as xr
+
+from pipeline.engine import chain as ch
+from pipeline.engine.kernels.observe import observe_step, sample_groups
+from pipeline.engine.outcome import Recording, SimulationError, front_not_reached
+from pipeline.engine.record import RecordPlan
+from pipeline.engine.simulate import ENERGY_WATCH_EVERY
+from pipeline.engine.simulate import simulate as engine_simulate
+from pipeline.scenes.model import Scene
+
+NAME = "lammps"
+"""The integrator name of scenes that run here."""
+
+INSTALL = "pip install 'lammps==2025.7.22.4.0' 'mpich==5.0.2'  (or: pip install -e .[peers])"
+"""What makes the peer loadable."""
+
+CHUNK_STEPS = 2000
+"""Steps per ``run`` command (between front checks)."""
+
+EXPONENTS = {1.5: "hertz", 1.0: "hooke"}
+"""Contact exponents LAMMPS's granular pair can write, and its model name."""
+
+
+class PeerUnavailable(SimulationError):
+    """LAMMPS cannot be loaded here; the message says what to install."""
+
+
+def _mpi_libraries() -> list[str]:
+    """``libmpi.so.12`` candidates: the environment's ``lib/`` (where the mpich wheel puts it)."""
+    found: list[str] = []
+    for prefix in dict.fromkeys((sys.prefix, sys.base_prefix)):
+        found += sorted(glob.glob(os.path.join(prefix, "lib", "libmpi.so.12*")))
+    return found
+
+
+def load() -> ModuleType:
+    """The ``lammps`` Python module with MPI loaded, or :class:`PeerUnavailable`."""
+    for lib in _mpi_libraries()[:1]:
+        try:
+            ctypes.CDLL(lib, mode=ctypes.RTLD_GLOBAL)
+        except OSError as e:
+            raise PeerUnavailable(f"LAMMPS's MPI library {lib} does not load ({e}); {INSTALL}") from e
+    try:
+        import lammps
+    except ImportError as e:
+        raise PeerUnavailable(f"LAMMPS is not installed or does not load ({e}); {INSTALL}") from e
+    return lammps
+
+
+def available() -> str | None:
+    """None when LAMMPS loads with the GRANULAR package, else why not (a message)."""
+    try:
+        lmp = open_lammps(load())
+    except (PeerUnavailable, OSError, RuntimeError) as e:
+        return str(e)
+    try:
+        if not lmp.has_package("GRANULAR"):
+            return f"this LAMMPS build lacks the GRANULAR package; {INSTALL}"
+    finally:
+        lmp.close()
+    return None
+
+
+def open_lammps(module: ModuleType):
+    """A silent LAMMPS instance (no log, no screen output)."""
+    try:
+        return module.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    except Exception as e:  # the wheel raises OSError or its own exceptions when MPI is missing
+        raise PeerUnavailable(f"LAMMPS does not start ({e}); {INSTALL}") from e
+
+
+def refusal(scene: Scene) -> str | None:
+    """Why LAMMPS cannot express ``scene`` (a message), or None."""
+    if scene.law.n not in EXPONENTS:
+        return (
+            f"scene {scene.name!r}: LAMMPS's granular pair writes F = P d^n only for n in "
+            f"{sorted(EXPONENTS)} (hooke, hertz), not n = {scene.law.n:g}"
+        )
+    if scene.method.integrator != NAME:
+        return f"scene {scene.name!r}: integrator {scene.method.integrator!r} is not {NAME!r}"
+    return None
+
+
+def positions(bodies: ch.Bodies, diameter: float) -> np.ndarray:
+    """Initial x of every body (strikers first, the last striker leftmost): touching
+    neighbours one diameter apart, plus the gaps."""
+    steps = diameter + bodies.gap
+    x = np.concatenate([[0.0], np.cumsum(steps)])
+    return x - x[bodies.strikers]  # grain 0 at x = 0
+
+
+def _num(x: float) -> str:
+    """A number as LAMMPS reads it, exactly (the shortest repr of the float)."""
+    return repr(float(x))
+
+
+def commands(scene: Scene, bodies: ch.Bodies, dt: float) -> list[str]:
+    """The LAMMPS input of ``scene`` (before the run), one command a line."""
+    why = refusal(scene)
+    if why:
+        raise SimulationError(why)
+    D = scene.chain.diameter
+    x = positions(bodies, D)
+    k_n = scene.law.P / math.sqrt(D / 4.0) if scene.law.n == 1.5 else scene.law.P
+    lo, hi = x[0] - 2.0 * D, x[-1] + 2.0 * D
+    lines = [
+        "units lj",
+        "dimension 2",
+        "boundary m p p",
+        "atom_style sphere",
+        "atom_modify map array sort 0 0.0",
+        "comm_modify vel yes",
+        f"region box block {_num(lo)} {_num(hi)} {_num(-D)} {_num(D)} -0.5 0.5",
+        "create_box 1 box",
+    ]
+    lines += [f"create_atoms 1 single {_num(xi)} 0.0 0.0 units box" for xi in x]
+    lines += [f"set atom {i + 1} diameter {_num(D)} mass {_num(m)}" for i, m in enumerate(bodies.mass)]
+    lines += ["velocity all set 0.0 0.0 0.0 units box"]
+    lines += [f"set atom {i + 1} vx {_num(v)}" for i, v in enumerate(bodies.v_init) if v != 0.0]
+    lines += [
+        "pair_style granular",
+        f"pair_coeff * * {EXPONENTS[scene.law.n]} {_num(k_n)} 0.0 tangential linear_nohistory 0.0 0.0",
+        f"neighbor {_num(0.3 * D)} bin",
+        "neigh_modify delay 0 every 1 check yes",
+        "fix integrate all nve",
+        "fix line all enforce2d",
+        "fix observe all external pf/callback 1 1",
+        f"timestep {_num(dt)}",
+        "thermo 0",
+    ]
+    return lines
+
+
+class LammpsRunner:
+    """The peer as an engine runner (``pipeline.engine.outcome.Runner``): LAMMPS's velocity
+    Verlet, observed every step."""
+
+    order = 2
+
+    def __call__(self, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax: int) -> Recording:
+        lmp = open_lammps(load())
+        try:
+            return _run(lmp, scene, bodies, plan, dt, nmax)
+        finally:
+            lmp.close()
+
+
+def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax: int) -> Recording:
+    try:
+        lmp.commands_list(commands(scene, bodies, dt))
+    except SimulationError:
+        raise
+    except Exception as e:  # LAMMPS raises a bare Exception with its ERROR line
+        raise SimulationError(f"scene {scene.name!r}: LAMMPS refused the input: {e}") from e
+    x0 = positions(bodies, scene.chain.diameter)
+    m = bodies.size
+    y = ch.initial_state(bodies)
+    e0 = ch.total_energy(y, bodies)
+    p0 = ch.momentum(y[1], bodies)
+    groups = plan.kernel_groups()
+    n_obs = plan.peak_internal.shape[0]
+    cap = max(1024, 16 * n_obs)
+    pk = {"c": np.zeros(cap, np.int64), "t": np.zeros(cap), "v": np.zeros(cap)}
+    pk_n = np.zeros(1, np.int64)
+    prev_d = np.zeros(n_obs) - bodies.gap[plan.peak_internal]
+    prev_r = y[1, plan.peak_internal] - y[1, plan.peak_internal + 1]
+    sample_groups(0, y, bodies.gap, bodies.P, bodies.mass, bodies.n, *groups)
+    e_watch = np.array([e0, 0.0])
+    front = scene.stop.front_contact
+    front_q = int(np.searchsorted(plan.peak_contacts, front)) if front is not None else -1
+    state = {"watch": front_q, "arrived_at": -1}
+    half = 0.5 * dt / bodies.mass
+    order = np.arange(m)
+    arrays: dict[str, np.ndarray] = {}
+
+    def callback(_caller, step: int, nlocal: int, tag: np.ndarray, xs: np.ndarray, _f: np.ndarray) -> None:
+        if nlocal != m:
+            raise SimulationError(f"scene {scene.name!r}: LAMMPS lost atoms ({nlocal} of {m})")
+        idx = order if tag[0] == 1 and tag[-1] == m else np.argsort(tag)
+        if "v" not in arrays:  # LAMMPS keeps its per-atom arrays while the atoms do not change
+            arrays["v"] = lmp.numpy.extract_atom("v")
+            arrays["f"] = lmp.numpy.extract_atom("f")
+        v, f = arrays["v"], arrays["f"]
+        y[0] = xs[idx, 0] - x0
+        y[1] = v[idx, 0] + half * f[idx, 0]
+        if pk_n[0] + n_obs > pk["t"].shape[0]:
+            for key in pk:
+                pk[key] = np.concatenate([pk[key], np.zeros_like(pk[key])])
+        hit = observe_step(
+            int(step), y, dt, bodies.gap, bodies.P, bodies.mass, bodies.n,
+            plan.peak_internal, plan.peak_threshold, prev_d, prev_r, pk["c"], pk["t"], pk["v"], pk_n,
+            *groups, state["watch"], ENERGY_WATCH_EVERY, e_watch,
+        )  # fmt: skip
+        if hit and state["arrived_at"] < 0:
+            state["arrived_at"] = int(step)
+
+    lmp.set_fix_external_callback("observe", callback, None)
+    target, step, first = nmax, 0, True
+    arrived = front is None
+    stop_reason = "time"
+    drift = 0.0
+    while step < target:
+        todo = min(CHUNK_STEPS, target - step)
+        lmp.command(f"run {todo}" + ("" if first else " pre no post no"))
+        first = False
+        step += todo
+        arrays.clear()
+        if not np.isfinite(y[:2]).all():
+            raise SimulationError(f"scene {scene.name!r}: non-finite state in LAMMPS by t = {step * dt:.6g}")
+        drift = max(drift, abs(ch.total_energy(y, bodies) - e0) / e0, e_watch[1] / e0)
+        if not arrived and state["arrived_at"] >= 0:
+            arrived = True
+            state["watch"] = -1
+            stop_reason = f"front reached contact {front}"
+            t_hit = float(pk["t"][: pk_n[0]][pk["c"][: pk_n[0]] == front_q].min())
+            target = min(nmax, int(math.ceil((t_hit + scene.stop.after) / dt - 1e-9)))
+    if not arrived:
+        raise front_not_reached(scene.name, front, nmax * dt)
+    if step > target:  # the last chunk ran past the end: drop what it saw after it
+        _truncate(pk, pk_n, target * dt)
+    k = int(pk_n[0])
+    peaks = (pk["c"][:k], pk["t"][:k], pk["v"][:k]) if n_obs else None
+    mom = abs(ch.momentum(y[1], bodies) - p0) / abs(p0)
+    return Recording(
+        groups.out, groups.base, peaks, min(step, target), dt, drift, mom, stop_reason, y[:2].copy(), step
+    )
+
+
+def _truncate(pk: dict[str, np.ndarray], pk_n: np.ndarray, t_end: float) -> None:
+    k = int(pk_n[0])
+    keep = pk["t"][:k] <= t_end + 1e-12
+    for key in pk:
+        pk[key][: int(keep.sum())] = pk[key][:k][keep]
+    pk_n[0] = int(keep.sum())
+
+
+RUNNER = LammpsRunner()
+
+
+def simulate(scene: Scene, progress: bool = False) -> xr.Dataset:
+    """Run ``scene`` (integrator ``lammps``) in LAMMPS; the raw dataset the engine would write,
+    with attribute ``code`` = the LAMMPS version."""
+    why = refusal(scene)
+    if why:
+        raise SimulationError(why)
+    ds = engine_simulate(scene, progress=progress, runner=RUNNER)
+    lmp = open_lammps(load())
+    try:
+        ds.attrs["peer_version"] = f"LAMMPS {lmp.version()}"
+    finally:
+        lmp.close()
+    return ds
