@@ -197,31 +197,39 @@ def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax
     e_watch = np.array([e0, 0.0])
     front = scene.stop.front_contact
     front_q = int(np.searchsorted(plan.peak_contacts, front)) if front is not None else -1
-    state = {"watch": front_q, "arrived_at": -1}
+    state: dict = {"watch": front_q, "arrived_at": -1, "error": None}
     half = 0.5 * dt / bodies.mass
-    order = np.arange(m)
     arrays: dict[str, np.ndarray] = {}
 
     def callback(_caller, step: int, nlocal: int, tag: np.ndarray, xs: np.ndarray, _f: np.ndarray) -> None:
+        # LAMMPS swallows exceptions raised here: keep the first, skip the rest, raise after the run
+        if state["error"] is not None:
+            return
+        try:
+            observe(int(step), nlocal, tag, xs)
+        except Exception as e:  # noqa: BLE001 -- re-raised by the run loop
+            state["error"] = e
+
+    def observe(step: int, nlocal: int, tag: np.ndarray, xs: np.ndarray) -> None:
         if nlocal != m:
             raise SimulationError(f"scene {scene.name!r}: LAMMPS lost atoms ({nlocal} of {m})")
-        idx = order if tag[0] == 1 and tag[-1] == m else np.argsort(tag)
+        idx = slice(None) if tag[0] == 1 and tag[-1] == m else np.argsort(tag)  # one process: in order
         if "v" not in arrays:  # LAMMPS keeps its per-atom arrays while the atoms do not change
-            arrays["v"] = lmp.numpy.extract_atom("v")
-            arrays["f"] = lmp.numpy.extract_atom("f")
+            for name in ("v", "f"):
+                arrays[name] = np.asarray(lmp.numpy.extract_atom(name)).reshape(-1, 3)[:m]  # rows: nmax >= m
         v, f = arrays["v"], arrays["f"]
-        y[0] = xs[idx, 0] - x0
+        y[0] = xs[:m][idx, 0] - x0
         y[1] = v[idx, 0] + half * f[idx, 0]
         if pk_n[0] + n_obs > pk["t"].shape[0]:
             for key in pk:
                 pk[key] = np.concatenate([pk[key], np.zeros_like(pk[key])])
         hit = observe_step(
-            int(step), y, dt, bodies.gap, bodies.P, bodies.mass, bodies.n,
+            step, y, dt, bodies.gap, bodies.P, bodies.mass, bodies.n,
             plan.peak_internal, plan.peak_threshold, prev_d, prev_r, pk["c"], pk["t"], pk["v"], pk_n,
             *groups, state["watch"], ENERGY_WATCH_EVERY, e_watch,
         )  # fmt: skip
         if hit and state["arrived_at"] < 0:
-            state["arrived_at"] = int(step)
+            state["arrived_at"] = step
 
     lmp.set_fix_external_callback("observe", callback, None)
     target, step, first = nmax, 0, True
@@ -234,6 +242,15 @@ def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax
         first = False
         step += todo
         arrays.clear()
+        if state["error"] is not None:
+            err = state["error"]
+            raise (
+                err
+                if isinstance(err, SimulationError)
+                else SimulationError(
+                    f"scene {scene.name!r}: observing LAMMPS's state failed: {type(err).__name__}: {err}"
+                )
+            ) from err
         if not np.isfinite(y[:2]).all():
             raise SimulationError(f"scene {scene.name!r}: non-finite state in LAMMPS by t = {step * dt:.6g}")
         drift = max(drift, abs(ch.total_energy(y, bodies) - e0) / e0, e_watch[1] / e0)
