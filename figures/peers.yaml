@@ -6,9 +6,13 @@
 #   strikers  Fig. 2: k = 1..5 touching strikers, 300 grains, t = 125, peaks at every contact;
 #   gap       Figs. 5 and 7: two strikers at gaps 0, 0.1, 0.2, 0.3 on 300 grains to t = 130;
 #   one       Fig. 6: one striker on 100 grains to t = 44, the energy every 0.01.
+# Energy tolerance 1e-5: velocity Verlet's bounded energy error at dt = 2e-3 is 3e-6 (1 striker)
+# while its C0' is good to ~1e-6; the project's runs here drift < 1e-7.
 # Needs LAMMPS (`nox -s peers`, or `pip install -e .[peers]`); without it the figure is skipped.
 extends: paper.yaml
 title: "LAMMPS beside the engine"
+defaults:
+  tolerance: {energy: 1.0e-5}
 scenes:
   strikers:
     description: "k touching strikers at v0 = 1 on 300 grains, peaks at every contact"

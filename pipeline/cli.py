@@ -105,7 +105,7 @@ def cmd_list(args: argparse.Namespace) -> int:
 def cmd_plan(args: argparse.Namespace) -> int:
     paths = _paths(args)
     limits = _limits(args)
-    targets = args.targets or stages.collection(paths).names()
+    targets = _targets(args, paths)
     available = budget.available_memory()
     total_missing = seconds = 0.0
     refused = 0
@@ -142,9 +142,19 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _targets(args: argparse.Namespace, paths: stages.Paths) -> list[str]:
+    """The named targets, or every figure but those whose other code does not load (said)."""
+    if args.targets:
+        return args.targets
+    names, skipped = stages.default_targets(paths)
+    for name, why in skipped.items():
+        print(f"{name}: skipped: {why}", file=sys.stderr)
+    return names
+
+
 def cmd_figure(args: argparse.Namespace) -> int:
     paths = _paths(args)
-    targets = args.targets or stages.collection(paths).names()
+    targets = _targets(args, paths)
     for t in targets:
         files = stages.make_figure(
             stages.resolve_figure(t, paths),

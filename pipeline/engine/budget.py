@@ -127,7 +127,11 @@ def estimate(scene: Scene) -> Estimate:
         arrays["record.peaks buffers"] = 3.0 * max(1024, 16 * observed) * _FLOAT * 3
         arrays["record.peaks contact list"] = float(observed) * (_PY_INT + 3 * _FLOAT)
     integ = INTEGRATORS.get(scene.method.integrator)
-    evals = integ.force_evals if integ is not None else (1 if scene.method.integrator in PEERS else DOP853_EVALUATIONS)
+    evals = (
+        integ.force_evals
+        if integ is not None
+        else (1 if scene.method.integrator in PEERS else DOP853_EVALUATIONS)
+    )
     expected = _expected_steps(scene, dt, steps)
     work = float(expected) * evals * bodies
     return Estimate(steps, expected, work, work * NS_PER_GRAIN_EVALUATION * 1e-9, arrays)

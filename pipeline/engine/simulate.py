@@ -176,7 +176,9 @@ def _check_drift(scene: Scene, drift: float, dt: float, order: int | None = None
         )
     if drift > scene.tolerance.energy:
         if order is None:
-            order = INTEGRATORS[scene.method.integrator].order if scene.method.integrator in INTEGRATORS else 8
+            order = (
+                INTEGRATORS[scene.method.integrator].order if scene.method.integrator in INTEGRATORS else 8
+            )
         suggest = 0.5 * dt * (scene.tolerance.energy / drift) ** (1.0 / order)
         raise SimulationError(
             f"scene {scene.name!r}: relative energy drift {drift:.3g} exceeds the tolerance "

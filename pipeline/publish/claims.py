@@ -149,9 +149,44 @@ class Claim:
 
 
 @dataclass(frozen=True)
+class PeerCheck:
+    """Another code's measurement of what claim ``claim`` (an id) rests on: ``measure`` reads
+    the derived data of ``figure`` (a figure whose runs both codes made) and returns the other
+    code's value, ``expected`` = the project's value on the same scenes and the ``tolerance``
+    of their agreement (``within_tolerance``); ``code`` names the other code (the report's
+    column).  Evaluated only from cached data: a peer that did not run is "not run", which is no
+    failure; a disagreement is."""
+
+    claim: str
+    code: str
+    figure: str
+    measure: Measure
+    tolerance_text: str
+
+
+PeerStatus = Literal["agrees", "disagrees", "not run", "not evaluated"]
+
+
+@dataclass(frozen=True)
+class PeerResult:
+    """The outcome of a :class:`PeerCheck`."""
+
+    check: PeerCheck
+    status: PeerStatus
+    measurement: Measurement | None = None
+    reason: str = ""
+
+    @property
+    def ok(self) -> bool:
+        """Not a failure of the report: agreement, or a peer that did not run here."""
+        return self.status in ("agrees", "not run")
+
+
+@dataclass(frozen=True)
 class ClaimResult:
     """``finding`` / ``finding_passed``: the measurement and outcome of ``claim.finding``
-    (None when the claim has none or it was not evaluated)."""
+    (None when the claim has none or it was not evaluated); ``peers``: other codes' checks of
+    what it rests on (:class:`PeerCheck`)."""
 
     claim: Claim
     status: Status
@@ -159,6 +194,7 @@ class ClaimResult:
     reason: str = ""
     finding: Measurement | None = None
     finding_passed: bool | None = None
+    peers: tuple[PeerResult, ...] = ()
 
     @property
     def passed(self) -> bool:
@@ -405,14 +441,50 @@ def _documented(claim: Claim, m: Measurement, ok: bool, evidence: Evidence) -> C
     )
 
 
+def found_peer_checks(figures: Collection, claims: Sequence[Claim]) -> dict[str, list[PeerCheck]]:
+    """Every figure's ``PEER_CHECKS`` by claim id (ValueError naming an id no claim has)."""
+    ids = {c.id for c in claims}
+    out: dict[str, list[PeerCheck]] = {}
+    for f in figures.figures:
+        for p in f.peer_checks:
+            if p.claim not in ids:
+                raise ValueError(f"{f.source}: PEER_CHECKS names claim {p.claim!r}, which no figure defines")
+            out.setdefault(p.claim, []).append(p)
+    return out
+
+
+def evaluate_peer(check: PeerCheck, source: DataSource) -> PeerResult:
+    """One peer check on cached data only (never computes)."""
+    try:
+        ds = stages.cached_derived(source._figure(check.figure), source.paths)
+    except Exception as exc:  # noqa: BLE001 -- reported as not evaluated
+        return PeerResult(check, "not evaluated", None, f"{type(exc).__name__}: {exc}")
+    if ds is None:
+        return PeerResult(check, "not run", None, f"no cached {check.figure} data (nox -s peers computes it)")
+    try:
+        m = check.measure(Evidence({check.figure: ds}))
+    except Exception as exc:  # noqa: BLE001 -- a broken measure must not hide the claims
+        return PeerResult(check, "not evaluated", None, f"{type(exc).__name__}: {exc}")
+    return PeerResult(check, "agrees" if within_tolerance(m) else "disagrees", m, "")
+
+
 def evaluate_claims(
     paths: stages.Paths, claims: Sequence[Claim] | None = None, compute: bool = True
 ) -> list[ClaimResult]:
     """Evaluate ``claims`` (default: every claim found in ``paths.figures``) on the derived
-    datasets under ``paths``, computing what is not cached unless ``compute`` is False."""
+    datasets under ``paths``, computing what is not cached unless ``compute`` is False; each
+    result carries the other codes' checks of it (``PEER_CHECKS``, cached data only)."""
     figures = stages.collection(paths)
     claims = found_claims(figures) if claims is None else claims
     source = DataSource(paths, figures, compute=compute)
+    peers = found_peer_checks(figures, found_claims(figures))
+    return [
+        dataclasses.replace(r, peers=tuple(evaluate_peer(p, source) for p in peers.get(r.claim.id, ())))
+        for r in _evaluate(claims, source)
+    ]
+
+
+def _evaluate(claims: Sequence[Claim], source: DataSource) -> list[ClaimResult]:
     results = []
     for claim in claims:
         if getattr(claim.measure, "pending", None):

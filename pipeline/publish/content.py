@@ -10,11 +10,13 @@ from dataclasses import dataclass
 @dataclass(frozen=True)
 class ClaimLink:
     """A claim named on the page: its id, its anchor in the replication report and its status
-    from the report's ``claims.json`` (``"unknown"`` when the report has not been written)."""
+    from the report's ``claims.json`` (``"unknown"`` when the report has not been written), and
+    other codes' checks of it (``peers``, from the same file)."""
 
     id: str
     anchor: str
     status: str = "unknown"
+    peers: str = ""  # other codes' checks of it, e.g. "LAMMPS: agrees" ("" when none)
 
 
 @dataclass(frozen=True)

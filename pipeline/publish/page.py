@@ -211,9 +211,12 @@ def build(
     figures = stages.collection(paths)
     loaded = sections(paths, figures) if loaded is None else loaded
     statuses = read_statuses(paths)
+    peers = read_peer_statuses(paths)
     links: dict[str, list[ClaimLink]] = {}
     for c in found_claims(figures):
-        links.setdefault(c.figure, []).append(ClaimLink(c.id, anchor(c.id), statuses.get(c.id, "unknown")))
+        links.setdefault(c.figure, []).append(
+            ClaimLink(c.id, anchor(c.id), statuses.get(c.id, "unknown"), peers.get(c.id, ""))
+        )
     version = provenance.code_version(stages.REPO)
     stamp = stamp or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     generated = (
@@ -231,6 +234,19 @@ def build(
         footer="Regenerate: `nox -s figures`, or `python -m pipeline --data DATA --out OUT gallery`.",
         link_dir=image_dir,
     )
+
+
+def read_peer_statuses(paths: stages.Paths) -> dict[str, str]:
+    """Each claim's other-code checks from ``claims.json`` ("LAMMPS: agrees"; {} without one)."""
+    try:
+        claims = read_claims(Path(paths.out) / CLAIMS_NAME)
+    except (OSError, ValueError, KeyError):
+        return {}
+    return {
+        c["id"]: "; ".join(f"{p['code']}: {p['status']}" for p in c["peers"])
+        for c in claims
+        if c.get("peers")
+    }
 
 
 def read_statuses(paths: stages.Paths) -> dict[str, str]:
@@ -252,7 +268,9 @@ def _section_markdown(s: Section, report_link: str) -> list[str]:
     if s.made:
         lines += [s.made, ""]
     if s.claims:
-        links = ", ".join(f"[{c.id}]({report_link}#{c.anchor})" for c in s.claims)
+        links = ", ".join(
+            f"[{c.id}]({report_link}#{c.anchor})" + (f" ({c.peers})" if c.peers else "") for c in s.claims
+        )
         lines += [f"Checked in the replication report: {links}.", ""]
     return lines
 

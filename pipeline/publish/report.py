@@ -28,6 +28,7 @@ from pipeline.publish.claims import (
     Claim,
     ClaimResult,
     Measurement,
+    PeerResult,
     below_upper,
     evaluate_claims,
     exceeds_lower,
@@ -110,8 +111,54 @@ def deviation_text(m: Measurement | None, check: Callable[[Measurement], bool] |
     return "—"
 
 
+PEER_TEXT = {
+    "agrees": "agrees",
+    "disagrees": "**DISAGREES**",
+    "not run": "not run",
+    "not evaluated": "NOT EVALUATED",
+}
+"""How the report writes a :class:`PeerResult`'s status."""
+
+
+def peer_codes(results: Sequence[ClaimResult]) -> list[str]:
+    """The other codes that check some claim, in order of appearance (the report's extra columns)."""
+    return list(dict.fromkeys(p.check.code for r in results for p in r.peers))
+
+
+def peer_cell(r: ClaimResult, code: str) -> str:
+    """The summary cell of ``code``'s check of a claim: its value and agreement, or why none."""
+    found = [p for p in r.peers if p.check.code == code]
+    if not found:
+        return "—"
+    p = found[0]
+    if p.measurement is None:
+        return PEER_TEXT[p.status]
+    return f"{value_with_uncertainty(p.measurement)}: {PEER_TEXT[p.status]}"
+
+
+def peer_line(p: PeerResult) -> str:
+    """The claim section's line for another code's check."""
+    text = f"- **{p.check.code}:** {PEER_TEXT[p.status]}"
+    m = p.measurement
+    if m is not None:
+        text += (
+            f"; {p.check.code} {value_with_uncertainty(m)} (± its step error), this project "
+            f"{number(m.expected, 9)}, {deviation_text(m)} (tolerance: {' '.join(p.check.tolerance_text.split())}; "
+            f"data: {p.check.figure})"
+        )
+        if m.note:
+            text += f"; {' '.join(m.note.split())}"
+    elif p.reason:
+        text += f": {' '.join(p.reason.split())}"
+    return text
+
+
 def summary_table(results: Sequence[ClaimResult]) -> list[str]:
-    lines = ["| Claim | Figure | Expected | Measured | Checked | Result |", "|---|---|---|---|---|---|"]
+    codes = peer_codes(results)
+    lines = [
+        "| Claim | Figure | Expected | Measured | Checked | Result |" + "".join(f" {c} |" for c in codes),
+        "|---|---|---|---|---|---|" + "---|" * len(codes),
+    ]
     for r in results:
         m = r.measurement
         measured = value_with_uncertainty(m) if m is not None else "—"
@@ -126,11 +173,18 @@ def summary_table(results: Sequence[ClaimResult]) -> list[str]:
                     measured,
                     deviation_text(m, r.claim.check),
                     f"**{STATUS_TEXT[r.status]}**",
+                    *(peer_cell(r, c) for c in codes),
                 )
             )
             + " |"
         )
     return lines
+
+
+def report_ok(results: Sequence[ClaimResult]) -> bool:
+    """Every claim passes or differs in a documented way, and no other code's check of one
+    disagrees or fails to evaluate (one that did not run is no failure)."""
+    return bool(results) and all(r.ok and all(p.ok for p in r.peers) for r in results)
 
 
 INVENTORY_KEYS = {"section", "text", "claims", "not_testable", "note"}
@@ -225,6 +279,7 @@ def claim_section(r: ClaimResult, out_dir: Path, paths) -> list[str]:
         lines += finding_lines(r)
     if r.reason:
         lines.append(f"- **Why {STATUS_TEXT[r.status].lower()}:** {' '.join(r.reason.split())}")
+    lines += [peer_line(p) for p in r.peers]
     lines.append("")
     return lines
 
@@ -264,7 +319,9 @@ def render(
         inventory, missing_inventory = [], f"The inventory of the assertions is missing: {exc}"
     out_dir = Path(paths.out)
     counts = {s: sum(r.status == s for r in results) for s in STATUS_TEXT}
-    ok = bool(results) and all(r.ok for r in results)
+    ok = report_ok(results)
+    peers = [p for r in results for p in r.peers]
+    peer_counts = {s: sum(p.status == s for p in peers) for s in PEER_TEXT}
     version = provenance.code_version(stages.REPO)
     stamp = stamp or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     lines = [
@@ -288,6 +345,13 @@ def render(
             "documented way "
             "(a claim not evaluated counts as a failure, a documented difference whose own finding "
             "holds does not)."
+            + (
+                f" Other codes: {peer_counts['agrees']} checks agree, {peer_counts['disagrees']} disagree, "
+                f"{peer_counts['not evaluated']} not evaluated, {peer_counts['not run']} not run here "
+                "(a disagreement fails the report, a code that did not run does not)."
+                if peers
+                else ""
+            )
         ),
         "",
         "## Summary",
@@ -342,8 +406,19 @@ def claims_record(results: Sequence[ClaimResult]) -> list[dict]:
         if m is not None:
             entry.update(value=m.value, uncertainty=m.uncertainty, unit=m.unit, tolerance=_tolerance(m))
             entry.update(expected=m.expected, lower=m.lower, upper=m.upper)
-        out.append({k: _json_number(v) for k, v in entry.items()})
+        entry = {k: _json_number(v) for k, v in entry.items()}
+        if r.peers:
+            entry["peers"] = [_peer_record(p) for p in r.peers]
+        out.append(entry)
     return out
+
+
+def _peer_record(p: PeerResult) -> dict:
+    m = p.measurement
+    entry: dict = {"code": p.check.code, "status": p.status}
+    if m is not None:
+        entry.update(value=m.value, uncertainty=m.uncertainty, expected=m.expected, tolerance=m.tolerance)
+    return {k: _json_number(v) for k, v in entry.items()}
 
 
 def _tolerance(m: Measurement) -> float | None:
@@ -384,4 +459,4 @@ def write_results(results: Sequence[ClaimResult], paths) -> tuple[Path, bool]:
     atomic.write_text(out / CLAIMS_NAME, json.dumps(record, indent=1, ensure_ascii=False) + "\n")
     atomic.write_text(out / HTML_REPORT_NAME, html.document_html("Replication report", text))
     path = atomic.write_text(out / REPORT_NAME, text)
-    return path, bool(results) and all(r.ok for r in results)
+    return path, report_ok(results)

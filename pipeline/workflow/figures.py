@@ -16,6 +16,10 @@ name               required  what
 ``PAPER_FIGURE``   no        its number in the paper (``figure 5`` then finds it); None: supplementary
 ``PAGE_COMPUTES``  no        False: the page shows it only when its derived data is cached
 ``EVERY_RUN``      no        False: the collection's claims about every run leave its runs out
+``PEER``           no        another code its runs need (``"lammps"``): skipped, with a message, by the
+                             runs of every figure where that code does not load
+``PEER_CHECKS``    no        other codes' checks of claims (``pipeline.publish.claims.PeerCheck``): the
+                             report's column for that code, read from cached data only
 =================  ========  =========================================================================
 
 A module whose scenario file defines no scenes (``paper.py`` beside ``paper.yaml``, the file the
@@ -105,6 +109,14 @@ class Figure:
     @property
     def every_run(self) -> bool:
         return bool(getattr(self.module, "EVERY_RUN", True))
+
+    @property
+    def peer(self) -> str | None:
+        return getattr(self.module, "PEER", None)
+
+    @property
+    def peer_checks(self) -> tuple:
+        return tuple(getattr(self.module, "PEER_CHECKS", ()))
 
     @cached_property
     def scenario(self) -> Scenario:

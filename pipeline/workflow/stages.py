@@ -32,8 +32,8 @@ import xarray as xr
 
 from pipeline.engine import budget
 from pipeline.engine.simulate import simulate
-from pipeline.scenes.loading import Member, Scenario, load_scenario
 from pipeline.peers import lammps
+from pipeline.scenes.loading import Member, Scenario, load_scenario
 from pipeline.scenes.model import Limits, Scene
 from pipeline.store import atomic, codehash
 from pipeline.store import netcdf as store
@@ -94,6 +94,28 @@ def member_key(member: Member, engine: str | None = None) -> str:
     if integrator in PEER_CODE:
         return store.scene_hash(scene_json(member), engine_key(integrator))
     return store.scene_hash(scene_json(member), engine or engine_key())
+
+
+def peer_missing(figure: Figure) -> str | None:
+    """Why the other code ``figure`` needs (its ``PEER``) cannot run here, or None."""
+    if figure.peer is None:
+        return None
+    if figure.peer != lammps.NAME:
+        return f"{figure.source}: PEER = {figure.peer!r} is not a known code (known: {lammps.NAME!r})"
+    return lammps.available()
+
+
+def default_targets(paths: Paths) -> tuple[list[str], dict[str, str]]:
+    """The figures a run of every figure makes, and those it skips with the reason: a figure
+    whose other code does not load here (``PEER``)."""
+    names, skipped = [], {}
+    for f in collection(paths).figures:
+        why = peer_missing(f)
+        if why is None:
+            names.append(f.name)
+        else:
+            skipped[f.name] = why
+    return names, skipped
 
 
 def run_scene(scene: Scene, progress: bool = False) -> xr.Dataset:
