@@ -1,10 +1,13 @@
-"""Sessions: figures, figure, tests, paper_checks, browser, snapshot, bench, lint, lock.
+"""Sessions: figures, figure, tests, paper_checks, peers, browser, snapshot, bench, lint, lock.
 
 nox -s figures            every figure (PNG + PDF in figures/out/), the replication report and
                           the figure page (figures/out/index.md and index.html)
 nox -s figure -- 4        one figure (by number, stem or scenario file); add --force to recompute
 nox -s tests              the unit tests and the paper checks (what CI runs)
 nox -s paper_checks       only the paper's claims as tolerance tests
+nox -s peers              LAMMPS as a second code (installed here, pinned): the peers figure (both codes
+                          on the paper's numbered scenes), the report with its LAMMPS column, and the
+                          LAMMPS benchmark; skipped with a message where the LAMMPS wheel cannot load
 nox -s browser            the HTML pages in headless Chromium: images load, links resolve, a screenshot
 nox -s snapshot           regenerate docs/snapshot/ (the committed page for readers) from a run
 nox -s bench              benchmarks: ratios measured side by side in one run
@@ -24,6 +27,9 @@ nox.options.reuse_existing_virtualenvs = True
 nox.options.sessions = ["tests"]
 PYTHON = None  # the interpreter nox runs under
 LOCK = "requirements/lock.txt"
+PEERS = ("lammps==2025.7.22.4.0", "mpich==5.0.2")
+"""The second code, pinned (pyproject's extra ``peers``; not in the lock: the wheels are large and
+only this session needs them)."""
 
 
 def _install(session: nox.Session, extras: str = "test,browser") -> None:
@@ -74,6 +80,29 @@ def paper_checks(session: nox.Session) -> None:
     session.run("python", "-m", "pipeline", "report")
 
 
+def _install_peers(session: nox.Session) -> None:
+    """The locked environment plus LAMMPS; skips the session, saying why, where LAMMPS cannot load."""
+    _install(session)
+    session.install("--only-binary", ":all:", *PEERS)
+    why = session.run(
+        "python", "-c", "from pipeline.peers import lammps; print(lammps.available() or '')", silent=True
+    )
+    if why and why.strip():
+        session.skip(f"LAMMPS cannot run here: {why.strip()}")
+
+
+@nox.session(python=PYTHON)
+def peers(session: nox.Session) -> None:
+    """LAMMPS beside the engine: the peers figure, the report (with its LAMMPS column, which must
+    agree), the peer tests and the LAMMPS benchmark."""
+    _install_peers(session)
+    session.run("python", "-m", "pipeline", "figure", "peers", *session.posargs)
+    session.run("python", "-m", "pytest", "-q", "-rs", "tests/test_peers.py")
+    session.run("python", "-m", "pipeline", "report")
+    session.run("python", "-m", "pipeline", "gallery")
+    session.run("python", "benchmarks/bench_lammps.py")
+
+
 @nox.session(python=PYTHON)
 def browser(session: nox.Session) -> None:
     """figures/out/index.html and docs/snapshot/index.html in headless Chromium (Debian's
@@ -98,6 +127,7 @@ def bench(session: nox.Session) -> None:
     _install(session)
     session.run("python", "benchmarks/bench_engine.py")
     session.run("python", "benchmarks/bench_sweep.py")
+    session.run("python", "benchmarks/bench_lammps.py")  # says "skipped" without LAMMPS (nox -s peers)
 
 
 @nox.session(python=PYTHON)

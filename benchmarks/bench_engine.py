@@ -4,9 +4,8 @@ the overhead of peak recording, and the time to a given accuracy on the referenc
     python benchmarks/bench_engine.py            (about a minute on 2 cores)
 
 Everything is measured in this one run, side by side, as medians of ``REPEATS`` repeats after
-a warm-up that compiles the numba kernels.  The one number not measured here is LAMMPS's:
-velocity Verlet at dt = 1e-3 on the reference scene takes about 0.5 s on this machine (25 ns
-per grain per step), as quoted in the issue; it is printed as a quotation.
+a warm-up that compiles the numba kernels.  LAMMPS on the same scene is measured by
+``benchmarks/bench_lammps.py`` (it needs LAMMPS: ``nox -s peers``).
 
 Reference scene: 1 striker + 200 grains, P = 10, v0 = 1, n = 3/2, to t = 100.  Its figure of
 merit is the speed of the leading soliton, the inverse slope of a linear fit of the first peak's
@@ -41,7 +40,6 @@ T_END = 100.0
 REPEATS = 5
 TARGET = 3e-7
 FIT = (40, 180)
-LAMMPS_S = 0.5  # quoted, not measured here: LAMMPS velocity Verlet, dt = 1e-3, this scene
 NAMES = FIXED_STEP
 
 
@@ -172,7 +170,7 @@ def main() -> None:
     )
     print(
         f"{'integrator':>10} {'dt_natural':>10} {'dt':>9} {'steps':>7} {'rel. error':>10} {'wall s':>8} {'min s':>8} "
-        f"{'LAMMPS 0.5 s /':>14} {'our verlet dt=1e-3 /':>20}"
+        f"{'our verlet dt=1e-3 /':>20}"
     )
     chosen: dict[str, tuple[float, float]] = {}
     scan: dict[str, list[str]] = {}
@@ -206,7 +204,7 @@ def main() -> None:
         note = "   (our verlet at LAMMPS's step)" if key == "verlet@1e-3" else ""
         print(
             f"{key.split('@')[0]:>10} {ds.attrs['dt_natural']:>10.4g} {ds.attrs['dt']:>9.3g} {ds.attrs['steps']:>7d} "
-            f"{err:>10.2e} {w:>8.4f} {w_min:>8.4f} {LAMMPS_S / w:>14.1f} {w_v / w:>20.1f}{note}"
+            f"{err:>10.2e} {w:>8.4f} {w_min:>8.4f} {w_v / w:>20.1f}{note}"
         )
     for name in NAMES:
         if name not in chosen:
@@ -214,11 +212,7 @@ def main() -> None:
     print("\nscan (dt_natural: relative speed error), from the stability limit down:")
     for name in NAMES:
         print(f"  {name:>6}: " + "  ".join(scan[name]))
-    ds_v = last["verlet@1e-3"]
-    print(
-        f"\nLAMMPS: {LAMMPS_S} s is quoted from the issue (velocity Verlet, dt = 1e-3, this scene, this machine), "
-        f"= {LAMMPS_S / (ds_v.attrs['steps'] * M) * 1e9:.1f} ns per grain per step; not measured here."
-    )
+    print("\nLAMMPS on this scene: benchmarks/bench_lammps.py (nox -s peers).")
     print(f"our runs include peak recording at contacts {FIT[0]}..{FIT[1]} (the figure of merit needs it).")
     print(
         "ratios use the medians; 'min s' is the fastest repeat (the machine may be shared: load averages "

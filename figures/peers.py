@@ -232,14 +232,14 @@ def numbers(ds: xr.Dataset) -> list[str]:
 # ------------------------------------------------------------------------------ the report's LAMMPS column
 
 
-def _agreement(kind: str, prefix: str = "") -> object:
-    """A peer measure: the worst-agreeing quantity of ``kind`` (label starting with ``prefix``):
+def _agreement(kind: str, suffix: str = "") -> object:
+    """A peer measure: the worst-agreeing quantity of ``kind`` (label ending with ``suffix``):
     LAMMPS's value, expected the engine's, with its tolerance."""
 
     def measure(evidence: Evidence) -> Measurement:
         ds = evidence["peers"]
         labels = [str(q) for q in ds["quantity"].values]
-        pick = [i for i, q in enumerate(labels) if str(ds["kind"].values[i]) == kind and q.startswith(prefix)]
+        pick = [i for i, q in enumerate(labels) if str(ds["kind"].values[i]) == kind and q.endswith(suffix)]
         if not pick:
             raise NotEvaluated(f"no {kind} quantities in the peers data")
         lam, eng, tol = (
@@ -261,8 +261,8 @@ def _agreement(kind: str, prefix: str = "") -> object:
 
 _TOL = "3 × (LAMMPS's + the engine's step error, each from a rerun at dt/2) + 1e-9 relative"
 PEER_CHECKS = [
-    PeerCheck("fig2-depends-on-k", "LAMMPS", "peers", _agreement("strikers", "C0'"), _TOL),
-    PeerCheck("fig2-leading-grows", "LAMMPS", "peers", _agreement("strikers", "C0'"), _TOL),
+    PeerCheck("fig2-depends-on-k", "LAMMPS", "peers", _agreement("strikers", ",1)"), _TOL),
+    PeerCheck("fig2-leading-grows", "LAMMPS", "peers", _agreement("strikers", ",1)"), _TOL),
     PeerCheck("fig2-hierarchy", "LAMMPS", "peers", _agreement("strikers"), _TOL),
     PeerCheck("fig5-gap-single-speed", "LAMMPS", "peers", _agreement("gap"), _TOL),
     PeerCheck("fig5-gap-monotone", "LAMMPS", "peers", _agreement("gap"), _TOL),

@@ -123,8 +123,9 @@ def _num(x: float) -> str:
     return repr(float(x))
 
 
-def commands(scene: Scene, bodies: ch.Bodies, dt: float) -> list[str]:
-    """The LAMMPS input of ``scene`` (before the run), one command a line."""
+def commands(scene: Scene, bodies: ch.Bodies, dt: float, observe: bool = True) -> list[str]:
+    """The LAMMPS input of ``scene`` (before the run), one command a line; ``observe``: with
+    the ``fix external`` the observer rides on (False: LAMMPS alone, for timing)."""
     why = refusal(scene)
     if why:
         raise SimulationError(why)
@@ -153,7 +154,7 @@ def commands(scene: Scene, bodies: ch.Bodies, dt: float) -> list[str]:
         "neigh_modify delay 0 every 1 check yes",
         "fix integrate all nve",
         "fix line all enforce2d",
-        "fix observe all external pf/callback 1 1",
+        *(["fix observe all external pf/callback 1 1"] if observe else []),
         f"timestep {_num(dt)}",
         "thermo 0",
     ]

@@ -1,0 +1,196 @@
+"""LAMMPS against the engine on the reference scene, side by side in one run.
+
+    python benchmarks/bench_lammps.py        (needs LAMMPS: pip install -e .[peers]; ~1 min on 2 cores)
+
+Reference scene: 1 striker + 200 grains, P = 10, v0 = 1, n = 3/2, to t = 100, peaks at every
+contact.  Figure of merit: the leading soliton's C0' from the inverse slope of the first peak's
+arrival time against the contact over contacts 40..180 (as ``bench_engine.py``), its error
+against bm4 at dt_natural 0.001.
+
+Loop times, medians of ``REPEATS`` interleaved repeats (every configuration once per round):
+* LAMMPS: velocity Verlet (``fix nve``) at dt = 1e-3, the ``run`` alone, nothing observed (its
+  own loop), and the peer as the pipeline runs it (``pipeline.peers.lammps``: LAMMPS plus the
+  engine's peak finder called back every step);
+* the engine at (a) velocity Verlet, dt = 1e-3 (same method and step), (b) the cheapest bm4 step
+  of the ladder ``LADDER`` whose C0' error is at most LAMMPS's, (c) the default (bm4,
+  dt_natural 0.025); the engine's loop time is the run's ``wall_time_s``.
+Whole process: one run of each code in a fresh interpreter (imports, setup, the run; the numba
+cache warm), medians of ``PROCESS_REPEATS``.
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import numpy as np
+
+from pipeline.engine import chain as ch
+from pipeline.engine.simulate import simulate
+from pipeline.peers import lammps
+from pipeline.scenes.model import Chain, Method, Peaks, Record, Scene, Stop, Tolerance
+
+ROOT = Path(__file__).resolve().parents[1]
+GRAINS = 200
+T_END = 100.0
+DT = 1e-3
+FIT = (40, 180)
+REPEATS = 5
+PROCESS_REPEATS = 3
+LADDER = (0.16, 0.125, 0.1, 0.08, 0.0625, 0.05, 0.04, 0.032, 0.025)
+"""bm4 steps tried for (b), dt_natural, largest first."""
+DEFAULT = 0.025
+
+
+def scene(integrator: str, **method: float) -> Scene:
+    return Scene(
+        name=f"bench-{integrator}",
+        chain=Chain(grains=GRAINS),
+        method=Method(integrator=integrator, **method),
+        stop=Stop(time=T_END),
+        record=Record(peaks=Peaks(contacts="chain")),
+        tolerance=Tolerance(energy=1.0),
+    )
+
+
+def c0_prime(ds) -> float:
+    """The leading soliton's C0' (P = 10, m = 1, v0 = 1: C0' = c / 10^(2/5))."""
+    c, t = ds.peak_contact.values, ds.peak_time.values
+    js = np.arange(FIT[0], FIT[1] + 1)
+    first = np.array([t[c == j].min() for j in js])
+    return float(1.0 / np.polyfit(js, first, 1)[0]) / 10.0**0.4
+
+
+def lammps_loop(module) -> float:
+    """Seconds of LAMMPS's ``run`` alone (setup excluded) on the reference scene."""
+    s = scene("lammps", dt=DT)
+    lmp = lammps.open_lammps(module)
+    try:
+        lmp.commands_list(lammps.commands(s, ch.build_bodies(s), DT, observe=False))
+        lmp.command("run 0")
+        t0 = time.perf_counter()
+        lmp.command(f"run {round(T_END / DT)} pre no post no")
+        return time.perf_counter() - t0
+    finally:
+        lmp.close()
+
+
+def engine_loop(s: Scene) -> tuple[float, object]:
+    ds = simulate(s)
+    return float(ds.attrs["wall_time_s"]), ds
+
+
+def lammps_process_code() -> str:
+    """A fresh interpreter's LAMMPS run of the reference scene: only ``lammps`` imported (the
+    input written here, by the one translation), setup and run."""
+    s = scene("lammps", dt=DT)
+    script = "\n".join(
+        lammps.commands(s, ch.build_bodies(s), DT, observe=False) + [f"run {round(T_END / DT)}"]
+    )
+    lib = lammps._mpi_libraries()[:1]
+    return (
+        "import ctypes\n"
+        + (f"ctypes.CDLL({lib[0]!r}, mode=ctypes.RTLD_GLOBAL)\n" if lib else "")
+        + "import lammps\n"
+        + "lmp = lammps.lammps(cmdargs=['-log', 'none', '-screen', 'none', '-nocite'])\n"
+        + f"lmp.commands_string({script!r})\n"
+    )
+
+
+ENGINE_PROCESS = (
+    "from pipeline.engine.simulate import simulate\n"
+    "from pipeline.scenes.model import Chain, Method, Peaks, Record, Scene, Stop, Tolerance\n"
+    f"simulate(Scene(name='bench', chain=Chain(grains={GRAINS}), method=Method(integrator='bm4', "
+    f"dt_natural={DEFAULT}), stop=Stop(time={T_END}), record=Record(peaks=Peaks(contacts='chain')), "
+    "tolerance=Tolerance(energy=1.0)))\n"
+)
+"""A fresh interpreter's engine run of the reference scene at the default (numba cache warm)."""
+
+
+def process_time(code: str) -> float:
+    t0 = time.perf_counter()
+    subprocess.run(
+        [sys.executable, "-c", code], check=True, cwd=ROOT, env={"PYTHONPATH": str(ROOT), **_env()}
+    )
+    return time.perf_counter() - t0
+
+
+def _env() -> dict[str, str]:
+
+    return {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+
+
+def main() -> int:
+    why = lammps.available()
+    if why:
+        print(f"bench_lammps: skipped: {why}")
+        return 0
+    module = lammps.load()
+    ref = c0_prime(simulate(scene("bm4", dt_natural=0.001)))
+    # warm-up (numba compilation) and accuracy
+    peer = lammps.simulate(scene("lammps", dt=DT))
+    err_lammps = abs(c0_prime(peer) / ref - 1.0)
+    verlet = simulate(scene("verlet", dt=DT))
+    err_verlet = abs(c0_prime(verlet) / ref - 1.0)
+    cheapest, err_cheap = DEFAULT, abs(c0_prime(simulate(scene("bm4", dt_natural=DEFAULT))) / ref - 1.0)
+    for h in LADDER:
+        e = abs(c0_prime(simulate(scene("bm4", dt_natural=h))) / ref - 1.0)
+        if e <= err_lammps:
+            cheapest, err_cheap = h, e
+            break
+    configs = {
+        "LAMMPS verlet dt=1e-3, run alone": lambda: lammps_loop(module),
+        "LAMMPS verlet dt=1e-3, as the peer (+ peaks)": lambda: float(
+            lammps.simulate(scene("lammps", dt=DT)).attrs["wall_time_s"]
+        ),
+        "(a) engine verlet dt=1e-3": lambda: engine_loop(scene("verlet", dt=DT))[0],
+        f"(b) engine bm4 dt_natural={cheapest:g}": lambda: engine_loop(scene("bm4", dt_natural=cheapest))[0],
+        f"(c) engine bm4 dt_natural={DEFAULT:g} (default)": lambda: engine_loop(
+            scene("bm4", dt_natural=DEFAULT)
+        )[0],
+    }
+    errors = [
+        err_lammps,
+        err_lammps,
+        err_verlet,
+        err_cheap,
+        abs(c0_prime(simulate(scene("bm4", dt_natural=DEFAULT))) / ref - 1),
+    ]
+    times: dict[str, list[float]] = {k: [] for k in configs}
+    for _ in range(REPEATS):  # interleaved: every configuration once per round
+        for k, f in configs.items():
+            times[k].append(f())
+    med = {k: statistics.median(v) for k, v in times.items()}
+    base = med["LAMMPS verlet dt=1e-3, run alone"]
+    print(
+        f"reference scene: 1 striker + {GRAINS} grains, P = 10, v0 = 1, t = {T_END:g}, peaks at every contact; "
+        f"C0' of the leading soliton against bm4 dt_natural 0.001 (C0' = {ref:.9f}); medians of {REPEATS} interleaved repeats"
+    )
+    print("\n| setting | C0' error | loop time (s) | LAMMPS (run alone) / this |\n|---|---:|---:|---:|")
+    for (k, t), e in zip(med.items(), errors):
+        print(f"| {k} | {e:.1e} | {t:.4f} | {base / t:.1f} |")
+    process = {
+        "LAMMPS (verlet dt=1e-3, nothing observed)": lammps_process_code(),
+        "engine (default, peaks)": ENGINE_PROCESS,
+    }
+    proc: dict[str, list[float]] = {k: [] for k in process}
+    for _ in range(PROCESS_REPEATS):
+        for k, code in process.items():
+            proc[k].append(process_time(code))
+    pm = {k: statistics.median(v) for k, v in proc.items()}
+    print("\n| whole process, one run | seconds |\n|---|---:|")
+    for k, t in pm.items():
+        print(f"| {k} | {t:.2f} |")
+    a, b = pm.values()
+    print(f"\nLAMMPS / engine, whole process: {a / b:.1f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
