@@ -258,6 +258,24 @@ def _work_precision() -> xr.Dataset:
     )
 
 
+def _peers() -> xr.Dataset:
+    q = ["C0'(1,1)", "gap 0: C0'(2,1)", "KE frequency"]
+    v = np.array([0.8405, 0.8792, 2.1113])
+    return xr.Dataset(
+        {
+            "lammps": (("quantity",), v + 1e-6),
+            "engine": (("quantity",), v),
+            "lammps_step_error": (("quantity",), np.full(3, 1e-6)),
+            "engine_step_error": (("quantity",), np.full(3, 1e-8)),
+            "tolerance": (("quantity",), np.full(3, 3e-6)),
+            "agrees": (("quantity",), np.ones(3, np.int32)),
+            "kind": (("quantity",), ["strikers", "gap", "ke"]),
+        },
+        coords={"quantity": q},
+        attrs={"lammps_dt": 2e-3, "engine_dt": 0.0109, "max_relative_difference": 1.2e-6},
+    )
+
+
 FAKES = {
     "fig1": _fig1,
     "fig2": _fig2,
@@ -270,6 +288,7 @@ FAKES = {
     "beats_generic": _beats_generic,
     "ejection": _ejection,
     "work_precision": _work_precision,
+    "peers": _peers,
 }
 
 

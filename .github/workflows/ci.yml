@@ -27,6 +27,8 @@ jobs:
           restore-keys: numba-${{ runner.os }}-
       - name: the README's test command
         run: python3 -m pip install nox && nox -s tests
+      - name: LAMMPS as a second code (pinned wheels; skips with a message where they cannot load)
+        run: nox -s peers
       - name: the HTML pages in headless Chrome (the runner's google-chrome and chromedriver)
         run: nox -s browser
       - uses: actions/upload-artifact@v4
