@@ -55,6 +55,13 @@ def test_refuses_what_lammps_cannot_write():
     assert why and "n = 2" in why and "hertz" in why
     with pytest.raises(SimulationError, match="n = 2"):
         lammps.simulate(scene(n=2.0))
+    s = scene().model_copy(
+        update={
+            "record": scene().record.model_copy(update={"final_state": True}),
+            "stop": scene().stop.model_copy(update={"front_contact": 10}),
+        }
+    )
+    assert "final_state" in lammps.refusal(s)
 
 
 def test_engine_refuses_another_codes_scene():

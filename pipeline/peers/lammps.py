@@ -12,6 +12,8 @@ interface, observed by the engine's own peak finder and samplers, into the engin
   ``pipeline.engine.kernels.observe.observe_step``: the same peaks (Hermite-refined), samples
   and energy watch as the engine's loop.  The run goes in chunks (``run N pre no post no``);
   between chunks the front stop and the finite state are checked.
+* Refused: exponents other than 3/2 and 1; ``record.final_state`` with a front stop (the run
+  goes in chunks, and peaks and samples past the stop are dropped, but the state is not).
 * Loading: the ``lammps`` wheel needs ``libmpi.so.12`` of the ``mpich`` wheel (in the
   environment's ``lib/``); it is loaded with ``RTLD_GLOBAL`` before ``import lammps``.
   Without them, :class:`PeerUnavailable` says what to install.
@@ -107,6 +109,11 @@ def refusal(scene: Scene) -> str | None:
         )
     if scene.method.integrator != NAME:
         return f"scene {scene.name!r}: integrator {scene.method.integrator!r} is not {NAME!r}"
+    if scene.record.final_state and scene.stop.front_contact is not None:
+        return (
+            f"scene {scene.name!r}: LAMMPS runs in chunks of {CHUNK_STEPS} steps and cannot stop at the step "
+            "a front stop sets, so record.final_state with stop.front_contact is not available; stop at a time"
+        )
     return None
 
 
@@ -286,7 +293,7 @@ RUNNER = LammpsRunner()
 
 def simulate(scene: Scene, progress: bool = False) -> xr.Dataset:
     """Run ``scene`` (integrator ``lammps``) in LAMMPS; the raw dataset the engine would write,
-    with attribute ``code`` = the LAMMPS version."""
+    with attribute ``peer_version`` (``LAMMPS <version>``)."""
     why = refusal(scene)
     if why:
         raise SimulationError(why)
