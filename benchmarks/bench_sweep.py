@@ -1,76 +1,66 @@
-"""Benchmark: one sweep run serially and on a dask LocalCluster, side by side in one run.
+"""Benchmark: a large sweep of small scenes, end to end -- serial, on a dask LocalCluster, and
+``plan`` -- against the physics it contains (the engine time summed over its members).
 
-    PYTHONPATH=. .venv/bin/python benchmarks/bench_sweep.py                       # built-in Fig. 5-like sweep
-    PYTHONPATH=. .venv/bin/python benchmarks/bench_sweep.py --paper-method        # gear4 at dt = 1e-4
-    PYTHONPATH=. .venv/bin/python benchmarks/bench_sweep.py --scenario figures/fig2.yaml --workers 2
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_sweep.py                  # 1e4 members, 2 workers
+    PYTHONPATH=. .venv/bin/python benchmarks/bench_sweep.py --members 1000 --plan-members 10000
 
-Both runs start from an empty data folder (nothing cached) and a warm numba cache: the
-benchmark process loads the kernels before timing, so the serial run pays no compilation, and
-the dask run is timed twice -- ``dask total`` includes starting the cluster and loading the
-kernels on every worker (what ``python -m pipeline figure --workers N`` pays once per
-invocation), ``dask sweep`` is the sweep alone on the warm cluster.  Ratios are serial time over
-dask time (above 1: dask is faster).  The load average is printed too: on a shared machine,
-other processes take cores from the workers.
+The sweep: 2 strikers on 20 grains to t = 10, peaks at every contact, gap x v0 grid.  Each run
+starts from an empty data folder with a warm numba cache.  Measured, in one run:
+
+* ``serial``: ``stages.simulate_scenario`` (cache lookup, simulate, store, combine) with the
+  serial runner, against ``engine``, the members' own ``wall_time_s`` summed (target <= 1.5x);
+* ``dask``: the same on a warm 2-worker LocalCluster (target <= 0.8x serial); ``dask total``
+  adds starting the cluster and loading the kernels on its workers;
+* ``plan``: ``python -m pipeline plan`` in-process (load, keys, cache lookup, budgets, the
+  listing) on a sweep of ``--plan-members`` members;
+* disk: files and bytes left in ``data/raw`` per member.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
+import math
 import os
 import shutil
 import tempfile
 import time
 from pathlib import Path
 
-from pipeline.scenes.loading import Member, Scenario, load_scenario, load_scenario_text
+import numpy as np
+
+from pipeline import cli
+from pipeline.scenes.loading import Scenario, load_scenario
 from pipeline.workflow import stages, sweep
 
-# Both extend figures/paper.yaml: P, m, n, v0 and the default method are written once.
-FIG5_LIKE = """\
-extends: paper.yaml
-title: "bench: Fig. 5-like gap sweep"
+SCENARIO = """\
+title: "bench: {n} small scenes, gap x v0"
 defaults:
-  chain: {grains: 300}
-  strikers: {count: 2}
-  stop: {front_contact: 290, after: 0.0, time: 1000}
+  chain: {{grains: 20, mass: 1.0, diameter: 1.0}}
+  strikers: {{count: 2, mass: 1.0, velocity: 1.0, gaps: [0.0]}}
+  law: {{P: 10.0, n: 1.5}}
+  method: {{integrator: bm4, dt_natural: 0.025}}
+  tolerance: {{energy: 1.0e-6}}
+  stop: {{time: 10}}
   record:
-    peaks: {contacts: chain, threshold: 1.0e-3}
+    peaks: {{contacts: chain, threshold: 1.0e-3}}
 scenes:
-  gap:
-    description: "two strikers at v0 = 1 on 300 grains, gap Delta x12 swept (31 members)"
+  grid:
+    description: "2 strikers, 20 grains, gap x v0 swept"
     sweep:
-      - {dim: gap, path: strikers.gaps.0, linspace: [0.0, 1.5, 31]}
+      - {{dim: gap, path: strikers.gaps.0, linspace: [0.0, 1.5, {gaps}]}}
+      - {{dim: v0, path: strikers.velocity, linspace: [0.5, 1.5, {v0s}]}}
 """
 
 
-PAPER_METHOD = """\
-extends: paper.yaml
-title: "bench: gap sweep with the paper's method (gear4, dt = 1e-4)"
-defaults:
-  chain: {grains: 100}
-  strikers: {count: 2}
-  method: {integrator: gear4, dt: 1.0e-4}
-  stop: {front_contact: 90, after: 0.0, time: 1000}
-  record:
-    peaks: {contacts: chain, threshold: 1.0e-3}
-scenes:
-  gap:
-    description: "two strikers at v0 = 1 on 100 grains, gap Delta x12 swept (8 members)"
-    sweep:
-      - {dim: gap, path: strikers.gaps.0, linspace: [0.0, 1.4, 8]}
-"""
-
-
-def load(arg: str | None, paper_method: bool = False) -> Scenario:
-    if arg is not None:
-        return load_scenario(arg)
-    if paper_method:
-        return load_scenario_text(PAPER_METHOD, file="bench_paper_method.yaml", base_dir=stages.FIGURES)
-    return load_scenario_text(FIG5_LIKE, file="bench_fig5_like.yaml", base_dir=stages.FIGURES)
-
-
-def members_of(sc: Scenario) -> list[Member]:
-    return [m for g in sc.groups.values() for m in g.members]
+def scenario_file(folder: Path, members: int) -> Path:
+    """A scenario file of about ``members`` members (gap x v0, 100 velocities at most)."""
+    v0s = min(100, members)
+    gaps = max(1, math.ceil(members / v0s))
+    path = folder / f"bench_sweep_{gaps * v0s}.yaml"
+    path.write_text(SCENARIO.format(n=gaps * v0s, gaps=gaps, v0s=v0s))
+    return path
 
 
 def fresh(root: Path, name: str) -> stages.Paths:
@@ -78,14 +68,22 @@ def fresh(root: Path, name: str) -> stages.Paths:
     return stages.Paths(data=root / name / "data", out=root / name / "out")
 
 
-def time_serial(sc: Scenario, members: list[Member], root: Path) -> float:
-    paths = fresh(root, "serial")
+def disk(paths: stages.Paths) -> tuple[int, int]:
+    """(files, bytes) under ``data/raw``."""
+    files = [p for p in (paths.data / "raw").rglob("*") if p.is_file()]
+    return len(files), sum(p.stat().st_size for p in files)
+
+
+def run(sc: Scenario, paths: stages.Paths, runner: stages.MemberRunner) -> tuple[float, float]:
+    """(end-to-end seconds, engine seconds summed over the members)."""
     t0 = time.perf_counter()
-    stages.run_members_serial(sc, members, paths, False)
-    return time.perf_counter() - t0
+    raws = stages.simulate_scenario(sc, paths, runner=runner)
+    wall = time.perf_counter() - t0
+    engine = sum(float(np.nansum(ds["run_wall_time_s"].values)) for ds in raws.values())
+    return wall, engine
 
 
-def time_dask(sc: Scenario, members: list[Member], root: Path, workers: int) -> tuple[float, float]:
+def time_dask(sc: Scenario, root: Path, workers: int) -> tuple[float, float]:
     """(total incl. cluster start and worker warm-up, sweep alone)."""
     from distributed import Client, LocalCluster
 
@@ -97,44 +95,66 @@ def time_dask(sc: Scenario, members: list[Member], root: Path, workers: int) -> 
         ) as cluster,
         Client(cluster) as client,
     ):
-        client.run(sweep.warm_numba, ["fixed", "dop853"] if _needs_dop853(members) else ["fixed"])
+        client.run(sweep.warm_numba, ["fixed"])
         t1 = time.perf_counter()
-        sweep.DaskRunner(client=client, local_below=0)(sc, members, paths, False)
-        t2 = time.perf_counter()
-    return t2 - t0, t2 - t1
+        alone, _ = run(sc, paths, sweep.DaskRunner(client=client, local_below=0, progress=False))
+    return t1 - t0 + alone, alone
 
 
-def _needs_dop853(members: list[Member]) -> bool:
-    return any(m.scene.method.integrator == "dop853" for m in members)
+def time_plan(path: Path, root: Path) -> float:
+    """Seconds of ``python -m pipeline plan <path>`` in this process (output discarded)."""
+    t0 = time.perf_counter()
+    with contextlib.redirect_stdout(io.StringIO()):
+        code = cli.main(["--data", str(root / "plan"), "plan", str(path)])
+    if code != 0:
+        raise SystemExit(f"plan exited {code}")
+    return time.perf_counter() - t0
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--scenario", help="a scenario file (default: a built-in Fig. 5-like sweep of 31 members)")
-    p.add_argument(
-        "--paper-method",
-        action="store_true",
-        help="built-in sweep with the paper's gear4 at dt = 1e-4 (8 dearer members)",
-    )
+    p.add_argument("--members", type=int, default=10_000)
+    p.add_argument("--plan-members", type=int, default=100_000)
     p.add_argument("--workers", type=int, default=2)
-    p.add_argument("--repeat", type=int, default=1, help="alternate serial and dask this many times")
+    p.add_argument("--no-dask", action="store_true", help="leave out the cluster run")
     args = p.parse_args()
-    sc = load(args.scenario, args.paper_method)
-    members = members_of(sc)
-    print(f"sweep: {sc.title} -- {len(members)} members; {os.cpu_count()} CPUs; workers: {args.workers}")
-    sweep.warm_numba(["fixed", "dop853"] if _needs_dop853(members) else ["fixed"])
+    sweep.warm_numba(["fixed"])
     with tempfile.TemporaryDirectory(prefix="bench_sweep_") as tmp:
         root = Path(tmp)
-        for r in range(args.repeat):
-            load0 = os.getloadavg()[0]
-            serial = time_serial(sc, members, root)
-            total, alone = time_dask(sc, members, root, args.workers)
-            load1 = os.getloadavg()[0]
-            print(
-                f"[{r + 1}] serial {serial:7.2f} s | dask {args.workers} workers: total {total:7.2f} s "
-                f"(sweep alone {alone:7.2f} s) | ratio serial/dask: total {serial / total:5.2f}, "
-                f"sweep alone {serial / alone:5.2f} | load average {load0:.1f} -> {load1:.1f}"
-            )
+        sc = load_scenario(scenario_file(root, args.members))
+        n = sum(len(g.members) for g in sc.groups.values())
+        print(f"sweep: {sc.title}; {os.cpu_count()} CPUs; load average {os.getloadavg()[0]:.1f}")
+        paths = fresh(root, "serial")
+        serial, engine = run(sc, paths, stages.run_batches_serial)
+        files, size = disk(paths)
+        rows = [
+            ("engine time, summed over members", f"{engine:8.2f} s", f"{1e3 * engine / n:.3f} ms/member"),
+            ("serial, end to end", f"{serial:8.2f} s", f"{serial / engine:.2f}x engine (target <= 1.5x)"),
+        ]
+        if not args.no_dask:
+            total, alone = time_dask(sc, root, args.workers)
+            rows += [
+                (
+                    f"dask {args.workers} workers, sweep",
+                    f"{alone:8.2f} s",
+                    f"{alone / serial:.2f}x serial (target <= 0.8x)",
+                ),
+                (
+                    f"dask {args.workers} workers, with start",
+                    f"{total:8.2f} s",
+                    f"{total / serial:.2f}x serial",
+                ),
+            ]
+        plan_file = scenario_file(root, args.plan_members)
+        plan = time_plan(plan_file, root)
+        rows += [
+            (f"plan, {args.plan_members} members", f"{plan:8.2f} s", "target <= 5 s"),
+            ("data/raw files", f"{files:8d}", f"{files / n:.4f} per member"),
+            ("data/raw bytes", f"{size / 2**20:8.1f} MiB", f"{size / n / 1024:.2f} KiB per member"),
+        ]
+        print(f"{n} members; load average now {os.getloadavg()[0]:.1f}")
+        for label, value, note in rows:
+            print(f"  {label:36s} {value:>14s}   {note}")
 
 
 if __name__ == "__main__":

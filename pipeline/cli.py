@@ -56,7 +56,7 @@ def _runner(args: argparse.Namespace) -> stages.MemberRunner:
     address = getattr(args, "scheduler", None) or os.environ.get("DASK_SCHEDULER_ADDRESS")
     workers = getattr(args, "workers", None)
     if address is None and workers is None:
-        return stages.run_members_serial
+        return stages.run_batches_serial
     from pipeline.workflow.sweep import dask_runner
 
     if address is None and workers is not None and workers > default_workers():
@@ -118,7 +118,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         )
         print(f"{sc.file.name}{derived}")
         members = [m for g in sc.groups.values() for m in g.members]
-        for m, cached in zip(members, stages.cached_members(sc, members, paths), strict=True):
+        for m, cached in zip(members, stages.cached_members(sc, paths), strict=True):
             est = budget.estimate(m.scene)
             why = budget.refusal(
                 m.scene, est, budget.budget_of(m.scene, limits.memory_gb, limits.wall_time_s, available)

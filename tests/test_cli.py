@@ -44,7 +44,7 @@ def test_stages_one_by_one_then_all(tmp_path: Path, small_fig3: Path, capsys: py
     assert "run `analyse" in capsys.readouterr().err
     assert _run(tmp_path, "simulate", str(small_fig3)) == 0
     raws = sorted((tmp_path / "data" / "raw" / "fig3").glob("*.nc"))
-    assert len(raws) == 2
+    assert len(raws) == 1 and ".batch-0-1-" in raws[0].name  # the 2-member sweep: one batch file
     assert _run(tmp_path, "analyse", str(small_fig3)) == 0
     assert "(computed)" in capsys.readouterr().out
     assert _run(tmp_path, "analyse", str(small_fig3)) == 0

@@ -14,6 +14,7 @@ Scenes are tiny (30 grains, a few time units), so the whole file runs in ~15 s.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import pickle
 import subprocess
 import sys
@@ -27,7 +28,8 @@ from distributed import Client, LocalCluster, get_task_stream
 
 from pipeline import cli
 from pipeline.scenes.loading import Member, Scenario, load_scenario
-from pipeline.workflow import stages, sweep
+from pipeline.store import netcdf as store
+from pipeline.workflow import batches, stages, sweep
 
 SCENARIO = """\
 title: "sweep test"
@@ -79,17 +81,26 @@ def members_of(sc: Scenario) -> list[Member]:
     return [m for g in sc.groups.values() for m in g.members]
 
 
+def batches_of(sc: Scenario, size: int = batches.SIZE) -> list[stages.Batch]:
+    return stages.scenario_batches(sc, size)
+
+
 def paths_in(root: Path) -> stages.Paths:
     return stages.Paths(data=root / "data", out=root / "out")
 
 
 def assert_same_members(a: list[xr.Dataset], b: list[xr.Dataset]) -> None:
-    """Same data, bit for bit (the content digest covers every variable and coordinate)."""
+    """Same data, bit for bit (the content digest covers every variable and coordinate), but for
+    the members' own wall times."""
     assert len(a) == len(b)
     for x, y in zip(a, b, strict=True):
-        xr.testing.assert_identical(x.drop_attrs(), y.drop_attrs())
-        assert x.attrs["content_sha256"] == y.attrs["content_sha256"]
-        assert x.attrs["sweep_coords"] == y.attrs["sweep_coords"]
+        timing = [n for n in ("run_wall_time_s", "run_content_sha256") if n in x.variables]
+        xr.testing.assert_identical(x.drop_attrs().drop_vars(timing), y.drop_attrs().drop_vars(timing))
+        if "member" in x.dims:
+            assert batches.member_attrs(x, "content_sha256") == batches.member_attrs(y, "content_sha256")
+            assert batches.member_attrs(x, "sweep_coords") == batches.member_attrs(y, "sweep_coords")
+        else:
+            assert x.attrs["content_sha256"] == y.attrs["content_sha256"]
 
 
 @contextlib.contextmanager
@@ -119,12 +130,12 @@ def no_sessions():
 
 def test_results_equal_serial_and_combine(client, tmp_path):
     sc = load_scenario(scenario_file(tmp_path))
-    members = members_of(sc)
+    members, bl = members_of(sc), batches_of(sc)
     serial_paths, dask_paths = paths_in(tmp_path / "serial"), paths_in(tmp_path / "dask")
-    serial = stages.run_members_serial(sc, members, serial_paths, False)
+    serial = stages.run_batches_serial(sc, bl, serial_paths, False)
     runner = sweep.DaskRunner(client=client, progress=False)
-    dask = runner(sc, members, dask_paths, False)
-    assert runner.last == sweep.SweepStats(cached=0, submitted=len(members))
+    dask = runner(sc, bl, dask_paths, False)
+    assert runner.last == sweep.SweepStats(cached=0, submitted=len(members), tasks=len(bl))
     assert_same_members(serial, dask)
     # the stage entry point: read back from the cache and combined along `member` (the peaks of
     # `counts` are ragged: 1, 2, 3 strikers make different numbers of peaks)
@@ -141,11 +152,11 @@ def test_results_equal_serial_and_combine(client, tmp_path):
 
 def test_failed_member_is_reported_and_the_others_land(client, tmp_path):
     sc = load_scenario(scenario_file(tmp_path, FAILING, "failing"))
-    members = members_of(sc)
+    members, bl = members_of(sc), batches_of(sc, size=1)
     paths = paths_in(tmp_path)
     runner = sweep.DaskRunner(client=client, progress=False)
     with pytest.raises(sweep.SweepError) as info:
-        runner(sc, members, paths, False)
+        runner(sc, bl, paths, False)
     err = info.value
     assert isinstance(err, RuntimeError)
     assert [f.name for f in err.failures] == ["steps[dtn=50.0]"]
@@ -155,39 +166,45 @@ def test_failed_member_is_reported_and_the_others_land(client, tmp_path):
     assert "check_step" in f.traceback
     assert "steps[dtn=50.0] (dtn=50.0): SimulationError" in str(err)
     assert [r is None for r in err.results] == [False, True, False]
-    for m, r in zip(members, err.results, strict=True):
-        assert stages.member_path(sc, m, paths).exists() == (r is not None)
-    assert runner.last == sweep.SweepStats(cached=0, submitted=3, failed=1)
+    for b, r in zip(bl, err.results, strict=True):
+        keys = [stages.member_key(m) for m in b.members]
+        assert stages.batch_path(sc, b, paths, keys).exists() == (r is not None)
+    assert runner.last == sweep.SweepStats(cached=0, submitted=3, failed=1, tasks=3)
+    # one batch of all three: the failed member is left out of its file, the others land
+    whole = batches_of(sc)
+    with pytest.raises(sweep.SweepError) as info:
+        sweep.DaskRunner(client=client, progress=False, local_below=0)(sc, whole, paths, True)
+    (landed,) = info.value.results
+    assert batches.keys_of(landed) == [stages.member_key(members[i]) for i in (0, 2)]
     assert pickle.loads(pickle.dumps(err)).failures == err.failures
 
 
-def test_rerun_ships_only_missing_members(client, tmp_path):
+def test_rerun_ships_only_missing_batches(client, tmp_path):
     sc = load_scenario(scenario_file(tmp_path))
-    members = members_of(sc)[:4]  # the gaps group
+    bl = [b for b in batches_of(sc, size=2) if b.group == "gaps"]  # 2 batches of 2 members
     paths = paths_in(tmp_path)
     runner = sweep.DaskRunner(client=client, progress=False, local_below=0)
-    first = runner(sc, members, paths, False)
-    files = [stages.member_path(sc, m, paths) for m in members]
-    stamps = {p: p.stat().st_mtime_ns for p in files}
-    for p in (files[1], files[3]):
-        p.unlink()
+    first = runner(sc, bl, paths, False)
+    files = sorted((paths.data / "raw" / "sweeptest").glob("gaps.batch-*.nc"))
+    assert [f.name.rsplit("-", 1)[0] for f in files] == ["gaps.batch-0-1", "gaps.batch-2-3"]
+    stamp = files[0].stat().st_mtime_ns
+    files[1].unlink()
     with get_task_stream(client) as ts:
-        again = runner(sc, members, paths, False)
-    assert runner.last == sweep.SweepStats(cached=2, submitted=2)
-    ran = {t["key"] for t in ts.data}
-    assert len(ran) == 2
-    assert all(stages.member_key(members[i])[:12] in " ".join(map(str, ran)) for i in (1, 3))
-    assert stamps[files[0]] == files[0].stat().st_mtime_ns and stamps[files[2]] == files[2].stat().st_mtime_ns
+        again = runner(sc, bl, paths, False)
+    assert runner.last == sweep.SweepStats(cached=2, submitted=2, tasks=1)
+    ran = {str(t["key"]) for t in ts.data}
+    assert len(ran) == 1 and "gaps.batch-2-3" in ran.pop()
+    assert stamp == files[0].stat().st_mtime_ns
     assert_same_members(first, again)
     # all cached: the cluster is not even contacted (this client would fail on any use)
     idle = sweep.DaskRunner(client=object(), progress=False, local_below=0)
-    assert_same_members(first, idle(sc, members, paths, False))
+    assert_same_members(first, idle(sc, bl, paths, False))
     assert idle.last == sweep.SweepStats(cached=4)
-    # one missing member runs in the client by default (no cluster needed)
+    # one missing batch of fewer members than local_below runs in the client (no cluster needed)
     files[0].unlink()
-    idle.local_below = sweep.LOCAL_BELOW
-    idle(sc, members, paths, False)
-    assert idle.last == sweep.SweepStats(cached=3, local=1)
+    idle.local_below = 3
+    idle(sc, bl, paths, False)
+    assert idle.last == sweep.SweepStats(cached=2, local=2)
 
 
 def test_cli_scheduler_and_exit_status(client, tmp_path, monkeypatch, capsys, no_sessions):
@@ -226,11 +243,11 @@ def test_worker_processes_cold_numba_cache(tmp_path, monkeypatch):
     worker compiled or loaded the kernels once for all its members, and only one compiled."""
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba"))  # inherited by the workers
     sc = load_scenario(scenario_file(tmp_path))
-    members = members_of(sc)
-    serial = stages.run_members_serial(sc, members, paths_in(tmp_path / "serial"), False)
+    bl = batches_of(sc, size=2)
+    serial = stages.run_batches_serial(sc, bl, paths_in(tmp_path / "serial"), False)
     with two_workers(processes=True) as c:
         runner = sweep.DaskRunner(client=c, progress=False)
-        dask = runner(sc, members, paths_in(tmp_path / "dask"), False)
+        dask = runner(sc, bl, paths_in(tmp_path / "dask"), False)
         per_worker = c.run(sweep.numba_stats, ["fixed"])
         again = c.run(sweep.warm_numba, ["fixed"])
         homes = c.run(sweep.numba_cache_dir)
@@ -242,3 +259,34 @@ def test_worker_processes_cold_numba_cache(tmp_path, monkeypatch):
     assert sorted(s["misses"] for s in loops) == [0, 1], loops  # one compiled, the other loaded
     assert all(v == {"fixed": "in memory"} for v in again.values())
     assert list((tmp_path / "numba" / "pipeline-warm").glob("fixed-*.ok"))
+
+
+def test_batch_file_round_trip_and_one_changed_member(tmp_path):
+    """Members read back from a batch file are the datasets simulated, bit for bit; a member
+    whose scene changes recomputes alone and the others are read from the old file."""
+    sc = load_scenario(scenario_file(tmp_path))
+    paths = paths_in(tmp_path)
+    (bl,) = [b for b in batches_of(sc) if b.group == "counts"]  # ragged peaks
+    stored = stages.simulate_batch(sc, bl, paths)
+    fresh = [stages.compute_member(sc, m) for m in bl.members]
+    for i, ds in enumerate(fresh):
+        back = batches.unpack(stored, i)
+        assert back.attrs["content_sha256"] == store.content_sha256(ds)
+        xr.testing.assert_identical(back.drop_attrs(), ds.drop_attrs())
+    changed = dataclasses.replace(
+        bl.members[1], scene=bl.members[1].scene.model_copy(update={"description": "changed"})
+    )
+    other = dataclasses.replace(bl, members=[bl.members[0], changed, bl.members[2]])
+    ran: list[str] = []
+    real = stages.compute_member
+
+    def counting(scenario, member, progress=False):
+        ran.append(member.scene.name)
+        return real(scenario, member, progress)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(stages, "compute_member", counting)
+        again = stages.simulate_batch(sc, other, paths)
+    assert ran == [changed.scene.name]
+    assert batches.keys_of(again) == [stages.member_key(m) for m in other.members]
+    assert len(batches.group_files(stages.raw_folder(sc, paths), "counts")) == 1

@@ -259,15 +259,24 @@ def _write_prepared(ds: xr.Dataset, path: Path) -> None:
     atomic.write_with(path, lambda tmp: _write_netcdf(ds, tmp))
 
 
-def write_dataset(ds: xr.Dataset, path: Path) -> None:
-    """Write ``ds`` to ``path`` atomically, with ``content_sha256`` and ``pipeline_complete``.
+def prepare(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` as :func:`write_dataset` stores it (attributes made safe, ``content_sha256`` and
+    ``pipeline_complete`` set), without writing it: a shallow copy."""
+    return _prepare(ds)
+
+
+def write_dataset(ds: xr.Dataset, path: Path) -> xr.Dataset:
+    """Write ``ds`` to ``path`` atomically, with ``content_sha256`` and ``pipeline_complete``;
+    returns it as stored (:func:`prepare`).
 
     The data go to a hidden temporary file in the same directory, are fsync'ed and renamed over
     ``path``; on any exception (KeyboardInterrupt included) the temporary file is removed, a
     previous file at ``path`` is left as it was, and the exception propagates.  ``ds`` itself is
     not modified.
     """
-    _write_prepared(_prepare(ds), Path(path))
+    prepared = _prepare(ds)
+    _write_prepared(prepared, Path(path))
+    return prepared
 
 
 # --------------------------------------------------------------------------- reading

@@ -118,6 +118,7 @@ def _find_versions() -> dict[str, str]:
     return out
 
 
+@functools.lru_cache(maxsize=1)
 def project_version() -> str:
     """Version of this project: installed metadata, else pyproject.toml beside the package,
     else ``"unknown"``."""

@@ -1,6 +1,7 @@
 """The three stages, each runnable alone and each reading only what the one before wrote:
 
-    simulate  scene member            -> data/raw/<scenario>/<member>-<key>.nc
+    simulate  scene member            -> data/raw/<scenario>/<member>-<key>.nc (a single run)
+                                         data/raw/<scenario>/<group>.batch-<first>-<last>-<key>.nc
     analyse   raw datasets of a figure -> data/derived/<figure>/<figure>-<key>.nc
     plot      derived dataset         -> figures/out/<figure>.png and .pdf
 
@@ -37,6 +38,7 @@ from pipeline.scenes.model import Limits
 from pipeline.store import atomic, codehash
 from pipeline.store import netcdf as store
 from pipeline.store.variables import apply_declared
+from pipeline.workflow import batches
 from pipeline.workflow.combine import combine
 from pipeline.workflow.figures import (
     ANALYSIS_ROOTS,
@@ -99,55 +101,174 @@ def member_path(scenario: Scenario, member: Member, paths: Paths, engine: str | 
     )
 
 
+def compute_member(scenario: Scenario, member: Member, progress: bool = False) -> xr.Dataset:
+    """Simulate one member: its raw dataset with its provenance and sweep coordinates."""
+    ds = simulate(member.scene, progress=progress)
+    ds.attrs = {
+        **store.cf_attrs(
+            f"{scenario.title or scenario.file.stem}: {member.scene.name}",
+            comment=member.scene.description,
+        ),
+        **store.provenance_attrs(scene_json(member), REPO, **ds.attrs),
+        "sweep_coords": json.dumps(member.coords),
+    }
+    return ds
+
+
 def simulate_member(
     scenario: Scenario, member: Member, paths: Paths, force: bool = False, progress: bool = False
 ) -> tuple[xr.Dataset, bool]:
-    """Raw dataset of one member, from the cache when its key is unchanged.  Returns (ds, hit)."""
-    resolved = scene_json(member)
-
-    def compute() -> xr.Dataset:
-        ds = simulate(member.scene, progress=progress)
-        ds.attrs = {
-            **store.cf_attrs(
-                f"{scenario.title or scenario.file.stem}: {member.scene.name}",
-                comment=member.scene.description,
-            ),
-            **store.provenance_attrs(resolved, REPO, **ds.attrs),
-            "sweep_coords": json.dumps(member.coords),
-        }
-        return ds
-
-    return store.cached(member_path(scenario, member, paths), compute, force=force)
+    """Raw dataset of a single run (a group without sweep), from its own cache file when its key
+    is unchanged.  Returns (ds, hit)."""
+    return store.cached(
+        member_path(scenario, member, paths), lambda: compute_member(scenario, member, progress), force=force
+    )
 
 
-MemberRunner = Callable[[Scenario, list[Member], Paths, bool], list[xr.Dataset]]
+Batch = batches.Batch
 
 
-def run_members_serial(
-    scenario: Scenario, members: list[Member], paths: Paths, force: bool
-) -> list[xr.Dataset]:
-    """Simulate members one after the other with one progress bar over them."""
-    from tqdm import tqdm
-
-    out = []
-    for m in tqdm(members, desc=scenario.file.stem, unit="run", leave=False, disable=len(members) < 2):
-        out.append(simulate_member(scenario, m, paths, force, progress=len(members) == 1)[0])
+def scenario_batches(scenario: Scenario, size: int = batches.SIZE) -> list[Batch]:
+    """The scenario's members as batches in group order: a sweep cut into batches of ``size``,
+    a single run one batch of its own (stored in a file of its own)."""
+    out: list[Batch] = []
+    for name, g in scenario.groups.items():
+        out += batches.batches(name, g.members, size) if g.dims else [Batch(name, 0, g.members, False)]
     return out
 
 
-def cached_members(scenario: Scenario, members: list[Member], paths: Paths) -> list[bool]:
-    """Whether each member's raw dataset is in the cache.  A member's key is computed only when
-    its folder holds a file of its name, so a large sweep that never ran costs no keys."""
-    folder = store.dataset_path(paths.data, "raw", scenario.file.stem, "_", "0" * 12).parent
+def raw_folder(scenario: Scenario, paths: Paths) -> Path:
+    """``data/raw/<scenario>``: where a scenario file's raw datasets are."""
+    return store.dataset_path(paths.data, "raw", scenario.file.stem, "_", "0" * 12).parent
+
+
+def batch_path(scenario: Scenario, batch: Batch, paths: Paths, keys: list[str]) -> Path:
+    """The batch file holding exactly the members of ``keys``."""
+    return batches.batch_path(raw_folder(scenario, paths), batch, keys)
+
+
+Progress = Callable[[int], object]
+"""Called with the number of members just done."""
+Failures = list[tuple[Member, BaseException]]
+
+
+def simulate_batch(
+    scenario: Scenario,
+    batch: Batch,
+    paths: Paths,
+    force: bool = False,
+    progress: Progress | None = None,
+    failures: Failures | None = None,
+    engine_progress: bool = False,
+) -> xr.Dataset | None:
+    """A batch's dataset as stored: its file when it holds exactly these members; else each
+    member from any batch file of its group that holds its key, the others simulated, and the
+    batch written again (atomically; other files of its range are removed).  A member that
+    raises propagates -- or, given ``failures``, is appended there and left out (None when no
+    member is left).  A single run is :func:`simulate_member` (``engine_progress``: its own bar)."""
+    tick = progress or (lambda n: None)
+    if not batch.sweep:
+        ds = simulate_member(scenario, batch.members[0], paths, force, progress=engine_progress)[0]
+        tick(1)
+        return ds
+    engine = engine_key()
+    keys = [member_key(m, engine) for m in batch.members]
+    folder = raw_folder(scenario, paths)
+    expected = batch_path(scenario, batch, paths, keys)
+    if not force and expected.exists():
+        ds = store.read_dataset(expected)
+        if ds is not None and batches.keys_of(ds) == keys:
+            tick(len(keys))
+            return ds
+    found = {} if force else batches.index(batches.group_files(folder, batch.group))
+    opened: dict[Path, xr.Dataset | None] = {}
+    done: list[xr.Dataset] = []
+    done_keys: list[str] = []
+    for m, k in zip(batch.members, keys, strict=True):
+        ds = None
+        if k in found:
+            file, i = found[k]
+            if file not in opened:
+                opened[file] = store.read_dataset(file)
+            if opened[file] is not None and batches.keys_of(opened[file])[i] == k:
+                ds = batches.unpack(opened[file], i)
+        if ds is None:
+            try:
+                ds = store.prepare(compute_member(scenario, m))
+            except Exception as exc:
+                if failures is None:
+                    raise
+                failures.append((m, exc))
+                tick(1)
+                continue
+        done.append(ds)
+        done_keys.append(k)
+        tick(1)
+    if not done:
+        return None
+    path = batch_path(scenario, batch, paths, done_keys)
+    stored = store.write_dataset(batches.pack(done, done_keys), path)
+    for old in batches.group_files(folder, batch.group):
+        if old != path and old.name.startswith(f"{store.safe_name(batch.stem)}-"):
+            old.unlink(missing_ok=True)
+    return stored
+
+
+MemberRunner = Callable[[Scenario, list[Batch], Paths, bool], list[xr.Dataset]]
+"""``runner(scenario, batches, paths, force)``: each batch's dataset as stored, in order."""
+
+
+def member_bar(scenario: Scenario, total: int, initial: int = 0, disable: bool = False) -> Any:
+    """The one progress bar of a sweep: members done, members per second and the time left."""
+    from tqdm import tqdm
+
+    return tqdm(
+        total=total,
+        initial=initial,
+        desc=scenario.file.stem,
+        unit="member",
+        leave=False,
+        disable=disable or total < 2,
+        smoothing=0.1,
+    )
+
+
+def run_batches_serial(
+    scenario: Scenario, batch_list: list[Batch], paths: Paths, force: bool
+) -> list[xr.Dataset]:
+    """Simulate the batches one after the other with one progress bar over their members."""
+    total = sum(len(b.members) for b in batch_list)
+    with member_bar(scenario, total) as bar:
+        one = total == 1
+        return [simulate_batch(scenario, b, paths, force, bar.update, None, one) for b in batch_list]  # type: ignore[misc]
+
+
+def cached_members(scenario: Scenario, paths: Paths) -> list[bool]:
+    """Whether each member's raw dataset is in the cache, in group order.  Keys are computed
+    only for a group that has files, so a large sweep that never ran costs no keys."""
+    folder = raw_folder(scenario, paths)
     try:
-        names = {n.rsplit("-", 1)[0] for n in os.listdir(folder) if n.endswith(".nc")}
+        names = os.listdir(folder)
     except OSError:
-        names = set()
+        names = []
     engine = engine_key() if names else ""
-    return [
-        store.safe_name(m.scene.name) in names and member_path(scenario, m, paths, engine).exists()
-        for m in members
-    ]
+    out: list[bool] = []
+    for b in scenario_batches(scenario):
+        if not b.sweep:
+            m = b.members[0]
+            out.append(bool(names) and member_path(scenario, m, paths, engine).exists())
+            continue
+        files = batches.group_files(folder, b.group)
+        if not files:
+            out += [False] * len(b.members)
+            continue
+        keys = [member_key(m, engine) for m in b.members]
+        if batch_path(scenario, b, paths, keys).exists():
+            out += [True] * len(keys)
+            continue
+        found = batches.index(files)
+        out += [k in found for k in keys]
+    return out
 
 
 def check_budgets(
@@ -155,10 +276,10 @@ def check_budgets(
 ) -> None:
     """Refuse (``budget.BudgetError``) before anything runs when a member to compute would not
     fit in memory or not finish in time; ``limits`` (from the command line) override the
-    scenes' own."""
+    scenes' own.  ``members``: the scenario's, in group order."""
     over = limits or Limits()
     available = budget.available_memory()
-    cached = [False] * len(members) if force else cached_members(scenario, members, paths)
+    cached = [False] * len(members) if force else cached_members(scenario, paths)
     for m, hit in zip(members, cached, strict=True):
         if not hit:
             budget.check(m.scene, budget.budget_of(m.scene, over.memory_gb, over.wall_time_s, available))
@@ -168,7 +289,7 @@ def simulate_scenario(
     scenario: Scenario,
     paths: Paths,
     force: bool = False,
-    runner: MemberRunner = run_members_serial,
+    runner: MemberRunner = run_batches_serial,
     limits: Limits | None = None,
 ) -> dict[str, xr.Dataset]:
     """Every group of a scenario file, simulated (or read back) and combined; no member starts
@@ -176,11 +297,12 @@ def simulate_scenario(
     members = [m for g in scenario.groups.values() for m in g.members]
     check_budgets(scenario, members, paths, force, limits)
     if members:
-        atomic.remove_stale_temps(member_path(scenario, members[0], paths).parent)
-    results = runner(scenario, members, paths, force)
-    by_name = {m.scene.name: ds for m, ds in zip(members, results)}
+        atomic.remove_stale_temps(raw_folder(scenario, paths))
+    batch_list = scenario_batches(scenario)
+    results = runner(scenario, batch_list, paths, force)
     return {
-        name: combine(g, [by_name[m.scene.name] for m in g.members]) for name, g in scenario.groups.items()
+        name: combine(g, [ds for b, ds in zip(batch_list, results, strict=True) if b.group == name])
+        for name, g in scenario.groups.items()
     }
 
 
@@ -209,7 +331,7 @@ def analyse_figure(
     figure: Figure,
     paths: Paths,
     force: bool = False,
-    runner: MemberRunner = run_members_serial,
+    runner: MemberRunner = run_batches_serial,
     limits: Limits | None = None,
 ) -> tuple[xr.Dataset, bool]:
     """Derived dataset of a figure (simulating what is missing first).  Returns (ds, hit)."""
@@ -339,7 +461,7 @@ def make_figure(
     figure: Figure | str,
     paths: Paths = Paths(),
     force: bool = False,
-    runner: MemberRunner = run_members_serial,
+    runner: MemberRunner = run_batches_serial,
     limits: Limits | None = None,
 ) -> list[Path]:
     """All stages for one figure (a :class:`Figure`, or its number or name as for

@@ -1,4 +1,4 @@
-"""Sweeps on dask.distributed: the members of a scenario file run as tasks, one member each.
+"""Sweeps on dask.distributed: the batches of a scenario file's members run as tasks, one each.
 
     runner = dask_runner(workers=2)                 # LocalCluster: 2 processes, 1 thread each
     runner = dask_runner(address="tcp://host:8786") # an existing scheduler
@@ -33,7 +33,7 @@ import xarray as xr
 
 from pipeline.scenes.loading import Member, Scenario
 from pipeline.store import netcdf as store
-from pipeline.workflow import stages
+from pipeline.workflow import batches, stages
 
 log = logging.getLogger(__name__)
 
@@ -302,21 +302,34 @@ def netcdf_io() -> Iterator[None]:
         yield
 
 
-def compute_member(scenario: Scenario, member: Member, paths: stages.Paths, force: bool) -> xr.Dataset:
-    """The task: warm numba (once per process), simulate one member and cache it; returns the
-    dataset as stored."""
-    warm_numba([family_of(member.scene.method.integrator)])
+def compute_batch(
+    scenario: Scenario, batch: stages.Batch, paths: stages.Paths, force: bool
+) -> tuple[xr.Dataset | None, list[MemberFailure]]:
+    """The task: warm numba (once per process), simulate a batch's missing members and write its
+    file; returns the batch as stored (None when every member failed) and the failures."""
+    warm_numba(sorted({family_of(m.scene.method.integrator) for m in batch.members}))
+    failed: stages.Failures = []
     with netcdf_io():
-        return stages.simulate_member(scenario, member, paths, force)[0]
+        ds = stages.simulate_batch(scenario, batch, paths, force, failures=failed)
+    return ds, [MemberFailure.of(m, exc) for m, exc in failed]
 
 
-def read_cached(scenario: Scenario, member: Member, paths: stages.Paths) -> xr.Dataset | None:
-    """The member's valid cached dataset, or None (missing or invalid: recompute)."""
-    path = stages.member_path(scenario, member, paths)
+def read_cached(scenario: Scenario, batch: stages.Batch, paths: stages.Paths) -> xr.Dataset | None:
+    """The batch's valid cached dataset holding exactly its members, or None (compute)."""
+    if not batch.sweep:
+        path = stages.member_path(scenario, batch.members[0], paths)
+        keys = None
+    else:
+        engine = stages.engine_key()
+        keys = [stages.member_key(m, engine) for m in batch.members]
+        path = stages.batch_path(scenario, batch, paths, keys)
     if not path.exists():
         return None
     with netcdf_io():
-        return store.read_dataset(path)
+        ds = store.read_dataset(path)
+    if ds is not None and keys is not None and batches.keys_of(ds) != keys:
+        return None
+    return ds
 
 
 def _absolute(paths: stages.Paths) -> stages.Paths:
@@ -419,12 +432,13 @@ def _session(address: str | None, workers: int | None, processes: bool) -> _Sess
 @dataclass(frozen=True)
 class SweepStats:
     """What the last call did: members read from the cache, computed in the client, computed
-    on the cluster (submitted), and failed."""
+    on the cluster (submitted), and failed; ``tasks``: the batches sent to the cluster."""
 
     cached: int = 0
     local: int = 0
     submitted: int = 0
     failed: int = 0
+    tasks: int = 0
 
 
 class DaskRunner:
@@ -468,71 +482,65 @@ class DaskRunner:
         return self._given or _session(self.address, self.workers, self.processes)
 
     def __call__(
-        self, scenario: Scenario, members: list[Member], paths: stages.Paths, force: bool
+        self, scenario: Scenario, batch_list: list[stages.Batch], paths: stages.Paths, force: bool
     ) -> list[xr.Dataset]:
-        from tqdm import tqdm
-
-        results: list[xr.Dataset | None] = [None] * len(members)
+        results: list[xr.Dataset | None] = [None] * len(batch_list)
         todo = []
-        for i, m in enumerate(members):
-            ds = None if force else read_cached(scenario, m, paths)
+        for i, b in enumerate(batch_list):
+            ds = None if force else read_cached(scenario, b, paths)
             if ds is None:
                 todo.append(i)
             else:
                 results[i] = ds
-        cached = len(members) - len(todo)
-        failures: dict[int, MemberFailure] = {}
-        bar = tqdm(
-            total=len(members),
-            initial=cached,
-            desc=scenario.file.stem,
-            unit="run",
-            leave=False,
-            disable=not self.progress or len(members) < 2,
-        )
-        local = len(todo) < self.local_below
+        total = sum(len(b.members) for b in batch_list)
+        missing = sum(len(batch_list[i].members) for i in todo)
+        cached = total - missing
+        failures: list[MemberFailure] = []
+        bar = stages.member_bar(scenario, total, cached, disable=not self.progress)
+        local = missing < self.local_below
         try:
             if not todo:
-                landed: Iterable[tuple[int, xr.Dataset | None, MemberFailure | None]] = ()
+                landed: Iterable[tuple[int, xr.Dataset | None, list[MemberFailure]]] = ()
             elif local:
-                landed = self._run_local(scenario, members, todo, paths)
+                landed = self._run_local(scenario, batch_list, todo, paths)
             else:
-                landed = self._run_cluster(scenario, members, todo, paths)
-            for i, ds, failure in landed:
-                if failure is None:
-                    results[i] = ds
-                else:
-                    failures[i] = failure
-                    bar.write(f"member failed: {failure.line()}", file=sys.stderr)
+                landed = self._run_cluster(scenario, batch_list, todo, paths)
+            for i, ds, failed in landed:
+                results[i] = ds
+                for f in failed:
+                    bar.write(f"member failed: {f.line()}", file=sys.stderr)
+                failures += failed
                 bar.set_postfix(cached=cached, failed=len(failures), refresh=False)
-                bar.update(1)
+                bar.update(len(batch_list[i].members))
         finally:
             bar.close()
         self.last = SweepStats(
             cached=cached,
-            local=len(todo) if local else 0,
-            submitted=0 if local else len(todo),
+            local=missing if local else 0,
+            submitted=0 if local else missing,
             failed=len(failures),
+            tasks=0 if local else len(todo),
         )
         if failures:
-            raise SweepError(scenario.file.stem, [failures[i] for i in sorted(failures)], results)
+            order = {m.scene.name: n for n, m in enumerate(m for b in batch_list for m in b.members)}
+            failures.sort(key=lambda f: order.get(f.name, 0))
+            raise SweepError(scenario.file.stem, failures, results)
         return results  # type: ignore[return-value]
 
     def _run_local(
-        self, scenario: Scenario, members: list[Member], todo: list[int], paths: stages.Paths
-    ) -> Iterator[tuple[int, xr.Dataset | None, MemberFailure | None]]:
+        self, scenario: Scenario, batch_list: list[stages.Batch], todo: list[int], paths: stages.Paths
+    ) -> Iterator[tuple[int, xr.Dataset | None, list[MemberFailure]]]:
         for i in todo:
-            try:
-                yield i, compute_member(scenario, members[i], paths, True), None
-            except Exception as exc:  # noqa: BLE001 -- reported with the member, others go on
-                yield i, None, MemberFailure.of(members[i], exc)
+            yield i, *compute_batch(scenario, batch_list[i], paths, True)
 
     def _run_cluster(
-        self, scenario: Scenario, members: list[Member], todo: list[int], paths: stages.Paths
-    ) -> Iterator[tuple[int, xr.Dataset | None, MemberFailure | None]]:
+        self, scenario: Scenario, batch_list: list[stages.Batch], todo: list[int], paths: stages.Paths
+    ) -> Iterator[tuple[int, xr.Dataset | None, list[MemberFailure]]]:
         session = self._session()
         client = session.client
-        families = {family_of(members[i].scene.method.integrator) for i in todo} - session.warmed
+        families = {
+            family_of(m.scene.method.integrator) for i in todo for m in batch_list[i].members
+        } - session.warmed
         if families:
             # every worker now, in parallel; workers that join later warm in their first task
             client.run(warm_numba, sorted(families))
@@ -541,10 +549,10 @@ class DaskRunner:
         run_id = uuid.uuid4().hex[:8]
         futures = {}
         for i in todo:
-            m = members[i]
-            key = f"{scenario.file.stem}-{store.safe_name(m.scene.name)}-{stages.member_key(m)[:12]}-{run_id}"
-            futures[client.submit(compute_member, shell, m, remote_paths, True, key=key, pure=False)] = i
-        done_before = len(members) - len(todo)
+            b = batch_list[i]
+            key = f"{scenario.file.stem}-{store.safe_name(b.stem)}-{run_id}"
+            futures[client.submit(compute_batch, shell, b, remote_paths, False, key=key, pure=False)] = i
+        done_before = sum(len(b.members) for b in batch_list) - sum(len(batch_list[i].members) for i in todo)
         idle_since: float | None = None
         news = threading.Event()
         for fut in futures:
@@ -560,22 +568,33 @@ class DaskRunner:
                 idle_since = None
                 for fut in landed:
                     i = futures.pop(fut)
+                    b = batch_list[i]
                     try:
-                        ds = fut.result()
-                    except Exception as exc:  # noqa: BLE001 -- reported with the member, others go on
-                        if fut.status == "cancelled":  # the scheduler is gone, not the member
+                        ds, failed = fut.result()
+                    except Exception as exc:  # noqa: BLE001 -- reported with the members, others go on
+                        if fut.status == "cancelled":  # the scheduler is gone, not the batch
                             self._alive(client, None, len(futures) + 1, done_before)
-                        yield i, None, MemberFailure.of(members[i], exc, fut.traceback())
+                        tb = fut.traceback()
+                        yield i, None, [MemberFailure.of(m, exc, tb) for m in b.members]
                         continue
-                    path = stages.member_path(scenario, members[i], paths)
-                    if not path.exists():  # the worker's disk is not ours: keep a copy here
-                        with netcdf_io():
-                            store.write_dataset(ds, path)
-                    done_before += 1
-                    yield i, ds, None
+                    if ds is not None:
+                        self._keep(scenario, b, ds, paths)
+                    done_before += len(b.members)
+                    yield i, ds, failed
         finally:
             for fut in futures:  # interrupted: do not leave work behind on the cluster
                 fut.cancel()
+
+    @staticmethod
+    def _keep(scenario: Scenario, batch: stages.Batch, ds: xr.Dataset, paths: stages.Paths) -> None:
+        """Write a landed dataset into this client's cache when the worker's disk is not ours."""
+        if batch.sweep:
+            path = stages.batch_path(scenario, batch, paths, batches.keys_of(ds))
+        else:
+            path = stages.member_path(scenario, batch.members[0], paths)
+        if not path.exists():
+            with netcdf_io():
+                store.write_dataset(ds, path)
 
     def _alive(self, client: Any, idle_since: float | None, left: int, done: int) -> float | None:
         """Raise :class:`ClusterError` when the scheduler is lost, or no worker has been there

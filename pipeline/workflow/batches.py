@@ -1,0 +1,244 @@
+"""Sweep members stored in batches: one self-checking netCDF file per batch of members.
+
+    data/raw/<scenario>/<group>.batch-<first>-<last>-<key>.nc
+
+A batch file is its members' raw datasets stacked along ``member`` (:func:`pack`): dims of
+different length between members (peaks) are padded with NaN, and their lengths kept per member
+(``size_<dim>``) with each padded variable's own dtype, so :func:`unpack` gives each member back
+bit for bit.  Each member keeps its cache key (``member_key`` along ``member``); an attribute
+that differs between members is a ``run_<name>`` variable, one they share a batch attribute.
+``<key>`` digests the member keys the file holds, so a file whose name is the expected one holds
+exactly the expected members; any other batch file of the group is looked into by member key
+(:func:`index`), so a member whose scene changed recomputes alone and an interrupted sweep keeps
+the batches it finished.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from pipeline.store import netcdf as store
+
+SIZE = 128
+"""Members per batch file (and per dask task)."""
+KEY_VAR = "member_key"
+"""The variable along ``member`` that holds each member's cache key."""
+SIZE_PREFIX = "size_"
+RUN_PREFIX = "run_"
+DTYPE_ATTR = "unpadded_dtype"
+JSON_ATTR = "json_encoded"
+
+
+@dataclass(frozen=True)
+class Batch:
+    """Members ``first`` .. ``first + len(members) - 1`` of scene group ``group``; ``sweep``
+    False: the one run of a group without sweep (stored in a file of its own)."""
+
+    group: str
+    first: int
+    members: list[Any]
+    sweep: bool = True
+
+    @property
+    def last(self) -> int:
+        return self.first + len(self.members) - 1
+
+    @property
+    def stem(self) -> str:
+        return f"{self.group}.batch-{self.first}-{self.last}"
+
+
+def batches(group: str, members: list[Any], size: int = SIZE) -> list[Batch]:
+    """The members of a group, in order, cut into batches of ``size``."""
+    return [Batch(group, i, members[i : i + size]) for i in range(0, len(members), size)]
+
+
+def batch_key(keys: list[str]) -> str:
+    """Digest of the member keys a batch file holds (its name's key)."""
+    return hashlib.sha256("\n".join(keys).encode()).hexdigest()
+
+
+def batch_path(folder: Path, batch: Batch, keys: list[str]) -> Path:
+    return folder / f"{store.safe_name(batch.stem)}-{batch_key(keys)[:12]}.nc"
+
+
+def group_files(folder: Path, group: str) -> list[Path]:
+    """The batch files of ``group`` in ``folder``."""
+    head = f"{store.safe_name(group)}.batch-"
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return []
+    return sorted(folder / n for n in names if n.startswith(head) and n.endswith(".nc"))
+
+
+def index(files: list[Path]) -> dict[str, tuple[Path, int]]:
+    """Member key -> (batch file, position) over ``files`` (reads only their key variables; the
+    file is checked whole when read)."""
+    import netCDF4
+
+    out: dict[str, tuple[Path, int]] = {}
+    for path in files:
+        try:
+            with netCDF4.Dataset(path) as nc:
+                keys = [str(k) for k in nc.variables[KEY_VAR][:]]
+        except Exception:  # noqa: BLE001 -- a bad file is no cache: its members recompute
+            continue
+        for i, k in enumerate(keys):
+            out[k] = (path, i)
+    return out
+
+
+# ----------------------------------------------------------------------------- pack / unpack
+
+
+def ragged_dims(datasets: list[xr.Dataset]) -> list[str]:
+    """Dims without an index whose length differs between the datasets (peaks)."""
+    return sorted(
+        {
+            str(d)
+            for p in datasets
+            for d in p.dims
+            if d != "member" and d not in p.indexes and len({q.sizes.get(d) for q in datasets}) > 1
+        }
+    )
+
+
+def stack(datasets: list[xr.Dataset], ragged: list[str]) -> xr.Dataset:
+    """Datasets concatenated along ``member`` (a new dim, or the one they have), without
+    attributes; the ``ragged`` dims padded with NaN (indexed 0..len-1 so that the outer join
+    pads them, and that index dropped afterwards)."""
+    parts = [d.copy() for d in datasets]
+    for p in parts:
+        p.attrs = {}
+    parts = [p.assign_coords({d: (d, list(range(p.sizes[d]))) for d in ragged if d in p.dims}) for p in parts]
+    ds = xr.concat(
+        parts,
+        dim="member",
+        join="outer",
+        combine_attrs="drop_conflicts",
+        data_vars="all",
+        coords="different",
+        compat="equals",
+    )
+    return ds.drop_vars(ragged)
+
+
+def _attr_column(values: list[Any]) -> tuple[np.ndarray, dict[str, int]]:
+    """One attribute across members as an array: numbers and strings as themselves, anything
+    else (mixed, missing, lists) as JSON text."""
+    if all(isinstance(v, (float, np.floating)) for v in values):
+        return np.asarray(values, dtype=np.float64), {}
+    if all(isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_)) for v in values):
+        return np.asarray(values, dtype=np.int64), {}
+    if all(isinstance(v, str) for v in values):
+        return np.asarray(values, dtype=str), {}
+    return np.asarray([store.canonical_json(_plain(v)) for v in values], dtype=str), {JSON_ATTR: 1}
+
+
+def _plain(v: Any) -> Any:
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+_MISSING = object()
+
+
+def _same(values: list[Any]) -> bool:
+    first = values[0]
+    if first is _MISSING:
+        return False
+    try:
+        return all(v is not _MISSING and bool(np.all(v == first)) and type(v) is type(first) for v in values)
+    except (TypeError, ValueError):
+        return False
+
+
+def pack(datasets: list[xr.Dataset], keys: list[str]) -> xr.Dataset:
+    """Members' raw datasets (as stored) as one batch dataset (see the module docstring)."""
+    ragged = ragged_dims(datasets)
+    batch = stack(datasets, ragged)
+    for d in ragged:
+        batch[f"{SIZE_PREFIX}{d}"] = ("member", np.asarray([ds.sizes.get(d, 0) for ds in datasets], np.int64))
+        for name in batch.data_vars:
+            if d in batch[name].dims:
+                batch[name].attrs[DTYPE_ATTR] = datasets[0][name].dtype.str
+    names = list(dict.fromkeys(k for ds in datasets for k in ds.attrs))
+    attrs: dict[str, Any] = {}
+    for name in names:
+        values = [ds.attrs.get(name, _MISSING) for ds in datasets]
+        if _same(values):
+            attrs[name] = values[0]
+        else:
+            column, vattrs = _attr_column([None if v is _MISSING else v for v in values])
+            batch[f"{RUN_PREFIX}{name}"] = xr.Variable(("member",), column, vattrs)
+    batch[KEY_VAR] = ("member", np.asarray(keys, dtype=str))
+    batch.attrs = attrs
+    return batch
+
+
+def member_attrs(batch: xr.Dataset, name: str) -> list[Any]:
+    """Attribute ``name`` of every member of a batch (None where a member has none)."""
+    n = batch.sizes["member"]
+    var = batch.variables.get(f"{RUN_PREFIX}{name}")
+    if var is None:
+        value = batch.attrs.get(name)
+        return [value] * n
+    values = var.values.tolist()
+    if var.attrs.get(JSON_ATTR):
+        return [json.loads(v) for v in values]
+    return values
+
+
+def _private(name: str) -> bool:
+    return name == KEY_VAR or name.startswith((SIZE_PREFIX, RUN_PREFIX))
+
+
+def unpack(batch: xr.Dataset, i: int) -> xr.Dataset:
+    """Member ``i`` of a batch dataset: its raw dataset as it was stored."""
+    sizes = {
+        str(n)[len(SIZE_PREFIX) :]: int(batch[n].values[i])
+        for n in batch.variables
+        if str(n).startswith(SIZE_PREFIX)
+    }
+    ds = batch.drop_vars([n for n in batch.variables if _private(str(n))]).isel(member=i)
+    ds = ds.isel({d: slice(0, s) for d, s in sizes.items()})
+    for name in list(ds.data_vars):
+        dtype = ds[name].attrs.pop(DTYPE_ATTR, None)
+        if dtype is not None:
+            ds[name] = ds[name].astype(np.dtype(dtype))
+    if "member" in ds.coords:
+        ds = ds.drop_vars("member")
+    attrs = dict(batch.attrs)
+    attrs.pop(store.SHA_ATTR, None)
+    for n in batch.variables:
+        if str(n).startswith(RUN_PREFIX):
+            value = member_attrs(batch, str(n)[len(RUN_PREFIX) :])[i]
+            if value is not None:
+                attrs[str(n)[len(RUN_PREFIX) :]] = value
+    ds.attrs = attrs
+    return ds
+
+
+def keys_of(batch: xr.Dataset) -> list[str]:
+    return [str(k) for k in batch[KEY_VAR].values]
+
+
+def public(batch: xr.Dataset) -> xr.Dataset:
+    """A batch dataset without its bookkeeping (keys, sizes, per-member attributes, dtypes)."""
+    out = batch.drop_vars([n for n in batch.variables if _private(str(n))])
+    for var in out.variables.values():
+        var.attrs.pop(DTYPE_ATTR, None)
+    out.attrs = {}
+    return out
