@@ -279,7 +279,7 @@ def test_a_sweep_with_no_worker_left_fails_after_a_bounded_wait(tmp_path: Path) 
 
     f = scene_file(tmp_path, TINY + "sweep:\n  - {dim: v, path: strikers.velocity, values: [1.0, 2.0]}\n")
     sc = load_scenario(f)
-    members = [m for g in sc.groups.values() for m in g.members]
+    members = stages.scenario_batches(sc, size=1)
     paths = stages.Paths(data=tmp_path / "data", out=tmp_path / "out")
     with (
         LocalCluster(n_workers=0, processes=False, dashboard_address=None) as cluster,

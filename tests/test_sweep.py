@@ -94,8 +94,10 @@ def assert_same_members(a: list[xr.Dataset], b: list[xr.Dataset]) -> None:
     the members' own wall times."""
     assert len(a) == len(b)
     for x, y in zip(a, b, strict=True):
-        timing = [n for n in ("run_wall_time_s", "run_content_sha256") if n in x.variables]
-        xr.testing.assert_identical(x.drop_attrs().drop_vars(timing), y.drop_attrs().drop_vars(timing))
+        clock = ("run_wall_time_s", "run_content_sha256", "run_history")  # when, and how long
+        xr.testing.assert_identical(
+            x.drop_attrs().drop_vars(clock, errors="ignore"), y.drop_attrs().drop_vars(clock, errors="ignore")
+        )
         if "member" in x.dims:
             assert batches.member_attrs(x, "content_sha256") == batches.member_attrs(y, "content_sha256")
             assert batches.member_attrs(x, "sweep_coords") == batches.member_attrs(y, "sweep_coords")
@@ -290,3 +292,20 @@ def test_batch_file_round_trip_and_one_changed_member(tmp_path):
     assert ran == [changed.scene.name]
     assert batches.keys_of(again) == [stages.member_key(m) for m in other.members]
     assert len(batches.group_files(stages.raw_folder(sc, paths), "counts")) == 1
+
+
+def test_numpy_stack_equals_concat(tmp_path):
+    """The numpy stacking of batches gives what xr.concat's outer join gives: members into a
+    batch (ragged peaks, int and float variables), and batches into a group."""
+    sc = load_scenario(scenario_file(tmp_path))
+    for g in sc.groups.values():
+        members = [store.prepare(stages.compute_member(sc, m)) for m in g.members]
+        ragged = batches.ragged_dims(members)
+        fast = batches._numpy_stack(members, ragged)
+        assert fast is not None
+        xr.testing.assert_identical(fast, batches.concat_stack(members, ragged))
+        parts = [batches.public(batches.pack(ms, ["k"] * len(ms))) for ms in (members[:2], members[2:])]
+        ragged = batches.ragged_dims(parts)
+        fast = batches._numpy_stack(parts, ragged)
+        assert fast is not None
+        xr.testing.assert_identical(fast, batches.concat_stack(parts, ragged))

@@ -114,8 +114,61 @@ def ragged_dims(datasets: list[xr.Dataset]) -> list[str]:
 
 def stack(datasets: list[xr.Dataset], ragged: list[str]) -> xr.Dataset:
     """Datasets concatenated along ``member`` (a new dim, or the one they have), without
-    attributes; the ``ragged`` dims padded with NaN (indexed 0..len-1 so that the outer join
-    pads them, and that index dropped afterwards)."""
+    attributes; the ``ragged`` dims padded with NaN.  What :func:`concat_stack` gives, in
+    numpy when the datasets have the same variables, dims, attributes and indexes (a sweep's
+    members do), else by it."""
+    fast = _numpy_stack(datasets, ragged)
+    return concat_stack(datasets, ragged) if fast is None else fast
+
+
+def _numpy_stack(datasets: list[xr.Dataset], ragged: list[str]) -> xr.Dataset | None:
+    """:func:`stack` by numpy; None where it needs xarray's alignment (see :func:`stack`)."""
+    from xarray.core.dtypes import maybe_promote
+
+    first = datasets[0]
+    along = "member" in first.dims
+    names = list(first.variables)
+    indexes = set(first.indexes)
+    if any(list(ds.variables) != names for ds in datasets) or "member" in indexes:
+        return None
+    sizes = {d: max(ds.sizes.get(d, 0) for ds in datasets) for d in ragged}
+    out: dict[str, xr.Variable] = {}
+    for name in names:
+        vs = [ds.variables[name] for ds in datasets]
+        v0 = vs[0]
+        if any(v.dims != v0.dims or v.attrs != v0.attrs for v in vs):
+            return None
+        if name in indexes or (name in first.coords and "member" not in v0.dims):
+            if not all(v.equals(v0) for v in vs[1:]):
+                if name in indexes or along:
+                    return None
+            else:
+                out[name] = v0.copy(deep=False)
+                continue
+        if along and v0.dims[:1] != ("member",):
+            return None
+        arrays = [np.asarray(v.values) for v in vs]
+        inner = v0.dims[1:] if along else v0.dims
+        shape = [sizes.get(d, n) for d, n in zip(inner, arrays[0].shape[1:] if along else arrays[0].shape)]
+        if any(list(a.shape[1:] if along else a.shape) != shape for a in arrays):
+            dtype, fill = maybe_promote(arrays[0].dtype)
+            counts = [a.shape[0] if along else 1 for a in arrays]
+            data = np.full((sum(counts), *shape), fill, dtype=dtype)
+            at = 0
+            for a, c in zip(arrays, counts, strict=True):
+                block = a if along else a[np.newaxis]
+                data[(slice(at, at + c), *(slice(0, n) for n in block.shape[1:]))] = block
+                at += c
+        else:
+            data = np.concatenate(arrays) if along else np.stack(arrays)
+        out[name] = xr.Variable(v0.dims if along else ("member", *v0.dims), data, dict(v0.attrs))
+    coords = {n: v for n, v in out.items() if n in first.coords}
+    return xr.Dataset({n: v for n, v in out.items() if n not in coords}, coords=coords)
+
+
+def concat_stack(datasets: list[xr.Dataset], ragged: list[str]) -> xr.Dataset:
+    """:func:`stack` by ``xr.concat`` (an outer join; the ``ragged`` dims indexed 0..len-1 so
+    that it pads them, and that index dropped afterwards)."""
     parts = [d.copy() for d in datasets]
     for p in parts:
         p.attrs = {}

@@ -563,7 +563,8 @@ class DaskRunner:
                 news.clear()
                 landed = [f for f in futures if f.done()]
                 if not landed:
-                    idle_since = self._alive(client, idle_since, len(futures), done_before)
+                    left = sum(len(batch_list[j].members) for j in futures.values())
+                    idle_since = self._alive(client, idle_since, left, done_before)
                     continue
                 idle_since = None
                 for fut in landed:
@@ -573,7 +574,8 @@ class DaskRunner:
                         ds, failed = fut.result()
                     except Exception as exc:  # noqa: BLE001 -- reported with the members, others go on
                         if fut.status == "cancelled":  # the scheduler is gone, not the batch
-                            self._alive(client, None, len(futures) + 1, done_before)
+                            left = sum(len(batch_list[j].members) for j in [i, *futures.values()])
+                            self._alive(client, None, left, done_before)
                         tb = fut.traceback()
                         yield i, None, [MemberFailure.of(m, exc, tb) for m in b.members]
                         continue
