@@ -309,3 +309,17 @@ def test_numpy_stack_equals_concat(tmp_path):
         fast = batches._numpy_stack(parts, ragged)
         assert fast is not None
         xr.testing.assert_identical(fast, batches.concat_stack(parts, ragged))
+
+
+def test_member_keys_by_parts_equal_the_whole_scene_keys(tmp_path):
+    """Keys computed from the base scene's shared parts are member_key's, member by member: for
+    quick members (a swept gap and velocity) and for members built whole (a swept count)."""
+    text = SCENARIO.replace(
+        "values: [0.0, 0.1, 0.2, 0.3]}",
+        "values: [0.0, 0.1, 0.2, 0.3]}\n      - {dim: v0, path: strikers.velocity, values: [0.5, 2.0]}",
+    )
+    sc = load_scenario(scenario_file(tmp_path, text))
+    for g in sc.groups.values():
+        assert stages.member_keys(g.members, base=g.base) == [stages.member_key(m) for m in g.members]
+        assert stages.member_keys(g.members) == [stages.member_key(m) for m in g.members]
+    assert len(sc.groups["gaps"].members) == 8

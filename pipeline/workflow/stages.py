@@ -30,11 +30,12 @@ from pathlib import Path
 from typing import Any
 
 import xarray as xr
+from pydantic import BaseModel
 
 from pipeline.engine import budget
 from pipeline.engine.simulate import simulate
 from pipeline.scenes.loading import Member, Scenario, load_scenario
-from pipeline.scenes.model import Limits
+from pipeline.scenes.model import Limits, Scene
 from pipeline.store import atomic, codehash
 from pipeline.store import netcdf as store
 from pipeline.store.variables import apply_declared
@@ -87,6 +88,33 @@ def member_key(member: Member, engine: str | None = None) -> str:
     """Key of a member's raw dataset: its resolved scene and the engine's digest (``engine``,
     when the caller has it already for many members)."""
     return store.scene_hash(scene_json(member), engine or engine_key())
+
+
+def member_keys(members: list[Member], engine: str | None = None, base: Scene | None = None) -> list[str]:
+    """:func:`member_key` of each member, the same strings, computed by parts: a top-level part
+    of a member's scene that *is* the ``base`` scene's (a sweep member shares the parts its axes
+    do not touch with its group's base) is serialised once, the others per member.  The key is
+    SHA-256 of the canonical JSON ``{"code": engine, "scene": scene_json}``, and canonical JSON
+    of a mapping is its sorted items' canonical JSON joined, so joining the parts' canonical
+    JSON gives the same text (``tests/test_sweep.py`` checks it)."""
+    head = '{"code":' + store.canonical_json(engine or engine_key()) + ',"scene":{'
+    names = [(f, store.canonical_json(f) + ":") for f in sorted(Scene.model_fields) if f != "limits"]
+    shared = {f: store.canonical_json(_dump(getattr(base, f))) for f, _ in names} if base else {}
+    out = []
+    for m in members:
+        items = []
+        for name, label in names:
+            value = getattr(m.scene, name)
+            same = base is not None and value is getattr(base, name)
+            items.append(label + (shared[name] if same else store.canonical_json(_dump(value))))
+        payload = head + ",".join(items) + "}}"
+        out.append(hashlib.sha256(payload.encode("utf-8")).hexdigest())
+    return out
+
+
+def _dump(value: Any) -> Any:
+    """A scene part as ``Scene.model_dump(mode="json")`` gives it."""
+    return value.model_dump(mode="json") if isinstance(value, BaseModel) else value
 
 
 def scene_json(member: Member) -> dict:
@@ -171,8 +199,7 @@ def simulate_batch(
         ds = simulate_member(scenario, batch.members[0], paths, force, progress=engine_progress)[0]
         tick(1)
         return ds
-    engine = engine_key()
-    keys = [member_key(m, engine) for m in batch.members]
+    keys = member_keys(batch.members)
     folder = raw_folder(scenario, paths)
     expected = batch_path(scenario, batch, paths, keys)
     if not force and expected.exists():
@@ -262,7 +289,7 @@ def cached_members(scenario: Scenario, paths: Paths) -> list[bool]:
         if not files:
             out += [False] * len(b.members)
             continue
-        keys = [member_key(m, engine) for m in b.members]
+        keys = member_keys(b.members, engine, scenario.groups[b.group].base)
         if batch_path(scenario, b, paths, keys).exists():
             out += [True] * len(keys)
             continue
@@ -322,7 +349,7 @@ def analysis_key(figure: Figure) -> str:
 def derived_path(figure: Figure, paths: Paths) -> Path:
     scenario = figure.scenario
     engine = engine_key()
-    keys = [member_key(m, engine) for g in scenario.groups.values() for m in g.members]
+    keys = [k for g in scenario.groups.values() for k in member_keys(g.members, engine, g.base)]
     key = store.scene_hash({"inputs": keys, "figure": figure.name}, analysis_key(figure))
     return store.dataset_path(paths.data, "derived", figure.name, figure.name, key)
 

@@ -320,8 +320,7 @@ def read_cached(scenario: Scenario, batch: stages.Batch, paths: stages.Paths) ->
         path = stages.member_path(scenario, batch.members[0], paths)
         keys = None
     else:
-        engine = stages.engine_key()
-        keys = [stages.member_key(m, engine) for m in batch.members]
+        keys = stages.member_keys(batch.members)
         path = stages.batch_path(scenario, batch, paths, keys)
     if not path.exists():
         return None
