@@ -118,6 +118,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         )
         print(f"{sc.file.name}{derived}")
         members = [m for g in sc.groups.values() for m in g.members]
+        lines = []
         for m, cached in zip(members, stages.cached_members(sc, paths), strict=True):
             est = budget.estimate(m.scene)
             why = budget.refusal(
@@ -128,12 +129,14 @@ def cmd_plan(args: argparse.Namespace) -> int:
             if not cached:
                 total_missing += est.grain_evaluations
                 seconds += est.seconds
-            print(
+            lines.append(
                 f"    {m.scene.name:40s} {'cached' if cached else 'to compute':10s} "
                 f"{m.scene.method.integrator:6s} dt={resolve_dt(m.scene):.3g} "
                 f"~{est.grain_evaluations:.2g} grain-evaluations, ~{budget.duration(est.seconds)}, "
                 f"~{budget.size(est.memory_bytes)}{note}"
             )
+        if lines:
+            print("\n".join(lines))
     print(
         f"left to simulate: ~{total_missing:.3g} grain-evaluations, ~{budget.duration(seconds)} "
         f"(at {budget.NS_PER_GRAIN_EVALUATION} ns per grain-evaluation)"

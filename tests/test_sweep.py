@@ -323,3 +323,14 @@ def test_member_keys_by_parts_equal_the_whole_scene_keys(tmp_path):
         assert stages.member_keys(g.members, base=g.base) == [stages.member_key(m) for m in g.members]
         assert stages.member_keys(g.members) == [stages.member_key(m) for m in g.members]
     assert len(sc.groups["gaps"].members) == 8
+
+
+def test_stack_of_members_with_different_time_grids(tmp_path):
+    """Members whose indexed dims differ (energy sampled on each step's grid): stack is the
+    outer join xr.concat gives."""
+    text = FAILING.replace("[0.02, 50.0, 0.03]", "[0.02, 0.025, 0.03]")
+    sc = load_scenario(scenario_file(tmp_path, text, "grids"))
+    members = [store.prepare(stages.compute_member(sc, m)) for m in sc.groups["steps"].members]
+    assert len({m.sizes["energy_time"] for m in members}) > 1
+    ragged = batches.ragged_dims(members)
+    xr.testing.assert_identical(batches.stack(members, ragged), batches.concat_stack(members, ragged))

@@ -470,9 +470,10 @@ def _sweep_group(
     members: list[Member] = []
     issues = _Dedup(name, base_issues, total)
     parts = _swept_parts(merged, axes) if base is not None else None
+    written = {d: [f"{d}={_fmt(v)}" for v in values] for d, values in dims.items()}
     for idx in itertools.product(*(range(len(v)) for v in dims.values())):
         coords = {d: dims[d][i] for d, i in zip(dims, idx, strict=True)}
-        label = f"{name}[{','.join(f'{d}={_fmt(v)}' for d, v in coords.items())}]"
+        label = f"{name}[{','.join(written[d][i] for d, i in zip(dims, idx, strict=True))}]"
         at = dict(zip(dims, idx, strict=True))
         if base is not None and parts is not None:
             scene = _quick_member(base, parts, by_dim, at, label)

@@ -131,6 +131,8 @@ def _numpy_stack(datasets: list[xr.Dataset], ragged: list[str]) -> xr.Dataset | 
     indexes = set(first.indexes)
     if any(list(ds.variables) != names for ds in datasets) or "member" in indexes:
         return None
+    if any(not ds.variables[n].equals(first.variables[n]) for n in indexes for ds in datasets[1:]):
+        return None  # the outer join would align them
     sizes = {d: max(ds.sizes.get(d, 0) for ds in datasets) for d in ragged}
     out: dict[str, xr.Variable] = {}
     for name in names:
