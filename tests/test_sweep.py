@@ -198,6 +198,9 @@ def test_rerun_ships_only_missing_batches(client, tmp_path):
     assert len(ran) == 1 and "gaps.batch-2-3" in ran.pop()
     assert stamp == files[0].stat().st_mtime_ns
     assert_same_members(first, again)
+    runner(sc, bl, paths, True)  # force: every batch computed again
+    assert runner.last == sweep.SweepStats(submitted=4, tasks=2) and stamp < files[0].stat().st_mtime_ns
+    stamp = files[0].stat().st_mtime_ns
     # all cached: the cluster is not even contacted (this client would fail on any use)
     idle = sweep.DaskRunner(client=object(), progress=False, local_below=0)
     assert_same_members(first, idle(sc, bl, paths, False))

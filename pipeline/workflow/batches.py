@@ -102,14 +102,8 @@ def index(files: list[Path]) -> dict[str, tuple[Path, int]]:
 
 def ragged_dims(datasets: list[xr.Dataset]) -> list[str]:
     """Dims without an index whose length differs between the datasets (peaks)."""
-    return sorted(
-        {
-            str(d)
-            for p in datasets
-            for d in p.dims
-            if d != "member" and d not in p.indexes and len({q.sizes.get(d) for q in datasets}) > 1
-        }
-    )
+    unindexed = {str(d) for p in datasets for d in p.dims if d != "member" and d not in p.indexes}
+    return sorted(d for d in unindexed if len({q.sizes.get(d) for q in datasets}) > 1)
 
 
 def stack(datasets: list[xr.Dataset], ragged: list[str]) -> xr.Dataset:

@@ -188,12 +188,14 @@ def simulate_batch(
     progress: Progress | None = None,
     failures: Failures | None = None,
     engine_progress: bool = False,
+    found: dict[str, tuple[Path, int]] | None = None,
 ) -> xr.Dataset | None:
     """A batch's dataset as stored: its file when it holds exactly these members; else each
     member from any batch file of its group that holds its key, the others simulated, and the
     batch written again (atomically; other files of its range are removed).  A member that
     raises propagates -- or, given ``failures``, is appended there and left out (None when no
-    member is left).  A single run is :func:`simulate_member` (``engine_progress``: its own bar)."""
+    member is left).  A single run is :func:`simulate_member` (``engine_progress``: its own bar).
+    ``found``: :func:`batches.index` of the group's files when the caller has it (else read)."""
     tick = progress or (lambda n: None)
     if not batch.sweep:
         ds = simulate_member(scenario, batch.members[0], paths, force, progress=engine_progress)[0]
@@ -207,7 +209,10 @@ def simulate_batch(
         if ds is not None and batches.keys_of(ds) == keys:
             tick(len(keys))
             return ds
-    found = {} if force else batches.index(batches.group_files(folder, batch.group))
+    if force:
+        found = {}
+    elif found is None:
+        found = batches.index(batches.group_files(folder, batch.group))
     opened: dict[Path, xr.Dataset | None] = {}
     done: list[xr.Dataset] = []
     done_keys: list[str] = []
@@ -265,9 +270,16 @@ def run_batches_serial(
 ) -> list[xr.Dataset]:
     """Simulate the batches one after the other with one progress bar over their members."""
     total = sum(len(b.members) for b in batch_list)
+    found = {} if force else files_index(scenario, paths)
     with member_bar(scenario, total) as bar:
         one = total == 1
-        return [simulate_batch(scenario, b, paths, force, bar.update, None, one) for b in batch_list]  # type: ignore[misc]
+        return [simulate_batch(scenario, b, paths, force, bar.update, None, one, found) for b in batch_list]  # type: ignore[misc]
+
+
+def files_index(scenario: Scenario, paths: Paths) -> dict[str, tuple[Path, int]]:
+    """Member key -> (batch file, position) over every batch file of the scenario, read once."""
+    folder = raw_folder(scenario, paths)
+    return batches.index([p for g in scenario.groups for p in batches.group_files(folder, g)])
 
 
 def cached_members(scenario: Scenario, paths: Paths) -> list[bool]:

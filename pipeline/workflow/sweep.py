@@ -303,14 +303,19 @@ def netcdf_io() -> Iterator[None]:
 
 
 def compute_batch(
-    scenario: Scenario, batch: stages.Batch, paths: stages.Paths, force: bool
+    scenario: Scenario,
+    batch: stages.Batch,
+    paths: stages.Paths,
+    force: bool,
+    found: dict[str, tuple[Path, int]] | None = None,
 ) -> tuple[xr.Dataset | None, list[MemberFailure]]:
     """The task: warm numba (once per process), simulate a batch's missing members and write its
-    file; returns the batch as stored (None when every member failed) and the failures."""
+    file; returns the batch as stored (None when every member failed) and the failures.
+    ``found``: where its members are stored already, when the caller has looked."""
     warm_numba(sorted({family_of(m.scene.method.integrator) for m in batch.members}))
     failed: stages.Failures = []
     with netcdf_io():
-        ds = stages.simulate_batch(scenario, batch, paths, force, failures=failed)
+        ds = stages.simulate_batch(scenario, batch, paths, force, failures=failed, found=found)
     return ds, [MemberFailure.of(m, exc) for m, exc in failed]
 
 
@@ -329,6 +334,16 @@ def read_cached(scenario: Scenario, batch: stages.Batch, paths: stages.Paths) ->
     if ds is not None and keys is not None and batches.keys_of(ds) != keys:
         return None
     return ds
+
+
+def _stored(
+    batch: stages.Batch, found: dict[str, tuple[Path, int]]
+) -> Iterator[tuple[str, tuple[Path, int]]]:
+    """The entries of ``found`` for the members of ``batch`` (absolute paths, for a worker)."""
+    for k in stages.member_keys(batch.members) if batch.sweep else []:
+        if k in found:
+            path, i = found[k]
+            yield k, (Path(path).resolve(), i)
 
 
 def _absolute(paths: stages.Paths) -> stages.Paths:
@@ -501,9 +516,9 @@ class DaskRunner:
             if not todo:
                 landed: Iterable[tuple[int, xr.Dataset | None, list[MemberFailure]]] = ()
             elif local:
-                landed = self._run_local(scenario, batch_list, todo, paths)
+                landed = self._run_local(scenario, batch_list, todo, paths, force)
             else:
-                landed = self._run_cluster(scenario, batch_list, todo, paths)
+                landed = self._run_cluster(scenario, batch_list, todo, paths, force)
             for i, ds, failed in landed:
                 results[i] = ds
                 for f in failed:
@@ -527,13 +542,24 @@ class DaskRunner:
         return results  # type: ignore[return-value]
 
     def _run_local(
-        self, scenario: Scenario, batch_list: list[stages.Batch], todo: list[int], paths: stages.Paths
+        self,
+        scenario: Scenario,
+        batch_list: list[stages.Batch],
+        todo: list[int],
+        paths: stages.Paths,
+        force: bool = False,
     ) -> Iterator[tuple[int, xr.Dataset | None, list[MemberFailure]]]:
+        found = {} if force else stages.files_index(scenario, paths)
         for i in todo:
-            yield i, *compute_batch(scenario, batch_list[i], paths, True)
+            yield i, *compute_batch(scenario, batch_list[i], paths, force, found)
 
     def _run_cluster(
-        self, scenario: Scenario, batch_list: list[stages.Batch], todo: list[int], paths: stages.Paths
+        self,
+        scenario: Scenario,
+        batch_list: list[stages.Batch],
+        todo: list[int],
+        paths: stages.Paths,
+        force: bool = False,
     ) -> Iterator[tuple[int, xr.Dataset | None, list[MemberFailure]]]:
         session = self._session()
         client = session.client
@@ -546,11 +572,15 @@ class DaskRunner:
             session.warmed |= families
         shell, remote_paths = _shell(scenario), _absolute(paths)
         run_id = uuid.uuid4().hex[:8]
+        found = {} if force else stages.files_index(scenario, paths)  # once here, not per task
         futures = {}
         for i in todo:
             b = batch_list[i]
             key = f"{scenario.file.stem}-{store.safe_name(b.stem)}-{run_id}"
-            futures[client.submit(compute_batch, shell, b, remote_paths, False, key=key, pure=False)] = i
+            mine = {} if not found else dict(_stored(b, found))
+            futures[
+                client.submit(compute_batch, shell, b, remote_paths, force, mine, key=key, pure=False)
+            ] = i
         done_before = sum(len(b.members) for b in batch_list) - sum(len(batch_list[i].members) for i in todo)
         idle_since: float | None = None
         news = threading.Event()
