@@ -1,9 +1,12 @@
-"""Tests of pipeline.workflow.sweep: sweeps on dask.distributed.
+"""Tests of pipeline.workflow.sweep (sweeps on dask.distributed) and of the batch files
+(pipeline.workflow.batches) the members are stored in.
 
 * results equal the serial runner's (thread workers, and once with worker processes);
 * a member that raises is reported with its name, coordinates and error while the others land
   and are cached, and the CLI exits 1;
-* a rerun reads the cache in the client and ships only the missing members;
+* a rerun reads the cache in the client and ships only the missing batches;
+* a batch file gives its members back bit for bit; a changed member recomputes alone; the numpy
+  stacking equals xr.concat's; member keys by parts equal the whole scene's;
 * with worker processes and an empty numba cache, each worker compiles or loads the kernels
   once (not once per member) and only one of them compiles: the other waits for the cache lock
   and loads what the first wrote.

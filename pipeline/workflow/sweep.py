@@ -292,8 +292,8 @@ def netcdf_io() -> Iterator[None]:
       members one at a time, which costs them nothing as the numba loop holds the GIL anyway.
     * xarray picks its netCDF write lock from the active dask scheduler, and inside a dask
       worker that is the cluster: a ``distributed.Lock``, one scheduler round trip per HDF5 call
-      -- ~90 per file, ~0.2 s per member measured, more than a Fig. 5 member's simulation.  Each
-      member writes its own temporary file and the lock above already serialises the process,
+      -- ~90 per file, ~0.2 s per file measured, more than a Fig. 5 member's simulation.  Each
+      batch writes its own temporary file and the lock above already serialises the process,
       so the scheduler is set to ``"synchronous"`` meanwhile and xarray takes a local lock.
     """
     import dask
