@@ -77,7 +77,7 @@ def group_files(folder: Path, group: str) -> list[Path]:
         names = os.listdir(folder)
     except OSError:
         return []
-    return sorted(folder / n for n in names if n.startswith(head) and n.endswith(".nc"))
+    return [folder / n for n in sorted(names) if n.startswith(head) and n.endswith(".nc")]
 
 
 def index(files: list[Path]) -> dict[str, tuple[Path, int]]:

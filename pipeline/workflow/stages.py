@@ -292,21 +292,24 @@ def cached_members(scenario: Scenario, paths: Paths) -> list[bool]:
         names = []
     engine = engine_key() if names else ""
     out: list[bool] = []
+    files = {g: batches.group_files(folder, g) for g in scenario.groups} if names else {}
+    present = {p.name for fs in files.values() for p in fs}
+    found: dict[str, dict[str, tuple[Path, int]]] = {}
     for b in scenario_batches(scenario):
         if not b.sweep:
             m = b.members[0]
             out.append(bool(names) and member_path(scenario, m, paths, engine).exists())
             continue
-        files = batches.group_files(folder, b.group)
-        if not files:
+        if not files.get(b.group):
             out += [False] * len(b.members)
             continue
         keys = member_keys(b.members, engine, scenario.groups[b.group].base)
-        if batch_path(scenario, b, paths, keys).exists():
+        if batch_path(scenario, b, paths, keys).name in present:
             out += [True] * len(keys)
             continue
-        found = batches.index(files)
-        out += [k in found for k in keys]
+        if b.group not in found:
+            found[b.group] = batches.index(files[b.group])
+        out += [k in found[b.group] for k in keys]
     return out
 
 
