@@ -298,6 +298,10 @@ def test_batch_file_round_trip_and_one_changed_member(tmp_path):
     assert ran == [changed.scene.name]
     assert batches.keys_of(again) == [stages.member_key(m) for m in other.members]
     assert len(batches.group_files(stages.raw_folder(sc, paths), "counts")) == 1
+    first = store.prepare(fresh[0])
+    one = store.prepare(batches.pack([first], ["k"]))  # a batch of one keeps its member's digest
+    assert batches.member_attrs(one, "content_sha256") == [first.attrs["content_sha256"]]
+    assert batches.unpack(one, 0).attrs["content_sha256"] == first.attrs["content_sha256"]
 
 
 def test_numpy_stack_equals_concat(tmp_path):
@@ -340,3 +344,15 @@ def test_stack_of_members_with_different_time_grids(tmp_path):
     assert len({m.sizes["energy_time"] for m in members}) > 1
     ragged = batches.ragged_dims(members)
     xr.testing.assert_identical(batches.stack(members, ragged), batches.concat_stack(members, ragged))
+
+
+def test_serial_failure_keeps_the_members_done_before(tmp_path):
+    """The serial runner stops at a failing member (its error propagates), and the members of
+    its batch done before it are in the cache."""
+    sc = load_scenario(scenario_file(tmp_path, FAILING, "failing"))
+    paths = paths_in(tmp_path)
+    with pytest.raises(Exception, match="too large"):
+        stages.run_batches_serial(sc, batches_of(sc), paths, False)
+    (file,) = batches.group_files(stages.raw_folder(sc, paths), "steps")
+    kept = store.read_dataset(file)
+    assert batches.keys_of(kept) == [stages.member_key(sc.groups["steps"].members[0])]

@@ -227,7 +227,7 @@ def pack(datasets: list[xr.Dataset], keys: list[str]) -> xr.Dataset:
     attrs: dict[str, Any] = {}
     for name in names:
         values = [ds.attrs.get(name, _MISSING) for ds in datasets]
-        if _same(values):
+        if name != store.SHA_ATTR and _same(values):  # the batch file has a digest of its own
             attrs[name] = values[0]
         else:
             column, vattrs = _attr_column([None if v is _MISSING else v for v in values])

@@ -193,8 +193,8 @@ def simulate_batch(
     """A batch's dataset as stored: its file when it holds exactly these members; else each
     member from any batch file of its group that holds its key, the others simulated, and the
     batch written again (atomically; other files of its range are removed).  A member that
-    raises propagates -- or, given ``failures``, is appended there and left out (None when no
-    member is left).  A single run is :func:`simulate_member` (``engine_progress``: its own bar).
+    raises propagates, the members done before it written first -- or, given ``failures``, is
+    appended there and left out (None when no member is left).  A single run is :func:`simulate_member` (``engine_progress``: its own bar).
     ``found``: :func:`batches.index` of the group's files when the caller has it (else read)."""
     tick = progress or (lambda n: None)
     if not batch.sweep:
@@ -229,18 +229,30 @@ def simulate_batch(
                 ds = store.prepare(compute_member(scenario, m))
             except Exception as exc:
                 if failures is None:
+                    _store_batch(scenario, batch, paths, done, done_keys)  # keep what finished
                     raise
                 failures.append((m, exc))
                 tick(1)
                 continue
+            except KeyboardInterrupt:
+                _store_batch(scenario, batch, paths, done, done_keys)
+                raise
         done.append(ds)
         done_keys.append(k)
         tick(1)
+    return _store_batch(scenario, batch, paths, done, done_keys)
+
+
+def _store_batch(
+    scenario: Scenario, batch: Batch, paths: Paths, done: list[xr.Dataset], keys: list[str]
+) -> xr.Dataset | None:
+    """Write the members ``done`` of ``batch`` as its file (atomically; the other files of its
+    range are removed); None when there are none."""
     if not done:
         return None
-    path = batch_path(scenario, batch, paths, done_keys)
-    stored = store.write_dataset(batches.pack(done, done_keys), path)
-    for old in batches.group_files(folder, batch.group):
+    path = batch_path(scenario, batch, paths, keys)
+    stored = store.write_dataset(batches.pack(done, keys), path)
+    for old in batches.group_files(raw_folder(scenario, paths), batch.group):
         if old != path and old.name.startswith(f"{store.safe_name(batch.stem)}-"):
             old.unlink(missing_ok=True)
     return stored
