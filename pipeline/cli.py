@@ -56,7 +56,7 @@ def _runner(args: argparse.Namespace) -> stages.MemberRunner:
     address = getattr(args, "scheduler", None) or os.environ.get("DASK_SCHEDULER_ADDRESS")
     workers = getattr(args, "workers", None)
     if address is None and workers is None:
-        return stages.run_members_serial
+        return stages.run_batches_serial
     from pipeline.workflow.sweep import dask_runner
 
     if address is None and workers is not None and workers > default_workers():
@@ -118,7 +118,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
         )
         print(f"{sc.file.name}{derived}")
         members = [m for g in sc.groups.values() for m in g.members]
-        for m, cached in zip(members, stages.cached_members(sc, members, paths), strict=True):
+        lines = []
+        for m, cached in zip(members, stages.cached_members(sc, paths), strict=True):
             est = budget.estimate(m.scene)
             why = budget.refusal(
                 m.scene, est, budget.budget_of(m.scene, limits.memory_gb, limits.wall_time_s, available)
@@ -128,12 +129,14 @@ def cmd_plan(args: argparse.Namespace) -> int:
             if not cached:
                 total_missing += est.grain_evaluations
                 seconds += est.seconds
-            print(
+            lines.append(
                 f"    {m.scene.name:40s} {'cached' if cached else 'to compute':10s} "
                 f"{m.scene.method.integrator:6s} dt={resolve_dt(m.scene):.3g} "
                 f"~{est.grain_evaluations:.2g} grain-evaluations, ~{budget.duration(est.seconds)}, "
                 f"~{budget.size(est.memory_bytes)}{note}"
             )
+        if lines:
+            print("\n".join(lines))
     print(
         f"left to simulate: ~{total_missing:.3g} grain-evaluations, ~{budget.duration(seconds)} "
         f"(at {budget.NS_PER_GRAIN_EVALUATION} ns per grain-evaluation)"
