@@ -5,7 +5,7 @@ from numba import njit
 
 from pipeline.engine.kernels.bm4 import bm4_step
 from pipeline.engine.kernels.gear4 import gear4_step
-from pipeline.engine.kernels.observe import observe_step
+from pipeline.engine.kernels.observe import observe_peaks, sample_groups, watch_energy
 from pipeline.engine.kernels.rkn4 import rkn4_step
 from pipeline.engine.kernels.verlet import verlet_step
 
@@ -61,6 +61,7 @@ def advance(
     """
     n_obs = pk_b.shape[0]
     room = pk_t.shape[0]
+    has_samples = g_stride.shape[0] > 0
     for s in range(nsteps):
         if n_obs > 0 and pk_n[0] + n_obs > room:
             return s
@@ -73,36 +74,37 @@ def advance(
         else:
             bm4_step(y, dt, gap, P, inv_mass, n, coef_a, coef_b)
         step = step0 + s + 1
-        arrived = observe_step(
-            step,
-            y,
-            dt,
-            gap,
-            P,
-            mass,
-            n,
-            pk_b,
-            pk_thr,
-            pk_prev_d,
-            pk_prev_r,
-            pk_c,
-            pk_t,
-            pk_v,
-            pk_n,
-            g_stride,
-            g_first,
-            g_last,
-            g_p0,
-            g_p1,
-            g_base,
-            g_energy,
-            prb_kind,
-            prb_idx,
-            out,
-            watch,
-            e_every,
-            e_watch,
-        )
+        # the observers of observe.observe_step, written out here: calling observe_step from this
+        # loop, even inlined, made every step 18-70 % slower (bench_engine, all four integrators)
+        if e_every > 0 and step % e_every == 0:
+            watch_energy(y, gap, P, mass, n, e_watch)
+        arrived = False
+        if n_obs > 0:
+            before = pk_n[0]
+            observe_peaks(y, step * dt, dt, gap, pk_b, pk_thr, pk_prev_d, pk_prev_r, pk_c, pk_t, pk_v, pk_n)
+            if watch >= 0:
+                for k in range(before, pk_n[0]):
+                    if pk_c[k] == watch:
+                        arrived = True
+        if has_samples:
+            sample_groups(
+                step,
+                y,
+                gap,
+                P,
+                mass,
+                n,
+                g_stride,
+                g_first,
+                g_last,
+                g_p0,
+                g_p1,
+                g_base,
+                g_energy,
+                prb_kind,
+                prb_idx,
+                out,
+            )
         if arrived:
             return s + 1
     return nsteps

@@ -199,7 +199,9 @@ def observe_step(
 ) -> bool:
     """Every observer after the step that ends at global step ``step`` (time ``step * dt``):
     the energy watch (every ``e_every`` steps; 0: never), the peaks and the sampled groups.
-    Returns whether a peak at observed contact ``watch`` (>= 0) completed in this step."""
+    Returns whether a peak at observed contact ``watch`` (>= 0) completed in this step.
+    For a loop driven from Python (the peers); ``advance`` writes the same observers out in its
+    own loop, where a call cost 18-70 % of a step (``benchmarks/bench_engine.py``)."""
     if e_every > 0 and step % e_every == 0:
         watch_energy(y, gap, P, mass, n, e_watch)
     arrived = False
