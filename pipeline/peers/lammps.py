@@ -8,9 +8,9 @@ interface, observed by the engine's own peak finder and samplers, into the engin
   ``fix enforce2d``).  Other exponents cannot be written and are refused.
 * Method: LAMMPS's velocity Verlet (``fix nve``) at the scene's step (``dt`` or ``dt_natural``).
 * Observation: ``fix external`` calls back after the force of every step; the full-step velocity
-  is v_(n+1/2) + dt/2 f/m (the kick LAMMPS applies next) and the state goes through
-  ``pipeline.engine.kernels.observe.observe_step``: the same peaks (Hermite-refined), samples
-  and energy watch as the engine's loop.  The run goes in chunks (``run N pre no post no``);
+  is v_(n+1/2) + dt/2 f/m (the kick LAMMPS applies next) and the state goes through the
+  engine's own loop, ``pipeline.engine.kernels.advance.advance`` with the ``OBSERVE`` code (no
+  step of its own): the same peaks (Hermite-refined), samples and energy watch.  The run goes in chunks (``run N pre no post no``);
   between chunks the front stop and the finite state are checked.
 * Refused: exponents other than 3/2 and 1; ``record.final_state`` with a front stop (the run
   goes in chunks, and peaks and samples past the stop are dropped, but the state is not).
@@ -32,7 +32,8 @@ import numpy as np
 import xarray as xr
 
 from pipeline.engine import chain as ch
-from pipeline.engine.kernels.observe import observe_step, sample_groups
+from pipeline.engine.kernels.advance import OBSERVE, advance
+from pipeline.engine.kernels.observe import sample_groups
 from pipeline.engine.outcome import Recording, SimulationError, front_not_reached
 from pipeline.engine.record import RecordPlan
 from pipeline.engine.simulate import ENERGY_WATCH_EVERY
@@ -207,6 +208,7 @@ def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax
     front_q = int(np.searchsorted(plan.peak_contacts, front)) if front is not None else -1
     state: dict = {"watch": front_q, "arrived_at": -1, "error": None}
     half = 0.5 * dt / bodies.mass
+    none, no_work = np.zeros(0), np.zeros((3, 0))  # the step's arrays, unused by OBSERVE
     arrays: dict[str, np.ndarray] = {}
 
     def callback(_caller, step: int, nlocal: int, tag: np.ndarray, xs: np.ndarray, _f: np.ndarray) -> None:
@@ -231,12 +233,14 @@ def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax
         if pk_n[0] + n_obs > pk["t"].shape[0]:
             for key in pk:
                 pk[key] = np.concatenate([pk[key], np.zeros_like(pk[key])])
-        hit = observe_step(
-            step, y, dt, bodies.gap, bodies.P, bodies.mass, bodies.n,
+        before = int(pk_n[0])
+        advance(
+            OBSERVE, y, no_work, step - 1, 1, dt, bodies.gap, bodies.P, none, bodies.mass, bodies.n, none, none,
             plan.peak_internal, plan.peak_threshold, prev_d, prev_r, pk["c"], pk["t"], pk["v"], pk_n,
-            *groups, state["watch"], ENERGY_WATCH_EVERY, e_watch,
+            *groups, -1, ENERGY_WATCH_EVERY, e_watch,
         )  # fmt: skip
-        if hit and state["arrived_at"] < 0:
+        watch = state["watch"]
+        if watch >= 0 and state["arrived_at"] < 0 and np.any(pk["c"][before : pk_n[0]] == watch):
             state["arrived_at"] = step
 
     lmp.set_fix_external_callback("observe", callback, None)

@@ -228,12 +228,18 @@ def definitions_digest(path: Path, roots: Sequence[str], package_dir: Path = PAC
     return digest([*parts, *_module_parts(c.modules, package_dir)])
 
 
-def _stamp(folder: Path) -> tuple[tuple[str, int, int], ...]:
+def file_stamps(files: Iterable[Path]) -> tuple[tuple[str, int, int], ...]:
+    """(path, modification time in ns, size) of each file, sorted: what tells a cache whether
+    the files it read have changed since."""
     out = []
-    for p in sorted(folder.rglob("*.py")):
+    for p in sorted(files):
         st = p.stat()
         out.append((str(p), st.st_mtime_ns, st.st_size))
     return tuple(out)
+
+
+def _stamp(folder: Path) -> tuple[tuple[str, int, int], ...]:
+    return file_stamps(folder.rglob("*.py"))
 
 
 @functools.lru_cache(maxsize=64)
@@ -257,8 +263,6 @@ def current_definitions_digest(path: Path, roots: Sequence[str], package_dir: Pa
     file of the package changed."""
     stamp = (
         _stamp(package_dir),
-        _stamp(path.parent)
-        if path.name == "__init__.py"
-        else ((str(path), path.stat().st_mtime_ns, path.stat().st_size),),
+        _stamp(path.parent) if path.name == "__init__.py" else file_stamps([path]),
     )
     return _definitions_digest_at(Path(path), tuple(roots), package_dir, stamp)

@@ -43,6 +43,7 @@ from functools import cached_property
 from pathlib import Path
 
 from pipeline.scenes.loading import Scenario, load_scenario
+from pipeline.store.codehash import file_stamps
 from pipeline.store.variables import Variable
 
 REQUIRED = ("HEADING", "CAPTION", "VARIABLES", "analyse", "plot")
@@ -204,18 +205,15 @@ def check_contract(module: types.ModuleType, source: Path) -> None:
         raise FigureError(f"{source}: malformed {', '.join(bad)}")
 
 
-def _stamp(folder: Path) -> tuple[tuple[str, int, int], ...]:
-    files = sorted([*folder.glob("*.py"), *folder.glob("*/*.py"), *folder.glob("*.yaml")])
-    return tuple((str(f), f.stat().st_mtime_ns, f.stat().st_size) for f in files)
-
-
 def find_figures(folder: Path) -> Collection:
     """Every figure in ``folder`` (see the module docstring).  Raises :class:`FigureError` for a
     module without its scenario file, a module that breaks the contract, or two figures claiming
     the same paper number; a scenario file without a module is a plain scene file, not a figure.
     The folder is read again only when one of its files changed (path, modification time, size)."""
     folder = Path(folder).resolve()
-    return _find_figures(folder, _stamp(folder))
+    return _find_figures(
+        folder, file_stamps([*folder.glob("*.py"), *folder.glob("*/*.py"), *folder.glob("*.yaml")])
+    )
 
 
 @functools.lru_cache(maxsize=16)

@@ -9,8 +9,10 @@ from pipeline.engine.kernels.observe import observe_peaks, sample_groups, watch_
 from pipeline.engine.kernels.rkn4 import rkn4_step
 from pipeline.engine.kernels.verlet import verlet_step
 
-GEAR4, VERLET, RKN4, BM4 = 0, 1, 2, 3
+GEAR4, VERLET, RKN4, BM4, OBSERVE = 0, 1, 2, 3, 4
 METHOD_CODES = {"gear4": GEAR4, "verlet": VERLET, "rkn4": RKN4, "bm4": BM4}
+"""Integrator codes.  ``OBSERVE`` takes no step: the state was advanced by someone else (another
+code, :mod:`pipeline.peers`), and one call with ``nsteps = 1`` runs the observers on it."""
 
 
 @njit(cache=True)
@@ -71,11 +73,9 @@ def advance(
             verlet_step(y, dt, gap, P, inv_mass, n)
         elif method == RKN4:
             rkn4_step(y, work, dt, gap, P, inv_mass, n)
-        else:
+        elif method == BM4:
             bm4_step(y, dt, gap, P, inv_mass, n, coef_a, coef_b)
         step = step0 + s + 1
-        # the observers of observe.observe_step, written out here: calling observe_step from this
-        # loop, even inlined, made every step 18-70 % slower (bench_engine, all four integrators)
         if e_every > 0 and step % e_every == 0:
             watch_energy(y, gap, P, mass, n, e_watch)
         arrived = False
