@@ -33,8 +33,8 @@ from scipy.special import gamma
 from pipeline.engine import chain as ch
 from pipeline.engine import simulate as sim
 from pipeline.engine.integrators import INTEGRATORS
-from pipeline.engine.kernels.advance import advance
-from pipeline.engine.kernels.forces import accelerations
+from pipeline.engine.kernels.advance import active_range, advance
+from pipeline.engine.kernels.forces import accelerations, law_code
 from pipeline.engine.record import plan_record
 from pipeline.engine.reference import run_dop853
 from pipeline.scenes.model import (
@@ -93,7 +93,7 @@ def start_derivatives(bodies: ch.Bodies, u: np.ndarray, v: np.ndarray) -> tuple[
     """a, da/dt, d2a/dt2 at (u, v), exact (for gear4's start-up on a precompressed state)."""
     m, n, inv = bodies.size, bodies.n, 1.0 / bodies.mass
     a = np.zeros(m)
-    accelerations(u, bodies.gap, bodies.P, inv, n, a)
+    accelerations(u, bodies.gap, bodies.P, inv, n, law_code(n), a, m)
     d = np.maximum(u[:-1] - u[1:] - bodies.gap, 0.0)
     dd, ddd = v[:-1] - v[1:], a[:-1] - a[1:]
     f1 = bodies.P * n * d ** (n - 1) * dd
@@ -149,6 +149,7 @@ def run_kernel(
         1.0 / bodies.mass,
         bodies.mass,
         bodies.n,
+        law_code(bodies.n),
         integ.coef_a,
         integ.coef_b,
         pk,
@@ -163,6 +164,7 @@ def run_kernel(
         -1,
         0,
         np.zeros(2),
+        active_range(y, bodies.gap),
     )
     assert done == nsteps
     k = int(pk_n[0])

@@ -2,7 +2,7 @@
 expected scaling, or is refused before it starts with an error naming the cause and a safe step.
 
 The checks are those of the replication report's table (the same functions build both).  Tests
-marked ``slow`` (a 1e5-grain chain, 1e7 bm4 steps: ~4 s each) are skipped unless the run selects
+marked ``slow`` (1e7 bm4 steps: ~4 s) are skipped unless the run selects
 them (``pytest -m slow``) or ``RUN_SLOW=1`` is set (the ``slow`` fixture does the skipping, so the
 default run skips them whatever the pytest configuration).
 """
@@ -114,12 +114,9 @@ def test_heavy_striker_train_amplitudes_decrease() -> None:
 
 
 def test_long_chains_give_the_short_chain_peaks() -> None:
-    _assert_rows(sc.family_chain_length((1_000, 10_000)))
-
-
-@pytest.mark.slow
-def test_chain_of_1e5_grains(slow: None) -> None:
-    _assert_rows(sc.family_chain_length((100_000,)))
+    """Up to 1e5 grains: the run computes only the part of the chain the wave has reached
+    (``kernels.advance``), so the 1e5-grain chain costs about what a short one does (~0.2 s)."""
+    _assert_rows(sc.family_chain_length((1_000, 10_000, 100_000)))
 
 
 def test_large_gaps_leave_the_first_soliton_alone() -> None:

@@ -32,7 +32,7 @@ from numba import njit
 from scipy.integrate import solve_ivp
 
 from pipeline.engine import chain as ch
-from pipeline.engine.kernels.forces import accelerations
+from pipeline.engine.kernels.forces import accelerations, law_code
 from pipeline.engine.kernels.observe import sample_groups
 from pipeline.engine.outcome import Recording, SimulationError, front_not_reached
 from pipeline.engine.record import RecordPlan
@@ -56,11 +56,13 @@ _SAMPLE_BATCH = 2048
 
 
 @njit(cache=True)
-def _rhs(y: np.ndarray, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, n: float) -> np.ndarray:
+def _rhs(
+    y: np.ndarray, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, n: float, law: int
+) -> np.ndarray:
     m = gap.shape[0] + 1
     out = np.empty(2 * m)
     out[:m] = y[m:]
-    accelerations(y[:m], gap, P, inv_mass, n, out[m:])
+    accelerations(y[:m], gap, P, inv_mass, n, law, out[m:], m)
     return out
 
 
@@ -109,9 +111,10 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
     )
     inv_mass = 1.0 / bodies.mass
     gap, Pc, n = bodies.gap, bodies.P, float(bodies.n)
+    law = law_code(n)
 
     def fun(t: float, y: np.ndarray) -> np.ndarray:
-        return _rhs(y, gap, Pc, inv_mass, n)
+        return _rhs(y, gap, Pc, inv_mass, n, law)
 
     def make_event(b: int):
         def event(t: float, y: np.ndarray) -> float:
@@ -129,7 +132,7 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
     groups = plan.kernel_groups()
     state = np.zeros((5, m))
     state[:2] = y0[:2]
-    sample_groups(0, state, gap, Pc, bodies.mass, n, *groups)
+    sample_groups(0, state, m, gap, Pc, bodies.mass, n, law_code(n), *groups)
 
     nfev = 0
     pk_c: list[np.ndarray] = []
@@ -196,10 +199,12 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
                 sample_groups(
                     int(s),
                     state,
+                    m,
                     gap,
                     Pc,
                     bodies.mass,
                     n,
+                    law_code(n),
                     *groups,
                 )
         y = sol.y[:, -1].copy() if s_end == s_b else sol.sol(t_end)

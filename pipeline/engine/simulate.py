@@ -17,7 +17,8 @@ from tqdm import tqdm
 
 from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
-from pipeline.engine.kernels.advance import advance
+from pipeline.engine.kernels.advance import active_range, advance
+from pipeline.engine.kernels.forces import law_code
 from pipeline.engine.kernels.observe import sample_groups
 from pipeline.engine.outcome import Recording, Runner, SimulationError, front_not_reached
 from pipeline.engine.record import RecordPlan, plan_record, recorded_variables
@@ -94,9 +95,13 @@ def _speed_estimate(scene: Scene) -> float:
     )
 
 
-def simulate(scene: Scene, progress: bool = False, runner: Runner | None = None) -> xr.Dataset:
+def simulate(
+    scene: Scene, progress: bool = False, runner: Runner | None = None, follow_front: bool = True
+) -> xr.Dataset:
     """Run ``scene`` and return its raw dataset (recorded variables and run attributes); a
-    scene whose integrator is another code's (``PEERS``) runs through that code's ``runner``."""
+    scene whose integrator is another code's (``PEERS``) runs through that code's ``runner``.
+    ``follow_front=False`` computes the whole chain at every step instead of the part the wave
+    has reached (``kernels.advance``); the results are the same, bit for bit."""
     if (scene.method.integrator in PEERS) != (runner is not None):
         raise SimulationError(
             f"scene {scene.name!r}: integrator {scene.method.integrator!r} "
@@ -114,7 +119,7 @@ def simulate(scene: Scene, progress: bool = False, runner: Runner | None = None)
     elif scene.method.integrator == "dop853":
         rec = run_dop853(scene, bodies, plan, dt, nmax)
     else:
-        rec = _run_fixed_step(scene, bodies, plan, dt, nmax, progress)
+        rec = _run_fixed_step(scene, bodies, plan, dt, nmax, progress, follow_front)
     wall = _time.perf_counter() - t0
     missed = [g.first * dt for g in plan.groups if g.name == "profile" and g.rows(rec.steps) == 0]
     if missed:
@@ -188,7 +193,13 @@ def _check_drift(scene: Scene, drift: float, dt: float, order: int | None = None
 
 
 def _run_fixed_step(
-    scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax: int, progress: bool
+    scene: Scene,
+    bodies: ch.Bodies,
+    plan: RecordPlan,
+    dt: float,
+    nmax: int,
+    progress: bool,
+    follow_front: bool = True,
 ) -> Recording:
     integ = INTEGRATORS[scene.method.integrator]
     y = ch.initial_state(bodies)
@@ -205,15 +216,9 @@ def _run_fixed_step(
     pk_n = np.zeros(1, np.int64)
     prev_d = y[0, plan.peak_internal] - y[0, plan.peak_internal + 1] - bodies.gap[plan.peak_internal]
     prev_r = y[1, plan.peak_internal] - y[1, plan.peak_internal + 1]
-    sample_groups(
-        0,
-        y,
-        bodies.gap,
-        bodies.P,
-        bodies.mass,
-        bodies.n,
-        *groups,
-    )
+    law = law_code(bodies.n)
+    active = active_range(y, bodies.gap, follow_front)
+    sample_groups(0, y, bodies.size, bodies.gap, bodies.P, bodies.mass, bodies.n, law, *groups)
     chunk = max(16, int(4e6 // (bodies.size * integ.force_evals)))
     front = scene.stop.front_contact
     target = nmax
@@ -249,6 +254,7 @@ def _run_fixed_step(
                 inv_mass,
                 bodies.mass,
                 bodies.n,
+                law,
                 integ.coef_a,
                 integ.coef_b,
                 plan.peak_internal,
@@ -263,6 +269,7 @@ def _run_fixed_step(
                 -1 if arrived else front_q,
                 ENERGY_WATCH_EVERY,
                 e_watch,
+                active,
             )
             step += done
             bar.update(done)

@@ -32,7 +32,8 @@ import numpy as np
 import xarray as xr
 
 from pipeline.engine import chain as ch
-from pipeline.engine.kernels.advance import OBSERVE, advance
+from pipeline.engine.kernels.advance import OBSERVE, active_range, advance
+from pipeline.engine.kernels.forces import law_code
 from pipeline.engine.kernels.observe import sample_groups
 from pipeline.engine.outcome import Recording, SimulationError, front_not_reached
 from pipeline.engine.record import RecordPlan
@@ -202,13 +203,15 @@ def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax
     pk_n = np.zeros(1, np.int64)
     prev_d = np.zeros(n_obs) - bodies.gap[plan.peak_internal]
     prev_r = y[1, plan.peak_internal] - y[1, plan.peak_internal + 1]
-    sample_groups(0, y, bodies.gap, bodies.P, bodies.mass, bodies.n, *groups)
+    law = law_code(bodies.n)
+    sample_groups(0, y, m, bodies.gap, bodies.P, bodies.mass, bodies.n, law, *groups)
     e_watch = np.array([e0, 0.0])
     front = scene.stop.front_contact
     front_q = int(np.searchsorted(plan.peak_contacts, front)) if front is not None else -1
     state: dict = {"watch": front_q, "arrived_at": -1, "error": None}
     half = 0.5 * dt / bodies.mass
     none, no_work = np.zeros(0), np.zeros((3, 0))  # the step's arrays, unused by OBSERVE
+    whole = active_range(y, bodies.gap, follow=False)  # LAMMPS moves the state: observe all of it
     arrays: dict[str, np.ndarray] = {}
 
     def callback(_caller, step: int, nlocal: int, tag: np.ndarray, xs: np.ndarray, _f: np.ndarray) -> None:
@@ -235,9 +238,9 @@ def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax
                 pk[key] = np.concatenate([pk[key], np.zeros_like(pk[key])])
         before = int(pk_n[0])
         advance(
-            OBSERVE, y, no_work, step - 1, 1, dt, bodies.gap, bodies.P, none, bodies.mass, bodies.n, none, none,
-            plan.peak_internal, plan.peak_threshold, prev_d, prev_r, pk["c"], pk["t"], pk["v"], pk_n,
-            *groups, -1, ENERGY_WATCH_EVERY, e_watch,
+            OBSERVE, y, no_work, step - 1, 1, dt, bodies.gap, bodies.P, none, bodies.mass, bodies.n, law, none,
+            none, plan.peak_internal, plan.peak_threshold, prev_d, prev_r, pk["c"], pk["t"], pk["v"], pk_n,
+            *groups, -1, ENERGY_WATCH_EVERY, e_watch, whole,
         )  # fmt: skip
         watch = state["watch"]
         if watch >= 0 and state["arrived_at"] < 0 and np.any(pk["c"][before : pk_n[0]] == watch):

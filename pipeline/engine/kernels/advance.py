@@ -1,4 +1,18 @@
-"""The one stepping loop: a step of the chosen integrator, then the observers."""
+"""The one stepping loop: a step of the chosen integrator, then the observers.
+
+Work that follows the wave.  A chain ahead of the wave front is exactly at rest (every state row
++0.0), and one force evaluation moves the front by at most one body.  The loop keeps ``hi``, the
+number of leading bodies that may be non-zero; a step of an integrator with K evaluations
+computes bodies [0, min(M, hi + K + 1)) only (body hi + K stays at rest through the step, so
+the open contact behind it makes the truncated force exact), then finds the new ``hi`` by
+scanning down from the end of that range.  The observers look at the same range: bodies and
+contacts beyond it are at rest, add exact zeros to the energies and leave the peak finder's
+stored values as they were.  The results are bit-identical to the full chain's
+(tests/test_engine.py).  ``hi`` never drops below a floor: the bodies of contacts compressed at
+rest; a floor of M (:func:`active_range` with ``follow=False``) computes the whole chain.
+"""
+
+import math
 
 import numpy as np
 from numba import njit
@@ -15,6 +29,20 @@ METHOD_CODES = {"gear4": GEAR4, "verlet": VERLET, "rkn4": RKN4, "bm4": BM4}
 code, :mod:`pipeline.peers`), and one call with ``nsteps = 1`` runs the observers on it."""
 
 
+def active_range(y: np.ndarray, gap: np.ndarray, follow: bool = True) -> np.ndarray:
+    """``[hi, floor]`` for :func:`advance`: hi = 1 + the last body with a non-zero state row (or
+    a -0.0) or with a contact compressed at rest (gap < 0), floor = 1 + the last body of a
+    contact compressed at rest (0 if none).  ``follow=False``: ``[M, M]``, the whole chain."""
+    m = y.shape[1]
+    if not follow:
+        return np.array([m, m], np.int64)
+    moving = np.flatnonzero(((y != 0.0) | np.signbit(y)).any(axis=0))
+    pressed = np.flatnonzero(gap < 0.0)
+    floor = int(pressed[-1]) + 2 if pressed.size else 0
+    hi = max(int(moving[-1]) + 1 if moving.size else 0, floor)
+    return np.array([min(hi, m), min(floor, m)], np.int64)
+
+
 @njit(cache=True)
 def advance(
     method: int,
@@ -28,6 +56,7 @@ def advance(
     inv_mass: np.ndarray,
     mass: np.ndarray,
     n: float,
+    law: int,
     coef_a: np.ndarray,
     coef_b: np.ndarray,
     pk_b: np.ndarray,
@@ -51,6 +80,7 @@ def advance(
     watch: int,
     e_every: int,
     e_watch: np.ndarray,
+    active: np.ndarray,
 ) -> int:
     """Take up to ``nsteps`` steps from global step ``step0``; returns the steps taken.  Fewer
     when the peak buffer has no room for one more step (the caller grows it and goes on) or,
@@ -58,30 +88,61 @@ def advance(
     contact ``watch`` (the caller's front stop; it then sets ``watch`` to -1).
 
     ``coef_a``/``coef_b``: the Gear corrector (gear4) or the drift/kick coefficients (bm4).
-    Every ``e_every`` global steps (0: never) the energy deviation is kept in ``e_watch``.
+    ``law``: the force law's code (``forces.law_code(n)``).  Every ``e_every`` global steps (0:
+    never) the energy deviation is kept in ``e_watch``.  ``active``: ``[hi, floor]`` of the
+    front (module docstring; :func:`active_range`), ``hi`` updated in place.
     Time at global step s is s * dt.
     """
     n_obs = pk_b.shape[0]
     room = pk_t.shape[0]
     has_samples = g_stride.shape[0] > 0
+    m_all = y.shape[1]
+    rows = y.shape[0]
+    hi = active[0]
+    floor = active[1]
+    follow = floor < m_all
+    if method == GEAR4 or method == VERLET:
+        reach = 2
+    elif method == RKN4:
+        reach = 4
+    elif method == BM4:
+        reach = 7
+    else:
+        reach = m_all
     for s in range(nsteps):
         if n_obs > 0 and pk_n[0] + n_obs > room:
             return s
+        m = min(m_all, hi + reach) if follow else m_all  # bodies computed: hi + K + 1
         if method == GEAR4:
-            gear4_step(y, work, dt, gap, P, inv_mass, n, coef_a)
+            gear4_step(y, work, dt, gap, P, inv_mass, n, law, coef_a, m)
         elif method == VERLET:
-            verlet_step(y, dt, gap, P, inv_mass, n)
+            verlet_step(y, dt, gap, P, inv_mass, n, law, m)
         elif method == RKN4:
-            rkn4_step(y, work, dt, gap, P, inv_mass, n)
+            rkn4_step(y, work, dt, gap, P, inv_mass, n, law, m)
         elif method == BM4:
-            bm4_step(y, dt, gap, P, inv_mass, n, coef_a, coef_b)
+            bm4_step(y, dt, gap, P, inv_mass, n, law, coef_a, coef_b, m)
+        if follow:  # the new front: the last body of the computed range with a state row not +0.0
+            i = m - 1
+            while i >= floor:
+                moving = False
+                for r in range(rows):
+                    v = y[r, i]
+                    if v != 0.0 or math.copysign(1.0, v) < 0.0:
+                        moving = True
+                if moving:
+                    break
+                i -= 1
+            hi = max(i + 1, floor)
+            active[0] = hi
         step = step0 + s + 1
         if e_every > 0 and step % e_every == 0:
-            watch_energy(y, gap, P, mass, n, e_watch)
+            watch_energy(y, m, gap, P, mass, n, law, e_watch)
         arrived = False
         if n_obs > 0:
             before = pk_n[0]
-            observe_peaks(y, step * dt, dt, gap, pk_b, pk_thr, pk_prev_d, pk_prev_r, pk_c, pk_t, pk_v, pk_n)
+            observe_peaks(
+                y, step * dt, dt, gap, pk_b, pk_thr, pk_prev_d, pk_prev_r, pk_c, pk_t, pk_v, pk_n, m
+            )
             if watch >= 0:
                 for k in range(before, pk_n[0]):
                     if pk_c[k] == watch:
@@ -90,10 +151,12 @@ def advance(
             sample_groups(
                 step,
                 y,
+                m,
                 gap,
                 P,
                 mass,
                 n,
+                law,
                 g_stride,
                 g_first,
                 g_last,

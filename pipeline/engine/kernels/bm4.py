@@ -28,18 +28,19 @@ def bm4_step(
     P: np.ndarray,
     inv_mass: np.ndarray,
     n: float,
+    law: int,
     drifts: np.ndarray,
     kicks: np.ndarray,
+    m: int,
 ) -> None:
-    """Advance ``y`` (rows x, v, a with a = a(x) on entry and exit) by one step."""
-    m = y.shape[1]
+    """Advance bodies 0..m-1 of ``y`` (rows x, v, a with a = a(x) on entry and exit) by one step."""
     for s in range(6):
         kb = kicks[s] * dt
         da = drifts[s] * dt
         for i in range(m):
             y[1, i] += kb * y[2, i]
             y[0, i] += da * y[1, i]
-        accelerations(y[0], gap, P, inv_mass, n, y[2])
+        accelerations(y[0], gap, P, inv_mass, n, law, y[2], m)
     kb = kicks[6] * dt
     for i in range(m):
         y[1, i] += kb * y[2, i]

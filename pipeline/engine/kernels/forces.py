@@ -1,37 +1,87 @@
-"""Contact forces F = P [overlap]_+^n and the accelerations they give."""
+"""Contact forces F = P [overlap]_+^n and the accelerations they give.
+
+The exponent is specialised at compile time through a *law code* (:func:`law_code`): n = 3/2 is
+computed as o * sqrt(o), integer n (1, 2, 3) by multiplication, any other n by ``o**n``.  The
+force pass is written once (:func:`_force_pass`); :func:`accelerations` calls it with the code
+as a constant for each specialised law, so the compiler folds the exponent's branches out of
+the loop (one branch per evaluation, none per contact).
+"""
 
 import numpy as np
 from numba import njit
 
+POW = -1
+"""Law code of an exponent computed by ``o**n``."""
+SPECIALISED = (1.0, 1.5, 2.0, 3.0)
+"""Exponents with their own compiled force pass; their law code is 2n."""
+
+
+def law_code(n: float) -> int:
+    """The law code of exponent ``n``: 2n for the exponents of ``SPECIALISED``, else ``POW``."""
+    return int(round(2.0 * n)) if float(n) in SPECIALISED else POW
+
 
 @njit(cache=True, inline="always")
-def contact_force(overlap: float, P: float, n: float) -> float:
-    """P * overlap**n for overlap > 0, else 0 (grains apart feel nothing).  Written without a
-    branch on the overlap (max, then the power of 0 is 0), which the compiler turns into a
-    select: ~20 % faster than the branch in the force loop, and bit-identical."""
+def contact_force(overlap: float, P: float, n: float, law: int) -> float:
+    """P * overlap**n for overlap > 0, else 0 (grains apart feel nothing); ``law`` = 2n for the
+    specialised exponents (law // 2 multiplications, times sqrt for a half-integer n), ``POW``
+    for ``o**n``.  Written without a branch on the overlap (max, then the power of 0 is 0),
+    which the compiler turns into a select.  n = 3/2 is (P o) sqrt(o), n = 2 is (P o) o."""
     o = max(overlap, 0.0)
-    if n == 1.5:
-        return P * o * np.sqrt(o)
-    if n == 1.0:
-        return P * o
-    if n == 2.0:
-        return P * o * o
-    return P * o**n
+    if law < 0:
+        return P * o**n
+    f = P
+    for _ in range(law // 2):
+        f *= o
+    if law % 2 == 1:
+        f *= np.sqrt(o)
+    return f
+
+
+@njit(cache=True, inline="always")
+def _force_pass(
+    u: np.ndarray,
+    gap: np.ndarray,
+    P: np.ndarray,
+    inv_mass: np.ndarray,
+    n: float,
+    law: int,
+    acc: np.ndarray,
+    m: int,
+) -> None:
+    """The force loop over bodies 0..m-1 (inlined with ``law`` a constant)."""
+    f_behind = 0.0
+    for b in range(m - 1):
+        f = contact_force(u[b] - u[b + 1] - gap[b], P[b], n, law)
+        acc[b] = (f_behind - f) * inv_mass[b]
+        f_behind = f
+    acc[m - 1] = f_behind * inv_mass[m - 1]
 
 
 @njit(cache=True)
 def accelerations(
-    u: np.ndarray, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, n: float, acc: np.ndarray
+    u: np.ndarray,
+    gap: np.ndarray,
+    P: np.ndarray,
+    inv_mass: np.ndarray,
+    n: float,
+    law: int,
+    acc: np.ndarray,
+    m: int,
 ) -> None:
-    """Write into ``acc`` the accelerations of bodies with displacements ``u``.
+    """Write into ``acc[:m]`` the accelerations of bodies 0..m-1 with displacements ``u``, as if
+    the chain ended at body m-1 (exact when contact m-1 is open: the caller's active range).
 
     Contact b joins body b and b+1 with overlap ``u[b] - u[b+1] - gap[b]``; a positive
     overlap pushes body b back and body b+1 forward.  One pass, no allocation.
     """
-    m = u.shape[0]
-    f_behind = 0.0
-    for b in range(m - 1):
-        f = contact_force(u[b] - u[b + 1] - gap[b], P[b], n)
-        acc[b] = (f_behind - f) * inv_mass[b]
-        f_behind = f
-    acc[m - 1] = f_behind * inv_mass[m - 1]
+    if law == 3:
+        _force_pass(u, gap, P, inv_mass, n, 3, acc, m)
+    elif law == 2:
+        _force_pass(u, gap, P, inv_mass, n, 2, acc, m)
+    elif law == 4:
+        _force_pass(u, gap, P, inv_mass, n, 4, acc, m)
+    elif law == 6:
+        _force_pass(u, gap, P, inv_mass, n, 6, acc, m)
+    else:
+        _force_pass(u, gap, P, inv_mass, n, POW, acc, m)

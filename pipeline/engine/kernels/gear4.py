@@ -36,10 +36,12 @@ def gear4_step(
     P: np.ndarray,
     inv_mass: np.ndarray,
     n: float,
+    law: int,
     corrector: np.ndarray,
+    m: int,
 ) -> None:
-    """Advance ``y`` (rows x, v, a, x''', x'''') by one step; ``work[0]`` is scratch."""
-    m = y.shape[1]
+    """Advance bodies 0..m-1 of ``y`` (rows x, v, a, x''', x'''') by one step; ``work[0]`` is
+    scratch."""
     h2 = dt * dt / 2.0
     h3 = h2 * dt / 3.0
     h4 = h3 * dt / 4.0
@@ -49,7 +51,7 @@ def gear4_step(
         y[2, i] += dt * y[3, i] + h2 * y[4, i]
         y[3, i] += dt * y[4, i]
     acc = work[0]
-    accelerations(y[0], gap, P, inv_mass, n, acc)
+    accelerations(y[0], gap, P, inv_mass, n, law, acc, m)
     c0 = corrector[0] * h2
     c1 = corrector[1] * h2 / dt
     c3 = corrector[3] * h2 / h3

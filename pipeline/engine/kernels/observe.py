@@ -67,54 +67,72 @@ def observe_peaks(
     pk_t: np.ndarray,
     pk_v: np.ndarray,
     pk_n: np.ndarray,
+    limit: int,
 ) -> None:
     """Record the maxima completed in the step ending at ``t_end``.  The caller guarantees room
     for one peak per observed contact.  ``pk_b`` holds the observed internal contacts, sorted;
-    a contiguous range (the usual case) is read without indirection."""
+    a contiguous range (the usual case) is read without indirection.  Only contacts b < ``limit``
+    are looked at: the caller's active range, beyond which every contact is at rest (rate 0, its
+    stored values those of the start).
+
+    The rate is tested first: the compression is needed only where the rate is positive (kept in
+    ``prev_d`` for the next step: a maximum needs a positive rate before it) or has just turned."""
     nq = pk_b.shape[0]
     b0 = pk_b[0]
     contiguous = pk_b[nq - 1] - b0 == nq - 1
     for q in range(nq):
         b = b0 + q if contiguous else pk_b[q]
+        if b >= limit:
+            break
         r = y[1, b] - y[1, b + 1]
         r_old = prev_r[q]
         prev_r[q] = r
-        d_old = prev_d[q]
-        d = y[0, b] - y[0, b + 1] - gap[b]
-        prev_d[q] = d
-        if r_old > 0.0 and r <= 0.0 and (d > threshold or d_old > threshold):
-            off, val = hermite_peak(d_old, r_old, d, r, dt)
-            if val > threshold:
-                k = pk_n[0]
-                pk_c[k] = q
-                pk_t[k] = t_end - dt + off
-                pk_v[k] = val
-                pk_n[0] = k + 1
+        if r > 0.0:
+            prev_d[q] = y[0, b] - y[0, b + 1] - gap[b]
+        elif r_old > 0.0 and r <= 0.0:
+            d_old = prev_d[q]
+            d = y[0, b] - y[0, b + 1] - gap[b]
+            if d > threshold or d_old > threshold:
+                off, val = hermite_peak(d_old, r_old, d, r, dt)
+                if val > threshold:
+                    k = pk_n[0]
+                    pk_c[k] = q
+                    pk_t[k] = t_end - dt + off
+                    pk_v[k] = val
+                    pk_n[0] = k + 1
 
 
 @njit(cache=True)
 def energies(
-    y: np.ndarray, gap: np.ndarray, P: np.ndarray, mass: np.ndarray, n: float
+    y: np.ndarray, m: int, gap: np.ndarray, P: np.ndarray, mass: np.ndarray, n: float, law: int
 ) -> tuple[float, float, float]:
-    """(kinetic energy, potential energy, momentum) of the state ``y``, in one pass each."""
+    """(kinetic energy, potential energy, momentum) of bodies 0..m-1 of the state ``y`` and their
+    contacts, in one pass each (bodies beyond, at rest, add exact zeros)."""
     ke, pe, mom = 0.0, 0.0, 0.0
-    m = y.shape[1]
     for i in range(m):
         ke += 0.5 * mass[i] * y[1, i] * y[1, i]
         mom += mass[i] * y[1, i]
     for b in range(m - 1):
         d = y[0, b] - y[0, b + 1] - gap[b]
         if d > 0.0:
-            pe += contact_force(d, P[b], n) * d / (n + 1.0)
+            pe += contact_force(d, P[b], n, law) * d / (n + 1.0)
     return ke, pe, mom
 
 
 @njit(cache=True)
 def watch_energy(
-    y: np.ndarray, gap: np.ndarray, P: np.ndarray, mass: np.ndarray, n: float, e_watch: np.ndarray
+    y: np.ndarray,
+    m: int,
+    gap: np.ndarray,
+    P: np.ndarray,
+    mass: np.ndarray,
+    n: float,
+    law: int,
+    e_watch: np.ndarray,
 ) -> None:
-    """Keep in ``e_watch[1]`` the largest |E - E0| seen so far, with E0 = ``e_watch[0]``."""
-    ke, pe, _ = energies(y, gap, P, mass, n)
+    """Keep in ``e_watch[1]`` the largest |E - E0| seen so far, with E0 = ``e_watch[0]`` (bodies
+    0..m-1: those that may move)."""
+    ke, pe, _ = energies(y, m, gap, P, mass, n, law)
     dev = abs(ke + pe - e_watch[0])
     if dev > e_watch[1]:
         e_watch[1] = dev
@@ -124,10 +142,12 @@ def watch_energy(
 def sample_groups(
     step: int,
     y: np.ndarray,
+    m: int,
     gap: np.ndarray,
     P: np.ndarray,
     mass: np.ndarray,
     n: float,
+    law: int,
     g_stride: np.ndarray,
     g_first: np.ndarray,
     g_last: np.ndarray,
@@ -139,13 +159,14 @@ def sample_groups(
     prb_idx: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """Write every probe group that is due at global step ``step``."""
+    """Write every probe group that is due at global step ``step``; energies sum bodies 0..m-1
+    (those that may move), probes read the state wherever they are."""
     for g in range(g_stride.shape[0]):
         if step < g_first[g] or step > g_last[g] or (step - g_first[g]) % g_stride[g] != 0:
             continue
         row = (step - g_first[g]) // g_stride[g]
         if g_energy[g]:
-            ke, pe, mom = energies(y, gap, P, mass, n)
+            ke, pe, mom = energies(y, m, gap, P, mass, n, law)
             o = g_base[g] + row * 4
             out[o] = ke
             out[o + 1] = pe

@@ -14,19 +14,27 @@ from pipeline.engine.kernels.forces import accelerations
 
 @njit(cache=True)
 def rkn4_step(
-    y: np.ndarray, work: np.ndarray, dt: float, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, n: float
+    y: np.ndarray,
+    work: np.ndarray,
+    dt: float,
+    gap: np.ndarray,
+    P: np.ndarray,
+    inv_mass: np.ndarray,
+    n: float,
+    law: int,
+    m: int,
 ) -> None:
-    """Advance ``y`` (rows x, v, a with a = a(x) on entry and exit); ``work[0:2]`` is scratch."""
-    m = y.shape[1]
+    """Advance bodies 0..m-1 of ``y`` (rows x, v, a with a = a(x) on entry and exit);
+    ``work[0:3]`` is scratch."""
     xs, k2 = work[0], work[1]
     h2 = dt * dt
     for i in range(m):
         xs[i] = y[0, i] + 0.5 * dt * y[1, i] + h2 / 8.0 * y[2, i]
-    accelerations(xs, gap, P, inv_mass, n, k2)
+    accelerations(xs, gap, P, inv_mass, n, law, k2, m)
     for i in range(m):
         xs[i] = y[0, i] + dt * y[1, i] + 0.5 * h2 * k2[i]
-    accelerations(xs, gap, P, inv_mass, n, work[2])
+    accelerations(xs, gap, P, inv_mass, n, law, work[2], m)
     for i in range(m):
         y[0, i] += dt * y[1, i] + h2 / 6.0 * (y[2, i] + 2.0 * k2[i])
         y[1, i] += dt / 6.0 * (y[2, i] + 4.0 * k2[i] + work[2, i])
-    accelerations(y[0], gap, P, inv_mass, n, y[2])
+    accelerations(y[0], gap, P, inv_mass, n, law, y[2], m)

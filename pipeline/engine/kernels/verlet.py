@@ -8,14 +8,13 @@ from pipeline.engine.kernels.forces import accelerations
 
 @njit(cache=True)
 def verlet_step(
-    y: np.ndarray, dt: float, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, n: float
+    y: np.ndarray, dt: float, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, n: float, law: int, m: int
 ) -> None:
-    """Advance ``y`` (rows x, v, a with a = a(x) on entry and exit) by one step."""
-    m = y.shape[1]
+    """Advance bodies 0..m-1 of ``y`` (rows x, v, a with a = a(x) on entry and exit) by one step."""
     half = 0.5 * dt
     for i in range(m):
         y[1, i] += half * y[2, i]
         y[0, i] += dt * y[1, i]
-    accelerations(y[0], gap, P, inv_mass, n, y[2])
+    accelerations(y[0], gap, P, inv_mass, n, law, y[2], m)
     for i in range(m):
         y[1, i] += half * y[2, i]
