@@ -1,11 +1,26 @@
-"""Engine benchmark: cost per grain and step of each integrator against the bare force loop,
-the overhead of peak recording, and the time to a given accuracy on the reference scene.
+"""Engine benchmark: the force loop against the hardware floor, each integrator against its force
+work, the cost of peak recording, the 1e5-grain chain with and without following the front, and
+the time to a given accuracy on the reference scene.
 
-    python benchmarks/bench_engine.py            (about a minute on 2 cores)
+    python benchmarks/bench_engine.py            (about two minutes on 2 cores)
+    python benchmarks/bench_engine.py --cost     (sections 1-3 only)
 
-Everything is measured in this one run, side by side, as medians of ``REPEATS`` repeats after
-a warm-up that compiles the numba kernels.  LAMMPS on the same scene is measured by
-``benchmarks/bench_lammps.py`` (it needs LAMMPS: ``nox -s peers``).
+Everything is measured in this one run, side by side, as medians of repeats after a warm-up
+that compiles the numba kernels; each target is printed as met or MISSED:
+
+1. the floor, a bare sqrt-bound loop f = P o sqrt(o) (o = max(x, 0), scalar P) over an array of
+   the chain's length, and the project's force loop (``accelerations``, n = 3/2) on the state at
+   t = 50: force loop / floor <= 1.2;
+2. each integrator's run with the recording every run does (the energy watch), the whole chain
+   computed, in ns per grain and step, divided by its force work (evaluations per step times the
+   force loop): <= 1.25 (gear4: <= 1.5); and peaks at every contact, the extra time per step in
+   force evaluations: <= 0.3;
+3. the 1e5-grain case of ``pipeline.analysis.stiff_cases`` following the front and over the whole
+   chain (the same dataset, bit for bit: tests/test_follow_front.py);
+4. time to accuracy (below).
+
+LAMMPS on the same scene is measured by ``benchmarks/bench_lammps.py``, which ``nox -s bench``
+runs next (it says "skipped" without LAMMPS: ``nox -s peers``).
 
 Reference scene: 1 striker + 200 grains, P = 10, v0 = 1, n = 3/2, to t = 100.  Its figure of
 merit is the speed of the leading soliton, the inverse slope of a linear fit of the first peak's
@@ -26,18 +41,23 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+import pipeline  # noqa: F401  (first: it points numba's cache at a folder named after the kernels' sources)
+
+# isort: split
 import numpy as np
 from numba import njit
 
 from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
-from pipeline.engine.kernels.forces import accelerations
+from pipeline.engine.kernels.forces import accelerations, law_code
 from pipeline.engine.simulate import safe_dt, simulate
 from pipeline.scenes.model import FIXED_STEP, Chain, Method, Peaks, Record, Scene, Span, Stop, Tolerance
 
 GRAINS = 200
 T_END = 100.0
 REPEATS = 5
+COST_REPEATS = 7
+LONG_REPEATS = 3
 TARGET = 3e-7
 FIT = (40, 180)
 NAMES = FIXED_STEP
@@ -74,15 +94,130 @@ def front_speed(ds) -> float:
 
 
 @njit(cache=True)
-def force_loop(
-    u: np.ndarray, gap: np.ndarray, P: np.ndarray, inv_mass: np.ndarray, n: float, acc: np.ndarray, reps: int
-) -> float:
-    """The floor: ``reps`` force evaluations on a fixed state, nothing else."""
+def sqrt_floor(x: np.ndarray, P: float, f: np.ndarray, reps: int) -> float:
+    """The hardware floor: ``reps`` passes of f = P o sqrt(o), o = max(x, 0), scalar P."""
     s = 0.0
     for _ in range(reps):
-        accelerations(u, gap, P, inv_mass, n, acc)
+        for i in range(x.shape[0]):
+            o = max(x[i], 0.0)
+            f[i] = P * o * np.sqrt(o)
+        s += f[0]
+    return s
+
+
+@njit(cache=True)
+def force_loop(
+    u: np.ndarray,
+    gap: np.ndarray,
+    P: np.ndarray,
+    inv_mass: np.ndarray,
+    n: float,
+    law: int,
+    acc: np.ndarray,
+    reps: int,
+) -> float:
+    """The project's force loop: ``reps`` evaluations of the accelerations on a fixed state."""
+    s = 0.0
+    m = u.shape[0]
+    for _ in range(reps):
+        accelerations(u, gap, P, inv_mass, n, law, acc, m)
         s += acc[0]
     return s
+
+
+def verdict(value: float, target: float) -> str:
+    return f"target <= {target:g}: {'met' if value <= target else 'MISSED'}"
+
+
+def cost_table(u_mid: np.ndarray, bodies: ch.Bodies) -> None:
+    """Floor, force loop, each integrator's recorded run against its force work, and the cost of
+    peaks at every contact; every repeat measures all of them back to back (the load of a shared
+    machine changes from second to second), ratios are medians of the per-repeat ratios."""
+    M = bodies.size
+    inv_mass = 1.0 / bodies.mass
+    law = law_code(bodies.n)
+    acc = np.zeros(M)
+    x = np.append(u_mid[:-1] - u_mid[1:] - bodies.gap, 0.0)  # the overlaps, one per body
+    f = np.zeros(M)
+    P = float(bodies.P[0])
+    reps = 100_000
+    sqrt_floor(x, P, f, 10)
+    force_loop(u_mid, bodies.gap, bodies.P, inv_mass, bodies.n, law, acc, 10)
+
+    def per_grain(fn, *args) -> float:
+        t0 = time.perf_counter()
+        fn(*args, reps)
+        return (time.perf_counter() - t0) / (reps * M) * 1e9
+
+    dt_cost = 0.002
+    runs = {
+        name: (
+            scene(name, dt_natural=dt_cost),
+            scene(name, record=Record(peaks=Peaks(contacts="all")), dt_natural=dt_cost),
+        )
+        for name in NAMES
+    }
+    fl, fo = [], []
+    per: dict[str, list[float]] = {name: [] for name in NAMES}
+    pk: dict[str, list[float]] = {name: [] for name in NAMES}
+    force_at: dict[str, list[float]] = {name: [] for name in NAMES}
+    for _ in range(COST_REPEATS):
+        for name in NAMES:
+            fl.append(per_grain(sqrt_floor, x, P, f))
+            fo.append(per_grain(force_loop, u_mid, bodies.gap, bodies.P, inv_mass, bodies.n, law, acc))
+            force_at[name].append(fo[-1])
+            bare, peaks = runs[name]
+            ds = simulate(bare, follow_front=False)
+            gs = ds.attrs["steps"] * M
+            per[name].append(ds.attrs["wall_time_s"] / gs * 1e9)
+            pk[name].append(simulate(peaks, follow_front=False).attrs["wall_time_s"] / gs * 1e9)
+    force_ratio = statistics.median([b / a for a, b in zip(fl, fo)])
+    print(
+        f"\n1. force loop ({M} bodies, the state at t = {T_END / 2:g}: one soliton inside): ns per grain "
+        f"and evaluation (median, least) of {len(fl)} repeats"
+    )
+    print(f"   bare sqrt-bound loop f = P o sqrt(o) (the floor): {statistics.median(fl):.3f} ({min(fl):.3f})")
+    print(
+        f"   the project's force loop (accelerations, n = 3/2):  {statistics.median(fo):.3f} ({min(fo):.3f})"
+    )
+    print(f"   force loop / floor = {force_ratio:.2f}   {verdict(force_ratio, 1.2)}")
+    print(
+        f"\n2. whole runs, dt_natural = {dt_cost}, t = {T_END:g}, the whole chain computed (follow_front=False); "
+        "'recorded': the recording every run does\n   (the energy watch every 32 steps); "
+        "force work: evals/step x the force loop measured in the same repeat"
+    )
+    print(
+        f"{'integrator':>10} {'evals/step':>10} {'ns/grain/step':>16} {'run / force work':>17} {'target':>22} "
+        f"{'peaks at all contacts: evals/step':>34} {'target':>22}"
+    )
+    for name in NAMES:
+        ev = INTEGRATORS[name].force_evals
+        ratio = statistics.median([r / (ev * fw) for r, fw in zip(per[name], force_at[name])])
+        peak = statistics.median([(b - a) / fw for a, b, fw in zip(per[name], pk[name], force_at[name])])
+        limit = 1.5 if name == "gear4" else 1.25
+        print(
+            f"{name:>10} {ev:>10d} {statistics.median(per[name]):>7.3f} ({min(per[name]):>6.3f}) {ratio:>17.2f} "
+            f"{verdict(ratio, limit):>22} {peak:>34.2f} {verdict(peak, 0.3):>22}"
+        )
+
+
+def long_chain() -> None:
+    """The 1e5-grain case of ``pipeline.analysis.stiff_cases`` (front stop at contact 40, bm4),
+    with the work following the front and over the whole chain; the datasets are identical."""
+    from pipeline.analysis.stiff_cases import scene as case
+
+    sc = case("N=100000", grains=100_000, peaks=list(range(10, 41, 5)))
+    simulate(sc)
+    on, off = [], []
+    for _ in range(LONG_REPEATS):
+        on.append(simulate(sc).attrs["wall_time_s"])
+        ds = simulate(sc, follow_front=False)
+        off.append(ds.attrs["wall_time_s"])
+    print(
+        f"\n3. the 1e5-grain chain (stiff_cases 'chain length', bm4, {ds.attrs['steps']} steps): following the "
+        f"front {statistics.median(on):.3f} s (least {min(on):.3f}), the whole chain {statistics.median(off):.3f} s "
+        f"(least {min(off):.3f}): {statistics.median(off) / statistics.median(on):.1f}x faster"
+    )
 
 
 def main() -> None:
@@ -90,12 +225,11 @@ def main() -> None:
     load0 = os.getloadavg()
     base = scene("bm4", dt_natural=0.01)
     bodies = ch.build_bodies(base)
-    M = bodies.size
     T_nat = ch.scales_of(base).time
     print(
         f"reference scene: 1 striker + {GRAINS} grains, P = 10, v0 = 1, n = 3/2, t = {T_END:g}; "
         f"A/v0 = {T_nat:.4f}, stability limit dt_natural <= {safe_dt(base) / T_nat:.4f}; "
-        f"median of {REPEATS} repeats"
+        f"medians of repeats"
     )
 
     # warm-up: compile (or load) every kernel once
@@ -107,65 +241,18 @@ def main() -> None:
         )
     )
     u_mid = np.ascontiguousarray(mid.final_displacement.values)
-    acc = np.zeros(M)
-    force_loop(u_mid, bodies.gap, bodies.P, 1.0 / bodies.mass, bodies.n, acc, 10)
+    cost_table(u_mid, bodies)
+    long_chain()
+    if "--cost" in sys.argv[1:]:
+        print(f"benchmark wall time: {time.perf_counter() - t_start:.1f} s")
+        return
 
-    # 1.+2. the floor (bare force evaluations on the state at t = 50, one soliton inside the chain)
-    #    and the cost per grain and step of each integrator, with and without peaks at every
-    #    contact.  On a shared machine the load changes from second to second, so each repeat
-    #    measures the floor, the bare run and the run with peaks back to back, and the ratios are
-    #    medians of the per-repeat ratios.
-    dt_cost = 0.002
-    reps = 200_000
-    inv_mass = 1.0 / bodies.mass
-
-    def floor_ns() -> float:
-        t0 = time.perf_counter()
-        force_loop(u_mid, bodies.gap, bodies.P, inv_mass, bodies.n, acc, reps)
-        return (time.perf_counter() - t0) / (reps * M) * 1e9
-
-    print(
-        f"\ncost per grain and step (whole run, dt_natural = {dt_cost}: no recording / peaks at all "
-        f"{M - 1} contacts), against the bare force loop (numba, fixed state at t = {T_END / 2:g})"
-    )
-    print("(medians; in brackets: from the fastest repeats)")
-    print(
-        f"{'integrator':>10} {'evals/step':>10} {'floor ns':>9} {'ns/grain/step':>16} {'ns/grain/eval':>14} "
-        f"{'x floor':>8} {'peaks: +ns/grain/step':>22} {'= x one eval':>12}"
-    )
-    floors = []
-    for name in NAMES:
-        ev = INTEGRATORS[name].force_evals
-        bare = scene(name, dt_natural=dt_cost)
-        peaks = scene(name, record=Record(peaks=Peaks(contacts="all")), dt_natural=dt_cost)
-        fl, per, with_pk = [], [], []
-        for _ in range(REPEATS):
-            fl.append(floor_ns())
-            ds = simulate(bare)
-            gs = ds.attrs["steps"] * M
-            per.append(ds.attrs["wall_time_s"] / gs * 1e9)
-            with_pk.append(simulate(peaks).attrs["wall_time_s"] / gs * 1e9)
-        floors += fl
-        over = [b - a for a, b in zip(per, with_pk)]
-        f, p = statistics.median(fl), statistics.median(per)
-        ratio = statistics.median([x / ev / y for x, y in zip(per, fl)])
-        o_ratio = statistics.median([x / y for x, y in zip(over, fl)])
-        o_least = min(with_pk) - min(per)
-        print(
-            f"{name:>10} {ev:>10d} {f:>9.3f} {p:>7.3f} ({min(per):>6.3f}) {p / ev:>14.3f} {ratio:>8.2f} "
-            f"{statistics.median(over):>12.3f} ({o_least:>7.3f}) {o_ratio:>6.2f} ({o_least / min(fl):>4.2f})"
-        )
-    print(
-        f"bare force loop over all repeats: median {statistics.median(floors):.3f}, "
-        f"least {min(floors):.3f} ns per grain per evaluation"
-    )
-
-    # 3. time to the target accuracy of the leading soliton's speed
+    # 4. time to the target accuracy of the leading soliton's speed
     c_ref = front_speed(simulate(scene("bm4", record=FIT_RECORD, dt_natural=0.001)))
     limit = safe_dt(base) / T_nat
     grid = limit * 2.0 ** (-0.25 * np.arange(0, 40))
     print(
-        f"\ntime to the leading soliton's speed (contacts {FIT[0]}..{FIT[1]}) within {TARGET:g} relative "
+        f"\n4. time to the leading soliton's speed (contacts {FIT[0]}..{FIT[1]}) within {TARGET:g} relative "
         f"(converged c = {c_ref:.12f}, C0' = {c_ref / 10**0.4:.6f})"
     )
     print(
@@ -212,7 +299,9 @@ def main() -> None:
     print("\nscan (dt_natural: relative speed error), from the stability limit down:")
     for name in NAMES:
         print(f"  {name:>6}: " + "  ".join(scan[name]))
-    print("\nLAMMPS on this scene: benchmarks/bench_lammps.py (nox -s peers).")
+    print(
+        "\nLAMMPS on this scene: benchmarks/bench_lammps.py (nox -s bench runs it next; needs nox -s peers)."
+    )
     print(f"our runs include peak recording at contacts {FIT[0]}..{FIT[1]} (the figure of merit needs it).")
     print(
         "ratios use the medians; 'min s' is the fastest repeat (the machine may be shared: load averages "

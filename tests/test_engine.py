@@ -35,6 +35,7 @@ from pipeline.engine import simulate as sim
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.kernels.advance import active_range, advance
 from pipeline.engine.kernels.forces import accelerations, law_code
+from pipeline.engine.kernels.observe import peak_memory
 from pipeline.engine.record import plan_record
 from pipeline.engine.reference import run_dop853
 from pipeline.scenes.model import (
@@ -133,8 +134,7 @@ def run_kernel(
     plan = plan_record(record, bodies, dt, nsteps, overlap_scale)
     groups = plan.kernel_groups()
     pk = plan.peak_internal
-    prev_d = y[0, pk] - y[0, pk + 1] - bodies.gap[pk]
-    prev_r = y[1, pk] - y[1, pk + 1]
+    prev_u, prev_v = peak_memory(y)
     pk_c, pk_t, pk_v = np.zeros(cap, np.int64), np.zeros(cap), np.zeros(cap)
     pk_n = np.zeros(1, np.int64)
     done = advance(
@@ -154,8 +154,8 @@ def run_kernel(
         integ.coef_b,
         pk,
         plan.peak_threshold,
-        prev_d,
-        prev_r,
+        prev_u,
+        prev_v,
         pk_c,
         pk_t,
         pk_v,

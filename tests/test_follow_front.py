@@ -14,6 +14,7 @@ from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.kernels.advance import active_range, advance
 from pipeline.engine.kernels.forces import law_code
+from pipeline.engine.kernels.observe import peak_memory
 from pipeline.engine.record import plan_record
 from pipeline.engine.simulate import resolve_dt, simulate
 from pipeline.scenes.model import FIXED_STEP, Energy, Record, Scene, Stop
@@ -115,7 +116,7 @@ def _kernel_front(name: str, steps: int, y: np.ndarray, bodies: ch.Bodies, dt: f
     advance(
         integ.code, y, np.zeros((3, bodies.size)), 0, steps, dt, bodies.gap, bodies.P, 1.0 / bodies.mass,
         bodies.mass, bodies.n, law_code(bodies.n), integ.coef_a, integ.coef_b, pk, plan.peak_threshold,
-        y[0, pk] - y[0, pk + 1] - bodies.gap[pk], y[1, pk] - y[1, pk + 1], np.zeros(cap, np.int64),
+        *peak_memory(y), np.zeros(cap, np.int64),
         np.zeros(cap), np.zeros(cap), np.zeros(1, np.int64), *groups, -1, 0, np.zeros(2), active,
     )  # fmt: skip
     return int(active[0])

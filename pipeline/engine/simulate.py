@@ -19,7 +19,7 @@ from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.kernels.advance import active_range, advance
 from pipeline.engine.kernels.forces import law_code
-from pipeline.engine.kernels.observe import sample_groups
+from pipeline.engine.kernels.observe import peak_memory, sample_groups
 from pipeline.engine.outcome import Recording, Runner, SimulationError, front_not_reached
 from pipeline.engine.record import RecordPlan, plan_record, recorded_variables
 from pipeline.engine.reference import run_dop853
@@ -214,8 +214,7 @@ def _run_fixed_step(
     pk_t = np.zeros(cap)
     pk_v = np.zeros(cap)
     pk_n = np.zeros(1, np.int64)
-    prev_d = y[0, plan.peak_internal] - y[0, plan.peak_internal + 1] - bodies.gap[plan.peak_internal]
-    prev_r = y[1, plan.peak_internal] - y[1, plan.peak_internal + 1]
+    prev_u, prev_v = peak_memory(y)
     law = law_code(bodies.n)
     active = active_range(y, bodies.gap, follow_front)
     sample_groups(0, y, bodies.size, bodies.gap, bodies.P, bodies.mass, bodies.n, law, *groups)
@@ -259,8 +258,8 @@ def _run_fixed_step(
                 integ.coef_b,
                 plan.peak_internal,
                 plan.peak_threshold,
-                prev_d,
-                prev_r,
+                prev_u,
+                prev_v,
                 pk_c,
                 pk_t,
                 pk_v,

@@ -34,7 +34,7 @@ import xarray as xr
 from pipeline.engine import chain as ch
 from pipeline.engine.kernels.advance import OBSERVE, active_range, advance
 from pipeline.engine.kernels.forces import law_code
-from pipeline.engine.kernels.observe import sample_groups
+from pipeline.engine.kernels.observe import peak_memory, sample_groups
 from pipeline.engine.outcome import Recording, SimulationError, front_not_reached
 from pipeline.engine.record import RecordPlan
 from pipeline.engine.simulate import ENERGY_WATCH_EVERY
@@ -201,8 +201,7 @@ def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax
     cap = max(1024, 16 * n_obs)
     pk = {"c": np.zeros(cap, np.int64), "t": np.zeros(cap), "v": np.zeros(cap)}
     pk_n = np.zeros(1, np.int64)
-    prev_d = np.zeros(n_obs) - bodies.gap[plan.peak_internal]
-    prev_r = y[1, plan.peak_internal] - y[1, plan.peak_internal + 1]
+    prev_u, prev_v = peak_memory(y)
     law = law_code(bodies.n)
     sample_groups(0, y, m, bodies.gap, bodies.P, bodies.mass, bodies.n, law, *groups)
     e_watch = np.array([e0, 0.0])
@@ -239,7 +238,7 @@ def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax
         before = int(pk_n[0])
         advance(
             OBSERVE, y, no_work, step - 1, 1, dt, bodies.gap, bodies.P, none, bodies.mass, bodies.n, law, none,
-            none, plan.peak_internal, plan.peak_threshold, prev_d, prev_r, pk["c"], pk["t"], pk["v"], pk_n,
+            none, plan.peak_internal, plan.peak_threshold, prev_u, prev_v, pk["c"], pk["t"], pk["v"], pk_n,
             *groups, -1, ENERGY_WATCH_EVERY, e_watch, whole,
         )  # fmt: skip
         watch = state["watch"]

@@ -61,8 +61,8 @@ def advance(
     coef_b: np.ndarray,
     pk_b: np.ndarray,
     pk_thr: float,
-    pk_prev_d: np.ndarray,
-    pk_prev_r: np.ndarray,
+    pk_prev_u: np.ndarray,
+    pk_prev_v: np.ndarray,
     pk_c: np.ndarray,
     pk_t: np.ndarray,
     pk_v: np.ndarray,
@@ -88,7 +88,8 @@ def advance(
     contact ``watch`` (the caller's front stop; it then sets ``watch`` to -1).
 
     ``coef_a``/``coef_b``: the Gear corrector (gear4) or the drift/kick coefficients (bm4).
-    ``law``: the force law's code (``forces.law_code(n)``).  Every ``e_every`` global steps (0:
+    ``law``: the force law's code (``forces.law_code(n)``).  ``pk_prev_u``/``pk_prev_v``: the peak
+    finder's memory (``observe.peak_memory``).  Every ``e_every`` global steps (0:
     never) the energy deviation is kept in ``e_watch``.  ``active``: ``[hi, floor]`` of the
     front (module docstring; :func:`active_range`), ``hi`` updated in place.
     Time at global step s is s * dt.
@@ -140,9 +141,7 @@ def advance(
         arrived = False
         if n_obs > 0:
             before = pk_n[0]
-            observe_peaks(
-                y, step * dt, dt, gap, pk_b, pk_thr, pk_prev_d, pk_prev_r, pk_c, pk_t, pk_v, pk_n, m
-            )
+            observe_peaks(y, step, dt, gap, pk_b, pk_thr, pk_prev_u, pk_prev_v, pk_c, pk_t, pk_v, pk_n, m)
             if watch >= 0:
                 for k in range(before, pk_n[0]):
                     if pk_c[k] == watch:

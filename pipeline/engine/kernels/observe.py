@@ -53,53 +53,73 @@ def hermite_peak(d0: float, r0: float, d1: float, r1: float, h: float) -> tuple[
     return tau * h, val
 
 
+def peak_memory(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The peak finder's memory at the start: copies of the displacements and velocities of
+    every body (``prev_u``, ``prev_v`` of :func:`observe_peaks`)."""
+    return y[0].copy(), y[1].copy()
+
+
 @njit(cache=True)
 def observe_peaks(
     y: np.ndarray,
-    t_end: float,
+    step: int,
     dt: float,
     gap: np.ndarray,
     pk_b: np.ndarray,
     threshold: float,
-    prev_d: np.ndarray,
-    prev_r: np.ndarray,
+    prev_u: np.ndarray,
+    prev_v: np.ndarray,
     pk_c: np.ndarray,
     pk_t: np.ndarray,
     pk_v: np.ndarray,
     pk_n: np.ndarray,
     limit: int,
 ) -> None:
-    """Record the maxima completed in the step ending at ``t_end``.  The caller guarantees room
-    for one peak per observed contact.  ``pk_b`` holds the observed internal contacts, sorted;
-    a contiguous range (the usual case) is read without indirection.  Only contacts b < ``limit``
-    are looked at: the caller's active range, beyond which every contact is at rest (rate 0, its
-    stored values those of the start).
+    """Record the maxima completed in the step ending at global step ``step`` (time step * dt).
+    The caller guarantees room for one peak per observed contact.  ``pk_b`` holds the observed
+    internal contacts, sorted.  Only contacts b < ``limit`` are looked at: the caller's active
+    range, beyond which every body is at rest (its previous state that of the start).
 
-    The rate is tested first: the compression is needed only where the rate is positive (kept in
-    ``prev_d`` for the next step: a maximum needs a positive rate before it) or has just turned."""
+    ``prev_u``/``prev_v``: the displacements and velocities at the step before, kept here for
+    the bodies of the contacts from ``pk_b[0]`` to ``pk_b[-1]``.  One read-only pass over those
+    contacts (contiguous: it vectorises) counts the rates r = v[b] - v[b+1] that turned from + to
+    -; only when there is one does a second pass refine the maxima at the observed contacts
+    among them, from the compression and rate at both ends of the step."""
     nq = pk_b.shape[0]
     b0 = pk_b[0]
-    contiguous = pk_b[nq - 1] - b0 == nq - 1
-    for q in range(nq):
-        b = b0 + q if contiguous else pk_b[q]
-        if b >= limit:
-            break
-        r = y[1, b] - y[1, b + 1]
-        r_old = prev_r[q]
-        prev_r[q] = r
-        if r > 0.0:
-            prev_d[q] = y[0, b] - y[0, b + 1] - gap[b]
-        elif r_old > 0.0 and r <= 0.0:
-            d_old = prev_d[q]
-            d = y[0, b] - y[0, b + 1] - gap[b]
-            if d > threshold or d_old > threshold:
-                off, val = hermite_peak(d_old, r_old, d, r, dt)
-                if val > threshold:
-                    k = pk_n[0]
-                    pk_c[k] = q
-                    pk_t[k] = t_end - dt + off
-                    pk_v[k] = val
-                    pk_n[0] = k + 1
+    b_end = min(pk_b[nq - 1] + 1, limit)
+    if b_end <= b0:
+        return
+    # views from body b0 on: indices from 0 need no negative-index check, so the loops vectorise
+    u, v, pu, pv = y[0, b0 : b_end + 1], y[1, b0 : b_end + 1], prev_u[b0 : b_end + 1], prev_v[b0 : b_end + 1]
+    nl = b_end - b0
+    turns = 0
+    for i in range(nl):
+        if pv[i] - pv[i + 1] > 0.0 and v[i] - v[i + 1] <= 0.0:
+            turns += 1
+    if turns > 0:
+        contiguous = pk_b[nq - 1] - b0 == nq - 1
+        t_end = step * dt
+        for b in range(b0, b_end):
+            r_old = prev_v[b] - prev_v[b + 1]
+            r = y[1, b] - y[1, b + 1]
+            if r_old > 0.0 and r <= 0.0:
+                q = b - b0 if contiguous else np.searchsorted(pk_b, b)
+                if pk_b[q] != b:
+                    continue  # between two observed contacts
+                d_old = prev_u[b] - prev_u[b + 1] - gap[b]
+                d = y[0, b] - y[0, b + 1] - gap[b]
+                if d > threshold or d_old > threshold:
+                    off, val = hermite_peak(d_old, r_old, d, r, dt)
+                    if val > threshold:
+                        k = pk_n[0]
+                        pk_c[k] = q
+                        pk_t[k] = t_end - dt + off
+                        pk_v[k] = val
+                        pk_n[0] = k + 1
+    for i in range(nl + 1):
+        pu[i] = u[i]
+        pv[i] = v[i]
 
 
 @njit(cache=True)
