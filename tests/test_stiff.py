@@ -115,7 +115,7 @@ def test_heavy_striker_train_amplitudes_decrease() -> None:
 
 def test_long_chains_give_the_short_chain_peaks() -> None:
     """Up to 1e5 grains: the run computes only the part of the chain the wave has reached
-    (``kernels.advance``), so the 1e5-grain chain costs about what a short one does (~0.2 s)."""
+    (``kernels.advance``), so the 1e5-grain chain costs about what a short one does (~0.03 s)."""
     _assert_rows(sc.family_chain_length((1_000, 10_000, 100_000)))
 
 

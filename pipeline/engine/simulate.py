@@ -218,7 +218,9 @@ def _run_fixed_step(
     law = law_code(bodies.n)
     active = active_range(y, bodies.gap, follow_front)
     sample_groups(0, y, bodies.size, bodies.gap, bodies.P, bodies.mass, bodies.n, law, *groups)
-    chunk = max(16, int(4e6 // (bodies.size * integ.force_evals)))
+    # ~4e6 grain-evaluations a chunk, at least 256 steps: the checks between chunks read the whole
+    # chain, the steps only the part the wave has reached (a 1e5-grain chain)
+    chunk = max(256, int(4e6 // (bodies.size * integ.force_evals)))
     front = scene.stop.front_contact
     target = nmax
     # the loop returns right after the step that completes the first peak at the front contact
