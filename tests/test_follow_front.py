@@ -10,6 +10,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from pipeline.analysis.stiff_cases import scene as stiff_scene
+from pipeline.engine import budget
 from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.kernels.advance import active_range, advance
@@ -155,3 +157,22 @@ def test_the_active_range_falls_back_to_the_whole_chain() -> None:
     pressed = bodies.gap.copy()
     pressed[m - 2] = -1e-3
     assert active_range(y, pressed).tolist() == [m, m]
+
+
+def test_the_time_estimate_counts_the_bodies_the_wave_may_have_reached() -> None:
+    """``budget`` sums min(bodies, strikers + K (s + 1) + 1) over the steps s (the loop's own
+    bound) in closed form; the 1e5-grain case's estimate is then about a tenth of the whole
+    chain's, and nowhere near a refusal."""
+    for steps, bodies, moving, evals in [
+        (0, 10, 1, 1),
+        (5, 3, 2, 1),
+        (100, 203, 3, 3),
+        (3859, 100_001, 1, 6),
+    ]:
+        brute = sum(min(bodies, moving + evals * (s + 1) + 1) for s in range(steps))
+        assert budget._bodies_stepped(steps, bodies, moving, evals) == brute
+    sc = stiff_scene("N=100000", grains=100_000, peaks=list(range(10, 41, 5)))
+    est = budget.check(sc)
+    whole = est.expected_steps * INTEGRATORS["bm4"].force_evals * (100_000 + 1)
+    assert 0.05 * whole < est.grain_evaluations < 0.2 * whole
+    assert est.seconds < budget.DEFAULT_WALL_TIME_S / 100

@@ -19,12 +19,16 @@ from pathlib import Path
 from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.outcome import SimulationError
-from pipeline.engine.simulate import STABLE_OMEGA_DT, max_steps, resolve_dt
+from pipeline.engine.simulate import STABLE_OMEGA_DT, chunk_steps, max_steps, resolve_dt
 from pipeline.scenes.model import FIXED_STEP, PEERS, IndexSel, Scene, Span
 
 NS_PER_GRAIN_EVALUATION = 3.0
 """Cost of one force evaluation per grain with recording, measured by ``nox -s bench`` on a
 2-core machine (2.3 ns bare, ~3 ns with peaks); the time estimate uses it."""
+NS_PER_BODY_CHECK = 20.0
+"""Cost per body of the checks between two chunks of a fixed-step run (finite state, total
+energy: numpy over the whole chain), measured on the 1e5-grain chain (~17 ns on a loaded
+2-core machine)."""
 DOP853_EVALUATIONS = 12
 """Force evaluations per accepted step of the adaptive reference (about)."""
 DEFAULT_WALL_TIME_S = 1800.0
@@ -43,7 +47,8 @@ class BudgetError(SimulationError):
 @dataclass(frozen=True)
 class Estimate:
     """What one run costs: ``steps`` (an upper bound for a front stop), ``expected_steps`` (the
-    front's arrival at the speed of a single soliton), ``grain_evaluations`` and ``seconds`` of
+    front's arrival at the speed of a single soliton), ``grain_evaluations`` (for a fixed-step
+    integrator: of the bodies the wave may have reached, an upper bound) and ``seconds`` of
     the expected run, and ``arrays``: the bytes of each array it allocates (name -> bytes)."""
 
     steps: int
@@ -133,8 +138,23 @@ def estimate(scene: Scene) -> Estimate:
         else (1 if scene.method.integrator in PEERS else DOP853_EVALUATIONS)
     )
     expected = _expected_steps(scene, dt, steps)
-    work = float(expected) * evals * bodies
-    return Estimate(steps, expected, work, work * NS_PER_GRAIN_EVALUATION * 1e-9, arrays)
+    if integ is None:  # the reference and another code: the whole chain at every evaluation
+        work, checks = float(expected) * evals * bodies, 0.0
+    else:
+        work = evals * _bodies_stepped(expected, bodies, k, evals)
+        checks = math.ceil(expected / chunk_steps(bodies, evals)) * float(bodies) * NS_PER_BODY_CHECK
+    return Estimate(steps, expected, work, (work * NS_PER_GRAIN_EVALUATION + checks) * 1e-9, arrays)
+
+
+def _bodies_stepped(steps: int, bodies: int, moving: int, evals: int) -> float:
+    """Bodies a fixed-step run computes over ``steps`` steps, summed (an upper bound): the loop
+    steps the part of the chain the wave may have reached (``kernels.advance``), and a front
+    moves at most one body per force evaluation, so step s (from 0) computes at most
+    min(bodies, moving + evals (s + 1) + 1) bodies, ``moving`` the strikers (the chain starts
+    at rest)."""
+    first = moving + evals + 1
+    ramp = min(steps, max(0, math.ceil((bodies - first) / evals)))  # steps before the whole chain
+    return float(ramp * first + evals * ramp * (ramp - 1) / 2 + (steps - ramp) * bodies)
 
 
 def available_memory() -> float:

@@ -44,6 +44,16 @@ fifth of a force evaluation spread over 32 steps: ~1 % of a one-evaluation step)
 stored with every run does not depend on what the scene records."""
 
 
+CHUNK_MIN_STEPS = 256
+"""Fewest steps of a chunk: the checks between chunks read the whole chain, the steps only the
+part the wave has reached (``kernels.advance``), so on a long chain a chunk must be long."""
+
+
+def chunk_steps(bodies: int, force_evals: int) -> int:
+    """Steps of one call of the stepping loop: ~4e6 grain-evaluations, at least ``CHUNK_MIN_STEPS``."""
+    return max(CHUNK_MIN_STEPS, int(4e6 // (bodies * force_evals)))
+
+
 def safe_dt(scene: Scene) -> float:
     """The largest step the guard accepts for this scene."""
     return STABLE_OMEGA_DT / ch.fastest_angular_frequency(scene)
@@ -218,9 +228,7 @@ def _run_fixed_step(
     law = law_code(bodies.n)
     active = active_range(y, bodies.gap, follow_front)
     sample_groups(0, y, bodies.size, bodies.gap, bodies.P, bodies.mass, bodies.n, law, *groups)
-    # ~4e6 grain-evaluations a chunk, at least 256 steps: the checks between chunks read the whole
-    # chain, the steps only the part the wave has reached (a 1e5-grain chain)
-    chunk = max(256, int(4e6 // (bodies.size * integ.force_evals)))
+    chunk = chunk_steps(bodies.size, integ.force_evals)
     front = scene.stop.front_contact
     target = nmax
     # the loop returns right after the step that completes the first peak at the front contact
