@@ -15,49 +15,53 @@ import os
 import sys
 import traceback
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from pipeline.engine import budget
-from pipeline.engine.outcome import SimulationError
-from pipeline.engine.simulate import resolve_dt
-from pipeline.scenes.issues import ScenarioError
-from pipeline.scenes.model import Limits
-from pipeline.store.variables import DeclarationError
-from pipeline.workflow import stages
-from pipeline.workflow.figures import FigureError
-from pipeline.workflow.sweep import ClusterError, SweepError, default_workers
+from pipeline.workflow.paths import DATA, FIGURES, OUT, REPO, Paths
+
+if TYPE_CHECKING:
+    from pipeline.scenes.model import Limits
+    from pipeline.workflow.stages import MemberRunner
+
+# Each command imports what it uses when it runs, so ``--help``, ``list`` and ``plan`` start
+# without the engine, xarray or matplotlib (tests/test_cli.py checks it).
 
 
 class UsageError(ValueError):
     """A command-line option that cannot be used (exit status 2)."""
 
 
-SNAPSHOT_DIR = stages.REPO / "docs" / "snapshot"
+SNAPSHOT_DIR = REPO / "docs" / "snapshot"
 
 
-def _paths(args: argparse.Namespace) -> stages.Paths:
+def _paths(args: argparse.Namespace) -> Paths:
     folders = {"--data": args.data, "--out": args.out, "--figures": args.figures}
     for flag, folder in folders.items():
         if Path(folder).exists() and not Path(folder).is_dir():
             raise UsageError(
                 f"{flag} {folder} is a file, not a folder; give a folder (it is created if missing)"
             )
-    return stages.Paths(data=Path(args.data), out=Path(args.out), figures=Path(args.figures))
+    return Paths(data=Path(args.data), out=Path(args.out), figures=Path(args.figures))
 
 
 def _limits(args: argparse.Namespace) -> Limits:
     """The budgets the command line sets (None: the scenes' own, else the defaults)."""
+    from pipeline.scenes.model import Limits
+
     return Limits(
         memory_gb=getattr(args, "max_memory_gb", None),
         wall_time_s=float("inf") if getattr(args, "allow_long", False) else None,
     )
 
 
-def _runner(args: argparse.Namespace) -> stages.MemberRunner:
+def _runner(args: argparse.Namespace) -> MemberRunner:
     address = getattr(args, "scheduler", None) or os.environ.get("DASK_SCHEDULER_ADDRESS")
     workers = getattr(args, "workers", None)
     if address is None and workers is None:
-        return stages.run_batches_serial
-    from pipeline.workflow.sweep import dask_runner
+        from pipeline.workflow.stages import run_batches_serial
+
+        return run_batches_serial
+    from pipeline.workflow.sweep import dask_runner, default_workers
 
     if address is None and workers is not None and workers > default_workers():
         print(
@@ -93,7 +97,9 @@ def _positive(text: str) -> float:
 
 
 def cmd_list(args: argparse.Namespace) -> int:
-    for fig in stages.collection(_paths(args)).figures:
+    from pipeline.workflow.figures import find_figures
+
+    for fig in find_figures(_paths(args).figures).figures:
         sc = fig.scenario
         print(f"{fig.name:16s} {fig.heading}")
         for name, g in sc.groups.items():
@@ -103,6 +109,10 @@ def cmd_list(args: argparse.Namespace) -> int:
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
+    from pipeline.engine import budget
+    from pipeline.engine.simulate import resolve_dt
+    from pipeline.workflow import stages
+
     paths = _paths(args)
     limits = _limits(args)
     targets = _targets(args, paths)
@@ -145,10 +155,12 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
-def _targets(args: argparse.Namespace, paths: stages.Paths) -> list[str]:
+def _targets(args: argparse.Namespace, paths: Paths) -> list[str]:
     """The named targets, or every figure but those whose other code does not load (said)."""
     if args.targets:
         return args.targets
+    from pipeline.workflow import stages
+
     names, skipped = stages.default_targets(paths)
     for name, why in skipped.items():
         print(f"{name}: skipped: {why}", file=sys.stderr)
@@ -156,6 +168,8 @@ def _targets(args: argparse.Namespace, paths: stages.Paths) -> list[str]:
 
 
 def cmd_figure(args: argparse.Namespace) -> int:
+    from pipeline.workflow import stages
+
     paths = _paths(args)
     targets = _targets(args, paths)
     for t in targets:
@@ -172,6 +186,8 @@ def cmd_figure(args: argparse.Namespace) -> int:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
+    from pipeline.workflow import stages
+
     for t in args.targets:
         sc, _ = stages.resolve_scenario(t, _paths(args))
         raws = stages.simulate_scenario(
@@ -183,6 +199,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def cmd_analyse(args: argparse.Namespace) -> int:
+    from pipeline.workflow import stages
+
     for t in args.targets:
         fig = stages.resolve_figure(t, _paths(args))
         _, hit = stages.analyse_figure(
@@ -193,6 +211,8 @@ def cmd_analyse(args: argparse.Namespace) -> int:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
+    from pipeline.workflow import stages
+
     for t in args.targets:
         fig = stages.resolve_figure(t, _paths(args))
         ds = stages.cached_derived(fig, _paths(args))
@@ -255,7 +275,8 @@ def _budget_options(sp: argparse.ArgumentParser) -> None:
     sp.add_argument(
         "--allow-long",
         action="store_true",
-        help=f"start runs estimated to take longer than {budget.duration(budget.DEFAULT_WALL_TIME_S)}",
+        help="start runs estimated to take longer than their wall-time budget "
+        "(a scene's limits.wall_time_s, else the default; `plan` shows each run's estimate)",
     )
     sp.add_argument(
         "--max-memory-gb",
@@ -268,10 +289,10 @@ def _budget_options(sp: argparse.ArgumentParser) -> None:
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m pipeline", description=__doc__.splitlines()[0])
     p.add_argument("--debug", action="store_true", help="show the traceback of a failure")
-    p.add_argument("--data", default=str(stages.DATA), help="dataset folder (default: data/)")
-    p.add_argument("--out", default=str(stages.OUT), help="figure folder (default: figures/out/)")
+    p.add_argument("--data", default=str(DATA), help="dataset folder (default: data/)")
+    p.add_argument("--out", default=str(OUT), help="figure folder (default: figures/out/)")
     p.add_argument(
-        "--figures", default=str(stages.FIGURES), help="folder the figures are found in (default: figures/)"
+        "--figures", default=str(FIGURES), help="folder the figures are found in (default: figures/)"
     )
     sub = p.add_subparsers(dest="command", required=True)
     sub.add_parser("list", help="figures, their scenes and sweep sizes").set_defaults(func=cmd_list)
@@ -325,19 +346,35 @@ def build_parser() -> argparse.ArgumentParser:
 _SPACE = {errno.ENOSPC, errno.EDQUOT}
 _PERMISSION = {errno.EACCES, errno.EPERM, errno.EROFS}
 
+_FAILURES = (
+    ("pipeline.scenes.issues", "ScenarioError", 2, "error"),
+    ("pipeline.workflow.figures", "FigureError", 2, "error"),
+    ("pipeline.store.variables", "DeclarationError", 2, "error"),
+    ("pipeline.engine.budget", "BudgetError", 1, "error"),
+    ("pipeline.engine.outcome", "SimulationError", 1, "run failed"),
+    ("pipeline.workflow.sweep", "SweepError", 1, "sweep failed"),
+    ("pipeline.workflow.sweep", "ClusterError", 1, "dask failed"),
+)
+"""The library's failures, in the order they are told apart (a budget refusal is a
+``SimulationError`` too): (module, class, exit status, message prefix).  A class is looked up
+only in a module already imported -- an exception of a module never imported cannot have been
+raised -- so telling failures apart imports nothing, even when an import is what failed."""
+
+
+def _failure(exc: BaseException) -> tuple[int, str] | None:
+    if isinstance(exc, UsageError):
+        return 2, "error"
+    for module, name, code, prefix in _FAILURES:
+        cls = getattr(sys.modules.get(module), name, None)
+        if cls is not None and isinstance(exc, cls):
+            return code, prefix
+    return None
+
 
 def describe(exc: BaseException) -> tuple[int, str]:
     """Exit status and the message for a failure (see the module docstring)."""
-    if isinstance(exc, ScenarioError | FigureError | DeclarationError | UsageError):
-        return 2, f"error: {exc}"
-    if isinstance(exc, budget.BudgetError):
-        return 1, f"error: {exc}"
-    if isinstance(exc, SimulationError):
-        return 1, f"run failed: {exc}"
-    if isinstance(exc, SweepError):
-        return 1, f"sweep failed: {exc}"
-    if isinstance(exc, ClusterError):
-        return 1, f"dask failed: {exc}"
+    if (known := _failure(exc)) is not None:
+        return known[0], f"{known[1]}: {exc}"
     if isinstance(exc, MemoryError):
         return 1, "out of memory; record less, or raise the budget only if the machine has the memory"
     if isinstance(exc, OSError):

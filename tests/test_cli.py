@@ -3,7 +3,10 @@
 
 from __future__ import annotations
 
+import os
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -85,6 +88,54 @@ def test_list_names_every_figure(capsys: pytest.CaptureFixture) -> None:
     out = capsys.readouterr().out
     for n in range(1, 8):
         assert f"fig{n}" in out
+
+
+HEAVY = ("xarray", "matplotlib", "numba", "scipy", "netCDF4", "dask", "pandas")
+"""Libraries a command that only reads the figures' files must not import (each costs 0.1-0.5 s
+of start-up)."""
+
+
+@pytest.mark.parametrize("args", [["--help"], ["list"], ["figure", "--help"]])
+def test_light_commands_import_no_heavy_library(args: list[str]) -> None:
+    """``--help`` and ``list`` in a fresh process, imports traced by ``-X importtime``: none of
+    :data:`HEAVY` is imported (the figure modules are read, not imported, by ``list``)."""
+    env = {**os.environ, "PYTHONPATH": str(stages.REPO)}
+    done = subprocess.run(
+        [sys.executable, "-X", "importtime", "-m", "pipeline", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=stages.REPO,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    imported = {line.rsplit("|", 1)[-1].strip() for line in done.stderr.splitlines() if "|" in line}
+    assert imported, "no import trace: -X importtime printed nothing"
+    assert "pipeline.cli" in imported
+    assert not {m.split(".")[0] for m in imported} & set(HEAVY)
+
+
+def test_list_leaves_the_figure_modules_unimported_and_they_load_on_use(tmp_path: Path) -> None:
+    """Discovery reads a figure's declarations from its source; the module is imported (and
+    checked) the first time its code is needed, and an import failure then still names the file."""
+    from pipeline.workflow.figures import FigureError, find_figures
+
+    figs = tmp_path / "figs"
+    figs.mkdir()
+    for name in ("paper", "fig5"):
+        for suffix in (".yaml", ".py"):
+            shutil.copy(stages.FIGURES / f"{name}{suffix}", figs / f"{name}{suffix}")
+    fig = find_figures(figs).get("fig5")
+    assert fig.heading.startswith("Fig. 5") and fig.paper_figure == 5 and fig.peer is None
+    assert "module" not in vars(fig)  # not imported yet
+    assert callable(fig.analyse) and "module" in vars(fig)
+    (figs / "fig5.py").write_text((figs / "fig5.py").read_text() + "\nimport no_such_module\n")
+    broken = find_figures(figs).get("fig5")
+    assert broken.heading.startswith("Fig. 5")  # still read from the source
+    with pytest.raises(
+        FigureError, match=r"fig5.py:\d+: the figure module fails to import: ModuleNotFoundError"
+    ):
+        _ = broken.plot
 
 
 def test_bad_input_exits_2_with_the_file_and_key(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

@@ -11,8 +11,10 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import xarray as xr
+if TYPE_CHECKING:  # annotations only: figure discovery imports this module without xarray
+    import xarray as xr
 
 
 @dataclass(frozen=True)

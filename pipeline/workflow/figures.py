@@ -29,10 +29,19 @@ YAML list of the source's assertions, each with the claim ids that check it or w
 report shows it as a table); a claim there whose ``needs`` is ``("*",)`` reads every
 figure whose ``EVERY_RUN`` is true.  Nothing is registered anywhere else: adding a figure is
 adding its files.
+
+Discovery reads the modules' source, not the modules: which parts each defines and the
+declarations written as literals (``HEADING``, ``CAPTION``, ``PAPER_FIGURE``, ``PAGE_COMPUTES``,
+``EVERY_RUN``, ``PEER``).  So ``list`` and ``plan`` import no figure module, and with it none of
+the libraries a figure draws or computes with.  A module is imported, and checked against the
+contract, the first time its code or another part is needed (:attr:`Figure.module`).  A module
+whose top level does more than bind names (anything besides imports, definitions, assignments,
+``del`` and docstrings) is imported at discovery, as is a declaration that is not a literal.
 """
 
 from __future__ import annotations
 
+import ast
 import functools
 import importlib.util
 import sys
@@ -41,6 +50,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
+from typing import Any
 
 from pipeline.scenes.loading import Scenario, load_scenario
 from pipeline.store.codehash import file_stamps
@@ -50,6 +60,8 @@ REQUIRED = ("HEADING", "CAPTION", "VARIABLES", "analyse", "plot")
 ANALYSIS_ROOTS = ("analyse", "VARIABLES")
 """The names whose code computes a derived dataset (its cache key follows what they reach)."""
 DRAWING_ROOTS = ("plot",)
+DECLARATIONS = ("HEADING", "CAPTION", "PAPER_FIGURE", "PAGE_COMPUTES", "EVERY_RUN", "PEER")
+"""The parts discovery reads from the source when they are literals (the module is not imported)."""
 
 
 class FigureError(ValueError):
@@ -62,22 +74,116 @@ class UnknownFigure(FigureError, LookupError):
 
 
 @dataclass(frozen=True)
+class Outline:
+    """What a module's source says without running it: the names its top level binds, and the
+    :data:`DECLARATIONS` among them that are literals (name -> value)."""
+
+    names: frozenset[str]
+    literals: Mapping[str, Any]
+
+
+_PLAIN = (
+    ast.Import,
+    ast.ImportFrom,
+    ast.FunctionDef,
+    ast.AsyncFunctionDef,
+    ast.ClassDef,
+    ast.Assign,
+    ast.AnnAssign,
+)
+_UNSET = object()
+
+
+def read_outline(source: Path) -> Outline | None:
+    """The :class:`Outline` of a module file, or None when its top level does more than bind
+    names (then only importing it says what it defines).  A syntax error is a
+    :class:`FigureError` naming the file and line, as an import would say."""
+    try:
+        tree = ast.parse(source.read_bytes(), filename=str(source))
+    except SyntaxError as exc:
+        raise FigureError(
+            f"{source}:{exc.lineno}: the figure module fails to import: SyntaxError: {exc.msg}"
+        ) from exc
+    bound: dict[str, Any] = {}
+    for stmt in tree.body:
+        if isinstance(stmt, ast.Expr) and isinstance(stmt.value, ast.Constant):
+            continue  # a docstring
+        if isinstance(stmt, ast.Delete) and all(isinstance(t, ast.Name) for t in stmt.targets):
+            for t in stmt.targets:
+                bound.pop(t.id, None)  # type: ignore[attr-defined]
+            continue
+        if not isinstance(stmt, _PLAIN):
+            return None
+        if isinstance(stmt, ast.Import | ast.ImportFrom) and any(a.name == "*" for a in stmt.names):
+            return None
+        value = getattr(stmt, "value", None)
+        walrus = {n.target.id for n in ast.walk(stmt) if isinstance(n, ast.NamedExpr)}
+        for name in _bound(stmt) | walrus:
+            bound[name] = _UNSET
+        single = isinstance(stmt, ast.Assign) and len(stmt.targets) == 1 or isinstance(stmt, ast.AnnAssign)
+        target = stmt.targets[0] if isinstance(stmt, ast.Assign) else getattr(stmt, "target", None)
+        if single and value is not None and isinstance(target, ast.Name) and target.id in DECLARATIONS:
+            try:
+                bound[target.id] = ast.literal_eval(value)
+            except ValueError:
+                pass
+    return Outline(
+        frozenset(bound), {n: v for n, v in bound.items() if n in DECLARATIONS and v is not _UNSET}
+    )
+
+
+def _bound(stmt: ast.stmt) -> set[str]:
+    """The names a plain top-level statement binds."""
+    if isinstance(stmt, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+        return {stmt.name}
+    if isinstance(stmt, ast.Import | ast.ImportFrom):
+        return {(a.asname or a.name).split(".")[0] for a in stmt.names}
+    targets = stmt.targets if isinstance(stmt, ast.Assign) else [stmt.target]  # type: ignore[attr-defined]
+    return {n.id for t in targets for n in ast.walk(t) if isinstance(n, ast.Name)}
+
+
+@dataclass(frozen=True)
 class Figure:
-    """One figure found in the folder: its files and what its module provides."""
+    """One figure found in the folder: its files and what its module provides.  The
+    declarations its source gives as literals are read from there; everything else from the
+    module, imported (and checked against the contract) on first use."""
 
     name: str
     scenario_file: Path
     source: Path
     """The module file (``<name>.py``, or ``<name>/__init__.py`` for a folder)."""
-    module: types.ModuleType = field(repr=False, compare=False)
+    unique: str = field(repr=False, compare=False)
+    """The name the module is imported under."""
+    outline: Outline | None = field(default=None, repr=False, compare=False)
+    """What the source says (None: the module was imported at discovery)."""
+    loaded: types.ModuleType | None = field(default=None, repr=False, compare=False)
+    """The module when discovery had to import it already."""
+
+    @cached_property
+    def module(self) -> types.ModuleType:
+        if self.loaded is not None:
+            return self.loaded
+        module = load_module(self.source, self.unique)
+        check_contract(module, self.source)
+        return module
+
+    def _part(self, name: str, default: Any = None) -> Any:
+        """A declaration: its literal in the source, the default when the source never binds it,
+        else the module's."""
+        if self.outline is not None:
+            if name in self.outline.literals:
+                return self.outline.literals[name]
+            if name not in self.outline.names:
+                return default
+        return getattr(self.module, name, default)
 
     @property
     def heading(self) -> str:
-        return str(self.module.HEADING)
+        return str(self._part("HEADING"))
 
     @property
     def caption(self) -> str:
-        return str(self.module.CAPTION)
+        return str(self._part("CAPTION"))
 
     @property
     def variables(self) -> Mapping[str, Variable]:
@@ -101,19 +207,19 @@ class Figure:
 
     @property
     def paper_figure(self) -> int | None:
-        return getattr(self.module, "PAPER_FIGURE", None)
+        return self._part("PAPER_FIGURE")
 
     @property
     def page_computes(self) -> bool:
-        return bool(getattr(self.module, "PAGE_COMPUTES", True))
+        return bool(self._part("PAGE_COMPUTES", True))
 
     @property
     def every_run(self) -> bool:
-        return bool(getattr(self.module, "EVERY_RUN", True))
+        return bool(self._part("EVERY_RUN", True))
 
     @property
     def peer(self) -> str | None:
-        return getattr(self.module, "PEER", None)
+        return self._part("PEER")
 
     @property
     def peer_checks(self) -> tuple:
@@ -127,14 +233,36 @@ class Figure:
 @dataclass(frozen=True)
 class Collection:
     """Every figure of a folder, in page order (paper figures by number, then the others by
-    name), and the collection module's citation, intro and claims."""
+    name), and the collection module's citation, intro and claims (read from the module, imported
+    on first use)."""
 
     folder: Path
     figures: tuple[Figure, ...]
-    citation: str = ""
-    intro: str = ""
-    claims: tuple = ()
-    inventory: str = ""
+    collection_source: Path | None = None
+    unique: str = field(default="", repr=False, compare=False)
+    loaded: types.ModuleType | None = field(default=None, repr=False, compare=False)
+
+    @cached_property
+    def _module(self) -> types.ModuleType | None:
+        if self.loaded is not None or self.collection_source is None:
+            return self.loaded
+        return load_module(self.collection_source, self.unique)
+
+    @property
+    def citation(self) -> str:
+        return str(getattr(self._module, "CITATION", ""))
+
+    @property
+    def intro(self) -> str:
+        return str(getattr(self._module, "INTRO", ""))
+
+    @property
+    def claims(self) -> tuple:
+        return tuple(getattr(self._module, "CLAIMS", ()))
+
+    @property
+    def inventory(self) -> str:
+        return str(getattr(self._module, "INVENTORY", ""))
 
     def get(self, name: str) -> Figure:
         for f in self.figures:
@@ -175,20 +303,34 @@ def load_module(source: Path, unique: str) -> types.ModuleType:
         spec.loader.exec_module(module)
     except Exception as exc:  # noqa: BLE001 -- any import failure of a figure file is the file's
         sys.modules.pop(unique, None)
-        line = getattr(exc, "lineno", None)
+        frames = [
+            t.tb_lineno for t in _frames(exc.__traceback__) if t.tb_frame.f_code.co_filename == str(source)
+        ]
+        line = getattr(exc, "lineno", None) if isinstance(exc, SyntaxError) else (frames or [None])[-1]
         where = f"{source}:{line}" if line else str(source)
         raise FigureError(f"{where}: the figure module fails to import: {type(exc).__name__}: {exc}") from exc
     return module
 
 
-def check_contract(module: types.ModuleType, source: Path) -> None:
-    """Raise :class:`FigureError` naming ``source`` and every missing or malformed part."""
-    missing = [n for n in REQUIRED if not hasattr(module, n)]
+def _check_defined(missing: list[str], source: Path) -> None:
     if missing:
         raise FigureError(
             f"{source}: the figure module lacks {', '.join(missing)} "
             f"(a figure provides {', '.join(REQUIRED)}; see pipeline/workflow/figures.py)"
         )
+
+
+def _frames(tb: types.TracebackType | None) -> list[types.TracebackType]:
+    out = []
+    while tb is not None:
+        out.append(tb)
+        tb = tb.tb_next
+    return out
+
+
+def check_contract(module: types.ModuleType, source: Path) -> None:
+    """Raise :class:`FigureError` naming ``source`` and every missing or malformed part."""
+    _check_defined([n for n in REQUIRED if not hasattr(module, n)], source)
     bad = [
         n for n in ("analyse", "plot", "numbers") if hasattr(module, n) and not callable(getattr(module, n))
     ]
@@ -201,6 +343,19 @@ def check_contract(module: types.ModuleType, source: Path) -> None:
         bad.append("PAPER_FIGURE (must be an int or None)")
     if not isinstance(getattr(module, "CLAIMS", ()), Sequence):
         bad.append("CLAIMS (must be a list)")
+    if bad:
+        raise FigureError(f"{source}: malformed {', '.join(bad)}")
+
+
+def check_outline(outline: Outline, source: Path) -> None:
+    """What :func:`check_contract` can say from the source alone: every required part is defined,
+    and the literal declarations have the right types.  The rest is checked on import."""
+    _check_defined([n for n in REQUIRED if n not in outline.names], source)
+    lit = outline.literals
+    bad = [n for n in ("HEADING", "CAPTION") if n in lit and not isinstance(lit[n], str)]
+    number = lit.get("PAPER_FIGURE")
+    if number is not None and (not isinstance(number, int) or isinstance(number, bool)):
+        bad.append("PAPER_FIGURE (must be an int or None)")
     if bad:
         raise FigureError(f"{source}: malformed {', '.join(bad)}")
 
@@ -220,7 +375,7 @@ def find_figures(folder: Path) -> Collection:
 def _find_figures(folder: Path, stamp: tuple) -> Collection:
     tag = f"_figures_{abs(hash(folder.resolve())):x}"
     figures: list[Figure] = []
-    collection_module = None
+    collection: tuple[Path, str, types.ModuleType | None] | None = None
     names = sorted(
         {p.stem for p in folder.glob("*.py")} | {p.parent.name for p in folder.glob("*/__init__.py")}
     )
@@ -235,17 +390,24 @@ def _find_figures(folder: Path, stamp: tuple) -> Collection:
                 f"{source}: no scenario file {scenario_file.name} beside it "
                 f"(a figure is {name}.yaml plus {name}.py)"
             )
-        module = load_module(source, f"{tag}.{name}" if source.name != "__init__.py" else f"{tag}_{name}")
-        if not hasattr(module, "analyse") and not load_scenario(scenario_file).groups:
-            if collection_module is not None:
+        unique = f"{tag}.{name}" if source.name != "__init__.py" else f"{tag}_{name}"
+        outline = read_outline(source)
+        module = load_module(source, unique) if outline is None else None
+        defines = set(dir(module)) if module is not None else outline.names  # type: ignore[union-attr]
+        if "analyse" not in defines and not load_scenario(scenario_file).groups:
+            if collection is not None:
                 raise FigureError(
                     f"{source}: a second collection module (the first is "
-                    f"{collection_module.__file__}); only one scenario file may define no scenes"
+                    f"{collection[0]}); only one scenario file may define no scenes"
                 )
-            collection_module = module
+            collection = (source, unique, module)
             continue
-        check_contract(module, source)
-        figures.append(Figure(name, scenario_file, source, module))
+        if module is not None:
+            check_contract(module, source)
+            figures.append(Figure(name, scenario_file, source, unique, loaded=module))
+        else:
+            check_outline(outline, source)  # type: ignore[arg-type]
+            figures.append(Figure(name, scenario_file, source, unique, outline))
     numbers: dict[int, str] = {}
     for f in figures:
         if f.paper_figure is not None:
@@ -255,13 +417,6 @@ def _find_figures(folder: Path, stamp: tuple) -> Collection:
                 )
             numbers[f.paper_figure] = f.name
     figures.sort(key=lambda f: (f.paper_figure is None, f.paper_figure or 0, f.name))
-    if collection_module is None:
+    if collection is None:
         return Collection(folder, tuple(figures))
-    return Collection(
-        folder,
-        tuple(figures),
-        str(getattr(collection_module, "CITATION", "")),
-        str(getattr(collection_module, "INTRO", "")),
-        tuple(getattr(collection_module, "CLAIMS", ())),
-        str(getattr(collection_module, "INVENTORY", "")),
-    )
+    return Collection(folder, tuple(figures), *collection)

@@ -25,7 +25,6 @@ import json
 import os
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -50,11 +49,7 @@ from pipeline.workflow.figures import (
     FigureError,
     find_figures,
 )
-
-REPO = Path(__file__).resolve().parents[2]
-FIGURES = REPO / "figures"
-DATA = REPO / "data"
-OUT = FIGURES / "out"
+from pipeline.workflow.paths import DATA, FIGURES, OUT, REPO, Paths  # noqa: F401 -- re-exported
 
 ENGINE = ("pipeline.engine.simulate",)
 """Where a raw dataset is computed; its key follows this module's import closure."""
@@ -62,16 +57,6 @@ PEER_CODE = {"lammps": "pipeline.peers.lammps"}
 """Where a raw dataset of a scene run by another code is computed (by integrator name)."""
 HANDOVER = ("pipeline.workflow.combine", "pipeline.store.variables")
 """What stands between the raw datasets and a figure's analysis, and checks its result."""
-
-
-@dataclass(frozen=True)
-class Paths:
-    """Where a run's data and figures go (``data/`` and ``figures/out/`` by default), and the
-    folder the figures are found in (``figures/``)."""
-
-    data: Path = DATA
-    out: Path = OUT
-    figures: Path = FIGURES
 
 
 def collection(paths: Paths) -> Collection:
