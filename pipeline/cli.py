@@ -169,19 +169,25 @@ def _targets(args: argparse.Namespace, paths: Paths) -> list[str]:
 
 def cmd_figure(args: argparse.Namespace) -> int:
     from pipeline.workflow import stages
+    from pipeline.workflow.sweep import default_workers
 
     paths = _paths(args)
-    targets = _targets(args, paths)
-    for t in targets:
-        files = stages.make_figure(
-            stages.resolve_figure(t, paths),
-            paths,
-            force=args.force,
-            runner=_runner(args),
-            limits=_limits(args),
+    figures = [stages.resolve_figure(t, paths) for t in _targets(args, paths)]
+    runner = _runner(args)
+    jobs = args.jobs
+    serial = runner is stages.run_batches_serial
+    if jobs is None:  # default: figures at once on the CPUs, unless a dask cluster runs the sweeps
+        jobs = default_workers() if serial else 1
+    elif jobs > 1 and not serial:
+        raise UsageError(
+            "--jobs above 1 runs figures in worker processes; with --workers or --scheduler use --jobs 1"
         )
+    made = stages.make_figures(
+        figures, paths, force=args.force, runner=runner, limits=_limits(args), jobs=jobs
+    )
+    for _, files in made:
         for f in files:
-            print(f)
+            print(f, flush=True)
     return 0
 
 
@@ -320,6 +326,14 @@ def build_parser() -> argparse.ArgumentParser:
             default=None,
             help="run sweeps on a local dask cluster of N workers (at most the CPUs available)",
         )
+        if func is cmd_figure:
+            sp.add_argument(
+                "--jobs",
+                type=_workers,
+                default=None,
+                help="figures made at once, each in a worker process (default: the CPUs available; "
+                "1 with --workers or --scheduler; 1: one after the other)",
+            )
         _budget_options(sp)
         sp.set_defaults(func=func)
     pp = sub.add_parser("plot", help="stage 3: derived dataset -> figure PNG and PDF")

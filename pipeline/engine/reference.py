@@ -29,7 +29,6 @@ import math
 
 import numpy as np
 from numba import njit
-from scipy.integrate import solve_ivp
 
 from pipeline.engine import chain as ch
 from pipeline.engine.kernels.forces import accelerations
@@ -89,6 +88,8 @@ def _needed_steps(plan: RecordPlan, lo: int, hi: int) -> np.ndarray:
 
 def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax: int) -> Recording:
     """Integrate ``scene`` with DOP853 and return the recording the fixed-step path would."""
+    from scipy.integrate import solve_ivp  # here: a fixed-step run's process need not import scipy
+
     m = bodies.size
     n_obs = int(plan.peak_internal.shape[0])
     if n_obs > MAX_PEAK_CONTACTS:

@@ -24,7 +24,7 @@ import hashlib
 import json
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -554,6 +554,50 @@ def make_figure(
     record = {"key": drawing_key(figure, paths), "files": [_file_stamp(Path(f)) for f in files]}
     atomic.write_text(_drawn_record(figure, paths), json.dumps(record))
     return files
+
+
+def make_figures(
+    figures: list[Figure],
+    paths: Paths = Paths(),
+    force: bool = False,
+    runner: MemberRunner = run_batches_serial,
+    limits: Limits | None = None,
+    jobs: int = 1,
+) -> Iterator[tuple[Figure, list[Path]]]:
+    """:func:`make_figure` of each figure, yielding (figure, files) in the order given.  With
+    ``jobs`` > 1, that many worker processes make the figures at once (each figure's stages in
+    one worker).  Every module is imported and every scenario file read here first, so a broken
+    one is said before any work starts, and workers forked from this process (where the
+    platform forks) import nothing again.  What a worker raises is raised here, as
+    :func:`make_figure` would have raised it; an interrupt cancels the figures not started."""
+    if jobs <= 1 or len(figures) <= 1:
+        for f in figures:
+            yield f, make_figure(f, paths, force=force, runner=runner, limits=limits)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    for f in figures:
+        _ = f.module, f.scenario
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    pool = ProcessPoolExecutor(min(jobs, len(figures)), mp_context=multiprocessing.get_context(method))
+    try:
+        futures = [
+            pool.submit(_make_in_worker, f.source.parent, f.name, paths, force, runner, limits)
+            for f in figures
+        ]
+        for f, future in zip(figures, futures, strict=True):
+            yield f, future.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _make_in_worker(
+    folder: Path, name: str, paths: Paths, force: bool, runner: MemberRunner, limits: Limits | None
+) -> list[Path]:
+    """:func:`make_figure` in a worker process (of :func:`make_figures`): the figure by its folder
+    and name (a forked worker finds the parent's discovery, modules loaded, in its cache)."""
+    return make_figure(find_figures(folder).get(name), paths, force=force, runner=runner, limits=limits)
 
 
 # ----------------------------------------------------------------------------- targets

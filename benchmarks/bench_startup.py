@@ -1,0 +1,229 @@
+"""Start-up and drawing: whole processes, side by side in one run, against their targets.
+
+    PYTHONPATH=. python benchmarks/bench_startup.py            (~1.5 min on 2 cores)
+    LAMMPS_PYTHON=/path/to/venv/bin/python ...                 (LAMMPS from another environment)
+
+Each row is a fresh ``python`` process timed from start to exit, repeated ``REPEATS`` times with
+the rows interleaved (every row once per round), medians and minima printed:
+
+* ``import numpy`` (the yardstick), ``python -m pipeline --help`` (target <= 2.5x numpy) and
+  ``python -m pipeline list`` (target <= 5x numpy);
+* one run of the reference scene (``benchmarks/reference.yaml``: 1 striker + 200 grains, P = 10,
+  v0 = 1, n = 3/2, to t = 100, peaks at every contact, velocity Verlet at dt = 1e-3) through
+  ``python -m pipeline simulate --force`` into a scratch folder (numba cache warm), against
+  LAMMPS's whole process on the same scene (``bench_lammps.lammps_process_code``: Python,
+  ``import lammps``, setup and the run; target: the pipeline no slower).  LAMMPS runs in this
+  interpreter when it loads here, else in ``$LAMMPS_PYTHON``; otherwise the row says skipped.
+  Where the simulate process's time goes is printed from one instrumented process;
+* ``python -m pipeline figure 1 2 3 4 5 6 7 --force`` (every stage recomputed: the runs, the
+  analyses, the drawings) one figure after the other (``--jobs 1``) and with the default
+  (one worker process per CPU; target: at least 2x faster), on a scratch data folder made once
+  first (numba and font caches warm).
+
+The machine is shared: the ratios are what one run measured, and the load average is printed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+REFERENCE = ROOT / "benchmarks" / "reference.yaml"
+FIGURES = [str(n) for n in range(1, 8)]
+REPEATS = 5
+FIGURE_REPEATS = 2
+"""Each all-figures run takes ~5-10 s: fewer repeats keep the benchmark under 2 minutes."""
+
+BREAKDOWN = """
+import json, sys, time
+t0 = time.perf_counter()
+from pipeline import cli
+from pipeline.workflow import stages
+t_imports = time.perf_counter() - t0
+from numba.core import dispatcher
+from pipeline.engine import simulate as sim
+from pipeline.store import netcdf
+parts = {"numba cache load": 0.0, "netCDF write": 0.0, "simulate call": 0.0, "run (wall_time_s)": 0.0}
+loaded = []
+def timed(key, f):
+    def g(*a, **k):
+        t = time.perf_counter()
+        try:
+            return f(*a, **k)
+        finally:
+            parts[key] += time.perf_counter() - t
+    return g
+compile_for_args = dispatcher.Dispatcher._compile_for_args
+def load(self, *a, **k):
+    r = timed("numba cache load", compile_for_args)(self, *a, **k)
+    loaded.append((self.__name__, sum(self.stats.cache_misses.values())))
+    return r
+dispatcher.Dispatcher._compile_for_args = load
+netcdf._write_netcdf = timed("netCDF write", netcdf._write_netcdf)
+def simulate(*a, **k):
+    ds = timed("simulate call", sim.simulate)(*a, **k)
+    parts["run (wall_time_s)"] += float(ds.attrs["wall_time_s"])
+    return ds
+stages.simulate = simulate
+cli.main(sys.argv[1:])
+total = time.perf_counter() - t0
+print(json.dumps({"imports": t_imports, **parts, "total in Python": total, "loaded": loaded}))
+"""
+"""The simulate command in one process with its parts timed: the imports, numba's first call of
+each kernel (a cache load: a compilation would count cache misses), the run, the netCDF write."""
+
+
+def whole_process(argv: list[str], env: dict[str, str] | None = None) -> float:
+    """Seconds from start to exit of one process (its output discarded; a failure raises)."""
+    t0 = time.perf_counter()
+    subprocess.run(
+        argv, check=True, cwd=ROOT, env=env or _env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+    )
+    return time.perf_counter() - t0
+
+
+def _env() -> dict[str, str]:
+    return {**os.environ, "PYTHONPATH": str(ROOT)}
+
+
+def lammps_python() -> tuple[str | None, str]:
+    """An interpreter where LAMMPS loads (this one, else ``$LAMMPS_PYTHON``), or None and why not."""
+    from pipeline.peers import lammps
+
+    why = lammps.available()
+    if why is None:
+        return sys.executable, ""
+    other = os.environ.get("LAMMPS_PYTHON")
+    if other:
+        return other, ""
+    return None, f"no LAMMPS ({why.splitlines()[0]}; or set LAMMPS_PYTHON)"
+
+
+def lammps_code(python: str) -> str:
+    """``bench_lammps.lammps_process_code()`` as written by ``python`` (its MPI library path)."""
+    code = "import sys; sys.path.insert(0, 'benchmarks'); import bench_lammps; print(bench_lammps.lammps_process_code())"
+    return subprocess.run(
+        [python, "-c", code], check=True, cwd=ROOT, env=_env(), capture_output=True, text=True
+    ).stdout
+
+
+def interleaved(rows: dict[str, Callable[[], float]], repeats: int) -> dict[str, list[float]]:
+    times: dict[str, list[float]] = {k: [] for k in rows}
+    for _ in range(repeats):
+        for k, f in rows.items():
+            times[k].append(f())
+    return times
+
+
+def verdict(ratio: float, target: float, at_most: bool = True) -> str:
+    ok = ratio <= target if at_most else ratio >= target
+    return "met" if ok else "MISSED"
+
+
+def main() -> int:
+    py = sys.executable
+    scratch = Path(tempfile.mkdtemp(prefix="bench_startup_"))
+    try:
+        sim_data = scratch / "sim"
+        fig_data, fig_out = scratch / "data", scratch / "out"
+        simulate = [py, "-m", "pipeline", "--data", str(sim_data), "simulate", str(REFERENCE), "--force"]
+        whole_process(simulate)  # warm: numba cache, the data folder
+        rows: dict[str, Callable[[], float]] = {
+            "import numpy": lambda: whole_process([py, "-c", "import numpy"]),
+            "--help": lambda: whole_process([py, "-m", "pipeline", "--help"]),
+            "list": lambda: whole_process([py, "-m", "pipeline", "list"]),
+            "simulate (reference scene)": lambda: whole_process(simulate),
+        }
+        lmp, why = lammps_python()
+        if lmp is not None:
+            code = lammps_code(lmp)
+            env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+            rows["LAMMPS whole process"] = lambda: whole_process([lmp, "-c", code], env)
+        start = interleaved(rows, REPEATS)
+        breakdown = json.loads(
+            subprocess.run(
+                [py, "-c", BREAKDOWN, *simulate[3:]],
+                check=True,
+                cwd=ROOT,
+                env=_env(),
+                capture_output=True,
+                text=True,
+            ).stdout.splitlines()[-1]
+        )
+        figure = [
+            py,
+            "-m",
+            "pipeline",
+            "--data",
+            str(fig_data),
+            "--out",
+            str(fig_out),
+            "figure",
+            *FIGURES,
+            "--force",
+        ]
+        whole_process(figure[:-1])  # the data folder made once, caches warm
+        figs = interleaved(
+            {
+                "all figures --force, --jobs 1": lambda: whole_process([*figure, "--jobs", "1"]),
+                "all figures --force (default jobs)": lambda: whole_process(figure),
+            },
+            FIGURE_REPEATS,
+        )
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+    med = {k: statistics.median(v) for k, v in {**start, **figs}.items()}
+    low = {k: min(v) for k, v in {**start, **figs}.items()}
+    from pipeline.workflow.sweep import default_workers
+
+    print(
+        f"whole processes, medians (minima) of {REPEATS} interleaved repeats, all-figures of {FIGURE_REPEATS}; "
+        f"{default_workers()} CPU(s), load average {os.getloadavg()[0]:.2f} at the end"
+    )
+    print("\n| process | median (s) | min (s) |\n|---|---:|---:|")
+    for k in med:
+        print(f"| {k} | {med[k]:.3f} | {low[k]:.3f} |")
+    numpy_s = med["import numpy"]
+    checks = [
+        ("--help / import numpy", med["--help"] / numpy_s, 2.5),
+        ("list / import numpy", med["list"] / numpy_s, 5.0),
+    ]
+    print("\n| ratio (medians) | value | target | |\n|---|---:|---:|---|")
+    for name, value, target in checks:
+        print(f"| {name} | {value:.2f} | <= {target:g} | {verdict(value, target)} |")
+    if "LAMMPS whole process" in med:
+        r = med["simulate (reference scene)"] / med["LAMMPS whole process"]
+        print(f"| simulate / LAMMPS, whole process | {r:.2f} | <= 1 | {verdict(r, 1.0)} |")
+    else:
+        print(f"| simulate / LAMMPS, whole process | skipped: {why} | <= 1 | |")
+    speedup = med["all figures --force, --jobs 1"] / med["all figures --force (default jobs)"]
+    print(
+        f"| all figures --force: --jobs 1 / default | {speedup:.2f} | >= 2 | {verdict(speedup, 2.0, at_most=False)} |"
+    )
+
+    loaded = breakdown.pop("loaded")
+    misses = sum(m for _, m in loaded)
+    print(
+        "\nwhere one simulate process's time goes (s; 'total in Python' excludes the interpreter's own start):"
+    )
+    for k, v in breakdown.items():
+        print(f"  {k:22s} {v:.3f}")
+    print(
+        f"  numba: {len(loaded)} kernel(s) loaded from the on-disk cache, {misses} compilation(s)"
+        + ("" if misses == 0 else "  <-- a fresh process compiled: the cache is cold or stale")
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
