@@ -70,6 +70,48 @@ def test_figure_keeps_an_up_to_date_drawing_and_force_redraws(tmp_path: Path, sm
     assert raw.stat().st_mtime_ns > before  # --force recomputes the runs too
 
 
+def _second_figure(small_fig3: Path, name: str = "fig9") -> Path:
+    """A copy of the small Fig. 3 beside it under another name and paper number."""
+    folder = small_fig3.parent
+    (folder / f"{name}.yaml").write_text(small_fig3.read_text())
+    text = (folder / "fig3.py").read_text().replace("PAPER_FIGURE = 3", "PAPER_FIGURE = 9")
+    (folder / f"{name}.py").write_text(text)
+    return folder / f"{name}.yaml"
+
+
+def test_figures_in_worker_processes_draw_the_same_files(tmp_path: Path, small_fig3: Path) -> None:
+    """``--jobs 2`` makes each figure in a worker process: the same files, byte for byte, as one
+    after the other (the drawings are byte-reproducible)."""
+    other = _second_figure(small_fig3)
+    drawn = {}
+    for jobs in ("1", "2"):
+        out = tmp_path / f"out{jobs}"
+        args = ["--data", str(tmp_path / "data"), "--out", str(out), "figure", str(small_fig3), str(other)]
+        assert main([*args, "--force", "--jobs", jobs]) == 0
+        drawn[jobs] = {p.name: p.read_bytes() for p in sorted(out.glob("fig*.*"))}
+    assert sorted(drawn["1"]) == ["fig3.pdf", "fig3.png", "fig9.pdf", "fig9.png"]
+    assert drawn["1"] == drawn["2"]
+
+
+def test_a_failure_in_a_worker_reaches_the_error_boundary(
+    tmp_path: Path, small_fig3: Path, capsys: pytest.CaptureFixture
+) -> None:
+    other = _second_figure(small_fig3)
+    py = other.with_suffix(".py")
+    py.write_text(py.read_text() + "\n\ndef plot(derived, stem_path):\n    raise ValueError('no ink')\n")
+    assert _run(tmp_path, "figure", str(small_fig3), str(other), "--jobs", "2") == 2
+    err = capsys.readouterr().err
+    assert "fig9.py: plot failed: ValueError: no ink" in err and "Traceback" not in err
+    assert (tmp_path / "out" / "fig3.png").exists()  # the other figure was made
+
+
+def test_jobs_with_a_dask_cluster_is_refused(
+    tmp_path: Path, small_fig3: Path, capsys: pytest.CaptureFixture
+) -> None:
+    assert _run(tmp_path, "figure", str(small_fig3), "--jobs", "2", "--scheduler", "tcp://127.0.0.1:1") == 2
+    assert "--jobs 1" in capsys.readouterr().err
+
+
 def test_plan_reports_cached_and_missing(
     tmp_path: Path, small_fig3: Path, capsys: pytest.CaptureFixture
 ) -> None:

@@ -596,8 +596,19 @@ def _make_in_worker(
     folder: Path, name: str, paths: Paths, force: bool, runner: MemberRunner, limits: Limits | None
 ) -> list[Path]:
     """:func:`make_figure` in a worker process (of :func:`make_figures`): the figure by its folder
-    and name (a forked worker finds the parent's discovery, modules loaded, in its cache)."""
-    return make_figure(find_figures(folder).get(name), paths, force=force, runner=runner, limits=limits)
+    and name (a forked worker finds the parent's discovery, modules loaded, in its cache).  A
+    failure goes back to the parent pickled; one that would not unpickle there (an exception
+    class with its own constructor) goes back as a ``RuntimeError`` with its type and message."""
+    import pickle
+
+    try:
+        return make_figure(find_figures(folder).get(name), paths, force=force, runner=runner, limits=limits)
+    except Exception as exc:
+        try:
+            pickle.loads(pickle.dumps(exc))
+        except Exception:  # noqa: BLE001 -- whatever fails to round-trip is said, not lost
+            raise RuntimeError(f"{type(exc).__name__}: {exc}") from None
+        raise
 
 
 # ----------------------------------------------------------------------------- targets
