@@ -139,3 +139,30 @@ def test_a_figure_may_be_a_folder(tmp_path: Path) -> None:
     key = stages.derived_path(fig, paths)
     (figs / "fig9" / "settings.py").write_text("REACH_TOLERANCE = 2e-3\n", encoding="utf-8")
     assert stages.derived_path(stages.resolve_figure("9", paths), paths) != key
+
+
+def test_the_outline_reads_what_the_source_says(tmp_path: Path) -> None:
+    """Discovery's reading of a module's source: literal declarations, names bound (and
+    deleted), and None for a top level that does more than bind names (then it is imported)."""
+    from pipeline.workflow.figures import read_outline
+
+    src = tmp_path / "m.py"
+    src.write_text(
+        '"""doc"""\nimport math\nfrom x import PEER\nHEADING = "Fig. 9: " "x"\nCAPTION: str = ("c")\n'
+        "PAPER_FIGURE = 9\nEVERY_RUN = not True\nVARIABLES = {}\nPAGE_COMPUTES: bool\n"
+        "def analyse(r):\n    return r\ndel math\n"
+    )
+    outline = read_outline(src)
+    assert outline is not None
+    assert dict(outline.literals) == {"HEADING": "Fig. 9: x", "CAPTION": "c", "PAPER_FIGURE": 9}
+    assert outline.names == {
+        "PEER",
+        "HEADING",
+        "CAPTION",
+        "PAPER_FIGURE",
+        "EVERY_RUN",
+        "VARIABLES",
+        "analyse",
+    }
+    src.write_text('HEADING = "x"\nif True:\n    CAPTION = "y"\n')
+    assert read_outline(src) is None

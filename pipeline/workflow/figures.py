@@ -32,8 +32,8 @@ adding its files.
 
 Discovery reads the modules' source, not the modules: which parts each defines and the
 declarations written as literals (``HEADING``, ``CAPTION``, ``PAPER_FIGURE``, ``PAGE_COMPUTES``,
-``EVERY_RUN``, ``PEER``).  So ``list`` and ``plan`` import no figure module, and with it none of
-the libraries a figure draws or computes with.  A module is imported, and checked against the
+``EVERY_RUN``, ``PEER``).  So ``list`` and ``plan`` import no figure module, and ``list`` none of
+the libraries the figures draw and compute with.  A module is imported, and checked against the
 contract, the first time its code or another part is needed (:attr:`Figure.module`).  A module
 whose top level does more than bind names (anything besides imports, definitions, assignments,
 ``del`` and docstrings) is imported at discovery, as is a declaration that is not a literal.
@@ -114,6 +114,8 @@ def read_outline(source: Path) -> Outline | None:
             continue
         if not isinstance(stmt, _PLAIN):
             return None
+        if isinstance(stmt, ast.AnnAssign) and stmt.value is None:
+            continue  # an annotation alone binds nothing
         if isinstance(stmt, ast.Import | ast.ImportFrom) and any(a.name == "*" for a in stmt.names):
             return None
         value = getattr(stmt, "value", None)
