@@ -569,25 +569,29 @@ def make_figures(
     one worker).  Every module is imported and every scenario file read here first, so a broken
     one is said before any work starts, and workers forked from this process (where the
     platform forks) import nothing again.  What a worker raises is raised here, as
-    :func:`make_figure` would have raised it; an interrupt cancels the figures not started."""
-    if jobs <= 1 or len(figures) <= 1:
+    :func:`make_figure` would have raised it; an interrupt cancels the figures not started.
+    Figures already drawn from unchanged data and code are kept here, without a worker."""
+    kept = {} if force else {f.name: up_to_date_drawing(f, paths) for f in figures}
+    todo = [f for f in figures if kept.get(f.name) is None]
+    if jobs <= 1 or len(todo) <= 1:
         for f in figures:
-            yield f, make_figure(f, paths, force=force, runner=runner, limits=limits)
+            yield f, kept.get(f.name) or make_figure(f, paths, force=force, runner=runner, limits=limits)
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    for f in figures:
+    for f in todo:
         _ = f.module, f.scenario
+    # fork where there is fork: the command line's process has no threads yet at this point
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-    pool = ProcessPoolExecutor(min(jobs, len(figures)), mp_context=multiprocessing.get_context(method))
+    pool = ProcessPoolExecutor(min(jobs, len(todo)), mp_context=multiprocessing.get_context(method))
     try:
-        futures = [
-            pool.submit(_make_in_worker, f.source.parent, f.name, paths, force, runner, limits)
-            for f in figures
-        ]
-        for f, future in zip(figures, futures, strict=True):
-            yield f, future.result()
+        futures = {
+            f.name: pool.submit(_make_in_worker, f.source.parent, f.name, paths, force, runner, limits)
+            for f in todo
+        }
+        for f in figures:
+            yield f, kept.get(f.name) or futures[f.name].result()
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
