@@ -150,12 +150,12 @@ def test_the_outline_reads_what_the_source_says(tmp_path: Path) -> None:
     src.write_text(
         '"""doc"""\nimport math\nfrom x import PEER\nHEADING = "Fig. 9: " "x"\nCAPTION: str = ("c")\n'
         "PAPER_FIGURE = 9\nEVERY_RUN = not True\nVARIABLES = {}\nPAGE_COMPUTES: bool\n"
-        "def analyse(r):\n    return r\ndel math\n"
+        "def analyse(r, k=(K := 1)):\n    return (inner := r)\ndel math\nX = (Y := 2)\n"
     )
     outline = read_outline(src)
     assert outline is not None
     assert dict(outline.literals) == {"HEADING": "Fig. 9: x", "CAPTION": "c", "PAPER_FIGURE": 9}
-    assert outline.names == {
+    expected = {
         "PEER",
         "HEADING",
         "CAPTION",
@@ -163,6 +163,10 @@ def test_the_outline_reads_what_the_source_says(tmp_path: Path) -> None:
         "EVERY_RUN",
         "VARIABLES",
         "analyse",
+        "K",
+        "X",
+        "Y",
     }
+    assert outline.names == expected
     src.write_text('HEADING = "x"\nif True:\n    CAPTION = "y"\n')
     assert read_outline(src) is None

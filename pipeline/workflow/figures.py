@@ -119,8 +119,7 @@ def read_outline(source: Path) -> Outline | None:
         if isinstance(stmt, ast.Import | ast.ImportFrom) and any(a.name == "*" for a in stmt.names):
             return None
         value = getattr(stmt, "value", None)
-        walrus = {n.target.id for n in ast.walk(stmt) if isinstance(n, ast.NamedExpr)}
-        for name in _bound(stmt) | walrus:
+        for name in _bound(stmt):
             bound[name] = _UNSET
         single = isinstance(stmt, ast.Assign) and len(stmt.targets) == 1 or isinstance(stmt, ast.AnnAssign)
         target = stmt.targets[0] if isinstance(stmt, ast.Assign) else getattr(stmt, "target", None)
@@ -135,13 +134,23 @@ def read_outline(source: Path) -> Outline | None:
 
 
 def _bound(stmt: ast.stmt) -> set[str]:
-    """The names a plain top-level statement binds."""
-    if isinstance(stmt, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
-        return {stmt.name}
+    """The names a plain top-level statement binds (an assignment expression ``(x := ...)``
+    included where it runs at module level: not in a function's or a class's body)."""
     if isinstance(stmt, ast.Import | ast.ImportFrom):
         return {(a.asname or a.name).split(".")[0] for a in stmt.names}
-    targets = stmt.targets if isinstance(stmt, ast.Assign) else [stmt.target]  # type: ignore[attr-defined]
-    return {n.id for t in targets for n in ast.walk(t) if isinstance(n, ast.Name)}
+    if isinstance(stmt, ast.FunctionDef | ast.AsyncFunctionDef):
+        parts: list[ast.AST] = [*stmt.decorator_list, *stmt.args.defaults, *stmt.args.kw_defaults]  # type: ignore[list-item]
+        names = {stmt.name}
+    elif isinstance(stmt, ast.ClassDef):
+        parts, names = [*stmt.decorator_list, *stmt.bases, *stmt.keywords], {stmt.name}
+    else:
+        targets = stmt.targets if isinstance(stmt, ast.Assign) else [stmt.target]  # type: ignore[attr-defined]
+        parts = [*targets, stmt.value] if stmt.value is not None else [*targets]  # type: ignore[attr-defined]
+        names = {n.id for t in targets for n in ast.walk(t) if isinstance(n, ast.Name)}
+    walrus = {
+        n.target.id for p in parts if p is not None for n in ast.walk(p) if isinstance(n, ast.NamedExpr)
+    }
+    return names | walrus  # type: ignore[attr-defined]
 
 
 @dataclass(frozen=True)
