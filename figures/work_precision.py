@@ -47,6 +47,8 @@ PAGE_COMPUTES = False
 """The analysis reruns and times every setting: the page shows the study only when it is cached."""
 EVERY_RUN = False
 """The study runs coarse steps on purpose: the claims about every run leave its runs out."""
+RUNS_ALONE = True
+"""The study times its runs: no other figure's work runs beside it (``figure --jobs``)."""
 
 PAIR_REPEATS = 5
 """Interleaved timed pairs (paper's setting, recommended default) behind the headline speed-up."""

@@ -20,6 +20,8 @@ name               required  what
                              runs of every figure where that code does not load
 ``PEER_CHECKS``    no        other codes' checks of claims (``pipeline.publish.claims.PeerCheck``): the
                              report's column for that code, read from cached data only
+``RUNS_ALONE``     no        True: made with no other figure's work beside it (a study that times its
+                             runs); ``figure`` with ``--jobs`` makes it after the others
 =================  ========  =========================================================================
 
 A module whose scenario file defines no scenes (``paper.py`` beside ``paper.yaml``, the file the
@@ -32,7 +34,7 @@ adding its files.
 
 Discovery reads the modules' source, not the modules: which parts each defines and the
 declarations written as literals (``HEADING``, ``CAPTION``, ``PAPER_FIGURE``, ``PAGE_COMPUTES``,
-``EVERY_RUN``, ``PEER``).  So ``list`` and ``plan`` import no figure module, and ``list`` none of
+``EVERY_RUN``, ``PEER``, ``RUNS_ALONE``).  So ``list`` and ``plan`` import no figure module, and ``list`` none of
 the libraries the figures draw and compute with.  A module is imported, and checked against the
 contract, the first time its code or another part is needed (:attr:`Figure.module`).  A module
 whose top level does more than bind names (anything besides imports, definitions, assignments,
@@ -60,7 +62,7 @@ REQUIRED = ("HEADING", "CAPTION", "VARIABLES", "analyse", "plot")
 ANALYSIS_ROOTS = ("analyse", "VARIABLES")
 """The names whose code computes a derived dataset (its cache key follows what they reach)."""
 DRAWING_ROOTS = ("plot",)
-DECLARATIONS = ("HEADING", "CAPTION", "PAPER_FIGURE", "PAGE_COMPUTES", "EVERY_RUN", "PEER")
+DECLARATIONS = ("HEADING", "CAPTION", "PAPER_FIGURE", "PAGE_COMPUTES", "EVERY_RUN", "PEER", "RUNS_ALONE")
 """The parts discovery reads from the source when they are literals (the module is not imported)."""
 
 
@@ -231,6 +233,10 @@ class Figure:
     @property
     def peer(self) -> str | None:
         return self._part("PEER")
+
+    @property
+    def runs_alone(self) -> bool:
+        return bool(self._part("RUNS_ALONE", False))
 
     @property
     def peer_checks(self) -> tuple:

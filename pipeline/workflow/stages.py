@@ -566,13 +566,14 @@ def make_figures(
 ) -> Iterator[tuple[Figure, list[Path]]]:
     """:func:`make_figure` of each figure, yielding (figure, files) in the order given.  With
     ``jobs`` > 1, that many worker processes make the figures at once (each figure's stages in
-    one worker).  Every module is imported and every scenario file read here first, so a broken
+    one worker).  Every module to make is imported and its scenario file read here first, so a broken
     one is said before any work starts, and workers forked from this process (where the
     platform forks) import nothing again.  What a worker raises is raised here, as
     :func:`make_figure` would have raised it; an interrupt cancels the figures not started.
-    Figures already drawn from unchanged data and code are kept here, without a worker."""
+    Figures already drawn from unchanged data and code are kept here, without a worker; a
+    figure that ``RUNS_ALONE`` is made here after every other figure is done."""
     kept = {} if force else {f.name: up_to_date_drawing(f, paths) for f in figures}
-    todo = [f for f in figures if kept.get(f.name) is None]
+    todo = [f for f in figures if kept.get(f.name) is None and not f.runs_alone]
     if jobs <= 1 or len(todo) <= 1:
         for f in figures:
             yield f, kept.get(f.name) or make_figure(f, paths, force=force, runner=runner, limits=limits)
@@ -591,7 +592,14 @@ def make_figures(
             for f in todo
         }
         for f in figures:
-            yield f, kept.get(f.name) or futures[f.name].result()
+            if f.name in futures:
+                yield f, futures[f.name].result()
+            elif kept.get(f.name) is not None:
+                yield f, kept[f.name]  # type: ignore[misc]
+            else:  # runs alone: once the workers are idle
+                for future in futures.values():
+                    future.result()
+                yield f, make_figure(f, paths, force=force, runner=runner, limits=limits)
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
