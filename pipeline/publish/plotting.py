@@ -21,6 +21,11 @@ METADATA = {".png": {"Software": None}, ".pdf": {"CreationDate": None, "Producer
 a figure drawn twice from the same data is the same bytes."""
 
 
+OPTIONS = {".png": {"pil_kwargs": {"compress_level": 3}}, ".pdf": {}}
+"""Writer options per format.  PNG at zlib level 3: the same pixels as the default level 6, about
+4 % more bytes, and encoded in 0.4 of the time (the encoding was ~10 % of a figure's drawing)."""
+
+
 def save_figure(fig: plt.Figure, stem_path: Path, dpi: int = 150) -> list[Path]:
     """Write ``<stem_path>.png`` and ``<stem_path>.pdf``, close the figure, return both paths.
     Each file is drawn under a temporary name and renamed, so an interrupted drawing never
@@ -28,7 +33,9 @@ def save_figure(fig: plt.Figure, stem_path: Path, dpi: int = 150) -> list[Path]:
     out = [Path(f"{stem_path}.png"), Path(f"{stem_path}.pdf")]
     try:
         for p in out:
-            atomic.write_with(p, lambda tmp: fig.savefig(tmp, dpi=dpi, metadata=METADATA[tmp.suffix]))
+            atomic.write_with(
+                p, lambda tmp: fig.savefig(tmp, dpi=dpi, metadata=METADATA[tmp.suffix], **OPTIONS[tmp.suffix])
+            )
     finally:
         plt.close(fig)
     return out
