@@ -18,7 +18,9 @@ the rows interleaved (every row once per round), medians and minima printed:
 * ``python -m pipeline figure 1 2 3 4 5 6 7 --force`` (every stage recomputed: the runs, the
   analyses, the drawings) one figure after the other (``--jobs 1``) and with the default
   (one worker process per CPU; target: at least 2x faster), on a scratch data folder made once
-  first (numba and font caches warm).
+  first (numba and font caches warm).  Printed beside it: how many CPUs two processes actually
+  got just before (a fixed CPU task, two at once against one alone): on a shared machine this
+  bounds what running figures at once can gain.
 
 The machine is shared: the ratios are what one run measured, and the load average is printed.
 """
@@ -124,12 +126,35 @@ def interleaved(rows: dict[str, Callable[[], float]], repeats: int) -> dict[str,
     return times
 
 
+def _spin(_: object = None) -> float:
+    t0 = time.perf_counter()
+    s = 0
+    for i in range(3_000_000):
+        s += i * i
+    return time.perf_counter() - t0
+
+
+def effective_cpus(n: int) -> float:
+    """How many CPUs ``n`` processes get now: ``n`` x (one fixed CPU task alone) / (``n`` of them
+    at once, each in its own process).  On a shared machine this is what a parallel run can use."""
+    import multiprocessing
+
+    one = min(_spin() for _ in range(2))
+    with multiprocessing.get_context("fork").Pool(n) as pool:
+        t0 = time.perf_counter()
+        pool.map(_spin, range(n))
+        many = time.perf_counter() - t0
+    return n * one / many
+
+
 def verdict(ratio: float, target: float, at_most: bool = True) -> str:
     ok = ratio <= target if at_most else ratio >= target
     return "met" if ok else "MISSED"
 
 
 def main() -> int:
+    from pipeline.workflow.sweep import default_workers
+
     py = sys.executable
     scratch = Path(tempfile.mkdtemp(prefix="bench_startup_"))
     try:
@@ -172,6 +197,7 @@ def main() -> int:
             "--force",
         ]
         whole_process(figure[:-1])  # the data folder made once, caches warm
+        cpus = effective_cpus(default_workers())
         figs = interleaved(
             {
                 "all figures --force, --jobs 1": lambda: whole_process([*figure, "--jobs", "1"]),
@@ -184,11 +210,11 @@ def main() -> int:
 
     med = {k: statistics.median(v) for k, v in {**start, **figs}.items()}
     low = {k: min(v) for k, v in {**start, **figs}.items()}
-    from pipeline.workflow.sweep import default_workers
-
     print(
         f"whole processes, medians (minima) of {REPEATS} interleaved repeats, all-figures of {FIGURE_REPEATS}; "
-        f"{default_workers()} CPU(s), load average {os.getloadavg()[0]:.2f} at the end"
+        f"{default_workers()} CPU(s), of which {cpus:.2f} were free for {default_workers()} processes "
+        f"before the all-figures runs (1 = no parallel gain possible); load average {os.getloadavg()[0]:.2f} "
+        "at the end"
     )
     print("\n| process | median (s) | min (s) |\n|---|---:|---:|")
     for k in med:
