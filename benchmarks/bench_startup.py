@@ -16,8 +16,8 @@ the rows interleaved (every row once per round), medians and minima printed:
   interpreter when it loads here, else in ``$LAMMPS_PYTHON``; otherwise the row says skipped.
   Where the simulate process's time goes is printed from one instrumented process;
 * ``python -m pipeline figure 1 2 3 4 5 6 7 --force`` (every stage recomputed: the runs, the
-  analyses, the drawings) one figure after the other (``--jobs 1``) and with the default
-  (one worker process per CPU; target: at least 2x faster), on a scratch data folder made once
+  analyses, the drawings) one figure after the other (``--jobs 1``) and one worker process per
+  CPU (``--jobs N``; target: at least 2x faster), on a scratch data folder made once
   first (numba and font caches warm).  Printed beside it: how many CPUs two processes actually
   got just before (a fixed CPU task, two at once against one alone): on a shared machine this
   bounds what running figures at once can gain.
@@ -197,11 +197,12 @@ def main() -> int:
             "--force",
         ]
         whole_process(figure[:-1])  # the data folder made once, caches warm
-        cpus = effective_cpus(default_workers())
+        jobs = default_workers()
+        cpus = effective_cpus(jobs)
         figs = interleaved(
             {
                 "all figures --force, --jobs 1": lambda: whole_process([*figure, "--jobs", "1"]),
-                "all figures --force (default jobs)": lambda: whole_process(figure),
+                f"all figures --force, --jobs {jobs}": lambda: whole_process([*figure, "--jobs", str(jobs)]),
             },
             FIGURE_REPEATS,
         )
@@ -232,9 +233,10 @@ def main() -> int:
         print(f"| simulate / LAMMPS, whole process | {r:.2f} | <= 1 | {verdict(r, 1.0)} |")
     else:
         print(f"| simulate / LAMMPS, whole process | skipped: {why} | <= 1 | |")
-    speedup = med["all figures --force, --jobs 1"] / med["all figures --force (default jobs)"]
+    speedup = med["all figures --force, --jobs 1"] / med[f"all figures --force, --jobs {jobs}"]
     print(
-        f"| all figures --force: --jobs 1 / default | {speedup:.2f} | >= 2 | {verdict(speedup, 2.0, at_most=False)} |"
+        f"| all figures --force: --jobs 1 / --jobs {jobs} | {speedup:.2f} | >= 2 | "
+        f"{verdict(speedup, 2.0, at_most=False)} |"
     )
 
     loaded = breakdown.pop("loaded")

@@ -176,8 +176,8 @@ def cmd_figure(args: argparse.Namespace) -> int:
     runner = _runner(args)
     jobs = args.jobs
     serial = runner is stages.run_batches_serial
-    if jobs is None:  # default: figures at once on the CPUs, unless a dask cluster runs the sweeps
-        jobs = default_workers() if serial else 1
+    if jobs is None:  # default: figures at once on the free CPUs, unless a dask cluster runs the sweeps
+        jobs = _free_cpus(default_workers()) if serial else 1
     elif jobs > 1 and not serial:
         raise UsageError(
             "--jobs above 1 runs figures in worker processes; with --workers or --scheduler use --jobs 1"
@@ -189,6 +189,16 @@ def cmd_figure(args: argparse.Namespace) -> int:
         for f in files:
             print(f, flush=True)
     return 0
+
+
+def _free_cpus(cpus: int) -> int:
+    """The CPUs not already busy: ``cpus`` less the whole part of the 1-minute load average, at
+    least 1 (on a machine other work keeps busy, figures made at once only share the same CPU)."""
+    try:
+        load = os.getloadavg()[0]
+    except OSError:  # not available on this platform
+        load = 0.0
+    return max(1, cpus - int(load))
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -331,8 +341,9 @@ def build_parser() -> argparse.ArgumentParser:
                 "--jobs",
                 type=_workers,
                 default=None,
-                help="figures made at once, each in a worker process (default: the CPUs available; "
-                "1 with --workers or --scheduler; 1: one after the other)",
+                help="figures made at once, each in a worker process (default: the CPUs not already "
+                "busy, i.e. the CPUs less the 1-minute load average; 1 with --workers or --scheduler; "
+                "1: one after the other)",
             )
         _budget_options(sp)
         sp.set_defaults(func=func)

@@ -105,6 +105,17 @@ def test_a_failure_in_a_worker_reaches_the_error_boundary(
     assert (tmp_path / "out" / "fig3.png").exists()  # the other figure was made
 
 
+def test_the_default_jobs_leave_out_the_busy_cpus(monkeypatch: pytest.MonkeyPatch) -> None:
+    from pipeline.cli import _free_cpus
+
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.6, 0.0, 0.0))
+    assert _free_cpus(2) == 2
+    monkeypatch.setattr(os, "getloadavg", lambda: (1.2, 0.0, 0.0))
+    assert _free_cpus(2) == 1
+    monkeypatch.setattr(os, "getloadavg", lambda: (7.0, 0.0, 0.0))
+    assert _free_cpus(2) == 1
+
+
 def test_jobs_with_a_dask_cluster_is_refused(
     tmp_path: Path, small_fig3: Path, capsys: pytest.CaptureFixture
 ) -> None:
