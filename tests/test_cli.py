@@ -3,7 +3,10 @@
 
 from __future__ import annotations
 
+import os
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -67,6 +70,59 @@ def test_figure_keeps_an_up_to_date_drawing_and_force_redraws(tmp_path: Path, sm
     assert raw.stat().st_mtime_ns > before  # --force recomputes the runs too
 
 
+def _second_figure(small_fig3: Path, name: str = "fig9") -> Path:
+    """A copy of the small Fig. 3 beside it under another name and paper number."""
+    folder = small_fig3.parent
+    (folder / f"{name}.yaml").write_text(small_fig3.read_text())
+    text = (folder / "fig3.py").read_text().replace("PAPER_FIGURE = 3", "PAPER_FIGURE = 9")
+    (folder / f"{name}.py").write_text(text)
+    return folder / f"{name}.yaml"
+
+
+def test_figures_in_worker_processes_draw_the_same_files(tmp_path: Path, small_fig3: Path) -> None:
+    """``--jobs 2`` makes each figure in a worker process: the same files, byte for byte, as one
+    after the other (the drawings are byte-reproducible)."""
+    other = _second_figure(small_fig3)
+    drawn = {}
+    for jobs in ("1", "2"):
+        out = tmp_path / f"out{jobs}"
+        args = ["--data", str(tmp_path / "data"), "--out", str(out), "figure", str(small_fig3), str(other)]
+        assert main([*args, "--force", "--jobs", jobs]) == 0
+        drawn[jobs] = {p.name: p.read_bytes() for p in sorted(out.glob("fig*.*"))}
+    assert sorted(drawn["1"]) == ["fig3.pdf", "fig3.png", "fig9.pdf", "fig9.png"]
+    assert drawn["1"] == drawn["2"]
+
+
+def test_a_failure_in_a_worker_reaches_the_error_boundary(
+    tmp_path: Path, small_fig3: Path, capsys: pytest.CaptureFixture
+) -> None:
+    other = _second_figure(small_fig3)
+    py = other.with_suffix(".py")
+    py.write_text(py.read_text() + "\n\ndef plot(derived, stem_path):\n    raise ValueError('no ink')\n")
+    assert _run(tmp_path, "figure", str(small_fig3), str(other), "--jobs", "2") == 2
+    err = capsys.readouterr().err
+    assert "fig9.py: plot failed: ValueError: no ink" in err and "Traceback" not in err
+    assert (tmp_path / "out" / "fig3.png").exists()  # the other figure was made
+
+
+def test_the_default_jobs_leave_out_the_busy_cpus(monkeypatch: pytest.MonkeyPatch) -> None:
+    from pipeline.cli import _free_cpus
+
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.6, 0.0, 0.0))
+    assert _free_cpus(2) == 2
+    monkeypatch.setattr(os, "getloadavg", lambda: (1.2, 0.0, 0.0))
+    assert _free_cpus(2) == 1
+    monkeypatch.setattr(os, "getloadavg", lambda: (7.0, 0.0, 0.0))
+    assert _free_cpus(2) == 1
+
+
+def test_jobs_with_a_dask_cluster_is_refused(
+    tmp_path: Path, small_fig3: Path, capsys: pytest.CaptureFixture
+) -> None:
+    assert _run(tmp_path, "figure", str(small_fig3), "--jobs", "2", "--scheduler", "tcp://127.0.0.1:1") == 2
+    assert "--jobs 1" in capsys.readouterr().err
+
+
 def test_plan_reports_cached_and_missing(
     tmp_path: Path, small_fig3: Path, capsys: pytest.CaptureFixture
 ) -> None:
@@ -85,6 +141,54 @@ def test_list_names_every_figure(capsys: pytest.CaptureFixture) -> None:
     out = capsys.readouterr().out
     for n in range(1, 8):
         assert f"fig{n}" in out
+
+
+HEAVY = ("xarray", "matplotlib", "numba", "scipy", "netCDF4", "dask", "pandas")
+"""Libraries a command that only reads the figures' files must not import (each costs 0.1-0.5 s
+of start-up)."""
+
+
+@pytest.mark.parametrize("args", [["--help"], ["list"], ["figure", "--help"]])
+def test_light_commands_import_no_heavy_library(args: list[str]) -> None:
+    """``--help`` and ``list`` in a fresh process, imports traced by ``-X importtime``: none of
+    :data:`HEAVY` is imported (the figure modules are read, not imported, by ``list``)."""
+    env = {**os.environ, "PYTHONPATH": str(stages.REPO)}
+    done = subprocess.run(
+        [sys.executable, "-X", "importtime", "-m", "pipeline", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=stages.REPO,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    imported = {line.rsplit("|", 1)[-1].strip() for line in done.stderr.splitlines() if "|" in line}
+    assert imported, "no import trace: -X importtime printed nothing"
+    assert "pipeline.cli" in imported
+    assert not {m.split(".")[0] for m in imported} & set(HEAVY)
+
+
+def test_list_leaves_the_figure_modules_unimported_and_they_load_on_use(tmp_path: Path) -> None:
+    """Discovery reads a figure's declarations from its source; the module is imported (and
+    checked) the first time its code is needed, and an import failure then still names the file."""
+    from pipeline.workflow.figures import FigureError, find_figures
+
+    figs = tmp_path / "figs"
+    figs.mkdir()
+    for name in ("paper", "fig5"):
+        for suffix in (".yaml", ".py"):
+            shutil.copy(stages.FIGURES / f"{name}{suffix}", figs / f"{name}{suffix}")
+    fig = find_figures(figs).get("fig5")
+    assert fig.heading.startswith("Fig. 5") and fig.paper_figure == 5 and fig.peer is None
+    assert "module" not in vars(fig)  # not imported yet
+    assert callable(fig.analyse) and "module" in vars(fig)
+    (figs / "fig5.py").write_text((figs / "fig5.py").read_text() + "\nimport no_such_module\n")
+    broken = find_figures(figs).get("fig5")
+    assert broken.heading.startswith("Fig. 5")  # still read from the source
+    with pytest.raises(
+        FigureError, match=r"fig5.py:\d+: the figure module fails to import: ModuleNotFoundError"
+    ):
+        _ = broken.plot
 
 
 def test_bad_input_exits_2_with_the_file_and_key(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

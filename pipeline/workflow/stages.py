@@ -24,8 +24,7 @@ import hashlib
 import json
 import os
 import time
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -50,11 +49,7 @@ from pipeline.workflow.figures import (
     FigureError,
     find_figures,
 )
-
-REPO = Path(__file__).resolve().parents[2]
-FIGURES = REPO / "figures"
-DATA = REPO / "data"
-OUT = FIGURES / "out"
+from pipeline.workflow.paths import DATA, FIGURES, OUT, REPO, Paths  # noqa: F401 -- re-exported
 
 ENGINE = ("pipeline.engine.simulate",)
 """Where a raw dataset is computed; its key follows this module's import closure."""
@@ -62,16 +57,6 @@ PEER_CODE = {"lammps": "pipeline.peers.lammps"}
 """Where a raw dataset of a scene run by another code is computed (by integrator name)."""
 HANDOVER = ("pipeline.workflow.combine", "pipeline.store.variables")
 """What stands between the raw datasets and a figure's analysis, and checks its result."""
-
-
-@dataclass(frozen=True)
-class Paths:
-    """Where a run's data and figures go (``data/`` and ``figures/out/`` by default), and the
-    folder the figures are found in (``figures/``)."""
-
-    data: Path = DATA
-    out: Path = OUT
-    figures: Path = FIGURES
 
 
 def collection(paths: Paths) -> Collection:
@@ -569,6 +554,73 @@ def make_figure(
     record = {"key": drawing_key(figure, paths), "files": [_file_stamp(Path(f)) for f in files]}
     atomic.write_text(_drawn_record(figure, paths), json.dumps(record))
     return files
+
+
+def make_figures(
+    figures: list[Figure],
+    paths: Paths = Paths(),
+    force: bool = False,
+    runner: MemberRunner = run_batches_serial,
+    limits: Limits | None = None,
+    jobs: int = 1,
+) -> Iterator[tuple[Figure, list[Path]]]:
+    """:func:`make_figure` of each figure, yielding (figure, files) in the order given.  With
+    ``jobs`` > 1, that many worker processes make the figures at once (each figure's stages in
+    one worker).  Every module to make is imported and its scenario file read here first, so a broken
+    one is said before any work starts, and workers forked from this process (where the
+    platform forks) import nothing again.  What a worker raises is raised here, as
+    :func:`make_figure` would have raised it; an interrupt cancels the figures not started.
+    Figures already drawn from unchanged data and code are kept here, without a worker; a
+    figure that ``RUNS_ALONE`` is made here after every other figure is done."""
+    kept = {} if force else {f.name: up_to_date_drawing(f, paths) for f in figures}
+    todo = [f for f in figures if kept.get(f.name) is None and not f.runs_alone]
+    if jobs <= 1 or len(todo) <= 1:
+        for f in figures:
+            yield f, kept.get(f.name) or make_figure(f, paths, force=force, runner=runner, limits=limits)
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    for f in todo:
+        _ = f.module, f.scenario
+    # fork where there is fork: the command line's process has no threads yet at this point
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    pool = ProcessPoolExecutor(min(jobs, len(todo)), mp_context=multiprocessing.get_context(method))
+    try:
+        futures = {
+            f.name: pool.submit(_make_in_worker, f.source.parent, f.name, paths, force, runner, limits)
+            for f in todo
+        }
+        for f in figures:
+            if f.name in futures:
+                yield f, futures[f.name].result()
+            elif kept.get(f.name) is not None:
+                yield f, kept[f.name]  # type: ignore[misc]
+            else:  # runs alone: once the workers are idle
+                for future in futures.values():
+                    future.result()
+                yield f, make_figure(f, paths, force=force, runner=runner, limits=limits)
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _make_in_worker(
+    folder: Path, name: str, paths: Paths, force: bool, runner: MemberRunner, limits: Limits | None
+) -> list[Path]:
+    """:func:`make_figure` in a worker process (of :func:`make_figures`): the figure by its folder
+    and name (a forked worker finds the parent's discovery, modules loaded, in its cache).  A
+    failure goes back to the parent pickled; one that would not unpickle there (an exception
+    class with its own constructor) goes back as a ``RuntimeError`` with its type and message."""
+    import pickle
+
+    try:
+        return make_figure(find_figures(folder).get(name), paths, force=force, runner=runner, limits=limits)
+    except Exception as exc:
+        try:
+            pickle.loads(pickle.dumps(exc))
+        except Exception:  # noqa: BLE001 -- whatever fails to round-trip is said, not lost
+            raise RuntimeError(f"{type(exc).__name__}: {exc}") from None
+        raise
 
 
 # ----------------------------------------------------------------------------- targets
