@@ -84,7 +84,7 @@ def members_of(sc: Scenario) -> list[Member]:
     return [m for g in sc.groups.values() for m in g.members]
 
 
-def batches_of(sc: Scenario, size: int = batches.SIZE) -> list[stages.Batch]:
+def batches_of(sc: Scenario, size: int | None = None) -> list[stages.Batch]:
     return stages.scenario_batches(sc, size)
 
 
@@ -286,14 +286,14 @@ def test_batch_file_round_trip_and_one_changed_member(tmp_path):
     )
     other = dataclasses.replace(bl, members=[bl.members[0], changed, bl.members[2]])
     ran: list[str] = []
-    real = stages.compute_member
+    real = stages.compute_part
 
-    def counting(scenario, member, progress=False):
+    def counting(scenario, member, progress=False, **given):
         ran.append(member.scene.name)
-        return real(scenario, member, progress)
+        return real(scenario, member, progress, **given)
 
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(stages, "compute_member", counting)
+        mp.setattr(stages, "compute_part", counting)
         again = stages.simulate_batch(sc, other, paths)
     assert ran == [changed.scene.name]
     assert batches.keys_of(again) == [stages.member_key(m) for m in other.members]
@@ -332,6 +332,8 @@ def test_member_keys_by_parts_equal_the_whole_scene_keys(tmp_path):
     for g in sc.groups.values():
         assert stages.member_keys(g.members, base=g.base) == [stages.member_key(m) for m in g.members]
         assert stages.member_keys(g.members) == [stages.member_key(m) for m in g.members]
+        texts = [t for _, t in stages.member_texts(g.members, base=g.base)]
+        assert texts == [store.canonical_json(stages.scene_json(m)) for m in g.members]
     assert len(sc.groups["gaps"].members) == 8
 
 

@@ -163,9 +163,11 @@ def recorded_variables(
     steps: int,
     dt: float,
     peaks: tuple[np.ndarray, np.ndarray, np.ndarray] | None,
-) -> xr.Dataset:
-    """The recorded arrays as a Dataset with physics dims, ``units`` and ``long_name``."""
-    data: dict[str, xr.DataArray] = {}
+) -> dict[str, xr.Variable]:
+    """The recorded arrays with physics dims, ``units`` and ``long_name``, as
+    xr.Variables by name, a variable named after its one dim an index coordinate once in a
+    Dataset (no Dataset is built here: a sweep's batch stacks them directly)."""
+    data: dict[str, xr.Variable] = {}
     profile_rows: list[np.ndarray] = []
     profile_times: list[float] = []
     for g, b in zip(plan.groups, base):
@@ -175,9 +177,7 @@ def recorded_variables(
         if g.energy:
             tdim = "energy_time"
             for col, (name, units, long_name) in enumerate(ENERGY_VARS):
-                data[name] = xr.DataArray(
-                    block[:, col], dims=(tdim,), attrs={"units": units, "long_name": long_name}
-                )
+                data[name] = xr.Variable((tdim,), block[:, col], {"units": units, "long_name": long_name})
             data[tdim] = _time_coord(tdim, times, "time of the energy samples")
         elif g.name == "profile":
             if rows:
@@ -187,16 +187,14 @@ def recorded_variables(
             name, units, long_name = _FIELD_META[g.name]
             tdim = f"{g.name}_time"
             idim = "contact" if g.name == "compression" else "grain"
-            data[name] = xr.DataArray(
-                block, dims=(tdim, idim), attrs={"units": units, "long_name": long_name}
-            )
+            data[name] = xr.Variable((tdim, idim), block, {"units": units, "long_name": long_name})
             data[tdim] = _time_coord(tdim, times, f"time of the {g.name} samples")
             data[idim] = _index_coord(idim, g.labels)
     if profile_rows:
-        data["velocity_profile"] = xr.DataArray(
+        data["velocity_profile"] = xr.Variable(
+            ("profile_time", "grain_all"),
             np.array(profile_rows),
-            dims=("profile_time", "grain_all"),
-            attrs={
+            {
                 "units": "grain diameters per time unit",
                 "long_name": "velocity of every grain (strikers: < 0)",
             },
@@ -208,37 +206,35 @@ def recorded_variables(
     if peaks is not None:
         q, t, v = peaks
         order = np.argsort(t, kind="stable")
-        data["peak_contact"] = xr.DataArray(
+        data["peak_contact"] = xr.Variable(
+            ("peak",),
             plan.peak_contacts[q[order]].astype(np.int32),
-            dims=("peak",),
-            attrs={"units": "1", "long_name": "contact of the compression maximum (0 = impact point)"},
+            {"units": "1", "long_name": "contact of the compression maximum (0 = impact point)"},
         )
-        data["peak_time"] = xr.DataArray(
+        data["peak_time"] = xr.Variable(
+            ("peak",),
             t[order],
-            dims=("peak",),
-            attrs={
+            {
                 "units": "time units",
                 "long_name": "time of the local compression maximum (Hermite-refined)",
             },
         )
-        data["peak_compression"] = xr.DataArray(
+        data["peak_compression"] = xr.Variable(
+            ("peak",),
             v[order],
-            dims=("peak",),
-            attrs={"units": "grain diameters", "long_name": "value of the local compression maximum"},
+            {"units": "grain diameters", "long_name": "value of the local compression maximum"},
         )
-    return xr.Dataset(data)
+    return data
 
 
-def _time_coord(dim: str, times: np.ndarray, long_name: str) -> xr.DataArray:
-    return xr.DataArray(times, dims=(dim,), attrs={"units": "time units", "long_name": long_name})
+def _time_coord(dim: str, times: np.ndarray, long_name: str) -> xr.Variable:
+    return xr.Variable((dim,), times, {"units": "time units", "long_name": long_name})
 
 
-def _index_coord(dim: str, labels: np.ndarray | None) -> xr.DataArray:
+def _index_coord(dim: str, labels: np.ndarray | None) -> xr.Variable:
     long = {
         "contact": "contact index (contact j between grain j-1 and grain j; 0 = impact point)",
         "grain": "grain index (0 = first chain grain; strikers -1, -2, ...)",
         "grain_all": "grain index (0 = first chain grain; strikers -1, -2, ...)",
     }[dim]
-    return xr.DataArray(
-        np.asarray(labels, dtype=np.int32), dims=(dim,), attrs={"units": "1", "long_name": long}
-    )
+    return xr.Variable((dim,), np.asarray(labels, dtype=np.int32), {"units": "1", "long_name": long})

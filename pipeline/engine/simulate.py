@@ -97,6 +97,16 @@ def _speed_estimate(scene: Scene) -> float:
 def simulate(scene: Scene, progress: bool = False, runner: Runner | None = None) -> xr.Dataset:
     """Run ``scene`` and return its raw dataset (recorded variables and run attributes); a
     scene whose integrator is another code's (``PEERS``) runs through that code's ``runner``."""
+    variables, attrs = simulate_variables(scene, progress, runner)
+    return xr.Dataset(variables, attrs=attrs)
+
+
+def simulate_variables(
+    scene: Scene, progress: bool = False, runner: Runner | None = None
+) -> tuple[dict[str, xr.Variable], dict[str, object]]:
+    """:func:`simulate`'s dataset as its parts, (variables, attributes): a variable named after
+    its one dim is an index coordinate once in a Dataset.  What a sweep's batch stacks without
+    building a Dataset per member."""
     if (scene.method.integrator in PEERS) != (runner is not None):
         raise SimulationError(
             f"scene {scene.name!r}: integrator {scene.method.integrator!r} "
@@ -122,48 +132,47 @@ def simulate(scene: Scene, progress: bool = False, runner: Runner | None = None)
             f"scene {scene.name!r}: record.profiles.times {missed} lie after the end of the run "
             f"(t = {rec.steps * dt:.6g}, {rec.stop_reason})"
         )
-    ds = recorded_variables(plan, rec.out, rec.base, rec.steps, dt, rec.peaks)
-    drift = _energy_drift(rec, ds)
+    data = recorded_variables(plan, rec.out, rec.base, rec.steps, dt, rec.peaks)
+    drift = _energy_drift(rec, data)
     _check_drift(scene, drift, dt, runner.order if runner is not None else None)
     if scene.record.final_state:
         labels = np.arange(-bodies.strikers, bodies.grains, dtype=np.int32)
-        ds["final_displacement"] = xr.DataArray(
+        data["final_displacement"] = xr.Variable(
+            ("grain_all",),
             rec.final[0],
-            dims=("grain_all",),
-            attrs={"units": "grain diameters", "long_name": "displacement at the end of the run"},
+            {"units": "grain diameters", "long_name": "displacement at the end of the run"},
         )
-        ds["final_velocity"] = xr.DataArray(
+        data["final_velocity"] = xr.Variable(
+            ("grain_all",),
             rec.final[1],
-            dims=("grain_all",),
-            attrs={"units": "grain diameters per time unit", "long_name": "velocity at the end of the run"},
+            {"units": "grain diameters per time unit", "long_name": "velocity at the end of the run"},
         )
-        ds = ds.assign_coords(grain_all=("grain_all", labels, {"units": "1", "long_name": "grain index"}))
-    ds.attrs.update(
-        {
-            "integrator": scene.method.integrator,
-            "dt": dt,
-            "dt_natural": dt / scales.time,
-            "overlap_scale": scales.overlap,
-            "time_scale": scales.time,
-            "steps": rec.steps,
-            "force_evaluations": rec.force_evals,
-            "end_time": rec.steps * dt,
-            "stop_reason": rec.stop_reason,
-            "energy_rel_drift": drift,
-            "momentum_rel_drift": rec.momentum_drift,
-            "wall_time_s": wall,
-        }
-    )
-    return ds
+        data.pop("grain_all", None)  # the profiles' labels, replaced (and placed last) as before
+        data["grain_all"] = xr.Variable(("grain_all",), labels, {"units": "1", "long_name": "grain index"})
+    attrs = {
+        "integrator": scene.method.integrator,
+        "dt": dt,
+        "dt_natural": dt / scales.time,
+        "overlap_scale": scales.overlap,
+        "time_scale": scales.time,
+        "steps": rec.steps,
+        "force_evaluations": rec.force_evals,
+        "end_time": rec.steps * dt,
+        "stop_reason": rec.stop_reason,
+        "energy_rel_drift": drift,
+        "momentum_rel_drift": rec.momentum_drift,
+        "wall_time_s": wall,
+    }
+    return data, attrs
 
 
-def _energy_drift(rec: Recording, ds: xr.Dataset) -> float:
+def _energy_drift(rec: Recording, data: dict[str, xr.Variable]) -> float:
     """Largest relative deviation of the total energy: every ``ENERGY_WATCH_EVERY`` steps and at
     every chunk end (fixed-step runs; the reference: at its samples and segment ends) and, when
     the scene records the energy series, at every sample of it."""
     drift = rec.energy_drift
-    if "total_energy" in ds and ds["total_energy"].size:
-        drift = max(drift, ch.relative_drift(ds["total_energy"].values))
+    if "total_energy" in data and data["total_energy"].size:
+        drift = max(drift, ch.relative_drift(data["total_energy"].values))
     return drift
 
 

@@ -34,7 +34,6 @@ import sys
 from dataclasses import dataclass
 from typing import Annotated, Any, Literal, get_args
 
-import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 EngineIntegrator = Literal["gear4", "verlet", "rkn4", "bm4", "dop853"]
@@ -291,19 +290,21 @@ def fastest_angular_frequency(scene: Scene) -> float:
     energy.  The step must resolve it: see ``pipeline.engine.simulate.check_step``."""
     law = scene.law
     st = scene.strikers
-    e_total = 0.5 * sum(m * v**2 for m, v in zip(st.masses(), st.velocities()))
+    masses = st.masses()
+    e_total = 0.5 * sum([m * v**2 for m, v in zip(masses, st.velocities())])
     a_max = ((law.n + 1.0) * e_total / law.P) ** (1.0 / (law.n + 1.0))
-    m_min = min(*st.masses(), scene.chain.mass)
-    return 2.0 * np.sqrt(law.n * law.P * a_max ** (law.n - 1.0) / m_min)
+    m_min = min(*masses, scene.chain.mass)
+    return 2.0 * math.sqrt(law.n * law.P * a_max ** (law.n - 1.0) / m_min)
 
 
-def resolve_dt(scene: Scene) -> float:
+def resolve_dt(scene: Scene, scales: NaturalScales | None = None) -> float:
     """The absolute step: ``method.dt`` or ``method.dt_natural`` times A / v0 (dop853: the
-    sampling grid, 1e-3 A / v0)."""
+    sampling grid, 1e-3 A / v0); ``scales``: the scene's natural scales when the caller has them."""
     m = scene.method
     if m.dt is not None:
         return m.dt
-    scales = natural_scales(scene.law, scene.strikers.m0, scene.strikers.v0)
+    if scales is None:
+        scales = natural_scales(scene.law, scene.strikers.m0, scene.strikers.v0)
     if m.dt_natural is not None:
         return m.dt_natural * scales.time
     return 1e-3 * scales.time
@@ -334,7 +335,7 @@ def scale_problem(scene: Scene) -> str | None:
             "overlap scale A": scales.overlap,
             "time scale A/v0": scales.time,
             "omega_max": float(fastest_angular_frequency(scene)),
-            "step": resolve_dt(scene),
+            "step": resolve_dt(scene, scales),
         }
         bad = [f"{k} = {v:.3g}" for k, v in values.items() if not _normal(v)]
     except (OverflowError, ZeroDivisionError):

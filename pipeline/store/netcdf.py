@@ -205,9 +205,14 @@ def _canonical_values(values: np.ndarray) -> tuple[str, bytes | np.ndarray]:
 def content_sha256(ds: xr.Dataset) -> str:
     """SHA-256 (hex) over every variable (data and coordinates), sorted by name: its name, dims,
     dtype, shape and values.  Attributes are not included."""
+    return variables_sha256(ds.variables)
+
+
+def variables_sha256(variables: Mapping[str, xr.Variable]) -> str:
+    """:func:`content_sha256` of a dataset of these variables."""
     digest = hashlib.sha256()
-    for name in sorted(map(str, ds.variables)):
-        var = ds.variables[name]
+    for name in sorted(map(str, variables)):
+        var = variables[name]
         label, data = _canonical_values(np.asarray(var.values))
         size = data.nbytes if isinstance(data, np.ndarray) else len(data)
         header = canonical_json(
@@ -231,12 +236,19 @@ def _prepare(ds: xr.Dataset) -> xr.Dataset:
     """A shallow copy of ``ds`` ready to write: encodings dropped, attributes made safe,
     ``content_sha256`` and ``pipeline_complete`` set."""
     out = ds.copy(deep=False).drop_encoding()
-    for var in out.variables.values():
+    out.attrs = prepare_in_place(out.variables, ds.attrs)
+    return out
+
+
+def prepare_in_place(variables: Mapping[str, xr.Variable], attrs: Mapping[str, Any]) -> dict[str, Any]:
+    """Make the attributes of ``variables`` safe (in place), and return ``attrs`` as a dataset
+    of them is stored: made safe, with ``content_sha256`` and ``pipeline_complete``.  The one
+    implementation behind :func:`prepare`, for callers that hold variables without a Dataset."""
+    for var in variables.values():
         var.attrs = attrs_safe(var.attrs)
-    attrs = attrs_safe({k: v for k, v in ds.attrs.items() if k not in (SHA_ATTR, COMPLETE_ATTR)})
-    attrs[SHA_ATTR] = content_sha256(out)
-    attrs[COMPLETE_ATTR] = 1
-    out.attrs = attrs
+    out = attrs_safe({k: v for k, v in attrs.items() if k not in (SHA_ATTR, COMPLETE_ATTR)})
+    out[SHA_ATTR] = variables_sha256(variables)
+    out[COMPLETE_ATTR] = 1
     return out
 
 

@@ -27,8 +27,10 @@ import xarray as xr
 
 from pipeline.store import netcdf as store
 
-SIZE = 128
-"""Members per batch file (and per dask task)."""
+SIZE = 512
+"""Members per batch file (and per dask task) at most (``stages.batch_size``: fewer for large
+records).  A batch file costs ~10 ms to write whatever its size (per variable), so 512 members of
+small scenes write in a third of the time per member of 128."""
 KEY_VAR = "member_key"
 """The variable along ``member`` that holds each member's cache key."""
 SIZE_PREFIX = "size_"
@@ -40,12 +42,15 @@ JSON_ATTR = "json_encoded"
 @dataclass(frozen=True)
 class Batch:
     """Members ``first`` .. ``first + len(members) - 1`` of scene group ``group``; ``sweep``
-    False: the one run of a group without sweep (stored in a file of its own)."""
+    False: the one run of a group without sweep (stored in a file of its own); ``base``: the
+    group's base scene, whose unswept parts the members share (their keys are computed by
+    parts, ``stages.member_keys``), or None."""
 
     group: str
     first: int
     members: list[Any]
     sweep: bool = True
+    base: Any = None
 
     @property
     def last(self) -> int:
@@ -56,9 +61,9 @@ class Batch:
         return f"{self.group}.batch-{self.first}-{self.last}"
 
 
-def batches(group: str, members: list[Any], size: int = SIZE) -> list[Batch]:
-    """The members of a group, in order, cut into batches of ``size``."""
-    return [Batch(group, i, members[i : i + size]) for i in range(0, len(members), size)]
+def batches(group: str, members: list[Any], size: int = SIZE, base: Any = None) -> list[Batch]:
+    """The members of a group, in order, cut into batches of ``size`` (``base``: the group's)."""
+    return [Batch(group, i, members[i : i + size], True, base) for i in range(0, len(members), size)]
 
 
 def batch_key(keys: list[str]) -> str:
@@ -100,22 +105,63 @@ def index(files: list[Path]) -> dict[str, tuple[Path, int]]:
 # ----------------------------------------------------------------------------- pack / unpack
 
 
-def ragged_dims(datasets: list[xr.Dataset]) -> list[str]:
+@dataclass
+class Part:
+    """A member's raw dataset as its parts: ``variables`` (name -> ``xr.Variable``; one named
+    after its only dim is an index coordinate, as in the Dataset they make) and ``attrs``.  What
+    a batch stacks without building a Dataset per member; :func:`stack` and :func:`pack` take
+    Parts and Datasets alike (the attributes below are the Dataset's they read)."""
+
+    variables: dict[str, xr.Variable]
+    attrs: dict[str, Any]
+
+    @property
+    def indexes(self) -> list[str]:
+        return [n for n, v in self.variables.items() if v.dims == (n,)]
+
+    @property
+    def coords(self) -> list[str]:
+        return self.indexes
+
+    @property
+    def sizes(self) -> dict[str, int]:
+        out: dict[str, int] = {}
+        for v in self.variables.values():
+            out.update(zip(map(str, v.dims), v.shape, strict=True))
+        return out
+
+    @property
+    def dims(self) -> dict[str, int]:
+        return self.sizes
+
+    def dataset(self) -> xr.Dataset:
+        return xr.Dataset(self.variables, attrs=self.attrs)
+
+
+Member = xr.Dataset | Part
+"""A member's raw dataset, whole or as its parts."""
+
+
+def _dataset(m: Member) -> xr.Dataset:
+    return m.dataset() if isinstance(m, Part) else m
+
+
+def ragged_dims(datasets: list[Member]) -> list[str]:
     """Dims without an index whose length differs between the datasets (peaks)."""
     unindexed = {str(d) for p in datasets for d in p.dims if d != "member" and d not in p.indexes}
     return sorted(d for d in unindexed if len({q.sizes.get(d) for q in datasets}) > 1)
 
 
-def stack(datasets: list[xr.Dataset], ragged: list[str]) -> xr.Dataset:
+def stack(datasets: list[Member], ragged: list[str]) -> xr.Dataset:
     """Datasets concatenated along ``member`` (a new dim, or the one they have), without
     attributes; the ``ragged`` dims padded with NaN.  What :func:`concat_stack` gives, in
     numpy when the datasets have the same variables, dims, attributes and indexes (a sweep's
     members do), else by it."""
     fast = _numpy_stack(datasets, ragged)
-    return concat_stack(datasets, ragged) if fast is None else fast
+    return concat_stack([_dataset(d) for d in datasets], ragged) if fast is None else fast
 
 
-def _numpy_stack(datasets: list[xr.Dataset], ragged: list[str]) -> xr.Dataset | None:
+def _numpy_stack(datasets: list[Member], ragged: list[str]) -> xr.Dataset | None:
     """:func:`stack` by numpy; None where it needs xarray's alignment (see :func:`stack`)."""
     from xarray.core.dtypes import maybe_promote
 
@@ -208,21 +254,24 @@ def _same(values: list[Any]) -> bool:
     first = values[0]
     if first is _MISSING:
         return False
+    if type(first) in (str, int, float):  # plain values (most attributes): no numpy per member
+        return all(v is first or (type(v) is type(first) and v == first) for v in values)
     try:
         return all(v is not _MISSING and bool(np.all(v == first)) and type(v) is type(first) for v in values)
     except (TypeError, ValueError):
         return False
 
 
-def pack(datasets: list[xr.Dataset], keys: list[str]) -> xr.Dataset:
-    """Members' raw datasets (as stored) as one batch dataset (see the module docstring)."""
+def pack(datasets: list[Member], keys: list[str]) -> xr.Dataset:
+    """Members' raw datasets (as stored; Datasets or :class:`Part` s) as one batch dataset (see
+    the module docstring)."""
     ragged = ragged_dims(datasets)
     batch = stack(datasets, ragged)
     for d in ragged:
         batch[f"{SIZE_PREFIX}{d}"] = ("member", np.asarray([ds.sizes.get(d, 0) for ds in datasets], np.int64))
         for name in batch.data_vars:
             if d in batch[name].dims:
-                batch[name].attrs[DTYPE_ATTR] = datasets[0][name].dtype.str
+                batch[name].attrs[DTYPE_ATTR] = datasets[0].variables[name].dtype.str
     names = list(dict.fromkeys(k for ds in datasets for k in ds.attrs))
     attrs: dict[str, Any] = {}
     for name in names:

@@ -33,7 +33,7 @@ import xarray as xr
 from pydantic import BaseModel
 
 from pipeline.engine import budget
-from pipeline.engine.simulate import simulate
+from pipeline.engine.simulate import simulate_variables
 from pipeline.peers import lammps
 from pipeline.scenes.loading import Member, Scenario, load_scenario
 from pipeline.scenes.model import Limits, Scene
@@ -121,21 +121,32 @@ def default_targets(paths: Paths) -> tuple[list[str], dict[str, str]]:
     return names, skipped
 
 
-def run_scene(scene: Scene, progress: bool = False) -> xr.Dataset:
-    """The raw dataset of ``scene``: the engine, or the other code its integrator names."""
+def run_scene(scene: Scene, progress: bool = False) -> batches.Part:
+    """The raw dataset of ``scene`` as its parts: the engine, or the other code its integrator
+    names."""
     if scene.method.integrator == lammps.NAME:
-        return lammps.simulate(scene, progress=progress)
-    return simulate(scene, progress=progress)
+        ds = lammps.simulate(scene, progress=progress)
+        return batches.Part(dict(ds.variables), dict(ds.attrs))
+    return batches.Part(*simulate_variables(scene, progress=progress))
 
 
 def member_keys(members: list[Member], engine: str | None = None, base: Scene | None = None) -> list[str]:
-    """:func:`member_key` of each member, the same strings, computed by parts: a top-level part
-    of a member's scene that *is* the ``base`` scene's (a sweep member shares the parts its axes
-    do not touch with its group's base) is serialised once, the others per member.  The key is
-    SHA-256 of the canonical JSON ``{"code": engine, "scene": scene_json}``, and canonical JSON
-    of a mapping is its sorted items' canonical JSON joined, so joining the parts' canonical
-    JSON gives the same text (``tests/test_sweep.py`` checks it)."""
-    head = '{"code":' + store.canonical_json(engine or engine_key()) + ',"scene":{'
+    """:func:`member_key` of each member, the same strings, computed by parts
+    (:func:`member_texts`)."""
+    return [k for k, _ in member_texts(members, engine, base)]
+
+
+def member_texts(
+    members: list[Member], engine: str | None = None, base: Scene | None = None
+) -> list[tuple[str, str]]:
+    """(:func:`member_key`, canonical JSON of :func:`scene_json`) of each member, computed by
+    parts: a top-level part of a member's scene that *is* the ``base`` scene's (a sweep member
+    shares the parts its axes do not touch with its group's base) is serialised once, the others
+    per member.  The key is SHA-256 of the canonical JSON ``{"code": engine, "scene":
+    scene_json}``, and canonical JSON of a mapping is its sorted items' canonical JSON joined,
+    so joining the parts' canonical JSON gives the same text (``tests/test_sweep.py`` checks
+    it)."""
+    head = '{"code":' + store.canonical_json(engine or engine_key()) + ',"scene":'
     names = [(f, store.canonical_json(f) + ":") for f in sorted(Scene.model_fields) if f != "limits"]
     shared = {f: store.canonical_json(_dump(getattr(base, f))) for f, _ in names} if base else {}
     out = []
@@ -145,8 +156,8 @@ def member_keys(members: list[Member], engine: str | None = None, base: Scene | 
             value = getattr(m.scene, name)
             same = base is not None and value is getattr(base, name)
             items.append(label + (shared[name] if same else store.canonical_json(_dump(value))))
-        payload = head + ",".join(items) + "}}"
-        out.append(hashlib.sha256(payload.encode("utf-8")).hexdigest())
+        text = "{" + ",".join(items) + "}"
+        out.append((hashlib.sha256((head + text + "}").encode("utf-8")).hexdigest(), text))
     return out
 
 
@@ -167,19 +178,38 @@ def member_path(scenario: Scenario, member: Member, paths: Paths, engine: str | 
     )
 
 
+def shared_attrs() -> dict[str, Any]:
+    """The attributes every member run now shares (CF conventions and history stamp, code
+    version, packages, lock status), in the order :func:`compute_member` writes them; the
+    title, comment and scene are each member's.  A batch computes them once."""
+    return {**store.cf_attrs("", comment=None), **store.provenance_attrs({}, REPO)}
+
+
 def compute_member(scenario: Scenario, member: Member, progress: bool = False) -> xr.Dataset:
     """Simulate one member (the engine, or the other code its integrator names): its raw
     dataset with its provenance and sweep coordinates."""
-    ds = run_scene(member.scene, progress=progress)
-    ds.attrs = {
-        **store.cf_attrs(
-            f"{scenario.title or scenario.file.stem}: {member.scene.name}",
-            comment=member.scene.description,
-        ),
-        **store.provenance_attrs(scene_json(member), REPO, **ds.attrs),
-        "sweep_coords": json.dumps(member.coords),
-    }
-    return ds
+    return compute_part(scenario, member, progress).dataset()
+
+
+def compute_part(
+    scenario: Scenario,
+    member: Member,
+    progress: bool = False,
+    shared: dict[str, Any] | None = None,
+    scene_text: str | None = None,
+) -> batches.Part:
+    """:func:`compute_member`'s dataset as its parts (what a batch stacks).  ``shared``:
+    :func:`shared_attrs` when the caller has them for many members; ``scene_text``: the
+    canonical JSON of the member's :func:`scene_json` when it has it (:func:`member_texts`)."""
+    part = run_scene(member.scene, progress=progress)
+    attrs = dict(shared_attrs() if shared is None else shared)
+    attrs["title"] = f"{scenario.title or scenario.file.stem}: {member.scene.name}"
+    attrs["comment"] = member.scene.description
+    attrs["scene_json"] = store.canonical_json(scene_json(member)) if scene_text is None else scene_text
+    attrs.update(part.attrs)
+    attrs["sweep_coords"] = json.dumps(member.coords)
+    part.attrs = attrs
+    return part
 
 
 def simulate_member(
@@ -195,12 +225,29 @@ def simulate_member(
 Batch = batches.Batch
 
 
-def scenario_batches(scenario: Scenario, size: int = batches.SIZE) -> list[Batch]:
-    """The scenario's members as batches in group order: a sweep cut into batches of ``size``,
-    a single run one batch of its own (stored in a file of its own)."""
+BATCH_BYTES = 64 * 2**20
+"""The memory a batch's members may take together (each as its first member's budget estimate,
+``budget.estimate(...).memory_bytes``): a batch is built in memory before it is written, so a
+sweep of large records gets smaller batches than ``batches.SIZE``."""
+
+
+def batch_size(members: list[Member]) -> int:
+    """Members per batch of a sweep: ``batches.SIZE``, fewer when they would take more than
+    ``BATCH_BYTES`` together."""
+    each = budget.estimate(members[0].scene).memory_bytes if members else 0.0
+    return max(1, min(batches.SIZE, int(BATCH_BYTES // max(each, 1.0))))
+
+
+def scenario_batches(scenario: Scenario, size: int | None = None) -> list[Batch]:
+    """The scenario's members as batches in group order: a sweep cut into batches of ``size``
+    (default :func:`batch_size`), a single run one batch of its own (stored in a file of its
+    own)."""
     out: list[Batch] = []
     for name, g in scenario.groups.items():
-        out += batches.batches(name, g.members, size) if g.dims else [Batch(name, 0, g.members, False)]
+        if g.dims:
+            out += batches.batches(name, g.members, size or batch_size(g.members), g.base)
+        else:
+            out.append(Batch(name, 0, g.members, False))
     return out
 
 
@@ -240,7 +287,8 @@ def simulate_batch(
         ds = simulate_member(scenario, batch.members[0], paths, force, progress=engine_progress)[0]
         tick(1)
         return ds
-    keys = member_keys(batch.members)
+    texts = member_texts(batch.members, None, batch.base)
+    keys = [k for k, _ in texts]
     folder = raw_folder(scenario, paths)
     expected = batch_path(scenario, batch, paths, keys)
     if not force and expected.exists():
@@ -253,10 +301,11 @@ def simulate_batch(
     elif found is None:
         found = batches.index(batches.group_files(folder, batch.group))
     opened: dict[Path, xr.Dataset | None] = {}
-    done: list[xr.Dataset] = []
+    done: list[batches.Member] = []
     done_keys: list[str] = []
-    for m, k in zip(batch.members, keys, strict=True):
-        ds = None
+    shared = shared_attrs()
+    for m, (k, text) in zip(batch.members, texts, strict=True):
+        ds: batches.Member | None = None
         if k in found:
             file, i = found[k]
             if file not in opened:
@@ -265,7 +314,8 @@ def simulate_batch(
                 ds = batches.unpack(opened[file], i)
         if ds is None:
             try:
-                ds = store.prepare(compute_member(scenario, m))
+                ds = compute_part(scenario, m, shared=shared, scene_text=text)
+                ds.attrs = store.prepare_in_place(ds.variables, ds.attrs)
             except Exception as exc:
                 if failures is None:
                     _store_batch(scenario, batch, paths, done, done_keys)  # keep what finished
@@ -283,7 +333,7 @@ def simulate_batch(
 
 
 def _store_batch(
-    scenario: Scenario, batch: Batch, paths: Paths, done: list[xr.Dataset], keys: list[str]
+    scenario: Scenario, batch: Batch, paths: Paths, done: list[batches.Member], keys: list[str]
 ) -> xr.Dataset | None:
     """Write the members ``done`` of ``batch`` as its file (atomically; the other files of its
     range are removed); None when there are none."""

@@ -325,7 +325,7 @@ def read_cached(scenario: Scenario, batch: stages.Batch, paths: stages.Paths) ->
         path = stages.member_path(scenario, batch.members[0], paths)
         keys = None
     else:
-        keys = stages.member_keys(batch.members)
+        keys = stages.member_keys(batch.members, None, batch.base)
         path = stages.batch_path(scenario, batch, paths, keys)
     if not path.exists():
         return None
@@ -340,7 +340,7 @@ def _stored(
     batch: stages.Batch, found: dict[str, tuple[Path, int]]
 ) -> Iterator[tuple[str, tuple[Path, int]]]:
     """The entries of ``found`` for the members of ``batch`` (absolute paths, for a worker)."""
-    for k in stages.member_keys(batch.members) if batch.sweep else []:
+    for k in stages.member_keys(batch.members, None, batch.base) if batch.sweep else []:
         if k in found:
             path, i = found[k]
             yield k, (Path(path).resolve(), i)
