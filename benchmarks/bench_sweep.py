@@ -9,11 +9,15 @@ starts from an empty data folder with a warm numba cache.  Measured, in one run:
 
 * ``serial``: ``stages.simulate_scenario`` (cache lookup, simulate, store, combine) with the
   serial runner, against ``engine``, the members' own ``wall_time_s`` summed (target <= 1.5x);
-* ``dask``: the same on a warm 2-worker LocalCluster (target <= 0.8x serial); ``dask total``
-  adds starting the cluster and loading the kernels on its workers;
+* ``dask``: the same on a warm 2-worker LocalCluster (target <= 0.8x serial); ``with start``
+  adds starting the cluster and loading the kernels on its workers; ``tasks' span`` is the
+  workers' busy time alone (first task start to last task end), the steady state without the
+  client's share (cache lookup, submitting, combining);
 * ``plan``: ``python -m pipeline plan`` in-process (load, keys, cache lookup, budgets, the
   listing) on a sweep of ``--plan-members`` members;
 * disk: files and bytes left in ``data/raw`` per member.
+
+It prints a Markdown table: each ratio with its target, ``met`` or ``MISSED``.
 """
 
 from __future__ import annotations
@@ -83,9 +87,10 @@ def run(sc: Scenario, paths: stages.Paths, runner: stages.MemberRunner) -> tuple
     return wall, engine
 
 
-def time_dask(sc: Scenario, root: Path, workers: int) -> tuple[float, float]:
-    """(total incl. cluster start and worker warm-up, sweep alone)."""
-    from distributed import Client, LocalCluster
+def time_dask(sc: Scenario, root: Path, workers: int) -> tuple[float, float, float]:
+    """(total incl. cluster start and worker warm-up, sweep alone, the workers' busy span: from
+    the first task's start to the last one's end, by dask's task stream)."""
+    from distributed import Client, LocalCluster, get_task_stream
 
     paths = fresh(root, "dask")
     t0 = time.perf_counter()
@@ -97,8 +102,11 @@ def time_dask(sc: Scenario, root: Path, workers: int) -> tuple[float, float]:
     ):
         client.run(sweep.warm_numba, ["fixed"])
         t1 = time.perf_counter()
-        alone, _ = run(sc, paths, sweep.DaskRunner(client=client, local_below=0, progress=False))
-    return t1 - t0 + alone, alone
+        with get_task_stream(client) as ts:
+            alone, _ = run(sc, paths, sweep.DaskRunner(client=client, local_below=0, progress=False))
+    spans = [s for t in ts.data for s in t["startstops"] if s["action"] == "compute"]
+    busy = max(s["stop"] for s in spans) - min(s["start"] for s in spans) if spans else math.nan
+    return t1 - t0 + alone, alone, busy
 
 
 def time_plan(path: Path, root: Path) -> float:
@@ -109,6 +117,10 @@ def time_plan(path: Path, root: Path) -> float:
     if code != 0:
         raise SystemExit(f"plan exited {code}")
     return time.perf_counter() - t0
+
+
+def verdict(value: float, target: float) -> str:
+    return "met" if value <= target else "MISSED"
 
 
 def main() -> None:
@@ -127,34 +139,59 @@ def main() -> None:
         paths = fresh(root, "serial")
         serial, engine = run(sc, paths, stages.run_batches_serial)
         files, size = disk(paths)
+        # (measure, value, ratio, target, verdict)
         rows = [
-            ("engine time, summed over members", f"{engine:8.2f} s", f"{1e3 * engine / n:.3f} ms/member"),
-            ("serial, end to end", f"{serial:8.2f} s", f"{serial / engine:.2f}x engine (target <= 1.5x)"),
+            (
+                "engine time, summed over members",
+                f"{engine:.2f} s",
+                f"{1e3 * engine / n:.3f} ms/member",
+                "",
+                "",
+            ),
+            (
+                "serial, end to end",
+                f"{serial:.2f} s",
+                f"{serial / engine:.2f}x engine",
+                "<= 1.5x engine",
+                verdict(serial / engine, 1.5),
+            ),
         ]
         if not args.no_dask:
-            total, alone = time_dask(sc, root, args.workers)
+            total, alone, busy = time_dask(sc, root, args.workers)
             rows += [
                 (
                     f"dask {args.workers} workers, sweep",
-                    f"{alone:8.2f} s",
-                    f"{alone / serial:.2f}x serial (target <= 0.8x)",
+                    f"{alone:.2f} s",
+                    f"{alone / serial:.2f}x serial",
+                    "<= 0.8x serial",
+                    verdict(alone / serial, 0.8),
                 ),
                 (
                     f"dask {args.workers} workers, with start",
-                    f"{total:8.2f} s",
+                    f"{total:.2f} s",
                     f"{total / serial:.2f}x serial",
+                    "",
+                    "",
+                ),
+                (
+                    f"dask {args.workers} workers, tasks' span",
+                    f"{busy:.2f} s",
+                    f"{busy / serial:.2f}x serial",
+                    "(steady state)",
+                    "",
                 ),
             ]
         plan_file = scenario_file(root, args.plan_members)
         plan = time_plan(plan_file, root)
         rows += [
-            (f"plan, {args.plan_members} members", f"{plan:8.2f} s", "target <= 5 s"),
-            ("data/raw files", f"{files:8d}", f"{files / n:.4f} per member"),
-            ("data/raw bytes", f"{size / 2**20:8.1f} MiB", f"{size / n / 1024:.2f} KiB per member"),
+            (f"plan, {args.plan_members} members", f"{plan:.2f} s", "", "<= 5 s", verdict(plan, 5.0)),
+            ("data/raw files", f"{files}", f"{files / n:.4f} per member", "", ""),
+            ("data/raw bytes", f"{size / 2**20:.1f} MiB", f"{size / n / 1024:.2f} KiB per member", "", ""),
         ]
         print(f"{n} members; load average now {os.getloadavg()[0]:.1f}")
-        for label, value, note in rows:
-            print(f"  {label:36s} {value:>14s}   {note}")
+        print("| measure | value | ratio | target | |\n|---|---|---|---|---|")
+        for row in rows:
+            print("| " + " | ".join(row) + " |")
 
 
 if __name__ == "__main__":

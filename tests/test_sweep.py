@@ -321,6 +321,35 @@ def test_numpy_stack_equals_concat(tmp_path):
         xr.testing.assert_identical(fast, batches.concat_stack(parts, ragged))
 
 
+def test_members_as_parts_pack_as_their_datasets(tmp_path):
+    """A batch stacks its members as Parts (variables and attributes, no Dataset each): each
+    prepared Part is its Dataset as stored, and the batch packed from Parts is the one packed
+    from the Datasets, attributes included."""
+    sc = load_scenario(scenario_file(tmp_path))
+    for g in sc.groups.values():
+        parts = [stages.compute_part(sc, m) for m in g.members]
+        datasets = [store.prepare(p.dataset()) for p in parts]
+        for p in parts:
+            p.attrs = store.prepare_in_place(p.variables, p.attrs)
+        for p, ds in zip(parts, datasets, strict=True):
+            assert p.attrs == ds.attrs
+            xr.testing.assert_identical(p.dataset(), ds)
+        keys = [str(i) for i in range(len(parts))]
+        xr.testing.assert_identical(batches.pack(parts, keys), batches.pack(datasets, keys))
+
+
+def test_batch_size_follows_the_members_memory(tmp_path, monkeypatch):
+    """Small scenes fill batches of batches.SIZE; members that would take more than
+    BATCH_BYTES together are cut into smaller batches."""
+    sc = load_scenario(scenario_file(tmp_path))
+    gaps = sc.groups["gaps"].members
+    assert stages.batch_size(gaps) == batches.SIZE
+    each = stages.budget.estimate(gaps[0].scene).memory_bytes
+    monkeypatch.setattr(stages, "BATCH_BYTES", 2.5 * each)
+    cut = [b for b in stages.scenario_batches(sc) if b.group == "gaps"]
+    assert [len(b.members) for b in cut] == [2, 2]
+
+
 def test_member_keys_by_parts_equal_the_whole_scene_keys(tmp_path):
     """Keys computed from the base scene's shared parts are member_key's, member by member: for
     quick members (a swept gap and velocity) and for members built whole (a swept count)."""

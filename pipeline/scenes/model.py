@@ -148,12 +148,14 @@ class Strikers(_Frozen):
     @property
     def v0(self) -> float:
         """The impact velocity that sets the natural scales and C0' (Eq. 5): striker 1's."""
-        return self.velocities()[0]
+        v = self.velocity
+        return v[0] if isinstance(v, tuple) else float(v)
 
     @property
     def m0(self) -> float:
         """Striker 1's mass (with ``v0``, the natural scales)."""
-        return self.masses()[0]
+        m = self.mass
+        return m[0] if isinstance(m, tuple) else float(m)
 
 
 class Law(_Frozen):
