@@ -226,15 +226,17 @@ Batch = batches.Batch
 
 
 BATCH_BYTES = 64 * 2**20
-"""The memory a batch's members may take together (each as its first member's budget estimate,
-``budget.estimate(...).memory_bytes``): a batch is built in memory before it is written, so a
-sweep of large records gets smaller batches than ``batches.SIZE``."""
+"""The memory a batch's members may take together (each as the larger budget estimate,
+``budget.estimate(...).memory_bytes``, of the group's first and last member: a swept stop time or
+record grows one way): a batch is built in memory before it is written, so a sweep of large
+records gets smaller batches than ``batches.SIZE``."""
 
 
 def batch_size(members: list[Member]) -> int:
     """Members per batch of a sweep: ``batches.SIZE``, fewer when they would take more than
     ``BATCH_BYTES`` together."""
-    each = budget.estimate(members[0].scene).memory_bytes if members else 0.0
+    ends = [members[0], members[-1]] if members else []
+    each = max((budget.estimate(m.scene).memory_bytes for m in ends), default=0.0)
     return max(1, min(batches.SIZE, int(BATCH_BYTES // max(each, 1.0))))
 
 
