@@ -27,12 +27,15 @@ and ``MISSING`` are re-exported here.
 
 from __future__ import annotations
 
+import contextlib
 import copy
+import gc
 import itertools
 import math
 import os
 import re
 import stat
+from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -450,7 +453,24 @@ def _group(name: str, body: Located, defaults: Located | None) -> tuple[SceneGro
         return None, issues
     if not axes:
         return (SceneGroup(name, {}, [Member({}, base)], base) if base else None), base_issues
-    return _sweep_group(name, merged, axes, base, base_issues)
+    with _collector_paused():
+        return _sweep_group(name, merged, axes, base, base_issues)
+
+
+@contextlib.contextmanager
+def _collector_paused() -> Iterator[None]:
+    """Pause Python's cyclic garbage collector while a sweep's members are built, and restore
+    it after.  The members are many small objects that all live on, so every collection the
+    allocations trigger rescans the ones built so far, and they make no cycles to free: 1e5
+    members (benchmarks/bench_sweep.py's plan sweep) took 4.0-4.5 s of CPU with it running,
+    2.2-2.9 s paused (4 runs each, interleaved)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 
 def _sweep_group(
