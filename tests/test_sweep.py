@@ -25,6 +25,7 @@ import textwrap
 from collections.abc import Iterator
 from pathlib import Path
 
+import numpy as np
 import pytest
 import xarray as xr
 from distributed import Client, LocalCluster, get_task_stream
@@ -32,7 +33,7 @@ from distributed import Client, LocalCluster, get_task_stream
 from pipeline import cli
 from pipeline.scenes.loading import Member, Scenario, load_scenario
 from pipeline.store import netcdf as store
-from pipeline.workflow import batches, stages, sweep
+from pipeline.workflow import batches, combine, stages, sweep
 
 SCENARIO = """\
 title: "sweep test"
@@ -348,6 +349,25 @@ def test_batch_size_follows_the_members_memory(tmp_path, monkeypatch):
     monkeypatch.setattr(stages, "BATCH_BYTES", 2.5 * each)
     cut = [b for b in stages.scenario_batches(sc) if b.group == "gaps"]
     assert [len(b.members) for b in cut] == [2, 2]
+
+
+def test_combine_takes_batches_one_by_one(tmp_path):
+    """combine reads its batches once, in order (simulate_scenario hands them over one by one
+    and drops each), and gives what it gives from a list; the per-member run attributes are the
+    arrays np.asarray makes of them (the scene JSON copied in chunks)."""
+    sc = load_scenario(scenario_file(tmp_path))
+    paths = paths_in(tmp_path)
+    for name, g in sc.groups.items():
+        parts = stages.run_batches_serial(sc, batches_of(sc, size=2), paths, False)
+        mine = [p for b, p in zip(batches_of(sc, size=2), parts, strict=True) if b.group == name]
+        whole = combine.combine(g, mine)
+        xr.testing.assert_identical(combine.combine(g, iter(mine)), whole)
+        scenes = [s for p in mine for s in batches.member_attrs(p, "scene_json")]
+        assert whole["run_scene_json"].dtype == np.asarray(scenes).dtype
+        assert list(whole["run_scene_json"].values) == scenes
+    values = ["a", "bcd", ""] * 3000  # more than one chunk
+    assert (combine._column(values) == np.asarray(values)).all()
+    assert combine._column(values).dtype == np.asarray(values).dtype
 
 
 def test_member_keys_by_parts_equal_the_whole_scene_keys(tmp_path):

@@ -24,7 +24,7 @@ import hashlib
 import json
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -444,11 +444,20 @@ def simulate_scenario(
     if members:
         atomic.remove_stale_temps(raw_folder(scenario, paths))
     batch_list = scenario_batches(scenario)
-    results = runner(scenario, batch_list, paths, force)
+    results: list[xr.Dataset | None] = list(runner(scenario, batch_list, paths, force))
     return {
-        name: combine(g, [ds for b, ds in zip(batch_list, results, strict=True) if b.group == name])
+        name: combine(g, _handed_over(results, [i for i, b in enumerate(batch_list) if b.group == name]))
         for name, g in scenario.groups.items()
     }
+
+
+def _handed_over(results: list[xr.Dataset | None], positions: list[int]) -> Iterator[xr.Dataset]:
+    """The datasets at ``positions``, each dropped from ``results`` as it is handed over (so
+    :func:`combine` can free a batch once it has taken what it keeps)."""
+    for i in positions:
+        ds, results[i] = results[i], None
+        if ds is not None:  # a runner gives every batch (it raises otherwise)
+            yield ds
 
 
 # ----------------------------------------------------------------------------- analyse
