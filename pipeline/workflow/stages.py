@@ -148,14 +148,20 @@ def member_texts(
     it)."""
     head = '{"code":' + store.canonical_json(engine or engine_key()) + ',"scene":'
     names = [(f, store.canonical_json(f) + ":") for f in sorted(Scene.model_fields) if f != "limits"]
-    shared = {f: store.canonical_json(_dump(getattr(base, f))) for f, _ in names} if base else {}
+    shared = (
+        [(getattr(base, f), label + store.canonical_json(_dump(getattr(base, f)))) for f, label in names]
+        if base
+        else []
+    )
     out = []
     for m in members:
         items = []
-        for name, label in names:
+        for i, (name, label) in enumerate(names):
             value = getattr(m.scene, name)
-            same = base is not None and value is getattr(base, name)
-            items.append(label + (shared[name] if same else store.canonical_json(_dump(value))))
+            if shared and value is shared[i][0]:
+                items.append(shared[i][1])
+            else:
+                items.append(label + store.canonical_json(_dump(value)))
         text = "{" + ",".join(items) + "}"
         out.append((hashlib.sha256((head + text + "}").encode("utf-8")).hexdigest(), text))
     return out
