@@ -12,7 +12,9 @@ starts from an empty data folder with a warm numba cache.  Measured, in one run:
 * ``dask``: the same on a warm 2-worker LocalCluster (target <= 0.8x serial); ``with start``
   adds starting the cluster and loading the kernels on its workers; ``tasks' span`` is the
   workers' busy time alone (first task start to last task end), the steady state without the
-  client's share (cache lookup, submitting, combining);
+  client's share (cache lookup, submitting, combining); ``a worker's time per member`` is the
+  tasks' compute time summed, per member, against the serial runner's: above 1x the workers do
+  not have a core each (other processes on the machine);
 * ``plan``: ``python -m pipeline plan`` in-process (load, keys, cache lookup, budgets, the
   listing) on a sweep of ``--plan-members`` members;
 * disk: files and bytes left in ``data/raw`` per member.
@@ -87,9 +89,10 @@ def run(sc: Scenario, paths: stages.Paths, runner: stages.MemberRunner) -> tuple
     return wall, engine
 
 
-def time_dask(sc: Scenario, root: Path, workers: int) -> tuple[float, float, float]:
+def time_dask(sc: Scenario, root: Path, workers: int) -> tuple[float, float, float, float]:
     """(total incl. cluster start and worker warm-up, sweep alone, the workers' busy span: from
-    the first task's start to the last one's end, by dask's task stream)."""
+    the first task's start to the last one's end, the tasks' compute time summed over workers;
+    both by dask's task stream)."""
     from distributed import Client, LocalCluster, get_task_stream
 
     paths = fresh(root, "dask")
@@ -106,7 +109,7 @@ def time_dask(sc: Scenario, root: Path, workers: int) -> tuple[float, float, flo
             alone, _ = run(sc, paths, sweep.DaskRunner(client=client, local_below=0, progress=False))
     spans = [s for t in ts.data for s in t["startstops"] if s["action"] == "compute"]
     busy = max(s["stop"] for s in spans) - min(s["start"] for s in spans) if spans else math.nan
-    return t1 - t0 + alone, alone, busy
+    return t1 - t0 + alone, alone, busy, sum(s["stop"] - s["start"] for s in spans)
 
 
 def time_plan(path: Path, root: Path) -> float:
@@ -157,7 +160,7 @@ def main() -> None:
             ),
         ]
         if not args.no_dask:
-            total, alone, busy = time_dask(sc, root, args.workers)
+            total, alone, busy, computing = time_dask(sc, root, args.workers)
             rows += [
                 (
                     f"dask {args.workers} workers, sweep",
@@ -178,6 +181,13 @@ def main() -> None:
                     f"{busy:.2f} s",
                     f"{busy / serial:.2f}x serial",
                     "(steady state)",
+                    "",
+                ),
+                (
+                    "dask, a worker's time per member",
+                    f"{1e3 * computing / n:.3f} ms",
+                    f"{computing / serial:.2f}x serial's",
+                    "(1x: a core each)",
                     "",
                 ),
             ]
