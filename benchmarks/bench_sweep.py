@@ -112,14 +112,15 @@ def time_dask(sc: Scenario, root: Path, workers: int) -> tuple[float, float, flo
     return t1 - t0 + alone, alone, busy, sum(s["stop"] - s["start"] for s in spans)
 
 
-def time_plan(path: Path, root: Path) -> float:
-    """Seconds of ``python -m pipeline plan <path>`` in this process (output discarded)."""
-    t0 = time.perf_counter()
+def time_plan(path: Path, root: Path) -> tuple[float, float]:
+    """(wall, CPU) seconds of ``python -m pipeline plan <path>`` in this process (output
+    discarded); CPU time is what a shared machine's load does not inflate much."""
+    t0, c0 = time.perf_counter(), time.process_time()
     with contextlib.redirect_stdout(io.StringIO()):
         code = cli.main(["--data", str(root / "plan"), "plan", str(path)])
     if code != 0:
         raise SystemExit(f"plan exited {code}")
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def verdict(value: float, target: float) -> str:
@@ -192,9 +193,10 @@ def main() -> None:
                 ),
             ]
         plan_file = scenario_file(root, args.plan_members)
-        plan = time_plan(plan_file, root)
+        plan, plan_cpu = time_plan(plan_file, root)
         rows += [
             (f"plan, {args.plan_members} members", f"{plan:.2f} s", "", "<= 5 s", verdict(plan, 5.0)),
+            (f"plan, {args.plan_members} members, CPU time", f"{plan_cpu:.2f} s", "", "", ""),
             ("data/raw files", f"{files}", f"{files / n:.4f} per member", "", ""),
             ("data/raw bytes", f"{size / 2**20:.1f} MiB", f"{size / n / 1024:.2f} KiB per member", "", ""),
         ]
