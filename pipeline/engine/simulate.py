@@ -147,7 +147,7 @@ def simulate_variables(
             rec.final[1],
             {"units": "grain diameters per time unit", "long_name": "velocity at the end of the run"},
         )
-        data.pop("grain_all", None)  # the profiles' labels, replaced (and placed last) as before
+        data.pop("grain_all", None)  # the profiles' labels give way to these, placed last
         data["grain_all"] = xr.Variable(("grain_all",), labels, {"units": "1", "long_name": "grain index"})
     attrs = {
         "integrator": scene.method.integrator,
