@@ -172,12 +172,11 @@ def refusal(scene: Scene, est: Estimate, budget: Budget) -> str | None:
     """Why a run of cost ``est`` may not start under ``budget`` (what it needs, the limit and
     what to change), or None: a run shorter than one step, or over a budget."""
     dt = resolve_dt(scene)
-    stable = ch.fastest_angular_frequency(scene) * dt <= STABLE_OMEGA_DT  # else the step guard says
     if (
-        stable
-        and scene.stop.time is not None
+        scene.stop.time is not None
         and scene.method.integrator in FIXED_STEP + PEERS
         and scene.stop.time < dt
+        and ch.fastest_angular_frequency(scene) * dt <= STABLE_OMEGA_DT  # else the step guard says
     ):
         return (
             f"stop.time {scene.stop.time:g} is shorter than one step (dt = {dt:.3g}: the natural time "
