@@ -25,6 +25,7 @@ import textwrap
 from collections.abc import Iterator
 from pathlib import Path
 
+import numpy as np
 import pytest
 import xarray as xr
 from distributed import Client, LocalCluster, get_task_stream
@@ -32,7 +33,7 @@ from distributed import Client, LocalCluster, get_task_stream
 from pipeline import cli
 from pipeline.scenes.loading import Member, Scenario, load_scenario
 from pipeline.store import netcdf as store
-from pipeline.workflow import batches, stages, sweep
+from pipeline.workflow import batches, combine, stages, sweep
 
 SCENARIO = """\
 title: "sweep test"
@@ -84,7 +85,7 @@ def members_of(sc: Scenario) -> list[Member]:
     return [m for g in sc.groups.values() for m in g.members]
 
 
-def batches_of(sc: Scenario, size: int = batches.SIZE) -> list[stages.Batch]:
+def batches_of(sc: Scenario, size: int | None = None) -> list[stages.Batch]:
     return stages.scenario_batches(sc, size)
 
 
@@ -286,14 +287,14 @@ def test_batch_file_round_trip_and_one_changed_member(tmp_path):
     )
     other = dataclasses.replace(bl, members=[bl.members[0], changed, bl.members[2]])
     ran: list[str] = []
-    real = stages.compute_member
+    real = stages.compute_part
 
-    def counting(scenario, member, progress=False):
+    def counting(scenario, member, progress=False, **given):
         ran.append(member.scene.name)
-        return real(scenario, member, progress)
+        return real(scenario, member, progress, **given)
 
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(stages, "compute_member", counting)
+        mp.setattr(stages, "compute_part", counting)
         again = stages.simulate_batch(sc, other, paths)
     assert ran == [changed.scene.name]
     assert batches.keys_of(again) == [stages.member_key(m) for m in other.members]
@@ -321,6 +322,54 @@ def test_numpy_stack_equals_concat(tmp_path):
         xr.testing.assert_identical(fast, batches.concat_stack(parts, ragged))
 
 
+def test_members_as_parts_pack_as_their_datasets(tmp_path):
+    """A batch stacks its members as Parts (variables and attributes, no Dataset each): each
+    prepared Part is its Dataset as stored, and the batch packed from Parts is the one packed
+    from the Datasets, attributes included."""
+    sc = load_scenario(scenario_file(tmp_path))
+    for g in sc.groups.values():
+        parts = [stages.compute_part(sc, m) for m in g.members]
+        datasets = [store.prepare(p.dataset()) for p in parts]
+        for p in parts:
+            p.attrs = store.prepare_in_place(p.variables, p.attrs)
+        for p, ds in zip(parts, datasets, strict=True):
+            assert p.attrs == ds.attrs
+            xr.testing.assert_identical(p.dataset(), ds)
+        keys = [str(i) for i in range(len(parts))]
+        xr.testing.assert_identical(batches.pack(parts, keys), batches.pack(datasets, keys))
+
+
+def test_batch_size_follows_the_members_memory(tmp_path, monkeypatch):
+    """Small scenes fill batches of batches.SIZE; members that would take more than
+    BATCH_BYTES together are cut into smaller batches."""
+    sc = load_scenario(scenario_file(tmp_path))
+    gaps = sc.groups["gaps"].members
+    assert stages.batch_size(gaps) == batches.SIZE
+    each = stages.budget.estimate(gaps[0].scene).memory_bytes
+    monkeypatch.setattr(stages, "BATCH_BYTES", 2.5 * each)
+    cut = [b for b in stages.scenario_batches(sc) if b.group == "gaps"]
+    assert [len(b.members) for b in cut] == [2, 2]
+
+
+def test_combine_takes_batches_one_by_one(tmp_path):
+    """combine reads its batches once, in order (simulate_scenario hands them over one by one
+    and drops each), and gives what it gives from a list; the per-member run attributes are the
+    arrays np.asarray makes of them (the scene JSON copied in chunks)."""
+    sc = load_scenario(scenario_file(tmp_path))
+    paths = paths_in(tmp_path)
+    for name, g in sc.groups.items():
+        parts = stages.run_batches_serial(sc, batches_of(sc, size=2), paths, False)
+        mine = [p for b, p in zip(batches_of(sc, size=2), parts, strict=True) if b.group == name]
+        whole = combine.combine(g, mine)
+        xr.testing.assert_identical(combine.combine(g, iter(mine)), whole)
+        scenes = [s for p in mine for s in batches.member_attrs(p, "scene_json")]
+        assert whole["run_scene_json"].dtype == np.asarray(scenes).dtype
+        assert list(whole["run_scene_json"].values) == scenes
+    values = ["a", "bcd", ""] * 3000  # more than one chunk
+    assert (combine._column(values) == np.asarray(values)).all()
+    assert combine._column(values).dtype == np.asarray(values).dtype
+
+
 def test_member_keys_by_parts_equal_the_whole_scene_keys(tmp_path):
     """Keys computed from the base scene's shared parts are member_key's, member by member: for
     quick members (a swept gap and velocity) and for members built whole (a swept count)."""
@@ -332,6 +381,8 @@ def test_member_keys_by_parts_equal_the_whole_scene_keys(tmp_path):
     for g in sc.groups.values():
         assert stages.member_keys(g.members, base=g.base) == [stages.member_key(m) for m in g.members]
         assert stages.member_keys(g.members) == [stages.member_key(m) for m in g.members]
+        texts = [t for _, t in stages.member_texts(g.members, base=g.base)]
+        assert texts == [store.canonical_json(stages.scene_json(m)) for m in g.members]
     assert len(sc.groups["gaps"].members) == 8
 
 
