@@ -10,7 +10,7 @@ two orders of magnitude below the Forest-Ruth/Yoshida triple jump at equal work.
 import numpy as np
 from numba import njit
 
-from pipeline.engine.kernels.forces import accelerations
+from pipeline.engine.kernels.forces import accelerations_kick
 
 _A1, _A2 = 0.245298957184271, 0.604872665711080
 _A3 = 0.5 - _A1 - _A2
@@ -34,13 +34,14 @@ def bm4_step(
     m: int,
 ) -> None:
     """Advance bodies 0..m-1 of ``y`` (rows x, v, a with a = a(x) on entry and exit) by one step."""
-    for s in range(6):
-        kb = kicks[s] * dt
-        da = drifts[s] * dt
-        for i in range(m):
-            y[1, i] += kb * y[2, i]
-            y[0, i] += da * y[1, i]
-        accelerations(y[0], gap, P, inv_mass, n, law, y[2], m)
-    kb = kicks[6] * dt
+    kb = kicks[0] * dt
+    da = drifts[0] * dt
     for i in range(m):
         y[1, i] += kb * y[2, i]
+        y[0, i] += da * y[1, i]
+    for s in range(6):  # each force evaluation takes the kick that follows it in the same pass
+        accelerations_kick(y[0], gap, P, inv_mass, n, law, y[2], m, y[1], kicks[s + 1] * dt)
+        if s < 5:
+            da = drifts[s + 1] * dt
+            for i in range(m):
+                y[0, i] += da * y[1, i]

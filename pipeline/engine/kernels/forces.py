@@ -4,7 +4,8 @@ The exponent is specialised at compile time through a *law code* (:func:`law_cod
 computed as o * sqrt(o), integer n (1, 2, 3) by multiplication, any other n by ``o**n``.  The
 force pass is written once (:func:`_force_pass`); :func:`accelerations` calls it with the code
 as a constant for each specialised law, so the compiler folds the exponent's branches out of
-the loop (one branch per evaluation, none per contact).
+the loop (one branch per evaluation, none per contact).  :func:`accelerations_kick` is the same
+pass with the kick that follows a force evaluation (velocity Verlet, bm4) folded in.
 """
 
 import numpy as np
@@ -48,14 +49,52 @@ def _force_pass(
     law: int,
     acc: np.ndarray,
     m: int,
+    v: np.ndarray,
+    h: float,
+    kick: bool,
 ) -> None:
-    """The force loop over bodies 0..m-1 (inlined with ``law`` a constant)."""
+    """The force loop over bodies 0..m-1 (inlined with ``law`` and ``kick`` constants).  With
+    ``kick``, body b's velocity takes its kick ``v[b] += h * acc[b]`` at iteration b, where its
+    acceleration is final: the same operations as a kick pass of their own, in one pass."""
     f_behind = 0.0
     for b in range(m - 1):
         f = contact_force(u[b] - u[b + 1] - gap[b], P[b], n, law)
-        acc[b] = (f_behind - f) * inv_mass[b]
+        a = (f_behind - f) * inv_mass[b]
+        acc[b] = a
+        if kick:
+            v[b] += h * a
         f_behind = f
-    acc[m - 1] = f_behind * inv_mass[m - 1]
+    a = f_behind * inv_mass[m - 1]
+    acc[m - 1] = a
+    if kick:
+        v[m - 1] += h * a
+
+
+@njit(cache=True, inline="always")
+def _by_law(
+    u: np.ndarray,
+    gap: np.ndarray,
+    P: np.ndarray,
+    inv_mass: np.ndarray,
+    n: float,
+    law: int,
+    acc: np.ndarray,
+    m: int,
+    v: np.ndarray,
+    h: float,
+    kick: bool,
+) -> None:
+    """:func:`_force_pass` with the law code as a constant for each specialised law."""
+    if law == 3:
+        _force_pass(u, gap, P, inv_mass, n, 3, acc, m, v, h, kick)
+    elif law == 2:
+        _force_pass(u, gap, P, inv_mass, n, 2, acc, m, v, h, kick)
+    elif law == 4:
+        _force_pass(u, gap, P, inv_mass, n, 4, acc, m, v, h, kick)
+    elif law == 6:
+        _force_pass(u, gap, P, inv_mass, n, 6, acc, m, v, h, kick)
+    else:
+        _force_pass(u, gap, P, inv_mass, n, POW, acc, m, v, h, kick)
 
 
 @njit(cache=True)
@@ -75,13 +114,24 @@ def accelerations(
     Contact b joins body b and b+1 with overlap ``u[b] - u[b+1] - gap[b]``; a positive
     overlap pushes body b back and body b+1 forward.  One pass, no allocation.
     """
-    if law == 3:
-        _force_pass(u, gap, P, inv_mass, n, 3, acc, m)
-    elif law == 2:
-        _force_pass(u, gap, P, inv_mass, n, 2, acc, m)
-    elif law == 4:
-        _force_pass(u, gap, P, inv_mass, n, 4, acc, m)
-    elif law == 6:
-        _force_pass(u, gap, P, inv_mass, n, 6, acc, m)
-    else:
-        _force_pass(u, gap, P, inv_mass, n, POW, acc, m)
+    _by_law(u, gap, P, inv_mass, n, law, acc, m, acc, 0.0, False)
+
+
+@njit(cache=True)
+def accelerations_kick(
+    u: np.ndarray,
+    gap: np.ndarray,
+    P: np.ndarray,
+    inv_mass: np.ndarray,
+    n: float,
+    law: int,
+    acc: np.ndarray,
+    m: int,
+    v: np.ndarray,
+    h: float,
+) -> None:
+    """:func:`accelerations`, then the kick ``v[:m] += h * acc[:m]`` (velocities ``v``, step
+    ``h`` in the time unit), in the same pass: bit for bit the two passes, at about the cost of
+    the first (the force loop is bound by the square root, the kick's loads and stores ride
+    along)."""
+    _by_law(u, gap, P, inv_mass, n, law, acc, m, v, h, True)

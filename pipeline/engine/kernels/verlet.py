@@ -3,7 +3,7 @@
 import numpy as np
 from numba import njit
 
-from pipeline.engine.kernels.forces import accelerations
+from pipeline.engine.kernels.forces import accelerations_kick
 
 
 @njit(cache=True)
@@ -15,6 +15,4 @@ def verlet_step(
     for i in range(m):
         y[1, i] += half * y[2, i]
         y[0, i] += dt * y[1, i]
-    accelerations(y[0], gap, P, inv_mass, n, law, y[2], m)
-    for i in range(m):
-        y[1, i] += half * y[2, i]
+    accelerations_kick(y[0], gap, P, inv_mass, n, law, y[2], m, y[1], half)  # and the closing half-kick
