@@ -37,8 +37,9 @@ def bm4_step(
     kb = kicks[0] * dt
     da = drifts[0] * dt
     for i in range(m):
-        y[1, i] += kb * y[2, i]
-        y[0, i] += da * y[1, i]
+        v = y[1, i] + kb * y[2, i]  # kept, not reloaded after its store
+        y[1, i] = v
+        y[0, i] += da * v
     for s in range(6):  # each force evaluation takes the kick that follows it in the same pass
         accelerations_kick(y[0], gap, P, inv_mass, n, law, y[2], m, y[1], kicks[s + 1] * dt)
         if s < 5:

@@ -46,10 +46,11 @@ def gear4_step(
     h3 = h2 * dt / 3.0
     h4 = h3 * dt / 4.0
     for i in range(m):  # predictor (Taylor series = Pascal's triangle on scaled derivatives)
-        y[0, i] += dt * y[1, i] + h2 * y[2, i] + h3 * y[3, i] + h4 * y[4, i]
-        y[1, i] += dt * y[2, i] + h2 * y[3, i] + h3 * y[4, i]
-        y[2, i] += dt * y[3, i] + h2 * y[4, i]
-        y[3, i] += dt * y[4, i]
+        v, a, j, s = y[1, i], y[2, i], y[3, i], y[4, i]  # read once: the stores cannot force reloads
+        y[0, i] += dt * v + h2 * a + h3 * j + h4 * s
+        y[1, i] = v + (dt * a + h2 * j + h3 * s)
+        y[2, i] = a + (dt * j + h2 * s)
+        y[3, i] = j + dt * s
     acc = work[0]
     accelerations(y[0], gap, P, inv_mass, n, law, acc, m)
     c0 = corrector[0] * h2

@@ -13,6 +13,7 @@ def verlet_step(
     """Advance bodies 0..m-1 of ``y`` (rows x, v, a with a = a(x) on entry and exit) by one step."""
     half = 0.5 * dt
     for i in range(m):
-        y[1, i] += half * y[2, i]
-        y[0, i] += dt * y[1, i]
+        v = y[1, i] + half * y[2, i]  # kept, not reloaded after its store
+        y[1, i] = v
+        y[0, i] += dt * v
     accelerations_kick(y[0], gap, P, inv_mass, n, law, y[2], m, y[1], half)  # and the closing half-kick
