@@ -97,7 +97,7 @@ def _by_law(
         _force_pass(u, gap, P, inv_mass, n, POW, acc, m, v, h, kick)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def accelerations(
     u: np.ndarray,
     gap: np.ndarray,
@@ -117,7 +117,7 @@ def accelerations(
     _by_law(u, gap, P, inv_mass, n, law, acc, m, acc, 0.0, False)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def accelerations_kick(
     u: np.ndarray,
     gap: np.ndarray,
