@@ -5,7 +5,9 @@ computed as o * sqrt(o), integer n (1, 2, 3) by multiplication, any other n by `
 force pass is written once (:func:`_force_pass`); :func:`accelerations` calls it with the code
 as a constant for each specialised law, so the compiler folds the exponent's branches out of
 the loop (one branch per evaluation, none per contact).  :func:`accelerations_kick` is the same
-pass with the kick that follows a force evaluation (velocity Verlet, bm4) folded in.
+pass with the kick that follows a force evaluation (velocity Verlet, bm4) folded in.  Both are
+inlined into their callers: a call to the separately compiled pass cost a verlet step about 0.4
+force evaluations (201 bodies, measured side by side).
 """
 
 import numpy as np
