@@ -117,9 +117,8 @@ def observe_peaks(
                         pk_t[k] = t_end - dt + off
                         pk_v[k] = val
                         pk_n[0] = k + 1
-    for i in range(nl + 1):  # one array a loop: two streams, so it vectorises
-        pu[i] = u[i]
     for i in range(nl + 1):
+        pu[i] = u[i]
         pv[i] = v[i]
 
 
