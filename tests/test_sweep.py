@@ -138,9 +138,9 @@ def test_results_equal_serial_and_combine(client, tmp_path):
     sc = load_scenario(scenario_file(tmp_path))
     members, bl = members_of(sc), batches_of(sc)
     serial_paths, dask_paths = paths_in(tmp_path / "serial"), paths_in(tmp_path / "dask")
-    serial = stages.run_batches_serial(sc, bl, serial_paths, False)
+    serial = list(stages.run_batches_serial(sc, bl, serial_paths, False))
     runner = sweep.DaskRunner(client=client, progress=False)
-    dask = runner(sc, bl, dask_paths, False)
+    dask = list(runner(sc, bl, dask_paths, False))
     assert runner.last == sweep.SweepStats(cached=0, submitted=len(members), tasks=len(bl))
     assert_same_members(serial, dask)
     # the stage entry point: read back from the cache and combined along `member` (the peaks of
@@ -190,13 +190,13 @@ def test_rerun_ships_only_missing_batches(client, tmp_path):
     bl = [b for b in batches_of(sc, size=2) if b.group == "gaps"]  # 2 batches of 2 members
     paths = paths_in(tmp_path)
     runner = sweep.DaskRunner(client=client, progress=False, local_below=0)
-    first = runner(sc, bl, paths, False)
+    first = list(runner(sc, bl, paths, False))
     files = sorted((paths.data / "raw" / "sweeptest").glob("gaps.batch-*.nc"))
     assert [f.name.rsplit("-", 1)[0] for f in files] == ["gaps.batch-0-1", "gaps.batch-2-3"]
     stamp = files[0].stat().st_mtime_ns
     files[1].unlink()
     with get_task_stream(client) as ts:
-        again = runner(sc, bl, paths, False)
+        again = list(runner(sc, bl, paths, False))
     assert runner.last == sweep.SweepStats(cached=2, submitted=2, tasks=1)
     ran = {str(t["key"]) for t in ts.data}
     assert len(ran) == 1 and "gaps.batch-2-3" in ran.pop()
@@ -207,7 +207,7 @@ def test_rerun_ships_only_missing_batches(client, tmp_path):
     stamp = files[0].stat().st_mtime_ns
     # all cached: the cluster is not even contacted (this client would fail on any use)
     idle = sweep.DaskRunner(client=object(), progress=False, local_below=0)
-    assert_same_members(first, idle(sc, bl, paths, False))
+    assert_same_members(first, list(idle(sc, bl, paths, False)))
     assert idle.last == sweep.SweepStats(cached=4)
     # one missing batch of fewer members than local_below runs in the client (no cluster needed)
     files[0].unlink()
@@ -253,10 +253,10 @@ def test_worker_processes_cold_numba_cache(tmp_path, monkeypatch):
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba"))  # inherited by the workers
     sc = load_scenario(scenario_file(tmp_path))
     bl = batches_of(sc, size=2)
-    serial = stages.run_batches_serial(sc, bl, paths_in(tmp_path / "serial"), False)
+    serial = list(stages.run_batches_serial(sc, bl, paths_in(tmp_path / "serial"), False))
     with two_workers(processes=True) as c:
         runner = sweep.DaskRunner(client=c, progress=False)
-        dask = runner(sc, bl, paths_in(tmp_path / "dask"), False)
+        dask = list(runner(sc, bl, paths_in(tmp_path / "dask"), False))
         per_worker = c.run(sweep.numba_stats, ["fixed"])
         again = c.run(sweep.warm_numba, ["fixed"])
         homes = c.run(sweep.numba_cache_dir)
@@ -358,7 +358,7 @@ def test_combine_takes_batches_one_by_one(tmp_path):
     sc = load_scenario(scenario_file(tmp_path))
     paths = paths_in(tmp_path)
     for name, g in sc.groups.items():
-        parts = stages.run_batches_serial(sc, batches_of(sc, size=2), paths, False)
+        parts = list(stages.run_batches_serial(sc, batches_of(sc, size=2), paths, False))
         mine = [p for b, p in zip(batches_of(sc, size=2), parts, strict=True) if b.group == name]
         whole = combine.combine(g, mine)
         xr.testing.assert_identical(combine.combine(g, iter(mine)), whole)
@@ -403,7 +403,62 @@ def test_serial_failure_keeps_the_members_done_before(tmp_path):
     sc = load_scenario(scenario_file(tmp_path, FAILING, "failing"))
     paths = paths_in(tmp_path)
     with pytest.raises(Exception, match="too large"):
-        stages.run_batches_serial(sc, batches_of(sc), paths, False)
+        list(stages.run_batches_serial(sc, batches_of(sc), paths, False))
     (file,) = batches.group_files(stages.raw_folder(sc, paths), "steps")
     kept = store.read_dataset(file)
     assert batches.keys_of(kept) == [stages.member_key(sc.groups["steps"].members[0])]
+
+
+def test_simulate_scenario_holds_one_batch_at_a_time(tmp_path, monkeypatch):
+    """The runner's batches are combined as they come: when the next batch is asked for, the
+    one before is gone (only what the combined dataset keeps of it is left), and the result is
+    what combining the whole list gives."""
+    import gc
+    import weakref
+
+    monkeypatch.setattr(stages, "batch_size", lambda members: 2)  # several batches per group
+    sc = load_scenario(scenario_file(tmp_path))
+    paths = paths_in(tmp_path)
+    alive: list[weakref.ref] = []
+
+    def runner(scenario, batch_list, p, force):
+        for ds in stages.run_batches_serial(scenario, batch_list, p, force):
+            gc.collect()
+            assert [r for r in alive if r() is not None] == []
+            alive.append(weakref.ref(ds))
+            yield ds
+            del ds
+
+    streamed = stages.simulate_scenario(sc, paths, runner=runner)
+    bl = stages.scenario_batches(sc)
+    assert len(alive) == len(bl) > len(sc.groups)
+    listed = list(stages.run_batches_serial(sc, bl, paths, False))
+    for name, g in sc.groups.items():
+        mine = [p for b, p in zip(bl, listed, strict=True) if b.group == name]
+        xr.testing.assert_identical(streamed[name], combine.combine(g, mine))
+
+
+def test_tasks_return_summaries_and_a_disk_not_shared(client, tmp_path, monkeypatch):
+    """A task sends back where it wrote its batch and the keys in it, not the batch; a client
+    that does not see the workers' disk (here: the workers write under another folder) gets
+    the batch read on the worker that wrote it and writes it into its own cache."""
+    sc = load_scenario(scenario_file(tmp_path))
+    bl = batches_of(sc, size=2)
+    summary, failed = client.submit(sweep.batch_task, sc, bl[0], paths_in(tmp_path / "w0"), False).result()
+    assert isinstance(summary, sweep.Landed) and failed == []
+    assert Path(summary.path).exists() and summary.worker in client.nthreads()
+    assert list(summary.keys) == stages.member_keys(bl[0].members, None, bl[0].base)
+    assert len(pickle.dumps(summary)) < 2000
+
+    reference = list(stages.run_batches_serial(sc, bl, paths_in(tmp_path / "serial"), False))
+    theirs = paths_in(tmp_path / "worker-disk")
+    monkeypatch.setattr(
+        sweep, "_absolute", lambda paths: sweep.stages.Paths(theirs.data.resolve(), theirs.out)
+    )
+    mine = paths_in(tmp_path / "client-disk")
+    runner = sweep.DaskRunner(client=client, progress=False, local_below=0)
+    got = list(runner(sc, bl, mine, False))
+    assert runner.last == sweep.SweepStats(submitted=len(members_of(sc)), tasks=len(bl))
+    assert_same_members(reference, got)
+    names = lambda p: sorted(f.name for f in (p.data / "raw").rglob("*.nc"))  # noqa: E731
+    assert names(mine) == names(theirs) != []

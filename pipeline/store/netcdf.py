@@ -68,16 +68,17 @@ def _json_default(obj: Any) -> Any:
     raise TypeError(f"{type(obj).__name__} is not JSON serialisable")
 
 
+_CANONICAL = json.JSONEncoder(
+    sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False, default=_json_default
+)
+"""The encoder of :func:`canonical_json`, built once (``json.dumps`` with these options builds
+one per call; a 1e5-member sweep's keys call it twice per member).  Holds no state between
+calls."""
+
+
 def canonical_json(obj: Any) -> str:
     """Canonical JSON: sorted keys, no spaces, floats by ``repr``; NaN/inf are refused."""
-    return json.dumps(
-        obj,
-        sort_keys=True,
-        separators=(",", ":"),
-        ensure_ascii=False,
-        allow_nan=False,
-        default=_json_default,
-    )
+    return _CANONICAL.encode(obj)
 
 
 def scene_hash(scene_json: dict, code: str) -> str:

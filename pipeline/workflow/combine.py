@@ -32,6 +32,7 @@ def combine(group: SceneGroup, parts: Iterable[xr.Dataset]) -> xr.Dataset:
         public.append(batches.public(p))
         for name in RUN_ATTRS:
             runs[name] += batches.member_attrs(p, name)
+        del p  # the batch goes (but for what ``public`` keeps) before the next is asked for
     ds = batches.stack(public, batches.ragged_dims(public))
     del public
     ds = ds.assign_coords(member=("member", list(range(ds.sizes["member"]))))

@@ -21,10 +21,12 @@ recomputes the runs; editing a caption, the page, the report or the CLI recomput
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
+import operator
 import os
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -132,24 +134,45 @@ def member_texts(
     so joining the parts' canonical JSON gives the same text (``tests/test_sweep.py`` checks
     it)."""
     head = '{"code":' + store.canonical_json(engine or engine_key()) + ',"scene":'
-    names = [(f, store.canonical_json(f) + ":") for f in sorted(Scene.model_fields) if f != "limits"]
-    shared = (
-        [(getattr(base, f), label + store.canonical_json(_dump(getattr(base, f)))) for f, label in names]
-        if base
-        else []
-    )
+    fields = [f for f in sorted(Scene.model_fields) if f != "limits"]
+    labels = [store.canonical_json(f) + ":" for f in fields]
+    get = operator.attrgetter(*fields)
+    base_values = get(base) if base else ()
+    base_texts = [label + store.canonical_json(_dump(v)) for label, v in zip(labels, base_values)]
+    layouts: dict[tuple[bool, ...], tuple[list[str], list[int]]] = {}
     out = []
     for m in members:
-        items = []
-        for i, (name, label) in enumerate(names):
-            value = getattr(m.scene, name)
-            if shared and value is shared[i][0]:
-                items.append(shared[i][1])
-            else:
-                items.append(label + store.canonical_json(_dump(value)))
-        text = "{" + ",".join(items) + "}"
+        values = get(m.scene)
+        same = tuple(map(operator.is_, values, base_values)) if base else (False,) * len(fields)
+        layout = layouts.get(same)
+        if layout is None:
+            layout = layouts[same] = _layout(labels, base_texts, same)
+        texts, varying = layout
+        parts = [texts[0]]
+        for i, text in zip(varying, texts[1:], strict=True):
+            parts += (store.canonical_json(_dump(values[i])), text)
+        text = "".join(parts)
         out.append((hashlib.sha256((head + text + "}").encode("utf-8")).hexdigest(), text))
     return out
+
+
+def _layout(labels: list[str], base_texts: list[str], same: tuple[bool, ...]) -> tuple[list[str], list[int]]:
+    """The canonical JSON of a scene whose parts ``same`` are the base's, as the constant texts
+    around the parts that are not: (texts, indices of those parts); the scene's text is
+    ``texts[0] + json(part[varying[0]]) + texts[1] + ...`` (:func:`member_texts`)."""
+    texts, varying = ["{"], []
+    for i, (label, base_text, shared) in enumerate(
+        zip(labels, base_texts or [""] * len(labels), same, strict=True)
+    ):
+        sep = "," if i else ""
+        if shared:
+            texts[-1] += sep + base_text
+        else:
+            texts[-1] += sep + label
+            varying.append(i)
+            texts.append("")
+    texts[-1] += "}"
+    return texts, varying
 
 
 def _dump(value: Any) -> Any:
@@ -340,8 +363,11 @@ def _store_batch(
     return stored
 
 
-MemberRunner = Callable[[Scenario, list[Batch], Paths, bool], list[xr.Dataset]]
-"""``runner(scenario, batches, paths, force)``: each batch's dataset as stored, in order."""
+MemberRunner = Callable[[Scenario, list[Batch], Paths, bool], Iterable[xr.Dataset]]
+"""``runner(scenario, batches, paths, force)``: each batch's dataset as stored, in batch order,
+read once (an iterator: :func:`simulate_scenario` combines each batch as it comes and drops it,
+so a runner should not hold every batch in memory; :func:`run_batches_serial` computes each when
+it is asked for)."""
 
 
 def member_bar(scenario: Scenario, total: int, initial: int = 0, disable: bool = False) -> Any:
@@ -361,13 +387,15 @@ def member_bar(scenario: Scenario, total: int, initial: int = 0, disable: bool =
 
 def run_batches_serial(
     scenario: Scenario, batch_list: list[Batch], paths: Paths, force: bool
-) -> list[xr.Dataset]:
-    """Simulate the batches one after the other with one progress bar over their members."""
+) -> Iterator[xr.Dataset]:
+    """Simulate (or read back) the batches one after the other, each when the caller asks for it,
+    with one progress bar over their members."""
     total = sum(len(b.members) for b in batch_list)
     found = {} if force else files_index(scenario, paths)
     with member_bar(scenario, total) as bar:
         one = total == 1
-        return [simulate_batch(scenario, b, paths, force, bar.update, None, one, found) for b in batch_list]  # type: ignore[misc]
+        for b in batch_list:
+            yield simulate_batch(scenario, b, paths, force, bar.update, None, one, found)  # type: ignore[misc]
 
 
 def files_index(scenario: Scenario, paths: Paths) -> dict[str, tuple[Path, int]]:
@@ -435,20 +463,16 @@ def simulate_scenario(
     if members:
         atomic.remove_stale_temps(raw_folder(scenario, paths))
     batch_list = scenario_batches(scenario)
-    results: list[xr.Dataset | None] = list(runner(scenario, batch_list, paths, force))
-    return {
-        name: combine(g, _handed_over(results, [i for i, b in enumerate(batch_list) if b.group == name]))
-        for name, g in scenario.groups.items()
-    }
-
-
-def _handed_over(results: list[xr.Dataset | None], positions: list[int]) -> Iterator[xr.Dataset]:
-    """The datasets at ``positions``, each dropped from ``results`` as it is handed over (so
-    :func:`combine` can free a batch once it has taken what it keeps)."""
-    for i in positions:
-        ds, results[i] = results[i], None
-        if ds is not None:  # a runner gives every batch (it raises otherwise)
-            yield ds
+    landed = iter(runner(scenario, batch_list, paths, force))
+    out = {}
+    for name, g in scenario.groups.items():  # a group's batches are consecutive
+        mine = itertools.islice(landed, sum(b.group == name for b in batch_list))
+        out[name] = combine(g, mine)
+        for _ in mine:  # what combine left (a single run's one batch is all it reads)
+            pass
+    for _ in landed:  # the runner's end (its progress bar closes)
+        pass
+    return out
 
 
 # ----------------------------------------------------------------------------- analyse

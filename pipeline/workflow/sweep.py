@@ -309,9 +309,9 @@ def compute_batch(
     force: bool,
     found: dict[str, tuple[Path, int]] | None = None,
 ) -> tuple[xr.Dataset | None, list[MemberFailure]]:
-    """The task: warm numba (once per process), simulate a batch's missing members and write its
-    file; returns the batch as stored (None when every member failed) and the failures.
-    ``found``: where its members are stored already, when the caller has looked."""
+    """Warm numba (once per process), simulate a batch's missing members and write its file;
+    returns the batch as stored (None when every member failed) and the failures.  ``found``:
+    where its members are stored already, when the caller has looked."""
     warm_numba(sorted({family_of(m.scene.method.integrator) for m in batch.members}))
     failed: stages.Failures = []
     with netcdf_io():
@@ -319,21 +319,68 @@ def compute_batch(
     return ds, [MemberFailure.of(m, exc) for m, exc in failed]
 
 
-def read_cached(scenario: Scenario, batch: stages.Batch, paths: stages.Paths) -> xr.Dataset | None:
-    """The batch's valid cached dataset holding exactly its members, or None (compute)."""
-    if not batch.sweep:
-        path = stages.member_path(scenario, batch.members[0], paths)
-        keys = None
-    else:
-        keys = stages.member_keys(batch.members, None, batch.base)
-        path = stages.batch_path(scenario, batch, paths, keys)
-    if not path.exists():
-        return None
+@dataclass(frozen=True)
+class Landed:
+    """What a task sends back instead of its batch: the file it wrote (an absolute path on the
+    worker's disk), the member keys it holds (in member order; fewer than the batch's when some
+    failed) and the worker's address (to read the file there when the client's disk is not the
+    worker's).  A few hundred bytes, where the batch would be ~1-2 MB."""
+
+    path: str
+    keys: tuple[str, ...]
+    worker: str | None
+
+
+def batch_task(
+    scenario: Scenario,
+    batch: stages.Batch,
+    paths: stages.Paths,
+    force: bool,
+    found: dict[str, tuple[Path, int]] | None = None,
+) -> tuple[Landed | None, list[MemberFailure]]:
+    """The task: :func:`compute_batch`, returning a :class:`Landed` summary of the file it
+    wrote (None when every member failed) and the failures."""
+    ds, failures = compute_batch(scenario, batch, paths, force, found)
+    if ds is None:
+        return None, failures
+    keys = tuple(batches.keys_of(ds)) if batch.sweep else ()
+    try:
+        from distributed import get_worker
+
+        worker: str | None = get_worker().address
+    except (ImportError, ValueError):  # not in a worker
+        worker = None
+    return Landed(str(stored_path(scenario, batch, paths, ds)), keys, worker), failures
+
+
+def stored_path(scenario: Scenario, batch: stages.Batch, paths: stages.Paths, ds: xr.Dataset) -> Path:
+    """Where ``ds``, the dataset of ``batch`` as stored, has its file."""
+    if batch.sweep:
+        return stages.batch_path(scenario, batch, paths, batches.keys_of(ds))
+    return stages.member_path(scenario, batch.members[0], paths)
+
+
+def read_file(path: str | Path, keys: tuple[str, ...] = ()) -> xr.Dataset | None:
+    """The valid dataset at ``path`` (holding the members ``keys``, when given), or None."""
     with netcdf_io():
-        ds = store.read_dataset(path)
-    if ds is not None and keys is not None and batches.keys_of(ds) != keys:
+        ds = store.read_dataset(Path(path))
+    if ds is not None and keys and tuple(batches.keys_of(ds)) != tuple(keys):
         return None
     return ds
+
+
+def expected_file(scenario: Scenario, batch: stages.Batch, paths: stages.Paths) -> Landed:
+    """The file that holds exactly the batch's members when it is cached (it may not be there)."""
+    if not batch.sweep:
+        return Landed(str(stages.member_path(scenario, batch.members[0], paths)), (), None)
+    keys = stages.member_keys(batch.members, None, batch.base)
+    return Landed(str(stages.batch_path(scenario, batch, paths, keys)), tuple(keys), None)
+
+
+def read_cached(scenario: Scenario, batch: stages.Batch, paths: stages.Paths) -> xr.Dataset | None:
+    """The batch's valid cached dataset holding exactly its members, or None (compute)."""
+    file = expected_file(scenario, batch, paths)
+    return read_file(file.path, file.keys) if Path(file.path).exists() else None
 
 
 def _stored(
@@ -497,15 +544,18 @@ class DaskRunner:
 
     def __call__(
         self, scenario: Scenario, batch_list: list[stages.Batch], paths: stages.Paths, force: bool
-    ) -> list[xr.Dataset]:
-        results: list[xr.Dataset | None] = [None] * len(batch_list)
+    ) -> Iterator[xr.Dataset]:
+        """Compute what is missing (on the cluster, or in the client below ``local_below``
+        members), then return an iterator over the batches' datasets in batch order, each read
+        from its file when it is asked for (so the caller holds one batch at a time)."""
+        results: list[Landed | xr.Dataset | None] = [None] * len(batch_list)
         todo = []
         for i, b in enumerate(batch_list):
-            ds = None if force else read_cached(scenario, b, paths)
-            if ds is None:
+            file = None if force else expected_file(scenario, b, paths)
+            if file is None or not Path(file.path).exists():
                 todo.append(i)
             else:
-                results[i] = ds
+                results[i] = file  # read (and checked) when the caller gets to it
         total = sum(len(b.members) for b in batch_list)
         missing = sum(len(batch_list[i].members) for i in todo)
         cached = total - missing
@@ -514,7 +564,7 @@ class DaskRunner:
         local = missing < self.local_below
         try:
             if not todo:
-                landed: Iterable[tuple[int, xr.Dataset | None, list[MemberFailure]]] = ()
+                landed: Iterable[tuple[int, Landed | xr.Dataset | None, list[MemberFailure]]] = ()
             elif local:
                 landed = self._run_local(scenario, batch_list, todo, paths, force)
             else:
@@ -538,8 +588,31 @@ class DaskRunner:
         if failures:
             order = {m.scene.name: n for n, m in enumerate(m for b in batch_list for m in b.members)}
             failures.sort(key=lambda f: order.get(f.name, 0))
-            raise SweepError(scenario.file.stem, failures, results)
-        return results  # type: ignore[return-value]
+            landed_at = [r is not None for r in results]
+            datasets = self._datasets(scenario, batch_list, results, paths)
+            raise SweepError(scenario.file.stem, failures, [next(datasets) if r else None for r in landed_at])
+        return self._datasets(scenario, batch_list, results, paths)
+
+    @staticmethod
+    def _datasets(
+        scenario: Scenario,
+        batch_list: list[stages.Batch],
+        results: list[Landed | xr.Dataset | None],
+        paths: stages.Paths,
+    ) -> Iterator[xr.Dataset]:
+        """Each batch's dataset, in order: read from the file its entry names (dropping the
+        entry), or the entry itself; a cached file found invalid now (corrupt) is computed
+        again here (its failures raise :class:`SweepError`).  Skips None (all failed)."""
+        for i, b in enumerate(batch_list):
+            entry, results[i] = results[i], None
+            if entry is None:
+                continue
+            ds = read_file(entry.path, entry.keys) if isinstance(entry, Landed) else entry
+            if ds is None:
+                ds, failed = compute_batch(scenario, b, paths, False, stages.files_index(scenario, paths))
+                if failed or ds is None:
+                    raise SweepError(scenario.file.stem, failed, [ds])
+            yield ds
 
     def _run_local(
         self,
@@ -578,9 +651,7 @@ class DaskRunner:
             b = batch_list[i]
             key = f"{scenario.file.stem}-{store.safe_name(b.stem)}-{run_id}"
             mine = {} if not found else dict(_stored(b, found))
-            futures[
-                client.submit(compute_batch, shell, b, remote_paths, force, mine, key=key, pure=False)
-            ] = i
+            futures[client.submit(batch_task, shell, b, remote_paths, force, mine, key=key, pure=False)] = i
         done_before = sum(len(b.members) for b in batch_list) - sum(len(batch_list[i].members) for i in todo)
         idle_since: float | None = None
         news = threading.Event()
@@ -600,7 +671,7 @@ class DaskRunner:
                     i = futures.pop(fut)
                     b = batch_list[i]
                     try:
-                        ds, failed = fut.result()
+                        summary, failed = fut.result()
                     except Exception as exc:  # noqa: BLE001 -- reported with the members, others go on
                         if fut.status == "cancelled":  # the scheduler is gone, not the batch
                             left = sum(len(batch_list[j].members) for j in [i, *futures.values()])
@@ -608,24 +679,28 @@ class DaskRunner:
                         tb = fut.traceback()
                         yield i, None, [MemberFailure.of(m, exc, tb) for m in b.members]
                         continue
-                    if ds is not None:
-                        self._keep(scenario, b, ds, paths)
+                    if summary is not None:
+                        summary = self._keep(client, summary, remote_paths, paths)
                     done_before += len(b.members)
-                    yield i, ds, failed
+                    yield i, summary, failed
         finally:
             for fut in futures:  # interrupted: do not leave work behind on the cluster
                 fut.cancel()
 
     @staticmethod
-    def _keep(scenario: Scenario, batch: stages.Batch, ds: xr.Dataset, paths: stages.Paths) -> None:
-        """Write a landed dataset into this client's cache when the worker's disk is not ours."""
-        if batch.sweep:
-            path = stages.batch_path(scenario, batch, paths, batches.keys_of(ds))
-        else:
-            path = stages.member_path(scenario, batch.members[0], paths)
-        if not path.exists():
-            with netcdf_io():
-                store.write_dataset(ds, path)
+    def _keep(client: Any, summary: Landed, remote: stages.Paths, paths: stages.Paths) -> Landed:
+        """The landed file as this client's disk has it: the worker's file when the client sees
+        it in its cache (a shared disk), else the dataset read on the worker that wrote it and
+        written into this client's cache at the same place under ``paths.data`` (a remote cluster
+        without a shared disk: the one time a batch itself comes back)."""
+        local = Path(paths.data).resolve() / Path(summary.path).relative_to(remote.data)
+        if not local.exists():
+            fut = client.submit(read_file, summary.path, summary.keys, workers=summary.worker, pure=False)
+            ds = fut.result()
+            if ds is not None:
+                with netcdf_io():
+                    store.write_dataset(ds, local)
+        return Landed(str(local), summary.keys, None)
 
     def _alive(self, client: Any, idle_since: float | None, left: int, done: int) -> float | None:
         """Raise :class:`ClusterError` when the scheduler is lost, or no worker has been there
