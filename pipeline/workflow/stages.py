@@ -23,7 +23,6 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-import operator
 import os
 import time
 from collections.abc import Callable, Iterable, Iterator
@@ -134,45 +133,24 @@ def member_texts(
     so joining the parts' canonical JSON gives the same text (``tests/test_sweep.py`` checks
     it)."""
     head = '{"code":' + store.canonical_json(engine or engine_key()) + ',"scene":'
-    fields = [f for f in sorted(Scene.model_fields) if f != "limits"]
-    labels = [store.canonical_json(f) + ":" for f in fields]
-    get = operator.attrgetter(*fields)
-    base_values = get(base) if base else ()
-    base_texts = [label + store.canonical_json(_dump(v)) for label, v in zip(labels, base_values)]
-    layouts: dict[tuple[bool, ...], tuple[list[str], list[int]]] = {}
+    names = [(f, store.canonical_json(f) + ":") for f in sorted(Scene.model_fields) if f != "limits"]
+    shared = (
+        [(getattr(base, f), label + store.canonical_json(_dump(getattr(base, f)))) for f, label in names]
+        if base
+        else []
+    )
     out = []
     for m in members:
-        values = get(m.scene)
-        same = tuple(map(operator.is_, values, base_values)) if base else (False,) * len(fields)
-        layout = layouts.get(same)
-        if layout is None:
-            layout = layouts[same] = _layout(labels, base_texts, same)
-        texts, varying = layout
-        parts = [texts[0]]
-        for i, text in zip(varying, texts[1:], strict=True):
-            parts += (store.canonical_json(_dump(values[i])), text)
-        text = "".join(parts)
+        items = []
+        for i, (name, label) in enumerate(names):
+            value = getattr(m.scene, name)
+            if shared and value is shared[i][0]:
+                items.append(shared[i][1])
+            else:
+                items.append(label + store.canonical_json(_dump(value)))
+        text = "{" + ",".join(items) + "}"
         out.append((hashlib.sha256((head + text + "}").encode("utf-8")).hexdigest(), text))
     return out
-
-
-def _layout(labels: list[str], base_texts: list[str], same: tuple[bool, ...]) -> tuple[list[str], list[int]]:
-    """The canonical JSON of a scene whose parts ``same`` are the base's, as the constant texts
-    around the parts that are not: (texts, indices of those parts); the scene's text is
-    ``texts[0] + json(part[varying[0]]) + texts[1] + ...`` (:func:`member_texts`)."""
-    texts, varying = ["{"], []
-    for i, (label, base_text, shared) in enumerate(
-        zip(labels, base_texts or [""] * len(labels), same, strict=True)
-    ):
-        sep = "," if i else ""
-        if shared:
-            texts[-1] += sep + base_text
-        else:
-            texts[-1] += sep + label
-            varying.append(i)
-            texts.append("")
-    texts[-1] += "}"
-    return texts, varying
 
 
 def _dump(value: Any) -> Any:
