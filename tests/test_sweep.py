@@ -462,3 +462,21 @@ def test_tasks_return_summaries_and_a_disk_not_shared(client, tmp_path, monkeypa
     assert_same_members(reference, got)
     names = lambda p: sorted(f.name for f in (p.data / "raw").rglob("*.nc"))  # noqa: E731
     assert names(mine) == names(theirs) != []
+
+
+def test_cached_file_found_corrupt_when_read_is_computed_again(tmp_path):
+    """The dask runner takes a batch file of the expected name as cached without reading it;
+    found corrupt when the caller gets to it, the batch is computed in the client (the cluster
+    is never contacted: this client would fail on any use) and written again."""
+    sc = load_scenario(scenario_file(tmp_path))
+    bl = batches_of(sc, size=2)
+    paths = paths_in(tmp_path)
+    reference = list(stages.run_batches_serial(sc, bl, paths, False))
+    keys = stages.member_keys(bl[0].members, None, bl[0].base)
+    file = stages.batch_path(sc, bl[0], paths, keys)
+    file.write_bytes(file.read_bytes()[:100])
+    runner = sweep.DaskRunner(client=object(), progress=False, local_below=0)
+    again = list(runner(sc, bl, paths, False))
+    assert runner.last == sweep.SweepStats(cached=len(members_of(sc)))
+    assert_same_members(reference, again)
+    assert store.read_dataset(file) is not None

@@ -82,7 +82,8 @@ class SweepError(RuntimeError):
     """Some members of a sweep failed; all the others were computed and cached.
 
     ``failures``: one :class:`MemberFailure` per failed member, in member order;
-    ``results``: the datasets in member order, ``None`` where the member failed;
+    ``results``: the batches' datasets in batch order (read from their files), ``None`` where
+    every member of the batch failed;
     ``scenario``: the scenario file's stem.
     """
 
@@ -375,12 +376,6 @@ def expected_file(scenario: Scenario, batch: stages.Batch, paths: stages.Paths) 
         return Landed(str(stages.member_path(scenario, batch.members[0], paths)), (), None)
     keys = stages.member_keys(batch.members, None, batch.base)
     return Landed(str(stages.batch_path(scenario, batch, paths, keys)), tuple(keys), None)
-
-
-def read_cached(scenario: Scenario, batch: stages.Batch, paths: stages.Paths) -> xr.Dataset | None:
-    """The batch's valid cached dataset holding exactly its members, or None (compute)."""
-    file = expected_file(scenario, batch, paths)
-    return read_file(file.path, file.keys) if Path(file.path).exists() else None
 
 
 def _stored(
