@@ -21,10 +21,11 @@ recomputes the runs; editing a caption, the page, the report or the CLI recomput
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import os
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -340,8 +341,11 @@ def _store_batch(
     return stored
 
 
-MemberRunner = Callable[[Scenario, list[Batch], Paths, bool], list[xr.Dataset]]
-"""``runner(scenario, batches, paths, force)``: each batch's dataset as stored, in order."""
+MemberRunner = Callable[[Scenario, list[Batch], Paths, bool], Iterable[xr.Dataset]]
+"""``runner(scenario, batches, paths, force)``: each batch's dataset as stored, in batch order,
+read once (an iterator: :func:`simulate_scenario` combines each batch as it comes and drops it,
+so a runner should not hold every batch in memory; :func:`run_batches_serial` computes each when
+it is asked for)."""
 
 
 def member_bar(scenario: Scenario, total: int, initial: int = 0, disable: bool = False) -> Any:
@@ -361,13 +365,15 @@ def member_bar(scenario: Scenario, total: int, initial: int = 0, disable: bool =
 
 def run_batches_serial(
     scenario: Scenario, batch_list: list[Batch], paths: Paths, force: bool
-) -> list[xr.Dataset]:
-    """Simulate the batches one after the other with one progress bar over their members."""
+) -> Iterator[xr.Dataset]:
+    """Simulate (or read back) the batches one after the other, each when the caller asks for it,
+    with one progress bar over their members."""
     total = sum(len(b.members) for b in batch_list)
     found = {} if force else files_index(scenario, paths)
     with member_bar(scenario, total) as bar:
         one = total == 1
-        return [simulate_batch(scenario, b, paths, force, bar.update, None, one, found) for b in batch_list]  # type: ignore[misc]
+        for b in batch_list:
+            yield simulate_batch(scenario, b, paths, force, bar.update, None, one, found)  # type: ignore[misc]
 
 
 def files_index(scenario: Scenario, paths: Paths) -> dict[str, tuple[Path, int]]:
@@ -435,20 +441,16 @@ def simulate_scenario(
     if members:
         atomic.remove_stale_temps(raw_folder(scenario, paths))
     batch_list = scenario_batches(scenario)
-    results: list[xr.Dataset | None] = list(runner(scenario, batch_list, paths, force))
-    return {
-        name: combine(g, _handed_over(results, [i for i, b in enumerate(batch_list) if b.group == name]))
-        for name, g in scenario.groups.items()
-    }
-
-
-def _handed_over(results: list[xr.Dataset | None], positions: list[int]) -> Iterator[xr.Dataset]:
-    """The datasets at ``positions``, each dropped from ``results`` as it is handed over (so
-    :func:`combine` can free a batch once it has taken what it keeps)."""
-    for i in positions:
-        ds, results[i] = results[i], None
-        if ds is not None:  # a runner gives every batch (it raises otherwise)
-            yield ds
+    landed = iter(runner(scenario, batch_list, paths, force))
+    out = {}
+    for name, g in scenario.groups.items():  # a group's batches are consecutive
+        mine = itertools.islice(landed, sum(b.group == name for b in batch_list))
+        out[name] = combine(g, mine)
+        for _ in mine:  # what combine left (a single run's one batch is all it reads)
+            pass
+    for _ in landed:  # the runner's end (its progress bar closes)
+        pass
+    return out
 
 
 # ----------------------------------------------------------------------------- analyse
