@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import errno
+import functools
 import os
 import sys
 import traceback
@@ -20,7 +21,11 @@ from typing import TYPE_CHECKING
 from pipeline.workflow.paths import DATA, FIGURES, OUT, REPO, Paths
 
 if TYPE_CHECKING:
-    from pipeline.scenes.model import Limits
+    from collections.abc import Callable
+
+    from pipeline.engine.budget import Budget, Estimate
+    from pipeline.scenes.loading import SceneGroup
+    from pipeline.scenes.model import Limits, Scene
     from pipeline.workflow.stages import MemberRunner
 
 # Each command imports what it uses when it runs, so ``--help``, ``list`` and ``plan`` start
@@ -108,15 +113,25 @@ def cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
+PLAN_LISTED = 20
+"""``plan`` lists each member of a group of at most this many; a larger sweep gets a summary line
+(and its refused members, the first :data:`PLAN_REFUSED_SHOWN` of them), all with ``--members``."""
+PLAN_REFUSED_SHOWN = 10
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
     from pipeline.engine import budget
-    from pipeline.engine.simulate import resolve_dt
     from pipeline.workflow import stages
 
     paths = _paths(args)
     limits = _limits(args)
     targets = _targets(args, paths)
-    available = budget.available_memory()
+    budgets = functools.partial(
+        budget.budget_of,
+        memory_gb=limits.memory_gb,
+        wall_time_s=limits.wall_time_s,
+        available=budget.available_memory(),
+    )
     total_missing = seconds = 0.0
     refused = 0
     for t in targets:
@@ -127,32 +142,77 @@ def cmd_plan(args: argparse.Namespace) -> int:
             else (f": derived data {'cached' if stages.derived_path(fig, paths).exists() else 'to compute'}")
         )
         print(f"{sc.file.name}{derived}")
-        members = [m for g in sc.groups.values() for m in g.members]
-        lines = []
-        for m, cached in zip(members, stages.cached_members(sc, paths), strict=True):
-            est = budget.estimate(m.scene)
-            why = budget.refusal(
-                m.scene, est, budget.budget_of(m.scene, limits.memory_gb, limits.wall_time_s, available)
-            )
-            refused += 0 if cached or why is None else 1
-            note = "" if why is None else f"  REFUSED: {why}"
-            if not cached:
-                total_missing += est.grain_evaluations
-                seconds += est.seconds
-            lines.append(
-                f"    {m.scene.name:40s} {'cached' if cached else 'to compute':10s} "
-                f"{m.scene.method.integrator:6s} dt={resolve_dt(m.scene):.3g} "
-                f"~{est.grain_evaluations:.2g} grain-evaluations, ~{budget.duration(est.seconds)}, "
-                f"~{budget.size(est.memory_bytes)}{note}"
-            )
-        if lines:
-            print("\n".join(lines))
+        hits = iter(stages.cached_members(sc, paths))
+        for g in sc.groups.values():
+            lines, work, time, no = _plan_group(g, [next(hits) for _ in g.members], args.members, budgets)
+            total_missing, seconds, refused = total_missing + work, seconds + time, refused + no
+            if lines:
+                print("\n".join(lines))
     print(
         f"left to simulate: ~{total_missing:.3g} grain-evaluations, ~{budget.duration(seconds)} "
         f"(at {budget.NS_PER_GRAIN_EVALUATION} ns per grain-evaluation)"
         + (f"; {refused} run(s) would be refused" if refused else "")
     )
     return 0
+
+
+def _plan_group(
+    g: SceneGroup, hits: list[bool], every: bool, budgets: Callable[[Scene], Budget]
+) -> tuple[list[str], float, float, int]:
+    """``plan``'s lines for one group (``hits``: whether each member is cached), the
+    grain-evaluations and seconds left to compute and the members refused.  A line per member
+    when ``every`` or the group is small; else one summary line, cached members not estimated,
+    then the first refused members and how many more."""
+    from pipeline.engine import budget
+
+    listed = every or len(g.members) <= PLAN_LISTED
+    lines: list[str] = []
+    work = seconds = memory = 0.0
+    refused, dts, integrators = 0, [], set()
+    for m, cached in zip(g.members, hits, strict=True):
+        if cached and not listed:
+            continue
+        est = budget.estimate(m.scene)
+        why = budget.refusal(m.scene, est, budgets(m.scene))
+        if cached:
+            lines.append(_plan_line(m.scene.name, cached, m.scene.method.integrator, est, why))
+            continue
+        work += est.grain_evaluations
+        seconds += est.seconds
+        refused += why is not None
+        if listed or (why is not None and refused <= PLAN_REFUSED_SHOWN):
+            lines.append(_plan_line(m.scene.name, cached, m.scene.method.integrator, est, why))
+        memory = max(memory, est.memory_bytes)
+        dts.append(est.dt)
+        integrators.add(m.scene.method.integrator)
+    if listed:
+        return lines, work, seconds, refused
+    todo = len(dts)
+    left = (
+        f"; {'/'.join(sorted(integrators))} dt={min(dts):.3g}..{max(dts):.3g}, ~{work:.2g} "
+        f"grain-evaluations, ~{budget.duration(seconds)}, ~{budget.size(memory)} each at most"
+        if todo
+        else ""
+    )
+    shape = " x ".join(f"{d} {len(v)}" for d, v in g.dims.items())
+    head = (
+        f"    {g.name}: {len(g.members)} members ({shape}): {len(g.members) - todo} cached, "
+        f"{todo} to compute{left} (plan --members lists each)"
+    )
+    more = refused - min(refused, PLAN_REFUSED_SHOWN)
+    tail = [f"    ... and {more} more refused member(s) of {g.name}"] if more else []
+    return [head, *lines, *tail], work, seconds, refused
+
+
+def _plan_line(name: str, cached: bool, integrator: str, est: Estimate, why: str | None) -> str:
+    """One member's line of ``plan``: cached or not, its step and its estimated cost."""
+    from pipeline.engine import budget
+
+    return (
+        f"    {name:40s} {'cached' if cached else 'to compute':10s} {integrator:6s} dt={est.dt:.3g} "
+        f"~{est.grain_evaluations:.2g} grain-evaluations, ~{budget.duration(est.seconds)}, "
+        f"~{budget.size(est.memory_bytes)}" + ("" if why is None else f"  REFUSED: {why}")
+    )
 
 
 def _targets(args: argparse.Namespace, paths: Paths) -> list[str]:
@@ -314,6 +374,12 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("list", help="figures, their scenes and sweep sizes").set_defaults(func=cmd_list)
     pl = sub.add_parser("plan", help="what would be computed and what is cached, without running")
     pl.add_argument("targets", nargs="*", help="figure numbers, stems or scenario files (default: all)")
+    pl.add_argument(
+        "--members",
+        action="store_true",
+        help=f"a line for every member (default: for sweeps of more than {PLAN_LISTED} members, a "
+        "summary and the refused ones)",
+    )
     _budget_options(pl)
     pl.set_defaults(func=cmd_plan)
     for name, func, help_ in (

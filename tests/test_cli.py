@@ -136,6 +136,41 @@ def test_plan_reports_cached_and_missing(
     assert out.count(" cached") == 2 and "~0 grain-evaluations" in out
 
 
+def test_plan_summarises_a_large_sweep_and_names_its_refused_members(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    """A sweep of more than ``PLAN_LISTED`` members gets one line (members, cached, the work
+    left) and its refused members each named, the first ``PLAN_REFUSED_SHOWN``; ``--members``
+    lists every member."""
+    f = tmp_path / "big.yaml"
+    f.write_text(
+        "scenes:\n"
+        "  s:\n"
+        "    chain: {grains: 10}\n"
+        "    method: {integrator: gear4, dt: 1.0e-3}\n"
+        "    stop: {time: 1}\n"
+        "    sweep:\n"
+        "      - {dim: v0, path: strikers.velocity, linspace: [0.5, 1.5, 6]}\n"
+        "      - {dim: T, path: stop.time, values: [1.0, 2.0, 3.0, 4.0, 1.0e+12]}\n"
+    )
+    assert _run(tmp_path, "plan", str(f)) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[1].startswith("    s: 30 members (v0 6 x T 5): 0 cached, 30 to compute; gear4 dt=0.001..0.001")
+    refused = [line for line in out if "REFUSED" in line]
+    assert len(refused) == 6 and all("T=1e+12]" in line and "REFUSED: it would take" in line for line in refused)
+    assert out[-1].endswith("; 6 run(s) would be refused") and len(out) == 2 + 6 + 1
+    assert _run(tmp_path, "plan", "--members", str(f)) == 0
+    every = capsys.readouterr().out.splitlines()
+    assert len(every) == 1 + 30 + 1 and every[-1] == out[-1]
+    assert [line for line in every if "REFUSED" in line] == refused
+    shown = 10  # cli.PLAN_REFUSED_SHOWN
+    f.write_text(f.read_text().replace("1.0e+12]", "1.0e+12, 2.0e+12, 3.0e+12]"))
+    assert _run(tmp_path, "plan", str(f)) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert sum("REFUSED" in line for line in out) == shown
+    assert out[-2] == f"    ... and {18 - shown} more refused member(s) of s"
+
+
 def test_list_names_every_figure(capsys: pytest.CaptureFixture) -> None:
     assert main(["list"]) == 0
     out = capsys.readouterr().out

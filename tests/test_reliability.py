@@ -489,7 +489,7 @@ def test_a_300_by_300_sweep_plans_within_10_s(tmp_path: Path, capsys: pytest.Cap
     t0 = time.perf_counter()
     assert main(["--data", str(tmp_path / "data"), "plan", str(f)]) == 0
     assert time.perf_counter() - t0 < 10
-    assert capsys.readouterr().out.count(" to compute ") == 90_000
+    assert "s: 90000 members (v 300 x g 300): 0 cached, 90000 to compute; bm4" in capsys.readouterr().out
 
 
 def test_a_figure_whose_analysis_fails_names_its_module(

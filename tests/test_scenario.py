@@ -27,7 +27,7 @@ from pipeline.scenes.loading import (
     load_scenario,
     load_scenario_text,
 )
-from pipeline.scenes.model import Scene
+from pipeline.scenes.model import Scene, rules_touching, scale_problem
 
 VALID = """\
 scenes:
@@ -415,6 +415,92 @@ def test_sweep_member_error_names_the_member(tmp_path: Path) -> None:
     err = error_of(f)
     check(err, file=f, path="scenes.s[gap=-0.3].strikers.gaps.0", line=8, value=-0.3, allowed="must be >= 0")
     assert len(err.issues) == 1
+
+
+def test_a_swept_value_breaking_a_rule_across_parts_in_some_members_names_them(tmp_path: Path) -> None:
+    """The loader checks a member only on the rules across parts that its swept values enter
+    (the base scene passed them all); a member that breaks one is still named with its value."""
+    f = write(
+        tmp_path,
+        """\
+        scenes:
+          s:
+            chain: {grains: 10}
+            method: {integrator: gear4, dt_natural: 1.0e-3}
+            stop: {front_contact: 5, time: 50}
+            record: {peaks: {contacts: chain}}
+            sweep:
+              - {dim: front, path: stop.front_contact, values: [3, 12, 5]}
+              - {dim: v0, path: strikers.velocity, values: [1.0, 1.0e+300]}
+        """,
+    )
+    err = error_of(f)
+    check(
+        err,
+        file=f,
+        path="scenes.s[front=12,v0=1.0].stop.front_contact",
+        line=8,
+        value=12,
+        allowed="stop.front_contact 12 does not exist: the chain of 10 grains has contacts 0..9",
+    )
+    check(
+        err,
+        file=f,
+        path="scenes.s[front=3,v0=1e+300].strikers.velocity",
+        line=9,
+        value=1e300,
+        allowed="natural scales are out of floating-point range (they overflow); choose values nearer "
+        "the paper's (v0 = 1, P = 10, m = 1) (and 2 more members)",
+    )
+    assert len(err.issues) == 2
+
+
+def test_sweep_members_pass_every_rule_across_parts(tmp_path: Path) -> None:
+    """Members built on the fast path (their swept parts validated, the rules they enter
+    checked) are the scenes a full validation of each member gives."""
+    f = write(
+        tmp_path,
+        """\
+        scenes:
+          s:
+            chain: {grains: 12}
+            strikers: {count: 2}
+            method: {integrator: gear4, dt_natural: 1.0e-3}
+            stop: {front_contact: 5, time: 50}
+            record: {peaks: {contacts: chain}, profiles: {times: [1.0, 2.0]}}
+            sweep:
+              - {dim: gap, path: strikers.gaps.0, values: [0.0, 0.5]}
+              - {dim: v0, path: strikers.velocity, logspace: [-1, 1, 3]}
+              - {dim: front, path: stop.front_contact, values: [2, 11]}
+              - {dim: T, path: stop.time, values: [30.0, 60.0]}
+        """,
+    )
+    g = load_scenario(f).groups["s"]
+    assert len(g.members) == 24
+    for m in g.members:
+        again = Scene.model_validate(m.scene.model_dump())  # every rule, on the whole scene
+        assert again == m.scene and again.model_dump() == m.scene.model_dump()
+
+
+@pytest.mark.parametrize(
+    ("paths", "rules"),
+    [
+        ([("strikers", "gaps", 0)], []),
+        ([("tolerance", "energy"), ("description",)], []),
+        ([("strikers", "velocity")], [scale_problem]),
+        ([("law",)], [scale_problem]),
+        ([("stop", "front_contact")], ["_front_problem"]),
+        ([("stop", "time")], ["_profiles_problem"]),
+        ([("record", "peaks", "contacts")], ["_front_problem", "_selections_problem"]),
+        ([("record",)], ["_front_problem", "_profiles_problem", "_fields_problem", "_selections_problem"]),
+        ([("strikers", "count")], [scale_problem, "_front_problem", "_selections_problem"]),
+        ([("strikers",)], [scale_problem, "_front_problem", "_selections_problem"]),
+    ],
+)
+def test_rules_touching_a_sweep(paths: list[tuple[Any, ...]], rules: list[Any]) -> None:
+    """A swept path selects the rules across parts that read a value at, under or above it."""
+    names = [r if isinstance(r, str) else r.__name__ for r in rules]
+    assert [r.check.__name__ for r in rules_touching(paths)] == names
 
 
 def test_several_errors_in_one_message(tmp_path: Path) -> None:

@@ -49,13 +49,15 @@ class Estimate:
     """What one run costs: ``steps`` (an upper bound for a front stop), ``expected_steps`` (the
     front's arrival at the speed of a single soliton), ``grain_evaluations`` (for a fixed-step
     integrator: of the bodies the wave may have reached, an upper bound) and ``seconds`` of
-    the expected run, and ``arrays``: the bytes of each array it allocates (name -> bytes)."""
+    the expected run, ``arrays``: the bytes of each array it allocates (name -> bytes), and
+    ``dt``: the step it was counted with (``resolve_dt``, time units)."""
 
     steps: int
     expected_steps: int
     grain_evaluations: float
     seconds: float
     arrays: dict[str, float]
+    dt: float
 
     @property
     def memory_bytes(self) -> float:
@@ -143,7 +145,7 @@ def estimate(scene: Scene) -> Estimate:
     else:
         work = evals * _bodies_stepped(expected, bodies, k, evals)
         checks = math.ceil(expected / chunk_steps(bodies, evals)) * float(bodies) * NS_PER_BODY_CHECK
-    return Estimate(steps, expected, work, (work * NS_PER_GRAIN_EVALUATION + checks) * 1e-9, arrays)
+    return Estimate(steps, expected, work, (work * NS_PER_GRAIN_EVALUATION + checks) * 1e-9, arrays, dt)
 
 
 def _bodies_stepped(steps: int, bodies: int, moving: int, evals: int) -> float:
@@ -191,7 +193,7 @@ def budget_of(
 def refusal(scene: Scene, est: Estimate, budget: Budget) -> str | None:
     """Why a run of cost ``est`` may not start under ``budget`` (what it needs, the limit and
     what to change), or None: a run shorter than one step, or over a budget."""
-    dt = resolve_dt(scene)
+    dt = est.dt
     if (
         scene.stop.time is not None
         and scene.method.integrator in FIXED_STEP + PEERS

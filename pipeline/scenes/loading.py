@@ -28,7 +28,6 @@ and ``MISSING`` are re-exported here.
 from __future__ import annotations
 
 import contextlib
-import copy
 import gc
 import itertools
 import math
@@ -45,7 +44,7 @@ from pydantic import BaseModel, ValidationError
 
 from pipeline.scenes.issues import HIDDEN, MISSING, Issue, Loc, ScenarioError, dotted, parse_dotted, show
 from pipeline.scenes.messages import allowed_keys, is_int_field, sweep_target_problem, validation_issues
-from pipeline.scenes.model import Scene
+from pipeline.scenes.model import Rule, Scene, rules_touching
 from pipeline.scenes.yaml_source import Located, parse_located, to_plain
 
 __all__ = [
@@ -490,13 +489,14 @@ def _sweep_group(
     members: list[Member] = []
     issues = _Dedup(name, base_issues, total)
     parts = _swept_parts(merged, axes) if base is not None else None
+    rules = rules_touching(ax.comps for ax in axes)  # the base passed the others
     written = {d: [f"{d}={_fmt(v)}" for v in values] for d, values in dims.items()}
     for idx in itertools.product(*(range(len(v)) for v in dims.values())):
         coords = {d: dims[d][i] for d, i in zip(dims, idx, strict=True)}
         label = f"{name}[{','.join(written[d][i] for d, i in zip(dims, idx, strict=True))}]"
         at = dict(zip(dims, idx, strict=True))
         if base is not None and parts is not None:
-            scene = _quick_member(base, parts, by_dim, at, label)
+            scene = _quick_member(base, parts, by_dim, at, label, rules)
             if scene is not None:
                 members.append(Member(coords, scene))
                 continue
@@ -554,17 +554,24 @@ def _set_plain(data: dict[str, Any], comps: Loc, value: Any) -> bool:
         if last:
             node[comp] = value
         else:
-            node[comp] = child = copy.copy(child) if isinstance(child, dict | list) else child
+            node[comp] = child = child.copy() if isinstance(child, dict | list) else child
             node = child
     return True
 
 
 def _quick_member(
-    base: Scene, parts: dict[str, Any], by_dim: dict[str, list[_Axis]], at: dict[str, int], label: str
+    base: Scene,
+    parts: dict[str, Any],
+    by_dim: dict[str, list[_Axis]],
+    at: dict[str, int],
+    label: str,
+    rules: tuple[Rule, ...],
 ) -> Scene | None:
     """A member from the validated base scene: only the parts its axes touch (``parts``, their
-    plain values in the base) are validated again, then the scene-wide checks run.  None when
-    anything fails: the caller validates the whole body then, to say what and where."""
+    plain values in the base) are validated again, then the checks across parts that read a
+    swept value (``rules``; the base passed every check, and the others read only what the
+    member shares with it).  None when anything fails: the caller validates the whole body
+    then, to say what and where."""
     data = dict(parts)
     for dim, group in by_dim.items():
         for ax in group:
@@ -575,7 +582,7 @@ def _quick_member(
             head: Scene.model_fields[head].annotation.model_validate(data.get(head, {})) for head in parts
         }
         scene = base.model_copy(update={**update, "name": label})
-        scene.check_consistent()
+        scene.check_consistent(rules)
     except (ValidationError, ValueError):
         return None
     return scene

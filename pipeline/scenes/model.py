@@ -31,6 +31,7 @@ from __future__ import annotations
 import functools
 import math
 import sys
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Annotated, Any, Literal, get_args
 
@@ -74,8 +75,9 @@ class _Frozen(BaseModel):
     def _no_bool_as_number(cls, data: Any) -> Any:
         """Booleans are not numbers: ``grains: true`` is refused, not read as 1."""
         if isinstance(data, dict):
+            numeric = _numeric_fields(cls)
             for key, value in data.items():
-                if _has_bool(value) and key in _numeric_fields(cls):
+                if _has_bool(value) and key in numeric:
                     raise ValueError(
                         f"{key}: must not be true or false; give a number (or what the key allows)"
                     )
@@ -333,17 +335,13 @@ def scale_problem(scene: Scene) -> str | None:
     paper's value (the likely culprit)."""
     try:
         scales = natural_scales(scene.law, scene.strikers.m0, scene.strikers.v0)
-        values = {
-            "overlap scale A": scales.overlap,
-            "time scale A/v0": scales.time,
-            "omega_max": float(fastest_angular_frequency(scene)),
-            "step": resolve_dt(scene, scales),
-        }
-        bad = [f"{k} = {v:.3g}" for k, v in values.items() if not _normal(v)]
+        values = (scales.overlap, scales.time, fastest_angular_frequency(scene), resolve_dt(scene, scales))
+        if all(_normal(v) for v in values):
+            return None
+        names = ("overlap scale A", "time scale A/v0", "omega_max", "step")
+        bad = [f"{k} = {v:.3g}" for k, v in zip(names, values, strict=True) if not _normal(v)]
     except (OverflowError, ZeroDivisionError):
         bad = ["they overflow"]
-    if not bad:
-        return None
     inputs = {key: getattr(getattr(scene, part), name) for key, part, name, _ in _PAPER_VALUES}
     culprit = max(_PAPER_VALUES, key=lambda p: abs(math.log10(inputs[p[0]] / p[3])))[0]
     given = ", ".join(f"{k} = {v:g}" for k, v in inputs.items() if k != culprit)
@@ -380,57 +378,116 @@ class Scene(_Frozen):
     def _consistent(self) -> Scene:
         return self.check_consistent()
 
-    def check_consistent(self) -> Scene:
-        """The checks across parts of a scene (ValueError naming the problem); the loader runs
-        them alone on a sweep member whose parts it validated one by one."""
-        problem = scale_problem(self)
-        if problem is not None:
-            raise ValueError(problem)
-        if self.stop.front_contact is not None:
-            if self.stop.front_contact >= self.chain.grains:
-                raise ValueError(
-                    f"stop.front_contact {self.stop.front_contact} does not exist: the chain of "
-                    f"{self.chain.grains} grains has contacts 0..{self.chain.grains - 1}"
-                )
-            if self.record.peaks is None:
-                raise ValueError("stop.front_contact needs record.peaks (the front is found from peaks)")
-        lo_c, hi_c = -(self.strikers.count - 1), self.chain.grains - 1
-        lo_g, hi_g = -self.strikers.count, self.chain.grains - 1
-        if self.stop.front_contact is not None and self.record.peaks is not None:
-            if self.stop.front_contact not in resolve_indices(self.record.peaks.contacts, lo_c, hi_c):
-                raise ValueError(
-                    f"stop.front_contact {self.stop.front_contact} is not among record.peaks.contacts "
-                    "(the front is found from the peaks recorded there)"
-                )
-        if self.record.profiles is not None and self.stop.time is not None:
-            late = [t for t in self.record.profiles.times if t > self.stop.time]
-            if late:
-                raise ValueError(f"record.profiles.times {late} are after stop.time {self.stop.time}")
-        quantities = [f.quantity for f in self.record.fields]
-        for q in set(quantities):
-            if quantities.count(q) > 1:
-                raise ValueError(f"record.fields: {q} is recorded twice; give each quantity once")
-        grain_sels = [f.at for f in self.record.fields if f.quantity != "compression"]
-        if len(grain_sels) == 2 and grain_sels[0] != grain_sels[1]:
-            raise ValueError(
-                "record.fields: velocity and displacement share the grain axis; give them the same `at`"
-            )
-        sels: list[tuple[str, IndexSel, int, int, str]] = []
-        if self.record.peaks is not None:
-            sels.append(("record.peaks.contacts", self.record.peaks.contacts, lo_c, hi_c, "contacts"))
-        for i, f in enumerate(self.record.fields):
-            if f.quantity == "compression":
-                sels.append((f"record.fields.{i}.at", f.at, lo_c, hi_c, "contacts"))
-            else:
-                sels.append((f"record.fields.{i}.at", f.at, lo_g, hi_g, "grains"))
-        for where, sel, lo, hi, what in sels:
-            for idx in _explicit(sel):
-                if not lo <= idx <= hi:
-                    raise ValueError(
-                        f"{where}: {what[:-1]} {idx} does not exist; with {self.strikers.count} "
-                        f"striker(s) and {self.chain.grains} grains the {what} are {lo}..{hi}"
-                    )
+    def check_consistent(self, rules: tuple[Rule, ...] | None = None) -> Scene:
+        """The checks across parts of a scene (ValueError naming the problem), in order; ``rules``:
+        only these (:func:`rules_touching`: the loader checks a sweep member whose base scene
+        passed them all only on the rules its swept values enter)."""
+        for rule in RULES if rules is None else rules:
+            problem = rule.check(self)
+            if problem is not None:
+                raise ValueError(problem)
         return self
+
+
+def _front_problem(scene: Scene) -> str | None:
+    front, grains = scene.stop.front_contact, scene.chain.grains
+    if front is None:
+        return None
+    if front >= grains:
+        return (
+            f"stop.front_contact {front} does not exist: the chain of "
+            f"{grains} grains has contacts 0..{grains - 1}"
+        )
+    if scene.record.peaks is None:
+        return "stop.front_contact needs record.peaks (the front is found from peaks)"
+    if front not in resolve_indices(scene.record.peaks.contacts, -(scene.strikers.count - 1), grains - 1):
+        return (
+            f"stop.front_contact {front} is not among record.peaks.contacts "
+            "(the front is found from the peaks recorded there)"
+        )
+    return None
+
+
+def _profiles_problem(scene: Scene) -> str | None:
+    if scene.record.profiles is not None and scene.stop.time is not None:
+        late = [t for t in scene.record.profiles.times if t > scene.stop.time]
+        if late:
+            return f"record.profiles.times {late} are after stop.time {scene.stop.time}"
+    return None
+
+
+def _fields_problem(scene: Scene) -> str | None:
+    quantities = [f.quantity for f in scene.record.fields]
+    for q in set(quantities):
+        if quantities.count(q) > 1:
+            return f"record.fields: {q} is recorded twice; give each quantity once"
+    grain_sels = [f.at for f in scene.record.fields if f.quantity != "compression"]
+    if len(grain_sels) == 2 and grain_sels[0] != grain_sels[1]:
+        return "record.fields: velocity and displacement share the grain axis; give them the same `at`"
+    return None
+
+
+def _selections_problem(scene: Scene) -> str | None:
+    k, n = scene.strikers.count, scene.chain.grains
+    lo_c, hi_c = -(k - 1), n - 1
+    lo_g, hi_g = -k, n - 1
+    sels: list[tuple[str, IndexSel, int, int, str]] = []
+    if scene.record.peaks is not None:
+        sels.append(("record.peaks.contacts", scene.record.peaks.contacts, lo_c, hi_c, "contacts"))
+    for i, f in enumerate(scene.record.fields):
+        if f.quantity == "compression":
+            sels.append((f"record.fields.{i}.at", f.at, lo_c, hi_c, "contacts"))
+        else:
+            sels.append((f"record.fields.{i}.at", f.at, lo_g, hi_g, "grains"))
+    for where, sel, lo, hi, what in sels:
+        for idx in _explicit(sel):
+            if not lo <= idx <= hi:
+                return (
+                    f"{where}: {what[:-1]} {idx} does not exist; with {k} "
+                    f"striker(s) and {n} grains the {what} are {lo}..{hi}"
+                )
+    return None
+
+
+@dataclass(frozen=True)
+class Rule:
+    """A check across parts of a scene: ``check`` returns what is wrong or None; ``inputs``:
+    the key paths of every value it reads (a path stands for everything under it)."""
+
+    check: Callable[[Scene], str | None]
+    inputs: tuple[tuple[str, ...], ...]
+
+
+RULES: tuple[Rule, ...] = (
+    Rule(
+        scale_problem,
+        (
+            ("strikers", "velocity"),
+            ("strikers", "mass"),
+            ("strikers", "count"),
+            ("law",),
+            ("chain", "mass"),
+            ("method",),
+        ),
+    ),
+    Rule(
+        _front_problem,
+        (("stop", "front_contact"), ("chain", "grains"), ("record", "peaks"), ("strikers", "count")),
+    ),
+    Rule(_profiles_problem, (("record", "profiles"), ("stop", "time"))),
+    Rule(_fields_problem, (("record", "fields"),)),
+    Rule(_selections_problem, (("record",), ("strikers", "count"), ("chain", "grains"))),
+)
+"""Every check across parts of a scene, in the order their problems are reported."""
+
+
+def rules_touching(paths: Iterable[tuple[str | int, ...]]) -> tuple[Rule, ...]:
+    """The :data:`RULES` (in order) that read a value at, under or above one of the key paths
+    ``paths`` (a sweep's axes): the only ones a change of those values can break."""
+    paths = list(paths)
+    return tuple(
+        r for r in RULES if any(p[: len(i)] == i or i[: len(p)] == p for p in paths for i in r.inputs)
+    )
 
 
 def _explicit(sel: IndexSel) -> list[int]:
