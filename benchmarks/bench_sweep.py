@@ -16,7 +16,8 @@ starts from an empty data folder with a warm numba cache.  Measured, in one run:
   tasks' compute time summed, per member, against the serial runner's: above 1x the workers do
   not have a core each (other processes on the machine);
 * ``plan``: ``python -m pipeline plan`` in-process (load, keys, cache lookup, budgets, the
-  listing) on a sweep of ``--plan-members`` members;
+  listing) on a sweep of ``--plan-members`` members, with nothing cached and then all cached
+  (every batch file there by name: empty files, since ``plan`` reads none; the keys computed);
 * disk: files and bytes left in ``data/raw`` per member.
 
 It prints a Markdown table: each ratio with its target, ``met`` or ``MISSED``.
@@ -123,6 +124,20 @@ def time_plan(path: Path, root: Path) -> tuple[float, float]:
     return time.perf_counter() - t0, time.process_time() - c0
 
 
+def mark_cached(path: Path, root: Path) -> None:
+    """Make every member of the scenario at ``path`` count as cached for ``plan`` in
+    ``root / "plan"``: an empty file of each batch's expected name (``plan`` looks the batches
+    up by name and reads none; simulating 1e5 members would take minutes)."""
+    sc = load_scenario(path)
+    paths = stages.Paths(data=root / "plan", out=root / "plan-out")
+    engine = stages.engine_key()
+    for b in stages.scenario_batches(sc):
+        keys = stages.member_keys(b.members, engine, sc.groups[b.group].base)
+        target = stages.batch_path(sc, b, paths, keys)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.touch()
+
+
 def verdict(value: float, target: float) -> str:
     return "met" if value <= target else "MISSED"
 
@@ -194,9 +209,19 @@ def main() -> None:
             ]
         plan_file = scenario_file(root, args.plan_members)
         plan, plan_cpu = time_plan(plan_file, root)
+        mark_cached(plan_file, root)
+        cached, cached_cpu = time_plan(plan_file, root)
         rows += [
             (f"plan, {args.plan_members} members", f"{plan:.2f} s", "", "<= 5 s", verdict(plan, 5.0)),
             (f"plan, {args.plan_members} members, CPU time", f"{plan_cpu:.2f} s", "", "", ""),
+            (
+                f"plan, {args.plan_members} members cached",
+                f"{cached:.2f} s",
+                "",
+                "<= 5 s",
+                verdict(cached, 5.0),
+            ),
+            (f"plan, {args.plan_members} members cached, CPU time", f"{cached_cpu:.2f} s", "", "", ""),
             ("data/raw files", f"{files}", f"{files / n:.4f} per member", "", ""),
             ("data/raw bytes", f"{size / 2**20:.1f} MiB", f"{size / n / 1024:.2f} KiB per member", "", ""),
         ]
