@@ -44,7 +44,7 @@ from pydantic import BaseModel, ValidationError
 
 from pipeline.scenes.issues import HIDDEN, MISSING, Issue, Loc, ScenarioError, dotted, parse_dotted, show
 from pipeline.scenes.messages import allowed_keys, is_int_field, sweep_target_problem, validation_issues
-from pipeline.scenes.model import Rule, Scene, rules_touching
+from pipeline.scenes.model import Scene, rules_touching
 from pipeline.scenes.yaml_source import Located, parse_located, to_plain
 
 __all__ = [
@@ -489,14 +489,14 @@ def _sweep_group(
     members: list[Member] = []
     issues = _Dedup(name, base_issues, total)
     parts = _swept_parts(merged, axes) if base is not None else None
-    rules = rules_touching(ax.comps for ax in axes)  # the base passed the others
+    checks = _Checks(by_dim)
     written = {d: [f"{d}={_fmt(v)}" for v in values] for d, values in dims.items()}
     for idx in itertools.product(*(range(len(v)) for v in dims.values())):
         coords = {d: dims[d][i] for d, i in zip(dims, idx, strict=True)}
         label = f"{name}[{','.join(written[d][i] for d, i in zip(dims, idx, strict=True))}]"
         at = dict(zip(dims, idx, strict=True))
         if base is not None and parts is not None:
-            scene = _quick_member(base, parts, by_dim, at, label, rules)
+            scene = _quick_member(base, parts, by_dim, at, label, checks)
             if scene is not None:
                 members.append(Member(coords, scene))
                 continue
@@ -565,13 +565,12 @@ def _quick_member(
     by_dim: dict[str, list[_Axis]],
     at: dict[str, int],
     label: str,
-    rules: tuple[Rule, ...],
+    checks: _Checks,
 ) -> Scene | None:
     """A member from the validated base scene: only the parts its axes touch (``parts``, their
     plain values in the base) are validated again, then the checks across parts that read a
-    swept value (``rules``; the base passed every check, and the others read only what the
-    member shares with it).  None when anything fails: the caller validates the whole body
-    then, to say what and where."""
+    swept value (:class:`_Checks`).  None when anything fails: the caller validates the whole
+    body then, to say what and where."""
     data = dict(parts)
     for dim, group in by_dim.items():
         for ax in group:
@@ -582,10 +581,34 @@ def _quick_member(
             head: Scene.model_fields[head].annotation.model_validate(data.get(head, {})) for head in parts
         }
         scene = base.model_copy(update={**update, "name": label})
-        scene.check_consistent(rules)
     except (ValidationError, ValueError):
         return None
-    return scene
+    return scene if checks.pass_(scene, at) else None
+
+
+class _Checks:
+    """The checks across parts a sweep's members need (``model.rules_touching``; the base
+    passed every check, and the others read only what a member shares with it), each run once
+    per distinct coordinates of the dims whose axes it reads (a v0 sweep's scale check: once
+    per v0, not once per v0 x gap member)."""
+
+    def __init__(self, by_dim: dict[str, list[_Axis]]) -> None:
+        every = {d: set(rules_touching(ax.comps for ax in group)) for d, group in by_dim.items()}
+        self.rules = [
+            (rule, tuple(d for d in by_dim if rule in every[d]))
+            for rule in rules_touching(ax.comps for group in by_dim.values() for ax in group)
+        ]
+        self.passed: set[tuple[int, tuple[int, ...]]] = set()
+
+    def pass_(self, scene: Scene, at: dict[str, int]) -> bool:
+        """Whether the member ``scene`` at indices ``at`` (dim -> index) passes them."""
+        for i, (rule, dims) in enumerate(self.rules):
+            key = (i, tuple(at[d] for d in dims))
+            if key not in self.passed:
+                if rule.check(scene) is not None:
+                    return False
+                self.passed.add(key)
+        return True
 
 
 def _member_body(

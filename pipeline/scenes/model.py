@@ -378,11 +378,11 @@ class Scene(_Frozen):
     def _consistent(self) -> Scene:
         return self.check_consistent()
 
-    def check_consistent(self, rules: tuple[Rule, ...] | None = None) -> Scene:
-        """The checks across parts of a scene (ValueError naming the problem), in order; ``rules``:
-        only these (:func:`rules_touching`: the loader checks a sweep member whose base scene
-        passed them all only on the rules its swept values enter)."""
-        for rule in RULES if rules is None else rules:
+    def check_consistent(self) -> Scene:
+        """The checks across parts of a scene (:data:`RULES`, in order; ValueError naming the
+        first problem); the loader runs those a sweep's values enter on a member whose parts it
+        validated one by one."""
+        for rule in RULES:
             problem = rule.check(self)
             if problem is not None:
                 raise ValueError(problem)
