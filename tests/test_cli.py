@@ -157,7 +157,9 @@ def test_plan_summarises_a_large_sweep_and_names_its_refused_members(
     out = capsys.readouterr().out.splitlines()
     assert out[1].startswith("    s: 30 members (v0 6 x T 5): 0 cached, 30 to compute; gear4 dt=0.001..0.001")
     refused = [line for line in out if "REFUSED" in line]
-    assert len(refused) == 6 and all("T=1e+12]" in line and "REFUSED: it would take" in line for line in refused)
+    assert len(refused) == 6 and all(
+        "T=1e+12]" in line and "REFUSED: it would take" in line for line in refused
+    )
     assert out[-1].endswith("; 6 run(s) would be refused") and len(out) == 2 + 6 + 1
     assert _run(tmp_path, "plan", "--members", str(f)) == 0
     every = capsys.readouterr().out.splitlines()
