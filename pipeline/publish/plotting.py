@@ -9,6 +9,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.layout_engine import PlaceHolderLayoutEngine  # noqa: E402
 
 from pipeline.store import atomic  # noqa: E402
 
@@ -31,6 +32,8 @@ def save_figure(fig: plt.Figure, stem_path: Path, dpi: int = 150) -> list[Path]:
     Each file is drawn under a temporary name and renamed, so an interrupted drawing never
     leaves a half-written figure; the files are byte-reproducible (:data:`METADATA`)."""
     out = [Path(f"{stem_path}.png"), Path(f"{stem_path}.pdf")]
+    if isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine):
+        fig.set_layout_engine(None)  # what ``tight_layout`` leaves: else each savefig draws twice
     try:
         for p in out:
             atomic.write_with(
