@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
-from scipy.interpolate import CubicSpline
 
 from pipeline.analysis.fits import fit_speed
 from pipeline.analysis.solitons import Track
@@ -459,6 +458,10 @@ def profiles_at(field_time: np.ndarray, velocity: np.ndarray, times: np.ndarray)
     ``velocity`` (field_time, grain).  Returns (len(times), grains)."""
     if times.min() < field_time[0] or times.max() > field_time[-1]:
         raise ValueError("profile times outside the recorded velocity field")
+    # here: scipy.interpolate takes ~0.4 s to import, paid by whatever imports this module
+    # (the parent of `figure --jobs N` imports every figure module before it forks)
+    from scipy.interpolate import CubicSpline
+
     return CubicSpline(field_time, velocity, axis=0)(times)
 
 
