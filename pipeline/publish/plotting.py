@@ -27,13 +27,20 @@ OPTIONS = {".png": {"pil_kwargs": {"compress_level": 3}}, ".pdf": {}}
 4 % more bytes, and encoded in 0.4 of the time (the encoding was ~10 % of a figure's drawing)."""
 
 
+_AUTO_LAYOUT = ("figure.autolayout", "figure.constrained_layout.use")
+"""rcParams under which ``set_layout_engine(None)`` would choose a layout engine, not none."""
+
+
 def save_figure(fig: plt.Figure, stem_path: Path, dpi: int = 150) -> list[Path]:
     """Write ``<stem_path>.png`` and ``<stem_path>.pdf``, close the figure, return both paths.
     Each file is drawn under a temporary name and renamed, so an interrupted drawing never
     leaves a half-written figure; the files are byte-reproducible (:data:`METADATA`)."""
     out = [Path(f"{stem_path}.png"), Path(f"{stem_path}.pdf")]
-    if isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine):
-        fig.set_layout_engine(None)  # what ``tight_layout`` leaves: else each savefig draws twice
+    placeholder = isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine)
+    if placeholder and not any(matplotlib.rcParams[k] for k in _AUTO_LAYOUT):
+        # what ``tight_layout`` leaves behind: with it, each savefig draws the figure twice (a
+        # layout pass that lays out nothing, then the drawing); with none, once, the same bytes
+        fig.set_layout_engine(None)
     try:
         for p in out:
             atomic.write_with(
