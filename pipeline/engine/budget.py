@@ -19,16 +19,12 @@ from pathlib import Path
 from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.outcome import SimulationError
-from pipeline.engine.simulate import STABLE_OMEGA_DT, chunk_steps, max_steps, resolve_dt
+from pipeline.engine.simulate import STABLE_OMEGA_DT, max_steps, resolve_dt
 from pipeline.scenes.model import FIXED_STEP, PEERS, IndexSel, Scene, Span
 
 NS_PER_GRAIN_EVALUATION = 3.0
 """Cost of one force evaluation per grain with recording, measured by ``nox -s bench`` on a
 2-core machine (2.3 ns bare, ~3 ns with peaks); the time estimate uses it."""
-NS_PER_BODY_CHECK = 20.0
-"""Cost per body of the checks between two chunks of a fixed-step run (finite state, total
-energy: numpy over the whole chain), measured on the 1e5-grain chain (~17 ns on a loaded
-2-core machine)."""
 DOP853_EVALUATIONS = 12
 """Force evaluations per accepted step of the adaptive reference (about)."""
 DEFAULT_WALL_TIME_S = 1800.0
@@ -141,11 +137,10 @@ def estimate(scene: Scene) -> Estimate:
     )
     expected = _expected_steps(scene, dt, steps)
     if integ is None:  # the reference and another code: the whole chain at every evaluation
-        work, checks = float(expected) * evals * bodies, 0.0
+        work = float(expected) * evals * bodies
     else:
         work = evals * _bodies_stepped(expected, bodies, k, evals)
-        checks = math.ceil(expected / chunk_steps(bodies, evals)) * float(bodies) * NS_PER_BODY_CHECK
-    return Estimate(steps, expected, work, (work * NS_PER_GRAIN_EVALUATION + checks) * 1e-9, arrays, dt)
+    return Estimate(steps, expected, work, work * NS_PER_GRAIN_EVALUATION * 1e-9, arrays, dt)
 
 
 def _bodies_stepped(steps: int, bodies: int, moving: int, evals: int) -> float:

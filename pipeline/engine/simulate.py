@@ -19,7 +19,7 @@ from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.kernels.advance import active_range, advance
 from pipeline.engine.kernels.forces import law_code
-from pipeline.engine.kernels.observe import peak_memory, sample_groups
+from pipeline.engine.kernels.observe import energies, peak_memory, sample_groups
 from pipeline.engine.outcome import Recording, Runner, SimulationError, front_not_reached
 from pipeline.engine.record import RecordPlan, plan_record, recorded_variables
 from pipeline.engine.reference import run_dop853
@@ -45,8 +45,8 @@ stored with every run does not depend on what the scene records."""
 
 
 CHUNK_MIN_STEPS = 256
-"""Fewest steps of a chunk: the checks between chunks read the whole chain, the steps only the
-part the wave has reached (``kernels.advance``), so on a long chain a chunk must be long."""
+"""Fewest steps of a chunk: each chunk costs a call of the stepping loop and the checks between
+chunks (over the bodies the wave has reached, like the steps), so a chunk is never short."""
 
 
 def chunk_steps(bodies: int, force_evals: int) -> int:
@@ -293,8 +293,11 @@ def _run_fixed_step(
             bar.update(done)
             if pk_n[0] + n_obs > pk_t.shape[0]:  # no room for another step's peaks: grow
                 pk_c, pk_t, pk_v = (np.concatenate([a, np.zeros_like(a)]) for a in (pk_c, pk_t, pk_v))
-            _check_finite(scene, y, step, dt, bodies)
-            drift = max(drift, abs(ch.total_energy(y, bodies) - e0) / e0, e_watch[1] / e0)
+            # bodies beyond the front (and the one just past it) are at rest: exact zeros
+            moved = min(bodies.size, int(active[0]) + 1)
+            _check_finite(scene, y[:, :moved], step, dt, bodies)
+            ke, pe, _ = energies(y, moved, bodies.gap, bodies.P, bodies.mass, bodies.n, law)
+            drift = max(drift, abs(ke + pe - e0) / e0, e_watch[1] / e0)
             if not arrived:
                 hit = pk_t[seen : pk_n[0]][pk_c[seen : pk_n[0]] == front_q]
                 seen = int(pk_n[0])
