@@ -641,7 +641,8 @@ def make_figures(
     :func:`make_figure` would have raised it; an interrupt cancels the figures not started.
     Figures already drawn from unchanged data and code are kept here, without a worker; a
     figure that ``RUNS_ALONE`` is made here after every other figure is done."""
-    kept = {} if force else {f.name: up_to_date_drawing(f, paths) for f in figures}
+    # one after the other, make_figure checks each drawing itself; at once, the kept ones need no worker
+    kept = {} if force or jobs <= 1 else {f.name: up_to_date_drawing(f, paths) for f in figures}
     todo = [f for f in figures if kept.get(f.name) is None and not f.runs_alone]
     if jobs <= 1 or len(todo) <= 1:
         for f in figures:
