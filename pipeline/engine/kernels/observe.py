@@ -60,6 +60,48 @@ def peak_memory(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True)
+def _refine_peaks(
+    y: np.ndarray,
+    step: int,
+    dt: float,
+    gap: np.ndarray,
+    pk_b: np.ndarray,
+    threshold: float,
+    prev_u: np.ndarray,
+    prev_v: np.ndarray,
+    pk_c: np.ndarray,
+    pk_t: np.ndarray,
+    pk_v: np.ndarray,
+    pk_n: np.ndarray,
+    b_end: int,
+) -> None:
+    """The maxima of :func:`observe_peaks` at the observed contacts ``pk_b[0] <= b < b_end``
+    whose rate turned from + to -, refined from the compression and rate at both ends of the
+    step (a pass of its own: it runs only on the few steps where a rate turned)."""
+    nq = pk_b.shape[0]
+    b0 = pk_b[0]
+    contiguous = pk_b[nq - 1] - b0 == nq - 1
+    t_end = step * dt
+    for b in range(b0, b_end):
+        r_old = prev_v[b] - prev_v[b + 1]
+        r = y[1, b] - y[1, b + 1]
+        if r_old > 0.0 and r <= 0.0:
+            q = b - b0 if contiguous else np.searchsorted(pk_b, b)
+            if pk_b[q] != b:
+                continue  # between two observed contacts
+            d_old = prev_u[b] - prev_u[b + 1] - gap[b]
+            d = y[0, b] - y[0, b + 1] - gap[b]
+            if d > threshold or d_old > threshold:
+                off, val = hermite_peak(d_old, r_old, d, r, dt)
+                if val > threshold:
+                    k = pk_n[0]
+                    pk_c[k] = q
+                    pk_t[k] = t_end - dt + off
+                    pk_v[k] = val
+                    pk_n[0] = k + 1
+
+
+@njit(cache=True)
 def observe_peaks(
     y: np.ndarray,
     step: int,
@@ -82,44 +124,25 @@ def observe_peaks(
 
     ``prev_u``/``prev_v``: the displacements and velocities at the step before, kept here for
     the bodies of the contacts from ``pk_b[0]`` to ``pk_b[-1]``.  One read-only pass over those
-    contacts (contiguous: it vectorises) counts the rates r = v[b] - v[b+1] that turned from + to
-    -; only when there is one does a second pass refine the maxima at the observed contacts
-    among them, from the compression and rate at both ends of the step."""
+    contacts counts the rates r = v[b] - v[b+1] that turned from + to -; only when there is one
+    does :func:`_refine_peaks` refine the maxima.  The passes index with unsigned integers: no
+    negative-index fix-up, so they vectorise, and no array views, whose set-up cost this call
+    about 0.3 force evaluations of a 201-body chain per step (measured side by side)."""
     nq = pk_b.shape[0]
     b0 = pk_b[0]
     b_end = min(pk_b[nq - 1] + 1, limit)
     if b_end <= b0:
         return
-    # views from body b0 on: indices from 0 need no negative-index check, so the loops vectorise
-    u, v, pu, pv = y[0, b0 : b_end + 1], y[1, b0 : b_end + 1], prev_u[b0 : b_end + 1], prev_v[b0 : b_end + 1]
-    nl = b_end - b0
+    one = np.uint64(1)
+    lo, hi = np.uint64(b0), np.uint64(b_end)
     turns = 0
-    for i in range(nl):
-        if pv[i] - pv[i + 1] > 0.0 and v[i] - v[i + 1] <= 0.0:
-            turns += 1
+    for b in range(lo, hi):
+        turns += (prev_v[b] - prev_v[b + one] > 0.0) & (y[1, b] - y[1, b + one] <= 0.0)
     if turns > 0:
-        contiguous = pk_b[nq - 1] - b0 == nq - 1
-        t_end = step * dt
-        for b in range(b0, b_end):
-            r_old = prev_v[b] - prev_v[b + 1]
-            r = y[1, b] - y[1, b + 1]
-            if r_old > 0.0 and r <= 0.0:
-                q = b - b0 if contiguous else np.searchsorted(pk_b, b)
-                if pk_b[q] != b:
-                    continue  # between two observed contacts
-                d_old = prev_u[b] - prev_u[b + 1] - gap[b]
-                d = y[0, b] - y[0, b + 1] - gap[b]
-                if d > threshold or d_old > threshold:
-                    off, val = hermite_peak(d_old, r_old, d, r, dt)
-                    if val > threshold:
-                        k = pk_n[0]
-                        pk_c[k] = q
-                        pk_t[k] = t_end - dt + off
-                        pk_v[k] = val
-                        pk_n[0] = k + 1
-    for i in range(nl + 1):
-        pu[i] = u[i]
-        pv[i] = v[i]
+        _refine_peaks(y, step, dt, gap, pk_b, threshold, prev_u, prev_v, pk_c, pk_t, pk_v, pk_n, b_end)
+    for b in range(lo, hi + one):
+        prev_u[b] = y[0, b]
+        prev_v[b] = y[1, b]
 
 
 @njit(cache=True)
