@@ -18,9 +18,8 @@ from tqdm import tqdm
 from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.kernels.advance import active_range, advance
-from pipeline.engine.kernels.forces import law_code
-from pipeline.engine.kernels.observe import energies, peak_memory, sample_groups
-from pipeline.engine.outcome import Recording, Runner, SimulationError, front_not_reached
+from pipeline.engine.observation import Observation
+from pipeline.engine.outcome import Recording, Runner, SimulationError
 from pipeline.engine.record import RecordPlan, plan_record, recorded_variables
 from pipeline.engine.reference import run_dop853
 from pipeline.scenes.model import PEERS, Scene
@@ -221,33 +220,14 @@ def _run_fixed_step(
     follow_front: bool = True,
 ) -> Recording:
     integ = INTEGRATORS[scene.method.integrator]
-    y = ch.initial_state(bodies)
+    obs = Observation.start(scene, bodies, plan)
+    y = obs.y
     work = np.zeros((3, bodies.size))
     inv_mass = 1.0 / bodies.mass
-    e0 = ch.total_energy(y, bodies)
-    p0 = ch.momentum(y[1], bodies)
-    groups = plan.kernel_groups()
-    n_obs = plan.peak_internal.shape[0]
-    cap = max(1024, 16 * n_obs)
-    pk_c = np.zeros(cap, np.int64)
-    pk_t = np.zeros(cap)
-    pk_v = np.zeros(cap)
-    pk_n = np.zeros(1, np.int64)
-    prev_u, prev_v = peak_memory(y)
-    law = law_code(bodies.n)
     active = active_range(y, bodies.gap, follow_front)
-    sample_groups(0, y, bodies.size, bodies.gap, bodies.P, bodies.mass, bodies.n, law, *groups)
     chunk = chunk_steps(bodies.size, integ.force_evals)
-    front = scene.stop.front_contact
     target = nmax
-    # the loop returns right after the step that completes the first peak at the front contact
-    front_q = int(np.searchsorted(plan.peak_contacts, front)) if front is not None else -1
-    stop_reason = "time"
-    arrived = front is None
-    drift = 0.0
     step = 0
-    seen = 0  # peaks already looked at for the front
-    e_watch = np.array([e0, 0.0])  # E0 and the largest |E - E0| the loop has seen
     bar = tqdm(
         total=target,
         desc=scene.name,
@@ -259,72 +239,23 @@ def _run_fixed_step(
     )
     try:
         while step < target:
-            todo = min(chunk, target - step)
+            # the loop returns right after the step that completes the first peak at the front contact
             done = advance(
-                integ.code,
-                y,
-                work,
-                step,
-                todo,
-                dt,
-                bodies.gap,
-                bodies.P,
-                inv_mass,
-                bodies.mass,
-                bodies.n,
-                law,
-                integ.coef_a,
-                integ.coef_b,
-                plan.peak_internal,
-                plan.peak_threshold,
-                prev_u,
-                prev_v,
-                pk_c,
-                pk_t,
-                pk_v,
-                pk_n,
-                *groups,
-                -1 if arrived else front_q,
-                ENERGY_WATCH_EVERY,
-                e_watch,
-                active,
-            )
+                integ.code, y, work, step, min(chunk, target - step), dt, bodies.gap, bodies.P, inv_mass,
+                bodies.mass, bodies.n, obs.law, integ.coef_a, integ.coef_b, *obs.peak_arguments(), *obs.groups,
+                -1 if obs.arrived else obs.front_q, ENERGY_WATCH_EVERY, obs.e_watch, active,
+            )  # fmt: skip
             step += done
             bar.update(done)
-            if pk_n[0] + n_obs > pk_t.shape[0]:  # no room for another step's peaks: grow
-                pk_c, pk_t, pk_v = (np.concatenate([a, np.zeros_like(a)]) for a in (pk_c, pk_t, pk_v))
+            obs.make_room()
             # bodies beyond the front (and the one just past it) are at rest: exact zeros
             moved = min(bodies.size, int(active[0]) + 1)
             _check_finite(scene, y[:, :moved], step, dt, bodies)
-            ke, pe, _ = energies(y, moved, bodies.gap, bodies.P, bodies.mass, bodies.n, law)
-            drift = max(drift, abs(ke + pe - e0) / e0, e_watch[1] / e0)
-            if not arrived:
-                hit = pk_t[seen : pk_n[0]][pk_c[seen : pk_n[0]] == front_q]
-                seen = int(pk_n[0])
-                if hit.size:
-                    arrived = True
-                    stop_reason = f"front reached contact {front}"
-                    target = min(nmax, int(math.ceil((hit.min() + scene.stop.after) / dt - 1e-9)))
-                    bar.total = target
+            obs.check_energy(moved)
+            target = bar.total = obs.front_stop(target, dt)
     finally:
         bar.close()
-    if not arrived:
-        raise front_not_reached(scene.name, front, nmax * dt)
-    k = int(pk_n[0])
-    peaks = (pk_c[:k], pk_t[:k], pk_v[:k]) if n_obs else None
-    mom = abs(ch.momentum(y[1], bodies) - p0) / abs(p0)
-    return Recording(
-        groups.out,
-        groups.base,
-        peaks,
-        step,
-        dt,
-        drift,
-        mom,
-        stop_reason,
-        y[:2].copy(),
-        step * integ.force_evals,
-    )
+    return obs.recording(step, dt, step * integ.force_evals)
 
 
 def _check_finite(scene: Scene, y: np.ndarray, step: int, dt: float, bodies: ch.Bodies) -> None:

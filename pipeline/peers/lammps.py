@@ -33,9 +33,8 @@ import xarray as xr
 
 from pipeline.engine import chain as ch
 from pipeline.engine.kernels.advance import OBSERVE, active_range, advance
-from pipeline.engine.kernels.forces import law_code
-from pipeline.engine.kernels.observe import peak_memory, sample_groups
-from pipeline.engine.outcome import Recording, SimulationError, front_not_reached
+from pipeline.engine.observation import Observation
+from pipeline.engine.outcome import Recording, SimulationError
 from pipeline.engine.record import RecordPlan
 from pipeline.engine.simulate import ENERGY_WATCH_EVERY
 from pipeline.engine.simulate import simulate as engine_simulate
@@ -193,21 +192,9 @@ def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax
         raise SimulationError(f"scene {scene.name!r}: LAMMPS refused the input: {e}") from e
     x0 = positions(bodies, scene.chain.diameter)
     m = bodies.size
-    y = ch.initial_state(bodies)
-    e0 = ch.total_energy(y, bodies)
-    p0 = ch.momentum(y[1], bodies)
-    groups = plan.kernel_groups()
-    n_obs = plan.peak_internal.shape[0]
-    cap = max(1024, 16 * n_obs)
-    pk = {"c": np.zeros(cap, np.int64), "t": np.zeros(cap), "v": np.zeros(cap)}
-    pk_n = np.zeros(1, np.int64)
-    prev_u, prev_v = peak_memory(y)
-    law = law_code(bodies.n)
-    sample_groups(0, y, m, bodies.gap, bodies.P, bodies.mass, bodies.n, law, *groups)
-    e_watch = np.array([e0, 0.0])
-    front = scene.stop.front_contact
-    front_q = int(np.searchsorted(plan.peak_contacts, front)) if front is not None else -1
-    state: dict = {"watch": front_q, "arrived_at": -1, "error": None}
+    obs = Observation.start(scene, bodies, plan)
+    y = obs.y
+    errors: list[Exception] = []
     half = 0.5 * dt / bodies.mass
     none, no_work = np.zeros(0), np.zeros((3, 0))  # the step's arrays, unused by OBSERVE
     whole = active_range(y, bodies.gap, follow=False)  # LAMMPS moves the state: observe all of it
@@ -215,12 +202,12 @@ def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax
 
     def callback(_caller, step: int, nlocal: int, tag: np.ndarray, xs: np.ndarray, _f: np.ndarray) -> None:
         # LAMMPS swallows exceptions raised here: keep the first, skip the rest, raise after the run
-        if state["error"] is not None:
+        if errors:
             return
         try:
             observe(int(step), nlocal, tag, xs)
         except Exception as e:  # noqa: BLE001 -- re-raised by the run loop
-            state["error"] = e
+            errors.append(e)
 
     def observe(step: int, nlocal: int, tag: np.ndarray, xs: np.ndarray) -> None:
         if nlocal != m:
@@ -232,32 +219,22 @@ def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax
         v, f = arrays["v"], arrays["f"]
         y[0] = xs[:m][idx, 0] - x0
         y[1] = v[idx, 0] + half * f[idx, 0]
-        if pk_n[0] + n_obs > pk["t"].shape[0]:
-            for key in pk:
-                pk[key] = np.concatenate([pk[key], np.zeros_like(pk[key])])
-        before = int(pk_n[0])
+        obs.make_room()
         advance(
-            OBSERVE, y, no_work, step - 1, 1, dt, bodies.gap, bodies.P, none, bodies.mass, bodies.n, law, none,
-            none, plan.peak_internal, plan.peak_threshold, prev_u, prev_v, pk["c"], pk["t"], pk["v"], pk_n,
-            *groups, -1, ENERGY_WATCH_EVERY, e_watch, whole,
+            OBSERVE, y, no_work, step - 1, 1, dt, bodies.gap, bodies.P, none, bodies.mass, bodies.n, obs.law,
+            none, none, *obs.peak_arguments(), *obs.groups, -1, ENERGY_WATCH_EVERY, obs.e_watch, whole,
         )  # fmt: skip
-        watch = state["watch"]
-        if watch >= 0 and state["arrived_at"] < 0 and np.any(pk["c"][before : pk_n[0]] == watch):
-            state["arrived_at"] = step
 
     lmp.set_fix_external_callback("observe", callback, None)
     target, step, first = nmax, 0, True
-    arrived = front is None
-    stop_reason = "time"
-    drift = 0.0
     while step < target:
         todo = min(CHUNK_STEPS, target - step)
         lmp.command(f"run {todo}" + ("" if first else " pre no post no"))
         first = False
         step += todo
         arrays.clear()
-        if state["error"] is not None:
-            err = state["error"]
+        if errors:
+            err = errors[0]
             raise (
                 err
                 if isinstance(err, SimulationError)
@@ -267,31 +244,21 @@ def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax
             ) from err
         if not np.isfinite(y[:2]).all():
             raise SimulationError(f"scene {scene.name!r}: non-finite state in LAMMPS by t = {step * dt:.6g}")
-        drift = max(drift, abs(ch.total_energy(y, bodies) - e0) / e0, e_watch[1] / e0)
-        if not arrived and state["arrived_at"] >= 0:
-            arrived = True
-            state["watch"] = -1
-            stop_reason = f"front reached contact {front}"
-            t_hit = float(pk["t"][: pk_n[0]][pk["c"][: pk_n[0]] == front_q].min())
-            target = min(nmax, int(math.ceil((t_hit + scene.stop.after) / dt - 1e-9)))
-    if not arrived:
-        raise front_not_reached(scene.name, front, nmax * dt)
+        obs.check_energy(m)
+        target = obs.front_stop(target, dt)
     if step > target:  # the last chunk ran past the end: drop what it saw after it
-        _truncate(pk, pk_n, target * dt)
-    k = int(pk_n[0])
-    peaks = (pk["c"][:k], pk["t"][:k], pk["v"][:k]) if n_obs else None
-    mom = abs(ch.momentum(y[1], bodies) - p0) / abs(p0)
-    return Recording(
-        groups.out, groups.base, peaks, min(step, target), dt, drift, mom, stop_reason, y[:2].copy(), step
-    )
+        _truncate(obs, target * dt)
+    return obs.recording(min(step, target), dt, step)
 
 
-def _truncate(pk: dict[str, np.ndarray], pk_n: np.ndarray, t_end: float) -> None:
-    k = int(pk_n[0])
-    keep = pk["t"][:k] <= t_end + 1e-12
-    for key in pk:
-        pk[key][: int(keep.sum())] = pk[key][:k][keep]
-    pk_n[0] = int(keep.sum())
+def _truncate(obs: Observation, t_end: float) -> None:
+    """Keep only the peaks found up to ``t_end``."""
+    k = int(obs.pk_n[0])
+    keep = obs.pk_t[:k] <= t_end + 1e-12
+    kept = int(keep.sum())
+    for a in (obs.pk_c, obs.pk_t, obs.pk_v):
+        a[:kept] = a[:k][keep]
+    obs.pk_n[0] = kept
 
 
 RUNNER = LammpsRunner()
