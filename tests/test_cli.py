@@ -205,6 +205,53 @@ def test_light_commands_import_no_heavy_library(args: list[str]) -> None:
     assert not {m.split(".")[0] for m in imported} & set(HEAVY)
 
 
+SIMULATE_SMALL = """\
+extends: {reference}
+scenes:
+  reference:
+    chain: {{grains: 20}}
+    stop: {{time: 5.0}}
+"""
+"""The benchmarks' reference scene (the start-up target's run), shortened: the same engine path."""
+
+NOT_FOR_SIMULATE = ("distributed", "matplotlib")
+"""Libraries one run does not need: ``distributed`` came in with xarray's ``to_netcdf`` asking
+dask for its scheduler (~0.2 s of a one-run process); dask itself still comes with xarray's
+netCDF encoding.  Drawing is a later stage."""
+
+
+def test_simulate_imports_no_cluster_and_no_drawing_library(tmp_path: Path) -> None:
+    """One run in a fresh process, imports traced by ``-X importtime``: the run is written
+    (netCDF4 imported, the file there) and none of :data:`NOT_FOR_SIMULATE` is imported."""
+    scene = tmp_path / "reference.yaml"
+    scene.write_text(SIMULATE_SMALL.format(reference=stages.REPO / "benchmarks" / "reference.yaml"))
+    env = {**os.environ, "PYTHONPATH": str(stages.REPO)}
+    env.pop("DASK_SCHEDULER_ADDRESS", None)  # a sweep option; a single run never uses it
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-X",
+            "importtime",
+            "-m",
+            "pipeline",
+            "--data",
+            str(tmp_path / "data"),
+            "simulate",
+            str(scene),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=stages.REPO,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert len(list((tmp_path / "data" / "raw" / "reference").glob("reference-*.nc"))) == 1
+    imported = {line.rsplit("|", 1)[-1].strip() for line in done.stderr.splitlines() if "|" in line}
+    assert {"pipeline.engine.simulate", "netCDF4"} <= imported
+    assert not {m.split(".")[0] for m in imported} & set(NOT_FOR_SIMULATE)
+
+
 def test_list_leaves_the_figure_modules_unimported_and_they_load_on_use(tmp_path: Path) -> None:
     """Discovery reads a figure's declarations from its source; the module is imported (and
     checked) the first time its code is needed, and an import failure then still names the file."""

@@ -261,15 +261,16 @@ def test_interrupted_write_keeps_previous_file(
 
 
 def test_interrupt_inside_xarray_write(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """The interrupt comes from inside Dataset.to_netcdf, after the file was created."""
-    real = xr.Dataset.to_netcdf
+    """The interrupt comes from inside xarray's write (Dataset.dump_to_store), after the file
+    was created and part of the data written."""
+    real = xr.Dataset.dump_to_store
 
-    def broken(self: xr.Dataset, path: Any = None, *args: Any, **kwargs: Any) -> None:
-        real(self.isel(time=slice(0, 2)), path, *args, **kwargs)
+    def broken(self: xr.Dataset, store: Any, **kwargs: Any) -> None:
+        real(self.isel(time=slice(0, 2)), store, **kwargs)
         raise KeyboardInterrupt
 
     path = tmp_path / "run.nc"
-    monkeypatch.setattr(xr.Dataset, "to_netcdf", broken)
+    monkeypatch.setattr(xr.Dataset, "dump_to_store", broken)
     with pytest.raises(KeyboardInterrupt):
         store.write_dataset(make_ds(), path)
     assert list(tmp_path.iterdir()) == []

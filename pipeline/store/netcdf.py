@@ -25,6 +25,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import os
 import re
 from collections.abc import Callable, Mapping
 from datetime import UTC, datetime
@@ -33,6 +34,8 @@ from typing import Any
 
 import numpy as np
 import xarray as xr
+from xarray.backends import NetCDF4DataStore
+from xarray.backends.netCDF4_ import NETCDF4_PYTHON_LOCK
 
 from pipeline.store import atomic, provenance
 
@@ -263,8 +266,24 @@ def _encoding(ds: xr.Dataset) -> dict[str, dict[str, Any]]:
 
 
 def _write_netcdf(ds: xr.Dataset, path: Path) -> None:
-    """Write ``ds`` to ``path`` (netCDF4/HDF5, compressed floats).  A seam for tests."""
-    ds.to_netcdf(path, mode="w", format="NETCDF4", engine="netcdf4", encoding=_encoding(ds))
+    """Write ``ds`` to ``path`` (netCDF4/HDF5, compressed floats).  A seam for tests.
+
+    What ``ds.to_netcdf(path, mode="w", format="NETCDF4", engine="netcdf4", encoding=...)``
+    does -- the same store, encoders and file -- with the store's lock named: xarray's own
+    netCDF4/HDF5 lock (``NetCDF4DataStore``'s default).  Left to choose, ``to_netcdf`` asks the
+    active dask scheduler for one (and whether to close the file between writes, for chunked
+    data), which imports ``distributed`` (~0.2 s of a one-run process) and, inside a dask
+    worker, gives a cluster-wide lock with a scheduler round trip per HDF5 call.  Each file
+    here is a fresh temporary file of one writer, so the per-file write lock ``to_netcdf``
+    would add has nothing to exclude.  Lazy (dask or on-disk) variables are loaded first, as
+    ``to_netcdf`` computes them before it returns.
+    """
+    ds.load()
+    store = NetCDF4DataStore.open(os.fspath(path), mode="w", format="NETCDF4", lock=NETCDF4_PYTHON_LOCK)
+    try:
+        ds.dump_to_store(store, encoding=_encoding(ds))
+    finally:
+        store.close()
 
 
 def _write_prepared(ds: xr.Dataset, path: Path) -> None:

@@ -283,23 +283,16 @@ _io_lock = threading.RLock()
 def netcdf_io() -> Iterator[None]:
     """Hold while reading or writing cache files in a process that runs dask tasks.
 
-    Two things go wrong otherwise:
-
-    * netCDF I/O here (xarray + netCDF4 1.7 + HDF5 2.2) is not safe from two threads of one
-      process at once, xarray's own locks notwithstanding: three threads looping over
-      ``store.write_dataset``/``read_dataset`` segfault within seconds (measured).  So one
-      thread of a process does cache I/O at a time.  Worker processes have one thread each (the
-      default), so this never waits there; thread workers (``processes=False``) run whole
-      members one at a time, which costs them nothing as the numba loop holds the GIL anyway.
-    * xarray picks its netCDF write lock from the active dask scheduler, and inside a dask
-      worker that is the cluster: a ``distributed.Lock``, one scheduler round trip per HDF5 call
-      -- ~90 per file, ~0.2 s per file measured, more than a Fig. 5 member's simulation.  Each
-      batch writes its own temporary file and the lock above already serialises the process,
-      so the scheduler is set to ``"synchronous"`` meanwhile and xarray takes a local lock.
+    netCDF I/O here (xarray + netCDF4 1.7 + HDF5 2.2) is not safe from two threads of one
+    process at once, xarray's own locks notwithstanding: three threads looping over
+    ``store.write_dataset``/``read_dataset`` segfault within seconds (measured).  So one thread
+    of a process does cache I/O at a time.  Worker processes have one thread each (the default),
+    so this never waits there; thread workers (``processes=False``) run whole members one at a
+    time, which costs them nothing as the numba loop holds the GIL anyway.  (The write lock is
+    the store's own process-local one, whatever the dask scheduler: see
+    ``pipeline.store.netcdf._write_netcdf``.)
     """
-    import dask
-
-    with _io_lock, dask.config.set(scheduler="synchronous"):
+    with _io_lock:
         yield
 
 
