@@ -46,15 +46,21 @@ FIGURE_REPEATS = 2
 """Each all-figures run takes ~5-10 s: fewer repeats keep the benchmark under 2 minutes."""
 
 BREAKDOWN = """
-import json, sys, time
+import gc, json, sys, time
+collecting = [0.0, 0.0]
+def count(phase, info):
+    if phase == "start":
+        collecting[1] = time.perf_counter()
+    else:
+        collecting[0] += time.perf_counter() - collecting[1]
+gc.callbacks.append(count)
 t0 = time.perf_counter()
 from pipeline import cli
 from pipeline.workflow import stages
 t_imports = time.perf_counter() - t0
 from numba.core import dispatcher
-from pipeline.engine import simulate as sim
 from pipeline.store import netcdf
-parts = {"numba cache load": 0.0, "netCDF write": 0.0, "simulate call": 0.0, "run (wall_time_s)": 0.0}
+parts = {"simulate_variables": 0.0, "  numba first calls": 0.0, "  the run": 0.0, "netCDF write": 0.0}
 loaded = []
 def timed(key, f):
     def g(*a, **k):
@@ -66,22 +72,29 @@ def timed(key, f):
     return g
 compile_for_args = dispatcher.Dispatcher._compile_for_args
 def load(self, *a, **k):
-    r = timed("numba cache load", compile_for_args)(self, *a, **k)
+    r = timed("  numba first calls", compile_for_args)(self, *a, **k)
     loaded.append((self.__name__, sum(self.stats.cache_misses.values())))
     return r
 dispatcher.Dispatcher._compile_for_args = load
 netcdf._write_netcdf = timed("netCDF write", netcdf._write_netcdf)
+simulate_variables = timed("simulate_variables", stages.simulate_variables)
 def simulate(*a, **k):
-    ds = timed("simulate call", sim.simulate)(*a, **k)
-    parts["run (wall_time_s)"] += float(ds.attrs["wall_time_s"])
-    return ds
-stages.simulate = simulate
+    variables, attrs = simulate_variables(*a, **k)
+    parts["  the run"] += float(attrs["wall_time_s"])
+    return variables, attrs
+stages.simulate_variables = simulate
 cli.main(sys.argv[1:])
+parts["  the run"] -= parts["  numba first calls"]
 total = time.perf_counter() - t0
-print(json.dumps({"imports": t_imports, **parts, "total in Python": total, "loaded": loaded}))
+heavy = [m for m in ("dask", "dask.array", "distributed", "matplotlib") if m in sys.modules]
+gc_s = collecting[0]
+print(json.dumps({"imports": t_imports, **parts, "total in Python": total, "  of which garbage collection": gc_s, "loaded": loaded, "heavy": heavy}))
 """
-"""The simulate command in one process with its parts timed: the imports, numba's first call of
-each kernel (a cache load: a compilation would count cache misses), the run, the netCDF write."""
+"""The simulate command in one process with its parts timed: the imports, the engine's call
+(numba's first call of each kernel -- a cache load: a compilation would count cache misses --
+and the run, ``wall_time_s`` less those loads), the netCDF write, the time the cyclic garbage
+collector ran in all of it; and which heavy libraries the process imported.  Whatever else ``main`` does (the scene, keys, provenance, xarray's own
+first-use imports) is the rest of 'total in Python'."""
 
 
 def whole_process(argv: list[str], env: dict[str, str] | None = None) -> float:
@@ -174,16 +187,17 @@ def main() -> int:
             env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
             rows["LAMMPS whole process"] = lambda: whole_process([lmp, "-c", code], env)
         start = interleaved(rows, REPEATS)
-        breakdown = json.loads(
-            subprocess.run(
-                [py, "-c", BREAKDOWN, *simulate[3:]],
-                check=True,
-                cwd=ROOT,
-                env=_env(),
-                capture_output=True,
-                text=True,
-            ).stdout.splitlines()[-1]
+        t0 = time.perf_counter()
+        traced = subprocess.run(
+            [py, "-c", BREAKDOWN, *simulate[3:]],
+            check=True,
+            cwd=ROOT,
+            env=_env(),
+            capture_output=True,
+            text=True,
         )
+        breakdown = json.loads(traced.stdout.splitlines()[-1])
+        breakdown["interpreter start and exit"] = time.perf_counter() - t0 - breakdown["total in Python"]
         figure = [
             py,
             "-m",
@@ -240,12 +254,15 @@ def main() -> int:
     )
 
     loaded = breakdown.pop("loaded")
+    heavy = breakdown.pop("heavy")
     misses = sum(m for _, m in loaded)
     print(
-        "\nwhere one simulate process's time goes (s; 'total in Python' excludes the interpreter's own start):"
+        "\nwhere one simulate process's time goes (s; 'interpreter start and exit': the process's "
+        "whole time less 'total in Python' -- the interpreter's start, the module teardown at exit):"
     )
     for k, v in breakdown.items():
-        print(f"  {k:22s} {v:.3f}")
+        print(f"  {k:28s} {v:.3f}")
+    print(f"  heavy libraries imported: {', '.join(heavy) or 'none'}")
     print(
         f"  numba: {len(loaded)} kernel(s) loaded from the on-disk cache, {misses} compilation(s)"
         + ("" if misses == 0 else "  <-- a fresh process compiled: the cache is cold or stale")
