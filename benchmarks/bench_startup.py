@@ -83,7 +83,11 @@ def simulate(*a, **k):
     parts["  the run"] += float(attrs["wall_time_s"])
     return variables, attrs
 stages.simulate_variables = simulate
-cli.main(sys.argv[1:])
+import runpy
+try:
+    runpy.run_module("pipeline", run_name="__main__")  # as python -m pipeline, its exit included
+except SystemExit:
+    pass
 parts["  the run"] -= parts["  numba first calls"]
 total = time.perf_counter() - t0
 heavy = [m for m in ("dask", "dask.array", "distributed", "matplotlib") if m in sys.modules]
