@@ -29,18 +29,28 @@ METHOD_CODES = {"gear4": GEAR4, "verlet": VERLET, "rkn4": RKN4, "bm4": BM4}
 code, :mod:`pipeline.peers`), and one call with ``nsteps = 1`` runs the observers on it."""
 
 
+@njit(cache=True, inline="always")
+def front_end(y: np.ndarray, top: int, floor: int) -> int:
+    """1 + the last body below ``top`` with a state row not +0.0 (a -0.0 counts: a rest state
+    is +0.0 everywhere), at least ``floor``: the one test of "moving" (scanned from ``top`` down)."""
+    for i in range(top - 1, floor - 1, -1):
+        for r in range(y.shape[0]):
+            v = y[r, i]
+            if v != 0.0 or math.copysign(1.0, v) < 0.0:
+                return i + 1
+    return floor
+
+
 def active_range(y: np.ndarray, gap: np.ndarray, follow: bool = True) -> np.ndarray:
-    """``[hi, floor]`` for :func:`advance`: hi = 1 + the last body with a non-zero state row (or
-    a -0.0) or with a contact compressed at rest (gap < 0), floor = 1 + the last body of a
-    contact compressed at rest (0 if none).  ``follow=False``: ``[M, M]``, the whole chain."""
+    """``[hi, floor]`` for :func:`advance`: floor = 1 + the last body of a contact compressed at
+    rest (gap < 0; 0 if none), hi = :func:`front_end` of the whole state above the floor.
+    ``follow=False``: ``[M, M]``, the whole chain."""
     m = y.shape[1]
     if not follow:
         return np.array([m, m], np.int64)
-    moving = np.flatnonzero(((y != 0.0) | np.signbit(y)).any(axis=0))
     pressed = np.flatnonzero(gap < 0.0)
-    floor = int(pressed[-1]) + 2 if pressed.size else 0
-    hi = max(int(moving[-1]) + 1 if moving.size else 0, floor)
-    return np.array([min(hi, m), min(floor, m)], np.int64)
+    floor = min(int(pressed[-1]) + 2, m) if pressed.size else 0
+    return np.array([front_end(y, m, floor), floor], np.int64)
 
 
 @njit(cache=True)
@@ -98,7 +108,6 @@ def advance(
     room = pk_t.shape[0]
     has_samples = g_stride.shape[0] > 0
     m_all = y.shape[1]
-    rows = y.shape[0]
     hi = active[0]
     floor = active[1]
     follow = floor < m_all
@@ -123,17 +132,7 @@ def advance(
         elif method == BM4:
             bm4_step(y, dt, gap, P, inv_mass, n, law, coef_a, coef_b, m)
         if follow:  # the new front: the last body of the computed range with a state row not +0.0
-            i = m - 1
-            while i >= floor:
-                moving = False
-                for r in range(rows):
-                    v = y[r, i]
-                    if v != 0.0 or math.copysign(1.0, v) < 0.0:
-                        moving = True
-                if moving:
-                    break
-                i -= 1
-            hi = max(i + 1, floor)
+            hi = front_end(y, m, floor)
             active[0] = hi
         step = step0 + s + 1
         if e_every > 0 and step % e_every == 0:
