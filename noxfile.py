@@ -123,10 +123,11 @@ def snapshot(session: nox.Session) -> None:
 
 @nox.session(python=PYTHON)
 def bench(session: nox.Session) -> None:
-    """Engine, sweep, start-up and drawing benchmarks (speed ratios measured in one run)."""
+    """Engine, sweep, start-up and all-figures benchmarks (speed ratios measured in one run)."""
     _install(session)
     session.run("python", "benchmarks/bench_engine.py")
     session.run("python", "benchmarks/bench_startup.py")  # LAMMPS's row: skipped without LAMMPS
+    session.run("python", "benchmarks/bench_figures.py")  # the baseline's row: skipped without git history
     session.run("python", "benchmarks/bench_sweep.py")
     session.run("python", "benchmarks/bench_lammps.py")  # says "skipped" without LAMMPS (nox -s peers)
 

@@ -1,4 +1,4 @@
-"""Start-up and drawing: whole processes, side by side in one run, against their targets.
+"""Start-up: whole processes, side by side in one run, against their targets.
 
     PYTHONPATH=. python benchmarks/bench_startup.py            (~1.5 min on 2 cores)
     LAMMPS_PYTHON=/path/to/venv/bin/python ...                 (LAMMPS from another environment)
@@ -15,12 +15,7 @@ the rows interleaved (every row once per round), medians and minima printed:
   ``import lammps``, setup and the run; target: the pipeline no slower).  LAMMPS runs in this
   interpreter when it loads here, else in ``$LAMMPS_PYTHON``; otherwise the row says skipped.
   Where the simulate process's time goes is printed from one instrumented process;
-* ``python -m pipeline figure 1 2 3 4 5 6 7 --force`` (every stage recomputed: the runs, the
-  analyses, the drawings) one figure after the other (``--jobs 1``) and one worker process per
-  CPU (``--jobs N``; target: at least 2x faster), on a scratch data folder made once
-  first (numba and font caches warm).  Printed beside it: how many CPUs two processes actually
-  got just before (a fixed CPU task, two at once against one alone): on a shared machine this
-  bounds what running figures at once can gain.
+* the all-figures run against the code before issue 15 is ``bench_figures.py``.
 
 The machine is shared: the ratios are what one run measured, and the load average is printed.
 """
@@ -40,10 +35,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "benchmarks" / "reference.yaml"
-FIGURES = [str(n) for n in range(1, 8)]
 REPEATS = 5
-FIGURE_REPEATS = 2
-"""Each all-figures run takes ~5-10 s: fewer repeats keep the benchmark under 2 minutes."""
 
 BREAKDOWN = """
 import gc, json, sys, time
@@ -101,11 +93,12 @@ collector ran in all of it; and which heavy libraries the process imported.  Wha
 first-use imports) is the rest of 'total in Python'."""
 
 
-def whole_process(argv: list[str], env: dict[str, str] | None = None) -> float:
-    """Seconds from start to exit of one process (its output discarded; a failure raises)."""
+def whole_process(argv: list[str], env: dict[str, str] | None = None, cwd: Path = ROOT) -> float:
+    """Seconds from start to exit of one process run in ``cwd`` (its output discarded; a failure
+    raises)."""
     t0 = time.perf_counter()
     subprocess.run(
-        argv, check=True, cwd=ROOT, env=env or _env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+        argv, check=True, cwd=cwd, env=env or _env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
     )
     return time.perf_counter() - t0
 
@@ -143,40 +136,16 @@ def interleaved(rows: dict[str, Callable[[], float]], repeats: int) -> dict[str,
     return times
 
 
-def _spin(_: object = None) -> float:
-    t0 = time.perf_counter()
-    s = 0
-    for i in range(3_000_000):
-        s += i * i
-    return time.perf_counter() - t0
-
-
-def effective_cpus(n: int) -> float:
-    """How many CPUs ``n`` processes get now: ``n`` x (one fixed CPU task alone) / (``n`` of them
-    at once, each in its own process).  On a shared machine this is what a parallel run can use."""
-    import multiprocessing
-
-    one = min(_spin() for _ in range(2))
-    with multiprocessing.get_context("fork").Pool(n) as pool:
-        t0 = time.perf_counter()
-        pool.map(_spin, range(n))
-        many = time.perf_counter() - t0
-    return n * one / many
-
-
 def verdict(ratio: float, target: float, at_most: bool = True) -> str:
     ok = ratio <= target if at_most else ratio >= target
     return "met" if ok else "MISSED"
 
 
 def main() -> int:
-    from pipeline.workflow.sweep import default_workers
-
     py = sys.executable
     scratch = Path(tempfile.mkdtemp(prefix="bench_startup_"))
     try:
         sim_data = scratch / "sim"
-        fig_data, fig_out = scratch / "data", scratch / "out"
         simulate = [py, "-m", "pipeline", "--data", str(sim_data), "simulate", str(REFERENCE), "--force"]
         whole_process(simulate)  # warm: numba cache, the data folder
         rows: dict[str, Callable[[], float]] = {
@@ -202,38 +171,14 @@ def main() -> int:
         )
         breakdown = json.loads(traced.stdout.splitlines()[-1])
         breakdown["interpreter start and exit"] = time.perf_counter() - t0 - breakdown["total in Python"]
-        figure = [
-            py,
-            "-m",
-            "pipeline",
-            "--data",
-            str(fig_data),
-            "--out",
-            str(fig_out),
-            "figure",
-            *FIGURES,
-            "--force",
-        ]
-        whole_process(figure[:-1])  # the data folder made once, caches warm
-        jobs = default_workers()
-        cpus = effective_cpus(jobs)
-        figs = interleaved(
-            {
-                "all figures --force, --jobs 1": lambda: whole_process([*figure, "--jobs", "1"]),
-                f"all figures --force, --jobs {jobs}": lambda: whole_process([*figure, "--jobs", str(jobs)]),
-            },
-            FIGURE_REPEATS,
-        )
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
 
-    med = {k: statistics.median(v) for k, v in {**start, **figs}.items()}
-    low = {k: min(v) for k, v in {**start, **figs}.items()}
+    med = {k: statistics.median(v) for k, v in start.items()}
+    low = {k: min(v) for k, v in start.items()}
     print(
-        f"whole processes, medians (minima) of {REPEATS} interleaved repeats, all-figures of {FIGURE_REPEATS}; "
-        f"{default_workers()} CPU(s), of which {cpus:.2f} were free for {default_workers()} processes "
-        f"before the all-figures runs (1 = no parallel gain possible); load average {os.getloadavg()[0]:.2f} "
-        "at the end"
+        f"whole processes, medians (minima) of {REPEATS} interleaved repeats; load average "
+        f"{os.getloadavg()[0]:.2f} at the end"
     )
     print("\n| process | median (s) | min (s) |\n|---|---:|---:|")
     for k in med:
@@ -251,11 +196,6 @@ def main() -> int:
         print(f"| simulate / LAMMPS, whole process | {r:.2f} | <= 1 | {verdict(r, 1.0)} |")
     else:
         print(f"| simulate / LAMMPS, whole process | skipped: {why} | <= 1 | |")
-    speedup = med["all figures --force, --jobs 1"] / med[f"all figures --force, --jobs {jobs}"]
-    print(
-        f"| all figures --force: --jobs 1 / --jobs {jobs} | {speedup:.2f} | >= 2 | "
-        f"{verdict(speedup, 2.0, at_most=False)} |"
-    )
 
     loaded = breakdown.pop("loaded")
     heavy = breakdown.pop("heavy")
