@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import gc
 import os
 import shutil
 import subprocess
@@ -91,6 +92,21 @@ def test_figures_in_worker_processes_draw_the_same_files(tmp_path: Path, small_f
         drawn[jobs] = {p.name: p.read_bytes() for p in sorted(out.glob("fig*.*"))}
     assert sorted(drawn["1"]) == ["fig3.pdf", "fig3.png", "fig9.pdf", "fig9.png"]
     assert drawn["1"] == drawn["2"]
+    assert gc.get_freeze_count() == 0  # frozen for the workers to inherit, unfrozen here after them
+
+
+def test_figures_in_workers_show_one_bar(
+    tmp_path: Path, small_fig3: Path, capfd: pytest.CaptureFixture
+) -> None:
+    """Workers at once draw no bars of their own (theirs would write over each other on the one
+    stderr): the parent shows one over the figures.  One after the other, each sweep has its bar."""
+    other = _second_figure(small_fig3)
+    bars = {}
+    for jobs in ("2", "1"):
+        assert _run(tmp_path, "figure", str(small_fig3), str(other), "--force", "--jobs", jobs) == 0
+        bars[jobs] = capfd.readouterr().err
+    assert "member" in bars["1"] and "figures:" not in bars["1"]
+    assert "member" not in bars["2"] and "figures:" in bars["2"]
 
 
 def test_a_failure_in_a_worker_reaches_the_error_boundary(

@@ -20,12 +20,14 @@ recomputes the runs; editing a caption, the page, the report or the CLI recomput
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
 import os
 import time
 from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import Future
 from pathlib import Path
 from typing import Any
 
@@ -364,16 +366,24 @@ def member_bar(scenario: Scenario, total: int, initial: int = 0, disable: bool =
 
 
 def run_batches_serial(
-    scenario: Scenario, batch_list: list[Batch], paths: Paths, force: bool
+    scenario: Scenario, batch_list: list[Batch], paths: Paths, force: bool, progress: bool = True
 ) -> Iterator[xr.Dataset]:
     """Simulate (or read back) the batches one after the other, each when the caller asks for it,
-    with one progress bar over their members."""
+    with one progress bar over their members (a single run: the engine's bar over its steps), or
+    none without ``progress``."""
     total = sum(len(b.members) for b in batch_list)
     found = {} if force else files_index(scenario, paths)
-    with member_bar(scenario, total) as bar:
-        one = total == 1
+    with member_bar(scenario, total, disable=not progress) as bar:
+        one = progress and total == 1
         for b in batch_list:
             yield simulate_batch(scenario, b, paths, force, bar.update, None, one, found)  # type: ignore[misc]
+
+
+def quiet(runner: MemberRunner) -> MemberRunner:
+    """``runner`` without its progress bars where it has them to leave out
+    (:func:`run_batches_serial`): what a figure made in a worker process runs, so that the
+    bars of workers running at once do not write over each other."""
+    return functools.partial(run_batches_serial, progress=False) if runner is run_batches_serial else runner
 
 
 def files_index(scenario: Scenario, paths: Paths) -> dict[str, tuple[Path, int]]:
@@ -635,7 +645,8 @@ def make_figures(
 ) -> Iterator[tuple[Figure, list[Path]]]:
     """:func:`make_figure` of each figure, yielding (figure, files) in the order given.  With
     ``jobs`` > 1, that many worker processes make the figures at once (each figure's stages in
-    one worker).  Every module to make is imported and its scenario file read here first, so a broken
+    one worker, its runs without progress bars: :func:`quiet`), and this process shows one bar
+    over the figures.  Every module to make is imported and its scenario file read here first, so a broken
     one is said before any work starts, and workers forked from this process (where the
     platform forks) import nothing again.  What a worker raises is raised here, as
     :func:`make_figure` would have raised it; an interrupt cancels the figures not started.
@@ -648,19 +659,30 @@ def make_figures(
         for f in figures:
             yield f, kept.get(f.name) or make_figure(f, paths, force=force, runner=runner, limits=limits)
         return
+    import gc
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
+
+    from tqdm import tqdm
 
     for f in todo:
         _ = f.module, f.scenario
     # fork where there is fork: the command line's process has no threads yet at this point
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    # what the workers inherit (the libraries, the figures' modules) frozen: their collections
+    # never walk it, nor write to (and so copy) the pages it lies on -- Python's advice for a
+    # process that forks (gc.freeze); ~0.4 s less CPU per worker for figures 1-7
+    gc.freeze()
     pool = ProcessPoolExecutor(min(jobs, len(todo)), mp_context=multiprocessing.get_context(method))
+    bar = tqdm(total=len(todo), desc="figures", unit="figure", leave=False)
     try:
+        work = quiet(runner)
         futures = {
-            f.name: pool.submit(_make_in_worker, f.source.parent, f.name, paths, force, runner, limits)
+            f.name: pool.submit(_make_in_worker, f.source.parent, f.name, paths, force, work, limits)
             for f in todo
         }
+        for name, future in futures.items():  # the bar moves as each is done, in whatever order
+            future.add_done_callback(functools.partial(_done, bar, name))
         for f in figures:
             if f.name in futures:
                 yield f, futures[f.name].result()
@@ -669,9 +691,20 @@ def make_figures(
             else:  # runs alone: once the workers are idle
                 for future in futures.values():
                     future.result()
+                bar.close()
                 yield f, make_figure(f, paths, force=force, runner=runner, limits=limits)
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+        bar.close()
+        gc.unfreeze()
+
+
+def _done(bar: Any, name: str, future: Future) -> None:
+    """Move the figures' bar past ``name`` (called from the pool's thread as its work ends; a
+    figure cancelled by an interrupt was not made)."""
+    if not future.cancelled():
+        bar.set_postfix_str(name, refresh=False)
+        bar.update()
 
 
 def _make_in_worker(
