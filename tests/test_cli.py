@@ -109,6 +109,21 @@ def test_figures_in_workers_show_one_bar(
     assert "member" not in bars["2"] and "figures:" in bars["2"]
 
 
+def test_workers_inherit_a_frozen_heap_and_collect_less_often(tmp_path: Path, small_fig3: Path) -> None:
+    other = _second_figure(small_fig3)
+    py = other.with_suffix(".py")
+    py.write_text(
+        py.read_text()
+        + "\n\n_plot = plot\n\n\ndef plot(derived, stem_path):\n    import gc\n\n"
+        + "    stem_path.with_suffix('.gc').write_text(f'{gc.get_threshold()[0]} {gc.get_freeze_count()}')\n"
+        + "    return _plot(derived, stem_path)\n"
+    )
+    assert _run(tmp_path, "figure", str(small_fig3), str(other), "--force", "--jobs", "2") == 0
+    threshold, frozen = map(int, (tmp_path / "out" / "fig9.gc").read_text().split())
+    assert threshold == stages.WORKER_GC_THRESHOLD and frozen > 10_000  # the parent's modules, at least
+    assert gc.get_freeze_count() == 0 and gc.get_threshold()[0] != stages.WORKER_GC_THRESHOLD  # not here
+
+
 def test_a_failure_in_a_worker_reaches_the_error_boundary(
     tmp_path: Path, small_fig3: Path, capsys: pytest.CaptureFixture
 ) -> None:
