@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import gc
+import json
 import os
 import shutil
 import subprocess
@@ -71,11 +72,11 @@ def test_figure_keeps_an_up_to_date_drawing_and_force_redraws(tmp_path: Path, sm
     assert raw.stat().st_mtime_ns > before  # --force recomputes the runs too
 
 
-def _second_figure(small_fig3: Path, name: str = "fig9") -> Path:
+def _second_figure(small_fig3: Path, name: str = "fig9", number: int = 9) -> Path:
     """A copy of the small Fig. 3 beside it under another name and paper number."""
     folder = small_fig3.parent
     (folder / f"{name}.yaml").write_text(small_fig3.read_text())
-    text = (folder / "fig3.py").read_text().replace("PAPER_FIGURE = 3", "PAPER_FIGURE = 9")
+    text = (folder / "fig3.py").read_text().replace("PAPER_FIGURE = 3", f"PAPER_FIGURE = {number}")
     (folder / f"{name}.py").write_text(text)
     return folder / f"{name}.yaml"
 
@@ -122,6 +123,32 @@ def test_workers_inherit_a_frozen_heap_and_collect_less_often(tmp_path: Path, sm
     threshold, frozen = map(int, (tmp_path / "out" / "fig9.gc").read_text().split())
     assert threshold == stages.WORKER_GC_THRESHOLD and frozen > 10_000  # the parent's modules, at least
     assert gc.get_freeze_count() == 0 and gc.get_threshold()[0] != stages.WORKER_GC_THRESHOLD  # not here
+
+
+def test_workers_start_the_longest_figures_first(tmp_path: Path, small_fig3: Path) -> None:
+    """With two workers and three figures, the one that took least time when last made starts
+    last, once one of the others is drawn, whatever the order asked for."""
+    figures = [small_fig3, _second_figure(small_fig3), _second_figure(small_fig3, "fig8", 8)]
+    for yaml in figures:
+        py = yaml.with_suffix(".py")
+        py.write_text(
+            py.read_text()
+            + "\n\n_plot = plot\n\n\ndef plot(derived, stem_path):\n    import time\n\n"
+            + "    start = time.time()\n    files = _plot(derived, stem_path)\n"
+            + "    stem_path.with_suffix('.span').write_text(f'{start} {time.time()}')\n    return files\n"
+        )
+    args = ["figure", *map(str, figures), "--jobs", "2"]
+    assert _run(tmp_path, *args) == 0
+    out = tmp_path / "out"
+    for name, seconds in (("fig3", 2.0), ("fig8", 3.0), ("fig9", 1.0)):  # fig9: the shortest
+        record = out / f".{name}.drawn.json"
+        record.write_text(json.dumps({**json.loads(record.read_text()), "seconds": seconds}))
+    assert _run(tmp_path, *args, "--force") == 0
+    span = {n: [float(t) for t in (out / f"{n}.span").read_text().split()] for n in ("fig3", "fig8", "fig9")}
+    assert span["fig9"][0] > min(span["fig3"][1], span["fig8"][1])
+    assert 0 < json.loads((out / ".fig9.drawn.json").read_text())["seconds"] < 60  # recorded again
+    fig = stages.resolve_figure(str(small_fig3), stages.Paths())
+    assert stages.last_seconds(fig, stages.Paths(out=tmp_path / "never drawn")) == float("inf")
 
 
 def test_a_failure_in_a_worker_reaches_the_error_boundary(

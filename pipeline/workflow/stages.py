@@ -628,11 +628,26 @@ def make_figure(
         figure = resolve_figure(figure, paths)
     if not force and (files := up_to_date_drawing(figure, paths)) is not None:
         return files
+    t0 = time.perf_counter()
     derived, _ = analyse_figure(figure, paths, force=force, runner=runner, limits=limits)
     files = plot_figure(figure, derived, paths)
-    record = {"key": drawing_key(figure, paths), "files": [_file_stamp(Path(f)) for f in files]}
+    record = {
+        "key": drawing_key(figure, paths),
+        "files": [_file_stamp(Path(f)) for f in files],
+        "seconds": time.perf_counter() - t0,
+    }
     atomic.write_text(_drawn_record(figure, paths), json.dumps(record))
     return files
+
+
+def last_seconds(figure: Figure, paths: Paths) -> float:
+    """How long making ``figure`` took the last time it was made (what was computed then: its
+    runs, analysis and drawing, or less of them when cached), from its drawn record; infinity
+    when it is not known."""
+    try:
+        return float(json.loads(_drawn_record(figure, paths).read_text())["seconds"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return float("inf")
 
 
 def make_figures(
@@ -645,8 +660,9 @@ def make_figures(
 ) -> Iterator[tuple[Figure, list[Path]]]:
     """:func:`make_figure` of each figure, yielding (figure, files) in the order given.  With
     ``jobs`` > 1, that many worker processes make the figures at once (each figure's stages in
-    one worker, its runs without progress bars: :func:`quiet`), and this process shows one bar
-    over the figures.  Every module to make is imported and its scenario file read here first, so a broken
+    one worker, its runs without progress bars: :func:`quiet`; the figures that took longest
+    when last made first, :func:`last_seconds`), and this process shows one bar over the
+    figures.  Every module to make is imported and its scenario file read here first, so a broken
     one is said before any work starts, and workers forked from this process (where the
     platform forks) import nothing again.  What a worker raises is raised here, as
     :func:`make_figure` would have raised it; an interrupt cancels the figures not started.
@@ -679,9 +695,11 @@ def make_figures(
     bar = tqdm(total=len(todo), desc="figures", unit="figure", leave=False)
     try:
         work = quiet(runner)
+        # the longest first (as last made), so that the workers end together: the last figures
+        # to start are the shortest
         futures = {
             f.name: pool.submit(_make_in_worker, f.source.parent, f.name, paths, force, work, limits)
-            for f in todo
+            for f in sorted(todo, key=lambda f: -last_seconds(f, paths))
         }
         for name, future in futures.items():  # the bar moves as each is done, in whatever order
             future.add_done_callback(functools.partial(_done, bar, name))
