@@ -688,12 +688,13 @@ def make_figures(
     # what the workers inherit (the libraries, the figures' modules) frozen: their collections
     # never walk it, nor write to (and so copy) the pages it lies on -- Python's advice for a
     # process that forks (gc.freeze); ~0.4 s less CPU per worker for figures 1-7
-    gc.freeze()
-    pool = ProcessPoolExecutor(
-        min(jobs, len(todo)), mp_context=multiprocessing.get_context(method), initializer=_worker_start
-    )
     bar = tqdm(total=len(todo), desc="figures", unit="figure", leave=False)
+    pool: ProcessPoolExecutor | None = None
+    gc.freeze()
     try:
+        pool = ProcessPoolExecutor(
+            min(jobs, len(todo)), mp_context=multiprocessing.get_context(method), initializer=_worker_start
+        )
         work = quiet(runner)
         # the longest first (as last made), so that the workers end together: the last figures
         # to start are the shortest
@@ -714,7 +715,8 @@ def make_figures(
                 bar.close()
                 yield f, make_figure(f, paths, force=force, runner=runner, limits=limits)
     finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
         bar.close()
         gc.unfreeze()
 
