@@ -20,12 +20,14 @@ recomputes the runs; editing a caption, the page, the report or the CLI recomput
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
 import os
 import time
 from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import Future
 from pathlib import Path
 from typing import Any
 
@@ -364,16 +366,24 @@ def member_bar(scenario: Scenario, total: int, initial: int = 0, disable: bool =
 
 
 def run_batches_serial(
-    scenario: Scenario, batch_list: list[Batch], paths: Paths, force: bool
+    scenario: Scenario, batch_list: list[Batch], paths: Paths, force: bool, progress: bool = True
 ) -> Iterator[xr.Dataset]:
     """Simulate (or read back) the batches one after the other, each when the caller asks for it,
-    with one progress bar over their members."""
+    with one progress bar over their members (a single run: the engine's bar over its steps), or
+    none without ``progress``."""
     total = sum(len(b.members) for b in batch_list)
     found = {} if force else files_index(scenario, paths)
-    with member_bar(scenario, total) as bar:
-        one = total == 1
+    with member_bar(scenario, total, disable=not progress) as bar:
+        one = progress and total == 1
         for b in batch_list:
             yield simulate_batch(scenario, b, paths, force, bar.update, None, one, found)  # type: ignore[misc]
+
+
+def quiet(runner: MemberRunner) -> MemberRunner:
+    """``runner`` without its progress bars where it has them to leave out
+    (:func:`run_batches_serial`): what a figure made in a worker process runs, so that the
+    bars of workers running at once do not write over each other."""
+    return functools.partial(run_batches_serial, progress=False) if runner is run_batches_serial else runner
 
 
 def files_index(scenario: Scenario, paths: Paths) -> dict[str, tuple[Path, int]]:
@@ -618,11 +628,26 @@ def make_figure(
         figure = resolve_figure(figure, paths)
     if not force and (files := up_to_date_drawing(figure, paths)) is not None:
         return files
+    t0 = time.perf_counter()
     derived, _ = analyse_figure(figure, paths, force=force, runner=runner, limits=limits)
     files = plot_figure(figure, derived, paths)
-    record = {"key": drawing_key(figure, paths), "files": [_file_stamp(Path(f)) for f in files]}
+    record = {
+        "key": drawing_key(figure, paths),
+        "files": [_file_stamp(Path(f)) for f in files],
+        "seconds": time.perf_counter() - t0,
+    }
     atomic.write_text(_drawn_record(figure, paths), json.dumps(record))
     return files
+
+
+def last_seconds(figure: Figure, paths: Paths) -> float:
+    """How long making ``figure`` took the last time it was made (what was computed then: its
+    runs, analysis and drawing, or less of them when cached), from its drawn record; infinity
+    when it is not known."""
+    try:
+        return float(json.loads(_drawn_record(figure, paths).read_text())["seconds"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return float("inf")
 
 
 def make_figures(
@@ -635,7 +660,9 @@ def make_figures(
 ) -> Iterator[tuple[Figure, list[Path]]]:
     """:func:`make_figure` of each figure, yielding (figure, files) in the order given.  With
     ``jobs`` > 1, that many worker processes make the figures at once (each figure's stages in
-    one worker).  Every module to make is imported and its scenario file read here first, so a broken
+    one worker, its runs without progress bars: :func:`quiet`; the figures that took longest
+    when last made first, :func:`last_seconds`), and this process shows one bar over the
+    figures.  Every module to make is imported and its scenario file read here first, so a broken
     one is said before any work starts, and workers forked from this process (where the
     platform forks) import nothing again.  What a worker raises is raised here, as
     :func:`make_figure` would have raised it; an interrupt cancels the figures not started.
@@ -648,19 +675,35 @@ def make_figures(
         for f in figures:
             yield f, kept.get(f.name) or make_figure(f, paths, force=force, runner=runner, limits=limits)
         return
+    import gc
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
+
+    from tqdm import tqdm
 
     for f in todo:
         _ = f.module, f.scenario
     # fork where there is fork: the command line's process has no threads yet at this point
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-    pool = ProcessPoolExecutor(min(jobs, len(todo)), mp_context=multiprocessing.get_context(method))
+    # what the workers inherit (the libraries, the figures' modules) frozen: their collections
+    # never walk it, nor write to (and so copy) the pages it lies on -- Python's advice for a
+    # process that forks (gc.freeze); ~0.4 s less CPU per worker for figures 1-7
+    bar = tqdm(total=len(todo), desc="figures", unit="figure", leave=False)
+    pool: ProcessPoolExecutor | None = None
+    gc.freeze()
     try:
+        pool = ProcessPoolExecutor(
+            min(jobs, len(todo)), mp_context=multiprocessing.get_context(method), initializer=_worker_start
+        )
+        work = quiet(runner)
+        # the longest first (as last made), so that the workers end together: the last figures
+        # to start are the shortest
         futures = {
-            f.name: pool.submit(_make_in_worker, f.source.parent, f.name, paths, force, runner, limits)
-            for f in todo
+            f.name: pool.submit(_make_in_worker, f.source.parent, f.name, paths, force, work, limits)
+            for f in sorted(todo, key=lambda f: -last_seconds(f, paths))
         }
+        for name, future in futures.items():  # the bar moves as each is done, in whatever order
+            future.add_done_callback(functools.partial(_done, bar, name))
         for f in figures:
             if f.name in futures:
                 yield f, futures[f.name].result()
@@ -669,9 +712,37 @@ def make_figures(
             else:  # runs alone: once the workers are idle
                 for future in futures.values():
                     future.result()
+                bar.close()
                 yield f, make_figure(f, paths, force=force, runner=runner, limits=limits)
     finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
+        bar.close()
+        gc.unfreeze()
+
+
+WORKER_GC_THRESHOLD = 10_000
+"""Allocations between a worker process's collections of its youngest objects (Python's default
+is 700).  A worker lives for a few figures and mostly allocates what it keeps (the modules xarray
+imports on first use, the kernels numba loads), which the default walks again and again: for
+figures 1-7, ~500 young and 4 full collections per worker, 0.35-0.55 s; with this, ~30 and none,
+0.2-0.25 s, and ~0.4 s less CPU per worker (measured).  What a worker frees in cycles (a closed
+matplotlib figure) waits a little longer to be collected."""
+
+
+def _worker_start() -> None:
+    """Set up a worker process of :func:`make_figures` (:data:`WORKER_GC_THRESHOLD`)."""
+    import gc
+
+    gc.set_threshold(WORKER_GC_THRESHOLD, *gc.get_threshold()[1:])
+
+
+def _done(bar: Any, name: str, future: Future) -> None:
+    """Move the figures' bar past ``name`` (called from the pool's thread as its work ends; a
+    figure cancelled by an interrupt was not made)."""
+    if not future.cancelled():
+        bar.set_postfix_str(name, refresh=False)
+        bar.update()
 
 
 def _make_in_worker(
