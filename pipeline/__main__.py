@@ -1,16 +1,21 @@
-"""``python -m pipeline``: the command line (:mod:`pipeline.cli`) as a process."""
+"""``python -m pipeline``: the command line (:mod:`pipeline.cli`) as a process.
+
+The guard keeps a worker process that is spawned rather than forked (where the platform has no
+fork) from running the command again when it imports this module."""
 
 import gc
 import sys
 
-from pipeline.cli import main
+if __name__ == "__main__":
+    from pipeline import process
 
-status = main()
-# The process ends here.  At exit the interpreter runs the cyclic garbage collector over all
-# that is still alive -- every imported module, ~180,000 tracked objects after a run -- only
-# to hand the memory back before the OS reclaims it anyway: ~0.3 s of a one-run process
-# (benchmarks/bench_startup.py, "interpreter start and exit").  Frozen objects are left out of
-# those collections; atexit handlers, the flushing of streams and reference-count cleanup still
-# run.  Only here, in the process's own entry: ``main`` itself is called in-process by tests.
-gc.freeze()
-sys.exit(status)
+    process.collect_less()
+
+    from pipeline.cli import main
+
+    status = main()
+    # the process ends here: its final collections skip what it holds (pipeline.process); atexit
+    # handlers, the flushing of streams and reference-count cleanup still run.  Only here, in
+    # the process's own entry: ``main`` is called in-process by tests.
+    gc.freeze()
+    sys.exit(status)

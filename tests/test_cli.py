@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from pipeline import process
 from pipeline.cli import main
 from pipeline.workflow import stages
 
@@ -121,8 +122,21 @@ def test_workers_inherit_a_frozen_heap_and_collect_less_often(tmp_path: Path, sm
     )
     assert _run(tmp_path, "figure", str(small_fig3), str(other), "--force", "--jobs", "2") == 0
     threshold, frozen = map(int, (tmp_path / "out" / "fig9.gc").read_text().split())
-    assert threshold == stages.WORKER_GC_THRESHOLD and frozen > 10_000  # the parent's modules, at least
-    assert gc.get_freeze_count() == 0 and gc.get_threshold()[0] != stages.WORKER_GC_THRESHOLD  # not here
+    assert threshold == process.YOUNG_THRESHOLD and frozen > 10_000  # the parent's modules, at least
+    assert gc.get_freeze_count() == 0 and gc.get_threshold()[0] != process.YOUNG_THRESHOLD  # not here
+
+
+def test_importing_the_entry_runs_no_command() -> None:
+    """A spawned worker imports the main module again (where there is no fork): ``pipeline.__main__``
+    runs the command only as the process's entry."""
+    done = subprocess.run(
+        [sys.executable, "-c", "import pipeline.__main__, gc; print(gc.get_threshold()[0])"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0 and done.stderr == ""
+    assert int(done.stdout) != process.YOUNG_THRESHOLD  # nothing of the entry ran
 
 
 def test_workers_start_the_longest_figures_first(tmp_path: Path, small_fig3: Path) -> None:

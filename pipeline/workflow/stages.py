@@ -685,9 +685,8 @@ def make_figures(
         _ = f.module, f.scenario
     # fork where there is fork: the command line's process has no threads yet at this point
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-    # what the workers inherit (the libraries, the figures' modules) frozen: their collections
-    # never walk it, nor write to (and so copy) the pages it lies on -- Python's advice for a
-    # process that forks (gc.freeze); ~0.4 s less CPU per worker for figures 1-7
+    # what the workers inherit (the libraries, the figures' modules) frozen (pipeline.process):
+    # ~0.4 s less CPU per worker for figures 1-7
     bar = tqdm(total=len(todo), desc="figures", unit="figure", leave=False)
     pool: ProcessPoolExecutor | None = None
     gc.freeze()
@@ -721,20 +720,13 @@ def make_figures(
         gc.unfreeze()
 
 
-WORKER_GC_THRESHOLD = 10_000
-"""Allocations between a worker process's collections of its youngest objects (Python's default
-is 700).  A worker lives for a few figures and mostly allocates what it keeps (the modules xarray
-imports on first use, the kernels numba loads), which the default walks again and again: for
-figures 1-7, ~500 young and 4 full collections per worker, 0.35-0.55 s; with this, ~30 and none,
-0.2-0.25 s, and ~0.4 s less CPU per worker (measured).  What a worker frees in cycles (a closed
-matplotlib figure) waits a little longer to be collected."""
-
-
 def _worker_start() -> None:
-    """Set up a worker process of :func:`make_figures` (:data:`WORKER_GC_THRESHOLD`)."""
-    import gc
+    """Set up a worker process of :func:`make_figures`: its collector's threshold
+    (``pipeline.process.collect_less``; a forked worker inherits it from ``python -m pipeline``,
+    a spawned one or a worker of an in-process caller sets it here)."""
+    from pipeline import process
 
-    gc.set_threshold(WORKER_GC_THRESHOLD, *gc.get_threshold()[1:])
+    process.collect_less()
 
 
 def _done(bar: Any, name: str, future: Future) -> None:
