@@ -257,11 +257,11 @@ HEAVY = ("xarray", "matplotlib", "numba", "scipy", "netCDF4", "dask", "pandas")
 of start-up)."""
 
 
-@pytest.mark.parametrize("args", [["--help"], ["list"], ["figure", "--help"]])
-def test_light_commands_import_no_heavy_library(args: list[str]) -> None:
-    """``--help`` and ``list`` in a fresh process, imports traced by ``-X importtime``: none of
-    :data:`HEAVY` is imported (the figure modules are read, not imported, by ``list``)."""
+def _traced_imports(args: list[str]) -> set[str]:
+    """The modules ``python -m pipeline ARGS`` imports in a fresh process (``-X importtime``);
+    the command must succeed."""
     env = {**os.environ, "PYTHONPATH": str(stages.REPO)}
+    env.pop("DASK_SCHEDULER_ADDRESS", None)  # a sweep option; no command here uses it
     done = subprocess.run(
         [sys.executable, "-X", "importtime", "-m", "pipeline", *args],
         capture_output=True,
@@ -271,7 +271,14 @@ def test_light_commands_import_no_heavy_library(args: list[str]) -> None:
         check=False,
     )
     assert done.returncode == 0, done.stderr[-2000:]
-    imported = {line.rsplit("|", 1)[-1].strip() for line in done.stderr.splitlines() if "|" in line}
+    return {line.rsplit("|", 1)[-1].strip() for line in done.stderr.splitlines() if "|" in line}
+
+
+@pytest.mark.parametrize("args", [["--help"], ["list"], ["figure", "--help"]])
+def test_light_commands_import_no_heavy_library(args: list[str]) -> None:
+    """``--help`` and ``list`` in a fresh process, imports traced by ``-X importtime``: none of
+    :data:`HEAVY` is imported (the figure modules are read, not imported, by ``list``)."""
+    imported = _traced_imports(args)
     assert imported, "no import trace: -X importtime printed nothing"
     assert "pipeline.cli" in imported
     assert not {m.split(".")[0] for m in imported} & set(HEAVY)
@@ -297,29 +304,8 @@ def test_simulate_imports_no_cluster_and_no_drawing_library(tmp_path: Path) -> N
     (netCDF4 imported, the file there) and none of :data:`NOT_FOR_SIMULATE` is imported."""
     scene = tmp_path / "reference.yaml"
     scene.write_text(SIMULATE_SMALL.format(reference=stages.REPO / "benchmarks" / "reference.yaml"))
-    env = {**os.environ, "PYTHONPATH": str(stages.REPO)}
-    env.pop("DASK_SCHEDULER_ADDRESS", None)  # a sweep option; a single run never uses it
-    done = subprocess.run(
-        [
-            sys.executable,
-            "-X",
-            "importtime",
-            "-m",
-            "pipeline",
-            "--data",
-            str(tmp_path / "data"),
-            "simulate",
-            str(scene),
-        ],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=stages.REPO,
-        check=False,
-    )
-    assert done.returncode == 0, done.stderr[-2000:]
+    imported = _traced_imports(["--data", str(tmp_path / "data"), "simulate", str(scene)])
     assert len(list((tmp_path / "data" / "raw" / "reference").glob("reference-*.nc"))) == 1
-    imported = {line.rsplit("|", 1)[-1].strip() for line in done.stderr.splitlines() if "|" in line}
     assert {"pipeline.engine.simulate", "netCDF4"} <= imported
     assert not {m.split(".")[0] for m in imported} & set(NOT_FOR_SIMULATE)
 
