@@ -7,14 +7,14 @@ import gc
 import sys
 
 if __name__ == "__main__":
-    from pipeline import process
+    from pipeline.workflow import process
 
     process.collect_less()
 
     from pipeline.cli import main
 
     status = main()
-    # the process ends here: its final collections skip what it holds (pipeline.process); atexit
+    # the process ends here: its final collections skip what it holds (pipeline.workflow.process); atexit
     # handlers, the flushing of streams and reference-count cleanup still run.  Only here, in
     # the process's own entry: ``main`` is called in-process by tests.
     gc.freeze()

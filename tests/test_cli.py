@@ -13,9 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from pipeline import process
 from pipeline.cli import main
-from pipeline.workflow import stages
+from pipeline.workflow import process, stages
 
 FIG3_SMALL = """\
 extends: {paper}

@@ -685,7 +685,7 @@ def make_figures(
         _ = f.module, f.scenario
     # fork where there is fork: the command line's process has no threads yet at this point
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-    # what the workers inherit (the libraries, the figures' modules) frozen (pipeline.process):
+    # what the workers inherit (the libraries, the figures' modules) frozen (workflow.process):
     # ~0.4 s less CPU per worker for figures 1-7
     bar = tqdm(total=len(todo), desc="figures", unit="figure", leave=False)
     pool: ProcessPoolExecutor | None = None
@@ -722,9 +722,9 @@ def make_figures(
 
 def _worker_start() -> None:
     """Set up a worker process of :func:`make_figures`: its collector's threshold
-    (``pipeline.process.collect_less``; a forked worker inherits it from ``python -m pipeline``,
+    (``process.collect_less``; a forked worker inherits it from ``python -m pipeline``,
     a spawned one or a worker of an in-process caller sets it here)."""
-    from pipeline import process
+    from pipeline.workflow import process
 
     process.collect_less()
 
