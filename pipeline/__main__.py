@@ -14,8 +14,8 @@ if __name__ == "__main__":
     from pipeline.cli import main
 
     status = main()
-    # the process ends here: its final collections skip what it holds (pipeline.workflow.process); atexit
-    # handlers, the flushing of streams and reference-count cleanup still run.  Only here, in
-    # the process's own entry: ``main`` is called in-process by tests.
+    # the process ends here: its final collections skip what it holds (workflow.process);
+    # atexit handlers, the flushing of streams and reference-count cleanup still run.  Only
+    # here, in the process's own entry: ``main`` is called in-process by tests.
     gc.freeze()
     sys.exit(status)
