@@ -49,6 +49,7 @@ from numba import njit
 
 from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
+from pipeline.engine.kernels import gear4
 from pipeline.engine.kernels.forces import accelerations, law_code
 from pipeline.engine.simulate import safe_dt, simulate
 from pipeline.scenes.model import FIXED_STEP, Chain, Method, Peaks, Record, Scene, Span, Stop, Tolerance
@@ -125,6 +126,22 @@ def force_loop(
     return s
 
 
+@njit(cache=True)
+def predict_loop(y: np.ndarray, dt: float, reps: int) -> float:
+    """``reps`` passes of gear4's predictor alone over the whole state."""
+    for _ in range(reps):
+        gear4.predict(y, dt, y.shape[1])
+    return y[0, 0]
+
+
+@njit(cache=True)
+def correct_loop(y: np.ndarray, acc: np.ndarray, dt: float, corrector: np.ndarray, reps: int) -> float:
+    """``reps`` passes of gear4's corrector alone over the whole state."""
+    for _ in range(reps):
+        gear4.correct(y, acc, dt, corrector, y.shape[1])
+    return y[0, 0]
+
+
 def verdict(value: float, target: float) -> str:
     return f"target <= {target:g}: {'met' if value <= target else 'MISSED'}"
 
@@ -143,6 +160,12 @@ def cost_table(u_mid: np.ndarray, bodies: ch.Bodies) -> None:
     reps = 100_000
     sqrt_floor(x, P, f, 10)
     force_loop(u_mid, bodies.gap, bodies.P, inv_mass, bodies.n, law, acc, 10)
+    # a gear4 state: the displacements at t = 50 and small higher rows (normal numbers, no flush)
+    y5 = np.vstack([u_mid, 1e-3 * np.random.default_rng(1).standard_normal((4, M))])
+    acc5 = np.ascontiguousarray(y5[2] + 1e-6)
+    dt5 = 1e-3
+    predict_loop(y5.copy(), dt5, 10)
+    correct_loop(y5.copy(), acc5, dt5, gear4.GEAR_CORRECTOR, 10)
 
     def per_grain(fn, *args) -> float:
         t0 = time.perf_counter()
@@ -150,27 +173,33 @@ def cost_table(u_mid: np.ndarray, bodies: ch.Bodies) -> None:
         return (time.perf_counter() - t0) / (reps * M) * 1e9
 
     dt_cost = 0.002
+    one = Record(peaks=Peaks(contacts=Span(first=GRAINS // 2, last=GRAINS // 2)))
     runs = {
         name: (
             scene(name, dt_natural=dt_cost),
             scene(name, record=Record(peaks=Peaks(contacts="all")), dt_natural=dt_cost),
+            scene(name, record=one, dt_natural=dt_cost),
         )
         for name in NAMES
     }
-    fl, fo = [], []
+    fl, fo, pr, co = [], [], [], []
     per: dict[str, list[float]] = {name: [] for name in NAMES}
     pk: dict[str, list[float]] = {name: [] for name in NAMES}
+    pk1: dict[str, list[float]] = {name: [] for name in NAMES}
     force_at: dict[str, list[float]] = {name: [] for name in NAMES}
     for _ in range(COST_REPEATS):
         for name in NAMES:
             fl.append(per_grain(sqrt_floor, x, P, f))
             fo.append(per_grain(force_loop, u_mid, bodies.gap, bodies.P, inv_mass, bodies.n, law, acc))
             force_at[name].append(fo[-1])
-            bare, peaks = runs[name]
+            bare, peaks, peak1 = runs[name]
             ds = simulate(bare, follow_front=False)
             gs = ds.attrs["steps"] * M
             per[name].append(ds.attrs["wall_time_s"] / gs * 1e9)
             pk[name].append(simulate(peaks, follow_front=False).attrs["wall_time_s"] / gs * 1e9)
+            pk1[name].append(simulate(peak1, follow_front=False).attrs["wall_time_s"] / gs * 1e9)
+        pr.append(per_grain(predict_loop, y5.copy(), dt5) / fo[-1])
+        co.append(per_grain(correct_loop, y5.copy(), acc5, dt5, gear4.GEAR_CORRECTOR) / fo[-1])
     force_ratio = statistics.median([b / a for a, b in zip(fl, fo)])
     print(
         f"\n1. force loop ({M} bodies, the state at t = {T_END / 2:g}: one soliton inside): ns per grain "
@@ -188,17 +217,23 @@ def cost_table(u_mid: np.ndarray, bodies: ch.Bodies) -> None:
     )
     print(
         f"{'integrator':>10} {'evals/step':>10} {'ns/grain/step':>16} {'run / force work':>17} {'target':>22} "
-        f"{'peaks at all contacts: evals/step':>34} {'target':>22}"
+        f"{'peaks at all contacts: evals/step':>34} {'target':>22} {'at one contact':>15}"
     )
     for name in NAMES:
         ev = INTEGRATORS[name].force_evals
         ratio = statistics.median([r / (ev * fw) for r, fw in zip(per[name], force_at[name])])
         peak = statistics.median([(b - a) / fw for a, b, fw in zip(per[name], pk[name], force_at[name])])
+        peak1 = statistics.median([(b - a) / fw for a, b, fw in zip(per[name], pk1[name], force_at[name])])
         limit = 1.5 if name == "gear4" else 1.25
         print(
             f"{name:>10} {ev:>10d} {statistics.median(per[name]):>7.3f} ({min(per[name]):>6.3f}) {ratio:>17.2f} "
-            f"{verdict(ratio, limit):>22} {peak:>34.2f} {verdict(peak, 0.3):>22}"
+            f"{verdict(ratio, limit):>22} {peak:>34.2f} {verdict(peak, 0.3):>22} {peak1:>15.2f}"
         )
+    print(
+        f"   gear4's passes alone, in force evaluations (what its run adds to the force work): predictor "
+        f"{statistics.median(pr):.2f}, corrector {statistics.median(co):.2f}; peaks 'at one contact': the "
+        "observer's cost per call, whatever the number of contacts"
+    )
 
 
 def long_chain() -> None:

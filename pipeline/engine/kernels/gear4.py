@@ -27,6 +27,43 @@ FLUSH = 1e-280
 GEAR_CORRECTOR = np.array([19.0 / 120.0, 3.0 / 4.0, 1.0, 1.0 / 2.0, 1.0 / 12.0])
 
 
+@njit(cache=True, inline="always")
+def predict(y: np.ndarray, dt: float, m: int) -> None:
+    """The predictor on bodies 0..m-1 of ``y`` (rows x, v, a, x''', x''''): the Taylor series
+    (Pascal's triangle on the scaled derivatives), every value read once."""
+    h2 = dt * dt / 2.0
+    h3 = h2 * dt / 3.0
+    h4 = h3 * dt / 4.0
+    for i in range(m):
+        v, a, j, s = y[1, i], y[2, i], y[3, i], y[4, i]  # read once: the stores cannot force reloads
+        y[0, i] += dt * v + h2 * a + h3 * j + h4 * s
+        y[1, i] = v + (dt * a + h2 * j + h3 * s)
+        y[2, i] = a + (dt * j + h2 * s)
+        y[3, i] = j + dt * s
+
+
+@njit(cache=True, inline="always")
+def correct(y: np.ndarray, acc: np.ndarray, dt: float, corrector: np.ndarray, m: int) -> None:
+    """The corrector on bodies 0..m-1 of ``y``, from the accelerations ``acc`` at the predicted
+    positions; third and fourth derivatives below ``FLUSH`` set to zero."""
+    h2 = dt * dt / 2.0
+    h3 = h2 * dt / 3.0
+    h4 = h3 * dt / 4.0
+    c0 = corrector[0] * h2
+    c1 = corrector[1] * h2 / dt
+    c3 = corrector[3] * h2 / h3
+    c4 = corrector[4] * h2 / h4
+    for i in range(m):
+        da = acc[i] - y[2, i]
+        y[0, i] += c0 * da
+        y[1, i] += c1 * da
+        y[2, i] += corrector[2] * da
+        b3 = y[3, i] + c3 * da
+        b4 = y[4, i] + c4 * da
+        y[3, i] = b3 if abs(b3) > FLUSH else 0.0
+        y[4, i] = b4 if abs(b4) > FLUSH else 0.0
+
+
 @njit(cache=True)
 def gear4_step(
     y: np.ndarray,
@@ -41,28 +78,9 @@ def gear4_step(
     m: int,
 ) -> None:
     """Advance bodies 0..m-1 of ``y`` (rows x, v, a, x''', x'''') by one step; ``work[0]`` is
-    scratch."""
-    h2 = dt * dt / 2.0
-    h3 = h2 * dt / 3.0
-    h4 = h3 * dt / 4.0
-    for i in range(m):  # predictor (Taylor series = Pascal's triangle on scaled derivatives)
-        v, a, j, s = y[1, i], y[2, i], y[3, i], y[4, i]  # read once: the stores cannot force reloads
-        y[0, i] += dt * v + h2 * a + h3 * j + h4 * s
-        y[1, i] = v + (dt * a + h2 * j + h3 * s)
-        y[2, i] = a + (dt * j + h2 * s)
-        y[3, i] = j + dt * s
+    scratch.  Three passes: :func:`predict`, the force, :func:`correct` (why not fewer: README,
+    Speed)."""
+    predict(y, dt, m)
     acc = work[0]
     accelerations(y[0], gap, P, inv_mass, n, law, acc, m)
-    c0 = corrector[0] * h2
-    c1 = corrector[1] * h2 / dt
-    c3 = corrector[3] * h2 / h3
-    c4 = corrector[4] * h2 / h4
-    for i in range(m):  # corrector
-        da = acc[i] - y[2, i]
-        y[0, i] += c0 * da
-        y[1, i] += c1 * da
-        y[2, i] += corrector[2] * da
-        b3 = y[3, i] + c3 * da
-        b4 = y[4, i] + c4 * da
-        y[3, i] = b3 if abs(b3) > FLUSH else 0.0
-        y[4, i] = b4 if abs(b4) > FLUSH else 0.0
+    correct(y, acc, dt, corrector, m)
