@@ -35,7 +35,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "benchmarks" / "reference.yaml"
-REPEATS = 5
+REPEATS = 9
 
 BREAKDOWN = """
 import gc, json, sys, time
