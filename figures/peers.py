@@ -177,9 +177,16 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
             "all_agree": int(out["agrees"].all()),
             "lammps_dt": _dt(raws["one"], "lammps"),
             "engine_dt": _dt(raws["one"], "engine"),
+            "lammps_version": _version(raws["one"]),
         }
     )
     return out
+
+
+def _version(ds: xr.Dataset) -> str:
+    """The LAMMPS that ran (``LAMMPS <version>``, from its runs' ``peer_version``)."""
+    m = _runs(ds)[("lammps", 0)]
+    return str(np.ravel(ds["run_peer_version"].values)[m]) if "run_peer_version" in ds else "unknown"
 
 
 def _dt(ds: xr.Dataset, code: str) -> float:
@@ -221,7 +228,7 @@ def numbers(ds: xr.Dataset) -> list[str]:
             rows,
         ),
         "",
-        f"LAMMPS at dt = {num(ds.attrs['lammps_dt'], 3)}, the engine (bm4) at dt = "
+        f"{ds.attrs.get('lammps_version', 'LAMMPS')} at dt = {num(ds.attrs['lammps_dt'], 3)}, the engine (bm4) at dt = "
         f"{num(ds.attrs['engine_dt'], 3)}; largest relative difference {num(ds.attrs['max_relative_difference'], 2)}. "
         f"Tolerance: {SAFETY:g} × (both codes' step errors, each |v(dt) − v(dt/2)|·2^p/(2^p − 1)) + "
         f"{FLOOR:g} × |value| (+ 3 × the line fits' standard errors for the KE frequency). KE frequency in "

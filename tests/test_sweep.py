@@ -370,6 +370,29 @@ def test_combine_takes_batches_one_by_one(tmp_path):
     assert combine._column(values).dtype == np.asarray(values).dtype
 
 
+def test_combine_keeps_another_codes_version_where_a_member_has_one(tmp_path):
+    """A sweep whose members ran in two codes (the peers figure) keeps the other code's version
+    per member (``run_peer_version``, empty for the engine's members); a sweep of the engine
+    alone gets no such column."""
+    sc = load_scenario(scenario_file(tmp_path))
+    paths = paths_in(tmp_path)
+    name, g = next(iter(sc.groups.items()))
+    parts = [
+        p
+        for b, p in zip(
+            batches_of(sc, size=2), stages.run_batches_serial(sc, batches_of(sc, size=2), paths, False)
+        )
+        if b.group == name
+    ]
+    assert "run_peer_version" not in combine.combine(g, parts)
+    members = [batches.unpack(p, i) for p in parts for i in range(p.sizes["member"])]
+    members[0].attrs["peer_version"] = "LAMMPS 20250722"
+    mixed = batches.pack(members, [f"k{i}" for i in range(len(members))])
+    assert list(combine.combine(g, [mixed])["run_peer_version"].values) == ["LAMMPS 20250722"] + [""] * (
+        len(members) - 1
+    )
+
+
 def test_member_keys_by_parts_equal_the_whole_scene_keys(tmp_path):
     """Keys computed from the base scene's shared parts are member_key's, member by member: for
     quick members (a swept gap and velocity) and for members built whole (a swept count)."""

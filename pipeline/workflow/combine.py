@@ -14,6 +14,9 @@ from pipeline.workflow import batches
 
 RUN_ATTRS = ("wall_time_s", "energy_rel_drift", "momentum_rel_drift", "dt", "steps", "end_time", "scene_json")
 """Run attributes kept per member as ``run_<name>`` variables of a combined sweep."""
+CODE_ATTRS = ("peer_version",)
+"""Run attributes that only another code's runs carry (``pipeline.peers``: its version), kept
+as ``run_<name>`` (an empty string for the engine's members) where any member has one."""
 
 
 def combine(group: SceneGroup, parts: Iterable[xr.Dataset]) -> xr.Dataset:
@@ -25,12 +28,12 @@ def combine(group: SceneGroup, parts: Iterable[xr.Dataset]) -> xr.Dataset:
     the next is taken, so a caller that hands them over one by one (``stages.simulate_scenario``)
     never holds every whole batch and the result at once."""
     public: list[xr.Dataset] = []
-    runs: dict[str, list] = {name: [] for name in RUN_ATTRS}
+    runs: dict[str, list] = {name: [] for name in RUN_ATTRS + CODE_ATTRS}
     for p in parts:
         if not group.dims:
             return p
         public.append(batches.public(p))
-        for name in RUN_ATTRS:
+        for name in runs:
             runs[name] += batches.member_attrs(p, name)
         del p  # the batch goes (but for what ``public`` keeps) before the next is asked for
     ds = batches.stack(public, batches.ragged_dims(public))
@@ -40,6 +43,9 @@ def combine(group: SceneGroup, parts: Iterable[xr.Dataset]) -> xr.Dataset:
         ds = ds.assign_coords({dim: ("member", [m.coords[dim] for m in group.members])})
     for name in RUN_ATTRS:
         ds[f"run_{name}"] = ("member", _column(runs.pop(name)))
+    for name, values in runs.items():
+        if any(v is not None for v in values):
+            ds[f"run_{name}"] = ("member", _column(["" if v is None else str(v) for v in values]))
     return ds
 
 
