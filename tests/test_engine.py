@@ -139,6 +139,7 @@ def run_kernel(
     pk_n = np.zeros(1, np.int64)
     done = advance(
         integ.code,
+        integ.force_evals,
         y,
         np.zeros((3, m)),
         0,

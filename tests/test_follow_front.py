@@ -116,7 +116,7 @@ def _kernel_front(name: str, steps: int, y: np.ndarray, bodies: ch.Bodies, dt: f
     active = active_range(y, bodies.gap)
     cap = 1 << 16
     advance(
-        integ.code, y, np.zeros((3, bodies.size)), 0, steps, dt, bodies.gap, bodies.P, 1.0 / bodies.mass,
+        integ.code, integ.force_evals, y, np.zeros((3, bodies.size)), 0, steps, dt, bodies.gap, bodies.P, 1.0 / bodies.mass,
         bodies.mass, bodies.n, law_code(bodies.n), integ.coef_a, integ.coef_b, pk, plan.peak_threshold,
         *peak_memory(y), np.zeros(cap, np.int64),
         np.zeros(cap), np.zeros(cap), np.zeros(1, np.int64), *groups, -1, 0, np.zeros(2), active,

@@ -133,7 +133,7 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
     groups = plan.kernel_groups()
     state = np.zeros((5, m))
     state[:2] = y0[:2]
-    sample_groups(0, state, m, gap, Pc, bodies.mass, n, law_code(n), *groups)
+    sample_groups(0, state, m, gap, Pc, bodies.mass, n, law, *groups)
 
     nfev = 0
     pk_c: list[np.ndarray] = []
@@ -205,7 +205,7 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
                     Pc,
                     bodies.mass,
                     n,
-                    law_code(n),
+                    law,
                     *groups,
                 )
         y = sol.y[:, -1].copy() if s_end == s_b else sol.sol(t_end)

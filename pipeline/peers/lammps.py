@@ -221,7 +221,7 @@ def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax
         y[1] = v[idx, 0] + half * f[idx, 0]
         obs.make_room()
         advance(
-            OBSERVE, y, no_work, step - 1, 1, dt, bodies.gap, bodies.P, none, bodies.mass, bodies.n, obs.law,
+            OBSERVE, 0, y, no_work, step - 1, 1, dt, bodies.gap, bodies.P, none, bodies.mass, bodies.n, obs.law,
             none, none, *obs.peak_arguments(), *obs.groups, -1, ENERGY_WATCH_EVERY, obs.e_watch, whole,
         )  # fmt: skip
 

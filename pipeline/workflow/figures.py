@@ -47,6 +47,7 @@ import ast
 import functools
 import importlib.util
 import sys
+import traceback
 import types
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -320,9 +321,7 @@ def load_module(source: Path, unique: str) -> types.ModuleType:
         spec.loader.exec_module(module)
     except Exception as exc:  # noqa: BLE001 -- any import failure of a figure file is the file's
         sys.modules.pop(unique, None)
-        frames = [
-            t.tb_lineno for t in _frames(exc.__traceback__) if t.tb_frame.f_code.co_filename == str(source)
-        ]
+        frames = [n for f, n in traceback.walk_tb(exc.__traceback__) if f.f_code.co_filename == str(source)]
         line = getattr(exc, "lineno", None) if isinstance(exc, SyntaxError) else (frames or [None])[-1]
         where = f"{source}:{line}" if line else str(source)
         raise FigureError(f"{where}: the figure module fails to import: {type(exc).__name__}: {exc}") from exc
@@ -335,14 +334,6 @@ def _check_defined(missing: list[str], source: Path) -> None:
             f"{source}: the figure module lacks {', '.join(missing)} "
             f"(a figure provides {', '.join(REQUIRED)}; see pipeline/workflow/figures.py)"
         )
-
-
-def _frames(tb: types.TracebackType | None) -> list[types.TracebackType]:
-    out = []
-    while tb is not None:
-        out.append(tb)
-        tb = tb.tb_next
-    return out
 
 
 def check_contract(module: types.ModuleType, source: Path) -> None:

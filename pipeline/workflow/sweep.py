@@ -344,13 +344,14 @@ def batch_task(
         worker: str | None = get_worker().address
     except (ImportError, ValueError):  # not in a worker
         worker = None
-    return Landed(str(stored_path(scenario, batch, paths, ds)), keys, worker), failures
+    return Landed(str(stored_path(scenario, batch, paths, keys)), keys, worker), failures
 
 
-def stored_path(scenario: Scenario, batch: stages.Batch, paths: stages.Paths, ds: xr.Dataset) -> Path:
-    """Where ``ds``, the dataset of ``batch`` as stored, has its file."""
+def stored_path(scenario: Scenario, batch: stages.Batch, paths: stages.Paths, keys: tuple[str, ...]) -> Path:
+    """Where the dataset of ``batch`` as stored has its file: ``keys``, the members it holds (a
+    sweep's; none for a single run)."""
     if batch.sweep:
-        return stages.batch_path(scenario, batch, paths, batches.keys_of(ds))
+        return stages.batch_path(scenario, batch, paths, list(keys))
     return stages.member_path(scenario, batch.members[0], paths)
 
 

@@ -56,6 +56,7 @@ def active_range(y: np.ndarray, gap: np.ndarray, follow: bool = True) -> np.ndar
 @njit(cache=True)
 def advance(
     method: int,
+    evals: int,
     y: np.ndarray,
     work: np.ndarray,
     step0: int,
@@ -97,6 +98,8 @@ def advance(
     with ``watch`` >= 0, right after the step that completed the first peak at observed
     contact ``watch`` (the caller's front stop; it then sets ``watch`` to -1).
 
+    ``evals``: force evaluations per step of ``method`` (``integrators.Integrator.force_evals``;
+    the front moves at most that many bodies a step).
     ``coef_a``/``coef_b``: the Gear corrector (gear4) or the drift/kick coefficients (bm4).
     ``law``: the force law's code (``forces.law_code(n)``).  ``pk_prev_u``/``pk_prev_v``: the peak
     finder's memory (``observe.peak_memory``).  Every ``e_every`` global steps (0:
@@ -110,15 +113,8 @@ def advance(
     m_all = y.shape[1]
     hi = active[0]
     floor = active[1]
-    follow = floor < m_all
-    if method == GEAR4 or method == VERLET:
-        reach = 2
-    elif method == RKN4:
-        reach = 4
-    elif method == BM4:
-        reach = 7
-    else:
-        reach = m_all
+    follow = floor < m_all  # never for OBSERVE: another code moves the whole state
+    reach = evals + 1
     for s in range(nsteps):
         if n_obs > 0 and pk_n[0] + n_obs > room:
             return s
