@@ -27,7 +27,7 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.analysis import spectra as sp
-from pipeline.publish.claims import Claim, Evidence, Measure, Measurement, variable, within_tolerance
+from pipeline.publish.claims import Claim, Measure, Measurement, within_tolerance
 from pipeline.publish.plotting import TIME_LABEL, save_figure
 from pipeline.publish.text import PAREN_NOTE, paren, table, value
 from pipeline.store.variables import Variable
@@ -205,10 +205,9 @@ def lines_measure(case: str) -> Measure:
     """lambda_i = c_i / f_i of the case's lines, the one furthest from 1 grain diameter in units
     of its uncertainty; tolerance 3 x that uncertainty."""
 
-    def measure(evidence: Evidence) -> Measurement:
-        ds = evidence["beats_generic"]
-        lam = np.asarray(variable(ds, f"{case}_wavelength").values, dtype=float)
-        dlam = np.asarray(variable(ds, f"{case}_wavelength_uncertainty").values, dtype=float)
+    def measure(ds: xr.Dataset) -> Measurement:
+        lam = np.asarray(ds[f"{case}_wavelength"].values, dtype=float)
+        dlam = np.asarray(ds[f"{case}_wavelength_uncertainty"].values, dtype=float)
         k = _worst(lam, np.full(lam.size, WAVELENGTH), dlam)
         return Measurement(
             float(lam[k]),
@@ -227,12 +226,11 @@ def differences_measure(case: str) -> Measure:
     decreasing order), the pair furthest from agreement in units of the combined uncertainty;
     tolerance 3 x that combined uncertainty."""
 
-    def measure(evidence: Evidence) -> Measurement:
-        ds = evidence["beats_generic"]
-        env = np.asarray(variable(ds, f"{case}_envelope_frequency").values, dtype=float)
-        denv = np.asarray(variable(ds, f"{case}_envelope_frequency_uncertainty").values, dtype=float)
-        d = np.asarray(variable(ds, f"{case}_difference").values, dtype=float)
-        dd = np.asarray(variable(ds, f"{case}_difference_uncertainty").values, dtype=float)
+    def measure(ds: xr.Dataset) -> Measurement:
+        env = np.asarray(ds[f"{case}_envelope_frequency"].values, dtype=float)
+        denv = np.asarray(ds[f"{case}_envelope_frequency_uncertainty"].values, dtype=float)
+        d = np.asarray(ds[f"{case}_difference"].values, dtype=float)
+        dd = np.asarray(ds[f"{case}_difference_uncertainty"].values, dtype=float)
         sigma = np.hypot(denv, dd)
         k = _worst(env, d, sigma)
         pairs = [str(p) for p in ds[f"pair_{case}"].values]
@@ -259,38 +257,37 @@ _THREE_SIGMA = (
 
 CLAIMS = [
     Claim(
-        "beats-three-strikers-lines",
-        "beats_generic",
-        f"{_GENERIC} … When m grains hit a linear Hertzian chain of identical grains, m solitons are generated. "
+        id="beats-three-strikers-lines",
+        paper_words=f"{_GENERIC} … When m grains hit a linear Hertzian chain of identical grains, m solitons are generated. "
         "… the frequency of the kinetic energy oscillation is related to the velocity of the soliton as c = fλ",
-        lines_measure("three"),
-        within_tolerance,
-        _THREE_SIGMA.format(what="line") + "; three lines, each at c_i / λ with λ = 1 grain diameter",
-        "Sec. III C and IV; three touching strikers, n = 3/2",
-        "λ = 1 for each of 3 lines",
+        measure=lines_measure("three"),
+        check=within_tolerance,
+        tolerance_text=_THREE_SIGMA.format(what="line")
+        + "; three lines, each at c_i / λ with λ = 1 grain diameter",
+        where="Sec. III C and IV; three touching strikers, n = 3/2",
+        expected_text="λ = 1 for each of 3 lines",
     ),
     Claim(
-        "beats-three-strikers-differences",
-        "beats_generic",
-        f"{_GENERIC} … Two neighboring frequency oscillations make beats as a function of the difference in "
+        id="beats-three-strikers-differences",
+        paper_words=f"{_GENERIC} … Two neighboring frequency oscillations make beats as a function of the difference in "
         "frequencies.",
-        differences_measure("three"),
-        within_tolerance,
-        _THREE_SIGMA.format(what="pair")
+        measure=differences_measure("three"),
+        check=within_tolerance,
+        tolerance_text=_THREE_SIGMA.format(what="pair")
         + "; the three lines of the power envelope at the three differences f_i − f_j of the KE lines",
-        "Sec. III C and IV; three touching strikers, n = 3/2",
-        "f1 − f2, f1 − f3, f2 − f3",
+        where="Sec. III C and IV; three touching strikers, n = 3/2",
+        expected_text="f1 − f2, f1 − f3, f2 − f3",
     ),
     Claim(
-        "beats-other-n",
-        "beats_generic",
-        f"{_GENERIC} … Two neighboring frequency oscillations make beats as a function of the difference in "
+        id="beats-other-n",
+        paper_words=f"{_GENERIC} … Two neighboring frequency oscillations make beats as a function of the difference in "
         "frequencies.",
-        differences_measure("n2"),
-        within_tolerance,
-        _THREE_SIGMA.format(what="pair") + "; two touching strikers with F = P δ^2: the beat at f1 − f2",
-        "Sec. III C and IV; two touching strikers, n = 2",
-        "f1 − f2",
+        measure=differences_measure("n2"),
+        check=within_tolerance,
+        tolerance_text=_THREE_SIGMA.format(what="pair")
+        + "; two touching strikers with F = P δ^2: the beat at f1 − f2",
+        where="Sec. III C and IV; two touching strikers, n = 2",
+        expected_text="f1 − f2",
     ),
 ]
 

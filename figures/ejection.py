@@ -23,7 +23,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
-from pipeline.publish.claims import Claim, Evidence, Measure, Measurement, variable, within_tolerance
+from pipeline.publish.claims import Claim, Measure, Measurement, within_tolerance
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import fixed, num, table
 from pipeline.scenes.model import Strikers
@@ -188,11 +188,10 @@ def ejected_measure(k: int) -> Measure:
     """The effective number of grains (participation number of their energies) that leave the
     far end after k strikers; expected k (the Newton's cradle count), tolerance 1/2."""
 
-    def measure(evidence: Evidence) -> Measurement:
-        ds = evidence["ejection"]
+    def measure(ds: xr.Dataset) -> Measurement:
         d = ds.sel(strikers=k)
         return Measurement(
-            float(variable(d, "left_effective_count")),
+            float(d["left_effective_count"]),
             0.0,
             "grains",
             expected=float(k),
@@ -213,25 +212,23 @@ _COUNT_TOLERANCE = (
 
 CLAIMS = [
     Claim(
-        "ejection-one-striker",
-        "ejection",
-        "It is well known that when one sphere collides with the linear chain at one end, a sphere at the "
+        id="ejection-one-striker",
+        paper_words="It is well known that when one sphere collides with the linear chain at one end, a sphere at the "
         "opposite side is ejected from the chain.",
-        ejected_measure(1),
-        within_tolerance,
-        _COUNT_TOLERANCE,
-        "Sec. I; one striker, v0 = 1, 30 grains, free far end",
-        "1 grain",
+        measure=ejected_measure(1),
+        check=within_tolerance,
+        tolerance_text=_COUNT_TOLERANCE,
+        where="Sec. I; one striker, v0 = 1, 30 grains, free far end",
+        expected_text="1 grain",
     ),
     Claim(
-        "ejection-two-strikers",
-        "ejection",
-        "If two spheres collide, then two spheres will be ejected.",
-        ejected_measure(2),
-        within_tolerance,
-        _COUNT_TOLERANCE,
-        "Sec. I; two touching strikers, v0 = 1, 30 grains, free far end",
-        "2 grains",
+        id="ejection-two-strikers",
+        paper_words="If two spheres collide, then two spheres will be ejected.",
+        measure=ejected_measure(2),
+        check=within_tolerance,
+        tolerance_text=_COUNT_TOLERANCE,
+        where="Sec. I; two touching strikers, v0 = 1, 30 grains, free far end",
+        expected_text="2 grains",
     ),
 ]
 

@@ -35,7 +35,7 @@ import numpy as np
 import xarray as xr
 
 from pipeline.analysis import exponents as ex
-from pipeline.publish.claims import Claim, Evidence, Measure, Measurement, within_tolerance
+from pipeline.publish.claims import Claim, Measure, Measurement, within_tolerance
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import fixed, num, table, value
 from pipeline.store.variables import Variable
@@ -483,8 +483,7 @@ def exponent_measure(fit: str, table: str = "") -> Measure:
     ``table``: "" for the one-striker fits (dim ``fit``), "_two" for those of two strikers (dim
     ``fit_two``, variables ``exponent_two``, ``fit_two_points``, ...)."""
 
-    def measure(evidence: Evidence) -> Measurement:
-        ds = evidence["exponents"]
+    def measure(ds: xr.Dataset) -> Measurement:
         dim, e = f"fit{table}", f"exponent{table}"
         if dim not in ds.coords or fit not in [str(f) for f in ds[dim].values]:
             raise KeyError(f"fit row {fit!r} missing from the exponents dataset")
@@ -529,72 +528,66 @@ _EQ5_FORMULA = "c = C'0(n)(P/m)^{1/(n+1)} v0^{(n-1)/(n+1)}"
 
 CLAIMS = [
     Claim(
-        "exponent-v0-hertz",
-        "exponents",
-        f"{_EQ7} … {_EQ7_FORMULA} (7)",
-        exponent_measure("v0_n1.5"),
-        within_tolerance,
-        EXPONENT_TOLERANCE,
-        "Sec. III A; Eq. (7)",
-        "1/5",
+        id="exponent-v0-hertz",
+        paper_words=f"{_EQ7} … {_EQ7_FORMULA} (7)",
+        measure=exponent_measure("v0_n1.5"),
+        check=within_tolerance,
+        tolerance_text=EXPONENT_TOLERANCE,
+        where="Sec. III A; Eq. (7)",
+        expected_text="1/5",
     ),
     Claim(
-        "exponent-P-hertz",
-        "exponents",
-        f"{_EQ7} … {_EQ7_FORMULA} (7)",
-        exponent_measure("P_n1.5"),
-        within_tolerance,
-        EXPONENT_TOLERANCE,
-        "Sec. III A; Eq. (7), P swept at m = 1",
-        "2/5",
+        id="exponent-P-hertz",
+        paper_words=f"{_EQ7} … {_EQ7_FORMULA} (7)",
+        measure=exponent_measure("P_n1.5"),
+        check=within_tolerance,
+        tolerance_text=EXPONENT_TOLERANCE,
+        where="Sec. III A; Eq. (7), P swept at m = 1",
+        expected_text="2/5",
     ),
     Claim(
-        "exponent-m-hertz",
-        "exponents",
-        f"{_EQ7} … {_EQ7_FORMULA} (7)",
-        exponent_measure("mass_n1.5"),
-        within_tolerance,
-        EXPONENT_TOLERANCE,
-        "Sec. III A; Eq. (7), m swept at P = 10",
-        "-2/5",
+        id="exponent-m-hertz",
+        paper_words=f"{_EQ7} … {_EQ7_FORMULA} (7)",
+        measure=exponent_measure("mass_n1.5"),
+        check=within_tolerance,
+        tolerance_text=EXPONENT_TOLERANCE,
+        where="Sec. III A; Eq. (7), m swept at P = 10",
+        expected_text="-2/5",
     ),
     *(
         Claim(
-            f"exponent-v0-n{n}",
-            "exponents",
-            f"If we express the amplitude A in terms of the impact velocity v0 … we get the impact velocity "
+            id=f"exponent-v0-n{n}",
+            paper_words=f"If we express the amplitude A in terms of the impact velocity v0 … we get the impact velocity "
             f"dependence as {_EQ5_FORMULA} (5)",
-            exponent_measure(f"v0_n{n}"),
-            within_tolerance,
-            EXPONENT_TOLERANCE,
-            f"Sec. II; Eq. (5) at n = {n}",
-            frac,
+            measure=exponent_measure(f"v0_n{n}"),
+            check=within_tolerance,
+            tolerance_text=EXPONENT_TOLERANCE,
+            where=f"Sec. II; Eq. (5) at n = {n}",
+            expected_text=frac,
         )
         for n, frac in (("2", "1/3"), ("2.5", "3/7"), ("3", "1/2"))
     ),
     Claim(
-        "exponent-v0-hertz-paper-method",
-        "exponents",
-        f"{_EQ7} … We applied the fourth-order Gear predictor-corrector algorithm … The infinitesimal "
+        id="exponent-v0-hertz-paper-method",
+        paper_words=f"{_EQ7} … We applied the fourth-order Gear predictor-corrector algorithm … The infinitesimal "
         "integration time is set to 10^{-4}.",
-        exponent_measure("v0_n1.5_gear4"),
-        within_tolerance,
-        _PAPER_METHOD_TOLERANCE,
-        "Sec. II and III A; Eq. (7), gear4 at dt = 1e-4",
-        "1/5",
+        measure=exponent_measure("v0_n1.5_gear4"),
+        check=within_tolerance,
+        tolerance_text=_PAPER_METHOD_TOLERANCE,
+        where="Sec. II and III A; Eq. (7), gear4 at dt = 1e-4",
+        expected_text="1/5",
     ),
     *(
         Claim(
-            f"exponent-{name}-{label}",
-            "exponents",
-            "When two spheres collide, two solitons are generated … These two solitons have the same power "
+            id=f"exponent-{name}-{label}",
+            paper_words="When two spheres collide, two solitons are generated … These two solitons have the same power "
             "dependence on the impact velocity and the material constants as in the case of one colliding "
             f"sphere. … {_EQ7_FORMULA} (7)",
-            exponent_measure(f"{row}_{label}", "_two"),
-            within_tolerance,
-            EXPONENT_TOLERANCE if "gear4" not in row else _PAPER_METHOD_TOLERANCE,
-            f"Sec. III A; Eq. (7), soliton {label} of two touching strikers{where}",
-            law,
+            measure=exponent_measure(f"{row}_{label}", "_two"),
+            check=within_tolerance,
+            tolerance_text=EXPONENT_TOLERANCE if "gear4" not in row else _PAPER_METHOD_TOLERANCE,
+            where=f"Sec. III A; Eq. (7), soliton {label} of two touching strikers{where}",
+            expected_text=law,
         )
         for name, row, law, where in (
             ("v0-hertz", "v0_n1.5", "1/5", ""),

@@ -22,12 +22,9 @@ import xarray as xr
 from pipeline.analysis import solitons as so
 from pipeline.publish.claims import (
     Claim,
-    Evidence,
     Measurement,
     NotEvaluated,
     exceeds_lower,
-    labelled,
-    variable,
 )
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import attr, fixed, index, num, pm, table, value
@@ -132,7 +129,7 @@ FIG1_SHARED_WINDOWS = 2
 adjacent earlier one), so both tracks carry a C0'."""
 
 
-def two_solitons_measure(evidence: Evidence) -> Measurement:
+def two_solitons_measure(ds: xr.Dataset) -> Measurement:
     """Two distinct primary tracks (21, 22) whose delay grows from contact to contact.
 
     Value: the smallest increase of the delay t22 - t21 from one shared contact to the next (time
@@ -143,9 +140,8 @@ def two_solitons_measure(evidence: Evidence) -> Measurement:
     refinement makes it far smaller, ~1e-4 dt, tests/test_engine.py).  The value is NaN -- the claim
     fails -- when the tracks share fewer than ``FIG1_SHARED_WINDOWS`` x ``fit_window`` contacts or
     when the delay is ever within dt of zero (the tracks would not be distinct)."""
-    ds = evidence["fig1"]
-    t21 = np.asarray(labelled(ds, "soliton", "21")["arrival_time"].values, dtype=float)
-    t22 = np.asarray(labelled(ds, "soliton", "22")["arrival_time"].values, dtype=float)
+    t21 = np.asarray(ds.sel(soliton="21")["arrival_time"].values, dtype=float)
+    t22 = np.asarray(ds.sel(soliton="22")["arrival_time"].values, dtype=float)
     if "dt" not in ds.attrs or "fit_window" not in ds.attrs:
         raise KeyError("fig1 derived attrs dt / fit_window are missing")
     dt, window = float(ds.attrs["dt"]), int(ds.attrs["fit_window"])
@@ -163,7 +159,7 @@ def two_solitons_measure(evidence: Evidence) -> Measurement:
     why = [] if shared_ok else [f"only {contacts.size} shared contacts (< {need})"]
     if not distinct:
         why.append(f"delay within dt = {dt:g} of zero at contact {int(contacts[np.argmin(delay)])}")
-    c0p = np.asarray(variable(ds, "c0_prime").values, dtype=float)
+    c0p = np.asarray(ds["c0_prime"].values, dtype=float)
     return Measurement(
         float(steps[i]) if shared_ok and distinct else math.nan,
         4.0 * dt,
@@ -183,19 +179,18 @@ def two_solitons_measure(evidence: Evidence) -> Measurement:
 
 CLAIMS = [
     Claim(
-        "fig1-two-solitons",
-        "fig1",
-        "When two spheres collide, two solitons are generated with some time delay between them.",
-        two_solitons_measure,
-        exceeds_lower,
-        "two distinct primary tracks sharing ≥ 2 fit windows (20 contacts), the delay t22 − t21 > dt at "
+        id="fig1-two-solitons",
+        paper_words="When two spheres collide, two solitons are generated with some time delay between them.",
+        measure=two_solitons_measure,
+        check=exceeds_lower,
+        tolerance_text="two distinct primary tracks sharing ≥ 2 fit windows (20 contacts), the delay t22 − t21 > dt at "
         "every shared contact (never the same pulse), and growing at every step from one contact to the "
         "next by more than 4 dt (the two have different speeds; the labels order the tracks by arrival at "
         "one contact, the growth is not by construction). dt bounds the peak-time resolution: a maximum "
         "is found in the step where the compression rate changes sign (Hermite refinement: ~1e-4 dt); a "
         "delay step involves four peak times",
-        "Sec. III A; Fig. 1",
-        "delay > 0, growing",
+        where="Sec. III A; Fig. 1",
+        expected_text="delay > 0, growing",
     ),
 ]
 

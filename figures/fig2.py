@@ -24,13 +24,11 @@ from pipeline.analysis import solitons as so
 from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
 from pipeline.publish.claims import (
     Claim,
-    Evidence,
     Measurement,
     NotEvaluated,
     below_upper,
     exceeds_lower,
     in_bounds,
-    variable,
 )
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import MISSING, PAREN_NOTE, attr, finite, num, paren, table, value, yes_no
@@ -185,8 +183,8 @@ def numbers(ds: xr.Dataset) -> list[str]:
 def _fig2_table(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, list[int]]:
     """(C0'(k, q), its uncertainty, the k of each row), rows sorted by k; the k must be 1, 2, ...
     consecutively (the paper's Fig. 2 has k = 1..10)."""
-    c = np.asarray(variable(ds, "c0_prime").values, dtype=float)
-    u = np.asarray(variable(ds, "c0_prime_uncertainty").values, dtype=float)
+    c = np.asarray(ds["c0_prime"].values, dtype=float)
+    u = np.asarray(ds["c0_prime_uncertainty"].values, dtype=float)
     ks = [int(k) for k in np.asarray(ds["strikers"].values)]
     order = np.argsort(ks)
     ks = [ks[i] for i in order]
@@ -225,19 +223,19 @@ def _hierarchy_pairs(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, list[str]]
     return np.array(diffs), np.array(sig), labels
 
 
-def hierarchy_measure(evidence: Evidence) -> Measurement:
+def hierarchy_measure(ds: xr.Dataset) -> Measurement:
     """For every k = 2..10, C0'(k, q) strictly decreases with q = 1..k: the smallest margin, in
     sigma of the pair's difference, of C0'(k, q) - C0'(k, q+1) over all 45 pairs (lower bound
     3 sigma)."""
-    d, s, labels = _hierarchy_pairs(evidence["fig2"])
+    d, s, labels = _hierarchy_pairs(ds)
     return _least_significant(d, s, labels, "consecutive pairs (k, q), (k, q+1), k = 2..10")
 
 
-def leading_grows_measure(evidence: Evidence) -> Measurement:
+def leading_grows_measure(ds: xr.Dataset) -> Measurement:
     """The leading coefficient C0'(k, 1) strictly increases with k = 1..10: the smallest margin,
     in sigma of the step's difference, of C0'(k+1, 1) - C0'(k, 1) over k = 1..9 (lower bound
     3 sigma)."""
-    c, u, ks = _fig2_table(evidence["fig2"])
+    c, u, ks = _fig2_table(ds)
     d = np.diff(c[:, 0])
     s = np.hypot(u[1:, 0], u[:-1, 0])
     m = _least_significant(d, s, [f"{k}1-{k + 1}1" for k in ks[:-1]], "steps k -> k+1")
@@ -246,14 +244,13 @@ def leading_grows_measure(evidence: Evidence) -> Measurement:
     )
 
 
-def settled_measure(evidence: Evidence) -> Measurement:
+def settled_measure(ds: xr.Dataset) -> Measurement:
     """The speeds have settled: the largest |settle| / (C0' gap to the neighbouring level) over
     every soliton (derived attr ``max_settle_to_gap``), below ``settle_to_gap_limit``."""
-    ds = evidence["fig2"]
     for name in ("max_settle_to_gap", "settle_to_gap_limit", "max_abs_settle"):
         if name not in ds.attrs:
             raise KeyError(f"fig2 derived attr {name!r} is missing")
-    ratio = variable(ds, "settle_to_gap")
+    ratio = ds["settle_to_gap"]
     worst = np.unravel_index(int(np.nanargmax(ratio.values)), ratio.shape)
     k, q = int(ds["strikers"].values[worst[0]]), int(ds["generation"].values[worst[1]])
     return Measurement(
@@ -266,11 +263,10 @@ def settled_measure(evidence: Evidence) -> Measurement:
     )
 
 
-def k_dependence_measure(evidence: Evidence) -> Measurement:
+def k_dependence_measure(ds: xr.Dataset) -> Measurement:
     """The smallest |C0'(k, 1) - C0'(1, 1)| over k >= 2 (lower bound: 3 sigma)."""
-    ds = evidence["fig2"]
-    c = np.asarray(variable(ds, "c0_prime").values, dtype=float)
-    u = np.asarray(variable(ds, "c0_prime_uncertainty").values, dtype=float)
+    c = np.asarray(ds["c0_prime"].values, dtype=float)
+    u = np.asarray(ds["c0_prime_uncertainty"].values, dtype=float)
     ks = list(np.asarray(ds["strikers"].values))
     if 1 not in ks or len(ks) < 2:
         raise NotEvaluated("needs the one-striker run and at least one more")
@@ -294,58 +290,54 @@ def k_dependence_measure(evidence: Evidence) -> Measurement:
 
 CLAIMS = [
     Claim(
-        "fig2-depends-on-k",
-        "fig2",
-        "the coefficient C'0(3/2) in Eq. (7) depends on the number of colliding spheres and the "
+        id="fig2-depends-on-k",
+        paper_words="the coefficient C'0(3/2) in Eq. (7) depends on the number of colliding spheres and the "
         "sequential occurrence of the collisions.",
-        k_dependence_measure,
-        in_bounds,
-        "the first soliton's C0' of every k ≥ 2 differs from the one-ball value by at least 3σ (σ: the "
+        measure=k_dependence_measure,
+        check=in_bounds,
+        tolerance_text="the first soliton's C0' of every k ≥ 2 differs from the one-ball value by at least 3σ (σ: the "
         "analysis's C0' uncertainty, fit error and late-window settling combined)",
-        "Sec. III A; Fig. 2",
-        "≠ C0'(1 ball)",
+        where="Sec. III A; Fig. 2",
+        expected_text="≠ C0'(1 ball)",
     ),
     Claim(
-        "fig2-leading-grows",
-        "fig2",
-        "Figure 2 shows the hierarchical form of the coefficients. … FIG. 2. Plot of the coefficient "
+        id="fig2-leading-grows",
+        paper_words="Figure 2 shows the hierarchical form of the coefficients. … FIG. 2. Plot of the coefficient "
         "C'0(3/2) in Eq. (7) as a function of the number of colliding spheres.",
-        leading_grows_measure,
-        exceeds_lower,
-        "read from the paper's Fig. 2 (the top point rises with the number of spheres): C0'(k+1,1) − "
+        measure=leading_grows_measure,
+        check=exceeds_lower,
+        tolerance_text="read from the paper's Fig. 2 (the top point rises with the number of spheres): C0'(k+1,1) − "
         "C0'(k,1) > 3σ of that difference for every k = 1..9 (σ: the analysis's C0' uncertainty, fit "
         "error and late-window settling combined, in quadrature for the two); value: the smallest "
         "margin in σ",
-        "Sec. III A; Fig. 2",
-        "C0'(k,1) < C0'(k+1,1)",
+        where="Sec. III A; Fig. 2",
+        expected_text="C0'(k,1) < C0'(k+1,1)",
     ),
     Claim(
-        "fig2-hierarchy",
-        "fig2",
-        "At one particular colliding sphere number, the early generated solitons have larger "
+        id="fig2-hierarchy",
+        paper_words="At one particular colliding sphere number, the early generated solitons have larger "
         "coefficient values.",
-        hierarchy_measure,
-        exceeds_lower,
-        "for every k = 2..10 and q = 1..k−1: C0'(k,q) − C0'(k,q+1) > 3σ of that difference (σ as for "
+        measure=hierarchy_measure,
+        check=exceeds_lower,
+        tolerance_text="for every k = 2..10 and q = 1..k−1: C0'(k,q) − C0'(k,q+1) > 3σ of that difference (σ as for "
         "fig2-leading-grows); a soliton not found fails the claim; value: the smallest margin in σ over "
         "the 45 pairs",
-        "Sec. III A; Fig. 2",
-        "C0'(k,q) > C0'(k,q+1)",
+        where="Sec. III A; Fig. 2",
+        expected_text="C0'(k,q) > C0'(k,q+1)",
     ),
     Claim(
-        "fig2-settled",
-        "fig2",
-        "When we needed more spheres for the velocity to settle down, we increased the grain number to 200.",
-        settled_measure,
-        below_upper,
-        "largest |C0'(late window) − C0'(adjacent earlier window)| / (C0' gap to the neighbouring level) "
+        id="fig2-settled",
+        paper_words="When we needed more spheres for the velocity to settle down, we increased the grain number to 200.",
+        measure=settled_measure,
+        check=below_upper,
+        tolerance_text="largest |C0'(late window) − C0'(adjacent earlier window)| / (C0' gap to the neighbouring level) "
         "over every soliton < settle_to_gap_limit (0.05), the analysis's own settled criterion "
         "(docs/solitons.md): from one 30-contact window to the next no speed moves by more than 5 % "
         "of its distance to the neighbouring level, small against the separations fig2-hierarchy and "
         "fig2-leading-grows resolve. The measured value (≈ 0.02, soliton (10,10)) is in the report; the "
         "limit, not the measured value, is what is asserted",
-        "Sec. II; Fig. 2 (our chains: 300 grains)",
-        "settled",
+        where="Sec. II; Fig. 2 (our chains: 300 grains)",
+        expected_text="settled",
     ),
 ]
 

@@ -30,14 +30,13 @@ from pipeline.analysis import solitons as so
 from pipeline.analysis.travelling_wave import speed_at_amplitude
 from pipeline.engine.chain import natural_scales
 from pipeline.publish.claims import (
+    Choice,
     Claim,
     Evidence,
     Measurement,
     NotEvaluated,
     _run_values,
     in_bounds,
-    labelled,
-    variable,
     within_tolerance,
 )
 from pipeline.publish.plotting import save_figure
@@ -144,29 +143,48 @@ def numbers(ds: xr.Dataset) -> list[str]:
 # ------------------------------------------------------------------------------ claims
 
 
-def single_transient_measure(evidence: Evidence) -> Measurement:
-    """The contact from which the speed of soliton 11 stays within the analysis's settle
-    tolerance of its asymptotic value."""
-    ds = evidence["fig3"]
-    j = int(labelled(ds, "soliton", "11")["settled_contact"])
-    tol = ds.attrs.get("settle_tolerance", "?")
+SETTLE = Choice(
+    value=so.SETTLE_TOLERANCE,
+    values=(3e-3, 1e-3, 3e-4, 1e-4),
+    reason="the transient criterion of the whole analysis (pipeline.analysis.solitons.SETTLE_TOLERANCE, "
+    "the same for Figs. 3, 4 and 5), set with the analysis and not for this claim; the values span a "
+    "factor ~3 and ~10 either way",
+)
+"""The settle tolerance of the transient claims: the speed within this (relative) of its
+late-window value from the settled contact on."""
+
+
+def settled(ds: xr.Dataset, label: str, settle_tolerance: float) -> int:
+    """Settled contact of soliton ``label`` at ``settle_tolerance``, recomputed from the stored
+    speeds (the stored ``settled_contact`` at the analysis's tolerance)."""
+    s = ds.sel(soliton=label)
+    return so.settled_contact_of(
+        ds["contact"].values,
+        s["speed"].values,
+        float(s["asymptotic_speed"]),
+        settle_tolerance,
+        int(s["fit_last_contact"]),
+    )
+
+
+def single_transient_measure(ds: xr.Dataset, *, settle_tolerance: float) -> Measurement:
+    """The contact from which the speed of soliton 11 stays within ``settle_tolerance`` of its
+    asymptotic value."""
+    j = settled(ds, "11", settle_tolerance)
     return Measurement(
         float(j),
         0.5,
         "contacts",
         expected=5.5,
         tolerance=1.5,
-        note=f"settle tolerance {tol} (relative speed); integer contact, ±0.5",
+        note=f"settle tolerance {settle_tolerance} (relative speed); integer contact, ±0.5",
     )
 
 
-def multi_transient_measure(evidence: Evidence) -> Measurement:
+def multi_transient_measure(ds: xr.Dataset, *, settle_tolerance: float) -> Measurement:
     """Transient length of the two-striker solitons (the shorter of 21, 22) over that of
     soliton 11."""
-    ds = evidence["fig3"]
-    j11 = int(labelled(ds, "soliton", "11")["settled_contact"])
-    j21 = int(labelled(ds, "soliton", "21")["settled_contact"])
-    j22 = int(labelled(ds, "soliton", "22")["settled_contact"])
+    j11, j21, j22 = (settled(ds, k, settle_tolerance) for k in ("11", "21", "22"))
     if min(j11, j21, j22) <= 0:
         raise NotEvaluated(f"a settled contact is undefined (11: {j11}, 21: {j21}, 22: {j22})")
     ratio = min(j21, j22) / j11
@@ -179,30 +197,28 @@ def multi_transient_measure(evidence: Evidence) -> Measurement:
     )
 
 
-def _local_speed_noise(ds: xr.Dataset) -> float:
-    """Scatter of the local speed of the settled single soliton 11 (grain diameters / time)."""
-    s11 = labelled(ds, "soliton", "11")
-    v = np.asarray(s11["speed"].values, dtype=float)
-    j = int(s11["settled_contact"])
+def _local_speed_noise(ds: xr.Dataset, j: int) -> float:
+    """Scatter of the local speed of the settled single soliton 11 (grain diameters / time),
+    from 10 contacts after its settled contact ``j`` on."""
+    v = np.asarray(ds.sel(soliton="11")["speed"].values, dtype=float)
     late = v[j + 10 :]
     late = late[np.isfinite(late)]
     return float(np.std(np.diff(late)) / math.sqrt(2)) if late.size > 4 else math.nan
 
 
-def multi_trend_measure(evidence: Evidence) -> Measurement:
+def multi_trend_measure(ds: xr.Dataset, *, settle_tolerance: float) -> Measurement:
     """After the single-soliton transient (contact j0 where 11 has settled), soliton 21 speeds up
     to its asymptotic speed and soliton 22 slows down to it: the smaller of the two relative
     changes (21: (c_inf - min c)/c_inf, 22: (max c - c_inf)/c_inf over contacts >= j0)."""
-    ds = evidence["fig3"]
-    j0 = int(labelled(ds, "soliton", "11")["settled_contact"])
+    j0 = settled(ds, "11", settle_tolerance)
     out = {}
     for label, sign in (("21", +1), ("22", -1)):
-        s = labelled(ds, "soliton", label)
+        s = ds.sel(soliton=label)
         v = np.asarray(s["speed"].values, dtype=float)[j0:]
         c_inf = float(s["asymptotic_speed"])
         ext = np.nanmin(v) if sign > 0 else np.nanmax(v)
         out[label] = sign * (c_inf - ext) / c_inf
-    noise = _local_speed_noise(ds) / float(labelled(ds, "soliton", "11")["asymptotic_speed"])
+    noise = _local_speed_noise(ds, j0) / float(ds.sel(soliton="11")["asymptotic_speed"])
     smaller = min(out.values())
     return Measurement(
         smaller,
@@ -272,7 +288,7 @@ def _step_error_at(evidence: Evidence, scene: dict, dt: float) -> tuple[float, s
         )
     ns = np.asarray(ex["n"].values, dtype=float)
     i = int(np.argmin(np.abs(ns - n)))
-    eps_half = float(np.asarray(variable(ex, "step_error_v0").values)[i])
+    eps_half = float(np.asarray(ex["step_error_v0"].values)[i])
     v0 = float(scene["strikers"]["velocity"])
     eps, how = eps_half, f"halving: {eps_half:.2g}"
     if "v0_paper" in ex.coords and "speed_paper" in ex and math.isclose(n, 1.5):
@@ -293,7 +309,7 @@ def _step_error_at(evidence: Evidence, scene: dict, dt: float) -> tuple[float, s
     return eps, f"{method} at dt = {frac:.3g} A/v0 ({how})"
 
 
-def travelling_wave_measure(evidence: Evidence) -> Measurement:
+def travelling_wave_measure(ds: xr.Dataset, *, evidence: Evidence) -> Measurement:
     """The one-striker C0' (soliton 11, late window) against the C0' of the exact solitary wave
     of the lattice (``pipeline.analysis.travelling_wave``) that has the same amplitude:
     ``c_TW = C0(n) (P/m)^(1/2) A^((n-1)/2)`` (Eq. 3) with A the mean peak compression of 11 over the
@@ -304,16 +320,13 @@ def travelling_wave_measure(evidence: Evidence) -> Measurement:
     of A over the window carried through c ~ A^((n-1)/2) -- plus the step's speed error measured
     in the exponent study (:func:`_step_error_at`); the travelling wave's C0 is converged to
     ~1e-16 (same value at 16, 32 and 64 grid points per grain)."""
-    ds = evidence["fig3"]
-    s = labelled(ds, "soliton", "11")
+    s = ds.sel(soliton="11")
     j0, j1 = int(s["fit_first_contact"]), int(s["fit_last_contact"])
     if j0 < 0 or j1 < j0:
         raise NotEvaluated("soliton 11 has no late fit window")
     contacts = np.asarray(ds["contact"].values)
     win = (contacts >= j0) & (contacts <= j1)
-    amp = np.asarray(variable(ds, "peak_amplitude").values, dtype=float)[
-        list(ds["soliton"].values).index("11")
-    ][win]
+    amp = np.asarray(ds["peak_amplitude"].values, dtype=float)[list(ds["soliton"].values).index("11")][win]
     amp = amp[np.isfinite(amp)]
     if amp.size < 3:
         raise NotEvaluated("soliton 11 has fewer than 3 amplitudes in its fit window")
@@ -363,52 +376,51 @@ _TW_TOLERANCE = (
 
 CLAIMS = [
     Claim(
-        "fig3-single-transient",
-        "fig3",
-        "It is known that the boundary effect makes the compressional wave achieve its asymptotic "
+        id="fig3-single-transient",
+        paper_words="It is known that the boundary effect makes the compressional wave achieve its asymptotic "
         "velocity after it passes five or six grains from the boundary [9]. We can see this transient "
         "period from the trace which is labeled as 11 in Fig. 3.",
-        single_transient_measure,
-        within_tolerance,
-        "5.5 ± 1.5 contacts: 'five or six' ± 1 contact, because the contact where the speed counts as "
+        measure=single_transient_measure,
+        check=within_tolerance,
+        tolerance_text="5.5 ± 1.5 contacts: 'five or six' ± 1 contact, because the contact where the speed counts as "
         "settled moves by ~1 when the settle tolerance (1e-3 of the speed) changes by a factor ~3",
-        "Sec. III A; Fig. 3",
-        "5 or 6 contacts",
+        where="Sec. III A; Fig. 3",
+        expected_text="5 or 6 contacts",
+        choices={"settle_tolerance": SETTLE},
     ),
     Claim(
-        "single-c0-travelling-wave",
-        "fig3",
-        "The velocity of the compression wave generated by a collision is given by [7] … "
+        id="single-c0-travelling-wave",
+        paper_words="The velocity of the compression wave generated by a collision is given by [7] … "
         "c = C_0(n)(P/m)^{1/2}A^{(n-1)/2}, (3) … where A is the amplitude of the compression wave "
         "and C_0 is a constant which is a function of n",
-        travelling_wave_measure,
-        travelling_wave_check,
-        _TW_TOLERANCE,
-        "Sec. II, Eq. (3); independent reference: the discrete solitary wave as a travelling-wave "
+        measure=travelling_wave_measure,
+        check=travelling_wave_check,
+        tolerance_text=_TW_TOLERANCE,
+        where="Sec. II, Eq. (3); independent reference: the discrete solitary wave as a travelling-wave "
         "solution of the lattice (pipeline/analysis/travelling_wave.py), compared at the same amplitude",
-        "C0' of the travelling wave of amplitude A",
-        ("fig3", "exponents"),
+        expected_text="C0' of the travelling wave of amplitude A",
+        needs=("exponents",),
     ),
     Claim(
-        "fig3-multi-transient",
-        "fig3",
-        "On the contrary, multisolitons have a much longer transient period.",
-        multi_transient_measure,
-        in_bounds,
-        "'much longer' read as at least twice as long: shorter settling contact of 21, 22 ≥ 2 × that of 11",
-        "Sec. III A; Fig. 3",
-        "≥ 2 × (11)",
+        id="fig3-multi-transient",
+        paper_words="On the contrary, multisolitons have a much longer transient period.",
+        measure=multi_transient_measure,
+        check=in_bounds,
+        tolerance_text="'much longer' read as at least twice as long: shorter settling contact of 21, 22 ≥ 2 × that of 11",
+        where="Sec. III A; Fig. 3",
+        expected_text="≥ 2 × (11)",
+        choices={"settle_tolerance": SETTLE},
     ),
     Claim(
-        "fig3-multi-trend",
-        "fig3",
-        "While the soliton generated earlier becomes faster, the latter one becomes slower.",
-        multi_trend_measure,
-        in_bounds,
-        "after contact j0 (where 11 has settled) 21 speeds up and 22 slows down to their asymptotic "
+        id="fig3-multi-trend",
+        paper_words="While the soliton generated earlier becomes faster, the latter one becomes slower.",
+        measure=multi_trend_measure,
+        check=in_bounds,
+        tolerance_text="after contact j0 (where 11 has settled) 21 speeds up and 22 slows down to their asymptotic "
         "speeds, each by at least 10× the scatter of the local speed",
-        "Sec. III A; Fig. 3",
-        "21 faster, 22 slower",
+        where="Sec. III A; Fig. 3",
+        expected_text="21 faster, 22 slower",
+        choices={"settle_tolerance": SETTLE},
     ),
 ]
 

@@ -30,15 +30,13 @@ import xarray as xr
 from pipeline.analysis import solitons as so
 from pipeline.analysis.fits import fit_speed
 from pipeline.publish.claims import (
+    Choice,
     Claim,
-    Evidence,
     Finding,
     Measurement,
     NotEvaluated,
-    at_value,
     below_upper,
     in_bounds,
-    variable,
     within_tolerance,
 )
 from pipeline.publish.plotting import save_figure
@@ -327,10 +325,10 @@ def numbers(ds: xr.Dataset) -> list[str]:
 # ------------------------------------------------------------------------------ claims
 
 
-def secondary_generation_measure(evidence: Evidence) -> Measurement:
+def secondary_generation_measure(ds: xr.Dataset) -> Measurement:
     """Touching strikers: the generation contact of the secondary soliton."""
-    ds = at_value(evidence["fig4"], "gap", 0.0)
-    g = float(variable(ds, "generation_contact"))
+    ds = ds.sel(gap=0.0)
+    g = float(ds["generation_contact"])
     return Measurement(
         g,
         0.5,
@@ -341,19 +339,47 @@ def secondary_generation_measure(evidence: Evidence) -> Measurement:
     )
 
 
-def secondary_detachment_measure(evidence: Evidence) -> Measurement:
+TROUGH_FRACTION = Choice(
+    value=so.DETACH_FRACTION,
+    values=DETACH_FRACTIONS,
+    reason="the analysis's detachment criterion (pipeline.analysis.solitons.DETACH_FRACTION): the trough "
+    "between the 2nd primary and the secondary below a tenth of the secondary's peak, i.e. two maxima "
+    "separated by a clear minimum; the derived dataset stores the detachment at every value "
+    "(detachment_contact_by_fraction)",
+)
+"""The trough-to-peak fraction of the detachment claims."""
+
+
+def detachment_at(ds: xr.Dataset, trough_fraction: float) -> float:
+    """Touching strikers (``ds`` at gap 0): the detachment contact at ``trough_fraction``, read
+    from its stored axis."""
+    if not np.any(ds["trough_fraction"].values == trough_fraction):
+        raise NotEvaluated(
+            f"no detachment stored at trough fraction {trough_fraction:g} "
+            f"(have {', '.join(f'{f:g}' for f in ds['trough_fraction'].values)})"
+        )
+    return float(ds["detachment_contact_by_fraction"].sel(trough_fraction=trough_fraction))
+
+
+def first_below(ds: xr.Dataset, trough_fraction: float) -> int:
+    """Touching strikers (``ds`` at gap 0): the first whole contact where the stored trough ratio
+    is below ``trough_fraction`` (-1: never)."""
+    ratio = np.asarray(ds["trough_ratio"].values, dtype=float)
+    below = np.asarray(ds["contact"].values)[np.isfinite(ratio) & (ratio < trough_fraction)]
+    return int(below[0]) if below.size else -1
+
+
+def secondary_detachment_measure(ds: xr.Dataset, *, trough_fraction: float) -> Measurement:
     """Touching strikers: the detachment contact of the secondary soliton."""
-    ds = at_value(evidence["fig4"], "gap", 0.0)
-    d = float(variable(ds, "detachment_contact"))
-    frac = evidence["fig4"].attrs.get("detach_fraction", "?")
+    ds = ds.sel(gap=0.0)
+    d, first = detachment_at(ds, trough_fraction), first_below(ds, trough_fraction)
     return Measurement(
         d,
         0.5,
         "contacts",
         expected=22.0,
         tolerance=1.5,
-        note=f"trough/secondary-peak ratio below {frac}; first whole contact "
-        f"{int(ds['detachment_first_contact'])}",
+        note=f"trough/secondary-peak ratio below {trough_fraction}; first whole contact {first}",
     )
 
 
@@ -372,37 +398,37 @@ from 8.407 is 0.10.  It does not move with the integrator or the step (same four
 ``SPEED_MAX_RESOLUTION``: 8.4067 with all)."""
 
 
-def _second_slows_numbers(evidence: Evidence) -> dict[str, float]:
+def _second_slows_numbers(ds: xr.Dataset, trough_fraction: float) -> dict[str, float]:
     """Fig. 4(b), touching strikers: contact of the speed maximum of soliton 22 (``jmax``), the
     secondary's generation contact (``gen``), first resolved contact (``first``), detachment contact
     (``det``) and its range over the reported trough fractions (``det_lo``, ``det_hi``), and the
     contact where 22 has settled (``settled``)."""
-    ds = at_value(evidence["fig4"], "gap", 0.0)
-    prim = [str(x) for x in variable(ds, "primary").values]
+    ds = ds.sel(gap=0.0)
+    prim = [str(x) for x in ds["primary"].values]
     i22 = prim.index("22")
-    jmax = float(np.asarray(variable(ds, "speed_max_contact").values)[i22])
+    jmax = float(np.asarray(ds["speed_max_contact"].values)[i22])
     if jmax < 0:
         raise NotEvaluated("soliton 22 has no speed maximum (no overshoot)")
-    by_frac = np.asarray(variable(ds, "detachment_contact_by_fraction").values, dtype=float)
+    by_frac = np.asarray(ds["detachment_contact_by_fraction"].values, dtype=float)
     return {
         "jmax": jmax,
-        "gen": float(variable(ds, "generation_contact")),
-        "first": float(variable(ds, "first_resolved_contact")),
-        "det": float(variable(ds, "detachment_contact")),
+        "gen": float(ds["generation_contact"]),
+        "first": float(ds["first_resolved_contact"]),
+        "det": detachment_at(ds, trough_fraction),
         "det_lo": float(np.nanmin(by_frac)),
         "det_hi": float(np.nanmax(by_frac)),
-        "settled": float(np.asarray(variable(ds, "settled_contact").values)[i22]),
+        "settled": float(np.asarray(ds["settled_contact"].values)[i22]),
     }
 
 
-def _gapped_note(evidence: Evidence) -> str:
+def _gapped_note(ds: xr.Dataset) -> str:
     """What the gapped run (Delta x12 = 0.3) shows, where present: the speed maximum of 22 against
     the secondary's generation contact."""
     try:
-        g = at_value(evidence["fig4"], "gap", 0.3)
-        prim = [str(x) for x in variable(g, "primary").values]
-        jm = int(np.asarray(variable(g, "speed_max_contact").values)[prim.index("22")])
-        gen = float(variable(g, "generation_contact"))
+        g = ds.sel(gap=0.3)
+        prim = [str(x) for x in g["primary"].values]
+        jm = int(np.asarray(g["speed_max_contact"].values)[prim.index("22")])
+        gen = float(g["generation_contact"])
     except KeyError:
         return ""
     return (
@@ -423,13 +449,13 @@ def _second_slows_note(n: dict[str, float]) -> str:
     )
 
 
-def second_slows_measure(evidence: Evidence) -> Measurement:
+def second_slows_measure(ds: xr.Dataset, *, trough_fraction: float) -> Measurement:
     """Fig. 4(b), the paper read literally: "this" is the point named just before, the
     detachment of the secondary (~22nd contact).  Value: the contact of the speed maximum of
     soliton 22 (where it starts to slow down); expected: the detachment contact; tolerance: the
     resolution of the speed maximum plus the largest move of the detachment contact over the
     reported trough fractions (0.5 .. 0.05) -- read as generously to the paper as the data allows."""
-    n = _second_slows_numbers(evidence)
+    n = _second_slows_numbers(ds, trough_fraction)
     spread = max(abs(n["det_lo"] - n["det"]), abs(n["det_hi"] - n["det"]))
     return Measurement(
         n["jmax"],
@@ -441,20 +467,20 @@ def second_slows_measure(evidence: Evidence) -> Measurement:
     )
 
 
-def second_slows_finding_measure(evidence: Evidence) -> Measurement:
+def second_slows_finding_measure(ds: xr.Dataset, *, trough_fraction: float) -> Measurement:
     """What we find instead (post hoc): the speed maximum of soliton 22 lies where the secondary
     soliton is born, between the branch point of its track (``generation_contact``) and the first
     contact where it is a separate maximum (``first_resolved_contact``), each end widened by the
     resolution of the speed maximum and the lower end by the fit-length spread of the generation
     contact."""
-    n = _second_slows_numbers(evidence)
+    n = _second_slows_numbers(ds, trough_fraction)
     return Measurement(
         n["jmax"],
         SPEED_MAX_RESOLUTION,
         "contacts",
         lower=n["gen"] - GENERATION_FIT_SPREAD - SPEED_MAX_RESOLUTION,
         upper=n["first"] + SPEED_MAX_RESOLUTION,
-        note=_second_slows_note(n) + _gapped_note(evidence),
+        note=_second_slows_note(n) + _gapped_note(ds),
     )
 
 
@@ -468,13 +494,12 @@ SECOND_SLOWS_DIFFERS = (
 )
 
 
-def weaker_secondary_measure(evidence: Evidence) -> Measurement:
+def weaker_secondary_measure(ds: xr.Dataset) -> Measurement:
     """Fig. 4(d): secondary amplitude (relative to the 2nd primary) at gap 0.3 over that at gap 0;
     "much smaller" = at most 1/2, "still noticeable" = resolved as a separate maximum."""
-    ds = evidence["fig4"]
-    a0 = float(variable(at_value(ds, "gap", 0.0), "secondary_amplitude_ratio"))
-    g3 = at_value(ds, "gap", 0.3)
-    a3 = float(variable(g3, "secondary_amplitude_ratio"))
+    a0 = float(ds.sel(gap=0.0)["secondary_amplitude_ratio"])
+    g3 = ds.sel(gap=0.3)
+    a3 = float(g3["secondary_amplitude_ratio"])
     resolved = int(g3["first_resolved_contact"]) >= 0 and math.isfinite(a3) and a3 > 0
     ratio = a3 / a0 if resolved else math.nan
     return Measurement(
@@ -493,17 +518,16 @@ MUCH_SLOWER = 0.5
 
 
 def _per_gap_values(ds: xr.Dataset, name: str) -> np.ndarray:
-    return np.atleast_1d(np.asarray(variable(ds, name).values, dtype=float))
+    return np.atleast_1d(np.asarray(ds[name].values, dtype=float))
 
 
-def secondary_slower_measure(evidence: Evidence) -> Measurement:
+def secondary_slower_measure(ds: xr.Dataset) -> Measurement:
     """The secondary soliton's speed over the 2nd primary's asymptotic speed, the largest over
     the gaps (both are lengths per time; the slower primary is the stricter comparison)."""
-    ds = evidence["fig4"]
     c_sec = _per_gap_values(ds, "secondary_speed")
     se_sec = _per_gap_values(ds, "secondary_speed_se")
-    prim = [str(x) for x in variable(ds, "primary").values]
-    c_all = np.asarray(variable(ds, "asymptotic_speed").values, dtype=float)
+    prim = [str(x) for x in ds["primary"].values]
+    c_all = np.asarray(ds["asymptotic_speed"].values, dtype=float)
     c22 = c_all[:, prim.index("22")]
     ratio = c_sec / c22
     k = int(np.nanargmax(ratio)) if np.any(np.isfinite(ratio)) else 0
@@ -522,10 +546,9 @@ def secondary_slower_measure(evidence: Evidence) -> Measurement:
     )
 
 
-def secondary_weaker_measure(evidence: Evidence) -> Measurement:
+def secondary_weaker_measure(ds: xr.Dataset) -> Measurement:
     """The secondary soliton's largest peak compression over the 2nd primary's median one, the
     largest over the gaps (a secondary not found at some gap: NaN, the check fails)."""
-    ds = evidence["fig4"]
     ratio = _per_gap_values(ds, "secondary_amplitude_ratio")
     gaps = _per_gap_values(ds, "gap")
     k = int(np.nanargmax(ratio)) if np.any(np.isfinite(ratio)) else 0
@@ -546,98 +569,95 @@ _ABOUT = (
 
 CLAIMS = [
     Claim(
-        "fig4-secondary-generation",
-        "fig4",
-        "Figure 4(a) shows the solitons generated by the collision of two slightly touching balls hitting "
+        id="fig4-secondary-generation",
+        paper_words="Figure 4(a) shows the solitons generated by the collision of two slightly touching balls hitting "
         "the chain. Its magnified picture, Fig. 4(b), shows that the secondary soliton is generated at "
         "about the eighth contact from the impact point",
-        secondary_generation_measure,
-        within_tolerance,
-        f"8 ± 1.5 contacts: {_ABOUT}; here the branch point of the secondary's track off the 2nd primary's",
-        "Sec. III B; Fig. 4(b)",
-        "contact 8",
+        measure=secondary_generation_measure,
+        check=within_tolerance,
+        tolerance_text=f"8 ± 1.5 contacts: {_ABOUT}; here the branch point of the secondary's track off the 2nd primary's",
+        where="Sec. III B; Fig. 4(b)",
+        expected_text="contact 8",
     ),
     Claim(
-        "fig4-secondary-detachment",
-        "fig4",
-        "and it is detached from the two primary solitons at around the 22nd contact.",
-        secondary_detachment_measure,
-        within_tolerance,
-        f"22 ± 1.5 contacts: {_ABOUT}; here where the trough between the 2nd primary and the secondary "
+        id="fig4-secondary-detachment",
+        paper_words="and it is detached from the two primary solitons at around the 22nd contact.",
+        measure=secondary_detachment_measure,
+        check=within_tolerance,
+        tolerance_text=f"22 ± 1.5 contacts: {_ABOUT}; here where the trough between the 2nd primary and the secondary "
         "falls below a fraction of the secondary's peak",
-        "Sec. III B; Fig. 4(b)",
-        "contact 22",
+        where="Sec. III B; Fig. 4(b)",
+        expected_text="contact 22",
+        choices={"trough_fraction": TROUGH_FRACTION},
     ),
     Claim(
-        "fig4-second-slows",
-        "fig4",
-        "and it is detached from the two primary solitons at around the 22nd contact. We observed that "
+        id="fig4-second-slows",
+        paper_words="and it is detached from the two primary solitons at around the 22nd contact. We observed that "
         "this is the same point where the velocity of the second soliton starts to decrease.",
-        second_slows_measure,
-        within_tolerance,
-        "|speed maximum of 22 − detachment contact| ≤ 1 + the largest move of the detachment contact over "
+        measure=second_slows_measure,
+        check=within_tolerance,
+        tolerance_text="|speed maximum of 22 − detachment contact| ≤ 1 + the largest move of the detachment contact over "
         "the reported trough fractions (0.5 … 0.05; ≈ 5.5 contacts): 1 contact is the resolution of the "
         "speed maximum (argmax of central-difference speeds, measured: every estimator and integrator "
         "setting within ±1, see SPEED_MAX_RESOLUTION); the detachment's definition dependence is granted "
         "to the paper. The literal reading, 'this' = the detachment point named in the sentence before",
-        "Sec. III B; Fig. 4(b) and Fig. 3",
-        "the detachment contact",
+        where="Sec. III B; Fig. 4(b) and Fig. 3",
+        expected_text="the detachment contact",
         differs=SECOND_SLOWS_DIFFERS,
         finding=Finding(
-            "Our own finding, stated post hoc (after seeing this run; not a prediction): with touching "
+            text="Our own finding, stated post hoc (after seeing this run; not a prediction): with touching "
             "strikers soliton 22 is fastest where the secondary soliton is born -- its speed maximum lies "
             "between the branch point of the secondary's track (generation contact) and the first contact "
             "where the secondary is a separate maximum -- and not where it detaches. The gapped run "
             "(Δx12 = 0.3) does not show this link (see the note).",
-            second_slows_finding_measure,
-            in_bounds,
-            "speed maximum in [generation contact − 0.1 − 1, first resolved contact + 1]: 1 contact is the "
+            measure=second_slows_finding_measure,
+            check=in_bounds,
+            tolerance_text="speed maximum in [generation contact − 0.1 − 1, first resolved contact + 1]: 1 contact is the "
             "measured resolution of the speed maximum (integer argmax of central-difference speeds; bm4 at "
             "two steps, gear4 at dt = 1e-4, another peak threshold: no move; forward differences, a "
             "5-contact line fit, a parabola through the top: 9.5-10), 0.1 the measured move of the "
             "generation contact with its fit length (3-8 peaks: 8.31-8.48). Post hoc: the bracket was "
             "chosen after seeing the data; an earlier version asserted ±2 contacts of the generation "
             "contact, which the measured resolutions (1 + 0.1) do not support for a 1.6-contact offset",
+            choices={"trough_fraction": TROUGH_FRACTION},
         ),
+        choices={"trough_fraction": TROUGH_FRACTION},
     ),
     Claim(
-        "fig4-gap-weaker-secondary",
-        "fig4",
-        "Figure 4(c) has the same simulation conditions as (a) except for the initial gap … Δx12(t=0)=0.3. "
+        id="fig4-gap-weaker-secondary",
+        paper_words="Figure 4(c) has the same simulation conditions as (a) except for the initial gap … Δx12(t=0)=0.3. "
         "… Its magnified picture (d) with resolution the same as (b) shows that there are much smaller "
         "but still noticeable secondary waves.",
-        weaker_secondary_measure,
-        in_bounds,
-        "'much smaller' read as at most half the touching case's relative amplitude, 'still noticeable' "
+        measure=weaker_secondary_measure,
+        check=in_bounds,
+        tolerance_text="'much smaller' read as at most half the touching case's relative amplitude, 'still noticeable' "
         "as resolved as a separate compression maximum",
-        "Sec. III B; Fig. 4(d)",
-        "in (0, 1/2], resolved",
+        where="Sec. III B; Fig. 4(d)",
+        expected_text="in (0, 1/2], resolved",
     ),
     Claim(
-        "fig4-secondary-slower",
-        "fig4",
-        "there appear secondary solitons which are weaker in magnitude and much slower than the primary "
+        id="fig4-secondary-slower",
+        paper_words="there appear secondary solitons which are weaker in magnitude and much slower than the primary "
         "ones [6]. Our results show that the generation of this secondary soliton is a general phenomenon",
-        secondary_slower_measure,
-        below_upper,
-        "'much slower' read as below half the speed of the slower primary (22) at every gap, as 'much "
+        measure=secondary_slower_measure,
+        check=below_upper,
+        tolerance_text="'much slower' read as below half the speed of the slower primary (22) at every gap, as 'much "
         "smaller' is read as at most 1/2 elsewhere (docs/tolerances.md); the secondary's speed is a line fit "
         "of its arrival times from its first detached contact on (standard error ~1e-3 of the ratio)",
-        "Sec. III B; Fig. 4",
-        "< 1/2 of soliton 22's speed",
+        where="Sec. III B; Fig. 4",
+        expected_text="< 1/2 of soliton 22's speed",
     ),
     Claim(
-        "fig4-secondary-weaker",
-        "fig4",
-        "there appear secondary solitons which are weaker in magnitude and much slower than the primary "
+        id="fig4-secondary-weaker",
+        paper_words="there appear secondary solitons which are weaker in magnitude and much slower than the primary "
         "ones [6]. Our results show that the generation of this secondary soliton is a general phenomenon",
-        secondary_weaker_measure,
-        below_upper,
-        "'weaker in magnitude' read literally: the secondary's largest peak compression below the median "
+        measure=secondary_weaker_measure,
+        check=below_upper,
+        tolerance_text="'weaker in magnitude' read literally: the secondary's largest peak compression below the median "
         "peak compression of the weaker primary (22), at every gap; no margin is asked for, since the "
         "paper gives none",
-        "Sec. III B; Fig. 4",
-        "< 1 × soliton 22's amplitude",
+        where="Sec. III B; Fig. 4",
+        expected_text="< 1 × soliton 22's amplitude",
     ),
 ]
 

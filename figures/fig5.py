@@ -18,7 +18,7 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
-from pipeline.publish.claims import Claim, Evidence, Finding, Measurement, below_upper, in_bounds, variable
+from pipeline.publish.claims import Claim, Finding, Measurement, below_upper, in_bounds
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import PAREN_NOTE, attr, fixed, num, paren, pm, table, value
 from pipeline.store.variables import Variable
@@ -159,10 +159,9 @@ def numbers(ds: xr.Dataset) -> list[str]:
 # ------------------------------------------------------------------------------ claims
 
 
-def gap_single_speed_measure(evidence: Evidence) -> Measurement:
+def gap_single_speed_measure(ds: xr.Dataset) -> Measurement:
     """Max over both solitons of |C0'/C0'_11 - 1| at the largest gap of the sweep."""
-    ds = evidence["fig5"]
-    dev = np.asarray(variable(ds, "deviation").values, dtype=float)
+    dev = np.asarray(ds["deviation"].values, dtype=float)
     gaps = np.asarray(ds["gap"].values, dtype=float)
     tol = float(ds.attrs.get("reach_tolerance", 1e-3))
     return Measurement(
@@ -171,17 +170,16 @@ def gap_single_speed_measure(evidence: Evidence) -> Measurement:
         "1",
         upper=tol,
         note=f"at gap {gaps[-1]:g}; {dev[0]:.3g} at gap {gaps[0]:g}; reached from gap "
-        f"{float(variable(ds, 'reach_gap')):.3g} on",
+        f"{float(ds['reach_gap']):.3g} on",
     )
 
 
-def gap_monotone_measure(evidence: Evidence) -> Measurement:
+def gap_monotone_measure(ds: xr.Dataset) -> Measurement:
     """The largest increase of the deviation from one gap to the next (should be <= 0 within the
     uncertainty of C0')."""
-    ds = evidence["fig5"]
-    dev = np.asarray(variable(ds, "deviation").values, dtype=float)
-    unc = np.asarray(variable(ds, "c0_prime_uncertainty").values, dtype=float)
-    c11 = float(variable(ds, "c0_prime_single"))
+    dev = np.asarray(ds["deviation"].values, dtype=float)
+    unc = np.asarray(ds["c0_prime_uncertainty"].values, dtype=float)
+    c11 = float(ds["c0_prime_single"])
     sig = np.nanmax(unc, axis=-1) / c11
     steps = np.diff(dev)
     i = int(np.nanargmax(steps))
@@ -207,7 +205,7 @@ RISE_MIN_GAP = 0.5
 def _settling(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
     """(gaps, settled contacts (gap, generation)) of Fig. 5, -1 where a soliton never settles."""
     gaps = np.asarray(ds["gap"].values, dtype=float)
-    return gaps, np.asarray(variable(ds, "settled_contact").values, dtype=float)
+    return gaps, np.asarray(ds["settled_contact"].values, dtype=float)
 
 
 def _settling_note(gaps: np.ndarray, settled: np.ndarray) -> str:
@@ -220,11 +218,11 @@ def _settling_note(gaps: np.ndarray, settled: np.ndarray) -> str:
     )
 
 
-def settling_longer_measure(evidence: Evidence) -> Measurement:
+def settling_longer_measure(ds: xr.Dataset) -> Measurement:
     """The paper read literally over Fig. 5's sweep: the largest decrease (contacts) of the
     settled contact of either soliton from one gap to the next (a longer distance at every
     larger gap means no decrease beyond the resolution)."""
-    gaps, settled = _settling(evidence["fig5"])
+    gaps, settled = _settling(ds)
     if np.any(settled < 0):
         return Measurement(
             math.nan, 0.0, "contacts", lower=-SETTLE_RESOLUTION, note="a soliton never settles"
@@ -241,15 +239,14 @@ def settling_longer_measure(evidence: Evidence) -> Measurement:
     )
 
 
-def settling_finding_measure(evidence: Evidence) -> Measurement:
+def settling_finding_measure(ds: xr.Dataset) -> Measurement:
     """Our finding: each soliton's settled contact never falls (beyond the resolution) from gap 0
     up to the gap of its largest value, which lies at RISE_MIN_GAP or beyond; value: from the
     reach gap on (both speeds at the one-ball value), the largest settled contact over the one-ball
     soliton's (NaN, with the reason in the note, when the rise fails)."""
-    ds = evidence["fig5"]
     gaps, settled = _settling(ds)
-    single = float(variable(ds, "settled_contact_single"))
-    reach = float(variable(ds, "reach_gap"))
+    single = float(ds["settled_contact_single"])
+    reach = float(ds["reach_gap"])
     why = []
     for q in range(settled.shape[1]):
         top = int(np.argmax(settled[:, q]))
@@ -284,46 +281,43 @@ _WORDS = (
 
 CLAIMS = [
     Claim(
-        "fig5-gap-single-speed",
-        "fig5",
-        _WORDS,
-        gap_single_speed_measure,
-        in_bounds,
-        "at the largest gap both C0' within the analysis's reach tolerance (1e-3 relative) of the one-ball C0'",
-        "Sec. III B; Fig. 5",
-        "→ C0'(1 ball)",
+        id="fig5-gap-single-speed",
+        paper_words=_WORDS,
+        measure=gap_single_speed_measure,
+        check=in_bounds,
+        tolerance_text="at the largest gap both C0' within the analysis's reach tolerance (1e-3 relative) of the one-ball C0'",
+        where="Sec. III B; Fig. 5",
+        expected_text="→ C0'(1 ball)",
     ),
     Claim(
-        "fig5-gap-monotone",
-        "fig5",
-        _WORDS,
-        gap_monotone_measure,
-        in_bounds,
-        "the deviation max|C0'/C0'_11 − 1| never grows from one gap to the next by more than 3σ of the C0' "
+        id="fig5-gap-monotone",
+        paper_words=_WORDS,
+        measure=gap_monotone_measure,
+        check=in_bounds,
+        tolerance_text="the deviation max|C0'/C0'_11 − 1| never grows from one gap to the next by more than 3σ of the C0' "
         "uncertainties",
-        "Sec. III B; Fig. 5",
-        "non-increasing",
+        where="Sec. III B; Fig. 5",
+        expected_text="non-increasing",
     ),
     Claim(
-        "fig5-settling-longer",
-        "fig5",
-        f"{_WORDS} But, the distance required for the solitons to reach their final velocity becomes longer.",
-        settling_longer_measure,
-        in_bounds,
-        "the settled contact (end of the transient: speed within the settle tolerance, 1e-3, of the "
+        id="fig5-settling-longer",
+        paper_words=f"{_WORDS} But, the distance required for the solitons to reach their final velocity becomes longer.",
+        measure=settling_longer_measure,
+        check=in_bounds,
+        tolerance_text="the settled contact (end of the transient: speed within the settle tolerance, 1e-3, of the "
         "asymptotic one) of each soliton may not fall from one gap to the next by more than its 1-contact "
         "resolution, over the whole sweep of Fig. 5",
-        "Sec. III B; Fig. 5",
-        "non-decreasing with Δx12",
+        where="Sec. III B; Fig. 5",
+        expected_text="non-decreasing with Δx12",
         differs=SETTLING_DIFFERS,
         finding=Finding(
-            "Our own finding, stated post hoc: the settling distance of both solitons grows with the gap "
+            text="Our own finding, stated post hoc: the settling distance of both solitons grows with the gap "
             f"from Δx12 = 0 up to its largest value, at Δx12 ≥ {RISE_MIN_GAP:g}; from the gap where both "
             "speeds have reached the one-ball value on, each soliton settles like a single one (its transient "
             "is no longer 'much longer' than the one-ball soliton's).",
-            settling_finding_measure,
-            below_upper,
-            f"rise: no fall beyond the 1-contact resolution up to the maximum, which lies at Δx12 ≥ "
+            measure=settling_finding_measure,
+            check=below_upper,
+            tolerance_text=f"rise: no fall beyond the 1-contact resolution up to the maximum, which lies at Δx12 ≥ "
             f"{RISE_MIN_GAP:g}; beyond the reach gap: settled contact < {MUCH_LONGER:g} × the one-ball "
             "soliton's, the factor that reads 'much longer' in fig3-multi-transient. Post hoc: chosen after "
             "seeing the sweep",

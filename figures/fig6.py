@@ -27,12 +27,10 @@ from pipeline.analysis import spectra as sp
 from pipeline.analysis.travelling_wave import solitary_wave
 from pipeline.publish.claims import (
     Claim,
-    Evidence,
     Measurement,
     exceeds_lower,
     in_bounds,
     scalar,
-    variable,
     within_tolerance,
 )
 from pipeline.publish.plotting import TIME_LABEL, save_figure
@@ -286,9 +284,8 @@ def numbers(ds: xr.Dataset) -> list[str]:
 # ------------------------------------------------------------------------------ claims
 
 
-def wavelength_measure(evidence: Evidence) -> Measurement:
+def wavelength_measure(ds: xr.Dataset) -> Measurement:
     """lambda = c / f (grain diameters) with its uncertainty."""
-    ds = evidence["fig6"]
     lam, dlam = scalar(ds, "wavelength"), scalar(ds, "wavelength_uncertainty")
     return Measurement(
         lam,
@@ -300,12 +297,11 @@ def wavelength_measure(evidence: Evidence) -> Measurement:
     )
 
 
-def two_grains_measure(evidence: Evidence) -> Measurement:
+def two_grains_measure(ds: xr.Dataset) -> Measurement:
     """Fig. 6(b): the smallest share, over the profiles a, b, c, of the positive velocity carried
     by the two fastest grains (which must be neighbours)."""
-    ds = evidence["fig6"]
-    frac = np.asarray(variable(ds, "profile_top2_fraction").values, dtype=float)
-    grains = np.asarray(variable(ds, "profile_top2_grains").values)
+    frac = np.asarray(ds["profile_top2_fraction"].values, dtype=float)
+    grains = np.asarray(ds["profile_top2_grains"].values)
     adjacent = bool(np.all(np.abs(np.diff(np.sort(grains, axis=-1), axis=-1)) == 1))
     share = float(np.min(frac)) if adjacent else math.nan
     return Measurement(
@@ -325,11 +321,10 @@ PE_MIN_RELATIVE = 1e-4
 make it."""
 
 
-def potential_oscillates_measure(evidence: Evidence) -> Measurement:
+def potential_oscillates_measure(ds: xr.Dataset) -> Measurement:
     """The PE oscillation amplitude over the mean total energy, in the steady window; NaN when
     its frequency is not the KE's within 3 combined uncertainties (then it is not the same
     oscillation)."""
-    ds = evidence["fig6"]
     a, e = scalar(ds, "pe_oscillation_amplitude"), scalar(ds, "total_energy_mean")
     fp, dfp = scalar(ds, "pe_frequency"), scalar(ds, "pe_frequency_uncertainty")
     fk, dfk = scalar(ds, "ke_frequency"), scalar(ds, "ke_frequency_uncertainty")
@@ -345,14 +340,13 @@ def potential_oscillates_measure(evidence: Evidence) -> Measurement:
     )
 
 
-def ke_min_evenest_measure(evidence: Evidence) -> Measurement:
+def ke_min_evenest_measure(ds: xr.Dataset) -> Measurement:
     """Fig. 6(b): how much more even the profile at the KE minimum b is than the more even of
     a and c (effective grains, :func:`effective_grains`); lower bound: 3 x |a - c|, the spread of
     two profiles one period apart, which a steady wave makes equal (measurement noise)."""
-    ds = evidence["fig6"]
-    n = np.asarray(variable(ds, "profile_effective_grains").values, dtype=float)
-    ke = np.asarray(variable(ds, "cycle_kinetic_energy").values, dtype=float)
-    labels = [str(x) for x in variable(ds, "cycle").values]
+    n = np.asarray(ds["profile_effective_grains"].values, dtype=float)
+    ke = np.asarray(ds["cycle_kinetic_energy"].values, dtype=float)
+    labels = [str(x) for x in ds["cycle"].values]
     ia, ib, ic = (labels.index(x) for x in "abc")
     noise = abs(n[ia] - n[ic])
     is_min = ke[ib] < min(ke[ia], ke[ic])
@@ -368,58 +362,54 @@ def ke_min_evenest_measure(evidence: Evidence) -> Measurement:
 
 CLAIMS = [
     Claim(
-        "fig6-wavelength",
-        "fig6",
-        "the frequency of the kinetic energy oscillation is related to the velocity of the soliton as "
+        id="fig6-wavelength",
+        paper_words="the frequency of the kinetic energy oscillation is related to the velocity of the soliton as "
         "c = fλ, where f is the frequency of the energy oscillation and λ is the effective wavelength of "
         "the soliton in the energy transfer process. From Fig. 6, we find λ to be one grain diameter "
         "length",
-        wavelength_measure,
-        within_tolerance,
-        "3 × the measurement uncertainty of λ = c/f (line-fit standard error and half-window split of f, "
+        measure=wavelength_measure,
+        check=within_tolerance,
+        tolerance_text="3 × the measurement uncertainty of λ = c/f (line-fit standard error and half-window split of f, "
         "standard error of c): a steady wave repeats after one grain and a time 1/c, so λ = 1 exactly and "
         "only the measurement limits the check",
-        "Sec. III C; Fig. 6",
-        "1 grain diameter",
+        where="Sec. III C; Fig. 6",
+        expected_text="1 grain diameter",
     ),
     Claim(
-        "fig6-two-grains",
-        "fig6",
-        "Two consecutive spheres indexed as 21 and 22 have most of the positive velocity throughout the "
+        id="fig6-two-grains",
+        paper_words="Two consecutive spheres indexed as 21 and 22 have most of the positive velocity throughout the "
         "chain.",
-        two_grains_measure,
-        in_bounds,
-        "'most' read as more than half: the two fastest grains are neighbours and carry ≥ 0.5 of the "
+        measure=two_grains_measure,
+        check=in_bounds,
+        tolerance_text="'most' read as more than half: the two fastest grains are neighbours and carry ≥ 0.5 of the "
         "positive velocity at each of a, b, c (the paper's grain labels are 1-based)",
-        "Sec. III C; Fig. 6(b)",
-        "> 1/2",
+        where="Sec. III C; Fig. 6(b)",
+        expected_text="> 1/2",
     ),
     Claim(
-        "fig6-potential-oscillates",
-        "fig6",
-        "We find, however, oscillations in both the kinetic and potential energies.",
-        potential_oscillates_measure,
-        in_bounds,
-        f"the PE has a spectral line at the KE's frequency (within 3 combined uncertainties) whose amplitude is "
+        id="fig6-potential-oscillates",
+        paper_words="We find, however, oscillations in both the kinetic and potential energies.",
+        measure=potential_oscillates_measure,
+        check=in_bounds,
+        tolerance_text=f"the PE has a spectral line at the KE's frequency (within 3 combined uncertainties) whose amplitude is "
         f"≥ {PE_MIN_RELATIVE:g} of the total energy: 100 × the energy tolerance, so the integration error "
         "cannot make it",
-        "Sec. III C; Fig. 6",
-        f"≥ {PE_MIN_RELATIVE:g} of E",
+        where="Sec. III C; Fig. 6",
+        expected_text=f"≥ {PE_MIN_RELATIVE:g} of E",
     ),
     Claim(
-        "fig6-ke-min-evenest",
-        "fig6",
-        "The constraint of momentum conservation, … makes the kinetic energy have its minimum "
+        id="fig6-ke-min-evenest",
+        paper_words="The constraint of momentum conservation, … makes the kinetic energy have its minimum "
         "value when the velocities are evenly distributed. In our example of Fig. 6(b), the more evenly "
         "distributed velocity profile which has a label b makes the total kinetic energy a minimum. The most "
         "uneven distributions at points a and c correspond to the maximum kinetic energy.",
-        ke_min_evenest_measure,
-        exceeds_lower,
-        "evenness as the participation number (Σv+)²/Σv+² of the positive velocities; the profile at the KE "
+        measure=ke_min_evenest_measure,
+        check=exceeds_lower,
+        tolerance_text="evenness as the participation number (Σv+)²/Σv+² of the positive velocities; the profile at the KE "
         "minimum b must be more even than both a and c by more than 3 × |a − c| (a and c are one period "
         "apart, so their difference is the measurement's noise)",
-        "Sec. III C; Fig. 6(b)",
-        "b the most even",
+        where="Sec. III C; Fig. 6(b)",
+        expected_text="b the most even",
     ),
 ]
 

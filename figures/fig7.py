@@ -24,7 +24,7 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.analysis import spectra as sp
-from pipeline.publish.claims import Claim, Evidence, Measurement, variable, within_tolerance
+from pipeline.publish.claims import Claim, Measurement, within_tolerance
 from pipeline.publish.plotting import TIME_LABEL, save_figure
 from pipeline.publish.text import PAREN_NOTE, fixed, paren, table, value
 from pipeline.store.variables import Variable
@@ -241,14 +241,13 @@ def numbers(ds: xr.Dataset) -> list[str]:
 # ------------------------------------------------------------------------------ claims
 
 
-def beat_measure(evidence: Evidence) -> Measurement:
+def beat_measure(ds: xr.Dataset) -> Measurement:
     """Beat frequency vs f1 - f2 of the two KE lines (cycles per time unit), the run furthest from
     agreement (in units of its combined uncertainty)."""
-    ds = evidence["fig7"]
-    b = np.atleast_1d(variable(ds, "beat_frequency").values).astype(float)
-    db = np.atleast_1d(variable(ds, "beat_frequency_uncertainty").values).astype(float)
-    d = np.atleast_1d(variable(ds, "line_difference").values).astype(float)
-    dd = np.atleast_1d(variable(ds, "line_difference_uncertainty").values).astype(float)
+    b = np.atleast_1d(ds["beat_frequency"].values).astype(float)
+    db = np.atleast_1d(ds["beat_frequency_uncertainty"].values).astype(float)
+    d = np.atleast_1d(ds["line_difference"].values).astype(float)
+    dd = np.atleast_1d(ds["line_difference_uncertainty"].values).astype(float)
     sigma = np.hypot(db, dd)
     z = np.abs(b - d) / sigma
     k = int(np.nanargmax(z)) if np.any(np.isfinite(z)) else 0
@@ -265,17 +264,16 @@ def beat_measure(evidence: Evidence) -> Measurement:
 
 CLAIMS = [
     Claim(
-        "fig7-beats",
-        "fig7",
-        "These different velocities will give rise to the oscillations of kinetic energy with different "
+        id="fig7-beats",
+        paper_words="These different velocities will give rise to the oscillations of kinetic energy with different "
         "frequencies. Two neighboring frequency oscillations make beats as a function of the difference "
         "in frequencies.",
-        beat_measure,
-        within_tolerance,
-        "3 × the combined uncertainty of the beat frequency (Hilbert envelope) and of f1 − f2 (two-line "
+        measure=beat_measure,
+        check=within_tolerance,
+        tolerance_text="3 × the combined uncertainty of the beat frequency (Hilbert envelope) and of f1 − f2 (two-line "
         "fit) in the run that agrees worst: the two are measured independently from the same series",
-        "Sec. III C; Fig. 7",
-        "f1 − f2",
+        where="Sec. III C; Fig. 7",
+        expected_text="f1 − f2",
     ),
 ]
 

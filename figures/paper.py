@@ -31,29 +31,27 @@ _CONSERVATION = (
 
 CLAIMS = [
     Claim(
-        "conservation-energy",
-        "all",
-        _CONSERVATION,
-        conservation_measure("energy_rel_drift", ENERGY_DRIFT_LIMIT),
-        in_bounds,
-        f"largest relative total-energy drift of any run of Figs. 1-7 and the exponent study ≤ {ENERGY_DRIFT_LIMIT:g}: "
+        id="conservation-energy",
+        paper_words=_CONSERVATION,
+        measure=conservation_measure("energy_rel_drift", ENERGY_DRIFT_LIMIT),
+        check=in_bounds,
+        tolerance_text=f"largest relative total-energy drift of any run of Figs. 1-7 and the exponent study ≤ {ENERGY_DRIFT_LIMIT:g}: "
         "the project's energy tolerance (figures/paper.yaml), far below every effect the paper reports "
         "(the KE oscillation of Fig. 6 is ~1e-2 of the energy)",
-        "Sec. III C",
-        "conserved",
-        (EVERY_RUN,),
+        where="Sec. III C",
+        expected_text="conserved",
+        needs=(EVERY_RUN,),
     ),
     Claim(
-        "conservation-momentum",
-        "all",
-        _CONSERVATION,
-        conservation_measure("momentum_rel_drift", MOMENTUM_DRIFT_LIMIT),
-        in_bounds,
-        f"largest relative momentum drift of any run ≤ {MOMENTUM_DRIFT_LIMIT:g}: pairwise forces "
+        id="conservation-momentum",
+        paper_words=_CONSERVATION,
+        measure=conservation_measure("momentum_rel_drift", MOMENTUM_DRIFT_LIMIT),
+        check=in_bounds,
+        tolerance_text=f"largest relative momentum drift of any run ≤ {MOMENTUM_DRIFT_LIMIT:g}: pairwise forces "
         "conserve momentum exactly in every integrator used, so only rounding remains (~1e-16 per "
         "step over up to ~1e7 steps)",
-        "Sec. III C",
-        "conserved",
-        (EVERY_RUN,),
+        where="Sec. III C",
+        expected_text="conserved",
+        needs=(EVERY_RUN,),
     ),
 ]

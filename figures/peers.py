@@ -33,7 +33,7 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.analysis import spectra as sp
-from pipeline.publish.claims import Evidence, Measurement, NotEvaluated, PeerCheck
+from pipeline.publish.claims import Measurement, NotEvaluated, PeerCheck
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import num, table
 from pipeline.store.variables import Variable
@@ -243,8 +243,7 @@ def _agreement(kind: str, suffix: str = "") -> object:
     """A peer measure: the worst-agreeing quantity of ``kind`` (label ending with ``suffix``):
     LAMMPS's value, expected the engine's, with its tolerance."""
 
-    def measure(evidence: Evidence) -> Measurement:
-        ds = evidence["peers"]
+    def measure(ds: xr.Dataset) -> Measurement:
         labels = [str(q) for q in ds["quantity"].values]
         pick = [i for i, q in enumerate(labels) if str(ds["kind"].values[i]) == kind and q.endswith(suffix)]
         if not pick:

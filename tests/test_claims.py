@@ -18,38 +18,44 @@ from pipeline.workflow import stages
 
 def _figure_claims() -> list[cl.Claim]:
     """The claims of the paper's figures, as their modules define them."""
-    return [c for i in range(1, 8) for c in figure_module(f"fig{i}").CLAIMS]
+    papers = {f"fig{i}" for i in range(1, 8)}
+    return [c for c in cl.found_claims(stages.collection(stages.Paths())) if c.figure in papers]
 
 
 def _measure(offset: float) -> cl.Measure:
-    def measure(ev: cl.Evidence) -> cl.Measurement:
+    def measure(ds: xr.Dataset) -> cl.Measurement:
         return cl.Measurement(
-            float(ev["fake"]["x"]) + offset,
+            float(ds["x"]) + offset,
             0.1,
             "contacts",
             expected=22.0,
             tolerance=2.0,
-            note=f"x = {float(ev['fake']['x'])}",
+            note=f"x = {float(ds['x'])}",
         )
 
     return measure
 
 
 def _finding(offset: float) -> cl.Finding:
-    def measure(ev: cl.Evidence) -> cl.Measurement:
-        return cl.Measurement(float(ev["fake"]["x"]), 0.1, "contacts", expected=10.0 + offset, tolerance=2.0)
+    def measure(ds: xr.Dataset) -> cl.Measurement:
+        return cl.Measurement(float(ds["x"]), 0.1, "contacts", expected=10.0 + offset, tolerance=2.0)
 
-    return cl.Finding("x lies at the generation point", measure, cl.within_tolerance, "± 2 contacts")
+    return cl.Finding(
+        text="x lies at the generation point",
+        measure=measure,
+        check=cl.within_tolerance,
+        tolerance_text="± 2 contacts",
+    )
 
 
 def _claim(paper_offset: float, finding: cl.Finding | None, differs: str = "we find x elsewhere") -> cl.Claim:
     return cl.Claim(
-        "c",
-        "fake",
-        "words",
-        _measure(paper_offset),
-        cl.within_tolerance,
-        "± 2",
+        id="c",
+        figure="fake",
+        paper_words="words",
+        measure=_measure(paper_offset),
+        check=cl.within_tolerance,
+        tolerance_text="± 2",
         differs=differs,
         finding=finding,
     )
@@ -99,7 +105,7 @@ def test_the_fig4_claim_documents_its_difference() -> None:
             "detachment_contact": ("gap", [22.8]),
             "detachment_contact_by_fraction": (("gap", "trough_fraction"), [[17.3, 20.0, 22.8, 24.6]]),
         },
-        coords={"gap": [0.0]},
+        coords={"gap": [0.0], "trough_fraction": [0.5, 0.25, 0.1, 0.05]},
     )
     r = cl.evaluate_claim(claim, cl.Evidence({"fig4": ds}))
     assert r.status == "differs" and r.finding_passed
@@ -283,7 +289,12 @@ def test_report_writes_claims_json_and_html(tmp_path: Path) -> None:
     """Beside the Markdown report: claims.json (status, value, tolerance -- a bound's margin when
     the claim has no tolerance) and the same report as HTML, its claim anchors kept."""
     bound = cl.Claim(
-        "b", "fake", "words", lambda ev: cl.Measurement(0.25, 0.01, upper=1.0), cl.in_bounds, "≤ 1"
+        id="b",
+        figure="fake",
+        paper_words="words",
+        measure=lambda ds: cl.Measurement(0.25, 0.01, upper=1.0),
+        check=cl.in_bounds,
+        tolerance_text="≤ 1",
     )
     results = [cl.evaluate_claim(_claim(0.0, _finding(0.0)), EV), cl.evaluate_claim(bound, EV)]
     out = stages.Paths(tmp_path / "data", tmp_path / "out")

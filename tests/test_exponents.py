@@ -130,9 +130,7 @@ def test_real_sweep_gives_one_fifth_within_the_stated_tolerance(small_derived: x
     tol = float(row.exponent_tolerance)
     assert 1e-14 < tol < 1e-6  # derived from a measured step error of ~1e-9 over 5 decades
     assert abs(float(row.exponent) - 0.2) <= tol
-    measured = figure_module("exponents").exponent_measure("v0_n1.5")(
-        cl.Evidence({"exponents": small_derived})
-    )
+    measured = figure_module("exponents").exponent_measure("v0_n1.5")(small_derived)
     assert cl.within_tolerance(measured)
 
 
@@ -161,26 +159,68 @@ def test_speed_coefficient_lies_below_the_all_energy_travelling_wave(small_deriv
 
 
 def _fake_claims() -> list[cl.Claim]:
-    def measure_ok(ev: cl.Evidence) -> cl.Measurement:
-        return cl.Measurement(float(ev["fake"]["x"]), 0.01, "grain diameters", expected=1.0, tolerance=0.05)
+    def measure_ok(ds: xr.Dataset) -> cl.Measurement:
+        return cl.Measurement(float(ds["x"]), 0.01, "grain diameters", expected=1.0, tolerance=0.05)
 
-    def measure_bad(ev: cl.Evidence) -> cl.Measurement:
-        return cl.Measurement(float(ev["fake"]["x"]) + 1.0, 0.01, "1", lower=0.0, upper=1.5)
+    def measure_bad(ds: xr.Dataset) -> cl.Measurement:
+        return cl.Measurement(float(ds["x"]) + 1.0, 0.01, "1", lower=0.0, upper=1.5)
 
-    def measure_missing_var(ev: cl.Evidence) -> cl.Measurement:
-        return cl.Measurement(float(ev["fake"]["not_there"]), 0.0)
+    def measure_missing_var(ds: xr.Dataset) -> cl.Measurement:
+        return cl.Measurement(float(ds["not_there"]), 0.0)
 
-    def measure_raises(ev: cl.Evidence) -> cl.Measurement:
+    def measure_raises(ds: xr.Dataset) -> cl.Measurement:
         raise ZeroDivisionError("boom")
 
     words = "a claim | with a pipe, and\nnewlines"
     return [
-        cl.Claim("ok", "fake", words, measure_ok, cl.within_tolerance, "5 % | because"),
-        cl.Claim("bad", "fake", "second claim", measure_bad, cl.in_bounds, "interval"),
-        cl.Claim("no-var", "fake", "third", measure_missing_var, cl.in_bounds, "t"),
-        cl.Claim("no-figure", "absent_stem", "fourth", measure_ok, cl.within_tolerance, "t"),
-        cl.Claim("broken", "fake", "fifth", measure_raises, cl.in_bounds, "t"),
-        cl.Claim("pending", "fake", "sixth", cl.pending("x of fake"), cl.in_bounds, "t"),
+        cl.Claim(
+            id="ok",
+            figure="fake",
+            paper_words=words,
+            measure=measure_ok,
+            check=cl.within_tolerance,
+            tolerance_text="5 % | because",
+        ),
+        cl.Claim(
+            id="bad",
+            figure="fake",
+            paper_words="second claim",
+            measure=measure_bad,
+            check=cl.in_bounds,
+            tolerance_text="interval",
+        ),
+        cl.Claim(
+            id="no-var",
+            figure="fake",
+            paper_words="third",
+            measure=measure_missing_var,
+            check=cl.in_bounds,
+            tolerance_text="t",
+        ),
+        cl.Claim(
+            id="no-figure",
+            figure="absent_stem",
+            paper_words="fourth",
+            measure=measure_ok,
+            check=cl.within_tolerance,
+            tolerance_text="t",
+        ),
+        cl.Claim(
+            id="broken",
+            figure="fake",
+            paper_words="fifth",
+            measure=measure_raises,
+            check=cl.in_bounds,
+            tolerance_text="t",
+        ),
+        cl.Claim(
+            id="pending",
+            figure="fake",
+            paper_words="sixth",
+            measure=cl.pending("x of fake"),
+            check=cl.in_bounds,
+            tolerance_text="t",
+        ),
     ]
 
 

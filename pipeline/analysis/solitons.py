@@ -352,11 +352,20 @@ def settled_contact(track: Track, speed: float, tolerance: float = 1e-3, last: i
     """End of the transient: the first contact from which on the speed at every contact of the
     track (up to ``last``, default its end) stays within ``tolerance`` (relative) of ``speed``.
     -1 when it never does."""
-    c = track_speed(track)
+    return settled_contact_of(track.contact, track_speed(track), speed, tolerance, last)
+
+
+def settled_contact_of(
+    contacts: np.ndarray, speeds: np.ndarray, speed: float, tolerance: float = 1e-3, last: int | None = None
+) -> int:
+    """:func:`settled_contact` of a stored speed series: ``speeds`` (grain diameters per time
+    unit, NaN off the track) at ``contacts`` (increasing), e.g. a row of a derived ``speed``
+    variable, so that a claim can recompute it at another ``tolerance`` without the track."""
+    contacts, c = np.asarray(contacts), np.asarray(speeds, dtype=float)
     keep = np.isfinite(c)
     if last is not None:
-        keep &= track.contact <= last
-    js, cs = track.contact[keep], c[keep]
+        keep &= contacts <= last
+    js, cs = contacts[keep], c[keep]
     if js.size == 0 or not math.isfinite(speed):
         return -1
     off = np.flatnonzero(np.abs(cs / speed - 1.0) > tolerance)

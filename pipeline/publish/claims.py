@@ -21,6 +21,27 @@ reading: ``Claim.differs`` documents the disagreement and ``Claim.finding`` stat
 checks what we find instead.  Its status is then "differs" as long as the finding holds, "fail"
 when it does not, and "pass" -- with a note that the documentation is stale -- should the words
 come to hold.
+
+**How a claim is written.**  ``Claim(id=..., paper_words=..., measure=..., check=..., tolerance_text=...,
+choices={...})``, keywords only, in a figure module's ``CLAIMS``; its ``figure`` is the module it
+is written in.  The measure receives that figure's derived dataset, ``measure(ds, **choices)``,
+and reads it with ``ds[name]`` and ``ds.sel(...)``.  A claim that reads more names the other
+figures in ``needs`` and its measure takes them as ``evidence`` (an :class:`Evidence`: derived
+datasets by figure name, raw datasets through ``evidence.raws(name)``):
+``measure(ds, evidence=evidence, **choices)``.
+
+**Analysis choices.**  Every threshold, fraction, window or tolerance a measure uses is a
+keyword parameter of the measure and declared on the claim as a :class:`Choice`: the value
+used, a few reasonable values (``values``) and the reason for the value.  The evaluation calls
+the measure with the declared values; ``evaluate_claim(claim, evidence, choices={name: v})``
+(or ``claim.at(name=v)``) measures it at another value.  A measure computes what depends on its
+choices from the derived dataset, never from a new run: either the quantity is stored along a
+choice axis (Fig. 4's detachment contact along ``trough_fraction``) and the measure selects it,
+or the measure recomputes it from the stored series (Fig. 3's settled contacts from the stored
+speeds and asymptotic speeds, with :func:`pipeline.analysis.solitons.settled_contact_of`).  At
+the declared values the measure reproduces the stored result exactly.  Choices made inside
+``analyse`` (the fit window, the end margin) are not claim choices: varying them needs a new
+analysis of the cached raw data.
 """
 
 from __future__ import annotations
@@ -103,11 +124,39 @@ class Evidence(Mapping[str, xr.Dataset]):
         return self._raws[stem]
 
 
-Measure = Callable[[Evidence], Measurement]
+Measure = Callable[..., Measurement]
+"""``measure(ds, **choices)`` (or ``measure(ds, evidence=..., **choices)`` for a claim with
+``needs``): a :class:`Measurement` from the claim's figure's derived dataset ``ds``."""
 Check = Callable[[Measurement], bool]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
+class Choice:
+    """One analysis choice of a claim's measure (a keyword parameter of the measure): ``value``
+    the one the verdict uses, ``values`` a few other reasonable ones (the value among them), and
+    ``reason`` why ``value`` -- written before looking at the verdict."""
+
+    value: float
+    values: tuple[float, ...]
+    reason: str
+
+    def __post_init__(self) -> None:
+        if self.value not in self.values:
+            raise ValueError(f"choice value {self.value!r} is not among its values {self.values!r}")
+
+
+def _at(choices: Mapping[str, Choice], values: Mapping[str, float]) -> dict[str, Choice]:
+    """``choices`` with the values of ``values``; a value outside a choice's declared ones joins
+    them (the measure says when it cannot evaluate it)."""
+    out = dict(choices)
+    for name, v in values.items():
+        if name in out:
+            c = out[name]
+            out[name] = dataclasses.replace(c, value=v, values=c.values if v in c.values else (*c.values, v))
+    return out
+
+
+@dataclass(frozen=True, kw_only=True)
 class Finding:
     """What the project finds where it documents a disagreement with the paper: a statement in
     our words with its own measure and check, so that a claim that differs still asserts
@@ -117,14 +166,15 @@ class Finding:
     measure: Measure
     check: Check
     tolerance_text: str
+    choices: Mapping[str, Choice] = field(default_factory=dict)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Claim:
-    """One claim.  ``figure``: the figure it belongs to (filled in from the module it is written
-    in when left empty; ``"all"`` for the collection's claims about every run); ``needs``: the
-    figures whose derived data ``measure`` reads
-    (default: ``figure``); ``where``: section / equation.
+    """One claim, built with keywords.  ``figure``: the figure it belongs to (filled in from the
+    module it is written in; ``"all"`` for the collection's claims about every run); ``needs``:
+    other figures whose data ``measure`` reads (passed as ``evidence``); ``where``: section /
+    equation; ``choices``: the measure's analysis choices (:class:`Choice`, by parameter name).
 
     ``differs``: a known, documented disagreement with the paper -- why our data does not
     show what the paper's words say (the numbers of the run are in the measurement's note).
@@ -132,7 +182,6 @@ class Claim:
     find instead) passes; without ``differs`` a failed check is "fail"."""
 
     id: str
-    figure: str
     paper_words: str
     measure: Measure
     check: Check
@@ -142,10 +191,37 @@ class Claim:
     needs: tuple[str, ...] = ()
     differs: str = ""
     finding: Finding | None = None
+    choices: Mapping[str, Choice] = field(default_factory=dict)
+    figure: str = ""
 
     def stems(self) -> tuple[str, ...]:
-        """The figures whose derived data this claim reads."""
-        return self.needs or (self.figure,)
+        """The figures whose derived data this claim reads: its own, then ``needs``."""
+        own = () if self.figure in ("", "all") else (self.figure,)
+        return own + tuple(n for n in self.needs if n not in own)
+
+    def at(self, **values: float) -> Claim:
+        """This claim with other values of its analysis choices (KeyError naming an unknown one)."""
+        names = set(self.choices) | set(self.finding.choices if self.finding else ())
+        unknown = sorted(set(values) - names)
+        if unknown:
+            raise KeyError(
+                f"claim {self.id} has no analysis choice {', '.join(unknown)} (has {sorted(names)})"
+            )
+        finding = self.finding and dataclasses.replace(
+            self.finding, choices=_at(self.finding.choices, values)
+        )
+        return dataclasses.replace(self, choices=_at(self.choices, values), finding=finding)
+
+
+def _measure(
+    measure: Measure, claim: Claim, choices: Mapping[str, Choice], evidence: Evidence
+) -> Measurement:
+    """Call a claim's (or its finding's) measure on its figure's derived dataset at its choices."""
+    kwargs: dict[str, object] = {name: c.value for name, c in choices.items()}
+    ds = evidence.get(claim.figure)
+    if claim.needs:
+        kwargs["evidence"] = evidence
+    return measure(ds, **kwargs)
 
 
 @dataclass(frozen=True)
@@ -153,7 +229,7 @@ class PeerCheck:
     """Another code's measurement of what claim ``claim`` (an id) rests on: ``measure`` reads
     the derived data of ``figure`` (a figure whose runs both codes made) and returns the other
     code's value, ``expected`` = the project's value on the same scenes and the ``tolerance``
-    of their agreement (``within_tolerance``); ``code`` names the other code (the report's
+    of their agreement (``within_tolerance``), called as ``measure(ds)``; ``code`` names the other code (the report's
     column).  Evaluated only from cached data: a peer that did not run is "not run", which is no
     failure; a disagreement is."""
 
@@ -232,7 +308,7 @@ def pending(what: str) -> Measure:
     """The measure of a claim whose derived variables are not defined yet: always not
     evaluated, saying what it will read."""
 
-    def measure(evidence: Evidence) -> Measurement:
+    def measure(ds: xr.Dataset | None, **_: object) -> Measurement:
         raise NotEvaluated(f"measure not written yet: {what}")
 
     measure.pending = what  # type: ignore[attr-defined]  # evaluate_claims loads no data for it
@@ -261,29 +337,6 @@ def scalar(ds: xr.Dataset, name: str) -> float:
     return float(np.asarray(ds[name].values).reshape(-1)[0])
 
 
-def variable(ds: xr.Dataset, name: str) -> xr.DataArray:
-    if name not in ds:
-        raise KeyError(f"derived variable {name!r} is missing")
-    return ds[name]
-
-
-def labelled(ds: xr.Dataset, dim: str, label: str) -> xr.Dataset:
-    """``ds`` at the entry of ``dim`` whose coordinate is ``label`` (KeyError naming the labels)."""
-    labels = [str(x) for x in variable(ds, dim).values]
-    if label not in labels:
-        raise KeyError(f"{dim} {label!r} missing (have {labels})")
-    return ds.isel({dim: labels.index(label)})
-
-
-def at_value(ds: xr.Dataset, dim: str, value: float, atol: float = 1e-9) -> xr.Dataset:
-    """``ds`` at the entry of ``dim`` whose coordinate is ``value`` within ``atol``."""
-    values = np.asarray(variable(ds, dim).values, dtype=float)
-    hit = np.flatnonzero(np.isclose(values, value, atol=atol))
-    if not hit.size:
-        raise KeyError(f"no entry with {dim} = {value} (have {values.tolist()})")
-    return ds.isel({dim: int(hit[0])})
-
-
 # ------------------------------------------------------------------------------ claims about every run
 
 
@@ -301,7 +354,7 @@ def conservation_measure(name: str, limit: float) -> Measure:
     """Largest relative drift ``name`` (energy_rel_drift, momentum_rel_drift) over every run of
     every figure the claim needs; passes at or below ``limit``."""
 
-    def measure(evidence: Evidence) -> Measurement:
+    def measure(ds: xr.Dataset | None, *, evidence: Evidence) -> Measurement:
         worst, where, runs = 0.0, "", 0
         for stem in evidence:
             for group, raw in evidence.raws(stem).items():
@@ -390,16 +443,23 @@ def found_claims(figures: Collection) -> list[Claim]:
     return out
 
 
-def evaluate_claim(claim: Claim, evidence: Evidence, missing: Mapping[str, str] | None = None) -> ClaimResult:
+def evaluate_claim(
+    claim: Claim,
+    evidence: Evidence,
+    missing: Mapping[str, str] | None = None,
+    choices: Mapping[str, float] | None = None,
+) -> ClaimResult:
     """Measure and check one claim on ``evidence``; ``missing``: figures that could not be
-    loaded, with the reason."""
+    loaded, with the reason; ``choices``: other values of its analysis choices (default: the
+    declared ones)."""
+    claim = claim.at(**choices) if choices else claim
     missing = missing or {}
     lacking = [s for s in claim.stems() if s in missing or s not in evidence]
     if lacking:
         why = "; ".join(f"{s}: {missing.get(s, 'no derived dataset')}" for s in lacking)
         return ClaimResult(claim, "not evaluated", None, why)
     try:
-        m = claim.measure(evidence)
+        m = _measure(claim.measure, claim, claim.choices, evidence)
     except (NotEvaluated, KeyError) as exc:
         return ClaimResult(claim, "not evaluated", None, str(exc).strip("'\""))
     except Exception as exc:  # noqa: BLE001 -- a broken measure must not hide the other claims
@@ -420,7 +480,7 @@ def _documented(claim: Claim, m: Measurement, ok: bool, evidence: Evidence) -> C
     fm, fok, why = None, None, ""
     if claim.finding is not None:
         try:
-            fm = claim.finding.measure(evidence)
+            fm = _measure(claim.finding.measure, claim, claim.finding.choices, evidence)
             fok = bool(claim.finding.check(fm))
         except Exception as exc:  # noqa: BLE001 -- reported, never hides the claim
             why = f"our finding could not be measured: {type(exc).__name__}: {exc}"
@@ -462,7 +522,7 @@ def evaluate_peer(check: PeerCheck, source: DataSource) -> PeerResult:
     if ds is None:
         return PeerResult(check, "not run", None, f"no cached {check.figure} data (nox -s peers computes it)")
     try:
-        m = check.measure(Evidence({check.figure: ds}))
+        m = check.measure(ds)
     except Exception as exc:  # noqa: BLE001 -- a broken measure must not hide the claims
         return PeerResult(check, "not evaluated", None, f"{type(exc).__name__}: {exc}")
     return PeerResult(check, "agrees" if within_tolerance(m) else "disagrees", m, "")
