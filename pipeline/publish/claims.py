@@ -337,6 +337,15 @@ def scalar(ds: xr.Dataset, name: str) -> float:
     return float(np.asarray(ds[name].values).reshape(-1)[0])
 
 
+def scalar(ds: xr.Dataset, name: str) -> float:
+    """A scalar derived variable (KeyError when absent, NotEvaluated when not a scalar)."""
+    if name not in ds:
+        raise KeyError(f"derived variable {name!r} is missing")
+    if ds[name].size != 1:
+        raise NotEvaluated(f"derived variable {name!r} has shape {ds[name].shape}, expected a scalar")
+    return float(np.asarray(ds[name].values).reshape(-1)[0])
+
+
 # ------------------------------------------------------------------------------ claims about every run
 
 
