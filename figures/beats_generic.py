@@ -27,7 +27,7 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.analysis import spectra as sp
-from pipeline.publish.claims import Claim, Measure, Measurement, within_tolerance
+from pipeline.publish.claims import SIGMAS, Claim, Measure, Measurement, within_tolerance
 from pipeline.publish.plotting import TIME_LABEL, save_figure
 from pipeline.publish.text import PAREN_NOTE, paren, table, value
 from pipeline.store.variables import Variable
@@ -205,7 +205,7 @@ def lines_measure(case: str) -> Measure:
     """lambda_i = c_i / f_i of the case's lines, the one furthest from 1 grain diameter in units
     of its uncertainty; tolerance 3 x that uncertainty."""
 
-    def measure(ds: xr.Dataset) -> Measurement:
+    def measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
         lam = np.asarray(ds[f"{case}_wavelength"].values, dtype=float)
         dlam = np.asarray(ds[f"{case}_wavelength_uncertainty"].values, dtype=float)
         k = _worst(lam, np.full(lam.size, WAVELENGTH), dlam)
@@ -214,7 +214,7 @@ def lines_measure(case: str) -> Measure:
             float(dlam[k]),
             "grain diameters",
             expected=WAVELENGTH,
-            tolerance=3.0 * float(dlam[k]),
+            tolerance=sigmas * float(dlam[k]),
             note=f"{lam.size} lines; λ_i = " + ", ".join(f"{x:.8f}" for x in lam) + f"; worst: line {k + 1}",
         )
 
@@ -226,7 +226,7 @@ def differences_measure(case: str) -> Measure:
     decreasing order), the pair furthest from agreement in units of the combined uncertainty;
     tolerance 3 x that combined uncertainty."""
 
-    def measure(ds: xr.Dataset) -> Measurement:
+    def measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
         env = np.asarray(ds[f"{case}_envelope_frequency"].values, dtype=float)
         denv = np.asarray(ds[f"{case}_envelope_frequency_uncertainty"].values, dtype=float)
         d = np.asarray(ds[f"{case}_difference"].values, dtype=float)
@@ -239,7 +239,7 @@ def differences_measure(case: str) -> Measure:
             float(denv[k]),
             "1 / time unit",
             expected=float(d[k]),
-            tolerance=3.0 * float(sigma[k]),
+            tolerance=sigmas * float(sigma[k]),
             note=f"{env.size} envelope lines vs f_i − f_j: "
             + ", ".join(f"{p}: {e:.7f} vs {x:.7f}" for p, e, x in zip(pairs, env, d))
             + f"; worst: pair {pairs[k]}",
@@ -266,6 +266,7 @@ CLAIMS = [
         + "; three lines, each at c_i / λ with λ = 1 grain diameter",
         where="Sec. III C and IV; three touching strikers, n = 3/2",
         expected_text="λ = 1 for each of 3 lines",
+        choices={"sigmas": SIGMAS},
     ),
     Claim(
         id="beats-three-strikers-differences",
@@ -277,6 +278,7 @@ CLAIMS = [
         + "; the three lines of the power envelope at the three differences f_i − f_j of the KE lines",
         where="Sec. III C and IV; three touching strikers, n = 3/2",
         expected_text="f1 − f2, f1 − f3, f2 − f3",
+        choices={"sigmas": SIGMAS},
     ),
     Claim(
         id="beats-other-n",
@@ -288,6 +290,7 @@ CLAIMS = [
         + "; two touching strikers with F = P δ^2: the beat at f1 − f2",
         where="Sec. III C and IV; two touching strikers, n = 2",
         expected_text="f1 − f2",
+        choices={"sigmas": SIGMAS},
     ),
 ]
 

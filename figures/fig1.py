@@ -21,6 +21,7 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.publish.claims import (
+    Choice,
     Claim,
     Measurement,
     NotEvaluated,
@@ -123,13 +124,16 @@ def numbers(ds: xr.Dataset) -> list[str]:
 
 # ------------------------------------------------------------------------------ claims
 
-FIG1_SHARED_WINDOWS = 2
-"""The two primary tracks must share at least this many late fit windows (``fit_window`` attr,
-10 contacts): enough for each soliton's speed fit and its settle term (late window and the
-adjacent earlier one), so both tracks carry a C0'."""
+SHARED_WINDOWS = Choice(
+    value=2,
+    values=(1, 2, 3),
+    reason="enough for each soliton's speed fit and its settle term (the late window and the adjacent "
+    "earlier one), so both tracks carry a C0'",
+)
+"""Late fit windows (``fit_window`` attr, 10 contacts) the two primary tracks must share."""
 
 
-def two_solitons_measure(ds: xr.Dataset) -> Measurement:
+def two_solitons_measure(ds: xr.Dataset, *, shared_windows: int) -> Measurement:
     """Two distinct primary tracks (21, 22) whose delay grows from contact to contact.
 
     Value: the smallest increase of the delay t22 - t21 from one shared contact to the next (time
@@ -138,14 +142,14 @@ def two_solitons_measure(ds: xr.Dataset) -> Measurement:
     The peak-time resolution is bounded by the run's step ``dt``: a maximum is recorded in the step
     where the compression rate changes sign, so its time is off by less than dt (the Hermite
     refinement makes it far smaller, ~1e-4 dt, tests/test_engine.py).  The value is NaN -- the claim
-    fails -- when the tracks share fewer than ``FIG1_SHARED_WINDOWS`` x ``fit_window`` contacts or
+    fails -- when the tracks share fewer than ``shared_windows`` x ``fit_window`` contacts or
     when the delay is ever within dt of zero (the tracks would not be distinct)."""
     t21 = np.asarray(ds.sel(soliton="21")["arrival_time"].values, dtype=float)
     t22 = np.asarray(ds.sel(soliton="22")["arrival_time"].values, dtype=float)
     if "dt" not in ds.attrs or "fit_window" not in ds.attrs:
         raise KeyError("fig1 derived attrs dt / fit_window are missing")
     dt, window = float(ds.attrs["dt"]), int(ds.attrs["fit_window"])
-    need = FIG1_SHARED_WINDOWS * window
+    need = shared_windows * window
     both = np.isfinite(t21) & np.isfinite(t22)
     contacts = np.asarray(ds["contact"].values)[both]
     if contacts.size < 2:
@@ -191,6 +195,7 @@ CLAIMS = [
         "delay step involves four peak times",
         where="Sec. III A; Fig. 1",
         expected_text="delay > 0, growing",
+        choices={"shared_windows": SHARED_WINDOWS},
     ),
 ]
 

@@ -23,6 +23,7 @@ import xarray as xr
 from pipeline.analysis import solitons as so
 from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
 from pipeline.publish.claims import (
+    SIGMAS,
     Claim,
     Measurement,
     NotEvaluated,
@@ -193,19 +194,23 @@ def _fig2_table(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, list[int]]:
     return c[order], u[order], ks
 
 
-def _least_significant(d: np.ndarray, s: np.ndarray, labels: list[str], what: str) -> Measurement:
+def _least_significant(
+    d: np.ndarray, s: np.ndarray, labels: list[str], what: str, sigmas: float
+) -> Measurement:
     """Measurement of the smallest margin d / s (in sigma) over pairs; lower bound 3 sigma.  A NaN
     difference (a soliton not found) makes the value NaN: the claim fails, never skips it."""
     z = d / s
     if not np.all(np.isfinite(z)):
         bad = [lab for lab, zz in zip(labels, z) if not np.isfinite(zz)]
-        return Measurement(math.nan, math.nan, "σ", lower=3.0, note=f"{what}: undefined for {', '.join(bad)}")
+        return Measurement(
+            math.nan, math.nan, "σ", lower=sigmas, note=f"{what}: undefined for {', '.join(bad)}"
+        )
     i = int(np.argmin(z))
     return Measurement(
         float(z[i]),
         0.0,
         "σ",
-        lower=3.0,
+        lower=sigmas,
         note=f"{d.size} {what}; least significant {labels[i]}: difference {float(d[i]):.4g} = "
         f"{float(z[i]):.3g} σ (σ = {float(s[i]):.2g}); smallest difference {float(np.min(d)):.4g}",
     )
@@ -223,22 +228,22 @@ def _hierarchy_pairs(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, list[str]]
     return np.array(diffs), np.array(sig), labels
 
 
-def hierarchy_measure(ds: xr.Dataset) -> Measurement:
+def hierarchy_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     """For every k = 2..10, C0'(k, q) strictly decreases with q = 1..k: the smallest margin, in
     sigma of the pair's difference, of C0'(k, q) - C0'(k, q+1) over all 45 pairs (lower bound
     3 sigma)."""
     d, s, labels = _hierarchy_pairs(ds)
-    return _least_significant(d, s, labels, "consecutive pairs (k, q), (k, q+1), k = 2..10")
+    return _least_significant(d, s, labels, "consecutive pairs (k, q), (k, q+1), k = 2..10", sigmas)
 
 
-def leading_grows_measure(ds: xr.Dataset) -> Measurement:
+def leading_grows_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     """The leading coefficient C0'(k, 1) strictly increases with k = 1..10: the smallest margin,
     in sigma of the step's difference, of C0'(k+1, 1) - C0'(k, 1) over k = 1..9 (lower bound
     3 sigma)."""
     c, u, ks = _fig2_table(ds)
     d = np.diff(c[:, 0])
     s = np.hypot(u[1:, 0], u[:-1, 0])
-    m = _least_significant(d, s, [f"{k}1-{k + 1}1" for k in ks[:-1]], "steps k -> k+1")
+    m = _least_significant(d, s, [f"{k}1-{k + 1}1" for k in ks[:-1]], "steps k -> k+1", sigmas)
     return dataclasses.replace(
         m, note=m.note + "; C0'(k,1), k = 1..10: " + ", ".join(f"{x:.5f}" for x in c[:, 0])
     )
@@ -263,7 +268,7 @@ def settled_measure(ds: xr.Dataset) -> Measurement:
     )
 
 
-def k_dependence_measure(ds: xr.Dataset) -> Measurement:
+def k_dependence_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     """The smallest |C0'(k, 1) - C0'(1, 1)| over k >= 2 (lower bound: 3 sigma)."""
     c = np.asarray(ds["c0_prime"].values, dtype=float)
     u = np.asarray(ds["c0_prime_uncertainty"].values, dtype=float)
@@ -282,7 +287,7 @@ def k_dependence_measure(ds: xr.Dataset) -> Measurement:
         float(d[j]),
         float(s[j]),
         "1",
-        lower=3.0 * float(s[j]),
+        lower=sigmas * float(s[j]),
         note=f"C0'(1,1) = {c[i1, 0]:.5f}; C0'(k,1) for k = 2..: "
         + ", ".join(f"{c[i, 0]:.4f}" for i in range(len(ks)) if i != i1),
     )
@@ -299,6 +304,7 @@ CLAIMS = [
         "analysis's C0' uncertainty, fit error and late-window settling combined)",
         where="Sec. III A; Fig. 2",
         expected_text="≠ C0'(1 ball)",
+        choices={"sigmas": SIGMAS},
     ),
     Claim(
         id="fig2-leading-grows",
@@ -312,6 +318,7 @@ CLAIMS = [
         "margin in σ",
         where="Sec. III A; Fig. 2",
         expected_text="C0'(k,1) < C0'(k+1,1)",
+        choices={"sigmas": SIGMAS},
     ),
     Claim(
         id="fig2-hierarchy",
@@ -324,6 +331,7 @@ CLAIMS = [
         "the 45 pairs",
         where="Sec. III A; Fig. 2",
         expected_text="C0'(k,q) > C0'(k,q+1)",
+        choices={"sigmas": SIGMAS},
     ),
     Claim(
         id="fig2-settled",

@@ -30,6 +30,7 @@ from pipeline.analysis import solitons as so
 from pipeline.analysis.travelling_wave import speed_at_amplitude
 from pipeline.engine.chain import natural_scales
 from pipeline.publish.claims import (
+    SIGMAS,
     Choice,
     Claim,
     Evidence,
@@ -309,7 +310,7 @@ def _step_error_at(evidence: Evidence, scene: dict, dt: float) -> tuple[float, s
     return eps, f"{method} at dt = {frac:.3g} A/v0 ({how})"
 
 
-def travelling_wave_measure(ds: xr.Dataset, *, evidence: Evidence) -> Measurement:
+def travelling_wave_measure(ds: xr.Dataset, *, evidence: Evidence, sigmas: float) -> Measurement:
     """The one-striker C0' (soliton 11, late window) against the C0' of the exact solitary wave
     of the lattice (``pipeline.analysis.travelling_wave``) that has the same amplitude:
     ``c_TW = C0(n) (P/m)^(1/2) A^((n-1)/2)`` (Eq. 3) with A the mean peak compression of 11 over the
@@ -340,7 +341,7 @@ def travelling_wave_measure(ds: xr.Dataset, *, evidence: Evidence) -> Measuremen
     rel_settle = abs(float(s["c0_prime_settle"])) / c0p
     rel_amp = 0.5 * (n - 1.0) * sA / A
     eps, step_how = _step_error_at(evidence, scene, dt)
-    rel_tol = 3.0 * math.sqrt(rel_fit**2 + rel_settle**2 + rel_amp**2) + eps
+    rel_tol = sigmas * math.sqrt(rel_fit**2 + rel_settle**2 + rel_amp**2) + eps
     return Measurement(
         c0p,
         math.hypot(float(s["c0_prime_stderr"]), float(s["c0_prime_settle"])),
@@ -400,6 +401,7 @@ CLAIMS = [
         "solution of the lattice (pipeline/analysis/travelling_wave.py), compared at the same amplitude",
         expected_text="C0' of the travelling wave of amplitude A",
         needs=("exponents",),
+        choices={"sigmas": SIGMAS},
     ),
     Claim(
         id="fig3-multi-transient",

@@ -18,7 +18,7 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
-from pipeline.publish.claims import Claim, Finding, Measurement, below_upper, in_bounds
+from pipeline.publish.claims import SIGMAS, Choice, Claim, Finding, Measurement, below_upper, in_bounds
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import PAREN_NOTE, attr, fixed, num, paren, pm, table, value
 from pipeline.store.variables import Variable
@@ -174,7 +174,7 @@ def gap_single_speed_measure(ds: xr.Dataset) -> Measurement:
     )
 
 
-def gap_monotone_measure(ds: xr.Dataset) -> Measurement:
+def gap_monotone_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     """The largest increase of the deviation from one gap to the next (should be <= 0 within the
     uncertainty of C0')."""
     dev = np.asarray(ds["deviation"].values, dtype=float)
@@ -183,7 +183,7 @@ def gap_monotone_measure(ds: xr.Dataset) -> Measurement:
     sig = np.nanmax(unc, axis=-1) / c11
     steps = np.diff(dev)
     i = int(np.nanargmax(steps))
-    allowance = 3.0 * float(math.hypot(sig[i], sig[i + 1]))
+    allowance = sigmas * float(math.hypot(sig[i], sig[i + 1]))
     return Measurement(
         float(steps[i]),
         float(math.hypot(sig[i], sig[i + 1])),
@@ -200,6 +200,17 @@ MUCH_LONGER = 2.0
 """'Much longer' (a transient) = at least this times the one-ball one, as in Fig. 3's check."""
 RISE_MIN_GAP = 0.5
 """Our finding: the settling distance rises at least up to this gap (grain diameters)."""
+RESOLUTION = Choice(
+    value=SETTLE_RESOLUTION,
+    values=(0, 1, 2),
+    reason="the resolution of settled_contact: it moves by about 1 contact when the settle tolerance "
+    "changes by a factor of about 3",
+)
+RISE = Choice(
+    value=RISE_MIN_GAP,
+    values=(0.3, 0.5, 0.8),
+    reason="post hoc: chosen after seeing the sweep (the settling distance peaks at 0.8)",
+)
 
 
 def _settling(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
@@ -218,28 +229,26 @@ def _settling_note(gaps: np.ndarray, settled: np.ndarray) -> str:
     )
 
 
-def settling_longer_measure(ds: xr.Dataset) -> Measurement:
+def settling_longer_measure(ds: xr.Dataset, *, resolution: int) -> Measurement:
     """The paper read literally over Fig. 5's sweep: the largest decrease (contacts) of the
     settled contact of either soliton from one gap to the next (a longer distance at every
     larger gap means no decrease beyond the resolution)."""
     gaps, settled = _settling(ds)
     if np.any(settled < 0):
-        return Measurement(
-            math.nan, 0.0, "contacts", lower=-SETTLE_RESOLUTION, note="a soliton never settles"
-        )
+        return Measurement(math.nan, 0.0, "contacts", lower=-resolution, note="a soliton never settles")
     steps = np.diff(settled, axis=0)
     i, q = np.unravel_index(int(np.argmin(steps)), steps.shape)
     return Measurement(
         float(steps[i, q]),
-        float(SETTLE_RESOLUTION),
+        float(resolution),
         "contacts",
-        lower=-SETTLE_RESOLUTION,
+        lower=-resolution,
         note=f"largest decrease: soliton 2{q + 1} between Δx12 = {gaps[i]:g} and {gaps[i + 1]:g}; "
         + _settling_note(gaps, settled),
     )
 
 
-def settling_finding_measure(ds: xr.Dataset) -> Measurement:
+def settling_finding_measure(ds: xr.Dataset, *, resolution: int, rise_min_gap: float) -> Measurement:
     """Our finding: each soliton's settled contact never falls (beyond the resolution) from gap 0
     up to the gap of its largest value, which lies at RISE_MIN_GAP or beyond; value: from the
     reach gap on (both speeds at the one-ball value), the largest settled contact over the one-ball
@@ -250,16 +259,16 @@ def settling_finding_measure(ds: xr.Dataset) -> Measurement:
     why = []
     for q in range(settled.shape[1]):
         top = int(np.argmax(settled[:, q]))
-        if gaps[top] < RISE_MIN_GAP:
-            why.append(f"soliton 2{q + 1} peaks at Δx12 = {gaps[top]:g} < {RISE_MIN_GAP:g}")
-        if np.any(np.diff(settled[: top + 1, q]) < -SETTLE_RESOLUTION):
+        if gaps[top] < rise_min_gap:
+            why.append(f"soliton 2{q + 1} peaks at Δx12 = {gaps[top]:g} < {rise_min_gap:g}")
+        if np.any(np.diff(settled[: top + 1, q]) < -resolution):
             why.append(f"soliton 2{q + 1} does not rise monotonically up to Δx12 = {gaps[top]:g}")
     tops = ", ".join(f"2{q + 1} at Δx12 = {gaps[int(np.argmax(settled[:, q]))]:g}" for q in range(2))
     beyond = settled[gaps >= reach] if math.isfinite(reach) else settled[:0]
     value = float(np.max(beyond) / single) if beyond.size and single > 0 and not why else math.nan
     return Measurement(
         value,
-        float(SETTLE_RESOLUTION / single) if single > 0 else math.nan,
+        float(resolution / single) if single > 0 else math.nan,
         "1",
         upper=MUCH_LONGER,
         note=f"largest settled contacts: {tops}; one-ball soliton settles at contact {single:.0f}; reach gap "
@@ -298,6 +307,7 @@ CLAIMS = [
         "uncertainties",
         where="Sec. III B; Fig. 5",
         expected_text="non-increasing",
+        choices={"sigmas": SIGMAS},
     ),
     Claim(
         id="fig5-settling-longer",
@@ -309,6 +319,7 @@ CLAIMS = [
         "resolution, over the whole sweep of Fig. 5",
         where="Sec. III B; Fig. 5",
         expected_text="non-decreasing with Δx12",
+        choices={"resolution": RESOLUTION},
         differs=SETTLING_DIFFERS,
         finding=Finding(
             text="Our own finding, stated post hoc: the settling distance of both solitons grows with the gap "
@@ -321,6 +332,7 @@ CLAIMS = [
             f"{RISE_MIN_GAP:g}; beyond the reach gap: settled contact < {MUCH_LONGER:g} × the one-ball "
             "soliton's, the factor that reads 'much longer' in fig3-multi-transient. Post hoc: chosen after "
             "seeing the sweep",
+            choices={"resolution": RESOLUTION, "rise_min_gap": RISE},
         ),
     ),
 ]

@@ -26,6 +26,8 @@ from pipeline.analysis import solitons as so
 from pipeline.analysis import spectra as sp
 from pipeline.analysis.travelling_wave import solitary_wave
 from pipeline.publish.claims import (
+    SIGMAS,
+    Choice,
     Claim,
     Measurement,
     exceeds_lower,
@@ -284,7 +286,7 @@ def numbers(ds: xr.Dataset) -> list[str]:
 # ------------------------------------------------------------------------------ claims
 
 
-def wavelength_measure(ds: xr.Dataset) -> Measurement:
+def wavelength_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     """lambda = c / f (grain diameters) with its uncertainty."""
     lam, dlam = scalar(ds, "wavelength"), scalar(ds, "wavelength_uncertainty")
     return Measurement(
@@ -292,7 +294,7 @@ def wavelength_measure(ds: xr.Dataset) -> Measurement:
         dlam,
         "grain diameters",
         expected=1.0,
-        tolerance=3.0 * dlam,
+        tolerance=sigmas * dlam,
         note=f"c = {scalar(ds, 'soliton_speed'):.6g}, f = {scalar(ds, 'ke_frequency'):.6g}",
     )
 
@@ -319,9 +321,14 @@ PE_MIN_RELATIVE = 1e-4
 """Smallest PE oscillation amplitude, relative to the total energy, read as an oscillation:
 100 x the project's energy tolerance (1e-6, figures/paper.yaml), so no integration error can
 make it."""
+PE_MIN = Choice(
+    value=PE_MIN_RELATIVE,
+    values=(1e-5, 1e-4, 1e-3),
+    reason="100 x the project's energy tolerance (1e-6, figures/paper.yaml): no integration error can make it",
+)
 
 
-def potential_oscillates_measure(ds: xr.Dataset) -> Measurement:
+def potential_oscillates_measure(ds: xr.Dataset, *, sigmas: float, pe_min_relative: float) -> Measurement:
     """The PE oscillation amplitude over the mean total energy, in the steady window; NaN when
     its frequency is not the KE's within 3 combined uncertainties (then it is not the same
     oscillation)."""
@@ -329,18 +336,18 @@ def potential_oscillates_measure(ds: xr.Dataset) -> Measurement:
     fp, dfp = scalar(ds, "pe_frequency"), scalar(ds, "pe_frequency_uncertainty")
     fk, dfk = scalar(ds, "ke_frequency"), scalar(ds, "ke_frequency_uncertainty")
     z = abs(fp - fk) / math.hypot(dfp, dfk) if math.hypot(dfp, dfk) > 0 else math.inf
-    same = z <= 3.0
+    same = z <= sigmas
     return Measurement(
         a / e if same else math.nan,
         0.0,
         "1",
-        lower=PE_MIN_RELATIVE,
+        lower=pe_min_relative,
         note=f"PE line at f = {fp:.7f} ± {dfp:.1g}, KE line at {fk:.7f} ± {dfk:.1g} ({z:.2f} σ apart); "
         f"PE amplitude {a:.4g}, KE amplitude {scalar(ds, 'ke_oscillation_amplitude'):.4g}, total energy {e:.6g}",
     )
 
 
-def ke_min_evenest_measure(ds: xr.Dataset) -> Measurement:
+def ke_min_evenest_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     """Fig. 6(b): how much more even the profile at the KE minimum b is than the more even of
     a and c (effective grains, :func:`effective_grains`); lower bound: 3 x |a - c|, the spread of
     two profiles one period apart, which a steady wave makes equal (measurement noise)."""
@@ -354,7 +361,7 @@ def ke_min_evenest_measure(ds: xr.Dataset) -> Measurement:
         float(n[ib] - max(n[ia], n[ic])) if is_min else math.nan,
         noise,
         "grains",
-        lower=3.0 * noise,
+        lower=sigmas * noise,
         note=f"effective grains a, b, c: {n[ia]:.5f}, {n[ib]:.5f}, {n[ic]:.5f}; KE {ke[ia]:.6f}, {ke[ib]:.6f}, "
         f"{ke[ic]:.6f}" + ("" if is_min else " (b is not the KE minimum)"),
     )
@@ -374,6 +381,7 @@ CLAIMS = [
         "only the measurement limits the check",
         where="Sec. III C; Fig. 6",
         expected_text="1 grain diameter",
+        choices={"sigmas": SIGMAS},
     ),
     Claim(
         id="fig6-two-grains",
@@ -396,6 +404,7 @@ CLAIMS = [
         "cannot make it",
         where="Sec. III C; Fig. 6",
         expected_text=f"≥ {PE_MIN_RELATIVE:g} of E",
+        choices={"sigmas": SIGMAS, "pe_min_relative": PE_MIN},
     ),
     Claim(
         id="fig6-ke-min-evenest",
@@ -410,6 +419,7 @@ CLAIMS = [
         "apart, so their difference is the measurement's noise)",
         where="Sec. III C; Fig. 6(b)",
         expected_text="b the most even",
+        choices={"sigmas": SIGMAS},
     ),
 ]
 

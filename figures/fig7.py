@@ -24,7 +24,7 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.analysis import spectra as sp
-from pipeline.publish.claims import Claim, Measurement, within_tolerance
+from pipeline.publish.claims import SIGMAS, Claim, Measurement, within_tolerance
 from pipeline.publish.plotting import TIME_LABEL, save_figure
 from pipeline.publish.text import PAREN_NOTE, fixed, paren, table, value
 from pipeline.store.variables import Variable
@@ -241,7 +241,7 @@ def numbers(ds: xr.Dataset) -> list[str]:
 # ------------------------------------------------------------------------------ claims
 
 
-def beat_measure(ds: xr.Dataset) -> Measurement:
+def beat_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     """Beat frequency vs f1 - f2 of the two KE lines (cycles per time unit), the run furthest from
     agreement (in units of its combined uncertainty)."""
     b = np.atleast_1d(ds["beat_frequency"].values).astype(float)
@@ -257,7 +257,7 @@ def beat_measure(ds: xr.Dataset) -> Measurement:
         float(db[k]),
         "1 / time unit",
         expected=float(d[k]),
-        tolerance=3.0 * float(sigma[k]),
+        tolerance=sigmas * float(sigma[k]),
         note=f"worst of {b.size} runs ({gap}, z = {z[k]:.2f})",
     )
 
@@ -274,6 +274,7 @@ CLAIMS = [
         "fit) in the run that agrees worst: the two are measured independently from the same series",
         where="Sec. III C; Fig. 7",
         expected_text="f1 − f2",
+        choices={"sigmas": SIGMAS},
     ),
 ]
 

@@ -145,6 +145,16 @@ class Choice:
             raise ValueError(f"choice value {self.value!r} is not among its values {self.values!r}")
 
 
+SIGMAS = Choice(
+    value=3.0,
+    values=(2.0, 3.0, 4.0, 5.0),
+    reason="3 standard uncertainties: a Gaussian error exceeds it by chance with probability 0.3 %, "
+    "the usual bar for calling a difference real (or an agreement close)",
+)
+"""The margin, in combined standard uncertainties, of a claim that compares a measured
+difference or agreement with its uncertainty (a measure parameter ``sigmas``)."""
+
+
 def _at(choices: Mapping[str, Choice], values: Mapping[str, float]) -> dict[str, Choice]:
     """``choices`` with the values of ``values``; a value outside a choice's declared ones joins
     them (the measure says when it cannot evaluate it)."""
@@ -326,15 +336,6 @@ def below_upper(m: Measurement) -> bool:
 
 
 # ------------------------------------------------------------------------------ reading derived data
-
-
-def scalar(ds: xr.Dataset, name: str) -> float:
-    """A scalar derived variable (KeyError when absent, NotEvaluated when not a scalar)."""
-    if name not in ds:
-        raise KeyError(f"derived variable {name!r} is missing")
-    if ds[name].size != 1:
-        raise NotEvaluated(f"derived variable {name!r} has shape {ds[name].shape}, expected a scalar")
-    return float(np.asarray(ds[name].values).reshape(-1)[0])
 
 
 def scalar(ds: xr.Dataset, name: str) -> float:

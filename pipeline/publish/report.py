@@ -25,6 +25,7 @@ import yaml
 
 from pipeline.publish import html
 from pipeline.publish.claims import (
+    Choice,
     Claim,
     ClaimResult,
     Measurement,
@@ -264,6 +265,11 @@ def claim_section(r: ClaimResult, out_dir: Path, paths) -> list[str]:
         lines.append(f"- **Expected:** {expected_text(c, m)}")
         lines.append(f"- **Checked:** {deviation_text(m, c.check)}")
     lines.append(f"- **Tolerance:** {' '.join(c.tolerance_text.split())}")
+    for name, ch in all_choices(c).items():
+        tried = ", ".join(f"{v:g}" for v in ch.values)
+        lines.append(
+            f"- **Analysis choice** `{name}` = {ch.value:g} (reasonable: {tried}): {' '.join(ch.reason.split())}"
+        )
     png = figure_png(paths, c.figure) if c.figure != "all" else None
     fig = (
         f"[{c.figure}]({png.relative_to(out_dir)})"
@@ -407,10 +413,20 @@ def claims_record(results: Sequence[ClaimResult]) -> list[dict]:
             entry.update(value=m.value, uncertainty=m.uncertainty, unit=m.unit, tolerance=_tolerance(m))
             entry.update(expected=m.expected, lower=m.lower, upper=m.upper)
         entry = {k: _json_number(v) for k, v in entry.items()}
+        if choices := all_choices(r.claim):
+            entry["choices"] = {
+                n: {"value": c.value, "values": list(c.values), "reason": c.reason}
+                for n, c in choices.items()
+            }
         if r.peers:
             entry["peers"] = [_peer_record(p) for p in r.peers]
         out.append(entry)
     return out
+
+
+def all_choices(claim: Claim) -> dict[str, Choice]:
+    """The analysis choices of a claim and of its finding, by name."""
+    return {**claim.choices, **(claim.finding.choices if claim.finding else {})}
 
 
 def _peer_record(p: PeerResult) -> dict:
