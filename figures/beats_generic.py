@@ -1,4 +1,4 @@
-"""Supplementary: the kinetic-energy lines and beats of three strikers (n = 3/2) and of two
+"""The kinetic-energy lines and beats of three strikers (n = 3/2) and of two
 strikers with another force law (n = 2), beside the paper's two strikers at n = 3/2 (Fig. 7).
 
 Runs ``beats_generic.yaml``: groups ``three_strikers`` (case ``three``, solitons 31, 32, 33) and
@@ -31,15 +31,6 @@ from pipeline.publish.claims import SIGMAS, Claim, Measure, Measurement, within_
 from pipeline.publish.plotting import TIME_LABEL, save_figure
 from pipeline.publish.text import PAREN_NOTE, paren, table, value
 from pipeline.store.variables import Variable
-
-HEADING = "Supplementary: KE beats for three strikers and for n = 2"
-CAPTION = (
-    'Not a figure of the paper: the paper concludes "These oscillations and beats are generic to a '
-    'granular chain" from two strikers at n = 3/2 (Fig. 7). Here three touching strikers at n = 3/2 '
-    "(three solitons, three KE lines, three difference frequencies) and two touching strikers with "
-    "the force law F = P δ^2. Left: the KE and its envelope; right: the spectrum of the power "
-    "envelope with the differences of the KE lines marked."
-)
 
 CASES = {"three": ("three_strikers", 3), "n2": ("other_n", 2)}
 """Case -> (scene group, number of strikers = of solitons)."""

@@ -10,6 +10,13 @@
 # and the compression peaks (speeds, steady window), as for Fig. 7.
 extends: paper.yaml
 title: "Supplementary: KE beats for three strikers and for n = 2"
+figure:
+  caption: >-
+    Not a figure of the paper: the paper concludes "These oscillations and beats are generic to a
+    granular chain" from two strikers at n = 3/2 (Fig. 7). Here three touching strikers at n = 3/2
+    (three solitons, three KE lines, three difference frequencies) and two touching strikers with
+    the force law F = P δ^2. Left: the KE and its envelope; right: the spectrum of the power
+    envelope with the differences of the KE lines marked.
 defaults:
   chain: {grains: 300}
   stop: {time: 160.0}

@@ -1,4 +1,4 @@
-"""Supplementary: the grains that leave the free far end, for one and two strikers, against the
+"""The grains that leave the free far end, for one and two strikers, against the
 Newton's-cradle statement of the paper's introduction.
 
 Runs ``ejection.yaml``: groups ``one_striker`` and ``two_strikers`` (v0 = 1, 30 grains, until
@@ -28,15 +28,6 @@ from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import fixed, num, table
 from pipeline.scenes.model import Strikers
 from pipeline.store.variables import Variable
-
-HEADING = "Supplementary: ejection from the free far end"
-CAPTION = (
-    'Not a figure of the paper: its introduction says "when one sphere collides with the linear chain '
-    "at one end, a sphere at the opposite side is ejected from the chain. If two spheres collide, then two "
-    "spheres will be ejected\" (the Newton's cradle). Final velocities of the last grains of a chain of "
-    "30 after one and two touching strikers at v0 = 1, and the share of the impact's energy each carries "
-    "away."
-)
 
 GROUPS = {1: "one_striker", 2: "two_strikers"}
 """Strikers -> scene group."""

@@ -8,7 +8,14 @@
 # of paper.yaml).  Recorded: the state of every grain at the end
 # (final_state) and, for the conservation checks, the energy series.
 extends: paper.yaml
-title: "Supplementary: grains ejected from the free far end"
+title: "Supplementary: ejection from the free far end"
+figure:
+  caption: >-
+    Not a figure of the paper: its introduction says "when one sphere collides with the linear chain
+    at one end, a sphere at the opposite side is ejected from the chain. If two spheres collide,
+    then two spheres will be ejected" (the Newton's cradle). Final velocities of the last grains of
+    a chain of 30 after one and two touching strikers at v0 = 1, and the share of the impact's
+    energy each carries away.
 defaults:
   chain: {grains: 30}
   stop: {time: 120.0}

@@ -1,4 +1,4 @@
-"""Supplementary: the power laws of the solitary-wave speed (paper Eq. 5 and 7).
+"""The power laws of the solitary-wave speed (paper Eq. 5 and 7).
 
     c = C0'(n) (P/m)^(1/(n+1)) v0^((n-1)/(n+1))          (Hertz n = 3/2: Eq. 7)
 
@@ -39,14 +39,6 @@ from pipeline.publish.claims import Claim, Measure, Measurement, within_toleranc
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import fixed, num, table, value
 from pipeline.store.variables import Variable
-
-HEADING = "Supplementary: the speed exponents"
-CAPTION = (
-    "Not a figure of the paper: the power laws of Eq. (5), c = C0'(n) (P/m)^(1/(n+1)) "
-    'v0^((n-1)/(n+1)), which the paper states it found ("the generated solitary wave has the '
-    "same power exponents with respect to the impact velocity and the material constant as the "
-    'continuum theory predicted"): the speed of the leading soliton against v0, P and m.'
-)
 
 VELOCITY_GROUPS = ("velocity", "velocity_other_n")
 """Groups of the scenario file holding v0 sweeps (dims ``n`` and ``v0``), analysed together."""

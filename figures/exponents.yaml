@@ -19,7 +19,13 @@
 # measures that error where it is largest (the fastest impact, where dt is the largest fraction
 # of A/v0).
 extends: paper.yaml
-title: "Supplementary: speed exponents c ~ v0^((n-1)/(n+1)) and c ~ (P/m)^(1/(n+1))"
+title: "Supplementary: the speed exponents"
+figure:
+  caption: >-
+    Not a figure of the paper: the power laws of Eq. (5), c = C0'(n) (P/m)^(1/(n+1))
+    v0^((n-1)/(n+1)), which the paper states it found ("the generated solitary wave has the same
+    power exponents with respect to the impact velocity and the material constant as the continuum
+    theory predicted"): the speed of the leading soliton against v0, P and m.
 defaults:
   chain: {grains: 35}
   stop: {front_contact: 30, time: 1.0e9}

@@ -1,4 +1,4 @@
-"""Fig. 1: compression-wave propagation in (time, contact) for two colliding spheres.
+"""Compression-wave propagation in (time, contact) for two colliding spheres.
 
 Runs ``fig1.yaml``: group ``two_strikers`` (two touching strikers on 50 grains, the paper's gear4
 at dt = 1e-4).  Derived: ``compression`` (compression_time, contact) in grain diameters, the
@@ -30,13 +30,6 @@ from pipeline.publish.claims import (
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import attr, fixed, index, num, pm, table, value
 from pipeline.store.variables import Variable
-
-PAPER_FIGURE = 1
-HEADING = "Fig. 1: compression waves of two colliding spheres"
-CAPTION = (
-    "FIG. 1. Compression wave propagation as a function of time. The contact index starts from 0 "
-    "to 48, with 50 spheres. See the text for the simulation parameters."
-)
 
 FIG1_WINDOW = 10
 """Contacts in the late fit window (50 grains: a shorter window than the other figures')."""

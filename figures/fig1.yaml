@@ -3,7 +3,12 @@
 # The paper's own method (4th-order Gear predictor-corrector, dt = 1e-4) is cheap here
 # (50 grains, t = 30: ~0.2 s), so this figure is a faithful replication of its numerics.
 extends: paper.yaml
-title: "Fig. 1: compression-wave propagation, two colliding spheres, 50 spheres"
+title: "Fig. 1: compression waves of two colliding spheres"
+figure:
+  paper: 1
+  caption: >-
+    FIG. 1. Compression wave propagation as a function of time. The contact index starts from 0 to
+    48, with 50 spheres. See the text for the simulation parameters.
 scenes:
   two_strikers:
     description: "two touching strikers at v0 = 1 on 50 grains; paper's gear4 at dt = 1e-4"

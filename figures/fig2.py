@@ -1,4 +1,4 @@
-"""Fig. 2: C0'(3/2) of every primary soliton against the number of colliding spheres k.
+"""C0'(3/2) of every primary soliton against the number of colliding spheres k.
 
 Runs ``fig2.yaml``: group ``strikers`` (k = 1..10 touching strikers on 300 grains).  Derived on
 (strikers, generation), NaN where generation q > k: the speed table of every primary soliton kq
@@ -34,14 +34,6 @@ from pipeline.publish.claims import (
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import MISSING, PAREN_NOTE, attr, finite, num, paren, table, value, yes_no
 from pipeline.store.variables import Variable
-
-PAPER_FIGURE = 2
-HEADING = "Fig. 2: C0'(3/2) against the number of colliding spheres"
-CAPTION = (
-    "FIG. 2. Plot of the coefficient $C'_0(3/2)$ in Eq. (7) as a function of the number of "
-    "colliding spheres. At one particular colliding sphere number, the early generated solitons "
-    "have larger coefficient values."
-)
 
 SETTLE_TO_GAP_LIMIT = 0.05
 """A speed counts as settled when |settle| is below this fraction of the C0' gap to the

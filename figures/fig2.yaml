@@ -8,6 +8,12 @@
 # was 1.3e-2, 30 % of the gap -- not settled.  bm4 at the default step (energy drift < 1e-6).
 extends: paper.yaml
 title: "Fig. 2: C0'(3/2) against the number of colliding spheres"
+figure:
+  paper: 2
+  caption: >-
+    FIG. 2. Plot of the coefficient $C'_0(3/2)$ in Eq. (7) as a function of the number of colliding
+    spheres. At one particular colliding sphere number, the early generated solitons have larger
+    coefficient values.
 scenes:
   strikers:
     description: "k touching strikers at v0 = 1 on 300 grains, peaks at every contact"

@@ -1,4 +1,4 @@
-"""Fig. 3: maximum compression (a) and soliton speed (b) at each contact, for solitons kq.
+"""Maximum compression (a) and soliton speed (b) at each contact, for solitons kq.
 
 Runs ``fig3.yaml``: group ``strikers`` (k = 1..4 touching strikers on 200 grains, peaks at every
 contact).  Derived on (soliton, contact), contact 0 = impact point: ``peak_amplitude`` (grain
@@ -44,15 +44,6 @@ from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import PAREN_NOTE, attr, finite, fixed, index, num, paren, table, value
 from pipeline.scenes.model import Law
 from pipeline.store.variables import Variable
-
-PAPER_FIGURE = 3
-HEADING = "Fig. 3: maximum compression and speed at each contact"
-CAPTION = (
-    "FIG. 3. Traces of maximum compression and its velocity at each contact point. The first "
-    "value in the two-digit index represents the number of colliding spheres and the second one "
-    "represents the sequence of generation. For example, the index 32 represents the second "
-    "generated soliton from the collision of three spheres."
-)
 
 VARIABLES = {
     **so.track_variables(("soliton", "contact")),

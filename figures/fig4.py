@@ -1,4 +1,4 @@
-"""Fig. 4: two solitons and the secondary soliton of two strikers, Delta x12 = 0 and 0.3.
+"""Two solitons and the secondary soliton of two strikers, Delta x12 = 0 and 0.3.
 
 Runs ``fig4.yaml``: one group swept over ``gap`` (strikers.gaps.0), with peaks and a
 compression field.  Derived: ``compression`` (gap, compression_time, contact);
@@ -42,15 +42,6 @@ from pipeline.publish.claims import (
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import attr, fixed, index, num, table, value
 from pipeline.store.variables import Variable
-
-PAPER_FIGURE = 4
-HEADING = "Fig. 4: the secondary soliton, Δx12 = 0 and 0.3"
-CAPTION = (
-    "FIG. 4. (a) The propagation of two compression waves after two spheres collide with the "
-    "chain with initial gap $\\Delta x_{12}(t=0)=0$. (b) Magnified picture of (a). (c) Except "
-    "for $\\Delta x_{12}(t=0)=0.3$, the other conditions are the same as (a). (d) Magnified "
-    "picture of (c)."
-)
 
 DETACH_FRACTIONS = (0.5, 0.25, 0.1, 0.05)
 """Other fractions reported for the detachment's sensitivity."""

@@ -7,7 +7,13 @@
 # does not matter for this figure.
 # Peaks for the tracks; the compression field for the pictures and for the detachment trough.
 extends: paper.yaml
-title: "Fig. 4: two solitons and the secondary soliton, Delta x12 = 0 and 0.3"
+title: "Fig. 4: the secondary soliton, Δx12 = 0 and 0.3"
+figure:
+  paper: 4
+  caption: >-
+    FIG. 4. (a) The propagation of two compression waves after two spheres collide with the chain
+    with initial gap $\Delta x_{12}(t=0)=0$. (b) Magnified picture of (a). (c) Except for $\Delta
+    x_{12}(t=0)=0.3$, the other conditions are the same as (a). (d) Magnified picture of (c).
 scenes:
   two_strikers:
     description: "two strikers at v0 = 1 on 100 grains, gap swept over 0 and 0.3"

@@ -1,4 +1,4 @@
-"""Fig. 5: C0' of the two solitons of two strikers against the initial gap Delta x12.
+"""C0' of the two solitons of two strikers against the initial gap Delta x12.
 
 Runs ``fig5.yaml``: group ``gap`` (two strikers, gap swept) and ``single`` (one striker, the
 one-ball value).  Derived on (gap, generation): the speed table of both primaries; the one-ball
@@ -22,14 +22,6 @@ from pipeline.publish.claims import SIGMAS, Choice, Claim, Finding, Measurement,
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import PAREN_NOTE, attr, fixed, num, paren, pm, table, value
 from pipeline.store.variables import Variable
-
-PAPER_FIGURE = 5
-HEADING = "Fig. 5: soliton speeds against the initial gap"
-CAPTION = (
-    "FIG. 5. As the initial gap $\\Delta x_{12}(t=0)$ increases, all the velocities of solitons "
-    "approach the value for the one-ball collision case. The upper one is the first generated "
-    "soliton, and the lower one is the second generated one."
-)
 
 REACH_TOLERANCE = 1e-3
 """A soliton has reached the one-ball value when |C0'/C0'_11 - 1| <= this."""

@@ -5,7 +5,13 @@
 # free end.  Peaks only.  Near Delta x12 ~ 1 the two solitons still repel each other slowly
 # over hundreds of contacts: C0' there moves by ~1e-4 from 200 to 400 grains.
 extends: paper.yaml
-title: "Fig. 5: soliton speeds (C0') against the initial gap Delta x12"
+title: "Fig. 5: soliton speeds against the initial gap"
+figure:
+  paper: 5
+  caption: >-
+    FIG. 5. As the initial gap $\Delta x_{12}(t=0)$ increases, all the velocities of solitons
+    approach the value for the one-ball collision case. The upper one is the first generated
+    soliton, and the lower one is the second generated one.
 defaults:
   chain: {grains: 300}
   stop: {time: 130}

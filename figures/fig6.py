@@ -1,4 +1,4 @@
-"""Fig. 6: (a) kinetic energy while one soliton propagates, inset one steady cycle with its
+"""(a) kinetic energy while one soliton propagates, inset one steady cycle with its
 extrema a, b, c; (b) grain velocities at a, b, c.
 
 Runs ``fig6.yaml``: one group, one striker, with the kinetic energy (energy_time), the compression
@@ -38,14 +38,6 @@ from pipeline.publish.claims import (
 from pipeline.publish.plotting import TIME_LABEL, save_figure
 from pipeline.publish.text import MISSING, fixed, index, num, pm, table, value
 from pipeline.store.variables import Variable
-
-PAPER_FIGURE = 6
-HEADING = "Fig. 6: kinetic-energy oscillation of one soliton"
-CAPTION = (
-    "FIG. 6. (a) Kinetic energy of the chain along which a soliton propagates. The inset is an "
-    "expanded figure for one full cycle. (b) Velocities of each of the spheres where the "
-    "soliton passes at three different times corresponding to *a*, *b*, and *c* in (a)."
-)
 
 _F = sp.FREQUENCY_UNITS
 _C = sp.SPEED_UNITS

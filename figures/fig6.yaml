@@ -10,7 +10,13 @@
 # the analysis takes the KE max-min-max cycle around t = 10.5, when the soliton is on grains
 # 20-21 -- the paper's 21 and 22 counted from 1 -- and interpolates the profiles at its extrema).
 extends: paper.yaml
-title: "Fig. 6: kinetic-energy oscillation of one soliton and the velocity profiles"
+title: "Fig. 6: kinetic-energy oscillation of one soliton"
+figure:
+  paper: 6
+  caption: >-
+    FIG. 6. (a) Kinetic energy of the chain along which a soliton propagates. The inset is an
+    expanded figure for one full cycle. (b) Velocities of each of the spheres where the soliton
+    passes at three different times corresponding to *a*, *b*, and *c* in (a).
 scenes:
   one_striker:
     description: "one striker at v0 = 1 on 100 grains; KE oscillation and velocity profiles"

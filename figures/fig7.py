@@ -1,4 +1,4 @@
-"""Fig. 7: beats of the kinetic energy when two solitons propagate, initial gap Delta x12 = 0, 0.1,
+"""Beats of the kinetic energy when two solitons propagate, initial gap Delta x12 = 0, 0.1,
 0.2, 0.3 (rows a-d).  Left: KE against time with the Hilbert envelope of its oscillation in the
 steady window; right: the KE spectrum there, with the two lines and the speeds c1, c2 of the
 solitons (expected at f = c / lambda, lambda = 1 grain diameter).
@@ -28,14 +28,6 @@ from pipeline.publish.claims import SIGMAS, Claim, Measurement, within_tolerance
 from pipeline.publish.plotting import TIME_LABEL, save_figure
 from pipeline.publish.text import PAREN_NOTE, fixed, paren, table, value
 from pipeline.store.variables import Variable
-
-PAPER_FIGURE = 7
-HEADING = "Fig. 7: beats of the kinetic energy of two solitons"
-CAPTION = (
-    "FIG. 7. Beats of kinetic energy when two solitons propagate along the chain with four "
-    "different initial conditions: (a) $\\Delta x_{12}(t=0)=0$, (b) $\\Delta x_{12}(t=0)=0.1$, "
-    "(c) $\\Delta x_{12}(t=0)=0.2$, and (d) $\\Delta x_{12}(t=0)=0.3$."
-)
 
 SPECTRUM_GRID = 5e-4
 """Frequency step (cycles per time unit) of the common grid the spectra are stored on."""

@@ -9,7 +9,13 @@
 # Recorded: the energy series and the compression peaks (speeds, steady window).  The runs go on
 # until the front has crossed the far end (t = 95).
 extends: paper.yaml
-title: "Fig. 7: beats of the kinetic energy with two solitons"
+title: "Fig. 7: beats of the kinetic energy of two solitons"
+figure:
+  paper: 7
+  caption: >-
+    FIG. 7. Beats of kinetic energy when two solitons propagate along the chain with four different
+    initial conditions: (a) $\Delta x_{12}(t=0)=0$, (b) $\Delta x_{12}(t=0)=0.1$, (c) $\Delta
+    x_{12}(t=0)=0.2$, and (d) $\Delta x_{12}(t=0)=0.3$.
 scenes:
   two_strikers:
     description: "two strikers at v0 = 1 on 200 grains, initial gap Delta x12 swept"

@@ -1,4 +1,4 @@
-"""Supplementary: LAMMPS beside the engine on the paper's scenes that carry numbers.
+"""LAMMPS beside the engine on the paper's scenes that carry numbers.
 
 Runs ``peers.yaml``: groups ``strikers`` (Fig. 2, k = 1..5), ``gap`` (Figs. 5/7, two strikers
 at Delta x12 = 0, 0.1, 0.2, 0.3) and ``one`` (Fig. 6, the KE oscillation), each run by LAMMPS's
@@ -37,18 +37,6 @@ from pipeline.publish.claims import Measurement, NotEvaluated, PeerCheck
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import num, table
 from pipeline.store.variables import Variable
-
-HEADING = "LAMMPS beside the engine: the paper's numbers from a second code"
-CAPTION = (
-    "The paper's scenes that carry numbers -- the C0' hierarchy of 1 to 5 touching strikers (Fig. 2), "
-    "the two solitons' speeds at gaps 0 to 0.3 (Figs. 5 and 7) and the kinetic-energy oscillation of "
-    "one soliton (Fig. 6) -- run by LAMMPS (velocity Verlet, GRANULAR package) and by this project's "
-    "engine (bm4), analysed by the same code. Left: C0' from both codes. Right: each quantity's "
-    "difference between the codes against its tolerance (from both codes' measured step errors)."
-)
-PAGE_COMPUTES = False
-EVERY_RUN = False
-PEER = "lammps"
 
 SAFETY = 3.0
 """Times the summed step-error estimates allowed between the codes."""

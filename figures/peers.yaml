@@ -10,7 +10,17 @@
 # while its C0' is good to ~1e-6; the project's runs here drift < 1e-7.
 # Needs LAMMPS (`nox -s peers`, or `pip install -e .[peers]`); without it the figure is skipped.
 extends: paper.yaml
-title: "LAMMPS beside the engine"
+title: "LAMMPS beside the engine: the paper's numbers from a second code"
+figure:
+  page_computes: false
+  every_run: false
+  peer: "lammps"
+  caption: >-
+    The paper's scenes that carry numbers -- the C0' hierarchy of 1 to 5 touching strikers (Fig. 2),
+    the two solitons' speeds at gaps 0 to 0.3 (Figs. 5 and 7) and the kinetic-energy oscillation of
+    one soliton (Fig. 6) -- run by LAMMPS (velocity Verlet, GRANULAR package) and by this project's
+    engine (bm4), analysed by the same code. Left: C0' from both codes. Right: each quantity's
+    difference between the codes against its tolerance (from both codes' measured step errors).
 defaults:
   tolerance: {energy: 1.0e-5}
 scenes:

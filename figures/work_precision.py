@@ -1,4 +1,4 @@
-"""Supplementary: the work-precision study of the integrators, error against run time.
+"""The work-precision study of the integrators, error against run time.
 
 Runs ``work_precision.yaml`` (two touching strikers on 80 grains, every run to T = 100 A/v0):
 ``reference`` (DOP853 at rtol 1e-13), ``reference_check`` (bm4 at a small step, the floor of the
@@ -37,18 +37,6 @@ from pipeline.publish.text import MISSING, attr, num, table
 from pipeline.scenes.model import INTEGRATORS, Scene
 from pipeline.store import atomic
 from pipeline.store.variables import Variable
-
-HEADING = "Supplementary: work-precision study of the integrators"
-CAPTION = (
-    "Not a figure of the paper: error against run time for every integrator (the paper's Gear "
-    "predictor-corrector at dt = 1e-4 among them), which chose the project's default method."
-)
-PAGE_COMPUTES = False
-"""The analysis reruns and times every setting: the page shows the study only when it is cached."""
-EVERY_RUN = False
-"""The study runs coarse steps on purpose: the claims about every run leave its runs out."""
-RUNS_ALONE = True
-"""The study times its runs: no other figure's work runs beside it (``figure --jobs``)."""
 
 PAIR_REPEATS = 5
 """Interleaved timed pairs (paper's setting, recommended default) behind the headline speed-up."""

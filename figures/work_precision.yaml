@@ -67,7 +67,17 @@
 # paper's own setting, gear4 at dt = 1e-4, is "gear4 dt=1e-4 (paper)": dt_natural = 100/435275,
 # i.e. dt = 1.0000006e-4, the paper's step adjusted by 6.5e-7 (relative) so that it divides T.
 extends: paper.yaml
-title: "Work-precision study: error against run time for every integrator"
+title: "Supplementary: work-precision study of the integrators"
+figure:
+  # The analysis reruns and times every setting: the page shows the study only when it is cached.
+  page_computes: false
+  # The study runs coarse steps on purpose: the claims about every run leave its runs out.
+  every_run: false
+  # The study times its runs: no other figure's work runs beside it (``figure --jobs``).
+  runs_alone: true
+  caption: >-
+    Not a figure of the paper: error against run time for every integrator (the paper's Gear
+    predictor-corrector at dt = 1e-4 among them), which chose the project's default method.
 defaults:
   chain: {grains: 80}
   strikers: {count: 2, gaps: [0.0]}

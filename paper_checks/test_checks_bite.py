@@ -103,6 +103,7 @@ def write_scenarios(
     (folder / "fig3.yaml").write_text(
         f"""extends: {PAPER_YAML}
 title: "bite test: soliton 11"
+figure: {{caption: "bite test"}}
 defaults:
   {method}{tol}
 scenes:
@@ -120,6 +121,7 @@ scenes:
     (folder / "exponents.yaml").write_text(
         f"""extends: {PAPER_YAML}
 title: "bite test: speed exponents"
+figure: {{caption: "bite test"}}
 defaults:
   chain: {{grains: 35}}
   stop: {{front_contact: 30, time: 1.0e9}}

@@ -87,8 +87,9 @@ def test_keys_are_stable(repo: Path, base: dict) -> None:
 def test_edits_recompute_what_they_touch(repo: Path, base: dict) -> None:
     fig5 = repo / "figures" / "fig5.py"
 
-    # the caption, the page, the report: nothing
-    edit(fig5, "CAPTION = (\n", 'CAPTION = (\n    "(edited) "\n')
+    # the caption (declared in the scenario file), a claim, the page, the report: nothing
+    edit(repo / "figures" / "fig5.yaml", "  caption: >-\n", "  caption: >-\n    (edited)\n")
+    edit(fig5, 'expected_text="non-increasing",', 'expected_text="non-increasing (edited)",')
     edit(
         repo / "pipeline" / "publish" / "page.py",
         'PAGE_NAME = "index.md"',

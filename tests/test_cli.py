@@ -19,6 +19,7 @@ from pipeline.workflow import process, stages
 FIG3_SMALL = """\
 extends: {paper}
 title: "small Fig. 3"
+figure: {{paper: 3, caption: "a small Fig. 3"}}
 scenes:
   strikers:
     chain: {{grains: 70}}
@@ -75,9 +76,8 @@ def test_figure_keeps_an_up_to_date_drawing_and_force_redraws(tmp_path: Path, sm
 def _second_figure(small_fig3: Path, name: str = "fig9", number: int = 9) -> Path:
     """A copy of the small Fig. 3 beside it under another name and paper number."""
     folder = small_fig3.parent
-    (folder / f"{name}.yaml").write_text(small_fig3.read_text())
-    text = (folder / "fig3.py").read_text().replace("PAPER_FIGURE = 3", f"PAPER_FIGURE = {number}")
-    (folder / f"{name}.py").write_text(text)
+    (folder / f"{name}.yaml").write_text(small_fig3.read_text().replace("paper: 3", f"paper: {number}"))
+    (folder / f"{name}.py").write_text((folder / "fig3.py").read_text())
     return folder / f"{name}.yaml"
 
 

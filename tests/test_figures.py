@@ -35,7 +35,7 @@ def _copy_as(figs: Path, src: str, dst: str, number: int) -> None:
             .replace(f"Fig. {n}", f"Fig. {number}")
             .replace(f"FIG. {n}", f"FIG. {number}")
         )
-        text = text.replace(f"PAPER_FIGURE = {n}", f"PAPER_FIGURE = {number}")
+        text = text.replace(f"paper: {n}", f"paper: {number}")
         (figs / f"{dst}{suffix}").write_text(text, encoding="utf-8")
 
 
@@ -71,7 +71,7 @@ def test_deleting_a_figure_removes_it(tmp_path: Path) -> None:
     assert find_figures(figs).names() == ["fig5"]
 
 
-@pytest.mark.parametrize("part", ["CAPTION", "VARIABLES", "analyse", "plot"])
+@pytest.mark.parametrize("part", ["VARIABLES", "analyse", "plot"])
 def test_a_missing_part_is_named(tmp_path: Path, part: str, capsys: pytest.CaptureFixture[str]) -> None:
     figs = _folder(tmp_path, "fig5")
     text = (figs / "fig5.py").read_text(encoding="utf-8")
@@ -81,6 +81,43 @@ def test_a_missing_part_is_named(tmp_path: Path, part: str, capsys: pytest.Captu
     assert _cli(figs, tmp_path, "list") == 2
     err = capsys.readouterr().err
     assert "fig5.py" in err and part in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (
+            ("  caption: >-\n", "  legend: >-\n"),
+            "figure.caption is missing; figure.legend is not a declaration",
+        ),
+        (("  paper: 5\n", "  paper: five\n"), "figure.paper = 'five' must be int"),
+        (("  paper: 5\n", "  paper: 5\n  every_run: 1\n"), "figure.every_run = 1 must be bool"),
+        (('title: "Fig. 5', 'subtitle: "Fig. 5'), "unknown key"),
+    ],
+)
+def test_a_bad_declaration_is_named(
+    tmp_path: Path, edit: tuple[str, str], message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The declarations are the scenario file's: a missing, unknown or mistyped one names that file."""
+    figs = _folder(tmp_path, "fig5")
+    text = (figs / "fig5.yaml").read_text(encoding="utf-8")
+    assert edit[0] in text
+    (figs / "fig5.yaml").write_text(text.replace(*edit), encoding="utf-8")
+    assert _cli(figs, tmp_path, "list") == 2
+    err = capsys.readouterr().err
+    assert "fig5.yaml" in err and message in err and "Traceback" not in err
+
+
+def test_the_declarations_are_read_without_the_module(tmp_path: Path) -> None:
+    """Heading, caption, paper number and flags come from the scenario file: a module that
+    would fail to run is not imported to read them."""
+    figs = _folder(tmp_path, "fig5")
+    text = (figs / "fig5.py").read_text(encoding="utf-8")
+    (figs / "fig5.py").write_text(text + "\n\ndef _never():\n    raise SystemExit(3)\n", encoding="utf-8")
+    fig = find_figures(figs).get("fig5")
+    assert fig.heading.startswith("Fig. 5:") and fig.caption.startswith("FIG. 5.") and fig.paper_figure == 5
+    assert (fig.page_computes, fig.every_run, fig.peer, fig.runs_alone) == (True, True, None, False)
+    assert "module" not in fig.__dict__  # not imported
 
 
 def test_module_without_scenario_file(tmp_path: Path) -> None:
@@ -100,7 +137,7 @@ def test_module_that_fails_to_import_names_file_and_line(tmp_path: Path) -> None
 def test_two_figures_with_one_number(tmp_path: Path) -> None:
     figs = _folder(tmp_path, "fig5")
     _copy_as(figs, "fig5", "fig8", 5)
-    with pytest.raises(FigureError, match="PAPER_FIGURE = 5 is also fig5's"):
+    with pytest.raises(FigureError, match="figure.paper = 5 is also fig5's"):
         find_figures(figs)
 
 
@@ -142,8 +179,8 @@ def test_a_figure_may_be_a_folder(tmp_path: Path) -> None:
 
 
 def test_the_outline_reads_what_the_source_says(tmp_path: Path) -> None:
-    """Discovery's reading of a module's source: literal declarations, names bound (and
-    deleted), and None for a top level that does more than bind names (then it is imported)."""
+    """Discovery's reading of a module's source: the names bound (and deleted), and None for a
+    top level that does more than bind names (then it is imported)."""
     from pipeline.workflow.figures import read_outline
 
     src = tmp_path / "m.py"
@@ -154,7 +191,6 @@ def test_the_outline_reads_what_the_source_says(tmp_path: Path) -> None:
     )
     outline = read_outline(src)
     assert outline is not None
-    assert dict(outline.literals) == {"HEADING": "Fig. 9: x", "CAPTION": "c", "PAPER_FIGURE": 9}
     expected = {
         "PEER",
         "HEADING",

@@ -498,7 +498,8 @@ def test_a_figure_whose_analysis_fails_names_its_module(
     folder = tmp_path / "scenes"
     folder.mkdir()
     (folder / "fig3.yaml").write_text(
-        f"extends: {PAPER}\nscenes:\n  other:\n    chain: {{grains: 5}}\n    stop: {{time: 1}}\n"
+        f"extends: {PAPER}\ntitle: x\nfigure: {{caption: c}}\n"
+        "scenes:\n  other:\n    chain: {grains: 5}\n    stop: {time: 1}\n"
     )
     shutil.copy(stages.FIGURES / "fig3.py", folder / "fig3.py")
     status, err = cli(tmp_path, capsys, "analyse", str(folder / "fig3.yaml"))

@@ -5,7 +5,7 @@ of :class:`Section` s) and rendered twice: :func:`to_markdown` and
 :func:`pipeline.publish.html.page_html`.
 
 For each figure (paper figures by number, then the supplementary ones; a figure with
-``PAGE_COMPUTES = False`` only when its derived dataset is already cached) a section gives: the
+``figure.page_computes: false`` only when its derived dataset is already cached) a section gives: the
 image, its ``CAPTION``, what our scene is (read from its scenario file), the lines of its
 ``numbers`` (read from the derived dataset, cached or computed through
 :func:`pipeline.workflow.stages.analyse_figure`) and links to its claims in the replication
@@ -108,9 +108,9 @@ def _description(group) -> str:
 
 
 def scene_lines(scenario: Scenario) -> list[str]:
-    """What our scene is: the file's title and, per scene group, its description, sweep, chain,
+    """What our scene is: the file and, per scene group, its description, sweep, chain,
     strikers, integrator and step, and stop."""
-    lines = [f"**Our scene** (`figures/{scenario.file.name}`): {scenario.title}", ""]
+    lines = [f"**Our scene** (`figures/{scenario.file.name}`):", ""]
     for name, g in scenario.groups.items():
         scenes = [m.scene for m in g.members]
         sweep = "; ".join(f"{d} = {_values_text(v)}" for d, v in g.dims.items())
@@ -190,7 +190,7 @@ def load_derived(fig: Figure, paths: stages.Paths, compute: bool = True) -> tupl
 
 def sections(paths: stages.Paths, figures: Collection) -> list[tuple[Figure, xr.Dataset | None, str]]:
     """Every figure with its derived dataset (or the reason it is missing); a figure whose page
-    shows only cached data (``PAGE_COMPUTES = False``) and is not cached is left out."""
+    shows only cached data (``figure.page_computes: false``) and is not cached is left out."""
     out = []
     for fig in figures.figures:
         ds, why = load_derived(fig, paths, compute=fig.page_computes)

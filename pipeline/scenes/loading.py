@@ -3,7 +3,8 @@
 File format::
 
     extends: paper.yaml        # optional; relative to this file; its `defaults` go under ours
-    title: "Fig. 4"            # optional free text
+    title: "Fig. 4"            # optional free text (a figure's one title: its page heading)
+    figure: {...}              # optional, not extended: what a figure module declares as data
     defaults: {...}            # optional; deep-merged under every scene of this file
     scenes:                    # required (may be {}); name -> scene body (Scene's fields but `name`)
       touching:
@@ -35,7 +36,7 @@ import os
 import re
 import stat
 from collections.abc import Iterator
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -57,9 +58,10 @@ __all__ = [
     "SceneGroup",
     "load_scenario",
     "load_scenario_text",
+    "read_declarations",
 ]
 
-TOP_KEYS = ("extends", "title", "defaults", "scenes")
+TOP_KEYS = ("extends", "title", "figure", "defaults", "scenes")
 AXIS_KEYS = ("dim", "path", "values", "linspace", "logspace")
 AXIS_SOURCES = ("values", "linspace", "logspace")
 RESERVED_DIMS = ("time", "contact", "grain", "peak", "member")
@@ -387,11 +389,13 @@ class SceneGroup:
 
 @dataclass(frozen=True)
 class Scenario:
-    """A loaded scenario file: its title and scene groups in file order."""
+    """A loaded scenario file: its title and scene groups in file order, and its ``figure``
+    block as plain data (checked by the figure contract, :mod:`pipeline.workflow.figures`)."""
 
     file: Path
     title: str
     groups: dict[str, SceneGroup]
+    figure: dict[str, Any] = field(default_factory=dict)
 
 
 # --------------------------------------------------------------------------------------------
@@ -685,6 +689,7 @@ class _Doc:
     title: str
     defaults: Located | None
     scenes: Located | None
+    figure: dict[str, Any] = field(default_factory=dict)
 
 
 def _file_kind(mode: int) -> str:
@@ -791,6 +796,9 @@ def _document(
     title = top.get("title")
     if title is not None and title.value is not None and not isinstance(title.value, str):
         issues.append(Issue(file, "title", to_plain(title), "must be a string", title.line))
+    figure = top.get("figure")
+    if figure is not None and not isinstance(figure.value, dict):
+        issues.append(Issue(file, "figure", to_plain(figure), "must be a mapping", figure.line))
     defaults = top.get("defaults")
     if defaults is not None and defaults.value is not None and not isinstance(defaults.value, dict):
         issues.append(
@@ -805,7 +813,7 @@ def _document(
     base = _extends(top.get("extends"), file, base_dir, seen)
     merged = own if base is None else base if own is None else _merge(base, own)
     text_title = title.value if title is not None and isinstance(title.value, str) else ""
-    return _Doc(text_title, merged, scenes)
+    return _Doc(text_title, merged, scenes, to_plain(figure) if figure is not None else {})
 
 
 def _check_scenes(scenes: Located | None, file: str, root: Located) -> list[Issue]:
@@ -861,7 +869,7 @@ def _scenario(doc: _Doc, file: Path) -> Scenario:
             groups[name] = group
     if issues:
         raise ScenarioError(issues)
-    return Scenario(file, doc.title, groups)
+    return Scenario(file, doc.title, groups, doc.figure)
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -871,6 +879,16 @@ def load_scenario(path: str | Path) -> Scenario:
     root = parse_located(_read_text(path, file), file)
     doc = _document(root, file, path.parent, (path.resolve(),), require_scenes=True)
     return _scenario(doc, path)
+
+
+def read_declarations(path: str | Path) -> tuple[str, dict[str, Any], bool]:
+    """A scenario file's title, its ``figure`` block and whether it defines scenes, its top level
+    checked but its scenes not built (what figure discovery reads); :class:`ScenarioError`."""
+    path = Path(path)
+    file = str(path)
+    root = parse_located(_read_text(path, file), file)
+    doc = _document(root, file, path.parent, (path.resolve(),), require_scenes=True)
+    return doc.title, doc.figure, bool(doc.scenes is not None and doc.scenes.value)
 
 
 def load_scenario_text(text: str, file: str = "<string>", base_dir: Path | None = None) -> Scenario:

@@ -1,27 +1,44 @@
 """The figure contract, and how the pipeline finds figures in a folder.
 
-A *figure* is ``<folder>/<name>.yaml`` (the scenes it runs) plus ``<folder>/<name>.py`` (or a
-package ``<folder>/<name>/__init__.py``) that provides:
+This docstring is the contract, written once: the code below checks it, and the README and
+``docs/architecture.md`` link here.
+
+A *figure* is ``<folder>/<name>.yaml`` (the scenes it runs, and what it declares as data) plus
+``<folder>/<name>.py`` (or a package ``<folder>/<name>/__init__.py``, its code).
+
+The scenario file declares, besides its scenes:
+
+====================  ========  ======================================================================
+key                   required  what
+====================  ========  ======================================================================
+``title``             yes       the figure's one title: its section heading on the page, the title of
+                                its datasets (``"Fig. 5: soliton speeds ..."``)
+``figure.caption``    yes       the caption it stands beside (the paper's words for a paper figure)
+``figure.paper``      no        its number in the paper (``figure 5`` then finds it); absent:
+                                supplementary
+``figure.page_computes``  no    false: the page shows it only when its derived data is cached
+``figure.every_run``  no        false: the collection's claims about every run leave its runs out
+``figure.peer``       no        another code its runs need (``lammps``): skipped, with a message, by
+                                the runs of every figure where that code does not load
+``figure.runs_alone`` no        true: made with no other figure's work beside it (a study that times
+                                its runs); ``figure`` with ``--jobs`` makes it after the others
+====================  ========  ======================================================================
+
+The module provides:
 
 =================  ========  =========================================================================
 name               required  what
 =================  ========  =========================================================================
-``HEADING``        yes       the section heading on the page (``"Fig. 5: soliton speeds ..."``)
-``CAPTION``        yes       the caption it stands beside (the paper's words for a paper figure)
-``VARIABLES``      yes       ``{name: Variable(dims, units, long_name)}`` of its derived dataset
+``VARIABLES``      yes       ``{name: Variable(dims, units, long_name)}`` of its derived dataset (the
+                             shared coordinates and variables come from
+                             :mod:`pipeline.store.catalogue`)
 ``analyse``        yes       ``analyse(raws: {group: raw Dataset}) -> derived Dataset``
 ``plot``           yes       ``plot(derived, stem_path) -> [paths]`` (PNG and PDF)
 ``numbers``        no        ``numbers(derived) -> [Markdown lines]`` shown on the page
-``CLAIMS``         no        the claims it checks (``pipeline.publish.claims.Claim``)
-``PAPER_FIGURE``   no        its number in the paper (``figure 5`` then finds it); None: supplementary
-``PAGE_COMPUTES``  no        False: the page shows it only when its derived data is cached
-``EVERY_RUN``      no        False: the collection's claims about every run leave its runs out
-``PEER``           no        another code its runs need (``"lammps"``): skipped, with a message, by the
-                             runs of every figure where that code does not load
+``CLAIMS``         no        the claims it checks (``pipeline.publish.claims.Claim``, built with
+                             keywords; each claim's figure is this one)
 ``PEER_CHECKS``    no        other codes' checks of claims (``pipeline.publish.claims.PeerCheck``): the
                              report's column for that code, read from cached data only
-``RUNS_ALONE``     no        True: made with no other figure's work beside it (a study that times its
-                             runs); ``figure`` with ``--jobs`` makes it after the others
 =================  ========  =========================================================================
 
 A module whose scenario file defines no scenes (``paper.py`` beside ``paper.yaml``, the file the
@@ -29,16 +46,15 @@ figures extend) is the *collection module*: optional ``CITATION``, ``INTRO`` (pa
 ``CLAIMS`` about the whole collection, and ``INVENTORY``: the path (relative to the folder) of a
 YAML list of the source's assertions, each with the claim ids that check it or why none can (the
 report shows it as a table); a claim there whose ``needs`` is ``("*",)`` reads every
-figure whose ``EVERY_RUN`` is true.  Nothing is registered anywhere else: adding a figure is
+figure whose ``every_run`` is true.  Nothing is registered anywhere else: adding a figure is
 adding its files.
 
-Discovery reads the modules' source, not the modules: which parts each defines and the
-declarations written as literals (``HEADING``, ``CAPTION``, ``PAPER_FIGURE``, ``PAGE_COMPUTES``,
-``EVERY_RUN``, ``PEER``, ``RUNS_ALONE``).  So ``list`` and ``plan`` import no figure module, and ``list`` none of
-the libraries the figures draw and compute with.  A module is imported, and checked against the
-contract, the first time its code or another part is needed (:attr:`Figure.module`).  A module
-whose top level does more than bind names (anything besides imports, definitions, assignments,
-``del`` and docstrings) is imported at discovery, as is a declaration that is not a literal.
+Discovery reads the scenario files (the declarations are data) and, from each module's source,
+only which names it binds, to check the required parts are there.  So ``list`` and ``plan``
+import no figure module, and ``list`` none of the libraries the figures draw and compute with.
+A module is imported, and checked against the contract, the first time its code is needed
+(:attr:`Figure.module`).  A module whose top level does more than bind names (anything besides
+imports, definitions, assignments, ``del`` and docstrings) is imported at discovery.
 """
 
 from __future__ import annotations
@@ -55,16 +71,24 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from pipeline.scenes.loading import Scenario, load_scenario
+from pipeline.scenes.loading import Scenario, load_scenario, read_declarations
 from pipeline.store.codehash import file_stamps
 from pipeline.store.variables import Variable
 
-REQUIRED = ("HEADING", "CAPTION", "VARIABLES", "analyse", "plot")
+REQUIRED = ("VARIABLES", "analyse", "plot")
 ANALYSIS_ROOTS = ("analyse", "VARIABLES")
 """The names whose code computes a derived dataset (its cache key follows what they reach)."""
 DRAWING_ROOTS = ("plot",)
-DECLARATIONS = ("HEADING", "CAPTION", "PAPER_FIGURE", "PAGE_COMPUTES", "EVERY_RUN", "PEER", "RUNS_ALONE")
-"""The parts discovery reads from the source when they are literals (the module is not imported)."""
+DECLARED: Mapping[str, tuple[type, ...]] = {
+    "caption": (str,),
+    "paper": (int,),
+    "page_computes": (bool,),
+    "every_run": (bool,),
+    "peer": (str,),
+    "runs_alone": (bool,),
+}
+"""The keys of a scenario file's ``figure`` block and the types of their values."""
+DECLARED_REQUIRED = ("caption",)
 
 
 class FigureError(ValueError):
@@ -78,11 +102,9 @@ class UnknownFigure(FigureError, LookupError):
 
 @dataclass(frozen=True)
 class Outline:
-    """What a module's source says without running it: the names its top level binds, and the
-    :data:`DECLARATIONS` among them that are literals (name -> value)."""
+    """What a module's source says without running it: the names its top level binds."""
 
     names: frozenset[str]
-    literals: Mapping[str, Any]
 
 
 _PLAIN = (
@@ -94,7 +116,6 @@ _PLAIN = (
     ast.Assign,
     ast.AnnAssign,
 )
-_UNSET = object()
 
 
 def read_outline(source: Path) -> Outline | None:
@@ -107,13 +128,12 @@ def read_outline(source: Path) -> Outline | None:
         raise FigureError(
             f"{source}:{exc.lineno}: the figure module fails to import: SyntaxError: {exc.msg}"
         ) from exc
-    bound: dict[str, Any] = {}
+    bound: set[str] = set()
     for stmt in tree.body:
         if isinstance(stmt, ast.Expr) and isinstance(stmt.value, ast.Constant):
             continue  # a docstring
         if isinstance(stmt, ast.Delete) and all(isinstance(t, ast.Name) for t in stmt.targets):
-            for t in stmt.targets:
-                bound.pop(t.id, None)  # type: ignore[attr-defined]
+            bound -= {t.id for t in stmt.targets}  # type: ignore[attr-defined]
             continue
         if not isinstance(stmt, _PLAIN):
             return None
@@ -121,19 +141,8 @@ def read_outline(source: Path) -> Outline | None:
             continue  # an annotation alone binds nothing
         if isinstance(stmt, ast.Import | ast.ImportFrom) and any(a.name == "*" for a in stmt.names):
             return None
-        value = getattr(stmt, "value", None)
-        for name in _bound(stmt):
-            bound[name] = _UNSET
-        single = isinstance(stmt, ast.Assign) and len(stmt.targets) == 1 or isinstance(stmt, ast.AnnAssign)
-        target = stmt.targets[0] if isinstance(stmt, ast.Assign) else getattr(stmt, "target", None)
-        if single and value is not None and isinstance(target, ast.Name) and target.id in DECLARATIONS:
-            try:
-                bound[target.id] = ast.literal_eval(value)
-            except ValueError:
-                pass
-    return Outline(
-        frozenset(bound), {n: v for n, v in bound.items() if n in DECLARATIONS and v is not _UNSET}
-    )
+        bound |= _bound(stmt)
+    return Outline(frozenset(bound))
 
 
 def _bound(stmt: ast.stmt) -> set[str]:
@@ -158,9 +167,8 @@ def _bound(stmt: ast.stmt) -> set[str]:
 
 @dataclass(frozen=True)
 class Figure:
-    """One figure found in the folder: its files and what its module provides.  The
-    declarations its source gives as literals are read from there; everything else from the
-    module, imported (and checked against the contract) on first use."""
+    """One figure found in the folder: its files, what its scenario file declares and what its
+    module provides (imported, and checked against the contract, on first use)."""
 
     name: str
     scenario_file: Path
@@ -168,8 +176,10 @@ class Figure:
     """The module file (``<name>.py``, or ``<name>/__init__.py`` for a folder)."""
     unique: str = field(repr=False, compare=False)
     """The name the module is imported under."""
-    outline: Outline | None = field(default=None, repr=False, compare=False)
-    """What the source says (None: the module was imported at discovery)."""
+    title: str = ""
+    """The scenario file's ``title``: the page's heading."""
+    declared: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
+    """The scenario file's ``figure`` block."""
     loaded: types.ModuleType | None = field(default=None, repr=False, compare=False)
     """The module when discovery had to import it already."""
 
@@ -181,23 +191,13 @@ class Figure:
         check_contract(module, self.source)
         return module
 
-    def _part(self, name: str, default: Any = None) -> Any:
-        """A declaration: its literal in the source, the default when the source never binds it,
-        else the module's."""
-        if self.outline is not None:
-            if name in self.outline.literals:
-                return self.outline.literals[name]
-            if name not in self.outline.names:
-                return default
-        return getattr(self.module, name, default)
-
     @property
     def heading(self) -> str:
-        return str(self._part("HEADING"))
+        return self.title
 
     @property
     def caption(self) -> str:
-        return str(self._part("CAPTION"))
+        return str(self.declared["caption"])
 
     @property
     def variables(self) -> Mapping[str, Variable]:
@@ -221,23 +221,23 @@ class Figure:
 
     @property
     def paper_figure(self) -> int | None:
-        return self._part("PAPER_FIGURE")
+        return self.declared.get("paper")
 
     @property
     def page_computes(self) -> bool:
-        return bool(self._part("PAGE_COMPUTES", True))
+        return bool(self.declared.get("page_computes", True))
 
     @property
     def every_run(self) -> bool:
-        return bool(self._part("EVERY_RUN", True))
+        return bool(self.declared.get("every_run", True))
 
     @property
     def peer(self) -> str | None:
-        return self._part("PEER")
+        return self.declared.get("peer")
 
     @property
     def runs_alone(self) -> bool:
-        return bool(self._part("RUNS_ALONE", False))
+        return bool(self.declared.get("runs_alone", False))
 
     @property
     def peer_checks(self) -> tuple:
@@ -342,13 +342,9 @@ def check_contract(module: types.ModuleType, source: Path) -> None:
     bad = [
         n for n in ("analyse", "plot", "numbers") if hasattr(module, n) and not callable(getattr(module, n))
     ]
-    bad += [n for n in ("HEADING", "CAPTION") if not isinstance(getattr(module, n), str)]
     variables = module.VARIABLES
     if not isinstance(variables, Mapping) or not all(isinstance(v, Variable) for v in variables.values()):
         bad.append("VARIABLES (must map names to pipeline.store.variables.Variable)")
-    number = getattr(module, "PAPER_FIGURE", None)
-    if number is not None and (not isinstance(number, int) or isinstance(number, bool)):
-        bad.append("PAPER_FIGURE (must be an int or None)")
     if not isinstance(getattr(module, "CLAIMS", ()), Sequence):
         bad.append("CLAIMS (must be a list)")
     if bad:
@@ -356,16 +352,25 @@ def check_contract(module: types.ModuleType, source: Path) -> None:
 
 
 def check_outline(outline: Outline, source: Path) -> None:
-    """What :func:`check_contract` can say from the source alone: every required part is defined,
-    and the literal declarations have the right types.  The rest is checked on import."""
+    """What :func:`check_contract` can say from the source alone: every required part is defined.
+    The rest is checked on import."""
     _check_defined([n for n in REQUIRED if n not in outline.names], source)
-    lit = outline.literals
-    bad = [n for n in ("HEADING", "CAPTION") if n in lit and not isinstance(lit[n], str)]
-    number = lit.get("PAPER_FIGURE")
-    if number is not None and (not isinstance(number, int) or isinstance(number, bool)):
-        bad.append("PAPER_FIGURE (must be an int or None)")
+
+
+def check_declared(title: str, block: Mapping[str, Any], file: Path, source: Path) -> None:
+    """Raise :class:`FigureError` naming the scenario file and every missing, unknown or
+    malformed declaration of its ``title`` and ``figure`` block."""
+    bad = [] if title else ["title (the figure's heading) is missing"]
+    bad += [f"figure.{k} is missing" for k in DECLARED_REQUIRED if k not in block]
+    for k, v in block.items():
+        if k not in DECLARED:
+            bad.append(f"figure.{k} is not a declaration (known: {', '.join(DECLARED)})")
+        elif not isinstance(v, DECLARED[k]) or (isinstance(v, bool) and bool not in DECLARED[k]):
+            bad.append(f"figure.{k} = {v!r} must be {' or '.join(t.__name__ for t in DECLARED[k])}")
     if bad:
-        raise FigureError(f"{source}: malformed {', '.join(bad)}")
+        raise FigureError(
+            f"{file}: {'; '.join(bad)} (the figure of {source.name}; see pipeline/workflow/figures.py)"
+        )
 
 
 def find_figures(folder: Path) -> Collection:
@@ -399,10 +404,10 @@ def _find_figures(folder: Path, stamp: tuple) -> Collection:
                 f"(a figure is {name}.yaml plus {name}.py)"
             )
         unique = f"{tag}.{name}" if source.name != "__init__.py" else f"{tag}_{name}"
+        title, declared, has_scenes = read_declarations(scenario_file)
         outline = read_outline(source)
         module = load_module(source, unique) if outline is None else None
-        defines = set(dir(module)) if module is not None else outline.names  # type: ignore[union-attr]
-        if "analyse" not in defines and not load_scenario(scenario_file).groups:
+        if not has_scenes:
             if collection is not None:
                 raise FigureError(
                     f"{source}: a second collection module (the first is "
@@ -410,18 +415,18 @@ def _find_figures(folder: Path, stamp: tuple) -> Collection:
                 )
             collection = (source, unique, module)
             continue
+        check_declared(title, declared, scenario_file, source)
         if module is not None:
             check_contract(module, source)
-            figures.append(Figure(name, scenario_file, source, unique, loaded=module))
         else:
             check_outline(outline, source)  # type: ignore[arg-type]
-            figures.append(Figure(name, scenario_file, source, unique, outline))
+        figures.append(Figure(name, scenario_file, source, unique, title, declared, loaded=module))
     numbers: dict[int, str] = {}
     for f in figures:
         if f.paper_figure is not None:
             if f.paper_figure in numbers:
                 raise FigureError(
-                    f"{f.source}: PAPER_FIGURE = {f.paper_figure} is also {numbers[f.paper_figure]}'s"
+                    f"{f.scenario_file}: figure.paper = {f.paper_figure} is also {numbers[f.paper_figure]}'s"
                 )
             numbers[f.paper_figure] = f.name
     figures.sort(key=lambda f: (f.paper_figure is None, f.paper_figure or 0, f.name))

@@ -88,17 +88,17 @@ def member_key(member: Member, engine: str | None = None) -> str:
 
 
 def peer_missing(figure: Figure) -> str | None:
-    """Why the other code ``figure`` needs (its ``PEER``) cannot run here, or None."""
+    """Why the other code ``figure`` needs (its ``figure.peer``) cannot run here, or None."""
     if figure.peer is None:
         return None
     if figure.peer != lammps.NAME:
-        return f"{figure.source}: PEER = {figure.peer!r} is not a known code (known: {lammps.NAME!r})"
+        return f"{figure.scenario_file}: figure.peer = {figure.peer!r} is not a known code (known: {lammps.NAME!r})"
     return lammps.available()
 
 
 def default_targets(paths: Paths) -> tuple[list[str], dict[str, str]]:
     """The figures a run of every figure makes, and those it skips with the reason: a figure
-    whose other code does not load here (``PEER``)."""
+    whose other code does not load here (``figure.peer``)."""
     names, skipped = [], {}
     for f in collection(paths).figures:
         why = peer_missing(f)
@@ -667,7 +667,7 @@ def make_figures(
     platform forks) import nothing again.  What a worker raises is raised here, as
     :func:`make_figure` would have raised it; an interrupt cancels the figures not started.
     Figures already drawn from unchanged data and code are kept here, without a worker; a
-    figure that ``RUNS_ALONE`` is made here after every other figure is done."""
+    figure that ``runs_alone`` is made here after every other figure is done."""
     # one after the other, make_figure checks each drawing itself; at once, the kept ones need no worker
     kept = {} if force or jobs <= 1 else {f.name: up_to_date_drawing(f, paths) for f in figures}
     todo = [f for f in figures if kept.get(f.name) is None and not f.runs_alone]
