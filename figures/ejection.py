@@ -27,7 +27,7 @@ from pipeline.publish.claims import Claim, Measure, Measurement, within_toleranc
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import fixed, num, table
 from pipeline.scenes.model import Strikers
-from pipeline.store.variables import Variable
+from pipeline.store.variables import Variable, shared
 
 GROUPS = {1: "one_striker", 2: "two_strikers"}
 """Strikers -> scene group."""
@@ -53,7 +53,7 @@ VARIABLES = {
     ),
     "striker_velocity": Variable(("strikers", "striker"), _V, "final velocity of striker 1, 2 (NaN: none)"),
     "impact_velocity": Variable(("strikers",), _V, "striker 1's initial velocity v0"),
-    "strikers": Variable(("strikers",), "1", "number of touching strikers"),
+    **shared("strikers"),
     "rank": Variable(("rank",), "1", "grain counted from the far end (1 = grain N-1)"),
     "striker": Variable(("striker",), "1", "striker (1 hits first)"),
 }

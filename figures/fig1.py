@@ -29,7 +29,7 @@ from pipeline.publish.claims import (
 )
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import attr, fixed, index, num, pm, table, value
-from pipeline.store.variables import Variable
+from pipeline.store.variables import Variable, shared
 
 FIG1_WINDOW = 10
 """Contacts in the late fit window (50 grains: a shorter window than the other figures')."""
@@ -40,10 +40,7 @@ VARIABLES = {
     ),
     **so.track_variables(("soliton", "contact")),
     **so.speed_variables(("soliton",)),
-    "compression_time": Variable(("compression_time",), "time units", "time of the compression samples"),
-    "contact": Variable(
-        ("contact",), "1", "contact index (contact j between grain j-1 and grain j; 0 = impact point)"
-    ),
+    **shared("compression_time", "contact"),
     "soliton": Variable(("soliton",), None, "soliton label kq (k strikers, q-th generated)"),
 }
 

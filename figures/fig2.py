@@ -33,7 +33,7 @@ from pipeline.publish.claims import (
 )
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import MISSING, PAREN_NOTE, attr, finite, num, paren, table, value, yes_no
-from pipeline.store.variables import Variable
+from pipeline.store.variables import Variable, shared
 
 SETTLE_TO_GAP_LIMIT = 0.05
 """A speed counts as settled when |settle| is below this fraction of the C0' gap to the
@@ -45,8 +45,7 @@ VARIABLES = {
         ("strikers", "generation"), "1", "|settle| / C0' gap to the neighbouring level"
     ),
     "grains": Variable(("strikers",), "1", "chain length"),
-    "strikers": Variable(("strikers",), None, "number of colliding spheres k"),
-    "generation": Variable(("generation",), None, "order of generation q (1 = first generated)"),
+    **shared("strikers", "generation"),
 }
 
 

@@ -43,15 +43,15 @@ from pipeline.publish.claims import (
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import PAREN_NOTE, attr, finite, fixed, index, num, paren, table, value
 from pipeline.scenes.model import Law
-from pipeline.store.variables import Variable
+from pipeline.store.variables import Variable, shared
 
 VARIABLES = {
     **so.track_variables(("soliton", "contact")),
     **so.speed_variables(("soliton",)),
     "soliton": Variable(("soliton",), None, "soliton label kq (k strikers, q-th generated)"),
-    "strikers": Variable(("soliton",), None, "number of strikers k"),
-    "generation": Variable(("soliton",), None, "order of generation q"),
-    "contact": Variable(("contact",), None, "contact index (0 = impact point)"),
+    **shared(
+        "strikers", "generation", "contact", dims={"strikers": ("soliton",), "generation": ("soliton",)}
+    ),
 }
 
 

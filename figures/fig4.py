@@ -41,7 +41,7 @@ from pipeline.publish.claims import (
 )
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import attr, fixed, index, num, table, value
-from pipeline.store.variables import Variable
+from pipeline.store.variables import Variable, shared
 
 DETACH_FRACTIONS = (0.5, 0.25, 0.1, 0.05)
 """Other fractions reported for the detachment's sensitivity."""
@@ -94,14 +94,10 @@ VARIABLES = {
     "compression": Variable(
         ("gap", "compression_time", "contact"), "grain diameters", "compression (overlap) at contact"
     ),
-    "gap": Variable(("gap",), "grain diameters", "initial gap Delta x12"),
+    **shared("gap", "contact", "compression_time"),
     "trough_fraction": Variable(
         ("trough_fraction",), "1", "trough-to-peak fraction of the detachment criterion"
     ),
-    "contact": Variable(
-        ("contact",), "1", "contact index (contact j between grain j-1 and grain j; 0 = impact point)"
-    ),
-    "compression_time": Variable(("compression_time",), "time units", "time of the compression samples"),
 }
 """The label coordinates ``soliton`` and ``primary`` carry a long name only (set in :func:`analyse`)."""
 

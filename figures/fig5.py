@@ -21,7 +21,7 @@ from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
 from pipeline.publish.claims import SIGMAS, Choice, Claim, Finding, Measurement, below_upper, in_bounds
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import PAREN_NOTE, attr, fixed, num, paren, pm, table, value
-from pipeline.store.variables import Variable
+from pipeline.store.variables import Variable, shared
 
 REACH_TOLERANCE = 1e-3
 """A soliton has reached the one-ball value when |C0'/C0'_11 - 1| <= this."""
@@ -39,8 +39,7 @@ VARIABLES = {
         "grain diameters",
         "smallest Delta x12 from which on both solitons are within reach_tolerance of C0'_11",
     ),
-    "gap": Variable(("gap",), "grain diameters", "initial gap Delta x12"),
-    "generation": Variable(("generation",), None, "order of generation (1 = first)"),
+    **shared("gap", "generation"),
 }
 
 

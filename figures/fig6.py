@@ -37,7 +37,7 @@ from pipeline.publish.claims import (
 )
 from pipeline.publish.plotting import TIME_LABEL, save_figure
 from pipeline.publish.text import MISSING, fixed, index, num, pm, table, value
-from pipeline.store.variables import Variable
+from pipeline.store.variables import Variable, shared
 
 _F = sp.FREQUENCY_UNITS
 _C = sp.SPEED_UNITS
@@ -90,9 +90,7 @@ VARIABLES = {
     "profile_top2_grains": Variable(
         ("cycle", "pair"), "1", "the two fastest grains at a, b, c (0 = struck end)"
     ),
-    "time": Variable(("time",), "time units", "time"),
-    "frequency": Variable(("frequency",), _F, "frequency"),
-    "grain": Variable(("grain",), "1", "grain index (0 = struck end)"),
+    **shared("time", "frequency", "grain"),
 }
 """The coordinate ``cycle`` (labels a, b, c) carries only a long name, set by :func:`analyse`."""
 

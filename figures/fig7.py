@@ -27,7 +27,7 @@ from pipeline.analysis import spectra as sp
 from pipeline.publish.claims import SIGMAS, Claim, Measurement, within_tolerance
 from pipeline.publish.plotting import TIME_LABEL, save_figure
 from pipeline.publish.text import PAREN_NOTE, fixed, paren, table, value
-from pipeline.store.variables import Variable
+from pipeline.store.variables import Variable, shared
 
 SPECTRUM_GRID = 5e-4
 """Frequency step (cycles per time unit) of the common grid the spectra are stored on."""
@@ -77,9 +77,7 @@ VARIABLES = {
     "ke_spectrum": Variable(
         (*_M, "frequency"), _E, "amplitude spectrum of the detrended KE in the steady window (Hann)"
     ),
-    "gap": Variable(_M, "grain diameters", "initial gap Delta x12"),
-    "time": Variable(("time",), "time units", "time"),
-    "frequency": Variable(("frequency",), _F, "frequency"),
+    **shared("gap", "time", "frequency", dims={"gap": _M}),
 }
 """The coordinates ``line`` and ``soliton`` (labels 1, 2) carry only a long name, set by
 :func:`analyse`; ``member`` (0, 1, ...) carries none."""

@@ -18,6 +18,7 @@ import xarray as xr
 
 from pipeline.analysis.fits import fit_speed
 from pipeline.analysis.solitons import Track
+from pipeline.store.variables import SHARED
 
 PAD = 16
 """Zero padding: the FFT length is ``PAD`` times the (power-of-two rounded) series length."""
@@ -469,7 +470,7 @@ def profiles_at(field_time: np.ndarray, velocity: np.ndarray, times: np.ndarray)
 # Reading a raw run
 # --------------------------------------------------------------------------------------------
 
-FREQUENCY_UNITS = "cycles per time unit"
+FREQUENCY_UNITS = SHARED["frequency"].units
 SPEED_UNITS = "grain diameters per time unit"
 ENERGY_UNITS = "energy units (m = 1, diameter = 1)"
 """The units of the quantities above, as the derived datasets spell them."""

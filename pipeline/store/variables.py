@@ -5,6 +5,10 @@
 is there with the declared dims, and no data variable is undeclared -- and sets the ``units``
 and ``long_name`` attributes from it, so an analysis computes values and nothing else.
 Coordinates may be declared too (then the same checks and attributes apply to them).
+
+:data:`SHARED` is the one catalogue of the coordinates and variables many figures carry (a
+contact, a grain, a time, a gap, a generation, ...), with their units and long names: a figure
+takes them with :func:`shared` and declares only what is its own.
 """
 
 from __future__ import annotations
@@ -52,3 +56,34 @@ def apply_declared(ds: xr.Dataset, declared: Mapping[str, Variable], where: str)
             attrs["units"] = var.units
         out[name].attrs = attrs
     return out
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """Units and long name of a shared coordinate or variable (its dims are the figure's)."""
+
+    units: str | None
+    long_name: str
+
+
+SHARED: Mapping[str, Quantity] = {
+    "contact": Quantity("1", "contact index (contact j between grain j-1 and grain j; 0 = impact point)"),
+    "grain": Quantity("1", "grain index (0 = struck end)"),
+    "time": Quantity("time units", "time"),
+    "compression_time": Quantity("time units", "time of the compression samples"),
+    "frequency": Quantity("cycles per time unit", "frequency"),
+    "gap": Quantity("grain diameters", "initial gap Delta x12"),
+    "strikers": Quantity(None, "number of strikers k"),
+    "generation": Quantity(None, "order of generation q (1 = first generated)"),
+}
+"""The shared coordinates and variables: name -> units and long name."""
+
+
+def shared(*names: str, dims: Mapping[str, tuple[str, ...]] | None = None) -> dict[str, Variable]:
+    """Declarations of the shared ``names`` (KeyError naming the catalogue for another name),
+    each on the dims ``dims[name]`` (default: its own name, an index coordinate)."""
+    dims = dims or {}
+    unknown = [n for n in names if n not in SHARED]
+    if unknown:
+        raise KeyError(f"not in the shared catalogue: {', '.join(unknown)} (it has {', '.join(SHARED)})")
+    return {n: Variable(dims.get(n, (n,)), SHARED[n].units, SHARED[n].long_name) for n in names}

@@ -31,7 +31,7 @@ name               required  what
 =================  ========  =========================================================================
 ``VARIABLES``      yes       ``{name: Variable(dims, units, long_name)}`` of its derived dataset (the
                              shared coordinates and variables come from
-                             :mod:`pipeline.store.catalogue`)
+                             :data:`pipeline.store.variables.SHARED`, through ``shared(...)``)
 ``analyse``        yes       ``analyse(raws: {group: raw Dataset}) -> derived Dataset``
 ``plot``           yes       ``plot(derived, stem_path) -> [paths]`` (PNG and PDF)
 ``numbers``        no        ``numbers(derived) -> [Markdown lines]`` shown on the page
