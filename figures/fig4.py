@@ -28,7 +28,7 @@ import numpy as np
 import xarray as xr
 
 from pipeline.analysis import solitons as so
-from pipeline.analysis.fits import fit_speed
+from pipeline.analysis.secondary import secondary_case
 from pipeline.publish.claims import (
     Choice,
     Claim,
@@ -105,93 +105,18 @@ VARIABLES = {
 # ------------------------------------------------------------------------------ analysis
 
 
-def _secondary_case(ds: xr.Dataset, member: int | None, contacts: np.ndarray) -> dict[str, object]:
-    """Everything Fig. 4 needs from one two-striker run (member ``member`` of a sweep, None for
-    a single run): track arrays of 21, 22 and the secondary on ``contacts``, the primaries' speed
-    table, the secondary's generation / first resolved / detachment contacts, its amplitude and
-    the trough ratio on ``contacts`` (NaN where the secondary has no peak)."""
-    phys = so.physics_of(ds, member)
-    tracks, prim = so.primaries(ds, member, phys.strikers)
-    sec = so.find_secondary(tracks, prim, so.MAX_LAG, so.GENERATION_FIT)
-    field_ = ds["compression"] if member is None else ds["compression"].isel(member=member)
-    last = phys.grains - 1 - so.END_MARGIN
-    speeds = so.SpeedTable()
-    for tr in prim:
-        speeds.add(so.truncated(tr, last), phys, so.FIT_WINDOW // 2, 0, so.SETTLE_TOLERANCE)
-    res: dict[str, object] = {
-        "tracks": so.track_arrays(prim + ([sec] if sec else []), contacts),
-        "table": speeds,
-        "by_fraction": [math.nan] * len(DETACH_FRACTIONS),
-    }
-    ratio = np.full(contacts.size, np.nan)
-    if sec is None:
-        res.update(
-            generation=math.nan,
-            first=-1,
-            detach=math.nan,
-            detach_first=-1,
-            amp=math.nan,
-            amp_ratio=math.nan,
-            sec_speed=math.nan,
-            sec_speed_se=math.nan,
-            sec_c0=math.nan,
-        )
-    else:
-        js, r = so.trough_ratio(field_, prim[-1], sec)
-        pos = {int(j): i for i, j in enumerate(contacts)}
-        for j, v in zip(js, r):
-            if int(j) in pos:
-                ratio[pos[int(j)]] = v
-        d = so.detachment_contact(js, r, so.DETACH_FRACTION)
-        below = js[r < so.DETACH_FRACTION]
-        a2 = np.nanmedian(prim[-1].amplitude)
-        res["by_fraction"] = [so.detachment_contact(js, r, f) for f in DETACH_FRACTIONS]
-        c_sec, c_se = _secondary_speed(sec, int(below[0]) if below.size else -1)
-        res.update(
-            generation=so.generation_contact(sec, prim[-1], so.GENERATION_FIT),
-            first=sec.first,
-            detach=d,
-            detach_first=int(below[0]) if below.size else -1,
-            amp=float(np.max(sec.amplitude)),
-            amp_ratio=float(np.max(sec.amplitude) / a2),
-            sec_speed=c_sec,
-            sec_speed_se=c_se,
-            sec_c0=phys.c0_prime(c_sec),
-        )
-    if len(prim) < 3:
-        arr = res["tracks"]
-        for k in arr:
-            arr[k] = np.vstack([arr[k], np.full((3 - arr[k].shape[0], contacts.size), np.nan)])
-    res["ratio"] = ratio
-    return res
-
-
-SECONDARY_SPEED_MIN_PEAKS = 5
-"""Fewest peaks of the secondary after its detachment for its speed fit (else its whole track)."""
-
-
-def _secondary_speed(sec: so.Track, detached: int) -> tuple[float, float]:
-    """(speed, standard error) of the secondary soliton, grain diameters per time unit: a line
-    fit of its arrival times on the contacts from ``detached`` (its first detached contact) on,
-    or on its whole track when fewer than SECONDARY_SPEED_MIN_PEAKS peaks lie there."""
-    keep = sec.contact >= detached if detached >= 0 else np.ones(len(sec), bool)
-    if np.count_nonzero(keep) < SECONDARY_SPEED_MIN_PEAKS:
-        keep = np.ones(len(sec), bool)
-    return fit_speed(sec.contact[keep], sec.time[keep])
-
-
 _PER_GAP = {
-    "generation_contact": ("generation", float),
-    "first_resolved_contact": ("first", np.int32),
-    "detachment_contact": ("detach", float),
-    "detachment_first_contact": ("detach_first", np.int32),
-    "secondary_max_amplitude": ("amp", float),
-    "secondary_amplitude_ratio": ("amp_ratio", float),
-    "secondary_speed": ("sec_speed", float),
-    "secondary_speed_se": ("sec_speed_se", float),
-    "secondary_c0_prime": ("sec_c0", float),
+    "generation_contact": ("generation_contact", float),
+    "first_resolved_contact": ("first_resolved_contact", np.int32),
+    "detachment_contact": ("detachment_contact", float),
+    "detachment_first_contact": ("detachment_first_contact", np.int32),
+    "secondary_max_amplitude": ("max_amplitude", float),
+    "secondary_amplitude_ratio": ("amplitude_ratio", float),
+    "secondary_speed": ("speed", float),
+    "secondary_speed_se": ("speed_se", float),
+    "secondary_c0_prime": ("c0_prime", float),
 }
-"""Per-gap variables: the key of :func:`_secondary_case`'s result and the dtype."""
+"""Per-gap variables: the field of :class:`~pipeline.analysis.secondary.SecondaryCase` and the dtype."""
 
 
 def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
@@ -200,20 +125,21 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     members = so.members_of(ds)
     gaps = [float(ds["gap"].values[m]) if m is not None else 0.0 for m in members]
     contacts = ds["contact"].values
-    cases = [_secondary_case(ds, m, contacts) for m in members]
+    cases = [secondary_case(ds, m, contacts, DETACH_FRACTIONS, len(LABELS)) for m in members]
     data: dict[str, tuple] = {
-        name: (("gap",), np.array([c[key] for c in cases], dtype=dt)) for name, (key, dt) in _PER_GAP.items()
+        name: (("gap",), np.array([getattr(c, key) for c in cases], dtype=dt))
+        for name, (key, dt) in _PER_GAP.items()
     }
     for k in so.TRACK_ATTRS:
-        data[k] = (("gap", "soliton", "contact"), np.stack([c["tracks"][k] for c in cases]))
-    tables = [c["table"].arrays() for c in cases]
+        data[k] = (("gap", "soliton", "contact"), np.stack([c.tracks[k] for c in cases]))
+    tables = [c.speeds.arrays() for c in cases]
     for k in so.SPEED_ATTRS:
         data[k] = (("gap", "primary"), np.stack([t[k] for t in tables]))
     data["detachment_contact_by_fraction"] = (
         ("gap", "trough_fraction"),
-        np.array([c["by_fraction"] for c in cases], dtype=float),
+        np.array([c.detachment_by_fraction for c in cases], dtype=float),
     )
-    data["trough_ratio"] = (("gap", "contact"), np.stack([c["ratio"] for c in cases]))
+    data["trough_ratio"] = (("gap", "contact"), np.stack([c.trough_ratio for c in cases]))
     comp = ds["compression"]
     data["compression"] = (tuple("gap" if d == "member" else d for d in comp.dims), comp.values)
     out = xr.Dataset(

@@ -275,6 +275,31 @@ def test_real_run_fig4_analysis(two_strikers: xr.Dataset) -> None:
     assert list(out["soliton"].values) == ["21", "22", "secondary"]
 
 
+def test_secondary_case_is_one_typed_result(two_strikers: xr.Dataset) -> None:
+    """pipeline.analysis.secondary on the real run: the same numbers as the library's pieces,
+    the detachment at other fractions ordered (a deeper trough is reached later), the secondary
+    slower and weaker than the 2nd primary."""
+    from pipeline.analysis.secondary import SecondaryCase, secondary_case
+
+    contacts = two_strikers["contact"].values
+    case = secondary_case(two_strikers, None, contacts, (0.5, 0.1, 0.05), rows=3)
+    assert isinstance(case, SecondaryCase)
+    tracks = so.link_tracks(*so.member_peaks(two_strikers))
+    prim = so.primary_solitons(tracks, 2)
+    sec = so.find_secondary(tracks, prim)
+    js, r = so.trough_ratio(two_strikers["compression"], prim[1], sec)
+    assert case.detachment_contact == so.detachment_contact(js, r, 0.1) == case.detachment_by_fraction[1]
+    assert case.generation_contact == so.generation_contact(sec, prim[1])
+    assert case.first_resolved_contact == sec.first > case.generation_contact
+    by = case.detachment_by_fraction
+    assert by[0] < by[1] < by[2]
+    assert case.detachment_first_contact == int(js[r < 0.1][0])
+    assert case.tracks["arrival_time"].shape == (3, contacts.size)
+    c22 = case.speeds.arrays()["asymptotic_speed"][1]
+    assert 0 < case.speed < c22 and 0 < case.amplitude_ratio < 1
+    assert np.isfinite(case.trough_ratio).sum() == np.isin(contacts, js).sum()
+
+
 def test_fit_speed_is_the_inverse_slope_and_skips_what_is_not_a_line() -> None:
     """The project's one speed fit (also used by the exponent, spectra and work-precision
     analyses): exact on a line, NaN padding dropped, NaN below 3 points or for a non-positive
