@@ -35,6 +35,7 @@ import numpy as np
 import xarray as xr
 
 from pipeline.analysis import exponents as ex
+from pipeline.analysis import sweeps as sw
 from pipeline.publish.claims import Claim, Measure, Measurement, within_tolerance
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import fixed, num, table, value
@@ -153,45 +154,6 @@ class Row:
         return ex.exponent_tolerance(self.step_error, self.fit.log_range, self.fit.exponent_se)
 
 
-def method_label(ds: xr.Dataset) -> str:
-    """``"<integrator> dt=<dt_natural> A/v0"`` (or ``dt=<dt>``) of a combined sweep's runs."""
-    scene = json.loads(str(np.atleast_1d(ds["run_scene_json"].values)[0]))
-    method = scene["method"]
-    if method.get("dt_natural") is not None:
-        return f"{method['integrator']} dt={method['dt_natural']:g} A/v0"
-    return f"{method['integrator']} dt={method['dt']:g}"
-
-
-def _coord(ds: xr.Dataset, dim: str) -> np.ndarray:
-    return np.asarray(ds[dim].values, dtype=float)
-
-
-def _match(main: xr.Dataset, halved: xr.Dataset, dims: tuple[str, ...]) -> list[tuple[int, int]]:
-    """(main member, halved member) pairs with equal sweep coordinates ``dims``."""
-    pairs = []
-    for h in range(halved.sizes["member"]):
-        want = [float(halved[d].values[h]) for d in dims]
-        hit = [
-            m
-            for m in range(main.sizes["member"])
-            if all(np.isclose(float(main[d].values[m]), w, rtol=1e-12, atol=0) for d, w in zip(dims, want))
-        ]
-        if not hit:
-            raise ValueError(
-                f"no member of the main sweep has {dict(zip(dims, want))} (needed for the step check)"
-            )
-        pairs.append((hit[0], h))
-    return pairs
-
-
-def _stack(parts: list[xr.Dataset]) -> xr.Dataset:
-    """Sweep datasets of the same kind as one, members renumbered (ragged peaks NaN-padded)."""
-    if len(parts) == 1:
-        return parts[0]
-    ds = xr.concat(parts, dim="member", join="outer", data_vars="all", coords="different", compat="equals")
-    return ds.assign_coords(member=("member", np.arange(ds.sizes["member"])))
-
-
 def _force_constant_and_mass(ds: xr.Dataset) -> tuple[float, float]:
     """(P, m) of the runs of a sweep, from the per-member scene JSON the stages store
     (``run_scene_json``), else the paper's values (PAPER_P, 1); all members must agree."""
@@ -202,13 +164,6 @@ def _force_constant_and_mass(ds: xr.Dataset) -> tuple[float, float]:
     if len(values) != 1:
         raise ValueError(f"the v0 sweeps must share P and m, found {sorted(values)}")
     return values.pop()
-
-
-def _window(ds: xr.Dataset) -> tuple[int, int]:
-    """First and last contact with a recorded peak (the fit window of the speeds)."""
-    pc = np.asarray(ds["peak_contact"].values, dtype=float)
-    pc = pc[np.isfinite(pc)]
-    return int(pc.min()), int(pc.max())
 
 
 TWO_LABELS = ("21", "22")
@@ -237,7 +192,7 @@ def _two_step_errors(raws: dict[str, xr.Dataset], main: str, halved: str) -> np.
     ``main`` rerun at half the step in ``halved`` (matched on v0)."""
     c, _ = ex.primary_member_speeds(raws[main], 2)
     c_h, _ = ex.primary_member_speeds(raws[halved], 2)
-    pairs = _match(raws[main], raws[halved], ("v0",))
+    pairs = sw.match_members(raws[main], raws[halved], ("v0",))
     return np.array([max(ex.step_error(c[m, q], c_h[h, q]) for m, h in pairs) for q in range(2)])
 
 
@@ -254,9 +209,9 @@ def two_striker_fits(raws: dict[str, xr.Dataset]) -> tuple[dict[str, tuple], dic
             coords[dim], data[name] = (dim, np.zeros(0)), (("two_soliton", dim), np.zeros((2, 0)))
             continue
         c, _ = ex.primary_member_speeds(raws[group], 2)
-        x = _coord(raws[group], var)
+        x = sw.coordinate(raws[group], var)
         eps = _two_step_errors(raws, *step)
-        method = method_label(raws[group])
+        method = sw.method_label(raws[group])
         rows += [
             Row(
                 f"{var}_n1.5{suffix}_{label}",
@@ -297,11 +252,11 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     ``fit`` (one row per fitted law).  Speeds in grain diameters per time unit; exponents and
     their standard errors, expected values, tolerances and step errors are per ``fit`` row.
     """
-    vel = _stack([raws[g] for g in VELOCITY_GROUPS if g in raws])
+    vel = sw.stack([raws[g] for g in VELOCITY_GROUPS if g in raws])
     vel_h = raws["velocity_halved"]
     c_vel, se_vel = ex.member_speeds(vel)
-    n_vals = np.unique(_coord(vel, "n"))
-    v_vals = np.unique(_coord(vel, "v0"))
+    n_vals = np.unique(sw.coordinate(vel, "n"))
+    v_vals = np.unique(sw.coordinate(vel, "v0"))
     speed = np.full((n_vals.size, v_vals.size), np.nan)
     speed_se = np.full_like(speed, np.nan)
     for m in range(vel.sizes["member"]):
@@ -310,7 +265,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
         speed[i, k], speed_se[i, k] = c_vel[m], se_vel[m]
     c_half, _ = ex.member_speeds(vel_h)
     eps_n = np.full(n_vals.size, np.nan)
-    for m, h in _match(vel, vel_h, ("n", "v0")):
+    for m, h in sw.match_members(vel, vel_h, ("n", "v0")):
         eps_n[int(np.searchsorted(n_vals, float(vel["n"].values[m])))] = ex.step_error(c_vel[m], c_half[h])
     eps_hertz = float(eps_n[int(np.argmin(abs(n_vals - 1.5)))])
 
@@ -321,7 +276,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
                 f"v0_n{n:g}",
                 "v0",
                 float(n),
-                method_label(vel),
+                sw.method_label(vel),
                 (n - 1) / (n + 1),
                 ex.fit_power_law(v_vals, speed[i]),
                 float(eps_n[i]),
@@ -332,17 +287,17 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     for group, dim, expected in (("stiffness", "P", 0.4), ("mass", "mass", -0.4)):
         ds = raws[group]
         c, se = ex.member_speeds(ds)
-        x = _coord(ds, dim)
+        x = sw.coordinate(ds, dim)
         extra[dim] = (x, c, se)
         rows.append(
-            Row(f"{dim}_n1.5", dim, 1.5, method_label(ds), expected, ex.fit_power_law(x, c), eps_hertz)
+            Row(f"{dim}_n1.5", dim, 1.5, sw.method_label(ds), expected, ex.fit_power_law(x, c), eps_hertz)
         )
 
     pap, pap_h = raws["paper_setting"], raws["paper_setting_halved"]
     c_pap, se_pap = ex.member_speeds(pap)
     c_pap_h, _ = ex.member_speeds(pap_h)
-    eps_pap = max(ex.step_error(c_pap[m], c_pap_h[h]) for m, h in _match(pap, pap_h, ("v0",)))
-    x_pap = _coord(pap, "v0")
+    eps_pap = max(ex.step_error(c_pap[m], c_pap_h[h]) for m, h in sw.match_members(pap, pap_h, ("v0",)))
+    x_pap = sw.coordinate(pap, "v0")
     rows.append(
         Row("v0_n1.5_gear4", "v0", 1.5, "gear4 dt=1e-4 (paper)", 0.2, ex.fit_power_law(x_pap, c_pap), eps_pap)
     )
@@ -372,7 +327,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     out["speed_paper"] = (("v0_paper",), c_pap)
     out["speed_paper_se"] = (("v0_paper",), se_pap)
     out["residual_paper"] = (("v0_paper",), ex.power_law_residuals(x_pap, c_pap, fits["v0_n1.5_gear4"].fit))
-    out["step_error_v0"] = (("n",), eps_n, {"method": method_label(vel)})
+    out["step_error_v0"] = (("n",), eps_n, {"method": sw.method_label(vel)})
     P, m = _force_constant_and_mass(vel)
     out["C0_prime"] = (
         ("n",),
@@ -400,7 +355,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     moms = [ds[v].values for ds in raws.values() for v in ("run_momentum_rel_drift",) if v in ds]
     out["energy_drift_max"] = ((), float(np.max(np.concatenate(drifts))) if drifts else np.nan)
     out["momentum_drift_max"] = ((), float(np.max(np.concatenate(moms))) if moms else np.nan)
-    first, last = _window(vel)
+    first, last = sw.peak_window(vel)
     out.attrs.update(
         {
             "fit_first_contact": first,
