@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from pipeline.cli import main
+from pipeline.publish.report import read_claims
 from pipeline.workflow import stages
 from pipeline.workflow.figures import FigureError, find_figures
 
@@ -206,3 +207,34 @@ def test_the_outline_reads_what_the_source_says(tmp_path: Path) -> None:
     assert outline.names == expected
     src.write_text('HEADING = "x"\nif True:\n    CAPTION = "y"\n')
     assert read_outline(src) is None
+
+
+def _minimal_figure() -> tuple[str, str]:
+    """The YAML and Python blocks of docs/architecture.md's minimal figure."""
+    doc = (stages.REPO / "docs" / "architecture.md").read_text(encoding="utf-8")
+    section = doc.split("## A minimal figure", 1)[1].split("\n## ", 1)[0]
+    yaml_text = section.split("```yaml\n", 1)[1].split("```", 1)[0]
+    python_text = section.split("```python\n", 1)[1].split("```", 1)[0]
+    return yaml_text, python_text
+
+
+def test_the_minimal_figure_of_the_docs_runs_through_every_stage(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """docs/architecture.md's minimal figure, written into an empty folder beside the paper's
+    parameters: found, simulated, analysed, drawn, its claim passing in the report, and about 40
+    lines of Python."""
+    yaml_text, python_text = _minimal_figure()
+    assert len(python_text.splitlines()) <= 60
+    figs = tmp_path / "figures"
+    figs.mkdir()
+    shutil.copy(stages.FIGURES / "paper.yaml", figs / "paper.yaml")
+    (figs / "speed.yaml").write_text(yaml_text, encoding="utf-8")
+    (figs / "speed.py").write_text(python_text, encoding="utf-8")
+    assert find_figures(figs).names() == ["speed"]
+    assert _cli(figs, tmp_path, "figure", "speed") == 0
+    assert (tmp_path / "out" / "speed.png").stat().st_size > 5_000
+    assert _cli(figs, tmp_path, "report") == 0
+    record = {c["id"]: c for c in read_claims(tmp_path / "out" / "claims.json")}
+    assert record["speed-steady"]["status"] == "pass", record
+    assert record["speed-steady"]["choices"]["start"]["value"] == 10
