@@ -297,18 +297,13 @@ def secondary_detachment_measure(ds: xr.Dataset, *, trough_fraction: float) -> M
 
 
 SPEED_MAX_RESOLUTION = 1.0
-"""Resolution (contacts) of ``speed_max_contact``: an integer contact, the argmax of the
-central-difference speed 2 / (t_{j+1} - t_{j-1}), which spans contacts j-1..j+1.  Measured on Fig.
-4(b) (touching strikers): 10 with bm4 at 0.02 and 0.01 A/v0, with gear4 at dt = 1e-4 and with a peak
-threshold 1e-3 instead of 1e-4 (no change at all); 9.5 from forward differences 1 / (t_{j+1} - t_j),
-10 from a 5-contact line fit, 9.78 from a parabola through the three central speeds at the top (the
-top is flat: speeds at 9, 10, 11 within 4e-4 relative).  Every estimate lies within ±1 contact."""
+"""Resolution (contacts) of ``speed_max_contact``, the integer argmax of the central-difference
+speed: every estimator, integrator and threshold tried lies within ±1 contact (the measurements:
+docs/tolerances.md, "Fig. 4's resolutions")."""
 
 GENERATION_FIT_SPREAD = 0.1
-"""How far (contacts) ``generation_contact`` of Fig. 4(b) moves with the length of its line fits:
-8.476, 8.441, 8.407 (the analysis's 5 peaks), 8.373, 8.340, 8.310 for 3..8 peaks; the largest move
-from 8.407 is 0.10.  It does not move with the integrator or the step (same four settings as
-``SPEED_MAX_RESOLUTION``: 8.4067 with all)."""
+"""How far (contacts) ``generation_contact`` moves with the length of its line fits, 3 to 8 peaks
+(the measurements: docs/tolerances.md, "Fig. 4's resolutions")."""
 
 
 def _second_slows_numbers(ds: xr.Dataset, trough_fraction: float) -> dict[str, float]:
@@ -526,12 +521,9 @@ CLAIMS = [
             measure=second_slows_finding_measure,
             check=in_bounds,
             tolerance_text="speed maximum in [generation contact − 0.1 − 1, first resolved contact + 1]: 1 contact is the "
-            "measured resolution of the speed maximum (integer argmax of central-difference speeds; bm4 at "
-            "two steps, gear4 at dt = 1e-4, another peak threshold: no move; forward differences, a "
-            "5-contact line fit, a parabola through the top: 9.5-10), 0.1 the measured move of the "
-            "generation contact with its fit length (3-8 peaks: 8.31-8.48). Post hoc: the bracket was "
-            "chosen after seeing the data; an earlier version asserted ±2 contacts of the generation "
-            "contact, which the measured resolutions (1 + 0.1) do not support for a 1.6-contact offset",
+            "measured resolution of the speed maximum, 0.1 the measured move of the generation contact with "
+            'its fit length (the measurements: docs/tolerances.md, "Fig. 4\'s resolutions"). Post hoc: the '
+            "bracket was chosen after seeing the data",
             choices={"trough_fraction": TROUGH_FRACTION},
         ),
         choices={"trough_fraction": TROUGH_FRACTION},
