@@ -173,54 +173,15 @@ def _fake_claims() -> list[cl.Claim]:
 
     words = "a claim | with a pipe, and\nnewlines"
     return [
-        cl.Claim(
-            id="ok",
-            figure="fake",
-            paper_words=words,
-            measure=measure_ok,
-            check=cl.within_tolerance,
-            tolerance_text="5 % | because",
-        ),
-        cl.Claim(
-            id="bad",
-            figure="fake",
-            paper_words="second claim",
-            measure=measure_bad,
-            check=cl.in_bounds,
-            tolerance_text="interval",
-        ),
-        cl.Claim(
-            id="no-var",
-            figure="fake",
-            paper_words="third",
-            measure=measure_missing_var,
-            check=cl.in_bounds,
-            tolerance_text="t",
-        ),
-        cl.Claim(
-            id="no-figure",
-            figure="absent_stem",
-            paper_words="fourth",
-            measure=measure_ok,
-            check=cl.within_tolerance,
-            tolerance_text="t",
-        ),
-        cl.Claim(
-            id="broken",
-            figure="fake",
-            paper_words="fifth",
-            measure=measure_raises,
-            check=cl.in_bounds,
-            tolerance_text="t",
-        ),
-        cl.Claim(
-            id="pending",
-            figure="fake",
-            paper_words="sixth",
-            measure=cl.pending("x of fake"),
-            check=cl.in_bounds,
-            tolerance_text="t",
-        ),
+        cl.Claim(id=i, figure=f, paper_words=w, measure=m, check=c, tolerance_text=t)
+        for i, f, w, m, c, t in (
+            ("ok", "fake", words, measure_ok, cl.within_tolerance, "5 % | because"),
+            ("bad", "fake", "second claim", measure_bad, cl.in_bounds, "interval"),
+            ("no-var", "fake", "third", measure_missing_var, cl.in_bounds, "t"),
+            ("no-figure", "absent_stem", "fourth", measure_ok, cl.within_tolerance, "t"),
+            ("broken", "fake", "fifth", measure_raises, cl.in_bounds, "t"),
+            ("pending", "fake", "sixth", cl.pending("x of fake"), cl.in_bounds, "t"),
+        )
     ]
 
 
