@@ -52,10 +52,35 @@ VARIABLES = {
     **shared(
         "strikers", "generation", "contact", dims={"strikers": ("soliton",), "generation": ("soliton",)}
     ),
+    "window_amplitude": Variable(
+        ("soliton",), "grain diameters", "mean peak compression over the late fit window"
+    ),
+    "window_amplitude_std": Variable(
+        ("soliton",),
+        "grain diameters",
+        "sample standard deviation of the peak compression over the late fit window",
+    ),
+    "travelling_wave_speed": Variable(
+        ("soliton",),
+        "grain diameters per time unit",
+        "speed of the lattice's exact solitary wave of amplitude window_amplitude (Eq. 3)",
+    ),
 }
 
 
 # ------------------------------------------------------------------------------ analysis
+
+
+def window_amplitude(
+    amplitude: np.ndarray, contacts: np.ndarray, first: int, last: int
+) -> tuple[float, float]:
+    """(mean, sample standard deviation) of a soliton's peak compressions over the contacts
+    ``first``..``last`` of its late fit window (grain diameters); NaN with fewer than 3."""
+    amp = np.asarray(amplitude, dtype=float)[(contacts >= first) & (contacts <= last)]
+    amp = amp[np.isfinite(amp)]
+    if first < 0 or last < first or amp.size < 3:
+        return np.nan, np.nan
+    return float(np.mean(amp)), float(np.std(amp, ddof=1))
 
 
 def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
@@ -64,7 +89,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     members = so.members_of(ds)
     ks = [so.physics_of(ds, m).strikers for m in members]
     contacts = np.arange(0, max(so.physics_of(ds, m).grains for m in members), dtype=np.int32)
-    tracks, labels, kk, qq = [], [], [], []
+    tracks, labels, kk, qq, laws = [], [], [], [], []
     speeds = so.SpeedTable()
     for i in np.argsort(ks):
         m = members[i]
@@ -75,12 +100,27 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
             labels.append(so.soliton_label(phys.strikers, q + 1))
             kk.append(phys.strikers)
             qq.append(q + 1)
+            laws.append(phys)
             speeds.add(tr, phys, so.FIT_WINDOW, 0, so.SETTLE_TOLERANCE)
     arrays = so.track_arrays(tracks, contacts)
+    table = speeds.arrays()
+    window = [
+        window_amplitude(
+            arrays["peak_amplitude"][i], contacts, table["fit_first_contact"][i], table["fit_last_contact"][i]
+        )
+        for i in range(len(tracks))
+    ]
+    c_tw = [
+        speed_at_amplitude(ph.law.n, ph.law.P, ph.grain_mass, a) if np.isfinite(a) else np.nan
+        for ph, (a, _) in zip(laws, window)
+    ]
     out = xr.Dataset(
         {
             **{k: (("soliton", "contact"), v) for k, v in arrays.items()},
-            **{k: (("soliton",), v) for k, v in speeds.arrays().items()},
+            **{k: (("soliton",), v) for k, v in table.items()},
+            "window_amplitude": (("soliton",), np.array([a for a, _ in window])),
+            "window_amplitude_std": (("soliton",), np.array([sa for _, sa in window])),
+            "travelling_wave_speed": (("soliton",), np.array(c_tw, dtype=float)),
         },
         coords={
             "soliton": ("soliton", labels),
@@ -316,17 +356,12 @@ def travelling_wave_measure(ds: xr.Dataset, *, evidence: Evidence, sigmas: float
     j0, j1 = int(s["fit_first_contact"]), int(s["fit_last_contact"])
     if j0 < 0 or j1 < j0:
         raise NotEvaluated("soliton 11 has no late fit window")
-    contacts = np.asarray(ds["contact"].values)
-    win = (contacts >= j0) & (contacts <= j1)
-    amp = np.asarray(ds["peak_amplitude"].values, dtype=float)[list(ds["soliton"].values).index("11")][win]
-    amp = amp[np.isfinite(amp)]
-    if amp.size < 3:
+    A, sA, c_tw = (float(s[v]) for v in ("window_amplitude", "window_amplitude_std", "travelling_wave_speed"))
+    if not math.isfinite(A):
         raise NotEvaluated("soliton 11 has fewer than 3 amplitudes in its fit window")
-    A, sA = float(np.mean(amp)), float(np.std(amp, ddof=1))
     c, c0p = float(s["asymptotic_speed"]), float(s["c0_prime"])
     scene, dt = _single_striker_run(evidence)
-    n, P, m = float(scene["law"]["n"]), float(scene["law"]["P"]), float(scene["chain"]["mass"])
-    c_tw = speed_at_amplitude(n, P, m, A)
+    n = float(scene["law"]["n"])
     expected = c_tw * c0p / c  # the same (P/m)^(1/(n+1)) v0^((n-1)/(n+1)) as the run's C0'
     rel_fit = float(s["c0_prime_stderr"]) / c0p
     rel_settle = abs(float(s["c0_prime_settle"])) / c0p

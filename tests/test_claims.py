@@ -221,9 +221,16 @@ def test_fig2_settled() -> None:
 
 
 def _fig3(amplitude: np.ndarray, speed: float, c0p: float) -> xr.Dataset:
+    """Fig. 3's derived data of soliton 11 (its window amplitude as fig3's analysis computes it)."""
+    from pipeline.analysis.travelling_wave import speed_at_amplitude
+
     contacts = np.arange(amplitude.size)
+    a, sa = figure_module("fig3").window_amplitude(amplitude, contacts, 10, 39)
     return xr.Dataset(
         {
+            "window_amplitude": ("soliton", [a]),
+            "window_amplitude_std": ("soliton", [sa]),
+            "travelling_wave_speed": ("soliton", [speed_at_amplitude(1.5, 10.0, 1.0, a)]),
             "peak_amplitude": (("soliton", "contact"), amplitude[None, :]),
             "asymptotic_speed": ("soliton", [speed]),
             "c0_prime": ("soliton", [c0p]),
