@@ -16,9 +16,9 @@ project's finer run.  Derived on ``quantity`` (every number both codes measure):
   different step grids);
 * ``agrees``: 1 when |lammps - engine| <= tolerance.
 
-Needs LAMMPS (``PEER``): found always, computed only where it loads (``nox -s peers``); the page
+Needs LAMMPS (``figure.peer`` in its YAML): found always, computed only where it loads (``nox -s peers``); the page
 shows it and the report's LAMMPS column reads it only when its derived data is cached
-(``PAGE_COMPUTES = False``, ``PEER_CHECKS``).
+(``figure.page_computes: false``, ``PEER_CHECKS``).
 """
 
 from __future__ import annotations

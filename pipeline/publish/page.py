@@ -6,7 +6,7 @@ of :class:`Section` s) and rendered twice: :func:`to_markdown` and
 
 For each figure (paper figures by number, then the supplementary ones; a figure with
 ``figure.page_computes: false`` only when its derived dataset is already cached) a section gives: the
-image, its ``CAPTION``, what our scene is (read from its scenario file), the lines of its
+image, its caption (``figure.caption``), what our scene is (read from its scenario file), the lines of its
 ``numbers`` (read from the derived dataset, cached or computed through
 :func:`pipeline.workflow.stages.analyse_figure`) and links to its claims in the replication
 report.  The page only reads: every number is computed by a figure's analysis.
