@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import errno
 import functools
+import logging
 import os
 import sys
 import traceback
@@ -245,9 +246,16 @@ def cmd_figure(args: argparse.Namespace) -> int:
     made = stages.make_figures(
         figures, paths, force=args.force, runner=runner, limits=_limits(args), jobs=jobs
     )
-    for _, files in made:
-        for f in files:
+    named = bool(args.targets)
+    for fig, what in made:
+        print(what.line(fig.name), file=sys.stderr, flush=True)
+        for f in what.files:
             print(f, flush=True)
+        if named:  # a figure asked for by name: its own numbers and claims
+            from pipeline.publish.summary import figure_summary
+
+            for line in figure_summary(fig, paths):
+                print(f"  {line}", flush=True)
     return 0
 
 
@@ -485,9 +493,31 @@ def describe(exc: BaseException) -> tuple[int, str]:
     return 1, f"internal error: {type(exc).__name__}: {first} (run with --debug for the traceback)"
 
 
+class _Lines(logging.Handler):
+    """The library's warnings (a file set aside and recomputed, ...) as whole lines on stderr,
+    written above a progress bar that is showing (``tqdm.write``) rather than onto it."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        try:
+            from tqdm import tqdm
+
+            tqdm.write(self.format(record), file=sys.stderr)
+        except Exception:  # noqa: BLE001 -- logging must never break the command
+            self.handleError(record)
+
+
+def _say_warnings() -> None:
+    """Route the ``pipeline`` loggers' warnings through :class:`_Lines` (once per process)."""
+    logger = logging.getLogger("pipeline")
+    if not any(isinstance(h, _Lines) for h in logger.handlers):
+        handler = _Lines(logging.WARNING)
+        logger.addHandler(handler)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run a command; the one place failures become messages and exit statuses."""
     args = build_parser().parse_args(argv)
+    _say_warnings()
     try:
         return args.func(args)
     except KeyboardInterrupt:

@@ -3,15 +3,21 @@
 Layout: ``root/<stage>/<scenario>/<name>-<key[:12]>.nc`` where ``key`` is :func:`scene_hash` of
 the resolved scene and of the code that computes it (:mod:`pipeline.store.codehash`).
 
-Every file written here carries two global attributes:
+Every file written here carries these global attributes:
 
 * ``content_sha256`` -- a digest of every variable (data and coordinates): name, dims, dtype,
   shape and values;
-* ``pipeline_complete = 1``.
+* ``pipeline_complete = 1``;
+* ``store_key`` -- the full key it was stored under, when the writer gives one (:func:`cached`
+  always does).
 
-:func:`read_dataset` accepts a file only if it opens, has both and the digest of what it reads
-back matches; anything else (missing, truncated, corrupt, foreign, half-written) is reported
-and treated as absent, so :func:`cached` recomputes it.  Files are written to a hidden
+:func:`read_dataset` accepts a file only if it opens, has the first two and the digest of what
+it reads back matches and, asked for a key, if its ``store_key`` is that key; anything else
+(missing, truncated, corrupt, foreign, half-written, or an intact file of another key: copied or
+renamed from elsewhere, or stored before files carried their key) is reported and treated as
+absent, so :func:`cached` recomputes it, saying why in one line.  The key check compares one
+attribute: the file name holds only the key's first 12 characters, and the content digest says
+the file is intact, not which run it is.  Files are written to a hidden
 temporary file in the same directory and renamed into place, so a reader never sees a partial
 file and an interrupted write leaves the previous file untouched.
 
@@ -50,6 +56,7 @@ COMMENT = (
 )
 COMPLETE_ATTR = "pipeline_complete"
 SHA_ATTR = "content_sha256"
+KEY_ATTR = "store_key"
 _COMPRESSION = {"zlib": True, "complevel": 4, "shuffle": True}
 _UNSAFE = re.compile(r"[^A-Za-z0-9_.=-]")
 _INT64 = np.iinfo(np.int64)
@@ -236,11 +243,14 @@ def variables_sha256(variables: Mapping[str, xr.Variable]) -> str:
 # --------------------------------------------------------------------------- writing
 
 
-def _prepare(ds: xr.Dataset) -> xr.Dataset:
+def _prepare(ds: xr.Dataset, key: str | None = None) -> xr.Dataset:
     """A shallow copy of ``ds`` ready to write: encodings dropped, attributes made safe,
-    ``content_sha256`` and ``pipeline_complete`` set."""
+    ``content_sha256`` and ``pipeline_complete`` set, and ``store_key`` when ``key`` is given
+    (one the dataset carries from where it was read is dropped)."""
     out = ds.copy(deep=False).drop_encoding()
     out.attrs = prepare_in_place(out.variables, ds.attrs)
+    if key is not None:
+        out.attrs[KEY_ATTR] = key
     return out
 
 
@@ -250,7 +260,7 @@ def prepare_in_place(variables: Mapping[str, xr.Variable], attrs: Mapping[str, A
     implementation behind :func:`prepare`, for callers that hold variables without a Dataset."""
     for var in variables.values():
         var.attrs = attrs_safe(var.attrs)
-    out = attrs_safe({k: v for k, v in attrs.items() if k not in (SHA_ATTR, COMPLETE_ATTR)})
+    out = attrs_safe({k: v for k, v in attrs.items() if k not in (SHA_ATTR, COMPLETE_ATTR, KEY_ATTR)})
     out[SHA_ATTR] = variables_sha256(variables)
     out[COMPLETE_ATTR] = 1
     return out
@@ -291,22 +301,23 @@ def _write_prepared(ds: xr.Dataset, path: Path) -> None:
     atomic.write_with(path, lambda tmp: _write_netcdf(ds, tmp))
 
 
-def prepare(ds: xr.Dataset) -> xr.Dataset:
+def prepare(ds: xr.Dataset, key: str | None = None) -> xr.Dataset:
     """``ds`` as :func:`write_dataset` stores it (attributes made safe, ``content_sha256`` and
-    ``pipeline_complete`` set), without writing it: a shallow copy."""
-    return _prepare(ds)
+    ``pipeline_complete`` set, ``store_key`` when given), without writing it: a shallow copy."""
+    return _prepare(ds, key)
 
 
-def write_dataset(ds: xr.Dataset, path: Path) -> xr.Dataset:
-    """Write ``ds`` to ``path`` atomically, with ``content_sha256`` and ``pipeline_complete``;
-    returns it as stored (:func:`prepare`).
+def write_dataset(ds: xr.Dataset, path: Path, key: str | None = None) -> xr.Dataset:
+    """Write ``ds`` to ``path`` atomically, with ``content_sha256``, ``pipeline_complete`` and
+    (given ``key``, the full key it is stored under) ``store_key``; returns it as stored
+    (:func:`prepare`).
 
     The data go to a hidden temporary file in the same directory, are fsync'ed and renamed over
     ``path``; on any exception (KeyboardInterrupt included) the temporary file is removed, a
     previous file at ``path`` is left as it was, and the exception propagates.  ``ds`` itself is
     not modified.
     """
-    prepared = _prepare(ds)
+    prepared = _prepare(ds, key)
     _write_prepared(prepared, Path(path))
     return prepared
 
@@ -319,51 +330,79 @@ def _invalid(path: Path, reason: str) -> None:
     log.warning("ignoring %s: %s", path, reason)
 
 
-def read_dataset(path: Path) -> xr.Dataset | None:
-    """The dataset at ``path``, fully loaded and with the file closed, or None if the file is
-    missing, unreadable, incomplete or does not match its ``content_sha256`` (a warning names
-    the file and the reason).  Never raises for a bad file."""
+def key_mismatch(ds: xr.Dataset, key: str) -> str | None:
+    """Why ``ds`` (read back intact) is not the dataset of ``key``, or None when its
+    ``store_key`` is ``key``.  One attribute compared: nothing is hashed again."""
+    stored = ds.attrs.get(KEY_ATTR)
+    if stored == key:
+        return None
+    if not isinstance(stored, str):
+        return f"no {KEY_ATTR} attribute (stored before files carried their key)"
+    return f"stored under key {stored[:12]}, not {key[:12]} (a file of another run or figure)"
+
+
+def check_dataset(path: Path, key: str | None = None) -> tuple[xr.Dataset | None, str]:
+    """``(dataset, "")`` for a valid file at ``path`` (fully loaded, the file closed) -- of
+    ``key``, when given -- or ``(None, why not)``; never raises for a bad file, and logs
+    nothing (:func:`read_dataset` and :func:`cached` say it)."""
     path = Path(path)
     if not path.is_file():
-        return _invalid(path, "no such file")
+        return None, "no such file"
     try:
         with xr.open_dataset(
             path, engine="netcdf4", decode_times=False, decode_timedelta=False, cache=False
         ) as opened:
             ds = opened.load()
     except Exception as exc:  # noqa: BLE001 -- netCDF4/HDF5 raise OSError, RuntimeError, ...
-        return _invalid(path, f"cannot be read ({type(exc).__name__}: {exc})")
+        return None, f"cannot be read ({type(exc).__name__}: {exc})"
     try:
         complete = int(ds.attrs.get(COMPLETE_ATTR, 0)) == 1
     except (TypeError, ValueError):
         complete = False
     if not complete:
-        return _invalid(path, f"no {COMPLETE_ATTR} = 1 attribute (not written by the pipeline)")
+        return None, f"no {COMPLETE_ATTR} = 1 attribute (not written by the pipeline)"
+    if key is not None and (why := key_mismatch(ds, key)) is not None:
+        return None, why  # before the digest: a file of another key is not used, intact or not
     expected = ds.attrs.get(SHA_ATTR)
     if not isinstance(expected, str):
-        return _invalid(path, f"no {SHA_ATTR} attribute")
+        return None, f"no {SHA_ATTR} attribute"
     try:
         actual = content_sha256(ds)
     except Exception as exc:  # noqa: BLE001 -- a bad file must never raise
-        return _invalid(path, f"content cannot be hashed ({type(exc).__name__}: {exc})")
+        return None, f"content cannot be hashed ({type(exc).__name__}: {exc})"
     if actual != expected:
-        return _invalid(path, f"content digest {actual[:12]} does not match {expected[:12]}")
+        return None, f"content digest {actual[:12]} does not match {expected[:12]}"
+    return ds, ""
+
+
+def read_dataset(path: Path, key: str | None = None) -> xr.Dataset | None:
+    """The dataset at ``path``, fully loaded and with the file closed, or None if the file is
+    missing, unreadable, incomplete, does not match its ``content_sha256`` or -- given ``key``
+    -- was not stored under that key (a warning names the file and the reason).  Never raises
+    for a bad file."""
+    ds, why = check_dataset(path, key)
+    if ds is None:
+        _invalid(Path(path), why)
     return ds
 
 
-def cached(path: Path, compute: Callable[[], xr.Dataset], force: bool = False) -> tuple[xr.Dataset, bool]:
-    """``(dataset, hit)``: the valid file at ``path`` (``hit`` True), or else -- or when
-    ``force`` -- ``compute()``, written atomically to ``path`` (replacing a corrupt file) and
-    returned with the attributes as stored (``hit`` False)."""
+def cached(
+    path: Path, compute: Callable[[], xr.Dataset], force: bool = False, key: str | None = None
+) -> tuple[xr.Dataset, bool]:
+    """``(dataset, hit)``: the valid file at ``path`` stored under ``key`` (``hit`` True), or
+    else -- or when ``force`` -- ``compute()``, written atomically to ``path`` with ``key``
+    (replacing a corrupt file, or one of another key) and returned with the attributes as stored
+    (``hit`` False).  A file there that is not used is said in one warning: which, why, and that
+    it is recomputed."""
     path = Path(path)
     if not force and path.exists():
-        ds = read_dataset(path)
+        ds, why = check_dataset(path, key)
         if ds is not None:
             return ds, True
-        log.warning("recomputing %s", path)
+        log.warning("recomputing %s: %s", path, why)
     result = compute()
     if not isinstance(result, xr.Dataset):
         raise TypeError(f"compute() returned {type(result).__name__}, not an xarray Dataset")
-    prepared = _prepare(result)
+    prepared = _prepare(result, key)
     _write_prepared(prepared, path)
     return prepared, False

@@ -330,7 +330,25 @@ def unpack(batch: xr.Dataset, i: int) -> xr.Dataset:
 
 
 def keys_of(batch: xr.Dataset) -> list[str]:
+    """The member keys a batch dataset holds, in member order (its ``member_key`` variable,
+    covered by the file's content digest)."""
     return [str(k) for k in batch[KEY_VAR].values]
+
+
+def holds(batch: xr.Dataset, keys: list[str]) -> bool:
+    """Whether a batch dataset holds exactly the members ``keys``, in that order."""
+    return KEY_VAR in batch.variables and keys_of(batch) == list(keys)
+
+
+def other_members(batch: xr.Dataset, keys: list[str]) -> str:
+    """Why a batch dataset found under the name of the members ``keys`` is not theirs (one
+    phrase): how many of the members it holds are among them."""
+    held = keys_of(batch) if KEY_VAR in batch.variables else []
+    mine = len(set(held) & set(keys))
+    return (
+        f"holds {len(held)} member(s), {mine} of the {len(keys)} its name stands for "
+        "(a file of another sweep or figure)"
+    )
 
 
 def public(batch: xr.Dataset) -> xr.Dataset:

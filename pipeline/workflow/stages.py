@@ -24,10 +24,12 @@ import functools
 import hashlib
 import itertools
 import json
+import logging
 import os
 import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Future
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -53,6 +55,8 @@ from pipeline.workflow.figures import (
     find_figures,
 )
 from pipeline.workflow.paths import DATA, FIGURES, OUT, REPO, Paths  # noqa: F401 -- re-exported
+
+log = logging.getLogger(__name__)
 
 ENGINE = ("pipeline.engine.simulate",)
 """Where a raw dataset is computed; its key follows this module's import closure."""
@@ -166,9 +170,13 @@ def scene_json(member: Member) -> dict:
     return member.scene.model_dump(mode="json", exclude={"limits"})
 
 
-def member_path(scenario: Scenario, member: Member, paths: Paths, engine: str | None = None) -> Path:
+def member_path(
+    scenario: Scenario, member: Member, paths: Paths, engine: str | None = None, key: str | None = None
+) -> Path:
+    """Where a single run's raw dataset is stored (``key``: its :func:`member_key`, when the
+    caller has it)."""
     return store.dataset_path(
-        paths.data, "raw", scenario.file.stem, member.scene.name, member_key(member, engine)
+        paths.data, "raw", scenario.file.stem, member.scene.name, key or member_key(member, engine)
     )
 
 
@@ -210,9 +218,13 @@ def simulate_member(
     scenario: Scenario, member: Member, paths: Paths, force: bool = False, progress: bool = False
 ) -> tuple[xr.Dataset, bool]:
     """Raw dataset of a single run (a group without sweep), from its own cache file when its key
-    is unchanged.  Returns (ds, hit)."""
+    is unchanged and the file holds the run of that key (``store_key``).  Returns (ds, hit)."""
+    key = member_key(member)
     return store.cached(
-        member_path(scenario, member, paths), lambda: compute_member(scenario, member, progress), force=force
+        member_path(scenario, member, paths, key=key),
+        lambda: compute_member(scenario, member, progress),
+        force=force,
+        key=key,
     )
 
 
@@ -289,9 +301,11 @@ def simulate_batch(
     expected = batch_path(scenario, batch, paths, keys)
     if not force and expected.exists():
         ds = store.read_dataset(expected)
-        if ds is not None and batches.keys_of(ds) == keys:
+        if ds is not None and batches.holds(ds, keys):
             tick(len(keys))
             return ds
+        if ds is not None:
+            log.warning("recomputing %s: %s", expected, batches.other_members(ds, keys))
     if force:
         found = {}
     elif found is None:
@@ -476,11 +490,19 @@ def analysis_key(figure: Figure) -> str:
     )
 
 
-def derived_path(figure: Figure, paths: Paths) -> Path:
+def derived_key(figure: Figure) -> str:
+    """Key of a figure's derived dataset: its raw inputs' keys, its name and
+    :func:`analysis_key`."""
     scenario = figure.scenario
     engine = engine_key()
     keys = [k for g in scenario.groups.values() for k in member_keys(g.members, engine, g.base)]
-    key = store.scene_hash({"inputs": keys, "figure": figure.name}, analysis_key(figure))
+    return store.scene_hash({"inputs": keys, "figure": figure.name}, analysis_key(figure))
+
+
+def derived_path(figure: Figure, paths: Paths, key: str | None = None) -> Path:
+    """Where a figure's derived dataset is stored (``key``: its :func:`derived_key`, when the
+    caller has it)."""
+    key = key or derived_key(figure)
     return store.dataset_path(paths.data, "derived", figure.name, figure.name, key)
 
 
@@ -506,9 +528,10 @@ def analyse_figure(
         }
         return ds
 
-    path = derived_path(figure, paths)
+    key = derived_key(figure)
+    path = derived_path(figure, paths, key)
     atomic.remove_stale_temps(path.parent)
-    return store.cached(path, compute, force=force)
+    return store.cached(path, compute, force=force, key=key)
 
 
 class NotCached(LookupError):
@@ -516,8 +539,11 @@ class NotCached(LookupError):
 
 
 def cached_derived(figure: Figure, paths: Paths) -> xr.Dataset | None:
-    """The figure's derived dataset when it is cached and valid, else None (computes nothing)."""
-    return store.read_dataset(derived_path(figure, paths))
+    """The figure's derived dataset when it is cached, valid and of its key, else None
+    (computes nothing; a missing file is no warning, a bad one is)."""
+    key = derived_key(figure)
+    path = derived_path(figure, paths, key)
+    return store.read_dataset(path, key) if path.exists() else None
 
 
 def load_derived(figure: Figure, paths: Paths, compute: bool = True) -> xr.Dataset:
@@ -596,10 +622,10 @@ def _intact(stamp: dict[str, object]) -> bool:
     )
 
 
-def up_to_date_drawing(figure: Figure, paths: Paths) -> list[Path] | None:
-    """The figure's files when they were drawn from the current derived data and code and
-    are intact (size, format signature and SHA-256 as recorded when drawn): a truncated, empty
-    or edited file is drawn again."""
+def _drawing(figure: Figure, paths: Paths) -> tuple[list[Path], dict] | None:
+    """The figure's files and their record when they were drawn from the current derived key
+    and code and are intact (size, format signature and SHA-256 as recorded when drawn), else
+    None."""
     try:
         saved = json.loads(_drawn_record(figure, paths).read_text())
     except (OSError, ValueError):
@@ -611,7 +637,45 @@ def up_to_date_drawing(figure: Figure, paths: Paths) -> list[Path] | None:
         or not all(isinstance(st, dict) and _intact(st) for st in stamps)
     ):
         return None
-    return [Path(str(st["path"])) for st in stamps]
+    return [Path(str(st["path"])) for st in stamps], saved
+
+
+def up_to_date_drawing(figure: Figure, paths: Paths) -> list[Path] | None:
+    """The figure's files when they were drawn from the current derived data and code and
+    are intact (size, format signature and SHA-256 as recorded when drawn): a truncated, empty
+    or edited file is drawn again."""
+    drawn = _drawing(figure, paths)
+    return None if drawn is None else drawn[0]
+
+
+def figure_done(figure: Figure, paths: Paths) -> list[Path] | None:
+    """The figure's files when the figure is done: its derived dataset is stored, intact and of
+    its key, and its drawing is up to date (:func:`up_to_date_drawing`) and was drawn from that
+    very dataset (its content digest, in the drawing's record); else None.  Reads the derived
+    dataset once, says nothing."""
+    drawn = _drawing(figure, paths)
+    return drawn[0] if drawn is not None and _drawn_from_stored(figure, paths, drawn[1]) else None
+
+
+def _drawn_from_stored(figure: Figure, paths: Paths, record: dict) -> bool:
+    """Whether the figure's stored derived dataset is intact, of its key, and the one the
+    drawing of ``record`` was made from."""
+    key = derived_key(figure)
+    ds, _ = store.check_dataset(derived_path(figure, paths, key), key)
+    return ds is not None and ds.attrs.get(store.SHA_ATTR) == record.get("derived_sha256")
+
+
+@dataclass(frozen=True)
+class Made:
+    """What :func:`build_figure` did: the figure's files, and each stage it ran, in words (none:
+    the figure was done already)."""
+
+    files: list[Path]
+    done: tuple[str, ...] = ()
+
+    def line(self, name: str) -> str:
+        """One line for ``name``: what was done, or that it was done already."""
+        return f"{name}: {'; '.join(self.done) if self.done else 'up to date (data and drawing)'}"
 
 
 def make_figure(
@@ -622,22 +686,49 @@ def make_figure(
     limits: Limits | None = None,
 ) -> list[Path]:
     """All stages for one figure (a :class:`Figure`, or its number or name as for
-    :func:`resolve_figure`); a figure already drawn from unchanged data and code is kept.
-    Returns the files drawn (PNG, PDF and whatever else its ``plot`` writes)."""
+    :func:`resolve_figure`); a figure done already (:func:`figure_done`) is kept.  Returns the
+    files drawn (PNG, PDF and whatever else its ``plot`` writes)."""
+    return build_figure(figure, paths, force, runner, limits).files
+
+
+def build_figure(
+    figure: Figure | str,
+    paths: Paths = Paths(),
+    force: bool = False,
+    runner: MemberRunner = run_batches_serial,
+    limits: Limits | None = None,
+) -> Made:
+    """:func:`make_figure`, saying what it did.  A figure is done when its derived dataset is
+    stored, intact and of its key and its drawing was made from that dataset by the current
+    code; otherwise the stage that is missing runs: the derived dataset is computed (its runs
+    read from the cache, or simulated where they are not there or not theirs) when it is not
+    stored, not intact or not its own, and the figure drawn when its drawing is not up to date or
+    was drawn from other data (a derived dataset computed again to the same content keeps it)."""
     if isinstance(figure, str):
         figure = resolve_figure(figure, paths)
-    if not force and (files := up_to_date_drawing(figure, paths)) is not None:
-        return files
+    drawn = None if force else _drawing(figure, paths)
+    if drawn is not None and _drawn_from_stored(figure, paths, drawn[1]):
+        return Made(drawn[0])
+    done: list[str] = []
+    stored = derived_path(figure, paths).exists()
     t0 = time.perf_counter()
-    derived, _ = analyse_figure(figure, paths, force=force, runner=runner, limits=limits)
+    derived, hit = analyse_figure(figure, paths, force=force, runner=runner, limits=limits)
+    if not hit:
+        done.append("computed its derived dataset" + ("" if stored or force else " (none was stored)"))
+    sha = derived.attrs.get(store.SHA_ATTR)
+    if drawn is not None and sha == drawn[1].get("derived_sha256"):
+        done.append("kept its drawing (made from the same data)")
+        return Made(drawn[0], tuple(done))
     files = plot_figure(figure, derived, paths)
+    done.append("drew it")
     record = {
         "key": drawing_key(figure, paths),
+        "derived_sha256": sha,
         "files": [_file_stamp(Path(f)) for f in files],
         "seconds": time.perf_counter() - t0,
     }
     atomic.write_text(_drawn_record(figure, paths), json.dumps(record))
-    return files
+    return Made(files, tuple(done))
 
 
 def last_seconds(figure: Figure, paths: Paths) -> float:
@@ -657,8 +748,8 @@ def make_figures(
     runner: MemberRunner = run_batches_serial,
     limits: Limits | None = None,
     jobs: int = 1,
-) -> Iterator[tuple[Figure, list[Path]]]:
-    """:func:`make_figure` of each figure, yielding (figure, files) in the order given.  With
+) -> Iterator[tuple[Figure, Made]]:
+    """:func:`build_figure` of each figure, yielding (figure, what it did) in the order given.  With
     ``jobs`` > 1, that many worker processes make the figures at once (each figure's stages in
     one worker, its runs without progress bars: :func:`quiet`; the figures that took longest
     when last made first, :func:`last_seconds`), and this process shows one bar over the
@@ -666,14 +757,16 @@ def make_figures(
     one is said before any work starts, and workers forked from this process (where the
     platform forks) import nothing again.  What a worker raises is raised here, as
     :func:`make_figure` would have raised it; an interrupt cancels the figures not started.
-    Figures already drawn from unchanged data and code are kept here, without a worker; a
+    Figures done already (:func:`figure_done`) are kept here, without a worker; a
     figure that ``RUNS_ALONE`` is made here after every other figure is done."""
-    # one after the other, make_figure checks each drawing itself; at once, the kept ones need no worker
-    kept = {} if force or jobs <= 1 else {f.name: up_to_date_drawing(f, paths) for f in figures}
+    # one after the other, build_figure checks each figure itself; at once, the kept ones need no worker
+    kept: dict[str, Made | None] = {}
+    if not force and jobs > 1:
+        kept = {f.name: None if (fs := figure_done(f, paths)) is None else Made(fs) for f in figures}
     todo = [f for f in figures if kept.get(f.name) is None and not f.runs_alone]
     if jobs <= 1 or len(todo) <= 1:
         for f in figures:
-            yield f, kept.get(f.name) or make_figure(f, paths, force=force, runner=runner, limits=limits)
+            yield f, kept.get(f.name) or build_figure(f, paths, force=force, runner=runner, limits=limits)
         return
     import gc
     import multiprocessing
@@ -712,7 +805,7 @@ def make_figures(
                 for future in futures.values():
                     future.result()
                 bar.close()
-                yield f, make_figure(f, paths, force=force, runner=runner, limits=limits)
+                yield f, build_figure(f, paths, force=force, runner=runner, limits=limits)
     finally:
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
@@ -739,15 +832,15 @@ def _done(bar: Any, name: str, future: Future) -> None:
 
 def _make_in_worker(
     folder: Path, name: str, paths: Paths, force: bool, runner: MemberRunner, limits: Limits | None
-) -> list[Path]:
-    """:func:`make_figure` in a worker process (of :func:`make_figures`): the figure by its folder
+) -> Made:
+    """:func:`build_figure` in a worker process (of :func:`make_figures`): the figure by its folder
     and name (a forked worker finds the parent's discovery, modules loaded, in its cache).  A
     failure goes back to the parent pickled; one that would not unpickle there (an exception
     class with its own constructor) goes back as a ``RuntimeError`` with its type and message."""
     import pickle
 
     try:
-        return make_figure(find_figures(folder).get(name), paths, force=force, runner=runner, limits=limits)
+        return build_figure(find_figures(folder).get(name), paths, force=force, runner=runner, limits=limits)
     except Exception as exc:
         try:
             pickle.loads(pickle.dumps(exc))

@@ -323,6 +323,8 @@ class Landed:
     path: str
     keys: tuple[str, ...]
     worker: str | None
+    key: str | None = None
+    """A single run's key (its file's ``store_key``); None for a batch, whose ``keys`` say it."""
 
 
 def batch_task(
@@ -338,13 +340,14 @@ def batch_task(
     if ds is None:
         return None, failures
     keys = tuple(batches.keys_of(ds)) if batch.sweep else ()
+    key = None if batch.sweep else ds.attrs.get(store.KEY_ATTR)
     try:
         from distributed import get_worker
 
         worker: str | None = get_worker().address
     except (ImportError, ValueError):  # not in a worker
         worker = None
-    return Landed(str(stored_path(scenario, batch, paths, keys)), keys, worker), failures
+    return Landed(str(stored_path(scenario, batch, paths, keys)), keys, worker, key), failures
 
 
 def stored_path(scenario: Scenario, batch: stages.Batch, paths: stages.Paths, keys: tuple[str, ...]) -> Path:
@@ -355,11 +358,12 @@ def stored_path(scenario: Scenario, batch: stages.Batch, paths: stages.Paths, ke
     return stages.member_path(scenario, batch.members[0], paths)
 
 
-def read_file(path: str | Path, keys: tuple[str, ...] = ()) -> xr.Dataset | None:
-    """The valid dataset at ``path`` (holding the members ``keys``, when given), or None."""
+def read_file(path: str | Path, keys: tuple[str, ...] = (), key: str | None = None) -> xr.Dataset | None:
+    """The valid dataset at ``path`` (holding the members ``keys``, or stored under ``key``, when
+    given), or None.  Says nothing: a file not used is computed again, and that says why."""
     with netcdf_io():
-        ds = store.read_dataset(Path(path))
-    if ds is not None and keys and tuple(batches.keys_of(ds)) != tuple(keys):
+        ds, _ = store.check_dataset(Path(path), key)
+    if ds is not None and keys and not batches.holds(ds, list(keys)):
         return None
     return ds
 
@@ -367,7 +371,8 @@ def read_file(path: str | Path, keys: tuple[str, ...] = ()) -> xr.Dataset | None
 def expected_file(scenario: Scenario, batch: stages.Batch, paths: stages.Paths) -> Landed:
     """The file that holds exactly the batch's members when it is cached (it may not be there)."""
     if not batch.sweep:
-        return Landed(str(stages.member_path(scenario, batch.members[0], paths)), (), None)
+        key = stages.member_key(batch.members[0])
+        return Landed(str(stages.member_path(scenario, batch.members[0], paths, key=key)), (), None, key)
     keys = stages.member_keys(batch.members, None, batch.base)
     return Landed(str(stages.batch_path(scenario, batch, paths, keys)), tuple(keys), None)
 
@@ -596,7 +601,7 @@ class DaskRunner:
             entry, results[i] = results[i], None
             if entry is None:
                 continue
-            ds = read_file(entry.path, entry.keys) if isinstance(entry, Landed) else entry
+            ds = read_file(entry.path, entry.keys, entry.key) if isinstance(entry, Landed) else entry
             if ds is None:
                 ds, failed = compute_batch(scenario, b, paths, False, stages.files_index(scenario, paths))
                 if failed or ds is None:
@@ -684,12 +689,14 @@ class DaskRunner:
         without a shared disk: the one time a batch itself comes back)."""
         local = Path(paths.data).resolve() / Path(summary.path).relative_to(remote.data)
         if not local.exists():
-            fut = client.submit(read_file, summary.path, summary.keys, workers=summary.worker, pure=False)
+            fut = client.submit(
+                read_file, summary.path, summary.keys, summary.key, workers=summary.worker, pure=False
+            )
             ds = fut.result()
             if ds is not None:
                 with netcdf_io():
-                    store.write_dataset(ds, local)
-        return Landed(str(local), summary.keys, None)
+                    store.write_dataset(ds, local, key=summary.key)
+        return Landed(str(local), summary.keys, None, summary.key)
 
     def _alive(self, client: Any, idle_since: float | None, left: int, done: int) -> float | None:
         """Raise :class:`ClusterError` when the scheduler is lost, or no worker has been there
