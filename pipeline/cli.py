@@ -312,18 +312,42 @@ def cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_report(args: argparse.Namespace) -> int:
-    from pipeline.publish.report import write_report
+def _say_computing(command: str, figures: list, paths: Paths) -> None:
+    """Say which of ``figures`` (the ones ``command`` reads, computing what is missing) have no
+    derived dataset stored intact, so that the command computes them."""
+    from pipeline.workflow import stages
 
-    path, ok = write_report(_paths(args))
+    todo = stages.not_stored(figures, paths)
+    if todo:
+        names = ", ".join(f.name for f in todo)
+        print(
+            f"{command}: computing the derived data of {names} (not in the cache)",
+            file=sys.stderr,
+            flush=True,
+        )
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from pipeline.publish.claims import found_claims
+    from pipeline.publish.report import write_report
+    from pipeline.workflow import stages
+
+    paths = _paths(args)
+    figures = stages.collection(paths)
+    read = dict.fromkeys(s for c in found_claims(figures) for s in c.stems())
+    _say_computing("report", [f for f in figures.figures if f.name in read], paths)
+    path, ok = write_report(paths)
     print(path)
     return 0 if ok else 1
 
 
 def cmd_gallery(args: argparse.Namespace) -> int:
     from pipeline.publish.page import write_gallery
+    from pipeline.workflow import stages
 
-    print(write_gallery(_paths(args)))
+    paths = _paths(args)
+    _say_computing("gallery", [f for f in stages.collection(paths).figures if f.page_computes], paths)
+    print(write_gallery(paths))
     return 0
 
 

@@ -546,6 +546,18 @@ def cached_derived(figure: Figure, paths: Paths) -> xr.Dataset | None:
     return store.read_dataset(path, key) if path.exists() else None
 
 
+def not_stored(figures: Iterable[Figure], paths: Paths) -> list[Figure]:
+    """The figures whose derived dataset is not stored intact under its key: what a reader
+    that computes (:func:`load_derived`) computes.  Says nothing (the store says why a file it
+    finds is not used when it recomputes it)."""
+    out = []
+    for f in figures:
+        key = derived_key(f)
+        if store.check_dataset(derived_path(f, paths, key), key)[0] is None:
+            out.append(f)
+    return out
+
+
 def load_derived(figure: Figure, paths: Paths, compute: bool = True) -> xr.Dataset:
     """The figure's derived dataset, computed (and cached) when missing -- or, with ``compute``
     False, from the cache only (:class:`NotCached` when it is not there).  What the report, the
