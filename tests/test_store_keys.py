@@ -222,20 +222,24 @@ def test_a_derived_file_of_another_figure_copied_under_a_key_is_recomputed(
     assert again is not None and _data_equal(again, right)
 
 
-@pytest.mark.parametrize("damage", ["emptied", "deleted"])
+@pytest.mark.parametrize("damage", ["emptied", "deleted", "another figure's"])
 def test_figure_recomputes_a_derived_file_gone_under_an_up_to_date_drawing(
     tmp_path: Path, two_figures: tuple[Path, Path], capsys: pytest.CaptureFixture, damage: str
 ) -> None:
-    fig3, _ = two_figures
-    assert _cli(tmp_path, "figure", str(fig3)) == 0
+    """The drawing is up to date and intact; the derived dataset is emptied, deleted or another
+    figure's (copied over it): ``figure`` computes it again, keeps the drawing and says so."""
+    fig3, fig9 = two_figures
+    assert _cli(tmp_path, "figure", str(fig3), str(fig9), "--jobs", "1") == 0
     mine = _derived(tmp_path, "fig3")
     right = store.read_dataset(mine)
     png = tmp_path / "out" / "fig3.png"
     drawn = png.stat().st_mtime_ns
     if damage == "emptied":
         mine.write_bytes(b"")
-    else:
+    elif damage == "deleted":
         mine.unlink()
+    else:
+        shutil.copy(_derived(tmp_path, "fig9"), mine)
     capsys.readouterr()
     assert _cli(tmp_path, "figure", str(fig3)) == 0
     err = capsys.readouterr().err
@@ -246,7 +250,7 @@ def test_figure_recomputes_a_derived_file_gone_under_an_up_to_date_drawing(
         + "; kept its drawing (made from the same data)"
     ], err
     recomputing = [line for line in _lines(err) if "recomputing" in line]
-    assert len(recomputing) == (1 if damage == "emptied" else 0), err  # a file there: why it is not used
+    assert len(recomputing) == (0 if damage == "deleted" else 1), err  # a file there: why it is not used
     again = store.read_dataset(mine)
     assert again is not None and right is not None and _data_equal(again, right)
     assert png.stat().st_mtime_ns == drawn  # drawn from the same data: kept

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from pipeline.store.netcdf import read_dataset
+from pipeline.store.netcdf import KEY_ATTR, read_dataset
 
 VOLATILE_ATTRS = frozenset(
     {
@@ -29,9 +29,11 @@ VOLATILE_ATTRS = frozenset(
         "package_versions",
         "environment_matches_lock",
         "project_version",
+        KEY_ATTR,
     }
 )
-"""Dataset attributes that say when, where and with which code a dataset was made."""
+"""Dataset attributes that say when, where and with which code a dataset was made (and the key
+it was stored under, which follows the code)."""
 
 
 @dataclass

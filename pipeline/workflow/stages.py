@@ -596,10 +596,11 @@ def _figure_call(figure: Figure, name: str, *args: object) -> Any:
         ) from exc
 
 
-def drawing_key(figure: Figure, paths: Paths) -> str:
-    """What a figure's files depend on: its derived dataset (by key) and what ``plot`` reaches."""
+def drawing_key(figure: Figure, paths: Paths, derived: str | None = None) -> str:
+    """What a figure's files depend on: its derived dataset (by key; ``derived``: its
+    :func:`derived_key`, when the caller has it) and what ``plot`` reaches."""
     return store.scene_hash(
-        {"derived": derived_path(figure, paths).name},
+        {"derived": derived_path(figure, paths, derived).name},
         codehash.current_definitions_digest(figure.source, DRAWING_ROOTS),
     )
 
@@ -634,17 +635,17 @@ def _intact(stamp: dict[str, object]) -> bool:
     )
 
 
-def _drawing(figure: Figure, paths: Paths) -> tuple[list[Path], dict] | None:
+def _drawing(figure: Figure, paths: Paths, derived: str | None = None) -> tuple[list[Path], dict] | None:
     """The figure's files and their record when they were drawn from the current derived key
-    and code and are intact (size, format signature and SHA-256 as recorded when drawn), else
-    None."""
+    (``derived``, when the caller has it) and code and are intact (size, format signature and
+    SHA-256 as recorded when drawn), else None."""
     try:
         saved = json.loads(_drawn_record(figure, paths).read_text())
     except (OSError, ValueError):
         return None
     stamps = saved.get("files", []) if isinstance(saved, dict) else []
     if (
-        saved.get("key") != drawing_key(figure, paths)
+        saved.get("key") != drawing_key(figure, paths, derived)
         or not stamps
         or not all(isinstance(st, dict) and _intact(st) for st in stamps)
     ):
@@ -663,18 +664,49 @@ def up_to_date_drawing(figure: Figure, paths: Paths) -> list[Path] | None:
 def figure_done(figure: Figure, paths: Paths) -> list[Path] | None:
     """The figure's files when the figure is done: its derived dataset is stored, intact and of
     its key, and its drawing is up to date (:func:`up_to_date_drawing`) and was drawn from that
-    very dataset (its content digest, in the drawing's record); else None.  Reads the derived
-    dataset once, says nothing."""
-    drawn = _drawing(figure, paths)
-    return drawn[0] if drawn is not None and _drawn_from_stored(figure, paths, drawn[1]) else None
-
-
-def _drawn_from_stored(figure: Figure, paths: Paths, record: dict) -> bool:
-    """Whether the figure's stored derived dataset is intact, of its key, and the one the
-    drawing of ``record`` was made from."""
+    very dataset (:func:`_drawn_from_stored`); else None.  Says nothing."""
     key = derived_key(figure)
-    ds, _ = store.check_dataset(derived_path(figure, paths, key), key)
-    return ds is not None and ds.attrs.get(store.SHA_ATTR) == record.get("derived_sha256")
+    drawn = _drawing(figure, paths, key)
+    return drawn[0] if drawn is not None and _drawn_from_stored(figure, paths, drawn[1], key) else None
+
+
+def _file_state(path: Path) -> list[int] | None:
+    """What tells a file unchanged without reading it (as git's index and DVC's cache do): size,
+    modification and change times (ns) and inode; None when it is not there.  Any write,
+    ``touch`` or copy over it changes the change time, which no user can set."""
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    return [st.st_size, st.st_mtime_ns, st.st_ctime_ns, st.st_ino]
+
+
+def _derived_stamp(path: Path, ds: xr.Dataset) -> dict[str, object]:
+    """What a drawing's record keeps of the derived dataset it was drawn from, just read whole
+    or written (``ds``, as stored at ``path``): its key, content digest and file state."""
+    return {
+        "key": ds.attrs.get(store.KEY_ATTR),
+        "sha256": ds.attrs.get(store.SHA_ATTR),
+        "state": _file_state(path),
+    }
+
+
+def _drawn_from_stored(figure: Figure, paths: Paths, record: dict, key: str) -> bool:
+    """Whether the figure's stored derived dataset is intact, of ``key`` (its
+    :func:`derived_key`) and the one the drawing of ``record`` was made from: the file as the
+    record saw it (its key and state unchanged: not read again), or else read whole, intact,
+    of its key and of the recorded content digest."""
+    path = derived_path(figure, paths, key)
+    seen = record.get("derived")
+    if not isinstance(seen, dict):
+        return False
+    state = _file_state(path)
+    if state is None:
+        return False
+    if seen.get("key") == key and seen.get("state") == state:
+        return True
+    ds, _ = store.check_dataset(path, key)
+    return ds is not None and ds.attrs.get(store.SHA_ATTR) == seen.get("sha256")
 
 
 @dataclass(frozen=True)
@@ -718,24 +750,28 @@ def build_figure(
     was drawn from other data (a derived dataset computed again to the same content keeps it)."""
     if isinstance(figure, str):
         figure = resolve_figure(figure, paths)
-    drawn = None if force else _drawing(figure, paths)
-    if drawn is not None and _drawn_from_stored(figure, paths, drawn[1]):
+    key = derived_key(figure)
+    path = derived_path(figure, paths, key)
+    drawn = None if force else _drawing(figure, paths, key)
+    if drawn is not None and _drawn_from_stored(figure, paths, drawn[1], key):
         return Made(drawn[0])
     done: list[str] = []
-    stored = derived_path(figure, paths).exists()
+    stored = path.exists()
     t0 = time.perf_counter()
     derived, hit = analyse_figure(figure, paths, force=force, runner=runner, limits=limits)
     if not hit:
         done.append("computed its derived dataset" + ("" if stored or force else " (none was stored)"))
-    sha = derived.attrs.get(store.SHA_ATTR)
-    if drawn is not None and sha == drawn[1].get("derived_sha256"):
+    seen = _derived_stamp(path, derived)
+    if drawn is not None and seen["sha256"] == (drawn[1].get("derived") or {}).get("sha256"):
+        record = {**drawn[1], "derived": seen}
+        atomic.write_text(_drawn_record(figure, paths), json.dumps(record))
         done.append("kept its drawing (made from the same data)")
         return Made(drawn[0], tuple(done))
     files = plot_figure(figure, derived, paths)
     done.append("drew it")
     record = {
-        "key": drawing_key(figure, paths),
-        "derived_sha256": sha,
+        "key": drawing_key(figure, paths, key),
+        "derived": seen,
         "files": [_file_stamp(Path(f)) for f in files],
         "seconds": time.perf_counter() - t0,
     }
