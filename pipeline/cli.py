@@ -321,7 +321,7 @@ def _say_computing(command: str, figures: list, paths: Paths) -> None:
     if todo:
         names = ", ".join(f.name for f in todo)
         print(
-            f"{command}: computing the derived data of {names} (not in the cache)",
+            f"{command}: computing the derived data of {names} (missing from the cache, or there but not usable)",
             file=sys.stderr,
             flush=True,
         )
