@@ -1,4 +1,4 @@
-"""Command line: ``python -m pipeline {list,plan,run,figure,simulate,analyse,plot,report,gallery,snapshot,compare}``.
+"""Command line: ``python -m pipeline {list,plan,figure,simulate,analyse,plot,report,gallery,snapshot,compare,schema}``.
 
 Exit status: 0 success; 1 a run or a check failed (or was refused before it started: it would
 not fit in memory or not finish in time); 2 bad input (a scenario file that does not validate,
@@ -264,13 +264,17 @@ def _free_cpus(cpus: int) -> int:
 def cmd_simulate(args: argparse.Namespace) -> int:
     from pipeline.workflow import stages
 
+    paths = _paths(args)
     for t in args.targets:
-        sc, _ = stages.resolve_scenario(t, _paths(args))
-        raws = stages.simulate_scenario(
-            sc, _paths(args), force=args.force, runner=_runner(args), limits=_limits(args)
-        )
-        for name, ds in raws.items():
-            print(f"{sc.file.stem}/{name}: {dict(ds.sizes)}")
+        sc, _ = stages.resolve_scenario(t, paths)
+        stages.simulate_scenario(sc, paths, force=args.force, runner=_runner(args), limits=_limits(args))
+        for b in stages.scenario_batches(sc):
+            if b.sweep:
+                keys = stages.member_keys(b.members, None, b.base)
+                path, runs = stages.batch_path(sc, b, paths, keys), f"{len(keys)} run(s)"
+            else:
+                path, runs = stages.member_path(sc, b.members[0], paths), "1 run"
+            print(f"{path} ({b.group}: {runs})", flush=True)
     return 0
 
 
@@ -362,15 +366,37 @@ def _budget_options(sp: argparse.ArgumentParser) -> None:
     )
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m pipeline", description=__doc__.splitlines()[0])
-    p.add_argument("--debug", action="store_true", help="show the traceback of a failure")
-    p.add_argument("--data", default=str(DATA), help="dataset folder (default: data/)")
-    p.add_argument("--out", default=str(OUT), help="figure folder (default: figures/out/)")
+def _global_options(p: argparse.ArgumentParser, defaults: bool) -> None:
+    """The options every command takes, before or after its name: on the main parser with their
+    defaults, on each subcommand's with none (``SUPPRESS``), so one given after the command
+    overrides and one not given there leaves the main parser's value."""
+
+    def default(value: object) -> object:
+        return value if defaults else argparse.SUPPRESS
+
     p.add_argument(
-        "--figures", default=str(FIGURES), help="folder the figures are found in (default: figures/)"
+        "--debug", action="store_true", default=default(False), help="show the traceback of a failure"
     )
-    sub = p.add_subparsers(dest="command", required=True)
+    p.add_argument("--data", default=default(str(DATA)), help="dataset folder (default: data/)")
+    p.add_argument("--out", default=default(str(OUT)), help="figure folder (default: figures/out/)")
+    p.add_argument(
+        "--figures",
+        default=default(str(FIGURES)),
+        help="folder the figures are found in (default: figures/)",
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="python -m pipeline",
+        description=__doc__.splitlines()[0],
+        epilog="Exit status: 0 success; 1 a run or a check failed or was refused before it "
+        "started; 2 bad input; 130 interrupted.",
+    )
+    _global_options(p, defaults=True)
+    common = argparse.ArgumentParser(add_help=False)
+    _global_options(common, defaults=False)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_sub_parser(common))
     sub.add_parser("list", help="figures, their scenes and sweep sizes").set_defaults(func=cmd_list)
     pl = sub.add_parser("plan", help="what would be computed and what is cached, without running")
     pl.add_argument("targets", nargs="*", help="figure numbers, stems or scenario files (default: all)")
@@ -384,12 +410,15 @@ def build_parser() -> argparse.ArgumentParser:
     pl.set_defaults(func=cmd_plan)
     for name, func, help_ in (
         ("figure", cmd_figure, "regenerate figures (all stages; default: every figure)"),
-        ("run", cmd_figure, "run a scenario file through all stages"),
-        ("simulate", cmd_simulate, "stage 1: scenes -> raw datasets"),
+        ("simulate", cmd_simulate, "stage 1: scenes (a figure or any scenario file) -> raw datasets"),
         ("analyse", cmd_analyse, "stage 2: raw -> derived dataset"),
     ):
         sp = sub.add_parser(name, help=help_)
-        sp.add_argument("targets", nargs="*" if name == "figure" else "+")
+        sp.add_argument(
+            "targets",
+            nargs="*" if name == "figure" else "+",
+            help="figure numbers, stems or scenario files" + (" (default: all)" if name == "figure" else ""),
+        )
         sp.add_argument("--force", action="store_true", help="recompute even what is cached")
         sp.add_argument(
             "--scheduler",
@@ -414,7 +443,7 @@ def build_parser() -> argparse.ArgumentParser:
         _budget_options(sp)
         sp.set_defaults(func=func)
     pp = sub.add_parser("plot", help="stage 3: derived dataset -> figure PNG and PDF")
-    pp.add_argument("targets", nargs="+")
+    pp.add_argument("targets", nargs="+", help="figure numbers or stems")
     pp.set_defaults(func=cmd_plot)
     sub.add_parser("report", help="write the replication report").set_defaults(func=cmd_report)
     sub.add_parser(
@@ -432,6 +461,17 @@ def build_parser() -> argparse.ArgumentParser:
     sn.add_argument("--to", default=str(SNAPSHOT_DIR), help="snapshot folder (default: docs/snapshot/)")
     sn.set_defaults(func=cmd_snapshot)
     return p
+
+
+def _sub_parser(common: argparse.ArgumentParser) -> type[argparse.ArgumentParser]:
+    """The class of the subcommands' parsers: each takes the options of ``common`` too."""
+
+    class SubParser(argparse.ArgumentParser):
+        def __init__(self, *args: object, **kwargs: object) -> None:
+            kwargs.setdefault("parents", [common])
+            super().__init__(*args, **kwargs)
+
+    return SubParser
 
 
 _SPACE = {errno.ENOSPC, errno.EDQUOT}

@@ -19,8 +19,8 @@ from pathlib import Path
 from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.outcome import SimulationError
-from pipeline.engine.simulate import STABLE_OMEGA_DT, max_steps, resolve_dt
-from pipeline.scenes.model import FIXED_STEP, PEERS, IndexSel, Scene, Span
+from pipeline.engine.steps import STABLE_OMEGA_DT, max_steps
+from pipeline.scenes.model import FIXED_STEP, PEERS, IndexSel, Scene, Span, resolve_dt
 
 NS_PER_GRAIN_EVALUATION = 3.0
 """Cost of one force evaluation per grain with recording, measured by ``nox -s bench`` on a
@@ -88,13 +88,14 @@ def _rows(window: tuple[float, float] | None, every: float, dt: float, steps: in
 
 
 def _expected_steps(scene: Scene, dt: float, steps: int) -> int:
-    """Steps until the front reaches its contact at the speed of one soliton, plus ``after``."""
+    """Steps until the front reaches its contact at the speed of one soliton (launched by
+    striker 1, at its velocity), plus ``after``."""
     front = scene.stop.front_contact
     if front is None:
         return steps
-    speed = (scene.law.P / scene.chain.mass) ** (1 / (scene.law.n + 1)) * scene.strikers.velocity ** (
+    speed = (scene.law.P / scene.chain.mass) ** (1 / (scene.law.n + 1)) * scene.strikers.v0 ** (
         (scene.law.n - 1) / (scene.law.n + 1)
-    )
+    )  # striker 1's velocity: the first to hit launches the front
     t = (front + 10) / (0.8 * speed) + scene.stop.after + 20 * ch.scales_of(scene).time
     return min(steps, int(math.ceil(t / dt)))
 
@@ -205,14 +206,16 @@ def refusal(scene: Scene, est: Estimate, budget: Budget) -> str | None:
             f"it would need ~{size(est.memory_bytes)} of memory (largest: {largest}, "
             f"~{size(est.arrays[largest])}; {est.steps:.3g} steps), over the limit of "
             f"{size(budget.memory_bytes)}; record less (a coarser `every`, a `window`, fewer contacts "
-            "or grains), or raise limits.memory_gb in the scene"
+            "or grains), or raise limits.memory_gb in the scene (command line: --max-memory-gb; "
+            "Python: simulate(scene, limits=Limits(memory_gb=...)))"
         )
     if est.seconds > budget.wall_time_s:
         return (
             f"it would take ~{duration(est.seconds)} ({est.expected_steps:.3g} steps of "
             f"{scene.chain.grains + scene.strikers.count} bodies), over the limit of "
             f"{duration(budget.wall_time_s)}; shorten stop.time or front_contact, take a larger step, "
-            "or raise limits.wall_time_s in the scene (or pass --allow-long)"
+            "or raise limits.wall_time_s in the scene (command line: --allow-long; Python: "
+            "simulate(scene, limits=Limits(wall_time_s=math.inf)))"
         )
     return None
 

@@ -15,6 +15,7 @@ import numpy as np
 import xarray as xr
 from tqdm import tqdm
 
+from pipeline.engine import budget
 from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.kernels.advance import active_range, advance
@@ -22,20 +23,10 @@ from pipeline.engine.observation import Observation
 from pipeline.engine.outcome import Recording, Runner, SimulationError
 from pipeline.engine.record import RecordPlan, plan_record, recorded_variables
 from pipeline.engine.reference import run_dop853
-from pipeline.scenes.model import PEERS, Scene
+from pipeline.engine.steps import STABLE_OMEGA_DT as STABLE_OMEGA_DT
+from pipeline.engine.steps import max_steps as max_steps
+from pipeline.scenes.model import PEERS, Limits, Scene
 from pipeline.scenes.model import resolve_dt as resolve_dt
-
-STABLE_OMEGA_DT = 0.5
-"""Largest allowed omega_max * dt, omega_max the bound of ``chain.fastest_angular_frequency``
-(2 sqrt(n P a^(n-1) / m_min), a the overlap of one contact holding all the strikers' energy: by
-Gershgorin's theorem no linearised vibration of the run is faster).  A stability guard, measured
-(``pipeline.analysis.stiff_cases``, tests/test_stiff.py; 60 grains, 1 and 2 strikers, n = 1 and 3, striker
-masses 0.01 and 100): the smallest omega_max * dt at which a run blew up (non-finite, or energy
-drift > 0.5) was 1.5 for gear4 (on the linear chain n = 1, where the bound is tight; 1.75 for
-Hertz), 2.5 for verlet and rkn4, 6 for bm4.  0.5 is 3x below the least stable method, so a step
-the guard accepts does not end in NaN.  At the limit the energy drift is bounded but large (gear4
-~1e-2, verlet and rkn4 ~1e-3, bm4 ~1e-5): accuracy is the business of the energy tolerance."""
-
 
 ENERGY_WATCH_EVERY = 32
 """The loop measures the total energy every this many steps (one pass over the bodies, about a
@@ -83,34 +74,25 @@ def check_step(scene: Scene, dt: float) -> None:
         )
 
 
-def max_steps(scene: Scene, dt: float) -> int:
-    """Steps of the run (time stop) or an upper bound on them (front stop)."""
-    if scene.stop.time is not None:
-        return int(math.ceil(scene.stop.time / dt - 1e-9))
-    bound = (
-        4.0 * (scene.stop.front_contact + 10) / _speed_estimate(scene)
-        + scene.stop.after
-        + 20 * ch.scales_of(scene).time
-    )
-    return int(math.ceil(bound / dt))
-
-
-def _speed_estimate(scene: Scene) -> float:
-    """(P/m)^(1/(n+1)) v0^((n-1)/(n+1)): the single-soliton speed up to C0' (0.84 for Hertz), v0
-    the slowest striker's velocity."""
-    law = scene.law
-    return (law.P / scene.chain.mass) ** (1 / (law.n + 1)) * min(scene.strikers.velocities()) ** (
-        (law.n - 1) / (law.n + 1)
-    )
-
-
 def simulate(
-    scene: Scene, progress: bool = False, runner: Runner | None = None, follow_front: bool = True
+    scene: Scene,
+    progress: bool = False,
+    runner: Runner | None = None,
+    follow_front: bool = True,
+    limits: Limits | None = None,
 ) -> xr.Dataset:
     """Run ``scene`` and return its raw dataset (recorded variables and run attributes); a
     scene whose integrator is another code's (``PEERS``) runs through that code's ``runner``.
-    ``follow_front=False`` computes the whole chain at every step instead of the part the wave
-    has reached (``kernels.advance``); the results are the same, bit for bit."""
+
+    Before it starts, the run must fit its budgets (``pipeline.engine.budget``, as on the command
+    line): else a ``BudgetError`` says what it would take.  ``limits`` raise or lower them for
+    this call (``Limits(wall_time_s=math.inf)``: no time limit; fields left None: the scene's
+    ``limits``, else the defaults).  ``progress`` shows a bar over the steps; an interrupted run
+    (KeyboardInterrupt) raises it with nothing kept.  ``follow_front=False`` computes the whole
+    chain at every step instead of the part the wave has reached (``kernels.advance``); the
+    results are the same, bit for bit."""
+    over = limits or Limits()
+    budget.check(scene, budget.budget_of(scene, over.memory_gb, over.wall_time_s))
     variables, attrs = simulate_variables(scene, progress, runner, follow_front)
     return xr.Dataset(variables, attrs=attrs)
 
@@ -233,7 +215,7 @@ def _run_fixed_step(
         desc=scene.name,
         unit="step",
         unit_scale=True,
-        disable=not progress,
+        disable=True if not progress else None,  # None: shown on a terminal only
         mininterval=0.5,
         leave=False,
     )

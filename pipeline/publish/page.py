@@ -107,6 +107,14 @@ def _description(group) -> str:
     return texts[0] if len(texts) == 1 and texts[0] else group.name
 
 
+def _velocities_text(velocities: Sequence[float]) -> str:
+    """The strikers' velocities: one number when all alike, else each in striker order
+    (striker 1, the first to hit, first)."""
+    if len(set(velocities)) == 1:
+        return f"{velocities[0]:g}"
+    return ", ".join(f"{v:g}" for v in velocities) + " (striker 1 first)"
+
+
 def scene_lines(scenario: Scenario) -> list[str]:
     """What our scene is: the file's title and, per scene group, its description, sweep, chain,
     strikers, integrator and step, and stop."""
@@ -119,7 +127,7 @@ def scene_lines(scenario: Scenario) -> list[str]:
             f"- `{name}`: {_description(g)}. {runs}; "
             f"{_join([str(s.chain.grains) for s in scenes])} grains, "
             f"{_join([str(s.strikers.count) for s in scenes])} striker(s) at "
-            f"v0 = {_join([', '.join(f'{v:g}' for v in sorted(set(s.strikers.velocities()))) for s in scenes])}; "
+            f"v0 = {_join([_velocities_text(s.strikers.velocities()) for s in scenes])}; "
             f"{methods_text(scenes)}; {_stop_text(scenes[0])}."
         )
     return lines

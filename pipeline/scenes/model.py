@@ -353,11 +353,11 @@ def scale_problem(scene: Scene) -> str | None:
 
 class Limits(_Frozen):
     """Budgets a run must fit before it is started (``pipeline.engine.budget``); None: the
-    default (half the memory available, 30 minutes of estimated wall time).  They change
-    nothing a run computes, so they are not part of its cache key."""
+    default (half the memory available, 30 minutes of estimated wall time); ``.inf``: no limit.
+    They change nothing a run computes, so they are not part of its cache key."""
 
-    memory_gb: PositiveFloat | None = None
-    wall_time_s: PositiveFloat | None = None
+    memory_gb: Annotated[float, Field(gt=0)] | None = None
+    wall_time_s: Annotated[float, Field(gt=0)] | None = None
 
 
 class Scene(_Frozen):

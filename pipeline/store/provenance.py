@@ -1,7 +1,8 @@
 """Provenance: which code and which packages produced a result.
 
 * :func:`code_version` -- the git commit of the working tree and whether it has uncommitted
-  changes to tracked files (outputs under ``data/`` do not count);
+  changes: a tracked file changed (outputs under ``data/`` do not count) or an untracked file
+  in the package or in ``figures/``;
 * :func:`package_versions` -- versions of the interpreter and the scientific stack;
 * :func:`lock_status` -- whether the installed packages are the versions of the lock file
   (``requirements/lock.txt``): ``"yes"``, ``"no: numpy 2.1.0 != 2.2.0; ..."`` or ``"no lock"``;
@@ -70,23 +71,40 @@ def _git(repo_root: Path, *args: str) -> str | None:
     return done.stdout
 
 
+CODE_FOLDERS = ("pipeline", "figures")
+"""The folders (relative to the repository root) whose untracked files count as uncommitted
+code: the package and the figures (a new figure module or scene the commit does not hold)."""
+
+
 def code_version(repo_root: Path) -> dict:
     """``{"commit": HEAD sha or "unknown", "dirty": bool}`` for the git tree at ``repo_root``.
 
     ``dirty`` is True when a tracked file differs from HEAD (staged or not), ignoring anything
-    under ``data/``; untracked files do not count.  When git cannot tell (no git, not a
-    repository) the commit is ``"unknown"`` and ``dirty`` is True: a clean state cannot be
-    claimed.  Never raises.
+    under ``data/``, or when a file under :data:`CODE_FOLDERS` is untracked (and not ignored by
+    ``.gitignore``): the commit alone would not reproduce what that code made.  When git cannot
+    tell (no git, not a repository) the commit is ``"unknown"`` and ``dirty`` is True: a clean
+    state cannot be claimed.  Never raises.
     """
     head = _git(Path(repo_root), "rev-parse", "--verify", "HEAD")
     commit = head.strip() if head else ""
     if not commit:
         return {"commit": "unknown", "dirty": True}
     status = _git(
-        Path(repo_root), "status", "--porcelain", "--untracked-files=no", "--", ":(top,exclude)data"
+        Path(repo_root), "status", "--porcelain", "--untracked-files=all", "--", ":(top,exclude)data"
     )
-    dirty = True if status is None else bool(status.strip())
+    dirty = True if status is None else any(_uncommitted(line) for line in status.splitlines())
     return {"commit": commit, "dirty": dirty}
+
+
+def _uncommitted(line: str) -> bool:
+    """Whether a line of ``git status --porcelain`` is uncommitted code: a tracked file changed,
+    or an untracked one under :data:`CODE_FOLDERS`."""
+    if not line.strip():
+        return False
+    if not line.startswith("??"):
+        return True
+    path = line[3:].strip().strip('"')
+    return path.split("/", 1)[0] in CODE_FOLDERS
 
 
 @functools.lru_cache(maxsize=8)

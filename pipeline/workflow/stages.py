@@ -360,7 +360,7 @@ def member_bar(scenario: Scenario, total: int, initial: int = 0, disable: bool =
         desc=scenario.file.stem,
         unit="member",
         leave=False,
-        disable=disable or total < 2,
+        disable=True if disable or total < 2 else None,  # None: shown on a terminal only
         smoothing=0.1,
     )
 
@@ -687,7 +687,7 @@ def make_figures(
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     # what the workers inherit (the libraries, the figures' modules) frozen (workflow.process):
     # ~0.4 s less CPU per worker for figures 1-7
-    bar = tqdm(total=len(todo), desc="figures", unit="figure", leave=False)
+    bar = tqdm(total=len(todo), desc="figures", unit="figure", leave=False, disable=None)  # terminal only
     pool: ProcessPoolExecutor | None = None
     gc.freeze()
     try:

@@ -1,0 +1,45 @@
+"""How many steps a run takes and how large a step may be: the stability bound on the step and
+the step count of a scene's stop (exact for a time stop, an upper bound for a front stop).  Read
+by the run (``pipeline.engine.simulate``) and by its cost estimate (``pipeline.engine.budget``)
+before it starts."""
+
+from __future__ import annotations
+
+import math
+
+from pipeline.engine import chain as ch
+from pipeline.scenes.model import Scene
+
+STABLE_OMEGA_DT = 0.5
+"""Largest allowed omega_max * dt, omega_max the bound of ``chain.fastest_angular_frequency``
+(2 sqrt(n P a^(n-1) / m_min), a the overlap of one contact holding all the strikers' energy: by
+Gershgorin's theorem no linearised vibration of the run is faster).  A stability guard, measured
+(``pipeline.analysis.stiff_cases``, tests/test_stiff.py; 60 grains, 1 and 2 strikers, n = 1 and 3, striker
+masses 0.01 and 100): the smallest omega_max * dt at which a run blew up (non-finite, or energy
+drift > 0.5) was 1.5 for gear4 (on the linear chain n = 1, where the bound is tight; 1.75 for
+Hertz), 2.5 for verlet and rkn4, 6 for bm4.  0.5 is 3x below the least stable method, so a step
+the guard accepts does not end in NaN.  At the limit the energy drift is bounded but large (gear4
+~1e-2, verlet and rkn4 ~1e-3, bm4 ~1e-5): accuracy is the business of the energy tolerance."""
+
+
+def max_steps(scene: Scene, dt: float) -> int:
+    """Steps of the run (time stop) or an upper bound on them (front stop)."""
+    if scene.stop.time is not None:
+        return int(math.ceil(scene.stop.time / dt - 1e-9))
+    bound = (
+        4.0 * (scene.stop.front_contact + 10) / _speed_estimate(scene)
+        + scene.stop.after
+        + 20 * ch.scales_of(scene).time
+    )
+    return int(math.ceil(bound / dt))
+
+
+def _speed_estimate(scene: Scene) -> float:
+    """(P/m)^(1/(n+1)) v0^((n-1)/(n+1)): the single-soliton speed up to C0' (0.84 for Hertz), v0
+    the slowest striker's velocity."""
+    law = scene.law
+    return (law.P / scene.chain.mass) ** (1 / (law.n + 1)) * min(scene.strikers.velocities()) ** (
+        (law.n - 1) / (law.n + 1)
+    )
+
+
