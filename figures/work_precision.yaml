@@ -29,8 +29,9 @@
 # Fig. 5 gap 1.3 (8.9e-7), verlet 0.0025 worst Fig. 5 gap 1.5 (1.06e-6).  So `long_*` holds
 # Fig. 7(a) (the longest kind of run: 200 grains, T = 95, where the secular drift of gear4 and
 # rkn4 shows), Fig. 5 at gap 1.4 (the worst at 0.032) and Fig. 5 at gap 1.3 (the worst at 0.025),
-# 300 grains to the figure's end time 130.  The gaps are Fig. 5's linspace values bit for bit
-# (1.4000000000000001), since the drift of a run depends on its gap erratically.  The finest
+# 300 grains to the figure's end time 130.  The gaps are Fig. 5's values bit for bit (its linspace
+# values are rounded to 12 significant digits: 1.4, not 1.4000000000000001), since the drift of a
+# run depends on its gap erratically.  The finest
 # settings of each ladder are left out of `long_*`: across all 33 members their drift stays below
 # 2.2e-7 (bm4 0.016, rkn4 0.01, gear4 0.00625, verlet 0.001 extrapolated).  The Fig. 5 cases run
 # a shorter ladder (to keep the study's regeneration near 30 s): per integrator the settings from
@@ -183,7 +184,7 @@ scenes:
   long_fig5_gap1_4:
     description: "energy drift over the run of Fig. 5 at gap 1.4: 300 grains, T = 130"
     chain: {grains: 300}
-    strikers: {count: 2, gaps: [1.4000000000000001]}
+    strikers: {count: 2, gaps: [1.4]}
     stop: {time: 130.0}
     record: *long_record
     sweep: &fig5_ladder
@@ -222,7 +223,7 @@ scenes:
   figures_default:
     description: "the figures' own method (paper.yaml defaults) on the Fig. 5 gap-1.4 run"
     chain: {grains: 300}
-    strikers: {count: 2, gaps: [1.4000000000000001]}
+    strikers: {count: 2, gaps: [1.4]}
     stop: {time: 130.0}
     record:  # Fig. 5's own recording (timed), and the energy series (not timed)
       peaks: {contacts: chain, threshold: 1.0e-3}

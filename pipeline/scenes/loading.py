@@ -279,7 +279,7 @@ def _axis_values(source: str, y: Located, bad: Any) -> list[Any] | None:
             y,
         )
         return None
-    points = [float(x) for x in np.linspace(spec[0], spec[1], spec[2])]
+    points = canonical_linspace(*spec)
     if source == "linspace":
         return points
     try:
@@ -289,7 +289,33 @@ def _axis_values(source: str, y: Located, bad: Any) -> list[Any] | None:
     if not all(math.isfinite(v) for v in values):
         bad(source, raw, "10**start and 10**stop must be finite numbers", y)
         return None
-    return values
+    return [_significant(v) for v in values]
+
+
+GENERATED_DIGITS = 12
+"""Significant digits of a generated axis value (``linspace``, ``logspace``).  Float arithmetic
+leaves errors in the 16th-17th digit (``linspace: [0, 1.7, 18]`` gives 0.09999999999999999 where
+``[0, 1.6, 17]`` gives 0.1), which would make one value two cache keys; rounded, a value is the
+float nearest its short decimal -- what ``values`` would hold written by hand -- whatever the
+spec that made it.  12 digits keep every point of an axis of up to 10,000 points distinct and
+match the member names (``gap=0.1``)."""
+
+
+def _significant(x: float, digits: int = GENERATED_DIGITS) -> float:
+    """``x`` rounded to ``digits`` significant digits (the float nearest that decimal)."""
+    return float(f"{x:.{digits - 1}e}") + 0.0  # + 0.0: -0.0 becomes 0.0 (one key)
+
+
+def canonical_linspace(start: float, stop: float, num: int) -> list[float]:
+    """``num`` evenly spaced values from ``start`` to ``stop``, each rounded to
+    :data:`GENERATED_DIGITS` significant digits of the axis's largest magnitude (so a point that
+    should be 0 is 0, not 1e-17): the same value however the axis is written."""
+    scale = max(abs(start), abs(stop))
+    decimals = GENERATED_DIGITS - 1 - (math.floor(math.log10(scale)) if scale > 0 else 0)
+    points = [float(x) for x in np.linspace(start, stop, num)]
+    if decimals < 0:  # values of more than 12 digits before the point: keep 12 significant
+        return [_significant(x) for x in points]
+    return [float(f"{x:.{decimals}f}") + 0.0 for x in points]
 
 
 def _space_spec(raw: Any) -> tuple[float, float, int] | None:
