@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=scene.schema.json
 # Supplementary figure: are the kinetic-energy beats generic?  The paper shows them for two
 # strikers at n = 3/2 (Fig. 7) and concludes "These oscillations and beats are generic to a
 # granular chain".  Two other cases: three touching strikers at n = 3/2 (three solitons: three

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=scene.schema.json
 # Supplementary figure: ejection from the free far end (the paper's introduction: "when one
 # sphere collides with the linear chain at one end, a sphere at the opposite side is ejected
 # from the chain. If two spheres collide, then two spheres will be ejected" -- the Newton's

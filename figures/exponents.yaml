@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=scene.schema.json
 # Supplementary figure: the power laws of the solitary-wave speed (paper Eq. 5 and 7).
 #
 #   c = C0'(n) (P/m)^(1/(n+1)) v0^((n-1)/(n+1))      (Hertz, n = 3/2: c ~ (P/m)^(2/5) v0^(1/5))

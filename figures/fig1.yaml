@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=scene.schema.json
 # Fig. 1 of the paper: two touching spheres (v01 = v02 = 1, Delta x12 = 0) hit a chain of 50
 # spheres; compression against time and contact (contacts 0..48 shown, as in the paper).
 # The paper's own method (4th-order Gear predictor-corrector, dt = 1e-4) is cheap here

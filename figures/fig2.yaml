@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=scene.schema.json
 # Fig. 2 of the paper: C0'(3/2) of every soliton against the number k = 1..10 of colliding
 # spheres.  Only peaks are recorded (arrival times and amplitudes at every contact).  The runs
 # stop at t = 125, when the fastest front of all (k = 10, c = 2.28) is still 15 contacts short

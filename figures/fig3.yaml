@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=scene.schema.json
 # Fig. 3 of the paper: maximum compression and speed of each soliton kq at each contact, for
 # k = 1..4 touching strikers on 200 grains.  Stopped at t = 83, when the fastest front
 # (k = 4, c = 2.26) is still ~10 contacts short of the free end.  Peaks only.

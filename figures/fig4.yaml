@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=scene.schema.json
 # Fig. 4 of the paper: the secondary soliton behind two strikers, (a, b) touching and (c, d)
 # with Delta x12 = 0.3.  100 grains (the paper's chain length for Fig. 4 is not stated; the
 # secondary wave of the gapped case detaches only near contact 40, so 50 grains are too few).

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=scene.schema.json
 # Fig. 5 of the paper: C0' of the first and second soliton of two strikers against the
 # initial gap Delta x12 = 0 .. 1.6 (both come within 0.1 % of the one-ball value near 1),
 # with the one-ball value from a single-striker run on the same chain.  300 grains, stopped at

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=scene.schema.json
 # Fig. 6 of the paper: the kinetic energy of the chain oscillates while one soliton propagates
 # (discreteness), with frequency f = c / lambda, lambda = 1 grain diameter; (b) grain velocities
 # at a KE maximum, minimum, maximum (a, b, c) of one steady cycle.

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=scene.schema.json
 # Fig. 7 of the paper: beats of the kinetic energy when two solitons propagate (two strikers,
 # v01 = v02 = 1) for initial gaps Delta x12 = 0, 0.1, 0.2, 0.3 (panels a-d).
 #

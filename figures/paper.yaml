@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=scene.schema.json
 # The paper's parameters, written once (PRE 67, 066607, Sec. II): P = 10, m = 1, 2R = 1,
 # Hertz contacts (n = 3/2), strikers of the grains' mass hitting at v0 = 1.
 # Every figure file says `extends: paper.yaml`.

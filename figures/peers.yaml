@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=scene.schema.json
 # Supplementary: LAMMPS as a second code on the paper's scenes that carry numbers.  Every scene
 # runs four times (dim `run`): LAMMPS's velocity Verlet at dt_natural 0.0046 (dt ~ 2.0e-3) and
 # at half that step, and the project's default (bm4, dt_natural 0.025) and half of it; the

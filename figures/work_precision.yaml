@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=scene.schema.json
 # Work-precision study: error against run time for every integrator (analysis and drawing
 # figures/work_precision.py on pipeline/analysis/work_precision.py, table work_precision.md beside the
 # figure).

@@ -351,6 +351,13 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0 if clean and worst <= args.atol else 1
 
 
+def cmd_schema(args: argparse.Namespace) -> int:
+    from pipeline.scenes import schema
+
+    print(schema.scene_reference() if args.reference else schema.schema_text(), end="")
+    return 0
+
+
 def _budget_options(sp: argparse.ArgumentParser) -> None:
     sp.add_argument(
         "--allow-long",
@@ -460,6 +467,16 @@ def build_parser() -> argparse.ArgumentParser:
     sn = sub.add_parser("snapshot", help="copy the page, report and compact PNGs into docs/snapshot/")
     sn.add_argument("--to", default=str(SNAPSHOT_DIR), help="snapshot folder (default: docs/snapshot/)")
     sn.set_defaults(func=cmd_snapshot)
+    sc = sub.add_parser(
+        "schema",
+        help="print the JSON Schema of the scenario files (kept as figures/scene.schema.json)",
+    )
+    sc.add_argument(
+        "--reference",
+        action="store_true",
+        help="print the reference of every scene key instead, as Markdown (kept as docs/scenes.md)",
+    )
+    sc.set_defaults(func=cmd_schema)
     return p
 
 

@@ -41,5 +41,3 @@ def _speed_estimate(scene: Scene) -> float:
     return (law.P / scene.chain.mass) ** (1 / (law.n + 1)) * min(scene.strikers.velocities()) ** (
         (law.n - 1) / (law.n + 1)
     )
-
-

@@ -68,7 +68,9 @@ def _has_bool(value: Any) -> bool:
 
 
 class _Frozen(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False, use_attribute_docstrings=True)
+    # the docstring under each field is its description: in the JSON Schema of the scenario
+    # files and in docs/scenes.md (``pipeline.scenes.schema``); a trailing [...] gives its units
 
     @model_validator(mode="before")
     @classmethod
@@ -99,8 +101,12 @@ class Chain(_Frozen):
     contacts per time unit, into lengths per time unit."""
 
     grains: Annotated[int, Field(ge=1, le=10_000_000)]
+    """Number of grains N in the chain (numbered 0..N-1 from the struck end)."""
     mass: PositiveFloat = 1.0
+    """Mass of each grain [mass units; the paper's m = 1]."""
     diameter: PositiveFloat = 1.0
+    """Grain diameter in the length unit of P; converts speeds in contacts per time unit to
+    lengths per time unit, changes no dynamics [length units]."""
 
 
 class Strikers(_Frozen):
@@ -113,9 +119,16 @@ class Strikers(_Frozen):
     """
 
     count: Annotated[int, Field(ge=1, le=1000)] = 1
+    """Number of strikers k (grains -1..-k; striker 1, grain -1, hits first)."""
     mass: PositiveFloat | tuple[PositiveFloat, ...] = 1.0
+    """Striker mass: one number for all, or a list of ``count``, striker 1 first [mass units]."""
     velocity: PositiveFloat | tuple[PositiveFloat, ...] = 1.0
+    """Initial velocity toward the chain: one number for all, or a list of ``count``, striker 1
+    first (the paper's v01, v02, ...); striker 1's sets the natural scales [length units per
+    time unit]."""
     gaps: tuple[NonNegFloat, ...] = ()
+    """Initial free distances between consecutive strikers, ``count - 1`` of them (Delta x_12,
+    Delta x_23, ...); empty: all touching [grain diameters]."""
 
     @model_validator(mode="after")
     def _gaps_match_count(self) -> Strikers:
@@ -164,7 +177,9 @@ class Law(_Frozen):
     """Contact law F = P [overlap]_+^n between neighbours (n = 3/2: Hertz)."""
 
     P: PositiveFloat = 10.0
+    """Force constant of F = P [overlap]^n [force per length^n]."""
     n: Annotated[float, Field(ge=1.0, le=10.0, allow_inf_nan=False)] = 1.5
+    """Exponent of the contact law (3/2: Hertz; 1: linear springs) [1]."""
 
 
 class Method(_Frozen):
@@ -173,10 +188,16 @@ class Method(_Frozen):
     the adaptive ``dop853`` reference only (``atol`` relative to the natural scales)."""
 
     integrator: IntegratorName = "bm4"
+    """gear4 (the paper's), verlet, rkn4, bm4 (fixed step), dop853 (adaptive reference) or
+    lammps (another code, LAMMPS's velocity Verlet)."""
     dt: PositiveFloat | None = None
+    """Absolute step; give it or ``dt_natural`` [time units]."""
     dt_natural: PositiveFloat | None = None
+    """Step as a fraction of the natural time scale A/v0; give it or ``dt`` [1]."""
     rtol: Annotated[float, Field(gt=0, lt=1)] = 1e-12
+    """Relative tolerance of dop853 (ignored by the others) [1]."""
     atol: Annotated[float, Field(gt=0, lt=1)] = 1e-14
+    """Absolute tolerance of dop853, relative to the natural scales (ignored by the others) [1]."""
 
     @model_validator(mode="after")
     def _one_step(self) -> Method:
@@ -191,8 +212,13 @@ class Stop(_Frozen):
     before the front arrives is an error)."""
 
     time: PositiveFloat | None = None
+    """Stop at this time; with ``front_contact``, an upper bound (reached first: an error) [time
+    units]."""
     front_contact: Annotated[int, Field(ge=0)] | None = None
+    """Stop once the leading compression peak has reached this contact (needs record.peaks
+    there) [contact index]."""
     after: NonNegFloat = 0.0
+    """With ``front_contact``: run this long after the front arrives [time units]."""
 
     @model_validator(mode="after")
     def _some_stop(self) -> Stop:
@@ -205,7 +231,9 @@ class Span(_Frozen):
     """An inclusive index range ``[first, last]`` of contacts or grains."""
 
     first: int
+    """First index of the range (inclusive)."""
     last: int
+    """Last index of the range (inclusive, at least ``first``)."""
 
     @model_validator(mode="after")
     def _ordered(self) -> Span:
@@ -224,7 +252,9 @@ class Peaks(_Frozen):
     at the selected contacts, with time and value refined by Hermite interpolation."""
 
     contacts: IndexSel = "chain"
+    """Contacts watched: ``chain`` (0..N-1), ``all`` (strikers' too), a list, or {first, last}."""
     threshold: Annotated[float, Field(gt=0, lt=1)] = 1e-4
+    """Smallest compression kept as a peak, as a fraction of the overlap scale A [A]."""
 
 
 class Field_(_Frozen):
@@ -232,9 +262,13 @@ class Field_(_Frozen):
     ``window`` (default: the whole run)."""
 
     quantity: Literal["compression", "velocity", "displacement"]
+    """What is sampled: compression at contacts, velocity or displacement of grains."""
     at: IndexSel = "chain"
+    """Where: ``chain``, ``all``, a list of indices, or {first, last} (contacts or grains)."""
     every: PositiveFloat
+    """Sampling interval, rounded to a whole number of steps [time units]."""
     window: tuple[NonNegFloat, NonNegFloat] | None = None
+    """[start, end] of the sampling; default: the whole run [time units]."""
 
     @field_validator("window")
     @classmethod
@@ -248,29 +282,38 @@ class Energy(_Frozen):
     """Kinetic, potential and total energy and momentum, sampled every ``every`` time units."""
 
     every: PositiveFloat
+    """Sampling interval of the energy series [time units]."""
     window: tuple[NonNegFloat, NonNegFloat] | None = None
+    """[start, end] of the sampling; default: the whole run [time units]."""
 
 
 class Profiles(_Frozen):
     """Grain velocities (all grains, strikers included) at the given times."""
 
     times: tuple[NonNegFloat, ...] = Field(min_length=1)
+    """Times at which every grain's velocity is kept [time units]."""
 
 
 class Record(_Frozen):
     """What the run keeps.  Anything not asked for is neither computed nor stored."""
 
     peaks: Peaks | None = None
+    """Compression peaks (time, value) at chosen contacts; needed by a front stop."""
     fields: tuple[Field_, ...] = ()
+    """Sampled fields, each quantity at most once."""
     energy: Energy | None = None
+    """Kinetic, potential and total energy and momentum against time."""
     profiles: Profiles | None = None
+    """Velocity profiles of all grains at given times."""
     final_state: bool = False
+    """Keep every body's displacement and velocity at the end of the run."""
 
 
 class Tolerance(_Frozen):
     """Largest allowed relative drift of the total energy; the run fails above it."""
 
     energy: Annotated[float, Field(gt=0, le=1)] = 1e-6
+    """Largest relative drift of the total energy; a run above it fails [1]."""
 
 
 @dataclass(frozen=True)
@@ -357,22 +400,34 @@ class Limits(_Frozen):
     They change nothing a run computes, so they are not part of its cache key."""
 
     memory_gb: Annotated[float, Field(gt=0)] | None = None
+    """Memory a run may take; default: half the memory available, .inf: no limit [GB]."""
     wall_time_s: Annotated[float, Field(gt=0)] | None = None
+    """Estimated wall time a run may take; default: 1800, .inf: no limit [s]."""
 
 
 class Scene(_Frozen):
     """One run.  See the module docstring for units and indexing."""
 
     name: str
+    """The scene's name (in a scenario file: its key under ``scenes``)."""
     description: str = ""
+    """Free text, shown on the figure page."""
     chain: Chain
+    """The chain at rest."""
     strikers: Strikers = Strikers()
+    """The strikers that hit grain 0 at t = 0."""
     law: Law = Law()
+    """The contact law."""
     method: Method
+    """Integrator and step."""
     stop: Stop
+    """When the run ends."""
     record: Record = Record()
+    """What the run keeps (nothing else is computed or stored)."""
     tolerance: Tolerance = Tolerance()
+    """Checks a run must pass."""
     limits: Limits = Limits()
+    """Budgets checked before the run starts (not part of its cache key)."""
 
     @model_validator(mode="after")
     def _consistent(self) -> Scene:
