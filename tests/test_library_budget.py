@@ -1,0 +1,85 @@
+"""The library is guarded like the command line: ``simulate()`` checks the run's budgets before
+it starts (a scene that would take days, or a record that cannot fit in memory, is refused at
+once with what it would take), the caller may raise or lower them (``limits``), and a long run
+shows progress and can be interrupted, leaving nothing behind."""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import pytest
+from tqdm import tqdm
+
+from pipeline import simulate
+from pipeline.engine import simulate as engine
+from pipeline.engine.budget import BudgetError
+from pipeline.scenes.model import Limits, Scene
+
+
+def _scene(**over) -> Scene:
+    body = {
+        "name": "long",
+        "chain": {"grains": 50},
+        "method": {"integrator": "bm4", "dt_natural": 0.025},
+        "stop": {"time": 30.0},
+        "record": {"peaks": {"contacts": "chain"}},
+    }
+    body.update(over)
+    return Scene(**body)
+
+
+def test_a_run_of_days_is_refused_at_once() -> None:
+    scene = _scene(stop={"time": 1e12})  # ~1e14 steps of 51 bodies
+    t0 = time.perf_counter()
+    with pytest.raises(
+        BudgetError, match=r"refused before it starts: it would take ~[0-9.e+]+ (days|years)"
+    ) as err:
+        simulate(scene)
+    assert time.perf_counter() - t0 < 5.0  # arithmetic only: nothing ran (generous for a busy CI)
+    assert "limits=Limits(wall_time_s=math.inf)" in str(err.value)  # the way out, for Python
+
+
+def test_a_record_that_cannot_fit_is_refused_at_once() -> None:
+    scene = _scene(
+        stop={"time": 1e6},
+        record={"fields": [{"quantity": "compression", "every": 0.001}]},
+    )
+    t0 = time.perf_counter()
+    with pytest.raises(BudgetError, match="of memory .* over the limit") as err:
+        simulate(scene, limits=Limits(wall_time_s=math.inf))  # memory is checked on its own
+    assert time.perf_counter() - t0 < 5.0
+    assert "record.fields compression" in str(err.value)  # the largest array, named
+
+
+def test_the_caller_raises_or_lowers_the_limits() -> None:
+    tight = _scene(limits={"wall_time_s": 1e-9})  # the scene's own budget refuses it
+    with pytest.raises(BudgetError, match="over the limit of"):
+        simulate(tight)
+    ds = simulate(tight, limits=Limits(wall_time_s=math.inf))  # the caller's limit wins
+    assert ds.attrs["stop_reason"] and ds.attrs["steps"] > 0
+    with pytest.raises(BudgetError, match="of memory"):
+        simulate(_scene(), limits=Limits(memory_gb=1e-9))
+
+
+def test_an_interrupted_run_shows_its_bar_and_leaves_nothing(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)  # as on a terminal: the bar is shown
+    calls = []
+    real = engine.advance
+
+    def interrupted(*args):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt  # Ctrl-C during the second chunk
+        return real(*args)
+
+    monkeypatch.setattr(engine, "advance", interrupted)
+    monkeypatch.setattr(engine, "chunk_steps", lambda bodies, evals: 256)
+    with pytest.raises(KeyboardInterrupt):
+        simulate(_scene(), progress=True)
+    err = capsys.readouterr().err
+    assert "long:" in err and "step" in err  # the bar over the steps
+    assert not tqdm._instances  # closed: no bar left behind
