@@ -1,11 +1,11 @@
-"""All figures with ``--force``: the code before issue 15 against the current code, whole processes,
-side by side in one run.
+"""All figures with ``--force``: the baseline commit (before figures were made in worker
+processes) against the current code, whole processes, side by side in one run.
 
     PYTHONPATH=. python benchmarks/bench_figures.py        (~3-4 min on 2 cores; git history needed)
 
-Issue 15's target: ``python -m pipeline figure 1 2 3 4 5 6 7 --force`` (every stage recomputed:
-the runs, the analyses, the drawings) at least 2x faster than the code when the issue was filed
-(commit :data:`BASELINE`), on a data folder made once first (numba and font caches warm).
+The target: ``python -m pipeline figure 1 2 3 4 5 6 7 --force`` (every stage recomputed: the
+runs, the analyses, the drawings) at least 2x faster than the baseline commit :data:`BASELINE`,
+on a data folder made once first (numba and font caches warm).
 
 * The baseline is a detached ``git worktree`` of :data:`BASELINE` in a scratch folder (removed
   afterwards), with its own data and figure folders and its own numba cache, warmed by one run
@@ -40,7 +40,7 @@ from pathlib import Path
 from bench_startup import ROOT, interleaved, verdict, whole_process
 
 BASELINE = "335720a"
-"""The code when issue 15 was filed."""
+"""The baseline commit: the code before figures were made in worker processes."""
 TARGET = 2.0
 """Baseline time / current time, at least."""
 FIGURES = [str(n) for n in range(1, 8)]
@@ -216,7 +216,7 @@ def main() -> int:
                 check=True,
                 capture_output=True,
             )
-            rows[f"{BASELINE} (before issue 15)"] = run_of(base, scratch / "base", "--force")
+            rows[f"baseline commit {BASELINE}"] = run_of(base, scratch / "base", "--force")
         rows[f"current, --jobs {jobs}"] = run_of(ROOT, scratch / "current", "--force", "--jobs", str(jobs))
         rows["current, --jobs 1"] = run_of(ROOT, scratch / "current", "--force", "--jobs", "1")
         if why_not is None:
@@ -243,12 +243,12 @@ def main() -> int:
     current = med[f"current, --jobs {jobs}"]
     print("\n| ratio (medians) | value | target | |\n|---|---:|---:|---|")
     if why_not is None:
-        r = med[f"{BASELINE} (before issue 15)"] / current
+        r = med[f"baseline commit {BASELINE}"] / current
         print(
-            f"| {BASELINE} / current (--jobs {jobs}) | {r:.2f} | >= {TARGET:g} | {verdict(r, TARGET, False)} |"
+            f"| baseline commit / current (--jobs {jobs}) | {r:.2f} | >= {TARGET:g} | {verdict(r, TARGET, False)} |"
         )
     else:
-        print(f"| {BASELINE} / current (--jobs {jobs}) | skipped: {why_not} | >= {TARGET:g} | |")
+        print(f"| baseline commit / current (--jobs {jobs}) | skipped: {why_not} | >= {TARGET:g} | |")
     r = med["current, --jobs 1"] / current
     print(f"| current: --jobs 1 / --jobs {jobs} | {r:.2f} | (no target) | |")
     print_timeline(records)

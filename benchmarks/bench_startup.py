@@ -15,7 +15,7 @@ the rows interleaved (every row once per round), medians and minima printed:
   ``import lammps``, setup and the run; target: the pipeline no slower).  LAMMPS runs in this
   interpreter when it loads here, else in ``$LAMMPS_PYTHON``; otherwise the row says skipped.
   Where the simulate process's time goes is printed from one instrumented process;
-* the all-figures run against the code before issue 15 is ``bench_figures.py``.
+* the all-figures run against the baseline commit is ``bench_figures.py``.
 
 The machine is shared: the ratios are what one run measured, and the load average is printed.
 """

@@ -551,10 +551,16 @@ def _figure_call(figure: Figure, name: str, *args: object) -> Any:
         raise
     except Exception as exc:  # noqa: BLE001 -- any failure of the figure's own code is the module's
         first = (str(exc).splitlines() or [""])[0]
+        # what analyse receives is one raw dataset per scene group: naming them helps there only
         groups = ", ".join(figure.scenario.groups) or "none"
+        hint = (
+            f" (it was given one raw dataset per scene group; scene groups: {groups})"
+            if name == "analyse"
+            else ""
+        )
         raise FigureError(
-            f"{figure.source}: {name} failed: {type(exc).__name__}: {first} (the scenario file's "
-            f"scene groups: {groups})"
+            f"{figure.source}: {name} failed: {type(exc).__name__}: {first}{hint}; run with --debug "
+            "for the traceback"
         ) from exc
 
 
