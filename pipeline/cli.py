@@ -332,6 +332,18 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(f"{args.to}: {len(written)} files, {size_bytes(Path(args.to)) / 1e6:.2f} MB")
+    if Path(args.to).resolve() == SNAPSHOT_DIR.resolve():  # the committed snapshot: the README's table too
+        import json
+
+        from pipeline.publish.snapshot import with_results
+        from pipeline.store import atomic
+
+        readme = REPO / "README.md"
+        text = readme.read_text(encoding="utf-8")
+        new = with_results(text, json.loads((SNAPSHOT_DIR / "claims.json").read_text(encoding="utf-8")))
+        if new != text:
+            atomic.write_text(readme, new)
+            print(f"{readme}: results table updated")
     return 0
 
 

@@ -81,6 +81,47 @@ def write_snapshot(out: Path, target: Path = SNAPSHOT) -> list[Path]:
     return written
 
 
+RESULTS_BEGIN = (
+    "<!-- results: made from docs/snapshot/claims.json by `python -m pipeline snapshot`; do not edit -->"
+)
+RESULTS_END = "<!-- end of results -->"
+_STATUS_WORDS = (
+    ("pass", "holds", "hold"),
+    ("differs", "differs from the paper (documented)", "differ from the paper (documented)"),
+    ("fail", "FAILS", "FAIL"),
+    ("not evaluated", "not evaluated", "not evaluated"),
+)
+
+
+def results_table(claims: dict) -> str:
+    """The README's table of results: per figure of ``claims.json``, how many of its claims
+    hold, differ from the paper as documented, or fail (the ids of the ones that do not hold)."""
+    by_figure: dict[str, list[dict]] = {}
+    for c in claims.get("claims", []):
+        by_figure.setdefault(str(c.get("figure", "")), []).append(c)
+    lines = ["| figure | claims | result |", "|---|---:|---|"]
+    for figure, items in by_figure.items():
+        parts = []
+        for status, one, many in _STATUS_WORDS:
+            ids = [str(c["id"]) for c in items if c.get("status") == status]
+            words = one if len(ids) == 1 else many
+            if ids:
+                named = "" if status == "pass" else ": " + ", ".join(f"`{i}`" for i in ids)
+                parts.append(f"{len(ids)} {words}{named}")
+        name = "every run" if figure == "all" else figure
+        lines.append(f"| {name} | {len(items)} | {'; '.join(parts)} |")
+    return "\n".join(lines)
+
+
+def with_results(readme: str, claims: dict) -> str:
+    """``readme`` with its results block (between :data:`RESULTS_BEGIN` and :data:`RESULTS_END`)
+    made from ``claims``; unchanged when it has no such block."""
+    begin, end = readme.find(RESULTS_BEGIN), readme.find(RESULTS_END)
+    if begin < 0 or end < begin:
+        return readme
+    return readme[: begin + len(RESULTS_BEGIN)] + "\n" + results_table(claims) + "\n" + readme[end:]
+
+
 def size_bytes(folder: Path) -> int:
     """Total size of the files in ``folder`` (not recursive)."""
     return sum(p.stat().st_size for p in Path(folder).iterdir() if p.is_file())

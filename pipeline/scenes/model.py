@@ -1,6 +1,6 @@
 """Scene: the validated, frozen description of one run.
 
-A scene says three separate things (see README, "Design"):
+A scene says three separate things (see docs/architecture.md):
 
 * the physics  -- ``chain``, ``strikers``, ``law``;
 * the method   -- ``method`` (integrator and step) and ``stop``;
