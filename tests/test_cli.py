@@ -97,11 +97,15 @@ def test_figures_in_worker_processes_draw_the_same_files(tmp_path: Path, small_f
 
 
 def test_figures_in_workers_show_one_bar(
-    tmp_path: Path, small_fig3: Path, capfd: pytest.CaptureFixture
+    tmp_path: Path, small_fig3: Path, capfd: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """Workers at once draw no bars of their own (theirs would write over each other on the one
-    stderr): the parent shows one over the figures.  One after the other, each sweep has its bar."""
+    stderr): the parent shows one over the figures.  One after the other, each sweep has its bar.
+    Bars are drawn on a terminal only: none is left in a log."""
     other = _second_figure(small_fig3)
+    assert _run(tmp_path, "figure", str(small_fig3), str(other), "--force", "--jobs", "1") == 0
+    assert capfd.readouterr().err == ""  # not a terminal: no bar
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)  # as on a terminal
     bars = {}
     for jobs in ("2", "1"):
         assert _run(tmp_path, "figure", str(small_fig3), str(other), "--force", "--jobs", jobs) == 0
