@@ -225,7 +225,7 @@ def test_cli_scheduler_and_exit_status(client, tmp_path, monkeypatch, capsys, no
     monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", address)
     assert cli.main([*base, str(good)]) == 0
     out = capsys.readouterr().out
-    assert "sweeptest/gaps: {" in out and "'member': 4" in out
+    assert "sweeptest/gaps.batch-0-3-" in out and "(gaps: 4 run(s))" in out  # the file written
     assert address in {key[0] for key in sweep._sessions}  # the CLI's runners share one client
 
 

@@ -98,7 +98,7 @@ def test_recommend_needs_the_margin_and_breaks_cost_ties_by_it() -> None:
 
 def test_case_labels() -> None:
     scene = {
-        "strikers": {"count": 2, "gaps": [1.4000000000000001]},
+        "strikers": {"count": 2, "gaps": [1.4]},
         "chain": {"grains": 300},
         "stop": {"time": 130.0},
     }
@@ -161,9 +161,9 @@ def test_the_long_cases_are_the_figures_runs_and_figures_default_uses_paper_yaml
     assert fig7a.coords["gap"] == 0.0
     want = {
         "long_fig7a": fig7a.scene,
-        "long_fig5_gap1_4": fig5[1.4000000000000001],
+        "long_fig5_gap1_4": fig5[1.4],
         "long_fig5_gap1_3": fig5[1.3],
-        "figures_default": fig5[1.4000000000000001],
+        "figures_default": fig5[1.4],
     }
     for name, figure_scene in want.items():
         for m in sc.groups[name].members:
