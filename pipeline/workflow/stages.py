@@ -374,7 +374,7 @@ def member_bar(scenario: Scenario, total: int, initial: int = 0, disable: bool =
         desc=scenario.file.stem,
         unit="member",
         leave=False,
-        disable=disable or total < 2,
+        disable=True if disable or total < 2 else None,  # None: shown on a terminal only
         smoothing=0.1,
     )
 
@@ -589,10 +589,16 @@ def _figure_call(figure: Figure, name: str, *args: object) -> Any:
         raise
     except Exception as exc:  # noqa: BLE001 -- any failure of the figure's own code is the module's
         first = (str(exc).splitlines() or [""])[0]
+        # what analyse receives is one raw dataset per scene group: naming them helps there only
         groups = ", ".join(figure.scenario.groups) or "none"
+        hint = (
+            f" (it was given one raw dataset per scene group; scene groups: {groups})"
+            if name == "analyse"
+            else ""
+        )
         raise FigureError(
-            f"{figure.source}: {name} failed: {type(exc).__name__}: {first} (the scenario file's "
-            f"scene groups: {groups})"
+            f"{figure.source}: {name} failed: {type(exc).__name__}: {first}{hint}; run with --debug "
+            "for the traceback"
         ) from exc
 
 
@@ -828,7 +834,7 @@ def make_figures(
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     # what the workers inherit (the libraries, the figures' modules) frozen (workflow.process):
     # ~0.4 s less CPU per worker for figures 1-7
-    bar = tqdm(total=len(todo), desc="figures", unit="figure", leave=False)
+    bar = tqdm(total=len(todo), desc="figures", unit="figure", leave=False, disable=None)  # terminal only
     pool: ProcessPoolExecutor | None = None
     gc.freeze()
     try:
