@@ -104,7 +104,12 @@ def test_figures_in_workers_show_one_bar(
     Bars are drawn on a terminal only: none is left in a log."""
     other = _second_figure(small_fig3)
     assert _run(tmp_path, "figure", str(small_fig3), str(other), "--force", "--jobs", "1") == 0
-    assert capfd.readouterr().err == ""  # not a terminal: no bar
+    err = capfd.readouterr().err
+    assert "\r" not in err and "member" not in err and "figures:" not in err  # not a terminal: no bar
+    assert err.splitlines() == [  # only what was done, one line per figure
+        "fig3: computed its derived dataset; drew it",
+        "fig9: computed its derived dataset; drew it",
+    ]
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)  # as on a terminal
     bars = {}
     for jobs in ("2", "1"):
