@@ -1,4 +1,4 @@
-"""Command line: ``python -m pipeline {list,plan,run,figure,simulate,analyse,plot,report,gallery,snapshot,compare}``.
+"""Command line: ``python -m pipeline {list,plan,figure,simulate,analyse,plot,report,gallery,snapshot,compare,schema}``.
 
 Exit status: 0 success; 1 a run or a check failed (or was refused before it started: it would
 not fit in memory or not finish in time); 2 bad input (a scenario file that does not validate,
@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import errno
 import functools
+import logging
 import os
 import sys
 import traceback
@@ -245,9 +246,16 @@ def cmd_figure(args: argparse.Namespace) -> int:
     made = stages.make_figures(
         figures, paths, force=args.force, runner=runner, limits=_limits(args), jobs=jobs
     )
-    for _, files in made:
-        for f in files:
+    named = bool(args.targets)
+    for fig, what in made:
+        print(what.line(fig.name), file=sys.stderr, flush=True)
+        for f in what.files:
             print(f, flush=True)
+        if named:  # a figure asked for by name: its own numbers and claims
+            from pipeline.publish.summary import figure_summary
+
+            for line in figure_summary(fig, paths):
+                print(f"  {line}", flush=True)
     return 0
 
 
@@ -264,13 +272,17 @@ def _free_cpus(cpus: int) -> int:
 def cmd_simulate(args: argparse.Namespace) -> int:
     from pipeline.workflow import stages
 
+    paths = _paths(args)
     for t in args.targets:
-        sc, _ = stages.resolve_scenario(t, _paths(args))
-        raws = stages.simulate_scenario(
-            sc, _paths(args), force=args.force, runner=_runner(args), limits=_limits(args)
-        )
-        for name, ds in raws.items():
-            print(f"{sc.file.stem}/{name}: {dict(ds.sizes)}")
+        sc, _ = stages.resolve_scenario(t, paths)
+        stages.simulate_scenario(sc, paths, force=args.force, runner=_runner(args), limits=_limits(args))
+        for b in stages.scenario_batches(sc):
+            if b.sweep:
+                keys = stages.member_keys(b.members, None, b.base)
+                path, runs = stages.batch_path(sc, b, paths, keys), f"{len(keys)} run(s)"
+            else:
+                path, runs = stages.member_path(sc, b.members[0], paths), "1 run"
+            print(f"{path} ({b.group}: {runs})", flush=True)
     return 0
 
 
@@ -304,18 +316,42 @@ def cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_report(args: argparse.Namespace) -> int:
-    from pipeline.publish.report import write_report
+def _say_computing(command: str, figures: list, paths: Paths) -> None:
+    """Say which of ``figures`` (the ones ``command`` reads, computing what is missing) have no
+    derived dataset stored intact, so that the command computes them."""
+    from pipeline.workflow import stages
 
-    path, ok = write_report(_paths(args))
+    todo = stages.not_stored(figures, paths)
+    if todo:
+        names = ", ".join(f.name for f in todo)
+        print(
+            f"{command}: computing the derived data of {names} (missing from the cache, or there but not usable)",
+            file=sys.stderr,
+            flush=True,
+        )
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from pipeline.publish.claims import found_claims
+    from pipeline.publish.report import write_report
+    from pipeline.workflow import stages
+
+    paths = _paths(args)
+    figures = stages.collection(paths)
+    read = dict.fromkeys(s for c in found_claims(figures) for s in c.stems())
+    _say_computing("report", [f for f in figures.figures if f.name in read], paths)
+    path, ok = write_report(paths)
     print(path)
     return 0 if ok else 1
 
 
 def cmd_gallery(args: argparse.Namespace) -> int:
     from pipeline.publish.page import write_gallery
+    from pipeline.workflow import stages
 
-    print(write_gallery(_paths(args)))
+    paths = _paths(args)
+    _say_computing("gallery", [f for f in stages.collection(paths).figures if f.page_computes], paths)
+    print(write_gallery(paths))
     return 0
 
 
@@ -328,6 +364,18 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(f"{args.to}: {len(written)} files, {size_bytes(Path(args.to)) / 1e6:.2f} MB")
+    if Path(args.to).resolve() == SNAPSHOT_DIR.resolve():  # the committed snapshot: the README's table too
+        import json
+
+        from pipeline.publish.snapshot import with_results
+        from pipeline.store import atomic
+
+        readme = REPO / "README.md"
+        text = readme.read_text(encoding="utf-8")
+        new = with_results(text, json.loads((SNAPSHOT_DIR / "claims.json").read_text(encoding="utf-8")))
+        if new != text:
+            atomic.write_text(readme, new)
+            print(f"{readme}: results table updated")
     return 0
 
 
@@ -347,6 +395,13 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 0 if clean and worst <= args.atol else 1
 
 
+def cmd_schema(args: argparse.Namespace) -> int:
+    from pipeline.scenes import schema
+
+    print(schema.scene_reference() if args.reference else schema.schema_text(), end="")
+    return 0
+
+
 def _budget_options(sp: argparse.ArgumentParser) -> None:
     sp.add_argument(
         "--allow-long",
@@ -362,15 +417,37 @@ def _budget_options(sp: argparse.ArgumentParser) -> None:
     )
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m pipeline", description=__doc__.splitlines()[0])
-    p.add_argument("--debug", action="store_true", help="show the traceback of a failure")
-    p.add_argument("--data", default=str(DATA), help="dataset folder (default: data/)")
-    p.add_argument("--out", default=str(OUT), help="figure folder (default: figures/out/)")
+def _global_options(p: argparse.ArgumentParser, defaults: bool) -> None:
+    """The options every command takes, before or after its name: on the main parser with their
+    defaults, on each subcommand's with none (``SUPPRESS``), so one given after the command
+    overrides and one not given there leaves the main parser's value."""
+
+    def default(value: object) -> object:
+        return value if defaults else argparse.SUPPRESS
+
     p.add_argument(
-        "--figures", default=str(FIGURES), help="folder the figures are found in (default: figures/)"
+        "--debug", action="store_true", default=default(False), help="show the traceback of a failure"
     )
-    sub = p.add_subparsers(dest="command", required=True)
+    p.add_argument("--data", default=default(str(DATA)), help="dataset folder (default: data/)")
+    p.add_argument("--out", default=default(str(OUT)), help="figure folder (default: figures/out/)")
+    p.add_argument(
+        "--figures",
+        default=default(str(FIGURES)),
+        help="folder the figures are found in (default: figures/)",
+    )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="python -m pipeline",
+        description=__doc__.splitlines()[0],
+        epilog="Exit status: 0 success; 1 a run or a check failed or was refused before it "
+        "started; 2 bad input; 130 interrupted.",
+    )
+    _global_options(p, defaults=True)
+    common = argparse.ArgumentParser(add_help=False)
+    _global_options(common, defaults=False)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_sub_parser(common))
     sub.add_parser("list", help="figures, their scenes and sweep sizes").set_defaults(func=cmd_list)
     pl = sub.add_parser("plan", help="what would be computed and what is cached, without running")
     pl.add_argument("targets", nargs="*", help="figure numbers, stems or scenario files (default: all)")
@@ -384,12 +461,15 @@ def build_parser() -> argparse.ArgumentParser:
     pl.set_defaults(func=cmd_plan)
     for name, func, help_ in (
         ("figure", cmd_figure, "regenerate figures (all stages; default: every figure)"),
-        ("run", cmd_figure, "run a scenario file through all stages"),
-        ("simulate", cmd_simulate, "stage 1: scenes -> raw datasets"),
+        ("simulate", cmd_simulate, "stage 1: scenes (a figure or any scenario file) -> raw datasets"),
         ("analyse", cmd_analyse, "stage 2: raw -> derived dataset"),
     ):
         sp = sub.add_parser(name, help=help_)
-        sp.add_argument("targets", nargs="*" if name == "figure" else "+")
+        sp.add_argument(
+            "targets",
+            nargs="*" if name == "figure" else "+",
+            help="figure numbers, stems or scenario files" + (" (default: all)" if name == "figure" else ""),
+        )
         sp.add_argument("--force", action="store_true", help="recompute even what is cached")
         sp.add_argument(
             "--scheduler",
@@ -414,7 +494,7 @@ def build_parser() -> argparse.ArgumentParser:
         _budget_options(sp)
         sp.set_defaults(func=func)
     pp = sub.add_parser("plot", help="stage 3: derived dataset -> figure PNG and PDF")
-    pp.add_argument("targets", nargs="+")
+    pp.add_argument("targets", nargs="+", help="figure numbers or stems")
     pp.set_defaults(func=cmd_plot)
     sub.add_parser("report", help="write the replication report").set_defaults(func=cmd_report)
     sub.add_parser(
@@ -431,7 +511,28 @@ def build_parser() -> argparse.ArgumentParser:
     sn = sub.add_parser("snapshot", help="copy the page, report and compact PNGs into docs/snapshot/")
     sn.add_argument("--to", default=str(SNAPSHOT_DIR), help="snapshot folder (default: docs/snapshot/)")
     sn.set_defaults(func=cmd_snapshot)
+    sc = sub.add_parser(
+        "schema",
+        help="print the JSON Schema of the scenario files (kept as figures/scene.schema.json)",
+    )
+    sc.add_argument(
+        "--reference",
+        action="store_true",
+        help="print the reference of every scene key instead, as Markdown (kept as docs/scenes.md)",
+    )
+    sc.set_defaults(func=cmd_schema)
     return p
+
+
+def _sub_parser(common: argparse.ArgumentParser) -> type[argparse.ArgumentParser]:
+    """The class of the subcommands' parsers: each takes the options of ``common`` too."""
+
+    class SubParser(argparse.ArgumentParser):
+        def __init__(self, *args: object, **kwargs: object) -> None:
+            kwargs.setdefault("parents", [common])
+            super().__init__(*args, **kwargs)
+
+    return SubParser
 
 
 _SPACE = {errno.ENOSPC, errno.EDQUOT}
@@ -485,9 +586,31 @@ def describe(exc: BaseException) -> tuple[int, str]:
     return 1, f"internal error: {type(exc).__name__}: {first} (run with --debug for the traceback)"
 
 
+class _Lines(logging.Handler):
+    """The library's warnings (a file set aside and recomputed, ...) as whole lines on stderr,
+    written above a progress bar that is showing (``tqdm.write``) rather than onto it."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        try:
+            from tqdm import tqdm
+
+            tqdm.write(self.format(record), file=sys.stderr)
+        except Exception:  # noqa: BLE001 -- logging must never break the command
+            self.handleError(record)
+
+
+def _say_warnings() -> None:
+    """Route the ``pipeline`` loggers' warnings through :class:`_Lines` (once per process)."""
+    logger = logging.getLogger("pipeline")
+    if not any(isinstance(h, _Lines) for h in logger.handlers):
+        handler = _Lines(logging.WARNING)
+        logger.addHandler(handler)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run a command; the one place failures become messages and exit statuses."""
     args = build_parser().parse_args(argv)
+    _say_warnings()
     try:
         return args.func(args)
     except KeyboardInterrupt:
