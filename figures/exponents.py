@@ -474,32 +474,21 @@ _EQ7_FORMULA = "c = C0(3/2)(P/m)^{1/2} A^{1/4} = C'0(3/2)(P/m)^{2/5} v0^{1/5}"
 _EQ5_FORMULA = "c = C'0(n)(P/m)^{1/(n+1)} v0^{(n-1)/(n+1)}"
 
 CLAIMS = [
-    Claim(
-        id="exponent-v0-hertz",
-        paper_words=f"{_EQ7} … {_EQ7_FORMULA} (7)",
-        measure=exponent_measure("v0_n1.5"),
-        check=within_tolerance,
-        tolerance_text=EXPONENT_TOLERANCE,
-        where="Sec. III A; Eq. (7)",
-        expected_text="1/5",
-    ),
-    Claim(
-        id="exponent-P-hertz",
-        paper_words=f"{_EQ7} … {_EQ7_FORMULA} (7)",
-        measure=exponent_measure("P_n1.5"),
-        check=within_tolerance,
-        tolerance_text=EXPONENT_TOLERANCE,
-        where="Sec. III A; Eq. (7), P swept at m = 1",
-        expected_text="2/5",
-    ),
-    Claim(
-        id="exponent-m-hertz",
-        paper_words=f"{_EQ7} … {_EQ7_FORMULA} (7)",
-        measure=exponent_measure("mass_n1.5"),
-        check=within_tolerance,
-        tolerance_text=EXPONENT_TOLERANCE,
-        where="Sec. III A; Eq. (7), m swept at P = 10",
-        expected_text="-2/5",
+    *(
+        Claim(
+            id=f"exponent-{name}-hertz",
+            paper_words=f"{_EQ7} … {_EQ7_FORMULA} (7)",
+            measure=exponent_measure(f"{row}_n1.5"),
+            check=within_tolerance,
+            tolerance_text=EXPONENT_TOLERANCE,
+            where=f"Sec. III A; Eq. (7){where}",
+            expected_text=law,
+        )
+        for name, row, where, law in (
+            ("v0", "v0", "", "1/5"),
+            ("P", "P", ", P swept at m = 1", "2/5"),
+            ("m", "mass", ", m swept at P = 10", "-2/5"),
+        )
     ),
     *(
         Claim(
