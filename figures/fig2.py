@@ -1,4 +1,4 @@
-"""Fig. 2: C0'(3/2) of every primary soliton against the number of colliding spheres k.
+"""C0'(3/2) of every primary soliton against the number of colliding spheres k.
 
 Runs ``fig2.yaml``: group ``strikers`` (k = 1..10 touching strikers on 300 grains).  Derived on
 (strikers, generation), NaN where generation q > k: the speed table of every primary soliton kq
@@ -23,26 +23,17 @@ import xarray as xr
 from pipeline.analysis import solitons as so
 from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
 from pipeline.publish.claims import (
+    SIGMAS,
     Claim,
-    Evidence,
     Measurement,
     NotEvaluated,
     below_upper,
     exceeds_lower,
     in_bounds,
-    variable,
 )
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import MISSING, PAREN_NOTE, attr, finite, num, paren, table, value, yes_no
-from pipeline.store.variables import Variable
-
-PAPER_FIGURE = 2
-HEADING = "Fig. 2: C0'(3/2) against the number of colliding spheres"
-CAPTION = (
-    "FIG. 2. Plot of the coefficient $C'_0(3/2)$ in Eq. (7) as a function of the number of "
-    "colliding spheres. At one particular colliding sphere number, the early generated solitons "
-    "have larger coefficient values."
-)
+from pipeline.store.variables import Variable, shared
 
 SETTLE_TO_GAP_LIMIT = 0.05
 """A speed counts as settled when |settle| is below this fraction of the C0' gap to the
@@ -54,8 +45,7 @@ VARIABLES = {
         ("strikers", "generation"), "1", "|settle| / C0' gap to the neighbouring level"
     ),
     "grains": Variable(("strikers",), "1", "chain length"),
-    "strikers": Variable(("strikers",), None, "number of colliding spheres k"),
-    "generation": Variable(("generation",), None, "order of generation q (1 = first generated)"),
+    **shared("strikers", "generation"),
 }
 
 
@@ -185,8 +175,8 @@ def numbers(ds: xr.Dataset) -> list[str]:
 def _fig2_table(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, list[int]]:
     """(C0'(k, q), its uncertainty, the k of each row), rows sorted by k; the k must be 1, 2, ...
     consecutively (the paper's Fig. 2 has k = 1..10)."""
-    c = np.asarray(variable(ds, "c0_prime").values, dtype=float)
-    u = np.asarray(variable(ds, "c0_prime_uncertainty").values, dtype=float)
+    c = np.asarray(ds["c0_prime"].values, dtype=float)
+    u = np.asarray(ds["c0_prime_uncertainty"].values, dtype=float)
     ks = [int(k) for k in np.asarray(ds["strikers"].values)]
     order = np.argsort(ks)
     ks = [ks[i] for i in order]
@@ -195,19 +185,23 @@ def _fig2_table(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, list[int]]:
     return c[order], u[order], ks
 
 
-def _least_significant(d: np.ndarray, s: np.ndarray, labels: list[str], what: str) -> Measurement:
+def _least_significant(
+    d: np.ndarray, s: np.ndarray, labels: list[str], what: str, sigmas: float
+) -> Measurement:
     """Measurement of the smallest margin d / s (in sigma) over pairs; lower bound 3 sigma.  A NaN
     difference (a soliton not found) makes the value NaN: the claim fails, never skips it."""
     z = d / s
     if not np.all(np.isfinite(z)):
         bad = [lab for lab, zz in zip(labels, z) if not np.isfinite(zz)]
-        return Measurement(math.nan, math.nan, "σ", lower=3.0, note=f"{what}: undefined for {', '.join(bad)}")
+        return Measurement(
+            math.nan, math.nan, "σ", lower=sigmas, note=f"{what}: undefined for {', '.join(bad)}"
+        )
     i = int(np.argmin(z))
     return Measurement(
         float(z[i]),
         0.0,
         "σ",
-        lower=3.0,
+        lower=sigmas,
         note=f"{d.size} {what}; least significant {labels[i]}: difference {float(d[i]):.4g} = "
         f"{float(z[i]):.3g} σ (σ = {float(s[i]):.2g}); smallest difference {float(np.min(d)):.4g}",
     )
@@ -225,35 +219,34 @@ def _hierarchy_pairs(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, list[str]]
     return np.array(diffs), np.array(sig), labels
 
 
-def hierarchy_measure(evidence: Evidence) -> Measurement:
+def hierarchy_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     """For every k = 2..10, C0'(k, q) strictly decreases with q = 1..k: the smallest margin, in
     sigma of the pair's difference, of C0'(k, q) - C0'(k, q+1) over all 45 pairs (lower bound
     3 sigma)."""
-    d, s, labels = _hierarchy_pairs(evidence["fig2"])
-    return _least_significant(d, s, labels, "consecutive pairs (k, q), (k, q+1), k = 2..10")
+    d, s, labels = _hierarchy_pairs(ds)
+    return _least_significant(d, s, labels, "consecutive pairs (k, q), (k, q+1), k = 2..10", sigmas)
 
 
-def leading_grows_measure(evidence: Evidence) -> Measurement:
+def leading_grows_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     """The leading coefficient C0'(k, 1) strictly increases with k = 1..10: the smallest margin,
     in sigma of the step's difference, of C0'(k+1, 1) - C0'(k, 1) over k = 1..9 (lower bound
     3 sigma)."""
-    c, u, ks = _fig2_table(evidence["fig2"])
+    c, u, ks = _fig2_table(ds)
     d = np.diff(c[:, 0])
     s = np.hypot(u[1:, 0], u[:-1, 0])
-    m = _least_significant(d, s, [f"{k}1-{k + 1}1" for k in ks[:-1]], "steps k -> k+1")
+    m = _least_significant(d, s, [f"{k}1-{k + 1}1" for k in ks[:-1]], "steps k -> k+1", sigmas)
     return dataclasses.replace(
         m, note=m.note + "; C0'(k,1), k = 1..10: " + ", ".join(f"{x:.5f}" for x in c[:, 0])
     )
 
 
-def settled_measure(evidence: Evidence) -> Measurement:
+def settled_measure(ds: xr.Dataset) -> Measurement:
     """The speeds have settled: the largest |settle| / (C0' gap to the neighbouring level) over
     every soliton (derived attr ``max_settle_to_gap``), below ``settle_to_gap_limit``."""
-    ds = evidence["fig2"]
     for name in ("max_settle_to_gap", "settle_to_gap_limit", "max_abs_settle"):
         if name not in ds.attrs:
             raise KeyError(f"fig2 derived attr {name!r} is missing")
-    ratio = variable(ds, "settle_to_gap")
+    ratio = ds["settle_to_gap"]
     worst = np.unravel_index(int(np.nanargmax(ratio.values)), ratio.shape)
     k, q = int(ds["strikers"].values[worst[0]]), int(ds["generation"].values[worst[1]])
     return Measurement(
@@ -266,11 +259,10 @@ def settled_measure(evidence: Evidence) -> Measurement:
     )
 
 
-def k_dependence_measure(evidence: Evidence) -> Measurement:
+def k_dependence_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     """The smallest |C0'(k, 1) - C0'(1, 1)| over k >= 2 (lower bound: 3 sigma)."""
-    ds = evidence["fig2"]
-    c = np.asarray(variable(ds, "c0_prime").values, dtype=float)
-    u = np.asarray(variable(ds, "c0_prime_uncertainty").values, dtype=float)
+    c = np.asarray(ds["c0_prime"].values, dtype=float)
+    u = np.asarray(ds["c0_prime_uncertainty"].values, dtype=float)
     ks = list(np.asarray(ds["strikers"].values))
     if 1 not in ks or len(ks) < 2:
         raise NotEvaluated("needs the one-striker run and at least one more")
@@ -286,7 +278,7 @@ def k_dependence_measure(evidence: Evidence) -> Measurement:
         float(d[j]),
         float(s[j]),
         "1",
-        lower=3.0 * float(s[j]),
+        lower=sigmas * float(s[j]),
         note=f"C0'(1,1) = {c[i1, 0]:.5f}; C0'(k,1) for k = 2..: "
         + ", ".join(f"{c[i, 0]:.4f}" for i in range(len(ks)) if i != i1),
     )
@@ -294,58 +286,57 @@ def k_dependence_measure(evidence: Evidence) -> Measurement:
 
 CLAIMS = [
     Claim(
-        "fig2-depends-on-k",
-        "fig2",
-        "the coefficient C'0(3/2) in Eq. (7) depends on the number of colliding spheres and the "
+        id="fig2-depends-on-k",
+        paper_words="the coefficient C'0(3/2) in Eq. (7) depends on the number of colliding spheres and the "
         "sequential occurrence of the collisions.",
-        k_dependence_measure,
-        in_bounds,
-        "the first soliton's C0' of every k ≥ 2 differs from the one-ball value by at least 3σ (σ: the "
+        measure=k_dependence_measure,
+        check=in_bounds,
+        tolerance_text="the first soliton's C0' of every k ≥ 2 differs from the one-ball value by at least 3σ (σ: the "
         "analysis's C0' uncertainty, fit error and late-window settling combined)",
-        "Sec. III A; Fig. 2",
-        "≠ C0'(1 ball)",
+        where="Sec. III A; Fig. 2",
+        expected_text="≠ C0'(1 ball)",
+        choices={"sigmas": SIGMAS},
     ),
     Claim(
-        "fig2-leading-grows",
-        "fig2",
-        "Figure 2 shows the hierarchical form of the coefficients. … FIG. 2. Plot of the coefficient "
+        id="fig2-leading-grows",
+        paper_words="Figure 2 shows the hierarchical form of the coefficients. … FIG. 2. Plot of the coefficient "
         "C'0(3/2) in Eq. (7) as a function of the number of colliding spheres.",
-        leading_grows_measure,
-        exceeds_lower,
-        "read from the paper's Fig. 2 (the top point rises with the number of spheres): C0'(k+1,1) − "
+        measure=leading_grows_measure,
+        check=exceeds_lower,
+        tolerance_text="read from the paper's Fig. 2 (the top point rises with the number of spheres): C0'(k+1,1) − "
         "C0'(k,1) > 3σ of that difference for every k = 1..9 (σ: the analysis's C0' uncertainty, fit "
         "error and late-window settling combined, in quadrature for the two); value: the smallest "
         "margin in σ",
-        "Sec. III A; Fig. 2",
-        "C0'(k,1) < C0'(k+1,1)",
+        where="Sec. III A; Fig. 2",
+        expected_text="C0'(k,1) < C0'(k+1,1)",
+        choices={"sigmas": SIGMAS},
     ),
     Claim(
-        "fig2-hierarchy",
-        "fig2",
-        "At one particular colliding sphere number, the early generated solitons have larger "
+        id="fig2-hierarchy",
+        paper_words="At one particular colliding sphere number, the early generated solitons have larger "
         "coefficient values.",
-        hierarchy_measure,
-        exceeds_lower,
-        "for every k = 2..10 and q = 1..k−1: C0'(k,q) − C0'(k,q+1) > 3σ of that difference (σ as for "
+        measure=hierarchy_measure,
+        check=exceeds_lower,
+        tolerance_text="for every k = 2..10 and q = 1..k−1: C0'(k,q) − C0'(k,q+1) > 3σ of that difference (σ as for "
         "fig2-leading-grows); a soliton not found fails the claim; value: the smallest margin in σ over "
         "the 45 pairs",
-        "Sec. III A; Fig. 2",
-        "C0'(k,q) > C0'(k,q+1)",
+        where="Sec. III A; Fig. 2",
+        expected_text="C0'(k,q) > C0'(k,q+1)",
+        choices={"sigmas": SIGMAS},
     ),
     Claim(
-        "fig2-settled",
-        "fig2",
-        "When we needed more spheres for the velocity to settle down, we increased the grain number to 200.",
-        settled_measure,
-        below_upper,
-        "largest |C0'(late window) − C0'(adjacent earlier window)| / (C0' gap to the neighbouring level) "
+        id="fig2-settled",
+        paper_words="When we needed more spheres for the velocity to settle down, we increased the grain number to 200.",
+        measure=settled_measure,
+        check=below_upper,
+        tolerance_text="largest |C0'(late window) − C0'(adjacent earlier window)| / (C0' gap to the neighbouring level) "
         "over every soliton < settle_to_gap_limit (0.05), the analysis's own settled criterion "
         "(docs/solitons.md): from one 30-contact window to the next no speed moves by more than 5 % "
         "of its distance to the neighbouring level, small against the separations fig2-hierarchy and "
         "fig2-leading-grows resolve. The measured value (≈ 0.02, soliton (10,10)) is in the report; the "
         "limit, not the measured value, is what is asserted",
-        "Sec. II; Fig. 2 (our chains: 300 grains)",
-        "settled",
+        where="Sec. II; Fig. 2 (our chains: 300 grains)",
+        expected_text="settled",
     ),
 ]
 

@@ -1,4 +1,4 @@
-"""Supplementary: LAMMPS beside the engine on the paper's scenes that carry numbers.
+"""LAMMPS beside the engine on the paper's scenes that carry numbers.
 
 Runs ``peers.yaml``: groups ``strikers`` (Fig. 2, k = 1..5), ``gap`` (Figs. 5/7, two strikers
 at Delta x12 = 0, 0.1, 0.2, 0.3) and ``one`` (Fig. 6, the KE oscillation), each run by LAMMPS's
@@ -16,9 +16,9 @@ project's finer run.  Derived on ``quantity`` (every number both codes measure):
   different step grids);
 * ``agrees``: 1 when |lammps - engine| <= tolerance.
 
-Needs LAMMPS (``PEER``): found always, computed only where it loads (``nox -s peers``); the page
+Needs LAMMPS (``figure.peer`` in its YAML): found always, computed only where it loads (``nox -s peers``); the page
 shows it and the report's LAMMPS column reads it only when its derived data is cached
-(``PAGE_COMPUTES = False``, ``PEER_CHECKS``).
+(``figure.page_computes: false``, ``PEER_CHECKS``).
 """
 
 from __future__ import annotations
@@ -33,22 +33,10 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.analysis import spectra as sp
-from pipeline.publish.claims import Evidence, Measurement, NotEvaluated, PeerCheck
+from pipeline.publish.claims import Measurement, NotEvaluated, PeerCheck
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import num, table
 from pipeline.store.variables import Variable
-
-HEADING = "LAMMPS beside the engine: the paper's numbers from a second code"
-CAPTION = (
-    "The paper's scenes that carry numbers -- the C0' hierarchy of 1 to 5 touching strikers (Fig. 2), "
-    "the two solitons' speeds at gaps 0 to 0.3 (Figs. 5 and 7) and the kinetic-energy oscillation of "
-    "one soliton (Fig. 6) -- run by LAMMPS (velocity Verlet, GRANULAR package) and by this project's "
-    "engine (bm4), analysed by the same code. Left: C0' from both codes. Right: each quantity's "
-    "difference between the codes against its tolerance (from both codes' measured step errors)."
-)
-PAGE_COMPUTES = False
-EVERY_RUN = False
-PEER = "lammps"
 
 SAFETY = 3.0
 """Times the summed step-error estimates allowed between the codes."""
@@ -243,8 +231,7 @@ def _agreement(kind: str, suffix: str = "") -> object:
     """A peer measure: the worst-agreeing quantity of ``kind`` (label ending with ``suffix``):
     LAMMPS's value, expected the engine's, with its tolerance."""
 
-    def measure(evidence: Evidence) -> Measurement:
-        ds = evidence["peers"]
+    def measure(ds: xr.Dataset) -> Measurement:
         labels = [str(q) for q in ds["quantity"].values]
         pick = [i for i, q in enumerate(labels) if str(ds["kind"].values[i]) == kind and q.endswith(suffix)]
         if not pick:
