@@ -1,0 +1,302 @@
+"""Supplementary: two strikers -- the secondary soliton needs touching, the gapped solitons'
+initial separation, unequal striker velocities.
+
+Runs ``two_strikers.yaml``: group ``gaps`` (Delta x12 = 0, 0.3, 3.0) and the unequal-velocity
+groups ``faster_first`` (v01, v02 = 1.0, 0.7) and ``faster_second`` (0.7, 1.0).  Derived, per gap
+(contact j between grain j-1 and grain j, contact 0 = impact point; lengths in grain diameters,
+times in time units): ``arrival_time`` and ``peak_amplitude`` of the tracks (gap, track, contact),
+track 1 and 2 the primaries in generation order and track 3 the strongest other track (the
+secondary soliton where there is one); ``third_track_ratio`` (strength of track 3 / strength of
+track 2, 0 when there is no third track); ``separation`` (gap, contact): the distance from soliton
+2, when its maximum arrives at contact j, ahead to soliton 1 (contact of soliton 1 at that time,
+interpolated along its track, minus j).  Per order of the unequal strikers: the two primaries'
+late-window ``unequal_speed`` and its uncertainty, ``unequal_amplitude`` (mean peak compression
+over the same window) and the strikers' ``unequal_velocity``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import xarray as xr
+
+from pipeline.analysis import solitons as so
+from pipeline.publish.claims import SIGMAS, Choice, Claim, Measurement, NotEvaluated, exceeds_lower, in_bounds
+from pipeline.publish.plotting import save_figure
+from pipeline.scenes.model import Strikers
+from pipeline.store.variables import Variable
+
+HEADING = "Supplementary: two strikers -- touching, gapped, unequal velocities"
+CAPTION = (
+    "Two strikers on 150 grains. Left: the distance from the second soliton ahead to the first, "
+    "against the second's contact, for Δx12 = 0 and 0.3. Right: peak compression of the tracks for "
+    "Δx12 = 0, 0.3 and 3.0 (no touching: no secondary soliton)."
+)
+
+ORDERS = ("faster_first", "faster_second")
+WINDOW = 30
+"""Contacts of the late speed window of the unequal-velocity primaries (so.FIT_WINDOW)."""
+
+VARIABLES = {
+    "arrival_time": Variable(("gap", "track", "contact"), "time units", "arrival time of the track's maximum"),
+    "peak_amplitude": Variable(("gap", "track", "contact"), "grain diameters", "peak compression of the track"),
+    "third_track_ratio": Variable(
+        ("gap",), "1", "median peak compression of the strongest non-primary track / that of primary 2"
+    ),
+    "separation": Variable(
+        ("gap", "contact"),
+        "grain diameters",
+        "distance ahead from soliton 2 (at contact j) to soliton 1 when 2's maximum arrives at j",
+    ),
+    "unequal_speed": Variable(("order", "primary"), "grain diameters per time unit", "late-window speed"),
+    "unequal_speed_uncertainty": Variable(
+        ("order", "primary"), "grain diameters per time unit", "sqrt(stderr^2 + settle^2) of unequal_speed"
+    ),
+    "unequal_amplitude": Variable(
+        ("order", "primary"), "grain diameters", "mean peak compression over the late speed window"
+    ),
+    "unequal_velocity": Variable(
+        ("order", "striker"), "grain diameters per time unit", "initial striker velocity (striker 1 hits first)"
+    ),
+    "gap": Variable(("gap",), "grain diameters", "initial gap Delta x12"),
+    "track": Variable(("track",), "1", "1, 2: primaries in generation order; 3: strongest other track"),
+    "contact": Variable(("contact",), "1", "contact index (0 = impact point)"),
+    "order": Variable(("order",), None, "which striker is faster"),
+    "primary": Variable(("primary",), "1", "primary soliton in generation order"),
+    "striker": Variable(("striker",), "1", "striker (1 hits first)"),
+}
+
+
+# ------------------------------------------------------------------------------ analysis
+
+
+def _separation(lead: so.Track, trail: so.Track, contacts: np.ndarray) -> np.ndarray:
+    """At each contact j of ``trail``: contact of ``lead`` at the time trail's maximum reaches j
+    (linear in arrival time along lead's track) minus j; NaN where lead's track does not cover it."""
+    out = np.full(contacts.size, np.nan)
+    for j, t in zip(trail.contact, trail.time):
+        if lead.time[0] <= t <= lead.time[-1] and 0 <= j < contacts.size:
+            out[int(j)] = float(np.interp(t, lead.time, lead.contact.astype(float))) - float(j)
+    return out
+
+
+def _gap_analysis(ds: xr.Dataset, contacts: np.ndarray) -> dict[str, np.ndarray]:
+    members = so.members_of(ds)
+    amp, arr, ratio, sep = [], [], [], []
+    for m in members:
+        tracks, prim = so.primaries(ds, m, 2)
+        others = [tr for tr in tracks if not any(tr is p for p in prim)]
+        third = others[0] if others else None
+        rows = so.track_arrays([*prim, *([third] if third else [])], contacts)
+        pad = np.full((3 - rows["arrival_time"].shape[0], contacts.size), np.nan)
+        arr.append(np.vstack([rows["arrival_time"], pad]))
+        amp.append(np.vstack([rows["peak_amplitude"], pad]))
+        ratio.append(third.strength / prim[1].strength if third else 0.0)
+        sep.append(_separation(prim[0], prim[1], contacts))
+    return {
+        "arrival_time": np.array(arr),
+        "peak_amplitude": np.array(amp),
+        "third_track_ratio": np.array(ratio),
+        "separation": np.array(sep),
+    }
+
+
+def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
+    """Tracks, third-track ratio and separation per gap; the unequal strikers' two speeds."""
+    gaps_ds = raws["gaps"]
+    contacts = np.arange(so.physics_of(gaps_ds, 0).grains, dtype=np.int32)
+    gap = np.asarray(gaps_ds["gap"].values, dtype=float)
+    g = _gap_analysis(gaps_ds, contacts)
+    speed, unc, amp, vel = [], [], [], []
+    for order in ORDERS:
+        ds = raws[order]
+        _, prim = so.primaries(ds, None, 2)
+        row_c, row_u, row_a = [], [], []
+        for tr in prim:
+            f = so.asymptotic_speed(tr, WINDOW, 0)
+            keep = (tr.contact >= f.first) & (tr.contact <= f.last)
+            row_c.append(f.speed)
+            row_u.append(f.uncertainty)
+            row_a.append(float(np.mean(tr.amplitude[keep])) if keep.any() else math.nan)
+        speed.append(row_c)
+        unc.append(row_u)
+        amp.append(row_a)
+        vel.append(list(Strikers(**json.loads(ds.attrs["scene_json"])["strikers"]).velocities()))
+    out = xr.Dataset(
+        {
+            "arrival_time": (("gap", "track", "contact"), g["arrival_time"]),
+            "peak_amplitude": (("gap", "track", "contact"), g["peak_amplitude"]),
+            "third_track_ratio": (("gap",), g["third_track_ratio"]),
+            "separation": (("gap", "contact"), g["separation"]),
+            "unequal_speed": (("order", "primary"), np.array(speed)),
+            "unequal_speed_uncertainty": (("order", "primary"), np.array(unc)),
+            "unequal_amplitude": (("order", "primary"), np.array(amp)),
+            "unequal_velocity": (("order", "striker"), np.array(vel, dtype=float)),
+        },
+        coords={
+            "gap": ("gap", gap),
+            "track": ("track", np.array([1, 2, 3], dtype=np.int32)),
+            "contact": ("contact", contacts),
+            "order": ("order", list(ORDERS)),
+            "primary": ("primary", np.array([1, 2], dtype=np.int32)),
+            "striker": ("striker", np.array([1, 2], dtype=np.int32)),
+        },
+    )
+    out.attrs.update({**so.common_attrs(WINDOW), **so.run_attrs(gaps_ds)})
+    return out
+
+
+# ------------------------------------------------------------------------------ claims
+
+
+def unequal_speeds_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
+    """Two solitons with different speeds for unequal strikers, in both orders: the smaller,
+    over the two orders, of (c1 - c2) / sqrt(u1^2 + u2^2) (c: late-window speed of the primary
+    in generation order, u its uncertainty)."""
+    z = {}
+    for order in ORDERS:
+        c = ds["unequal_speed"].sel(order=order).values
+        u = ds["unequal_speed_uncertainty"].sel(order=order).values
+        z[order] = float((c[0] - c[1]) / math.hypot(u[0], u[1]))
+    worst = min(z.values())
+    c = ds["unequal_speed"].values
+    note = "; ".join(
+        f"{o} (v01, v02 = {ds['unequal_velocity'].sel(order=o).values[0]:g}, "
+        f"{ds['unequal_velocity'].sel(order=o).values[1]:g}): c1 = {c[i, 0]:.5g}, c2 = {c[i, 1]:.5g}, "
+        f"{z[o]:.3g} sigma"
+        for i, o in enumerate(ORDERS)
+    )
+    return Measurement(worst, 0.0, "sigma", lower=sigmas, note=note)
+
+
+def no_touching_measure(ds: xr.Dataset, *, factor: float) -> Measurement:
+    """The secondary soliton needs the strikers to touch: the third track's strength ratio
+    (to primary 2) at the largest gap (no touching), against ``factor`` times its ratio at
+    Delta x12 = 0 (touching)."""
+    gaps = ds["gap"].values
+    touching = float(ds["third_track_ratio"].sel(gap=0.0))
+    far = float(ds["third_track_ratio"].sel(gap=float(gaps.max())))
+    if not touching > 0:
+        raise NotEvaluated("no secondary soliton at Delta x12 = 0 to compare with")
+    return Measurement(
+        far,
+        0.0,
+        "1",
+        upper=factor * touching,
+        note=f"third-track ratio {touching:.3g} at Delta x12 = 0, {far:.3g} at Delta x12 = {gaps.max():g} "
+        "(0: no third track of >= 6 contacts above the recording threshold 1e-4)",
+    )
+
+
+def separation_measure(ds: xr.Dataset, *, first: float) -> Measurement:
+    """Over how many contacts the gapped solitons (Delta x12 = 0.3) are farther apart than the
+    touching ones: the last contact j of the run of contacts from ``first`` on where
+    separation(0.3) > separation(0) (the reversal is the next contact)."""
+    s0 = ds["separation"].sel(gap=0.0).values
+    s3 = ds["separation"].sel(gap=0.3).values
+    j = np.asarray(ds["contact"].values)
+    ok = np.isfinite(s0) & np.isfinite(s3) & (j >= first)
+    js, d = j[ok], (s3 - s0)[ok]
+    if js.size == 0 or d[0] <= 0:
+        return Measurement(-1.0, 0.0, "contact", lower=first + 2, note="not larger at the first contact")
+    stop = np.flatnonzero(d <= 0)
+    last = int(js[stop[0] - 1]) if stop.size else int(js[-1])
+    rev = int(js[stop[0]]) if stop.size else -1
+    later = d[stop[0] :] if stop.size else np.array([])
+    return Measurement(
+        float(last),
+        1.0,
+        "contact",
+        lower=first + 2,
+        note=f"larger from contact {int(js[0])} to {last} (by at most {d.max():.3g} grains, at contact "
+        f"{int(js[np.argmax(d)])}); reverses at contact {rev}, and from there the touching pair is "
+        f"farther apart by up to {(-later.min() if later.size else 0):.3g} grains",
+    )
+
+
+CLAIMS = [
+    # kind: physics -- a model in which unequal strikers make one pulse (a merged striker) or two
+    # of one speed fails it.
+    Claim(
+        id="two-unequal-velocities",
+        paper_words="when two solitons propagate they have two different velocities, whether they had the "
+        "same initial value or not.",
+        measure=unequal_speeds_measure,
+        check=exceeds_lower,
+        tolerance_text="in both orders (v01, v02 = 1.0, 0.7 and 0.7, 1.0) the first-generated soliton is "
+        "faster than the second by more than 3 combined uncertainties (late-window fit SE and settle term)",
+        where="Sec. III C",
+        expected_text="c1 > c2 beyond 3 sigma, both orders",
+        choices={"sigmas": SIGMAS},
+    ),
+    # kind: physics -- a model whose secondary soliton comes from the impact itself (not from the
+    # touching strikers' interaction) keeps it at any gap, and fails.
+    Claim(
+        id="two-secondary-needs-touching",
+        paper_words="Our results show that the generation of this secondary soliton is a general phenomenon "
+        "which does not require two oppositely directed identical solitons. Only a slight touching of two "
+        "propagating solitons is sufficient.",
+        measure=no_touching_measure,
+        check=in_bounds,
+        tolerance_text="'sufficient' read with its converse tested: with Δx12 = 3.0 (striker 1 has stopped "
+        "long before striker 2 reaches it, so they never push together) the third track's strength is "
+        "below 1/10 of its strength at Δx12 = 0 (0.032 of primary 2): absent, not merely weaker",
+        where="Sec. III B",
+        expected_text="no secondary without touching",
+        choices={
+            "factor": Choice(
+                value=0.1,
+                values=(0.03, 0.1, 0.3),
+                reason="an order of magnitude below the touching case: a secondary reduced by the gap "
+                "(Δx12 = 0.3 gives 0.2 of it) does not count as absent",
+            )
+        },
+    ),
+    # kind: physics -- the extra delay of the second impact must show as a larger separation; a
+    # model with no delay (the gap ignored) fails at the first contact.
+    Claim(
+        id="two-gap-separation",
+        paper_words="With finite Δx, the second impact is made with an additional time delay after the first "
+        "one. Eventually, this additional time delay makes the two solitons have larger initial spatial "
+        "distance as compared with the no-gap case.",
+        measure=separation_measure,
+        check=in_bounds,
+        tolerance_text="'initial' read as the first contacts: the distance from soliton 2 ahead to soliton 1 "
+        "is larger at Δx12 = 0.3 than at 0 on every contact from contact 1 (±1: the paper's contact index "
+        "may start one earlier, docs/contact_index.md) to at least contact 3; where it reverses is reported",
+        where="Sec. III B; Fig. 4 (c)",
+        expected_text="larger over the first contacts",
+        choices={
+            "first": Choice(
+                value=1.0,
+                values=(1.0, 2.0, 3.0),
+                reason="contact 1 is the first where both solitons have a maximum (contact 0 is the impact)",
+            )
+        },
+    ),
+]
+
+
+# ------------------------------------------------------------------------------ drawing
+
+
+def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
+    """Write ``<stem_path>.png`` and ``.pdf``."""
+    j = derived["contact"].values
+    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4))
+    for g in derived["gap"].values:
+        ax_a.plot(j, derived["separation"].sel(gap=g).values, label=f"Δx12 = {g:g}")
+        for t, ls in ((1, "-"), (2, "--"), (3, ":")):
+            ax_b.semilogy(j, derived["peak_amplitude"].sel(gap=g, track=t).values, ls, lw=1, label=f"{g:g}/{t}")
+    ax_a.set_xlabel("contact of soliton 2")
+    ax_a.set_ylabel("distance to soliton 1 (grain diameters)")
+    ax_a.legend(fontsize=8)
+    ax_b.set_xlabel("contact j")
+    ax_b.set_ylabel("peak compression (grain diameters)")
+    ax_b.legend(title="Δx12 / track", fontsize=7, ncol=3)
+    fig.tight_layout()
+    return save_figure(fig, stem_path)

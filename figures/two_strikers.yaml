@@ -1,0 +1,26 @@
+# Supplementary: two strikers beyond the paper's figures (Sec. III): the secondary soliton's
+# absence when the strikers do not touch, the initial separation of the two solitons at
+# Delta x12 = 0.3 against 0, and unequal striker velocities v01 != v02 in both orders.
+# 150 grains, stopped at t = 60 (the leading soliton, c = 2.21, near contact 133, short of the
+# free end; the secondary, c = 0.84, near contact 50, past its detachment at ~22 and ~42).
+# The gap 3.0: striker 1 has stopped (it hands its momentum to the chain within ~1 time unit)
+# long before striker 2 reaches it at t ~ 3, so the two impacts do not interact.
+extends: paper.yaml
+title: "Supplementary: two strikers -- touching, gapped, unequal velocities"
+defaults:
+  chain: {grains: 150}
+  stop: {time: 60}
+  record:
+    peaks: {contacts: chain, threshold: 1.0e-4}
+scenes:
+  gaps:
+    description: "two strikers at v0 = 1, gap Delta x12 swept over 0, 0.3 and 3.0 (no touching)"
+    strikers: {count: 2, gaps: [0.0]}
+    sweep:
+      - {dim: gap, path: strikers.gaps.0, values: [0.0, 0.3, 3.0]}
+  faster_first:
+    description: "two touching strikers, v01 = 1.0 (hits first), v02 = 0.7"
+    strikers: {count: 2, velocity: [1.0, 0.7]}
+  faster_second:
+    description: "two touching strikers, v01 = 0.7 (hits first), v02 = 1.0"
+    strikers: {count: 2, velocity: [0.7, 1.0]}
