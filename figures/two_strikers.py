@@ -42,8 +42,12 @@ WINDOW = 30
 """Contacts of the late speed window of the unequal-velocity primaries (so.FIT_WINDOW)."""
 
 VARIABLES = {
-    "arrival_time": Variable(("gap", "track", "contact"), "time units", "arrival time of the track's maximum"),
-    "peak_amplitude": Variable(("gap", "track", "contact"), "grain diameters", "peak compression of the track"),
+    "arrival_time": Variable(
+        ("gap", "track", "contact"), "time units", "arrival time of the track's maximum"
+    ),
+    "peak_amplitude": Variable(
+        ("gap", "track", "contact"), "grain diameters", "peak compression of the track"
+    ),
     "third_track_ratio": Variable(
         ("gap",), "1", "median peak compression of the strongest non-primary track / that of primary 2"
     ),
@@ -60,7 +64,9 @@ VARIABLES = {
         ("order", "primary"), "grain diameters", "mean peak compression over the late speed window"
     ),
     "unequal_velocity": Variable(
-        ("order", "striker"), "grain diameters per time unit", "initial striker velocity (striker 1 hits first)"
+        ("order", "striker"),
+        "grain diameters per time unit",
+        "initial striker velocity (striker 1 hits first)",
     ),
     "gap": Variable(("gap",), "grain diameters", "initial gap Delta x12"),
     "track": Variable(("track",), "1", "1, 2: primaries in generation order; 3: strongest other track"),
@@ -291,7 +297,9 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
     for g in derived["gap"].values:
         ax_a.plot(j, derived["separation"].sel(gap=g).values, label=f"Δx12 = {g:g}")
         for t, ls in ((1, "-"), (2, "--"), (3, ":")):
-            ax_b.semilogy(j, derived["peak_amplitude"].sel(gap=g, track=t).values, ls, lw=1, label=f"{g:g}/{t}")
+            ax_b.semilogy(
+                j, derived["peak_amplitude"].sel(gap=g, track=t).values, ls, lw=1, label=f"{g:g}/{t}"
+            )
     ax_a.set_xlabel("contact of soliton 2")
     ax_a.set_ylabel("distance to soliton 1 (grain diameters)")
     ax_a.legend(fontsize=8)

@@ -1,0 +1,309 @@
+"""Supplementary: one soliton's amplitude (Eq. 4), width and kinetic-energy transient.
+
+Runs ``single_soliton.yaml``: group ``one_striker`` (v0 = 1, 100 grains; peaks, the compression
+of every contact during [20, 30], the energy series).  Derived (contact j between grain j-1 and
+grain j, contact 0 = impact point; lengths in grain diameters, times in time units, energies in
+m (2R)^2 / time^2):
+
+- ``amplitude``: mean peak compression over the late speed window, ``speed`` its late-window
+  speed; ``amplitude_eq4``: Eq. (4)'s A = ((n+1) m v0^2 / (2P))^(1/(n+1)); ``energy_fraction``:
+  the energy of the lattice's solitary wave of the measured amplitude, e_n P A^(n+1)
+  (``pipeline.analysis.travelling_wave``), over the striker's 1/2 m v0^2; ``c0_prime``, and the
+  C0' that Eq. (6) and the all-energy wave predict;
+- ``width`` (compression_time): full width at half maximum of the compression profile along the
+  contacts at each sample; ``width_travelling_wave`` (phase): the same estimator on the solitary
+  wave of the measured amplitude sampled once per grain at each phase of the grid;
+  ``extent``: mean number of contacts whose compression exceeds 1e-3 of the profile's maximum;
+- ``ke_swing`` (cycle): peak-to-trough swing of the kinetic energy in each cycle (refined
+  extrema), ``ke_swing_time`` and ``ke_swing_contact`` (the soliton's contact at the cycle's
+  maximum, along its track), ``ke_swing_steady``: median swing of the second half of the cycles.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import xarray as xr
+
+from pipeline.analysis import pulse_shape as ps
+from pipeline.analysis import solitons as so
+from pipeline.analysis import travelling_wave as tw
+from pipeline.publish.claims import (
+    SIGMAS,
+    Choice,
+    Claim,
+    Finding,
+    Measurement,
+    in_bounds,
+    within_tolerance,
+)
+from pipeline.publish.plotting import save_figure
+from pipeline.store.variables import Variable
+
+HEADING = "Supplementary: one soliton's amplitude, width and kinetic-energy transient"
+CAPTION = (
+    "One striker at v0 = 1 on 100 grains. (a) Peak-to-trough swing of the kinetic energy in each "
+    "cycle, against the soliton's contact, relative to its steady value. (b) Half-maximum width of "
+    "the compression profile along the contacts against time (it varies with where the maximum lies "
+    "between two contacts), and the same for the lattice's solitary wave of the same amplitude (dashed)."
+)
+
+_E = "m (2R)^2 / time^2"
+EXTENT_FRACTION = 1e-3
+"""Compression above this fraction of the profile's maximum counts in the pulse's ``extent``."""
+
+VARIABLES = {
+    "amplitude": Variable((), "grain diameters", "mean peak compression over the late speed window"),
+    "speed": Variable((), "grain diameters per time unit", "late-window speed of the soliton"),
+    "speed_uncertainty": Variable((), "grain diameters per time unit", "sqrt(stderr^2 + settle^2) of speed"),
+    "amplitude_eq4": Variable((), "grain diameters", "Eq. (4): ((n+1) m v0^2 / (2P))^(1/(n+1))"),
+    "energy_fraction": Variable(
+        (), "1", "energy of the solitary wave of the measured amplitude / the striker's 1/2 m v0^2"
+    ),
+    "c0_prime": Variable((), "1", "C0' of Eq. (5) from the late-window speed"),
+    "c0_prime_eq6": Variable((), "1", "C0' of Eq. (6): C0 ((n+1)/2)^((n-1)/(2(n+1)))"),
+    "c0_prime_all_energy": Variable((), "1", "C0' of the solitary wave carrying the striker's energy"),
+    "width": Variable(
+        ("compression_time",), "grain diameters", "half-maximum width of the compression profile"
+    ),
+    "width_travelling_wave": Variable(
+        ("phase",), "grain diameters", "half-maximum width of the solitary wave sampled once per grain"
+    ),
+    "extent": Variable((), "1", "mean number of contacts with compression above 1e-3 of the maximum"),
+    "ke_swing": Variable(("cycle",), _E, "peak-to-trough swing of the kinetic energy in each cycle"),
+    "ke_swing_time": Variable(("cycle",), "time units", "time of the cycle's kinetic-energy maximum"),
+    "ke_swing_contact": Variable(("cycle",), "1", "the soliton's contact at the cycle's maximum"),
+    "ke_swing_steady": Variable((), _E, "median swing over the second half of the cycles"),
+    "compression_time": Variable(("compression_time",), "time units", "time of the compression samples"),
+    "phase": Variable(("phase",), "grain diameters", "offset of the sampling grid (fraction of a grain)"),
+    "cycle": Variable(("cycle",), "1", "kinetic-energy cycle (0: the first after the impact)"),
+}
+
+
+# ------------------------------------------------------------------------------ analysis
+
+
+def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
+    """Amplitude against Eq. (4), width, kinetic-energy swings (see the module docstring)."""
+    (ds,) = raws.values()
+    phys = so.physics_of(ds)
+    scene = json.loads(ds.attrs["scene_json"])
+    n, P = phys.law.n, phys.law.P
+    m0 = float(scene["strikers"]["mass"])
+    (tr,) = so.primaries(ds, None, 1)[1]
+    fit = so.asymptotic_speed(tr, so.FIT_WINDOW, 0)
+    keep = (tr.contact >= fit.first) & (tr.contact <= fit.last)
+    A = float(np.mean(tr.amplitude[keep]))
+    striker_energy = 0.5 * m0 * phys.v0**2
+    wave = tw.solitary_wave(n, P, phys.grain_mass, A)
+    comp = np.asarray(ds["compression"].values, dtype=float)
+    peak = comp.max(axis=1, keepdims=True)
+    t_e = np.asarray(ds["energy_time"].values, dtype=float)
+    t_sw, swing = ps.cycle_swings(t_e, np.asarray(ds["kinetic_energy"].values, dtype=float))
+    contact_sw = np.interp(t_sw, tr.time, tr.contact.astype(float), left=np.nan)
+    out = xr.Dataset(
+        {
+            "amplitude": ((), A),
+            "speed": ((), fit.speed),
+            "speed_uncertainty": ((), fit.uncertainty),
+            "amplitude_eq4": ((), ((n + 1.0) * m0 * phys.v0**2 / (2.0 * P)) ** (1.0 / (n + 1.0))),
+            "energy_fraction": ((), tw.energy_constant(n) * P * A ** (n + 1.0) / striker_energy),
+            "c0_prime": ((), phys.c0_prime(fit.speed)),
+            "c0_prime_eq6": ((), tw.C0_prime_eq6(n)),
+            "c0_prime_all_energy": ((), tw.C0_prime_if_all_energy(n)),
+            "width": (("compression_time",), np.array([ps.half_max_width(r) for r in comp])),
+            "width_travelling_wave": (("phase",), ps.sampled_widths(wave.profile, wave.points_per_grain)),
+            "extent": ((), float(np.mean(np.sum(comp > EXTENT_FRACTION * peak, axis=1)))),
+            "ke_swing": (("cycle",), swing),
+            "ke_swing_time": (("cycle",), t_sw),
+            "ke_swing_contact": (("cycle",), contact_sw),
+            "ke_swing_steady": ((), float(np.median(swing[swing.size // 2 :]))),
+        },
+        coords={
+            "compression_time": ("compression_time", np.asarray(ds["compression_time"].values, dtype=float)),
+            "phase": ("phase", np.arange(wave.points_per_grain) / wave.points_per_grain),
+            "cycle": ("cycle", np.arange(swing.size, dtype=np.int32)),
+        },
+    )
+    out.attrs.update(
+        {**so.common_attrs(so.FIT_WINDOW), **so.run_attrs(ds), "extent_fraction": EXTENT_FRACTION}
+    )
+    return out
+
+
+# ------------------------------------------------------------------------------ claims
+
+
+def eq4_measure(ds: xr.Dataset) -> Measurement:
+    """The measured amplitude (mean peak compression over the late window) against Eq. (4)'s A."""
+    A, a4 = float(ds["amplitude"]), float(ds["amplitude_eq4"])
+    c, c6 = float(ds["c0_prime"]), float(ds["c0_prime_eq6"])
+    return Measurement(
+        A,
+        0.0,
+        "grain diameters",
+        expected=a4,
+        tolerance=0.01 * a4,
+        note=f"A = {A:.6g} against Eq. (4)'s {a4:.6g} ({A / a4 - 1:+.1%}); so Eq. (6)'s C0' = {c6:.6g} "
+        f"against the measured {c:.6g} ({c6 / c - 1:+.1%})",
+    )
+
+
+def energy_fraction_measure(ds: xr.Dataset) -> Measurement:
+    """Energy of the lattice's solitary wave of the measured amplitude over the striker's energy."""
+    f = float(ds["energy_fraction"])
+    c, ce = float(ds["c0_prime"]), float(ds["c0_prime_all_energy"])
+    return Measurement(
+        f,
+        0.0,
+        "1",
+        lower=0.98,
+        upper=1.0,
+        note=f"the soliton carries {f:.4%} of the striker's energy; the all-energy wave's C0' = {ce:.6g} "
+        f"against the measured {c:.6g} ({ce / c - 1:+.2e})",
+    )
+
+
+def width_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
+    """Mean half-maximum width of the soliton's compression profile along the contacts against
+    the same estimator on the solitary wave of its amplitude, averaged over the sampling phases.
+    Uncertainty: the width's scatter (it depends on where the maximum lies between two contacts)
+    over the square root of the contacts the soliton crosses in the sampled window (the
+    independent phases)."""
+    w = np.asarray(ds["width"].values, dtype=float)
+    w = w[np.isfinite(w)]
+    wt = float(np.mean(ds["width_travelling_wave"].values))
+    crossed = max(float(ds["speed"]) * float(np.ptp(ds["compression_time"].values)), 1.0)
+    u = float(np.std(w)) / math.sqrt(crossed)
+    return Measurement(
+        float(np.mean(w)),
+        u,
+        "grain diameters",
+        expected=wt,
+        tolerance=sigmas * u,
+        note=f"half-maximum width {np.mean(w):.4f} ({w.min():.3f}..{w.max():.3f} with the phase) against "
+        f"{wt:.4f} for the solitary wave; compression above 1e-3 of the maximum on {float(ds['extent']):.2f} "
+        f"contacts on average; {w.size} profiles, {crossed:.0f} contacts crossed",
+    )
+
+
+def ke_transient_measure(ds: xr.Dataset, *, tolerance: float) -> Measurement:
+    """End of the kinetic-energy oscillation's boundary transient: the soliton's contact at the
+    first cycle from which on every swing stays within ``tolerance`` (relative) of the steady
+    swing (``pulse_shape.settled_cycle``)."""
+    s = np.asarray(ds["ke_swing"].values, dtype=float)
+    i = ps.settled_cycle(s, float(ds["ke_swing_steady"]), tolerance)
+    if i < 0:
+        return Measurement(math.nan, 0.0, "contact", lower=0.0, upper=10.0, note="never settles")
+    j = float(ds["ke_swing_contact"].values[i])
+    return Measurement(
+        j,
+        1.0,
+        "contact",
+        lower=0.0,
+        upper=10.0,
+        note=f"cycle {i} (at t = {float(ds['ke_swing_time'].values[i]):.3f}); the first swing is "
+        f"{s[0] / float(ds['ke_swing_steady']):.2f} x the steady one",
+    )
+
+
+CLAIMS = [
+    # kind: physics -- a model whose pulse spreads the striker's energy differently (another
+    # contact law, a heavier striker, lost energy) gives another amplitude; the finding fails
+    # when the soliton does not carry (nearly) all of the striker's energy.
+    Claim(
+        id="single-eq4-amplitude",
+        paper_words="If we express the amplitude A in terms of the impact velocity v_0 of the sphere using the "
+        "energy conservation equation, 1/2 m v_0^2 = P A^{n+1}/(n+1), (4) … C_0'(n) = C_0(n) "
+        "((n+1)/2)^{(n-1)/2(n+1)}. (6)",
+        measure=eq4_measure,
+        check=within_tolerance,
+        tolerance_text="A read as the soliton's peak compression (Eq. 3's amplitude), within 1 % of Eq. (4)'s "
+        "(the measured amplitude is constant to 1e-7 over the late window)",
+        where="Sec. II, Eqs. (4) and (6)",
+        expected_text="A = ((n+1) m v0² / 2P)^{1/(n+1)} = 0.435",
+        differs="Eq. (4) puts the striker's whole energy into the elastic energy of one contact. The soliton "
+        "shares it among ~5 contacts and the grains' motion, so its peak compression is 32 % below Eq. (4)'s "
+        "A, and Eq. (6)'s C0' is 10 % above the measured one.",
+        finding=Finding(
+            text="The measured peak compression is the amplitude of the lattice's solitary wave that carries "
+            "the striker's energy: that wave's energy e_n P A^{n+1} is 98-100 % of 1/2 m v0².",
+            measure=energy_fraction_measure,
+            check=in_bounds,
+            tolerance_text="at most 1 (energy conservation: the soliton cannot carry more than the striker "
+            "brought) and at least 0.98 (2 % of the energy is 0.8 % of the amplitude, A ∝ E^{1/(n+1)}: "
+            "40 times closer than Eq. (4)'s)",
+        ),
+    ),
+    # kind: physics -- the width is the lattice's own solitary-wave width; a pulse of another law
+    # (or a numerically smeared one) has another width.
+    Claim(
+        id="single-width",
+        paper_words="We also found the oscillation and beats in the kinetic energy of the chain, which come "
+        "from the discreteness of the medium in comparison with the spatial spreading of the soliton.",
+        measure=width_measure,
+        check=within_tolerance,
+        tolerance_text="the soliton's half-maximum width, averaged over its positions between contacts, equals "
+        "the lattice solitary wave's (same amplitude, sampled once per grain) within 3 standard "
+        "uncertainties of the mean (scatter over the phases / √(contacts crossed)); the width is reported "
+        "in grains beside the pulse's extent",
+        where="Abstract; Sec. III C",
+        expected_text="a spreading of a few grains: the solitary wave's width",
+        choices={"sigmas": SIGMAS},
+    ),
+    # kind: physics -- a model whose boundary transient lasts (a heavier striker, another law)
+    # would fail it; the read of "quickly" is the speed transient's five or six contacts.
+    Claim(
+        id="single-ke-transient",
+        paper_words="As previously mentioned, the boundary effect which appears as a transient part in the "
+        "oscillation quickly fades out.",
+        measure=ke_transient_measure,
+        check=in_bounds,
+        tolerance_text="'quickly' and 'as previously mentioned' read as the speed's boundary transient of five "
+        "or six grains: the swing of the kinetic energy settles (within 5 % of its steady value) before the "
+        "soliton reaches contact 10 (about twice that, ±1 for the contact index)",
+        where="Sec. III C; Fig. 6 (a)",
+        expected_text="≤ 10 contacts",
+        choices={
+            "tolerance": Choice(
+                value=0.05,
+                values=(0.01, 0.02, 0.05, 0.1, 0.2),
+                reason="5 %: a swing this close to the steady one is not told apart by eye in Fig. 6 (a), "
+                "the picture the sentence describes",
+            )
+        },
+    ),
+]
+
+
+# ------------------------------------------------------------------------------ drawing
+
+
+def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
+    """Write ``<stem_path>.png`` and ``.pdf``."""
+    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4))
+    s = derived["ke_swing"].values / float(derived["ke_swing_steady"])
+    ax_a.semilogy(derived["ke_swing_contact"].values, np.abs(s - 1.0) + 1e-6, "o-", ms=3)
+    ax_a.axhline(0.05, color="gray", ls=":")
+    ax_a.set_xlim(0, 40)
+    ax_a.set_xlabel("soliton's contact")
+    ax_a.set_ylabel("|swing / steady swing − 1|")
+    A = float(derived["amplitude"])
+    ax_b.text(
+        0.02,
+        0.95,
+        f"A = {A:.4f}, half-max width {np.nanmean(derived['width'].values):.3f}",
+        transform=ax_b.transAxes,
+        va="top",
+        fontsize=8,
+    )
+    ax_b.plot(derived["width"]["compression_time"].values, derived["width"].values, lw=0.8)
+    ax_b.axhline(float(np.mean(derived["width_travelling_wave"].values)), color="k", ls="--", lw=0.8)
+    ax_b.set_xlabel("time")
+    ax_b.set_ylabel("half-maximum width (grain diameters)")
+    fig.tight_layout()
+    return save_figure(fig, stem_path)
