@@ -70,8 +70,14 @@ VARIABLES = {
     "width": Variable(
         ("compression_time",), "grain diameters", "half-maximum width of the compression profile"
     ),
+    "width_offset": Variable(
+        ("compression_time",), "grain diameters", "where the profile's maximum lies between two contacts"
+    ),
     "width_travelling_wave": Variable(
         ("phase",), "grain diameters", "half-maximum width of the solitary wave sampled once per grain"
+    ),
+    "offset_travelling_wave": Variable(
+        ("phase",), "grain diameters", "where the sampled solitary wave's maximum lies between two samples"
     ),
     "extent": Variable((), "1", "mean number of contacts with compression above 1e-3 of the maximum"),
     "ke_swing": Variable(("cycle",), _E, "peak-to-trough swing of the kinetic energy in each cycle"),
@@ -116,7 +122,9 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
             "c0_prime_eq6": ((), tw.C0_prime_eq6(n)),
             "c0_prime_all_energy": ((), tw.C0_prime_if_all_energy(n)),
             "width": (("compression_time",), np.array([ps.half_max_width(r) for r in comp])),
+            "width_offset": (("compression_time",), np.array([ps.peak_offset(r) for r in comp])),
             "width_travelling_wave": (("phase",), ps.sampled_widths(wave.profile, wave.points_per_grain)),
+            "offset_travelling_wave": (("phase",), ps.sampled_offsets(wave.profile, wave.points_per_grain)),
             "extent": ((), float(np.mean(np.sum(comp > EXTENT_FRACTION * peak, axis=1)))),
             "ke_swing": (("cycle",), swing),
             "ke_swing_time": (("cycle",), t_sw),
@@ -169,25 +177,32 @@ def energy_fraction_measure(ds: xr.Dataset) -> Measurement:
 
 
 def width_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
-    """Mean half-maximum width of the soliton's compression profile along the contacts against
-    the same estimator on the solitary wave of its amplitude, averaged over the sampling phases.
-    Uncertainty: the width's scatter (it depends on where the maximum lies between two contacts)
-    over the square root of the contacts the soliton crosses in the sampled window (the
-    independent phases)."""
+    """Half-maximum width of the soliton's compression profile along the contacts against the
+    same estimator on the solitary wave of its amplitude, each profile compared with the wave
+    sampled where its maximum lies between two contacts (``width_offset``; the width depends on
+    it by +-0.25 grains): the mean of the differences, with the uncertainty of the mean (their
+    scatter over the square root of the contacts crossed in the sampled window, the independent
+    passes), and the mean width."""
     w = np.asarray(ds["width"].values, dtype=float)
-    w = w[np.isfinite(w)]
-    wt = float(np.mean(ds["width_travelling_wave"].values))
+    off = np.asarray(ds["width_offset"].values, dtype=float)
+    wt = np.asarray(ds["width_travelling_wave"].values, dtype=float)
+    ot = np.asarray(ds["offset_travelling_wave"].values, dtype=float)
+    order = np.argsort(ot)
+    expected = np.interp(off, ot[order], wt[order], period=1.0)
+    ok = np.isfinite(w) & np.isfinite(expected)
+    diff = w[ok] - expected[ok]
     crossed = max(float(ds["speed"]) * float(np.ptp(ds["compression_time"].values)), 1.0)
-    u = float(np.std(w)) / math.sqrt(crossed)
+    u = float(np.std(diff)) / math.sqrt(crossed)
     return Measurement(
-        float(np.mean(w)),
+        float(np.mean(w[ok])),
         u,
         "grain diameters",
-        expected=wt,
-        tolerance=sigmas * u,
-        note=f"half-maximum width {np.mean(w):.4f} ({w.min():.3f}..{w.max():.3f} with the phase) against "
-        f"{wt:.4f} for the solitary wave; compression above 1e-3 of the maximum on {float(ds['extent']):.2f} "
-        f"contacts on average; {w.size} profiles, {crossed:.0f} contacts crossed",
+        expected=float(np.mean(expected[ok])),
+        tolerance=sigmas * u + 1e-3,
+        note=f"half-maximum width {np.mean(w[ok]):.4f} ({w[ok].min():.3f}..{w[ok].max():.3f} with the position "
+        f"between contacts) against {np.mean(expected[ok]):.4f} for the solitary wave at the same positions "
+        f"(differences {diff.min():+.1e}..{diff.max():+.1e}); compression above 1e-3 of the maximum on "
+        f"{float(ds['extent']):.2f} contacts on average; {int(ok.sum())} profiles, {crossed:.0f} contacts crossed",
     )
 
 
@@ -247,10 +262,10 @@ CLAIMS = [
         "from the discreteness of the medium in comparison with the spatial spreading of the soliton.",
         measure=width_measure,
         check=within_tolerance,
-        tolerance_text="the soliton's half-maximum width, averaged over its positions between contacts, equals "
-        "the lattice solitary wave's (same amplitude, sampled once per grain) within 3 standard "
-        "uncertainties of the mean (scatter over the phases / √(contacts crossed)); the width is reported "
-        "in grains beside the pulse's extent",
+        tolerance_text="the soliton's half-maximum width along the contacts equals the lattice solitary wave's "
+        "(same amplitude, sampled once per grain where the soliton's maximum lies between two contacts) within "
+        "3 standard uncertainties of the mean difference (scatter / √(contacts crossed)) plus 1e-3 grains (the "
+        "parabola's estimate of that position); the width is reported in grains beside the pulse's extent",
         where="Abstract; Sec. III C",
         expected_text="a spreading of a few grains: the solitary wave's width",
         choices={"sigmas": SIGMAS},

@@ -9,7 +9,9 @@ What each breakage does (measured with these variants):
 
 - force exponent n = 1.6 in the bodies while the scenes say 1.5: each soliton's constant of
   Eq. (3), computed with the scene's n, no longer equals the travelling wave's C0(1.5)
-  (``hierarchy-one-c0``: off by ~7 %, its tolerances are <= 6e-3);
+  (``hierarchy-one-c0``: off by ~7 %, its tolerances are <= 6e-3), and the soliton is narrower
+  than the n = 1.5 wave of its amplitude (``single-width``: 1.801 against 1.875 grains, every
+  profile 0.04 to 0.10 narrower; tolerance ~1e-3);
 - bodies with n = 1.5 while the linear-springs scene says 1: the front is a soliton, keeps its
   amplitude and its speed grows as v0^(1/5) (``linear-disperses``, ``linear-speed-independent``);
 - strikers 5 times as heavy as the scene says: the lattice wave of the measured amplitude
@@ -158,11 +160,13 @@ def test_control_the_intact_model_passes(tmp_path: Path) -> None:
     assert _statuses(r) == expected, _notes(r)
 
 
-def test_wrong_force_exponent_breaks_one_c0(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """Bodies with n = 1.6, scenes with 1.5: every soliton's Eq. (3) constant misses C0(1.5)."""
+def test_wrong_force_exponent(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Bodies with n = 1.6, scenes with 1.5: every soliton's Eq. (3) constant misses C0(1.5), and
+    the soliton's width is not the n = 1.5 wave's."""
     _scaled(monkeypatch, dn=0.1)
-    r = _results(tmp_path, ("two_strikers", "hierarchy200"), ("hierarchy-one-c0",))
-    assert _statuses(r) == {"hierarchy-one-c0": "fail"}, _notes(r)
+    r = _results(tmp_path / "two", ("two_strikers", "hierarchy200"), ("hierarchy-one-c0",))
+    r |= _results(tmp_path / "one", ("single_soliton",), ("single-width",))
+    assert _statuses(r) == {"hierarchy-one-c0": "fail", "single-width": "fail"}, _notes(r)
 
 
 def test_hertz_bodies_in_a_linear_scene(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

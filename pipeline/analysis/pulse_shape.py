@@ -38,6 +38,25 @@ def half_max_width(profile: np.ndarray, spacing: float = 1.0) -> float:
     return float((xb - xa) * spacing)
 
 
+def peak_offset(profile: np.ndarray) -> float:
+    """Where the maximum of a sampled single-peaked ``profile`` lies between samples: the vertex
+    of the parabola through the largest sample and its two neighbours, relative to the largest
+    sample, in samples (-0.5 .. 0.5); NaN at an edge."""
+    y = np.asarray(profile, dtype=float)
+    i = int(np.argmax(y))
+    if i == 0 or i == y.size - 1:
+        return math.nan
+    den = y[i - 1] - 2.0 * y[i] + y[i + 1]
+    return float(0.5 * (y[i - 1] - y[i + 1]) / den) if den != 0.0 else 0.0
+
+
+def sampled_offsets(profile: np.ndarray, points_per_grain: int) -> np.ndarray:
+    """:func:`peak_offset` of a continuous profile sampled once per grain at each of the
+    ``points_per_grain`` phases (the companion of :func:`sampled_widths`)."""
+    y = np.asarray(profile, dtype=float)
+    return np.array([peak_offset(y[p::points_per_grain]) for p in range(points_per_grain)])
+
+
 def sampled_widths(profile: np.ndarray, points_per_grain: int) -> np.ndarray:
     """:func:`half_max_width` of a continuous profile (``points_per_grain`` samples per grain
     diameter) sampled once per grain diameter, at each of the ``points_per_grain`` phases of the
