@@ -289,6 +289,11 @@ FAKES = {
     "ejection": _ejection,
     "work_precision": _work_precision,
     "peers": _peers,
+    # supplementary figures without numbers of their own on the page (their claims are in the report)
+    "two_strikers": xr.Dataset,
+    "hierarchy200": xr.Dataset,
+    "linear_springs": xr.Dataset,
+    "single_soliton": xr.Dataset,
 }
 
 
