@@ -25,6 +25,7 @@ import numpy as np
 import xarray as xr
 
 from pipeline.analysis import solitons as so
+from pipeline.analysis import spectra as sp
 from pipeline.publish.claims import SIGMAS, Choice, Claim, Measurement, NotEvaluated, exceeds_lower, in_bounds
 from pipeline.publish.plotting import save_figure
 from pipeline.scenes.model import Strikers
@@ -68,6 +69,24 @@ VARIABLES = {
         "grain diameters per time unit",
         "initial striker velocity (striker 1 hits first)",
     ),
+    "unequal_line_frequency": Variable(
+        ("order", "primary"), "cycles per time unit", "KE lines in the steady window, decreasing"
+    ),
+    "unequal_line_frequency_uncertainty": Variable(
+        ("order", "primary"), "cycles per time unit", "sqrt(fit se^2 + split^2) of the KE lines"
+    ),
+    "unequal_window_speed": Variable(
+        ("order", "primary"), "grain diameters per time unit", "speeds in the steady window"
+    ),
+    "unequal_window_speed_uncertainty": Variable(
+        ("order", "primary"),
+        "grain diameters per time unit",
+        "sqrt(se^2 + split^2) of unequal_window_speed (split: half the difference on the window's halves)",
+    ),
+    "unequal_beat_frequency": Variable(
+        ("order",), "cycles per time unit", "line of the KE's Hilbert envelope"
+    ),
+    "unequal_beat_frequency_uncertainty": Variable(("order",), "cycles per time unit", "its uncertainty"),
     "gap": Variable(("gap",), "grain diameters", "initial gap Delta x12"),
     "track": Variable(("track",), "1", "1, 2: primaries in generation order; 3: strongest other track"),
     "contact": Variable(("contact",), "1", "contact index (0 = impact point)"),
@@ -111,6 +130,36 @@ def _gap_analysis(ds: xr.Dataset, contacts: np.ndarray) -> dict[str, np.ndarray]
     }
 
 
+def _beats(raw: xr.Dataset, prim: list[so.Track]) -> tuple:
+    """(KE line frequencies, their uncertainties, the two solitons' speeds in the steady window and
+    their uncertainties sqrt(se^2 + split^2), the beat frequency of the KE's Hilbert envelope and its uncertainty) of a
+    two-striker run with an energy series (``pipeline.analysis.spectra``; band 0.5..1.5 x the
+    mean speed over lambda = 1)."""
+    t, ke = sp.energy_series(raw)
+    w = sp.steady_window(prim, sp.chain_grains(raw))
+    speeds = sp.speeds_in_window(prim, w)
+    m = sp.in_window(t, w)
+    c = np.array([s for s, _ in speeds])
+    # the speed's split, as the lines': half the difference of the fits on the window's two halves
+    mid = 0.5 * (w.start + w.end)
+    halves = [
+        sp.speeds_in_window(prim, sp.Window(w.start, mid, w.start_contact, w.end_contact)),
+        sp.speeds_in_window(prim, sp.Window(mid, w.end, w.start_contact, w.end_contact)),
+    ]
+    split = [0.5 * abs(a[0] - b[0]) for a, b in zip(*halves)]
+    band = (0.5 * float(np.mean(c)), 1.5 * float(np.mean(c)))
+    lines = sp.measure_lines(t[m], ke[m], 2, band, harmonics=sp.HARMONICS)
+    beat, _, _ = sp.beat_frequency(t[m], ke[m], band)
+    return (
+        [ln.frequency for ln in lines],
+        [ln.uncertainty for ln in lines],
+        list(c),
+        [math.hypot(e, d) for (_, e), d in zip(speeds, split)],
+        beat.frequency,
+        beat.uncertainty,
+    )
+
+
 def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     """Tracks, third-track ratio and separation per gap; the unequal strikers' two speeds."""
     gaps_ds = raws["gaps"]
@@ -118,9 +167,12 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     gap = np.asarray(gaps_ds["gap"].values, dtype=float)
     g = _gap_analysis(gaps_ds, contacts)
     speed, unc, amp, vel = [], [], [], []
+    beats: dict[str, list] = {k: [] for k in ("f", "df", "c", "dc", "beat", "dbeat")}
     for order in ORDERS:
         ds = raws[order]
         _, prim = so.primaries(ds, None, 2)
+        for k, v in zip(beats, _beats(ds, prim)):
+            beats[k].append(v)
         row_c, row_u, row_a = [], [], []
         for tr in prim:
             f = so.asymptotic_speed(tr, WINDOW, 0)
@@ -142,6 +194,12 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
             "unequal_speed_uncertainty": (("order", "primary"), np.array(unc)),
             "unequal_amplitude": (("order", "primary"), np.array(amp)),
             "unequal_velocity": (("order", "striker"), np.array(vel, dtype=float)),
+            "unequal_line_frequency": (("order", "primary"), np.array(beats["f"])),
+            "unequal_line_frequency_uncertainty": (("order", "primary"), np.array(beats["df"])),
+            "unequal_window_speed": (("order", "primary"), np.array(beats["c"])),
+            "unequal_window_speed_uncertainty": (("order", "primary"), np.array(beats["dc"])),
+            "unequal_beat_frequency": (("order",), np.array(beats["beat"])),
+            "unequal_beat_frequency_uncertainty": (("order",), np.array(beats["dbeat"])),
         },
         coords={
             "gap": ("gap", gap),
@@ -177,6 +235,26 @@ def unequal_speeds_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
         for i, o in enumerate(ORDERS)
     )
     return Measurement(worst, 0.0, "sigma", lower=sigmas, note=note)
+
+
+def unequal_beats_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
+    """The unequal strikers' kinetic energy, in both orders: a line at each soliton's
+    f_i = c_i / lambda (lambda = 1 grain diameter) and beats at f1 - f2 (the Hilbert envelope's
+    line): the largest departure in combined standard uncertainties."""
+    z, parts = [], []
+    for order in ORDERS:
+        f = ds["unequal_line_frequency"].sel(order=order).values
+        df = ds["unequal_line_frequency_uncertainty"].sel(order=order).values
+        c = ds["unequal_window_speed"].sel(order=order).values
+        dc = ds["unequal_window_speed_uncertainty"].sel(order=order).values
+        b = float(ds["unequal_beat_frequency"].sel(order=order))
+        db = float(ds["unequal_beat_frequency_uncertainty"].sel(order=order))
+        z += list(np.abs(f - c) / np.hypot(df, dc))
+        z.append(abs(b - (f[0] - f[1])) / math.sqrt(db**2 + df[0] ** 2 + df[1] ** 2))
+        parts.append(
+            f"{order}: f = {f[0]:.7f}, {f[1]:.7f} (c = {c[0]:.7f}, {c[1]:.7f}), beat {b:.6f} vs f1 - f2 = {f[0] - f[1]:.6f}"
+        )
+    return Measurement(float(max(z)), 0.0, "sigma", upper=sigmas, note="; ".join(parts))
 
 
 def no_touching_measure(ds: xr.Dataset, *, factor: float) -> Measurement:
@@ -237,6 +315,23 @@ CLAIMS = [
         "faster than the second by more than 3 combined uncertainties (late-window fit SE and settle term)",
         where="Sec. III C",
         expected_text="c1 > c2 beyond 3 sigma, both orders",
+        choices={"sigmas": SIGMAS},
+    ),
+    # kind: by construction -- a steady pulse on a lattice makes every lattice sum periodic at c / 1
+    # grain, and two lines beat at their difference (see fig7, beats_generic); what could fail
+    # is the two different speeds, which two-unequal-velocities checks.
+    Claim(
+        id="two-unequal-beats",
+        paper_words="These different velocities will give rise to the oscillations of kinetic energy with "
+        "different frequencies. Two neighboring frequency oscillations make beats as a function of the "
+        "difference in frequencies.",
+        measure=unequal_beats_measure,
+        check=in_bounds,
+        tolerance_text="for unequal strikers in both orders: the kinetic energy's two lines at f_i = c_i / (1 grain "
+        "diameter) and the line of its Hilbert envelope at f1 − f2, each within 3 combined standard "
+        "uncertainties (line fits and speeds alike: SE and half-window split)",
+        where="Sec. III C",
+        expected_text="lines at c1, c2; beats at f1 − f2",
         choices={"sigmas": SIGMAS},
     ),
     # kind: physics -- a model whose secondary soliton comes from the impact itself (not from the

@@ -248,7 +248,8 @@
   note: "equal initial velocities (Fig. 2) and unequal ones, v01, v02 = 1.0, 0.7 and 0.7, 1.0 (two_strikers)"
 - section: III C. Beats in energy
   text: "These different velocities will give rise to the oscillations of kinetic energy with different frequencies. Two neighboring frequency oscillations make beats as a function of the difference in frequencies. Figure 7 shows the beats which are generated during the propagation of two solitons."
-  claims: [fig7-beats]
+  claims: [fig7-beats, two-unequal-beats]
+  note: "equal strikers at four gaps (Fig. 7) and unequal ones in both orders (two_strikers)"
 - section: FIG. 6 and FIG. 7 captions
   text: "(a) Kinetic energy of the chain along which a soliton propagates. … Beats of kinetic energy when two solitons propagate along the chain with four different initial conditions"
   not_testable: "figure descriptions (drawn: figures/fig6.py, fig7.py)"

@@ -54,9 +54,11 @@ scenes:
   faster_first:
     description: "1.0, 0.7"
     strikers: {count: 2, velocity: [1.0, 0.7]}
+    record: {peaks: {contacts: chain, threshold: 1.0e-4}, energy: {every: 0.02}}
   faster_second:
     description: "0.7, 1.0"
     strikers: {count: 2, velocity: [0.7, 1.0]}
+    record: {peaks: {contacts: chain, threshold: 1.0e-4}, energy: {every: 0.02}}
 """
 HIERARCHY = """extends: paper.yaml
 title: "k = 1..3, small"
@@ -142,7 +144,7 @@ def _scaled(monkeypatch: pytest.MonkeyPatch, *, dn: float = 0.0, striker_mass: f
     monkeypatch.setattr(chain, "build_bodies", wrong)
 
 
-TWO = ("two-unequal-velocities", "two-secondary-needs-touching", "two-gap-separation")
+TWO = ("two-unequal-velocities", "two-secondary-needs-touching", "two-gap-separation", "two-unequal-beats")
 ONE_C0 = ("hierarchy-one-c0", "hierarchy-m-solitons")
 LINEAR_IDS = ("linear-speed-independent", "linear-disperses")
 SINGLE_IDS = ("single-width", "single-ke-transient")
@@ -189,7 +191,7 @@ def test_heavy_striker(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
 # ------------------------------------------------------------------------------ derived datasets
 
 
-def _two(c_second: float, far_ratio: float, sep_gap: float) -> xr.Dataset:
+def _two(c_second: float, far_ratio: float, sep_gap: float, beat: float = 0.180845) -> xr.Dataset:
     """``two_strikers`` variables: the measured values (c1, c2 per order; third-track ratios
     0.0318 / 0.0064 / 0 at gaps 0 / 0.3 / 3; separations) except where a wrong model is put in:
     ``c_second`` the second soliton's speed in the faster-second order, ``far_ratio`` the
@@ -203,6 +205,18 @@ def _two(c_second: float, far_ratio: float, sep_gap: float) -> xr.Dataset:
             "unequal_velocity": (("order", "striker"), np.array([[1.0, 0.7], [0.7, 1.0]])),
             "third_track_ratio": (("gap",), np.array([0.0318, 0.0064, far_ratio])),
             "separation": (("gap", "contact"), np.array([s0, s0 + sep_gap - 0.2 * np.maximum(j - 5, 0), s0])),
+            "unequal_line_frequency": (
+                ("order", "primary"),
+                np.array([[2.1223942, 1.9415466], [2.1721646, 1.7620595]]),
+            ),
+            "unequal_line_frequency_uncertainty": (("order", "primary"), np.full((2, 2), 5e-7)),
+            "unequal_window_speed": (
+                ("order", "primary"),
+                np.array([[2.1223941, 1.9415470], [2.1721646, 1.7620601]]),
+            ),
+            "unequal_window_speed_uncertainty": (("order", "primary"), np.full((2, 2), 5e-7)),
+            "unequal_beat_frequency": (("order",), np.array([beat, 0.410092])),
+            "unequal_beat_frequency_uncertainty": (("order",), np.array([3e-6, 7e-5])),
         },
         coords={
             "order": ("order", ["faster_first", "faster_second"]),
@@ -215,18 +229,21 @@ def _two(c_second: float, far_ratio: float, sep_gap: float) -> xr.Dataset:
 
 
 @pytest.mark.parametrize(
-    "c_second, far_ratio, sep_gap, status",
+    "c_second, far_ratio, sep_gap, beat, status",
     [
-        (1.7621, 0.0, 0.45, ("pass", "pass", "pass")),  # measured
-        (2.1722, 0.0, 0.45, ("fail", "pass", "pass")),  # one speed: a merged striker
-        (1.7621, 0.03, 0.45, ("pass", "fail", "pass")),  # a secondary without touching
-        (1.7621, 0.0, 0.0, ("pass", "pass", "fail")),  # the gap's delay ignored
+        (1.7621, 0.0, 0.45, 0.180845, ("pass", "pass", "pass", "pass")),  # measured
+        (2.1722, 0.0, 0.45, 0.180845, ("fail", "pass", "pass", "pass")),  # one speed: a merged striker
+        (1.7621, 0.03, 0.45, 0.180845, ("pass", "fail", "pass", "pass")),  # a secondary without touching
+        (1.7621, 0.0, 0.0, 0.180845, ("pass", "pass", "fail", "pass")),  # the gap's delay ignored
+        (1.7621, 0.0, 0.45, 0.2, ("pass", "pass", "pass", "fail")),  # an envelope not at f1 - f2
     ],
 )
-def test_two_strikers_claims_bite(c_second: float, far_ratio: float, sep_gap: float, status: tuple) -> None:
+def test_two_strikers_claims_bite(
+    c_second: float, far_ratio: float, sep_gap: float, beat: float, status: tuple
+) -> None:
     """The two-striker claims on a derived dataset holding what a wrong model gives (the scenes'
     wrong models -- a merged striker, an impact-made secondary, an ignored gap -- are not
     monkeypatches of one engine function)."""
-    ds = _two(c_second, far_ratio, sep_gap)
+    ds = _two(c_second, far_ratio, sep_gap, beat)
     got = tuple(evaluate_claim(CLAIMS[i], Evidence({"two_strikers": ds})).status for i in TWO)
     assert got == status
