@@ -31,7 +31,7 @@ def test_sampled_widths_vary_with_the_phase_and_offsets_follow_it() -> None:
     """A Gaussian of FWHM 2 sampled once per unit at 16 phases: at phase 0 two samples sit on the
     half maximum (x = +-1), so the width is exactly 2; at other phases the interpolation between
     samples changes it (the estimator depends on the phase, which is why the claim compares at
-    the same phase); the peak offsets sweep -0.5..0.5."""
+    the same phase); the peak offsets are antisymmetric in the phase and stay within half a sample."""
     ppg = 16
     x = np.arange(-10 * ppg, 10 * ppg) / ppg
     sigma = 2.0 / (2.0 * math.sqrt(2.0 * math.log(2.0)))
@@ -40,7 +40,8 @@ def test_sampled_widths_vary_with_the_phase_and_offsets_follow_it() -> None:
     off = ps.sampled_offsets(y, ppg)
     assert w[0] == pytest.approx(2.0, abs=1e-12)
     assert np.all(np.isfinite(w)) and np.ptp(w) > 0.05
-    assert np.min(off) < -0.4 and np.max(off) > 0.4
+    assert off[0] == pytest.approx(0.0, abs=1e-12) and np.max(np.abs(off)) <= 0.5 + 1e-12
+    assert np.allclose(off[1 : ppg // 2], -off[: ppg // 2 : -1]) and np.all(np.diff(off[: ppg // 2]) < 0)
 
 
 def test_cycle_swings_and_settled_cycle_of_a_decaying_transient() -> None:
