@@ -247,3 +247,26 @@ def test_two_strikers_claims_bite(
     ds = _two(c_second, far_ratio, sep_gap, beat)
     got = tuple(evaluate_claim(CLAIMS[i], Evidence({"two_strikers": ds})).status for i in TWO)
     assert got == status
+
+
+@pytest.mark.parametrize(
+    "extra, status",
+    [
+        ([0.0, 0.0334, 0.0525, 0.182], "pass"),  # measured (k = 1, 2, 3, 10)
+        ([0.0, 0.0334, 0.6, 0.182], "fail"),  # a fourth soliton of three strikers (or a split primary)
+        ([0.7, 0.0334, 0.0525, 0.182], "fail"),  # two strong tracks from one striker
+    ],
+)
+def test_m_solitons_bites(extra: list[float], status: str) -> None:
+    """``hierarchy-m-solitons`` on a derived dataset: the measured strength ratios pass; a
+    (k+1)-th track as strong as a primary (what a model making more solitons than strikers, or a
+    tracker splitting a primary, gives) fails.  A real wrong model that adds a soliton is not one
+    monkeypatch of the engine."""
+    ds = xr.Dataset(
+        {
+            "extra_track_ratio": (("strikers",), np.array(extra)),
+            "primary_step_ratio": (("strikers",), np.array([np.nan, 0.595, 0.566, 0.72])),
+        },
+        coords={"strikers": ("strikers", [1, 2, 3, 10])},
+    )
+    assert evaluate_claim(CLAIMS["hierarchy-m-solitons"], Evidence({"hierarchy200": ds})).status == status
