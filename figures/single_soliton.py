@@ -233,8 +233,7 @@ CLAIMS = [
     Claim(
         id="single-eq4-amplitude",
         paper_words="If we express the amplitude A in terms of the impact velocity v_0 of the sphere using the "
-        "energy conservation equation, 1/2 m v_0^2 = P A^{n+1}/(n+1), (4) … C_0'(n) = C_0(n) "
-        "((n+1)/2)^{(n-1)/2(n+1)}. (6)",
+        "energy conservation equation, … (4)",
         measure=eq4_measure,
         check=within_tolerance,
         tolerance_text="A read as the soliton's peak compression (Eq. 3's amplitude), within 1 % of Eq. (4)'s "

@@ -361,7 +361,7 @@ CLAIMS = [
     # model with no delay (the gap ignored) fails at the first contact.
     Claim(
         id="two-gap-separation",
-        paper_words="With finite Δx, the second impact is made with an additional time delay after the first "
+        paper_words="With finite Δx , the second impact is made with an additional time delay after the first "
         "one. Eventually, this additional time delay makes the two solitons have larger initial spatial "
         "distance as compared with the no-gap case.",
         measure=separation_measure,
