@@ -38,13 +38,6 @@ from pipeline.publish.claims import (
 from pipeline.publish.plotting import save_figure
 from pipeline.store.variables import Variable
 
-HEADING = "Supplementary: k = 1..10 strikers on 200 grains -- one C0 of Eq. (3), the (k+1)-th track"
-CAPTION = (
-    "k = 1..10 touching strikers on 200 grains. (a) Each soliton's C0' (Eq. 5) and its constant C0 of "
-    "Eq. (3) from its own speed and amplitude, against k: the C0' hierarchy, one C0. (b) Strength of the "
-    "(k+1)-th track relative to the k-th, against the smallest step between consecutive primaries."
-)
-
 SETTLE_TO_GAP_LIMIT = 0.05
 """A speed counts as settled when |settle| is below this fraction of the C0' gap to the
 neighbouring hierarchy level(s) (the limit Fig. 2 uses)."""

@@ -25,13 +25,6 @@ from pipeline.publish.claims import SIGMAS, Claim, Measurement, below_upper, wit
 from pipeline.publish.plotting import save_figure
 from pipeline.store.variables import Variable
 
-HEADING = "Supplementary: linear springs (n = 1) -- the front's speed against v0"
-CAPTION = (
-    "Linear springs (n = 1), one striker. (a) Speed of the leading compression maximum over contacts "
-    "15-40 against the impact velocity: flat (Eq. 5's exponent 0), below the long-wave sound speed "
-    "(P/m)^(1/2). (b) Its peak compression over v0 along the chain: the pulse disperses."
-)
-
 FIRST, LAST = 15, 40
 """Contacts of the speed fit (after the ~10-contact boundary transient, as in the exponent study)."""
 ROUNDING = 1e-12

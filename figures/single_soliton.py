@@ -44,14 +44,6 @@ from pipeline.publish.claims import (
 from pipeline.publish.plotting import save_figure
 from pipeline.store.variables import Variable
 
-HEADING = "Supplementary: one soliton's amplitude, width and kinetic-energy transient"
-CAPTION = (
-    "One striker at v0 = 1 on 100 grains. (a) Peak-to-trough swing of the kinetic energy in each "
-    "cycle, against the soliton's contact, relative to its steady value. (b) Half-maximum width of "
-    "the compression profile along the contacts against time (it varies with where the maximum lies "
-    "between two contacts), and the same for the lattice's solitary wave of the same amplitude (dashed)."
-)
-
 _E = "m (2R)^2 / time^2"
 EXTENT_FRACTION = 1e-3
 """Compression above this fraction of the profile's maximum counts in the pulse's ``extent``."""

@@ -31,13 +31,6 @@ from pipeline.publish.plotting import save_figure
 from pipeline.scenes.model import Strikers
 from pipeline.store.variables import Variable
 
-HEADING = "Supplementary: two strikers -- touching, gapped, unequal velocities"
-CAPTION = (
-    "Two strikers on 150 grains. Left: the distance from the second soliton ahead to the first, "
-    "against the second's contact, for Δx12 = 0 and 0.3. Right: peak compression of the tracks for "
-    "Δx12 = 0, 0.3 and 3.0 (no touching: no secondary soliton)."
-)
-
 ORDERS = ("faster_first", "faster_second")
 WINDOW = 30
 """Contacts of the late speed window of the unequal-velocity primaries (so.FIT_WINDOW)."""

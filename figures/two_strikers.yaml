@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=scene.schema.json
 # Supplementary: two strikers beyond the paper's figures (Sec. III): the secondary soliton's
 # absence when the strikers do not touch, the initial separation of the two solitons at
 # Delta x12 = 0.3 against 0, and unequal striker velocities v01 != v02 in both orders.
@@ -11,6 +12,11 @@
 # near t = 65, before it reaches the free end.
 extends: paper.yaml
 title: "Supplementary: two strikers -- touching, gapped, unequal velocities"
+figure:
+  caption: >-
+    Two strikers on 150 grains. Left: the distance from the second soliton ahead to the first,
+    against the second's contact, for Δx12 = 0 and 0.3. Right: peak compression of the tracks for
+    Δx12 = 0, 0.3 and 3.0 (no touching: no secondary soliton).
 defaults:
   chain: {grains: 150}
   stop: {time: 60}
