@@ -36,7 +36,7 @@ from pipeline.publish.claims import (
     below_upper,
 )
 from pipeline.publish.plotting import save_figure
-from pipeline.store.variables import Variable
+from pipeline.store.variables import Variable, shared
 
 SETTLE_TO_GAP_LIMIT = 0.05
 """A speed counts as settled when |settle| is below this fraction of the C0' gap to the
@@ -47,6 +47,7 @@ travelling-wave comparison allows (``single-c0-travelling-wave``), covering step
 
 _DIMS = ("strikers", "generation")
 VARIABLES = {
+    **shared("strikers", "generation"),
     **so.speed_variables(_DIMS),
     "settle_to_gap": Variable(_DIMS, "1", "|settle| / C0' gap to the neighbouring level"),
     "eq3_c0": Variable(_DIMS, "1", "c / ((P/m)^(1/2) A^((n-1)/2)), A the mean peak compression"),
@@ -57,8 +58,6 @@ VARIABLES = {
     "extra_track_ratio": Variable(("strikers",), "1", "strength of the (k+1)-th track / the k-th (0: none)"),
     "primary_step_ratio": Variable(("strikers",), "1", "smallest strength(q+1)/strength(q) of the primaries"),
     "c0_travelling_wave": Variable((), "1", "C0 of the lattice's exact solitary wave"),
-    "strikers": Variable(("strikers",), None, "number of colliding spheres k"),
-    "generation": Variable(("generation",), None, "order of generation q (1 = first generated)"),
 }
 
 

@@ -42,13 +42,14 @@ from pipeline.publish.claims import (
     within_tolerance,
 )
 from pipeline.publish.plotting import save_figure
-from pipeline.store.variables import Variable
+from pipeline.store.variables import Variable, shared
 
 _E = "m (2R)^2 / time^2"
 EXTENT_FRACTION = 1e-3
 """Compression above this fraction of the profile's maximum counts in the pulse's ``extent``."""
 
 VARIABLES = {
+    **shared("compression_time"),
     "amplitude": Variable((), "grain diameters", "mean peak compression over the late speed window"),
     "speed": Variable((), "grain diameters per time unit", "late-window speed of the soliton"),
     "speed_uncertainty": Variable((), "grain diameters per time unit", "sqrt(stderr^2 + settle^2) of speed"),
@@ -76,7 +77,6 @@ VARIABLES = {
     "ke_swing_time": Variable(("cycle",), "time units", "time of the cycle's kinetic-energy maximum"),
     "ke_swing_contact": Variable(("cycle",), "1", "the soliton's contact at the cycle's maximum"),
     "ke_swing_steady": Variable((), _E, "median swing over the second half of the cycles"),
-    "compression_time": Variable(("compression_time",), "time units", "time of the compression samples"),
     "phase": Variable(("phase",), "grain diameters", "offset of the sampling grid (fraction of a grain)"),
     "cycle": Variable(("cycle",), "1", "kinetic-energy cycle (0: the first after the impact)"),
 }

@@ -29,13 +29,14 @@ from pipeline.analysis import spectra as sp
 from pipeline.publish.claims import SIGMAS, Choice, Claim, Measurement, NotEvaluated, exceeds_lower, in_bounds
 from pipeline.publish.plotting import save_figure
 from pipeline.scenes.model import Strikers
-from pipeline.store.variables import Variable
+from pipeline.store.variables import Variable, shared
 
 ORDERS = ("faster_first", "faster_second")
 WINDOW = 30
 """Contacts of the late speed window of the unequal-velocity primaries (so.FIT_WINDOW)."""
 
 VARIABLES = {
+    **shared("gap", "contact"),
     "arrival_time": Variable(
         ("gap", "track", "contact"), "time units", "arrival time of the track's maximum"
     ),
@@ -80,9 +81,7 @@ VARIABLES = {
         ("order",), "cycles per time unit", "line of the KE's Hilbert envelope"
     ),
     "unequal_beat_frequency_uncertainty": Variable(("order",), "cycles per time unit", "its uncertainty"),
-    "gap": Variable(("gap",), "grain diameters", "initial gap Delta x12"),
     "track": Variable(("track",), "1", "1, 2: primaries in generation order; 3: strongest other track"),
-    "contact": Variable(("contact",), "1", "contact index (0 = impact point)"),
     "order": Variable(("order",), None, "which striker is faster"),
     "primary": Variable(("primary",), "1", "primary soliton in generation order"),
     "striker": Variable(("striker",), "1", "striker (1 hits first)"),
