@@ -40,6 +40,7 @@ CLAIMS = {c.id: c for c in found_claims(stages.collection(stages.Paths()))}
 
 TWO_STRIKERS = """extends: paper.yaml
 title: "two strikers, small"
+figure: {caption: "a small variant for a bite test"}
 defaults:
   chain: {grains: 100}
   stop: {time: 50}
@@ -62,6 +63,7 @@ scenes:
 """
 HIERARCHY = """extends: paper.yaml
 title: "k = 1..3, small"
+figure: {caption: "a small variant for a bite test"}
 scenes:
   strikers:
     description: "k = 1..3 on 100 grains"
@@ -74,6 +76,7 @@ scenes:
 """
 LINEAR = """extends: paper.yaml
 title: "linear springs, small"
+figure: {caption: "a small variant for a bite test"}
 defaults:
   chain: {grains: 60}
   law: {n: 1.0}
@@ -90,6 +93,7 @@ scenes:
 """
 SINGLE = """extends: paper.yaml
 title: "one soliton, small"
+figure: {caption: "a small variant for a bite test"}
 scenes:
   one_striker:
     description: "one striker on 80 grains"
