@@ -39,7 +39,7 @@ import numpy as np
 
 from pipeline import cli
 from pipeline.scenes.loading import Scenario, load_scenario
-from pipeline.workflow import stages, sweep
+from pipeline.workflow import stages, sweep, warm
 
 SCENARIO = """\
 title: "bench: {n} small scenes, gap x v0"
@@ -104,7 +104,7 @@ def time_dask(sc: Scenario, root: Path, workers: int) -> tuple[float, float, flo
         ) as cluster,
         Client(cluster) as client,
     ):
-        client.run(sweep.warm_numba, ["fixed"])
+        client.run(warm.warm_numba, ["bm4"])
         t1 = time.perf_counter()
         with get_task_stream(client) as ts:
             alone, _ = run(sc, paths, sweep.DaskRunner(client=client, local_below=0, progress=False))
@@ -149,7 +149,7 @@ def main() -> None:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--no-dask", action="store_true", help="leave out the cluster run")
     args = p.parse_args()
-    sweep.warm_numba(["fixed"])
+    warm.warm_numba(["bm4"])
     with tempfile.TemporaryDirectory(prefix="bench_sweep_") as tmp:
         root = Path(tmp)
         sc = load_scenario(scenario_file(root, args.members))

@@ -33,7 +33,7 @@ from scipy.special import gamma
 from pipeline.engine import chain as ch
 from pipeline.engine import simulate as sim
 from pipeline.engine.integrators import INTEGRATORS
-from pipeline.engine.kernels.advance import active_range, advance
+from pipeline.engine.kernels.advance import active_range
 from pipeline.engine.kernels.forces import accelerations, law_code
 from pipeline.engine.kernels.observe import peak_memory
 from pipeline.engine.record import plan_record
@@ -137,8 +137,7 @@ def run_kernel(
     prev_u, prev_v = peak_memory(y)
     pk_c, pk_t, pk_v = np.zeros(cap, np.int64), np.zeros(cap), np.zeros(cap)
     pk_n = np.zeros(1, np.int64)
-    done = advance(
-        integ.code,
+    done = integ.loop(
         integ.force_evals,
         y,
         np.zeros((3, m)),

@@ -14,7 +14,7 @@ from pipeline.analysis.stiff_cases import scene as stiff_scene
 from pipeline.engine import budget
 from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
-from pipeline.engine.kernels.advance import active_range, advance
+from pipeline.engine.kernels.advance import active_range
 from pipeline.engine.kernels.forces import law_code
 from pipeline.engine.kernels.observe import peak_memory
 from pipeline.engine.record import plan_record
@@ -115,8 +115,8 @@ def _kernel_front(name: str, steps: int, y: np.ndarray, bodies: ch.Bodies, dt: f
     pk = plan.peak_internal
     active = active_range(y, bodies.gap)
     cap = 1 << 16
-    advance(
-        integ.code, integ.force_evals, y, np.zeros((3, bodies.size)), 0, steps, dt, bodies.gap, bodies.P, 1.0 / bodies.mass,
+    integ.loop(
+        integ.force_evals, y, np.zeros((3, bodies.size)), 0, steps, dt, bodies.gap, bodies.P, 1.0 / bodies.mass,
         bodies.mass, bodies.n, law_code(bodies.n), integ.coef_a, integ.coef_b, pk, plan.peak_threshold,
         *peak_memory(y), np.zeros(cap, np.int64),
         np.zeros(cap), np.zeros(cap), np.zeros(1, np.int64), *groups, -1, 0, np.zeros(2), active,

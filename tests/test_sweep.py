@@ -33,7 +33,7 @@ from distributed import Client, LocalCluster, get_task_stream
 from pipeline import cli
 from pipeline.scenes.loading import Member, Scenario, load_scenario
 from pipeline.store import netcdf as store
-from pipeline.workflow import batches, combine, stages, sweep
+from pipeline.workflow import batches, combine, stages, sweep, warm
 
 SCENARIO = """\
 title: "sweep test"
@@ -230,7 +230,7 @@ def test_cli_scheduler_and_exit_status(client, tmp_path, monkeypatch, capsys, no
 
 
 def test_cache_lock_excludes_other_processes(tmp_path):
-    lock = sweep.numba_cache_dir() / "pipeline-warm.lock"
+    lock = warm.numba_cache_dir() / "pipeline-warm.lock"
     probe = (
         f"import fcntl; f = open({str(lock)!r}, 'a+b')\n"
         "try:\n    fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB); print('free')\n"
@@ -241,7 +241,7 @@ def test_cache_lock_excludes_other_processes(tmp_path):
         done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
         return done.stdout
 
-    with sweep.cache_lock(exclusive=True):
+    with warm.cache_lock(exclusive=True):
         held = run_probe()
     free = run_probe()
     assert (held.strip(), free.strip()) == ("held", "free")
@@ -257,17 +257,17 @@ def test_worker_processes_cold_numba_cache(tmp_path, monkeypatch):
     with two_workers(processes=True) as c:
         runner = sweep.DaskRunner(client=c, progress=False)
         dask = list(runner(sc, bl, paths_in(tmp_path / "dask"), False))
-        per_worker = c.run(sweep.numba_stats, ["fixed"])
-        again = c.run(sweep.warm_numba, ["fixed"])
-        homes = c.run(sweep.numba_cache_dir)
+        per_worker = c.run(warm.numba_stats, ["bm4"])
+        again = c.run(warm.warm_numba, ["bm4"])
+        homes = c.run(warm.numba_cache_dir)
     assert_same_members(serial, dask)
     assert set(map(str, homes.values())) == {str(tmp_path / "numba")}
-    loops = [s["pipeline.engine.kernels.advance.advance"] for s in per_worker.values()]
+    loops = [s["pipeline.engine.kernels.advance.advance_bm4"] for s in per_worker.values()]
     assert len(loops) == 2
     assert all(s["overloads"] == 1 and s["hits"] + s["misses"] == 1 for s in loops), loops
     assert sorted(s["misses"] for s in loops) == [0, 1], loops  # one compiled, the other loaded
-    assert all(v == {"fixed": "in memory"} for v in again.values())
-    assert list((tmp_path / "numba" / "pipeline-warm").glob("fixed-*.ok"))
+    assert all(v == {"bm4": "in memory"} for v in again.values())
+    assert list((tmp_path / "numba" / "pipeline-warm").glob("bm4-*.ok"))
 
 
 def test_batch_file_round_trip_and_one_changed_member(tmp_path):

@@ -17,7 +17,7 @@ from tqdm import tqdm
 
 from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
-from pipeline.engine.kernels.advance import active_range, advance
+from pipeline.engine.kernels.advance import active_range
 from pipeline.engine.observation import Observation
 from pipeline.engine.outcome import Recording, Runner, SimulationError
 from pipeline.engine.record import RecordPlan, plan_record, recorded_variables
@@ -240,8 +240,8 @@ def _run_fixed_step(
     try:
         while step < target:
             # the loop returns right after the step that completes the first peak at the front contact
-            done = advance(
-                integ.code, integ.force_evals, y, work, step, min(chunk, target - step), dt, bodies.gap, bodies.P, inv_mass,
+            done = integ.loop(
+                integ.force_evals, y, work, step, min(chunk, target - step), dt, bodies.gap, bodies.P, inv_mass,
                 bodies.mass, bodies.n, obs.law, integ.coef_a, integ.coef_b, *obs.peak_arguments(), *obs.groups,
                 -1 if obs.arrived else obs.front_q, ENERGY_WATCH_EVERY, obs.e_watch, active,
             )  # fmt: skip

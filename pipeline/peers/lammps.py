@@ -32,7 +32,7 @@ import numpy as np
 import xarray as xr
 
 from pipeline.engine import chain as ch
-from pipeline.engine.kernels.advance import OBSERVE, active_range, advance
+from pipeline.engine.kernels.advance import OBSERVE_ONLY, active_range
 from pipeline.engine.observation import Observation
 from pipeline.engine.outcome import Recording, SimulationError
 from pipeline.engine.record import RecordPlan
@@ -220,8 +220,8 @@ def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax
         y[0] = xs[:m][idx, 0] - x0
         y[1] = v[idx, 0] + half * f[idx, 0]
         obs.make_room()
-        advance(
-            OBSERVE, 0, y, no_work, step - 1, 1, dt, bodies.gap, bodies.P, none, bodies.mass, bodies.n, obs.law,
+        OBSERVE_ONLY(
+            0, y, no_work, step - 1, 1, dt, bodies.gap, bodies.P, none, bodies.mass, bodies.n, obs.law,
             none, none, *obs.peak_arguments(), *obs.groups, -1, ENERGY_WATCH_EVERY, obs.e_watch, whole,
         )  # fmt: skip
 

@@ -53,6 +53,7 @@ from pipeline.workflow.figures import (
     find_figures,
 )
 from pipeline.workflow.paths import DATA, FIGURES, OUT, REPO, Paths  # noqa: F401 -- re-exported
+from pipeline.workflow.warm import families_of, warm_numba
 
 ENGINE = ("pipeline.engine.simulate",)
 """Where a raw dataset is computed; its key follows this module's import closure."""
@@ -664,7 +665,7 @@ def make_figures(
     when last made first, :func:`last_seconds`), and this process shows one bar over the
     figures.  Every module to make is imported and its scenario file read here first, so a broken
     one is said before any work starts, and workers forked from this process (where the
-    platform forks) import nothing again.  What a worker raises is raised here, as
+    platform forks) import nothing again and compile no kernel (:func:`warm.warm_numba` here).  What a worker raises is raised here, as
     :func:`make_figure` would have raised it; an interrupt cancels the figures not started.
     Figures already drawn from unchanged data and code are kept here, without a worker; a
     figure that ``RUNS_ALONE`` is made here after every other figure is done."""
@@ -683,6 +684,13 @@ def make_figures(
 
     for f in todo:
         _ = f.module, f.scenario
+    # the kernels of every integrator the figures run, compiled (or loaded) here once: forked
+    # workers inherit them, instead of each compiling the same ones at once
+    warm_numba(
+        families_of(
+            m.scene.method.integrator for f in todo for g in f.scenario.groups.values() for m in g.members
+        )
+    )
     # fork where there is fork: the command line's process has no threads yet at this point
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     # what the workers inherit (the libraries, the figures' modules) frozen (workflow.process):

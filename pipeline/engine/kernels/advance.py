@@ -13,20 +13,13 @@ rest; a floor of M (:func:`active_range` with ``follow=False``) computes the who
 """
 
 import math
+import types
 
 import numpy as np
 from numba import njit
+from numba.core.dispatcher import Dispatcher
 
-from pipeline.engine.kernels.bm4 import bm4_step
-from pipeline.engine.kernels.gear4 import gear4_step
 from pipeline.engine.kernels.observe import observe_peaks, sample_groups, watch_energy
-from pipeline.engine.kernels.rkn4 import rkn4_step
-from pipeline.engine.kernels.verlet import verlet_step
-
-GEAR4, VERLET, RKN4, BM4, OBSERVE = 0, 1, 2, 3, 4
-METHOD_CODES = {"gear4": GEAR4, "verlet": VERLET, "rkn4": RKN4, "bm4": BM4}
-"""Integrator codes.  ``OBSERVE`` takes no step: the state was advanced by someone else (another
-code, :mod:`pipeline.peers`), and one call with ``nsteps = 1`` runs the observers on it."""
 
 
 @njit(cache=True, inline="always")
@@ -42,7 +35,7 @@ def front_end(y: np.ndarray, top: int, floor: int) -> int:
 
 
 def active_range(y: np.ndarray, gap: np.ndarray, follow: bool = True) -> np.ndarray:
-    """``[hi, floor]`` for :func:`advance`: floor = 1 + the last body of a contact compressed at
+    """``[hi, floor]`` for the stepping loop: floor = 1 + the last body of a contact compressed at
     rest (gap < 0; 0 if none), hi = :func:`front_end` of the whole state above the floor.
     ``follow=False``: ``[M, M]``, the whole chain."""
     m = y.shape[1]
@@ -54,8 +47,28 @@ def active_range(y: np.ndarray, gap: np.ndarray, follow: bool = True) -> np.ndar
 
 
 @njit(cache=True)
-def advance(
-    method: int,
+def hold(
+    y: np.ndarray,
+    work: np.ndarray,
+    dt: float,
+    gap: np.ndarray,
+    P: np.ndarray,
+    inv_mass: np.ndarray,
+    n: float,
+    law: int,
+    coef_a: np.ndarray,
+    coef_b: np.ndarray,
+    m: int,
+) -> None:
+    """The step that takes no step: the state was advanced by another code (:mod:`pipeline.peers`)."""
+
+
+take_step = hold
+"""The step :func:`_advance` calls: a global that each copy made by :func:`stepping_loop` sets to
+its integrator's step (``_advance`` itself is never compiled)."""
+
+
+def _advance(
     evals: int,
     y: np.ndarray,
     work: np.ndarray,
@@ -93,12 +106,13 @@ def advance(
     e_watch: np.ndarray,
     active: np.ndarray,
 ) -> int:
-    """Take up to ``nsteps`` steps from global step ``step0``; returns the steps taken.  Fewer
+    """The stepping loop, compiled once per step function by :func:`stepping_loop` (``take_step``
+    is a global of each copy).  Take up to ``nsteps`` steps from global step ``step0``; returns the steps taken.  Fewer
     when the peak buffer has no room for one more step (the caller grows it and goes on) or,
     with ``watch`` >= 0, right after the step that completed the first peak at observed
     contact ``watch`` (the caller's front stop; it then sets ``watch`` to -1).
 
-    ``evals``: force evaluations per step of ``method`` (``integrators.Integrator.force_evals``;
+    ``evals``: force evaluations per step (``integrators.Integrator.force_evals``;
     the front moves at most that many bodies a step).
     ``coef_a``/``coef_b``: the Gear corrector (gear4) or the drift/kick coefficients (bm4).
     ``law``: the force law's code (``forces.law_code(n)``).  ``pk_prev_u``/``pk_prev_v``: the peak
@@ -113,20 +127,13 @@ def advance(
     m_all = y.shape[1]
     hi = active[0]
     floor = active[1]
-    follow = floor < m_all  # never for OBSERVE: another code moves the whole state
+    follow = floor < m_all  # never for OBSERVE_ONLY: another code moves the whole state
     reach = evals + 1
     for s in range(nsteps):
         if n_obs > 0 and pk_n[0] + n_obs > room:
             return s
         m = min(m_all, hi + reach) if follow else m_all  # bodies computed: hi + K + 1
-        if method == GEAR4:
-            gear4_step(y, work, dt, gap, P, inv_mass, n, law, coef_a, m)
-        elif method == VERLET:
-            verlet_step(y, dt, gap, P, inv_mass, n, law, m)
-        elif method == RKN4:
-            rkn4_step(y, work, dt, gap, P, inv_mass, n, law, m)
-        elif method == BM4:
-            bm4_step(y, dt, gap, P, inv_mass, n, law, coef_a, coef_b, m)
+        take_step(y, work, dt, gap, P, inv_mass, n, law, coef_a, coef_b, m)
         if follow:  # the new front: the last body of the computed range with a state row not +0.0
             hi = front_end(y, m, floor)
             active[0] = hi
@@ -165,3 +172,22 @@ def advance(
         if arrived:
             return s + 1
     return nsteps
+
+
+def stepping_loop(step: Dispatcher, name: str) -> Dispatcher:
+    """The stepping loop :func:`_advance` of one integrator, compiled with ``step`` (a kernel
+    ``step(y, work, dt, gap, P, inv_mass, n, law, coef_a, coef_b, m)`` advancing bodies 0..m-1
+    by one step) and cached on disk as ``advance_<name>``: a run compiles (or loads) its own
+    integrator's loop and step only.  The step is a global of the copy, not a closure variable:
+    numba keys a closure's cache entry on the pickled captured objects, which for a compiled
+    function differ from process to process (it would compile again in every process)."""
+    qualname = f"advance_{name}"
+    loop = types.FunctionType(_advance.__code__, {**_advance.__globals__, "take_step": step}, qualname)
+    loop.__qualname__ = qualname
+    loop.__doc__ = _advance.__doc__
+    return njit(cache=True)(loop)
+
+
+OBSERVE_ONLY = stepping_loop(hold, "observe")
+"""The loop that only observes: one call with ``nsteps = 1`` runs the observers on a state that
+another code advanced (with ``active`` from ``active_range(..., follow=False)``)."""

@@ -23,6 +23,7 @@ BM4_KICKS = np.array([_B1, _B2, _B3, _B4, _B3, _B2, _B1])
 @njit(cache=True)
 def bm4_step(
     y: np.ndarray,
+    work: np.ndarray,
     dt: float,
     gap: np.ndarray,
     P: np.ndarray,
@@ -33,7 +34,8 @@ def bm4_step(
     kicks: np.ndarray,
     m: int,
 ) -> None:
-    """Advance bodies 0..m-1 of ``y`` (rows x, v, a with a = a(x) on entry and exit) by one step."""
+    """Advance bodies 0..m-1 of ``y`` (rows x, v, a with a = a(x) on entry and exit) by one step
+    (the stepping loop's step signature: ``work`` is not used)."""
     kb = kicks[0] * dt
     da = drifts[0] * dt
     for i in range(m):

@@ -75,10 +75,11 @@ def gear4_step(
     n: float,
     law: int,
     corrector: np.ndarray,
+    unused: np.ndarray,
     m: int,
 ) -> None:
     """Advance bodies 0..m-1 of ``y`` (rows x, v, a, x''', x'''') by one step; ``work[0]`` is
-    scratch.  Three passes: :func:`predict`, the force, :func:`correct` (why not fewer: README,
+    scratch (the stepping loop's step signature: ``unused`` is not read).  Three passes: :func:`predict`, the force, :func:`correct` (why not fewer: README,
     Speed)."""
     predict(y, dt, m)
     acc = work[0]

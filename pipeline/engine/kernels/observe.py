@@ -53,6 +53,21 @@ def hermite_peak(d0: float, r0: float, d1: float, r1: float, h: float) -> tuple[
     return tau * h, val
 
 
+@njit(cache=True, inline="always")
+def first_at_least(a: np.ndarray, x: int) -> int:
+    """The first index i of the sorted ``a`` with a[i] >= x (``len(a)`` if none): what
+    ``np.searchsorted(a, x)`` gives, by bisection (numba's generic searchsorted took ~1.4 s to
+    compile)."""
+    lo, hi = 0, a.shape[0]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if a[mid] < x:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
 def peak_memory(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The peak finder's memory at the start: copies of the displacements and velocities of
     every body (``prev_u``, ``prev_v`` of :func:`observe_peaks`)."""
@@ -86,7 +101,7 @@ def _refine_peaks(
         r_old = prev_v[b] - prev_v[b + 1]
         r = y[1, b] - y[1, b + 1]
         if r_old > 0.0 and r <= 0.0:
-            q = b - b0 if contiguous else np.searchsorted(pk_b, b)
+            q = b - b0 if contiguous else first_at_least(pk_b, b)
             if pk_b[q] != b:
                 continue  # between two observed contacts
             d_old = prev_u[b] - prev_u[b + 1] - gap[b]

@@ -22,10 +22,12 @@ def rkn4_step(
     inv_mass: np.ndarray,
     n: float,
     law: int,
+    coef_a: np.ndarray,
+    coef_b: np.ndarray,
     m: int,
 ) -> None:
     """Advance bodies 0..m-1 of ``y`` (rows x, v, a with a = a(x) on entry and exit);
-    ``work[0:3]`` is scratch."""
+    ``work[0:3]`` is scratch (the stepping loop's step signature: no coefficients read)."""
     xs, k2 = work[0], work[1]
     h2 = dt * dt
     for i in range(m):
