@@ -123,9 +123,10 @@ def snapshot(session: nox.Session) -> None:
 
 @nox.session(python=PYTHON)
 def bench(session: nox.Session) -> None:
-    """Engine, sweep, start-up and all-figures benchmarks (speed ratios measured in one run)."""
+    """Engine, compile, sweep, start-up and all-figures benchmarks (speed ratios measured in one run)."""
     _install(session)
     session.run("python", "benchmarks/bench_engine.py")
+    session.run("python", "benchmarks/bench_compile.py")  # each kernel's compile time, figure 4 cold/warm
     session.run("python", "benchmarks/bench_startup.py")  # LAMMPS's row: skipped without LAMMPS
     session.run("python", "benchmarks/bench_figures.py")  # the baseline's row: skipped without git history
     session.run("python", "benchmarks/bench_sweep.py")

@@ -4,8 +4,9 @@
 
 * For each integrator, one fresh process runs the reference scene (``benchmarks/reference.yaml``,
   peaks at every contact) with that integrator on an empty numba cache, with a
-  ``numba.core.event.Listener`` on ``"numba:compile"``: each kernel compiled, its own seconds
-  (nested compilations of its callees left out) and its seconds in all (callees included).  The
+  ``numba.core.event.Listener`` on ``"numba:compile"``: each kernel compiled, its own CPU
+  seconds (nested compilations of its callees left out) and its CPU seconds in all (callees
+  included).  CPU time, not wall time: on a shared machine the wall time grows with the load.  The
   target: a run compiles its integrator's stepping loop and step, the observers and the force
   law, and nothing of another integrator.  A second process on the now warm cache must compile
   nothing.
@@ -41,10 +42,10 @@ from numba.core import event
 spans, stack = {}, []
 class Compiles(event.Listener):
     def on_start(self, ev):
-        stack.append([ev.data["dispatcher"].py_func.__qualname__, time.perf_counter(), 0.0])
+        stack.append([ev.data["dispatcher"].py_func.__qualname__, time.process_time(), 0.0])
     def on_end(self, ev):
         name, t, inner = stack.pop()
-        took = time.perf_counter() - t
+        took = time.process_time() - t
         if stack:
             stack[-1][2] += took
         own, total = spans.get(name, (0.0, 0.0))
@@ -54,7 +55,7 @@ from pipeline import load_scenario, simulate
 scene = load_scenario(sys.argv[1]).groups["reference"].members[0].scene
 scene = scene.model_copy(update={"method": scene.method.model_copy(update={"integrator": sys.argv[2]})})
 simulate(scene)
-print(json.dumps({"spans": spans, "seconds": time.perf_counter() - t0}))
+print(json.dumps({"spans": spans, "seconds": time.perf_counter() - t0, "cpu": time.process_time()}))
 """
 
 FIGURE = """
@@ -98,14 +99,17 @@ def figure_seconds(name: str, cache: Path) -> float:
 
 def main() -> None:
     print(f"load average before: {os.getloadavg()[0]:.2f}")
-    print("\nkernels compiled by a first run of the reference scene (empty numba cache), seconds:")
+    print("\nkernels compiled by a first run of the reference scene (empty numba cache), CPU seconds:")
     for integ in INTEGRATORS:
         with tempfile.TemporaryDirectory() as cache:
             cold = compiles(integ, Path(cache))
             warm = compiles(integ, Path(cache))
         spans = sorted(cold["spans"].items(), key=lambda kv: -kv[1][1])
         others = [k for k in cold["spans"] if any(o in k for o in INTEGRATORS if o != integ)]
-        print(f"  {integ}: process {cold['seconds']:.1f} s cold, {warm['seconds']:.1f} s warm")
+        print(
+            f"  {integ}: process {cold['seconds']:.1f} s cold ({cold['cpu']:.1f} s CPU), "
+            f"{warm['seconds']:.1f} s warm ({warm['cpu']:.1f} s CPU)"
+        )
         for name, (own, total) in spans:
             print(f"    {name:<24} own {own:6.2f}  in all {total:6.2f}")
         print(

@@ -11,9 +11,11 @@ the rows interleaved (every row once per round), medians and minima printed:
 * one run of the reference scene (``benchmarks/reference.yaml``: 1 striker + 200 grains, P = 10,
   v0 = 1, n = 3/2, to t = 100, peaks at every contact, velocity Verlet at dt = 1e-3) through
   ``python -m pipeline simulate --force`` into a scratch folder (numba cache warm), against
-  LAMMPS's whole process on the same scene (``bench_lammps.lammps_process_code``: Python,
-  ``import lammps``, setup and the run; target: the pipeline no slower).  LAMMPS runs in this
-  interpreter when it loads here, else in ``$LAMMPS_PYTHON``; otherwise the row says skipped.
+  LAMMPS's whole process on the same scene, every build found: Debian's ``lmp`` program where
+  it is on the PATH (the input of ``bench_lammps.lammps_input``), and the Python module
+  (``bench_lammps.lammps_process_code``: Python, ``import lammps``, setup and the run) in this
+  interpreter when it loads here, else in ``$LAMMPS_PYTHON``.  Target: the pipeline at most
+  ``LAMMPS_TARGET`` x the faster LAMMPS's time (the row says which); none found: skipped.
   Where the simulate process's time goes is printed from one instrumented process;
 * the all-figures run against the code before issue 15 is ``bench_figures.py``.
 
@@ -36,6 +38,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "benchmarks" / "reference.yaml"
 REPEATS = 9
+LAMMPS_TARGET = 0.7
+"""simulate's whole process / the faster LAMMPS's whole process, at most."""
 
 BREAKDOWN = """
 import gc, json, sys, time
@@ -155,10 +159,20 @@ def main() -> int:
             "simulate (reference scene)": lambda: whole_process(simulate),
         }
         lmp, why = lammps_python()
+        program = shutil.which("lmp")
+        if program is not None:
+            sys.path.insert(0, str(ROOT / "benchmarks"))
+            from bench_lammps import lammps_input
+
+            script = scratch / "reference.in"
+            script.write_text(lammps_input() + "\n")
+            rows["LAMMPS whole process (Debian lmp)"] = lambda: whole_process(
+                [program, "-in", str(script), "-log", "none", "-screen", "none", "-nocite"]
+            )
         if lmp is not None:
             code = lammps_code(lmp)
             env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-            rows["LAMMPS whole process"] = lambda: whole_process([lmp, "-c", code], env)
+            rows["LAMMPS whole process (PyPI wheel)"] = lambda: whole_process([lmp, "-c", code], env)
         start = interleaved(rows, REPEATS)
         t0 = time.perf_counter()
         traced = subprocess.run(
@@ -191,11 +205,19 @@ def main() -> int:
     print("\n| ratio (medians) | value | target | |\n|---|---:|---:|---|")
     for name, value, target in checks:
         print(f"| {name} | {value:.2f} | <= {target:g} | {verdict(value, target)} |")
-    if "LAMMPS whole process" in med:
-        r = med["simulate (reference scene)"] / med["LAMMPS whole process"]
-        print(f"| simulate / LAMMPS, whole process | {r:.2f} | <= 1 | {verdict(r, 1.0)} |")
+    builds = [k for k in med if k.startswith("LAMMPS whole process")]
+    if builds:
+        faster = min(builds, key=med.get)
+        r = med["simulate (reference scene)"] / med[faster]
+        name = faster.removeprefix("LAMMPS whole process ")
+        print(
+            f"| simulate / LAMMPS {name}, whole process | {r:.2f} | <= {LAMMPS_TARGET:g} | "
+            f"{verdict(r, LAMMPS_TARGET)} |"
+        )
     else:
-        print(f"| simulate / LAMMPS, whole process | skipped: {why} | <= 1 | |")
+        print(
+            f"| simulate / LAMMPS, whole process | skipped: no lmp on the PATH, {why} | <= {LAMMPS_TARGET:g} | |"
+        )
 
     loaded = breakdown.pop("loaded")
     heavy = breakdown.pop("heavy")

@@ -9,6 +9,9 @@ starts from an empty data folder with a warm numba cache.  Measured, in one run:
 
 * ``serial``: ``stages.simulate_scenario`` (cache lookup, simulate, store, combine) with the
   serial runner, against ``engine``, the members' own ``wall_time_s`` summed (target <= 1.5x);
+* ``whole process``: ``python -m pipeline simulate`` of the sweep in a fresh process (start,
+  imports, kernels loaded, the runs, the files written, exit), against the engine time its
+  members recorded (target <= 1.3x);
 * ``dask``: the same on a warm 2-worker LocalCluster (target <= 0.8x serial); ``with start``
   adds starting the cluster and loading the kernels on its workers; ``tasks' span`` is the
   workers' busy time alone (first task start to last task end), the steady state without the
@@ -31,6 +34,8 @@ import io
 import math
 import os
 import shutil
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -104,13 +109,29 @@ def time_dask(sc: Scenario, root: Path, workers: int) -> tuple[float, float, flo
         ) as cluster,
         Client(cluster) as client,
     ):
-        client.run(warm.warm_numba, ["bm4"])
+        client.run(warm.warm_numba, ["bm4/law3"])
         t1 = time.perf_counter()
         with get_task_stream(client) as ts:
             alone, _ = run(sc, paths, sweep.DaskRunner(client=client, local_below=0, progress=False))
     spans = [s for t in ts.data for s in t["startstops"] if s["action"] == "compute"]
     busy = max(s["stop"] for s in spans) - min(s["start"] for s in spans) if spans else math.nan
     return t1 - t0 + alone, alone, busy, sum(s["stop"] - s["start"] for s in spans)
+
+
+def time_process(path: Path, root: Path) -> tuple[float, float]:
+    """(whole-process seconds, engine seconds summed over the members) of ``python -m pipeline
+    simulate path`` into an empty data folder (the engine time read back from what it stored)."""
+    paths = fresh(root, "process")
+    t0 = time.perf_counter()
+    subprocess.run(
+        [sys.executable, "-m", "pipeline", "--data", str(paths.data), "simulate", str(path)],
+        check=True,
+        stdout=subprocess.DEVNULL,
+        env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])},
+    )
+    wall = time.perf_counter() - t0
+    raws = stages.simulate_scenario(load_scenario(path), paths, runner=stages.run_batches_serial)
+    return wall, sum(float(np.nansum(ds["run_wall_time_s"].values)) for ds in raws.values())
 
 
 def time_plan(path: Path, root: Path) -> tuple[float, float]:
@@ -149,7 +170,7 @@ def main() -> None:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--no-dask", action="store_true", help="leave out the cluster run")
     args = p.parse_args()
-    warm.warm_numba(["bm4"])
+    warm.warm_numba(["bm4/law3"])
     with tempfile.TemporaryDirectory(prefix="bench_sweep_") as tmp:
         root = Path(tmp)
         sc = load_scenario(scenario_file(root, args.members))
@@ -158,6 +179,7 @@ def main() -> None:
         paths = fresh(root, "serial")
         serial, engine = run(sc, paths, stages.run_batches_serial)
         files, size = disk(paths)
+        whole, whole_engine = time_process(scenario_file(root, args.members), root)
         # (measure, value, ratio, target, verdict)
         rows = [
             (
@@ -173,6 +195,13 @@ def main() -> None:
                 f"{serial / engine:.2f}x engine",
                 "<= 1.5x engine",
                 verdict(serial / engine, 1.5),
+            ),
+            (
+                "whole process (python -m pipeline simulate)",
+                f"{whole:.2f} s",
+                f"{whole / whole_engine:.2f}x its engine time ({whole_engine:.2f} s)",
+                "<= 1.3x engine",
+                verdict(whole / whole_engine, 1.3),
             ),
         ]
         if not args.no_dask:

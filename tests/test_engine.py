@@ -137,7 +137,7 @@ def run_kernel(
     prev_u, prev_v = peak_memory(y)
     pk_c, pk_t, pk_v = np.zeros(cap, np.int64), np.zeros(cap), np.zeros(cap)
     pk_n = np.zeros(1, np.int64)
-    done = integ.loop(
+    done = integ.loops[law_code(bodies.n)](
         integ.force_evals,
         y,
         np.zeros((3, m)),

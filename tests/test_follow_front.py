@@ -115,7 +115,7 @@ def _kernel_front(name: str, steps: int, y: np.ndarray, bodies: ch.Bodies, dt: f
     pk = plan.peak_internal
     active = active_range(y, bodies.gap)
     cap = 1 << 16
-    integ.loop(
+    integ.loops[law_code(bodies.n)](
         integ.force_evals, y, np.zeros((3, bodies.size)), 0, steps, dt, bodies.gap, bodies.P, 1.0 / bodies.mass,
         bodies.mass, bodies.n, law_code(bodies.n), integ.coef_a, integ.coef_b, pk, plan.peak_threshold,
         *peak_memory(y), np.zeros(cap, np.int64),

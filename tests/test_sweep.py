@@ -257,17 +257,17 @@ def test_worker_processes_cold_numba_cache(tmp_path, monkeypatch):
     with two_workers(processes=True) as c:
         runner = sweep.DaskRunner(client=c, progress=False)
         dask = list(runner(sc, bl, paths_in(tmp_path / "dask"), False))
-        per_worker = c.run(warm.numba_stats, ["bm4"])
-        again = c.run(warm.warm_numba, ["bm4"])
+        per_worker = c.run(warm.numba_stats, ["bm4/law3"])
+        again = c.run(warm.warm_numba, ["bm4/law3"])
         homes = c.run(warm.numba_cache_dir)
     assert_same_members(serial, dask)
     assert set(map(str, homes.values())) == {str(tmp_path / "numba")}
-    loops = [s["pipeline.engine.kernels.advance.advance_bm4"] for s in per_worker.values()]
+    loops = [s["pipeline.engine.kernels.advance.advance_bm4_law3"] for s in per_worker.values()]
     assert len(loops) == 2
     assert all(s["overloads"] == 1 and s["hits"] + s["misses"] == 1 for s in loops), loops
     assert sorted(s["misses"] for s in loops) == [0, 1], loops  # one compiled, the other loaded
-    assert all(v == {"bm4": "in memory"} for v in again.values())
-    assert list((tmp_path / "numba" / "pipeline-warm").glob("bm4-*.ok"))
+    assert all(v == {"bm4/law3": "in memory"} for v in again.values())
+    assert list((tmp_path / "numba" / "pipeline-warm").glob("bm4-law3-*.ok"))
 
 
 def test_batch_file_round_trip_and_one_changed_member(tmp_path):

@@ -7,11 +7,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba.core.dispatcher import Dispatcher
 
-from pipeline.engine.kernels.advance import stepping_loop
-from pipeline.engine.kernels.bm4 import BM4_DRIFTS, BM4_KICKS, bm4_step
-from pipeline.engine.kernels.gear4 import GEAR_CORRECTOR, gear4_step
-from pipeline.engine.kernels.rkn4 import rkn4_step
-from pipeline.engine.kernels.verlet import verlet_step
+from pipeline.engine.kernels.advance import LOOPS
+from pipeline.engine.kernels.bm4 import BM4_DRIFTS, BM4_KICKS
+from pipeline.engine.kernels.gear4 import GEAR_CORRECTOR
 
 
 @dataclass(frozen=True)
@@ -23,7 +21,7 @@ class Integrator:
     coef_a: np.ndarray
     coef_b: np.ndarray
     description: str
-    loop: Dispatcher  # the stepping loop with this integrator's step (kernels.advance.stepping_loop)
+    loops: dict[int, Dispatcher]  # law code -> the stepping loop with this step (kernels.advance.LOOPS)
 
 
 _EMPTY = np.zeros(0)
@@ -37,11 +35,9 @@ INTEGRATORS: dict[str, Integrator] = {
         GEAR_CORRECTOR,
         _EMPTY,
         "Gear 5-value predictor-corrector (the paper's method)",
-        stepping_loop(gear4_step, "gear4"),
+        LOOPS["gear4"],
     ),
-    "verlet": Integrator(
-        "verlet", 2, 1, True, _EMPTY, _EMPTY, "velocity Verlet", stepping_loop(verlet_step, "verlet")
-    ),
+    "verlet": Integrator("verlet", 2, 1, True, _EMPTY, _EMPTY, "velocity Verlet", LOOPS["verlet"]),
     "rkn4": Integrator(
         "rkn4",
         4,
@@ -50,7 +46,7 @@ INTEGRATORS: dict[str, Integrator] = {
         _EMPTY,
         _EMPTY,
         "classical Runge-Kutta-Nystrom, order 4",
-        stepping_loop(rkn4_step, "rkn4"),
+        LOOPS["rkn4"],
     ),
     "bm4": Integrator(
         "bm4",
@@ -60,6 +56,6 @@ INTEGRATORS: dict[str, Integrator] = {
         BM4_DRIFTS,
         BM4_KICKS,
         "Blanes-Moan SRKN6b, symplectic, order 4",
-        stepping_loop(bm4_step, "bm4"),
+        LOOPS["bm4"],
     ),
 }

@@ -686,11 +686,7 @@ def make_figures(
         _ = f.module, f.scenario
     # the kernels of every integrator the figures run, compiled (or loaded) here once: forked
     # workers inherit them, instead of each compiling the same ones at once
-    warm_numba(
-        families_of(
-            m.scene.method.integrator for f in todo for g in f.scenario.groups.values() for m in g.members
-        )
-    )
+    warm_numba(families_of(m.scene for f in todo for g in f.scenario.groups.values() for m in g.members))
     # fork where there is fork: the command line's process has no threads yet at this point
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     # what the workers inherit (the libraries, the figures' modules) frozen (workflow.process):

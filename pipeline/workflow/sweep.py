@@ -137,7 +137,7 @@ def compute_batch(
     """Warm numba (once per process), simulate a batch's missing members and write its file;
     returns the batch as stored (None when every member failed) and the failures.  ``found``:
     where its members are stored already, when the caller has looked."""
-    warm_numba(families_of(m.scene.method.integrator for m in batch.members))
+    warm_numba(families_of(m.scene for m in batch.members))
     failed: stages.Failures = []
     with netcdf_io():
         ds = stages.simulate_batch(scenario, batch, paths, force, failures=failed, found=found)
@@ -456,10 +456,7 @@ class DaskRunner:
     ) -> Iterator[tuple[int, xr.Dataset | None, list[MemberFailure]]]:
         session = self._session()
         client = session.client
-        families = (
-            set(families_of(m.scene.method.integrator for i in todo for m in batch_list[i].members))
-            - session.warmed
-        )
+        families = set(families_of(m.scene for i in todo for m in batch_list[i].members)) - session.warmed
         if families:
             # every worker now, in parallel; workers that join later warm in their first task
             client.run(warm_numba, sorted(families))

@@ -25,28 +25,63 @@ from typing import Any
 log = logging.getLogger(__name__)
 
 
-FAMILIES = ("gear4", "verlet", "rkn4", "bm4", "dop853")
-"""Kernel families, one per integrator: a fixed-step integrator's stepping loop with its step and
-the observers (``kernels.advance.stepping_loop``), or ``dop853`` (the reference's right-hand side
-and the samplers).  Another code's runs (``PEERS``) have none to warm."""
+REFERENCE = "dop853"
+"""The family of the adaptive reference (its right-hand side and the samplers)."""
+POW_WARMUP_N = 2.5
+"""The exponent a warm-up run of the ``o**n`` force law uses (any n outside ``SPECIALISED``)."""
 
 _warm_lock = threading.Lock()
 _warmed: set[str] = set()
 
 
-def families_of(integrators: Iterable[str]) -> list[str]:
-    """The kernel families the runs of ``integrators`` use (sorted; none for another code's)."""
-    return sorted(set(integrators) & set(FAMILIES))
+def family(integrator: str, n: float) -> str | None:
+    """The kernel family of a run: ``"<integrator>/law<code>"`` for a fixed-step integrator (its
+    stepping loop with its step for one force law, and the observers:
+    ``kernels.advance.stepping_loop``; code from ``forces.law_code``, ``pow`` for ``o**n``),
+    ``"dop853"`` for the reference; None for another code's runs (``PEERS``: nothing to warm)."""
+    from pipeline.engine.integrators import INTEGRATORS
+    from pipeline.engine.kernels.forces import law_code
+
+    if integrator == REFERENCE:
+        return REFERENCE
+    if integrator not in INTEGRATORS:
+        return None
+    code = law_code(n)
+    return f"{integrator}/law{code if code >= 0 else 'pow'}"
 
 
-def _warmup_scene(family: str) -> Any:
+def families_of(scenes: Iterable[Any]) -> list[str]:
+    """The kernel families the runs of ``scenes`` use (sorted)."""
+    return sorted({f for s in scenes if (f := family(s.method.integrator, s.law.n)) is not None})
+
+
+def _split(name: str) -> tuple[str, int | None]:
+    """(integrator, law code) of a family name (None for the reference); a clear ValueError for
+    a name that is none."""
+    from pipeline.engine.integrators import INTEGRATORS
+    from pipeline.engine.kernels.forces import LAW_CODES, POW
+
+    if name == REFERENCE:
+        return name, None
+    integrator, _, law = name.partition("/law")
+    code = POW if law == "pow" else int(law) if law.isdigit() else None
+    if integrator not in INTEGRATORS or code not in LAW_CODES:
+        known = ", ".join([REFERENCE, *(f"{i}/law<2n or pow>" for i in INTEGRATORS)])
+        raise ValueError(f"unknown kernel family {name!r}; known: {known}")
+    return integrator, code
+
+
+def _warmup_scene(name: str) -> Any:
     """A 2-striker, 3-grain scene that records everything, so that one tiny run compiles every
     kernel (and every signature) the family's real runs use."""
     from pipeline.scenes.model import Scene
 
-    method = {"integrator": "dop853"} if family == "dop853" else {"integrator": family, "dt_natural": 0.02}
+    integrator, code = _split(name)
+    method = {"integrator": integrator} if code is None else {"integrator": integrator, "dt_natural": 0.02}
+    n = 1.5 if code is None else code / 2 if code >= 0 else POW_WARMUP_N
     return Scene(
-        name=f"numba-warmup-{family}",
+        name=f"numba-warmup-{name.replace('/', '-')}",
+        law={"n": n},
         chain={"grains": 3},
         strikers={"count": 2, "gaps": [0.01]},
         method=method,
@@ -65,9 +100,9 @@ def _warmup_scene(family: str) -> Any:
     )
 
 
-def _dispatchers(families: Iterable[str] = FAMILIES) -> dict[str, Any]:
-    """The numba dispatchers of ``families`` (the kernels, the stepping loops of the families'
-    integrators; the reference for dop853), by ``module.name``."""
+def _dispatchers(families: Iterable[str]) -> dict[str, Any]:
+    """The numba dispatchers of ``families`` (the kernels, the families' stepping loops; the
+    reference for dop853), by ``module.name``."""
     import importlib
     import pkgutil
 
@@ -75,8 +110,9 @@ def _dispatchers(families: Iterable[str] = FAMILIES) -> dict[str, Any]:
 
     from pipeline.engine import kernels
 
+    families = [_split(f) for f in families]
     names = [f"pipeline.engine.kernels.{m.name}" for m in pkgutil.iter_modules(kernels.__path__)]
-    if "dop853" in families:
+    if (REFERENCE, None) in families:
         names.append("pipeline.engine.reference")
     found = {}
     for name in names:
@@ -86,13 +122,14 @@ def _dispatchers(families: Iterable[str] = FAMILIES) -> dict[str, Any]:
                 found[f"{name}.{attr}"] = obj
     from pipeline.engine.integrators import INTEGRATORS
 
-    for integ in INTEGRATORS.values():
-        if integ.name in families:
-            found[f"{integ.loop.__module__}.{integ.loop.__qualname__}"] = integ.loop
+    for integrator, code in families:
+        if code is not None:
+            loop = INTEGRATORS[integrator].loops[code]
+            found[f"{loop.__module__}.{loop.__qualname__}"] = loop
     return found
 
 
-def numba_stats(families: Iterable[str] = FAMILIES) -> dict[str, dict[str, int]]:
+def numba_stats(families: Iterable[str]) -> dict[str, dict[str, int]]:
     """This process's numba state per dispatcher: ``overloads`` compiled or loaded in memory,
     ``hits`` (loaded from the disk cache) and ``misses`` (compiled here).  For tests and
     diagnostics: run it on workers with ``client.run(numba_stats)``."""
@@ -149,7 +186,7 @@ def _misses(family: str) -> int:
     return sum(s["misses"] for s in numba_stats([family]).values())
 
 
-def warm_numba(families: Iterable[str] = ("bm4",)) -> dict[str, str]:
+def warm_numba(families: Iterable[str]) -> dict[str, str]:
     """Compile (or load from the disk cache) the kernels of ``families`` in this process, once.
 
     Returns ``{family: how}`` with ``how`` one of ``"in memory"`` (this process was warm),
@@ -161,12 +198,13 @@ def warm_numba(families: Iterable[str] = ("bm4",)) -> dict[str, str]:
     done: dict[str, str] = {}
     with _warm_lock:
         for family in dict.fromkeys(families):
-            if family not in FAMILIES:
-                raise ValueError(f"unknown kernel family {family!r}; known: {', '.join(FAMILIES)}")
+            _split(family)
             if family in _warmed:
                 done[family] = "in memory"
                 continue
-            marker = numba_cache_dir() / "pipeline-warm" / f"{family}-{_fingerprint(family)}.ok"
+            marker = (
+                numba_cache_dir() / "pipeline-warm" / f"{family.replace('/', '-')}-{_fingerprint(family)}.ok"
+            )
             how = "loaded"
             if marker.exists():
                 with cache_lock(exclusive=False):

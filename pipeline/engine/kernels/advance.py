@@ -19,7 +19,12 @@ import numpy as np
 from numba import njit
 from numba.core.dispatcher import Dispatcher
 
+from pipeline.engine.kernels.bm4 import bm4_step
+from pipeline.engine.kernels.forces import LAW_CODES, POW
+from pipeline.engine.kernels.gear4 import gear4_step
 from pipeline.engine.kernels.observe import observe_peaks, sample_groups, watch_energy
+from pipeline.engine.kernels.rkn4 import rkn4_step
+from pipeline.engine.kernels.verlet import verlet_step
 
 
 @njit(cache=True, inline="always")
@@ -66,6 +71,9 @@ def hold(
 take_step = hold
 """The step :func:`_advance` calls: a global that each copy made by :func:`stepping_loop` sets to
 its integrator's step (``_advance`` itself is never compiled)."""
+STEP_LAW = POW
+"""The law code :func:`_advance` hands its step: a constant of each copy (:func:`stepping_loop`),
+so the step is compiled with the one force law it runs (``forces._by_law`` folded to one pass)."""
 
 
 def _advance(
@@ -115,7 +123,8 @@ def _advance(
     ``evals``: force evaluations per step (``integrators.Integrator.force_evals``;
     the front moves at most that many bodies a step).
     ``coef_a``/``coef_b``: the Gear corrector (gear4) or the drift/kick coefficients (bm4).
-    ``law``: the force law's code (``forces.law_code(n)``).  ``pk_prev_u``/``pk_prev_v``: the peak
+    ``law``: the force law's code (``forces.law_code(n)``) for the observers, the copy's
+    ``STEP_LAW`` (the same code) for the step.  ``pk_prev_u``/``pk_prev_v``: the peak
     finder's memory (``observe.peak_memory``).  Every ``e_every`` global steps (0:
     never) the energy deviation is kept in ``e_watch``.  ``active``: ``[hi, floor]`` of the
     front (module docstring; :func:`active_range`), ``hi`` updated in place.
@@ -133,7 +142,7 @@ def _advance(
         if n_obs > 0 and pk_n[0] + n_obs > room:
             return s
         m = min(m_all, hi + reach) if follow else m_all  # bodies computed: hi + K + 1
-        take_step(y, work, dt, gap, P, inv_mass, n, law, coef_a, coef_b, m)
+        take_step(y, work, dt, gap, P, inv_mass, n, STEP_LAW, coef_a, coef_b, m)
         if follow:  # the new front: the last body of the computed range with a state row not +0.0
             hi = front_end(y, m, floor)
             active[0] = hi
@@ -174,20 +183,30 @@ def _advance(
     return nsteps
 
 
-def stepping_loop(step: Dispatcher, name: str) -> Dispatcher:
-    """The stepping loop :func:`_advance` of one integrator, compiled with ``step`` (a kernel
-    ``step(y, work, dt, gap, P, inv_mass, n, law, coef_a, coef_b, m)`` advancing bodies 0..m-1
-    by one step) and cached on disk as ``advance_<name>``: a run compiles (or loads) its own
-    integrator's loop and step only.  The step is a global of the copy, not a closure variable:
-    numba keys a closure's cache entry on the pickled captured objects, which for a compiled
-    function differ from process to process (it would compile again in every process)."""
-    qualname = f"advance_{name}"
-    loop = types.FunctionType(_advance.__code__, {**_advance.__globals__, "take_step": step}, qualname)
+def stepping_loop(step: Dispatcher, name: str, law: int) -> Dispatcher:
+    """The stepping loop :func:`_advance` of one integrator and force law, compiled with ``step``
+    (a kernel ``step(y, work, dt, gap, P, inv_mass, n, law, coef_a, coef_b, m)`` advancing
+    bodies 0..m-1 by one step) called with the law code ``law`` as a constant, and cached on
+    disk as ``advance_<name>_law<law>``: a run compiles (or loads) its own integrator's loop and
+    step, with its own force law only.  The step and the law are globals of the copy, not closure
+    variables: numba keys a closure's cache entry on the pickled captured objects, which for a
+    compiled function differ from process to process (it would compile again in every process)."""
+    qualname = f"advance_{name}_law{law if law >= 0 else 'pow'}"
+    scope = {**_advance.__globals__, "take_step": step, "STEP_LAW": law}
+    loop = types.FunctionType(_advance.__code__, scope, qualname)
     loop.__qualname__ = qualname
     loop.__doc__ = _advance.__doc__
     return njit(cache=True)(loop)
 
 
-OBSERVE_ONLY = stepping_loop(hold, "observe")
+OBSERVE_ONLY = stepping_loop(hold, "observe", POW)
 """The loop that only observes: one call with ``nsteps = 1`` runs the observers on a state that
 another code advanced (with ``active`` from ``active_range(..., follow=False)``)."""
+
+LOOPS: dict[str, dict[int, Dispatcher]] = {
+    name: {law: stepping_loop(step, name, law) for law in LAW_CODES}
+    for name, step in (("gear4", gear4_step), ("verlet", verlet_step), ("rkn4", rkn4_step), ("bm4", bm4_step))
+}
+"""Integrator name -> law code -> its stepping loop (each compiled only when a run uses it).  Made
+here, among the kernels, so that the numba cache folder's hash of the kernel sources covers which
+step each loop runs."""

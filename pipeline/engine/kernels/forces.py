@@ -4,19 +4,23 @@ The exponent is specialised at compile time through a *law code* (:func:`law_cod
 computed as o * sqrt(o), integer n (1, 2, 3) by multiplication, any other n by ``o**n``.  The
 force pass is written once (:func:`_force_pass`); :func:`accelerations` calls it with the code
 as a constant for each specialised law, so the compiler folds the exponent's branches out of
-the loop (one branch per evaluation, none per contact).  :func:`accelerations_kick` is the same
+the loop (one branch per evaluation, none per contact) -- or, where the caller's law code is
+itself a compile-time constant (the stepping loops'), with that one law only.  :func:`accelerations_kick` is the same
 pass with the kick that follows a force evaluation (velocity Verlet, bm4) folded in.  Both are
 inlined into their callers: a call to the separately compiled pass cost a verlet step about 0.4
 force evaluations (201 bodies, measured side by side).
 """
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import overload
 
 POW = -1
 """Law code of an exponent computed by ``o**n``."""
 SPECIALISED = (1.0, 1.5, 2.0, 3.0)
 """Exponents with their own compiled force pass; their law code is 2n."""
+LAW_CODES = (*(int(2 * n) for n in SPECIALISED), POW)
+"""Every law code: those of ``SPECIALISED``, then ``POW``."""
 
 
 def law_code(n: float) -> int:
@@ -73,7 +77,7 @@ def _force_pass(
 
 
 @njit(cache=True, inline="always")
-def _by_law(
+def _every_law(
     u: np.ndarray,
     gap: np.ndarray,
     P: np.ndarray,
@@ -97,6 +101,43 @@ def _by_law(
         _force_pass(u, gap, P, inv_mass, n, 6, acc, m, v, h, kick)
     else:
         _force_pass(u, gap, P, inv_mass, n, POW, acc, m, v, h, kick)
+
+
+def _by_law(
+    u: np.ndarray,
+    gap: np.ndarray,
+    P: np.ndarray,
+    inv_mass: np.ndarray,
+    n: float,
+    law: int,
+    acc: np.ndarray,
+    m: int,
+    v: np.ndarray,
+    h: float,
+    kick: bool,
+) -> None:
+    """The force pass for law code ``law``: compiled by :func:`_by_law_typed`."""
+    raise NotImplementedError("a numba kernel: called from compiled code only")
+
+
+@overload(_by_law, inline="always", prefer_literal=True)
+def _by_law_typed(u, gap, P, inv_mass, n, law, acc, m, v, h, kick):  # noqa: ANN001, ANN202 -- numba types
+    """:func:`_by_law` chosen when it is typed: with ``law`` a compile-time constant (a caller's
+    literal, as the stepping loops pass their step), the one :func:`_force_pass` of that law;
+    else :func:`_every_law`, a branch to each specialised pass.  The constant compiles one pass
+    instead of five (a bm4 step: ~2x less compile time)."""
+    if isinstance(law, types.IntegerLiteral):
+        code = law.literal_value if law.literal_value in LAW_CODES else POW
+
+        def one_law(u, gap, P, inv_mass, n, law, acc, m, v, h, kick):  # noqa: ANN001, ANN202
+            _force_pass(u, gap, P, inv_mass, n, code, acc, m, v, h, kick)
+
+        return one_law
+
+    def every_law(u, gap, P, inv_mass, n, law, acc, m, v, h, kick):  # noqa: ANN001, ANN202
+        _every_law(u, gap, P, inv_mass, n, law, acc, m, v, h, kick)
+
+    return every_law
 
 
 @njit(cache=True, inline="always")
