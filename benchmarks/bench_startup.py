@@ -16,6 +16,8 @@ the rows interleaved (every row once per round), medians and minima printed:
   (``bench_lammps.lammps_process_code``: Python, ``import lammps``, setup and the run) in this
   interpreter when it loads here, else in ``$LAMMPS_PYTHON``.  Target: the pipeline at most
   ``LAMMPS_TARGET`` x the faster LAMMPS's time (the row says which); none found: skipped.
+  Beside it the floor of any simulate process (:data:`FLOOR`: the libraries imported and numba's
+  CPU target set up by one kernel loaded from the cache).
   Where the simulate process's time goes is printed from one instrumented process;
 * the all-figures run against the code before issue 15 is ``bench_figures.py``.
 
@@ -97,6 +99,15 @@ collector ran in all of it; and which heavy libraries the process imported.  Wha
 first-use imports) is the rest of 'total in Python'."""
 
 
+FLOOR = """
+import numpy as np, xarray, netCDF4
+from pipeline.engine.kernels.observe import energies
+energies(np.zeros((5, 2)), 2, np.zeros(1), np.ones(1), np.ones(2), 1.5, 3)
+"""
+"""What any simulate process pays before its own work: numpy, xarray and netCDF4 imported, numba
+imported and its CPU target set up by loading one kernel from the disk cache."""
+
+
 def whole_process(argv: list[str], env: dict[str, str] | None = None, cwd: Path = ROOT) -> float:
     """Seconds from start to exit of one process run in ``cwd`` (its output discarded; a failure
     raises)."""
@@ -157,6 +168,7 @@ def main() -> int:
             "--help": lambda: whole_process([py, "-m", "pipeline", "--help"]),
             "list": lambda: whole_process([py, "-m", "pipeline", "list"]),
             "simulate (reference scene)": lambda: whole_process(simulate),
+            "floor: the libraries and one cached kernel": lambda: whole_process([py, "-c", FLOOR]),
         }
         lmp, why = lammps_python()
         program = shutil.which("lmp")
