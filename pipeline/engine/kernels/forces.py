@@ -33,16 +33,19 @@ def contact_force(overlap: float, P: float, n: float, law: int) -> float:
     """P * overlap**n for overlap > 0, else 0 (grains apart feel nothing); ``law`` = 2n for the
     specialised exponents (law // 2 multiplications, times sqrt for a half-integer n), ``POW``
     for ``o**n``.  Written without a branch on the overlap (max, then the power of 0 is 0),
-    which the compiler turns into a select.  n = 3/2 is (P o) sqrt(o), n = 2 is (P o) o."""
+    which the compiler turns into a select.  n = 3/2 is (P o) sqrt(o), n = 2 is (P o) o.  One
+    branch per code, no loop: an inlined loop here made numba warn (NumbaIRAssumptionWarning)
+    where a step inlines several force passes."""
     o = max(overlap, 0.0)
-    if law < 0:
-        return P * o**n
-    f = P
-    for _ in range(law // 2):
-        f *= o
-    if law % 2 == 1:
-        f *= np.sqrt(o)
-    return f
+    if law == 3:
+        return (P * o) * np.sqrt(o)
+    if law == 2:
+        return P * o
+    if law == 4:
+        return (P * o) * o
+    if law == 6:
+        return ((P * o) * o) * o
+    return P * o**n
 
 
 @njit(cache=True, inline="always")

@@ -32,11 +32,16 @@ def rkn4_step(
     h2 = dt * dt
     for i in range(m):
         xs[i] = y[0, i] + 0.5 * dt * y[1, i] + h2 / 8.0 * y[2, i]
-    accelerations(xs, gap, P, inv_mass, n, law, k2, m)
-    for i in range(m):
-        xs[i] = y[0, i] + dt * y[1, i] + 0.5 * h2 * k2[i]
-    accelerations(xs, gap, P, inv_mass, n, law, work[2], m)
-    for i in range(m):
-        y[0, i] += dt * y[1, i] + h2 / 6.0 * (y[2, i] + 2.0 * k2[i])
-        y[1, i] += dt / 6.0 * (y[2, i] + 4.0 * k2[i] + work[2, i])
-    accelerations(y[0], gap, P, inv_mass, n, law, y[2], m)
+    # the three evaluations k2 = a(xs), k3 = a(xs), a = a(x) at one call site: one force pass
+    # compiled, not three (and numba's inliner warns about a pass inlined three times)
+    for stage in range(3):
+        src = y[0] if stage == 2 else xs
+        acc = k2 if stage == 0 else work[2] if stage == 1 else y[2]
+        accelerations(src, gap, P, inv_mass, n, law, acc, m)
+        if stage == 0:
+            for i in range(m):
+                xs[i] = y[0, i] + dt * y[1, i] + 0.5 * h2 * k2[i]
+        elif stage == 1:
+            for i in range(m):
+                y[0, i] += dt * y[1, i] + h2 / 6.0 * (y[2, i] + 2.0 * k2[i])
+                y[1, i] += dt / 6.0 * (y[2, i] + 4.0 * k2[i] + work[2, i])
