@@ -11,7 +11,8 @@
   law, and nothing of another integrator.  A second process on the now warm cache must compile
   nothing.
 * ``figure 4`` whole process, cold (an empty numba cache and an empty data folder) against warm
-  (the cache that run left, an empty data folder), interleaved; target: cold / warm <= 2.
+  (the cache that run left, an empty data folder), interleaved; target: cold / warm <= 2, in
+  wall time and in CPU time (on a shared machine the wall time also waits for the CPU).
 
 The machine may be shared: the ratios are what one run measured, and the load average is printed.
 """
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 import json
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -86,15 +88,21 @@ def compiles(integrator: str, cache: Path) -> dict:
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
-def figure_seconds(name: str, cache: Path) -> float:
-    """``figure name`` made in a fresh process into an empty data folder, on the numba cache ``cache``."""
+def figure_seconds(name: str, cache: Path) -> tuple[float, float]:
+    """(wall s, CPU s) of ``figure name`` made in a fresh process into an empty data folder, on
+    the numba cache ``cache``."""
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(ROOT)}
     with tempfile.TemporaryDirectory() as out:
-        t = time.perf_counter()
+        t, c = time.perf_counter(), _children_cpu()
         subprocess.run(
             [sys.executable, "-c", FIGURE, out, name], env=env, cwd=ROOT, check=True, capture_output=True
         )
-        return time.perf_counter() - t
+        return time.perf_counter() - t, _children_cpu() - c
+
+
+def _children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def main() -> None:
@@ -131,14 +139,17 @@ def main() -> None:
             warm_s.append(figure_seconds("fig4", cache))
         finally:
             shutil.rmtree(cache, ignore_errors=True)
-    ratio = statistics.median(cold_s) / statistics.median(warm_s)
-    print(
-        f"\nfigure 4, empty data folder: cold cache {statistics.median(cold_s):.1f} s (min {min(cold_s):.1f}), "
-        f"warm {statistics.median(warm_s):.1f} s (min {min(warm_s):.1f})"
-    )
-    print(
-        said(ratio <= COLD_WARM_TARGET, f"figure 4 cold / warm = {ratio:.2f} (target <= {COLD_WARM_TARGET})")
-    )
+    print("\nfigure 4, empty data folder, medians of the interleaved runs:")
+    for i, what in ((0, "wall"), (1, "CPU")):
+        cold, warm = statistics.median(c[i] for c in cold_s), statistics.median(w[i] for w in warm_s)
+        ratio = cold / warm
+        print(f"  {what}: cold cache {cold:.1f} s, warm {warm:.1f} s")
+        print(
+            said(
+                ratio <= COLD_WARM_TARGET,
+                f"figure 4 cold / warm ({what}) = {ratio:.2f} (target <= {COLD_WARM_TARGET})",
+            )
+        )
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 

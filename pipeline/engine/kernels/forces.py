@@ -11,6 +11,8 @@ inlined into their callers: a call to the separately compiled pass cost a verlet
 force evaluations (201 bodies, measured side by side).
 """
 
+import math
+
 import numpy as np
 from numba import njit, types
 from numba.extending import overload
@@ -38,7 +40,7 @@ def contact_force(overlap: float, P: float, n: float, law: int) -> float:
     where a step inlines several force passes."""
     o = max(overlap, 0.0)
     if law == 3:
-        return (P * o) * np.sqrt(o)
+        return (P * o) * math.sqrt(o)  # math, not np: the same sqrt, less to compile
     if law == 2:
         return P * o
     if law == 4:

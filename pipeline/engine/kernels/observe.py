@@ -15,6 +15,8 @@ Probes.  A *group* of probes is sampled every ``stride`` steps from global step 
 columns (kinetic, potential, total energy, momentum) computed in one pass over the bodies.
 """
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -35,9 +37,9 @@ def hermite_peak(d0: float, r0: float, d1: float, r1: float, h: float) -> tuple[
         tau = -c / b
     else:
         disc = max(b * b - 4.0 * a * c, 0.0)
-        sq = np.sqrt(disc)
+        sq = math.sqrt(disc)  # math, not np: the same operations, less to compile
         # the root where the slope goes from + to - (numerically stable form)
-        q = -0.5 * (b + np.copysign(sq, b))
+        q = -0.5 * (b + math.copysign(sq, b))
         t1 = q / a
         t2 = c / q if q != 0.0 else -1.0
         tau = t1 if 0.0 <= t1 <= 1.0 else t2
