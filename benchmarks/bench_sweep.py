@@ -127,6 +127,7 @@ def time_process(path: Path, root: Path) -> tuple[float, float]:
         [sys.executable, "-m", "pipeline", "--data", str(paths.data), "simulate", str(path)],
         check=True,
         stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,  # its progress bar
         env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])},
     )
     wall = time.perf_counter() - t0
