@@ -19,7 +19,7 @@ the rows interleaved (every row once per round), medians and minima printed:
   Beside it the floor of any simulate process (:data:`FLOOR`: the libraries imported and numba's
   CPU target set up by one kernel loaded from the cache).
   Where the simulate process's time goes is printed from one instrumented process;
-* the all-figures run against the code before issue 15 is ``bench_figures.py``.
+* the all-figures run against the baseline commit is ``bench_figures.py``.
 
 The machine is shared: the ratios are what one run measured, and the load average is printed.
 """

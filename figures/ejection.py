@@ -1,4 +1,4 @@
-"""Supplementary: the grains that leave the free far end, for one and two strikers, against the
+"""The grains that leave the free far end, for one and two strikers, against the
 Newton's-cradle statement of the paper's introduction.
 
 Runs ``ejection.yaml``: groups ``one_striker`` and ``two_strikers`` (v0 = 1, 30 grains, until
@@ -23,20 +23,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
-from pipeline.publish.claims import Claim, Evidence, Measure, Measurement, variable, within_tolerance
+from pipeline.publish.claims import Claim, Measure, Measurement, within_tolerance
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import fixed, num, table
 from pipeline.scenes.model import Strikers
-from pipeline.store.variables import Variable
-
-HEADING = "Supplementary: ejection from the free far end"
-CAPTION = (
-    'Not a figure of the paper: its introduction says "when one sphere collides with the linear chain '
-    "at one end, a sphere at the opposite side is ejected from the chain. If two spheres collide, then two "
-    "spheres will be ejected\" (the Newton's cradle). Final velocities of the last grains of a chain of "
-    "30 after one and two touching strikers at v0 = 1, and the share of the impact's energy each carries "
-    "away."
-)
+from pipeline.store.variables import Variable, shared
 
 GROUPS = {1: "one_striker", 2: "two_strikers"}
 """Strikers -> scene group."""
@@ -62,7 +53,7 @@ VARIABLES = {
     ),
     "striker_velocity": Variable(("strikers", "striker"), _V, "final velocity of striker 1, 2 (NaN: none)"),
     "impact_velocity": Variable(("strikers",), _V, "striker 1's initial velocity v0"),
-    "strikers": Variable(("strikers",), "1", "number of touching strikers"),
+    **shared("strikers"),
     "rank": Variable(("rank",), "1", "grain counted from the far end (1 = grain N-1)"),
     "striker": Variable(("striker",), "1", "striker (1 hits first)"),
 }
@@ -188,11 +179,10 @@ def ejected_measure(k: int) -> Measure:
     """The effective number of grains (participation number of their energies) that leave the
     far end after k strikers; expected k (the Newton's cradle count), tolerance 1/2."""
 
-    def measure(evidence: Evidence) -> Measurement:
-        ds = evidence["ejection"]
+    def measure(ds: xr.Dataset) -> Measurement:
         d = ds.sel(strikers=k)
         return Measurement(
-            float(variable(d, "left_effective_count")),
+            float(d["left_effective_count"]),
             0.0,
             "grains",
             expected=float(k),
@@ -213,25 +203,23 @@ _COUNT_TOLERANCE = (
 
 CLAIMS = [
     Claim(
-        "ejection-one-striker",
-        "ejection",
-        "It is well known that when one sphere collides with the linear chain at one end, a sphere at the "
+        id="ejection-one-striker",
+        paper_words="It is well known that when one sphere collides with the linear chain at one end, a sphere at the "
         "opposite side is ejected from the chain.",
-        ejected_measure(1),
-        within_tolerance,
-        _COUNT_TOLERANCE,
-        "Sec. I; one striker, v0 = 1, 30 grains, free far end",
-        "1 grain",
+        measure=ejected_measure(1),
+        check=within_tolerance,
+        tolerance_text=_COUNT_TOLERANCE,
+        where="Sec. I; one striker, v0 = 1, 30 grains, free far end",
+        expected_text="1 grain",
     ),
     Claim(
-        "ejection-two-strikers",
-        "ejection",
-        "If two spheres collide, then two spheres will be ejected.",
-        ejected_measure(2),
-        within_tolerance,
-        _COUNT_TOLERANCE,
-        "Sec. I; two touching strikers, v0 = 1, 30 grains, free far end",
-        "2 grains",
+        id="ejection-two-strikers",
+        paper_words="If two spheres collide, then two spheres will be ejected.",
+        measure=ejected_measure(2),
+        check=within_tolerance,
+        tolerance_text=_COUNT_TOLERANCE,
+        where="Sec. I; two touching strikers, v0 = 1, 30 grains, free far end",
+        expected_text="2 grains",
     ),
 ]
 

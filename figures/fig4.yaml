@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=scene.schema.json
 # Fig. 4 of the paper: the secondary soliton behind two strikers, (a, b) touching and (c, d)
 # with Delta x12 = 0.3.  100 grains (the paper's chain length for Fig. 4 is not stated; the
 # secondary wave of the gapped case detaches only near contact 40, so 50 grains are too few).
@@ -7,7 +8,13 @@
 # does not matter for this figure.
 # Peaks for the tracks; the compression field for the pictures and for the detachment trough.
 extends: paper.yaml
-title: "Fig. 4: two solitons and the secondary soliton, Delta x12 = 0 and 0.3"
+title: "Fig. 4: the secondary soliton, Δx12 = 0 and 0.3"
+figure:
+  paper: 4
+  caption: >-
+    FIG. 4. (a) The propagation of two compression waves after two spheres collide with the chain
+    with initial gap $\Delta x_{12}(t=0)=0$. (b) Magnified picture of (a). (c) Except for $\Delta
+    x_{12}(t=0)=0.3$, the other conditions are the same as (a). (d) Magnified picture of (c).
 scenes:
   two_strikers:
     description: "two strikers at v0 = 1 on 100 grains, gap swept over 0 and 0.3"

@@ -1,4 +1,4 @@
-"""Fig. 5: C0' of the two solitons of two strikers against the initial gap Delta x12.
+"""C0' of the two solitons of two strikers against the initial gap Delta x12.
 
 Runs ``fig5.yaml``: group ``gap`` (two strikers, gap swept) and ``single`` (one striker, the
 one-ball value).  Derived on (gap, generation): the speed table of both primaries; the one-ball
@@ -18,18 +18,10 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
-from pipeline.publish.claims import Claim, Evidence, Finding, Measurement, below_upper, in_bounds, variable
+from pipeline.publish.claims import SIGMAS, Choice, Claim, Finding, Measurement, below_upper, in_bounds
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import PAREN_NOTE, attr, fixed, num, paren, pm, table, value
-from pipeline.store.variables import Variable
-
-PAPER_FIGURE = 5
-HEADING = "Fig. 5: soliton speeds against the initial gap"
-CAPTION = (
-    "FIG. 5. As the initial gap $\\Delta x_{12}(t=0)$ increases, all the velocities of solitons "
-    "approach the value for the one-ball collision case. The upper one is the first generated "
-    "soliton, and the lower one is the second generated one."
-)
+from pipeline.store.variables import Variable, shared
 
 REACH_TOLERANCE = 1e-3
 """A soliton has reached the one-ball value when |C0'/C0'_11 - 1| <= this."""
@@ -47,8 +39,7 @@ VARIABLES = {
         "grain diameters",
         "smallest Delta x12 from which on both solitons are within reach_tolerance of C0'_11",
     ),
-    "gap": Variable(("gap",), "grain diameters", "initial gap Delta x12"),
-    "generation": Variable(("generation",), None, "order of generation (1 = first)"),
+    **shared("gap", "generation"),
 }
 
 
@@ -159,10 +150,9 @@ def numbers(ds: xr.Dataset) -> list[str]:
 # ------------------------------------------------------------------------------ claims
 
 
-def gap_single_speed_measure(evidence: Evidence) -> Measurement:
+def gap_single_speed_measure(ds: xr.Dataset) -> Measurement:
     """Max over both solitons of |C0'/C0'_11 - 1| at the largest gap of the sweep."""
-    ds = evidence["fig5"]
-    dev = np.asarray(variable(ds, "deviation").values, dtype=float)
+    dev = np.asarray(ds["deviation"].values, dtype=float)
     gaps = np.asarray(ds["gap"].values, dtype=float)
     tol = float(ds.attrs.get("reach_tolerance", 1e-3))
     return Measurement(
@@ -171,21 +161,20 @@ def gap_single_speed_measure(evidence: Evidence) -> Measurement:
         "1",
         upper=tol,
         note=f"at gap {gaps[-1]:g}; {dev[0]:.3g} at gap {gaps[0]:g}; reached from gap "
-        f"{float(variable(ds, 'reach_gap')):.3g} on",
+        f"{float(ds['reach_gap']):.3g} on",
     )
 
 
-def gap_monotone_measure(evidence: Evidence) -> Measurement:
+def gap_monotone_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     """The largest increase of the deviation from one gap to the next (should be <= 0 within the
     uncertainty of C0')."""
-    ds = evidence["fig5"]
-    dev = np.asarray(variable(ds, "deviation").values, dtype=float)
-    unc = np.asarray(variable(ds, "c0_prime_uncertainty").values, dtype=float)
-    c11 = float(variable(ds, "c0_prime_single"))
+    dev = np.asarray(ds["deviation"].values, dtype=float)
+    unc = np.asarray(ds["c0_prime_uncertainty"].values, dtype=float)
+    c11 = float(ds["c0_prime_single"])
     sig = np.nanmax(unc, axis=-1) / c11
     steps = np.diff(dev)
     i = int(np.nanargmax(steps))
-    allowance = 3.0 * float(math.hypot(sig[i], sig[i + 1]))
+    allowance = sigmas * float(math.hypot(sig[i], sig[i + 1]))
     return Measurement(
         float(steps[i]),
         float(math.hypot(sig[i], sig[i + 1])),
@@ -202,12 +191,23 @@ MUCH_LONGER = 2.0
 """'Much longer' (a transient) = at least this times the one-ball one, as in Fig. 3's check."""
 RISE_MIN_GAP = 0.5
 """Our finding: the settling distance rises at least up to this gap (grain diameters)."""
+RESOLUTION = Choice(
+    value=SETTLE_RESOLUTION,
+    values=(0, 1, 2),
+    reason="the resolution of settled_contact: it moves by about 1 contact when the settle tolerance "
+    "changes by a factor of about 3",
+)
+RISE = Choice(
+    value=RISE_MIN_GAP,
+    values=(0.3, 0.5, 0.8),
+    reason="post hoc: chosen after seeing the sweep (the settling distance peaks at 0.8)",
+)
 
 
 def _settling(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
     """(gaps, settled contacts (gap, generation)) of Fig. 5, -1 where a soliton never settles."""
     gaps = np.asarray(ds["gap"].values, dtype=float)
-    return gaps, np.asarray(variable(ds, "settled_contact").values, dtype=float)
+    return gaps, np.asarray(ds["settled_contact"].values, dtype=float)
 
 
 def _settling_note(gaps: np.ndarray, settled: np.ndarray) -> str:
@@ -220,49 +220,46 @@ def _settling_note(gaps: np.ndarray, settled: np.ndarray) -> str:
     )
 
 
-def settling_longer_measure(evidence: Evidence) -> Measurement:
+def settling_longer_measure(ds: xr.Dataset, *, resolution: int) -> Measurement:
     """The paper read literally over Fig. 5's sweep: the largest decrease (contacts) of the
     settled contact of either soliton from one gap to the next (a longer distance at every
     larger gap means no decrease beyond the resolution)."""
-    gaps, settled = _settling(evidence["fig5"])
+    gaps, settled = _settling(ds)
     if np.any(settled < 0):
-        return Measurement(
-            math.nan, 0.0, "contacts", lower=-SETTLE_RESOLUTION, note="a soliton never settles"
-        )
+        return Measurement(math.nan, 0.0, "contacts", lower=-resolution, note="a soliton never settles")
     steps = np.diff(settled, axis=0)
     i, q = np.unravel_index(int(np.argmin(steps)), steps.shape)
     return Measurement(
         float(steps[i, q]),
-        float(SETTLE_RESOLUTION),
+        float(resolution),
         "contacts",
-        lower=-SETTLE_RESOLUTION,
+        lower=-resolution,
         note=f"largest decrease: soliton 2{q + 1} between Δx12 = {gaps[i]:g} and {gaps[i + 1]:g}; "
         + _settling_note(gaps, settled),
     )
 
 
-def settling_finding_measure(evidence: Evidence) -> Measurement:
+def settling_finding_measure(ds: xr.Dataset, *, resolution: int, rise_min_gap: float) -> Measurement:
     """Our finding: each soliton's settled contact never falls (beyond the resolution) from gap 0
     up to the gap of its largest value, which lies at RISE_MIN_GAP or beyond; value: from the
     reach gap on (both speeds at the one-ball value), the largest settled contact over the one-ball
     soliton's (NaN, with the reason in the note, when the rise fails)."""
-    ds = evidence["fig5"]
     gaps, settled = _settling(ds)
-    single = float(variable(ds, "settled_contact_single"))
-    reach = float(variable(ds, "reach_gap"))
+    single = float(ds["settled_contact_single"])
+    reach = float(ds["reach_gap"])
     why = []
     for q in range(settled.shape[1]):
         top = int(np.argmax(settled[:, q]))
-        if gaps[top] < RISE_MIN_GAP:
-            why.append(f"soliton 2{q + 1} peaks at Δx12 = {gaps[top]:g} < {RISE_MIN_GAP:g}")
-        if np.any(np.diff(settled[: top + 1, q]) < -SETTLE_RESOLUTION):
+        if gaps[top] < rise_min_gap:
+            why.append(f"soliton 2{q + 1} peaks at Δx12 = {gaps[top]:g} < {rise_min_gap:g}")
+        if np.any(np.diff(settled[: top + 1, q]) < -resolution):
             why.append(f"soliton 2{q + 1} does not rise monotonically up to Δx12 = {gaps[top]:g}")
     tops = ", ".join(f"2{q + 1} at Δx12 = {gaps[int(np.argmax(settled[:, q]))]:g}" for q in range(2))
     beyond = settled[gaps >= reach] if math.isfinite(reach) else settled[:0]
     value = float(np.max(beyond) / single) if beyond.size and single > 0 and not why else math.nan
     return Measurement(
         value,
-        float(SETTLE_RESOLUTION / single) if single > 0 else math.nan,
+        float(resolution / single) if single > 0 else math.nan,
         "1",
         upper=MUCH_LONGER,
         note=f"largest settled contacts: {tops}; one-ball soliton settles at contact {single:.0f}; reach gap "
@@ -284,49 +281,49 @@ _WORDS = (
 
 CLAIMS = [
     Claim(
-        "fig5-gap-single-speed",
-        "fig5",
-        _WORDS,
-        gap_single_speed_measure,
-        in_bounds,
-        "at the largest gap both C0' within the analysis's reach tolerance (1e-3 relative) of the one-ball C0'",
-        "Sec. III B; Fig. 5",
-        "→ C0'(1 ball)",
+        id="fig5-gap-single-speed",
+        paper_words=_WORDS,
+        measure=gap_single_speed_measure,
+        check=in_bounds,
+        tolerance_text="at the largest gap both C0' within the analysis's reach tolerance (1e-3 relative) of the one-ball C0'",
+        where="Sec. III B; Fig. 5",
+        expected_text="→ C0'(1 ball)",
     ),
     Claim(
-        "fig5-gap-monotone",
-        "fig5",
-        _WORDS,
-        gap_monotone_measure,
-        in_bounds,
-        "the deviation max|C0'/C0'_11 − 1| never grows from one gap to the next by more than 3σ of the C0' "
+        id="fig5-gap-monotone",
+        paper_words=_WORDS,
+        measure=gap_monotone_measure,
+        check=in_bounds,
+        tolerance_text="the deviation max|C0'/C0'_11 − 1| never grows from one gap to the next by more than 3σ of the C0' "
         "uncertainties",
-        "Sec. III B; Fig. 5",
-        "non-increasing",
+        where="Sec. III B; Fig. 5",
+        expected_text="non-increasing",
+        choices={"sigmas": SIGMAS},
     ),
     Claim(
-        "fig5-settling-longer",
-        "fig5",
-        f"{_WORDS} But, the distance required for the solitons to reach their final velocity becomes longer.",
-        settling_longer_measure,
-        in_bounds,
-        "the settled contact (end of the transient: speed within the settle tolerance, 1e-3, of the "
+        id="fig5-settling-longer",
+        paper_words=f"{_WORDS} But, the distance required for the solitons to reach their final velocity becomes longer.",
+        measure=settling_longer_measure,
+        check=in_bounds,
+        tolerance_text="the settled contact (end of the transient: speed within the settle tolerance, 1e-3, of the "
         "asymptotic one) of each soliton may not fall from one gap to the next by more than its 1-contact "
         "resolution, over the whole sweep of Fig. 5",
-        "Sec. III B; Fig. 5",
-        "non-decreasing with Δx12",
+        where="Sec. III B; Fig. 5",
+        expected_text="non-decreasing with Δx12",
+        choices={"resolution": RESOLUTION},
         differs=SETTLING_DIFFERS,
         finding=Finding(
-            "Our own finding, stated post hoc: the settling distance of both solitons grows with the gap "
+            text="Our own finding, stated post hoc: the settling distance of both solitons grows with the gap "
             f"from Δx12 = 0 up to its largest value, at Δx12 ≥ {RISE_MIN_GAP:g}; from the gap where both "
             "speeds have reached the one-ball value on, each soliton settles like a single one (its transient "
             "is no longer 'much longer' than the one-ball soliton's).",
-            settling_finding_measure,
-            below_upper,
-            f"rise: no fall beyond the 1-contact resolution up to the maximum, which lies at Δx12 ≥ "
+            measure=settling_finding_measure,
+            check=below_upper,
+            tolerance_text=f"rise: no fall beyond the 1-contact resolution up to the maximum, which lies at Δx12 ≥ "
             f"{RISE_MIN_GAP:g}; beyond the reach gap: settled contact < {MUCH_LONGER:g} × the one-ball "
             "soliton's, the factor that reads 'much longer' in fig3-multi-transient. Post hoc: chosen after "
             "seeing the sweep",
+            choices={"resolution": RESOLUTION, "rise_min_gap": RISE},
         ),
     ),
 ]
