@@ -15,6 +15,8 @@ Probes.  A *group* of probes is sampled every ``stride`` steps from global step 
 columns (kinetic, potential, total energy, momentum) computed in one pass over the bodies.
 """
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -35,9 +37,9 @@ def hermite_peak(d0: float, r0: float, d1: float, r1: float, h: float) -> tuple[
         tau = -c / b
     else:
         disc = max(b * b - 4.0 * a * c, 0.0)
-        sq = np.sqrt(disc)
+        sq = math.sqrt(disc)  # math, not np: the same operations, less to compile
         # the root where the slope goes from + to - (numerically stable form)
-        q = -0.5 * (b + np.copysign(sq, b))
+        q = -0.5 * (b + math.copysign(sq, b))
         t1 = q / a
         t2 = c / q if q != 0.0 else -1.0
         tau = t1 if 0.0 <= t1 <= 1.0 else t2
@@ -51,6 +53,21 @@ def hermite_peak(d0: float, r0: float, d1: float, r1: float, h: float) -> tuple[
         + (t3_ - t2_) * h * r1
     )
     return tau * h, val
+
+
+@njit(cache=True, inline="always")
+def first_at_least(a: np.ndarray, x: int) -> int:
+    """The first index i of the sorted ``a`` with a[i] >= x (``len(a)`` if none): what
+    ``np.searchsorted(a, x)`` gives, by bisection (numba's generic searchsorted took ~1.4 s to
+    compile)."""
+    lo, hi = 0, a.shape[0]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if a[mid] < x:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
 
 
 def peak_memory(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -86,7 +103,7 @@ def _refine_peaks(
         r_old = prev_v[b] - prev_v[b + 1]
         r = y[1, b] - y[1, b + 1]
         if r_old > 0.0 and r <= 0.0:
-            q = b - b0 if contiguous else np.searchsorted(pk_b, b)
+            q = b - b0 if contiguous else first_at_least(pk_b, b)
             if pk_b[q] != b:
                 continue  # between two observed contacts
             d_old = prev_u[b] - prev_u[b + 1] - gap[b]
