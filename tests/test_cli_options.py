@@ -18,6 +18,7 @@ from pipeline.workflow import stages
 SMALL_FIG3 = """\
 extends: {paper}
 title: "small Fig. 3"
+figure: {{paper: 3, caption: "a small Fig. 3"}}
 scenes:
   strikers:
     chain: {{grains: 40}}

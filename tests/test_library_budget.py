@@ -68,15 +68,15 @@ def test_an_interrupted_run_shows_its_bar_and_leaves_nothing(
 ) -> None:
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)  # as on a terminal: the bar is shown
     calls = []
-    real = engine.advance
+    real = engine._check_finite
 
     def interrupted(*args):
         calls.append(1)
         if len(calls) == 2:
-            raise KeyboardInterrupt  # Ctrl-C during the second chunk
+            raise KeyboardInterrupt  # Ctrl-C after the second chunk
         return real(*args)
 
-    monkeypatch.setattr(engine, "advance", interrupted)
+    monkeypatch.setattr(engine, "_check_finite", interrupted)
     monkeypatch.setattr(engine, "chunk_steps", lambda bodies, evals: 256)
     with pytest.raises(KeyboardInterrupt):
         simulate(_scene(), progress=True)

@@ -12,6 +12,7 @@ from pydantic import BaseModel
 
 from pipeline.cli import main
 from pipeline.scenes import loading, model, schema
+from pipeline.workflow import figures
 
 REPO = Path(__file__).resolve().parents[1]
 REGENERATE = "regenerate: python -m pipeline schema > figures/scene.schema.json; python -m pipeline schema --reference > docs/scenes.md"
@@ -63,6 +64,7 @@ def test_every_model_key_is_in_the_schema_and_the_reference() -> None:
 def test_the_keys_around_the_scenes_are_the_loaders() -> None:
     assert tuple(schema.ScenarioFile.model_fields) == loading.TOP_KEYS
     assert tuple(schema.Axis.model_fields) == loading.AXIS_KEYS
+    assert tuple(schema.FigureBlock.model_fields) == tuple(figures.DECLARED)
 
 
 def test_nothing_is_required_of_a_scene_in_a_file() -> None:

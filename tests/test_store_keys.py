@@ -191,10 +191,11 @@ def two_figures(tmp_path: Path) -> tuple[Path, Path]:
     folder.mkdir()
     paper = stages.FIGURES / "paper.yaml"
     (folder / "fig3.yaml").write_text(FIG3_SMALL.format(paper=paper))
-    (folder / "fig9.yaml").write_text(FIG3_SMALL.format(paper=paper).replace("grains: 70", "grains: 60"))
+    fig9 = FIG3_SMALL.format(paper=paper).replace("grains: 70", "grains: 60").replace("paper: 3", "paper: 9")
+    (folder / "fig9.yaml").write_text(fig9)
     text = (stages.FIGURES / "fig3.py").read_text()
     (folder / "fig3.py").write_text(text)
-    (folder / "fig9.py").write_text(text.replace("PAPER_FIGURE = 3", "PAPER_FIGURE = 9"))
+    (folder / "fig9.py").write_text(text)
     return folder / "fig3.yaml", folder / "fig9.yaml"
 
 

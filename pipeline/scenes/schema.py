@@ -49,6 +49,27 @@ class Axis(BaseModel):
     """[start, stop, num]: 10**x for num evenly spaced x, rounded to 12 significant digits."""
 
 
+class FigureBlock(BaseModel):
+    """What a figure's scenario file declares about the figure (read without importing its
+    module; the contract is :mod:`pipeline.workflow.figures`)."""
+
+    model_config = ConfigDict(extra="forbid", use_attribute_docstrings=True)
+
+    caption: str | None = None
+    """The caption the figure stands beside (the paper's words for a paper figure); required of a
+    figure."""
+    paper: int | None = None
+    """Its number in the paper (``figure 5`` then finds it); absent: supplementary."""
+    page_computes: bool | None = None
+    """false: the page shows it only when its derived data is cached (default true)."""
+    every_run: bool | None = None
+    """false: the collection's claims about every run leave its runs out (default true)."""
+    peer: str | None = None
+    """Another code its runs need (``lammps``): skipped, with a message, where it does not load."""
+    runs_alone: bool | None = None
+    """true: made with no other figure's work beside it (a study that times its runs)."""
+
+
 class ScenarioFile(BaseModel):
     """A scenario file: named scenes, sharing ``defaults`` and those of the file it extends."""
 
@@ -58,6 +79,8 @@ class ScenarioFile(BaseModel):
     """A scenario file (relative to this one) whose ``defaults`` go under this file's."""
     title: str | None = None
     """Free text: the heading of the figure or study."""
+    figure: FigureBlock | None = None
+    """The figure these scenes make: its caption, paper number and flags."""
     defaults: dict[str, Any] | None = None
     """A partial scene (any keys of a scene, ``sweep`` too), deep-merged under every scene."""
     scenes: dict[str, Any] = {}
@@ -101,6 +124,8 @@ def scenario_schema() -> dict[str, Any]:
     props = top["properties"]
     props["extends"] = {"type": "string", "description": props["extends"]["description"]}
     props["title"] = {"type": "string", "description": props["title"]["description"]}
+    defs["FigureBlock"] = top["$defs"]["FigureBlock"]
+    props["figure"] = {"$ref": "#/$defs/FigureBlock", "description": props["figure"]["description"]}
     props["defaults"] = {"$ref": "#/$defs/Scene", "description": props["defaults"]["description"]}
     props["scenes"] = {
         "type": "object",
@@ -274,6 +299,12 @@ def scene_reference() -> str:
         _markdown(_one_line(ScenarioFile.__doc__ or "")),
         "",
         *_table("", {"properties": schema["properties"]}, defs, set()),
+        "",
+        "## The figure (`figure`)",
+        "",
+        _markdown(_one_line(FigureBlock.__doc__ or "")),
+        "",
+        *_table("figure.", defs["FigureBlock"], defs, set()),
     ]
     titles = {
         "Scene": (
