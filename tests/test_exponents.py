@@ -7,6 +7,7 @@ Units are the project's (m = 1, P = 10, 2R = 1; speeds in grain diameters per ti
 from __future__ import annotations
 
 import math
+import os
 import re
 from pathlib import Path
 
@@ -23,7 +24,14 @@ from pipeline.scenes.loading import load_scenario_text
 from pipeline.store.variables import apply_declared
 from pipeline.workflow import stages
 
-PAPER = Path("/work/shared/paper/multisoliton-granular-chain.txt")
+PAPER_NAME = "multisoliton-granular-chain.txt"
+PAPER = (
+    Path(os.environ["PAPER_TEXT"])
+    if os.environ.get("PAPER_TEXT")
+    else stages.REPO.parent / "shared" / "paper" / PAPER_NAME
+)
+"""The paper's text (not distributed with the code: it is the publisher's): ``$PAPER_TEXT``, else
+``../shared/paper/`` beside the repository."""
 
 
 # ------------------------------------------------------------------------------ fits
@@ -261,7 +269,10 @@ def test_claim_ids_unique_and_quotes_are_the_papers_words():
     ids = [c.id for c in claims]
     assert len(ids) == len(set(ids))
     if not PAPER.exists():
-        pytest.skip("paper text not available")
+        pytest.skip(
+            f"the paper's text is not at {PAPER} (it is not part of the repository): set PAPER_TEXT "
+            "to its file to check that every claim quotes the paper's words"
+        )
     text = PAPER.read_text(encoding="utf-8")
     # figure captions interrupt the running text at page breaks: search with and without them
     body = "\n".join(x for x in text.splitlines() if not x.strip().startswith("FIG."))

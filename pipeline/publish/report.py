@@ -336,6 +336,8 @@ def render(
         "",
         f"Environment: {environment_text(provenance.lock_status(stages.REPO))}.",
         "",
+        f"Machine: {machine_text(provenance.machine())}.",
+        "",
         intro,
         "",
         (
@@ -393,6 +395,15 @@ def environment_text(status: str) -> str:
     if status == "no lock":
         return f"no lock file {lock} to compare the installed packages with"
     return f"the installed packages do not match the lock {lock} ({status.removeprefix('no: ')})"
+
+
+def machine_text(machine: dict[str, str]) -> str:
+    """The report's words for :func:`pipeline.store.provenance.machine` (the machine that wrote it;
+    each dataset records its own in the same attributes)."""
+    return (
+        f"CPU {machine['machine_cpu']}; numpy SIMD {machine['numpy_simd']}; numba compiled for "
+        f"{machine['numba_target']}; OpenBLAS kernel {machine['blas_kernel']}"
+    )
 
 
 def claims_record(results: Sequence[ClaimResult]) -> list[dict]:

@@ -15,6 +15,7 @@ import numpy as np
 import xarray as xr
 
 from pipeline.store.netcdf import read_dataset
+from pipeline.store.provenance import MACHINE_ATTRS
 
 VOLATILE_ATTRS = frozenset(
     {
@@ -29,9 +30,10 @@ VOLATILE_ATTRS = frozenset(
         "package_versions",
         "environment_matches_lock",
         "project_version",
+        *MACHINE_ATTRS,
     }
 )
-"""Dataset attributes that say when, where and with which code a dataset was made."""
+"""Dataset attributes that say when, where (on which machine) and with which code a dataset was made."""
 
 
 @dataclass

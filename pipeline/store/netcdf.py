@@ -157,7 +157,8 @@ def cf_attrs(title: str, **extra: Any) -> dict[str, Any]:
 
 def provenance_attrs(scene_json: dict, repo_root: Path, **extra: Any) -> dict[str, Any]:
     """Provenance attributes: ``scene_json`` (canonical JSON), ``code_commit``, ``code_dirty``
-    (0/1), ``packages`` (JSON), ``environment_matches_lock`` (``provenance.lock_status``) and
+    (0/1), ``packages`` (JSON), ``environment_matches_lock`` (``provenance.lock_status``), the
+    machine (``provenance.machine``: CPU, numpy's, numba's and the BLAS's code paths) and
     ``extra`` (integrator, dt, wall_time_s, energy_rel_error...)."""
     version = dict(provenance.code_version_at_start(Path(repo_root)))
     attrs: dict[str, Any] = {
@@ -166,6 +167,7 @@ def provenance_attrs(scene_json: dict, repo_root: Path, **extra: Any) -> dict[st
         "code_dirty": int(version["dirty"]),
         "packages": canonical_json(provenance.package_versions()),
         "environment_matches_lock": provenance.lock_status(Path(repo_root)),
+        **provenance.machine(),
     }
     attrs.update(extra)
     return attrs

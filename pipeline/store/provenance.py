@@ -176,3 +176,133 @@ def lock_status(repo_root: Path) -> str:
         except importlib.metadata.PackageNotFoundError:
             installed[name] = None
     return compare_with_lock(locked, installed)
+
+
+# --------------------------------------------------------------------------- the machine
+
+MACHINE_ATTRS = ("machine_cpu", "numpy_simd", "numba_target", "blas_kernel")
+"""Dataset attributes naming the machine a result was computed on (:func:`machine`): which CPU,
+and which SIMD code paths numpy, numba and the BLAS took on it.  They record, they do not key:
+no cache key reads them, and comparisons of two runs leave them out."""
+
+
+@functools.lru_cache(maxsize=1)
+def _machine() -> tuple[tuple[str, str], ...]:
+    return (
+        ("machine_cpu", cpu_model()),
+        ("numpy_simd", numpy_simd()),
+        ("numba_target", numba_target()),
+        ("blas_kernel", blas_kernel()),
+    )
+
+
+def machine() -> dict[str, str]:
+    """``{attribute: text}`` for :data:`MACHINE_ATTRS`, taken once per process (~0.1 s, most of it
+    asking LLVM for the host CPU).  Never raises: what cannot be found is ``"unknown"``."""
+    return dict(_machine())
+
+
+def cpu_model() -> str:
+    """The CPU's model name and the machine's architecture, e.g. ``"AMD EPYC (x86_64)"``."""
+    name = ""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as fh:
+            for line in fh:
+                key, _, value = line.partition(":")
+                if key.strip() in ("model name", "Model", "cpu model", "Processor"):
+                    name = value.strip()
+                    break
+    except OSError:
+        pass
+    if not name and platform.system() == "Darwin":
+        name = _sysctl("machdep.cpu.brand_string")
+    name = name or platform.processor() or "unknown"
+    return f"{name} ({platform.machine() or 'unknown'})"
+
+
+def _sysctl(key: str) -> str:
+    try:
+        done = subprocess.run(
+            ["sysctl", "-n", key], capture_output=True, text=True, timeout=_GIT_TIMEOUT_S, check=False
+        )
+    except (OSError, subprocess.SubprocessError):
+        return ""
+    return done.stdout.strip() if done.returncode == 0 else ""
+
+
+def numpy_simd() -> str:
+    """numpy's SIMD code paths on this CPU: its compiled-in baseline and the dispatch targets
+    it runs here (those the CPU has and ``NPY_DISABLE_CPU_FEATURES`` leaves on), e.g.
+    ``"baseline X86_V2; dispatched X86_V3"``."""
+    try:
+        from numpy._core import _multiarray_umath as umath
+    except ImportError:
+        return "unknown"
+    baseline = list(getattr(umath, "__cpu_baseline__", []))
+    running = dispatched_features()
+    return f"baseline {' '.join(baseline) or 'none'}; dispatched {' '.join(running) or 'none'}"
+
+
+def dispatched_features() -> list[str]:
+    """numpy's dispatch targets that run on this CPU now (in numpy's order, lowest first)."""
+    try:
+        from numpy._core import _multiarray_umath as umath
+    except ImportError:
+        return []
+    have = getattr(umath, "__cpu_features__", {})
+    return [f for f in getattr(umath, "__cpu_dispatch__", []) if have.get(f)]
+
+
+def numba_target() -> str:
+    """The CPU numba compiles for and the features it enables, e.g. ``"znver3 +avx,+avx2,..."``;
+    ``NUMBA_CPU_NAME`` / ``NUMBA_CPU_FEATURES`` as numba reads them (``generic``: no features).
+    Asks LLVM (llvmlite, ~0.05 s) without importing numba."""
+    name = os.environ.get("NUMBA_CPU_NAME") or None
+    features = os.environ.get("NUMBA_CPU_FEATURES")
+    if features is None and str(name).lower() == "generic":
+        features = ""
+    try:
+        import llvmlite.binding as ll
+
+        name = name or ll.get_host_cpu_name()
+        if features is None:
+            features = ",".join(sorted(f"+{k}" for k, on in ll.get_host_cpu_features().items() if on))
+    except (ImportError, RuntimeError):
+        name = name or "unknown"
+        features = "unknown" if features is None else features
+    return f"{name} {features or '(no features)'}"
+
+
+_CORENAME = ("scipy_openblas_get_corename64_", "scipy_openblas_get_corename", "openblas_get_corename")
+
+
+def blas_kernel() -> str:
+    """The OpenBLAS kernel numpy's and scipy's bundled OpenBLAS chose for this CPU (they honour
+    ``OPENBLAS_CORETYPE``), e.g. ``"numpy Haswell; scipy Haswell"``; a package whose BLAS is not a
+    bundled OpenBLAS (Accelerate, MKL, a system library) is ``"other"``."""
+    parts = []
+    for package in ("numpy", "scipy"):
+        spec = importlib.util.find_spec(package)
+        if spec is None or not spec.submodule_search_locations:
+            continue
+        parts.append(f"{package} {_openblas_corename(Path(next(iter(spec.submodule_search_locations))))}")
+    return "; ".join(parts) or "unknown"
+
+
+def _openblas_corename(package_dir: Path) -> str:
+    """The kernel of the OpenBLAS bundled beside ``package_dir`` (wheels put it in
+    ``<name>.libs/`` on Linux and Windows, ``<name>/.dylibs/`` on macOS)."""
+    import ctypes
+
+    folders = (package_dir.parent / f"{package_dir.name}.libs", package_dir / ".dylibs")
+    for lib in sorted(p for d in folders if d.is_dir() for p in d.iterdir() if "openblas" in p.name):
+        try:
+            handle = ctypes.CDLL(str(lib))
+        except OSError:
+            continue
+        for symbol in _CORENAME:
+            fn = getattr(handle, symbol, None)
+            if fn is not None:
+                fn.restype = ctypes.c_char_p
+                return (fn() or b"unknown").decode("ascii", "replace").strip()
+    return "other"
