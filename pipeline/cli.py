@@ -2,7 +2,8 @@
 
 Exit status: 0 success; 1 a run or a check failed (or was refused before it started: it would
 not fit in memory or not finish in time); 2 bad input (a scenario file that does not validate,
-an unknown figure, a figure module that breaks the contract, a bad option); 130 interrupted.
+an unknown figure, a figure module that breaks the contract, a bad option, a snapshot asked of a
+tree that is not a commit); 130 interrupted.
 Every failure is one or two lines on stderr saying what happened and what to do; ``--debug``
 adds the traceback.
 """
@@ -323,7 +324,7 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
     from pipeline.publish.snapshot import SnapshotError, size_bytes, write_snapshot
 
     try:
-        written = write_snapshot(Path(args.out), Path(args.to))
+        written = write_snapshot(Path(args.out), Path(args.to), repo=REPO)
     except SnapshotError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -50,4 +50,6 @@ def test_no_tracked_file_names_a_machine_path():
         path = stages.REPO / name
         if path.is_file() and (hits := machine_paths(path.read_bytes())):
             found[name] = hits
-    assert not found, f"tracked files name paths of one machine (use paths relative to the repository): {found}"
+    assert not found, (
+        f"tracked files name paths of one machine (use paths relative to the repository): {found}"
+    )

@@ -300,6 +300,10 @@ def finding_lines(r: ClaimResult) -> list[str]:
     return [text]
 
 
+UNCOMMITTED = "(uncommitted changes)"
+"""What the header says after the commit when the report was written from a changed tree."""
+
+
 def render(
     results: Sequence[ClaimResult],
     paths: stages.Paths,
@@ -331,7 +335,7 @@ def render(
         "",
         (
             f"Generated {stamp} from the derived datasets under `{shown_folder(paths.data)}`; code commit "
-            f"`{version['commit'][:12]}`{' (uncommitted changes)' if version['dirty'] else ''}."
+            f"`{version['commit'][:12]}`{' ' + UNCOMMITTED if version['dirty'] else ''}."
         ),
         "",
         f"Environment: {environment_text(provenance.lock_status(stages.REPO))}.",

@@ -5,10 +5,14 @@ compact PNG of every figure, copied from a run's output folder into a folder of 
 The PNGs are re-encoded with a 256-colour palette (Pillow, matplotlib's own dependency), which
 keeps the whole snapshot near 1 MB.  A snapshot is refused when a page names a machine path
 (``/tmp``, ``/home``, ``/root``, ``/work`` or the repository's own folder): its links are
-relative.  ``claims.json`` in it is what ``paper_checks/test_snapshot.py`` compares with a fresh
+relative.  A snapshot is made from a commit: it is refused while the repository has
+uncommitted changes to tracked files or untracked files in the package or ``figures/`` (outputs
+under ``data/`` and the snapshot folder itself do not count), or when the report says it was
+written from such a tree; commit first, then regenerate (``nox -s snapshot``).  ``claims.json`` in it is what ``paper_checks/test_snapshot.py`` compares with a fresh
 evaluation.
 
-Command line: ``python -m pipeline --out OUT snapshot [--to docs/snapshot]`` (``nox -s snapshot``).
+Command line: ``python -m pipeline --out OUT snapshot [--to docs/snapshot]`` (``nox -s snapshot``);
+exit status 2 when refused, with what to do.
 """
 
 from __future__ import annotations
@@ -19,8 +23,8 @@ from pathlib import Path
 from PIL import Image
 
 from pipeline.publish.page import HTML_PAGE_NAME, PAGE_NAME
-from pipeline.publish.report import CLAIMS_NAME, HTML_REPORT_NAME, REPORT_NAME
-from pipeline.store import atomic
+from pipeline.publish.report import CLAIMS_NAME, HTML_REPORT_NAME, REPORT_NAME, UNCOMMITTED
+from pipeline.store import atomic, provenance
 from pipeline.workflow import stages
 
 SNAPSHOT = stages.REPO / "docs" / "snapshot"
@@ -30,7 +34,41 @@ _MACHINE = re.compile(r"(?<![\w.])/(?:tmp|home|root|work|Users)/")
 
 
 class SnapshotError(Exception):
-    """The run's output folder cannot make a snapshot (a file missing, a machine path)."""
+    """The run's output folder cannot make a snapshot (a file missing, a machine path, a tree
+    that is not a commit)."""
+
+
+UNTRACKED_CHECKED = ("pipeline", "figures")
+"""Folders where an untracked file refuses a snapshot: code or a figure a run may have used that
+no commit holds (``figures/out/`` is ignored by git, so never counts)."""
+
+
+def refuse_uncommitted(repo: Path, target: Path, report_text: str = "") -> None:
+    """Raise :class:`SnapshotError` unless the tree at ``repo`` is a commit (see the module
+    docstring); ``target`` (the snapshot folder) and ``data/`` are left out."""
+    repo = Path(repo).resolve()
+    ignore = ["data"]
+    if Path(target).resolve().is_relative_to(repo):
+        ignore.append(Path(target).resolve().relative_to(repo).as_posix())
+    found = provenance.uncommitted_files(repo, UNTRACKED_CHECKED, tuple(ignore))
+    if found is None:
+        raise SnapshotError(
+            f"{repo}: git cannot say whether the tree is a commit (no git, or not a repository); "
+            "a snapshot is made from a commit: run it in a git checkout"
+        )
+    if found:
+        shown = "; ".join(line.strip() for line in found[:5]) + (
+            f"; and {len(found) - 5} more" if len(found) > 5 else ""
+        )
+        raise SnapshotError(
+            f"the tree has uncommitted changes or untracked files ({shown}); a snapshot is made from "
+            "a commit: commit (or remove) them, then regenerate with `nox -s snapshot`"
+        )
+    if UNCOMMITTED in report_text:
+        raise SnapshotError(
+            f"the report was written from a tree with uncommitted changes (its header says "
+            f"{UNCOMMITTED!r}); regenerate it from this commit with `nox -s snapshot`"
+        )
 
 
 def machine_paths(text: str, repo: Path = stages.REPO) -> list[str]:
@@ -51,11 +89,11 @@ def compact_png(source: Path, target: Path, colours: int = 256) -> Path:
     return atomic.write_with(target, lambda tmp: small.save(tmp, format="PNG", optimize=True))
 
 
-def write_snapshot(out: Path, target: Path = SNAPSHOT) -> list[Path]:
+def write_snapshot(out: Path, target: Path = SNAPSHOT, repo: Path | None = stages.REPO) -> list[Path]:
     """Copy the page, the report and ``claims.json`` from ``out`` into ``target`` with a compact
     copy of every PNG they link; remove PNGs of ``target`` no longer linked.  Returns the files
-    written.  Raises :class:`SnapshotError` naming what is missing or which machine path a
-    document names."""
+    written.  Raises :class:`SnapshotError` naming what is missing, which machine path a
+    document names, or what keeps the tree at ``repo`` from being a commit (None: not checked)."""
     out, target = Path(out), Path(target)
     missing = [name for name in DOCUMENTS if not (out / name).is_file()]
     if missing:
@@ -68,6 +106,8 @@ def write_snapshot(out: Path, target: Path = SNAPSHOT) -> list[Path]:
         found = machine_paths(text)
         if found:
             raise SnapshotError(f"{out / name} names a machine path ({found[0]}); a snapshot must not")
+    if repo is not None:
+        refuse_uncommitted(repo, target, texts[REPORT_NAME])
     images = list(dict.fromkeys(i for t in texts.values() for i in linked_images(t)))
     absent = [i for i in images if not (out / i).is_file()]
     if absent:

@@ -306,3 +306,34 @@ def _openblas_corename(package_dir: Path) -> str:
                 fn.restype = ctypes.c_char_p
                 return (fn() or b"unknown").decode("ascii", "replace").strip()
     return "other"
+
+
+def uncommitted_files(
+    repo_root: Path, untracked_in: tuple[str, ...], ignore: tuple[str, ...] = ()
+) -> list[str] | None:
+    """What keeps the tree at ``repo_root`` from being a commit: tracked files that differ from
+    HEAD (staged or not) and untracked, not ignored files under the folders ``untracked_in``, as
+    ``git status --porcelain`` lines; ``ignore``: folders (relative to the root) left out of
+    both.  None when git cannot tell (no git, not a repository)."""
+    root = Path(repo_root)
+    if _git(root, "rev-parse", "--verify", "HEAD") is None:
+        return None
+    skip = [f":(top,exclude){folder}" for folder in ignore]
+    changed = _git(root, "status", "--porcelain", "--untracked-files=no", "--", ":(top)", *skip)
+    untracked = (
+        _git(
+            root,
+            "status",
+            "--porcelain",
+            "--untracked-files=all",
+            "--",
+            *(f":(top){f}" for f in untracked_in),
+            *skip,
+        )
+        if untracked_in
+        else ""
+    )
+    if changed is None or untracked is None:
+        return None
+    lines = changed.splitlines() + [line for line in untracked.splitlines() if line.startswith("??")]
+    return list(dict.fromkeys(line for line in lines if line.strip()))
