@@ -49,8 +49,8 @@ def repo(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return root
 
 
-def keys(root: Path) -> dict[str, dict[str, str]]:
-    env = {**os.environ, "PYTHONPATH": str(root), "NUMBA_CACHE_DIR": str(root / ".numba")}
+def keys(root: Path, **machine: str) -> dict[str, dict[str, str]]:
+    env = {**os.environ, "PYTHONPATH": str(root), "NUMBA_CACHE_DIR": str(root / ".numba"), **machine}
     done = subprocess.run(
         [sys.executable, "-c", KEYS, str(root)],
         cwd=root,
@@ -82,6 +82,13 @@ def base(repo: Path) -> dict:
 def test_keys_are_stable(repo: Path, base: dict) -> None:
     assert keys(repo) == base
     assert {"fig5", "fig6"} <= set(base["derived"])
+
+
+def test_the_machine_enters_no_key(repo: Path, base: dict) -> None:
+    """Datasets record the CPU and the code paths numpy, numba and the BLAS took on it
+    (provenance.machine); another CPU must find the same cache entries, so none of it is keyed."""
+    other = {"OPENBLAS_CORETYPE": "Nehalem", "NUMBA_CPU_NAME": "generic", "NPY_DISABLE_CPU_FEATURES": ""}
+    assert keys(repo, **other) == base
 
 
 def test_edits_recompute_what_they_touch(repo: Path, base: dict) -> None:

@@ -4,6 +4,10 @@ For each figure found in both ``derived/`` folders (the newest valid dataset of 
 common variable is compared: the largest absolute difference of numeric values (NaN patterns
 must match), equality of the others, and the variables' attributes; dataset attributes that
 record when, where and how long (dates, commits, provenance, wall times) are left out.
+
+Each numeric variable's largest relative difference is kept too (:attr:`Comparison.relative`),
+except for variables measured in wall-clock seconds (:data:`WALL_CLOCK_UNITS`): a stopwatch
+reading is this machine's, not a result, so two runs may differ in it by any amount.
 """
 
 from __future__ import annotations
@@ -36,6 +40,29 @@ VOLATILE_ATTRS = frozenset(
 """Dataset attributes that say when, where (on which machine) and with which code a dataset was made."""
 
 
+WALL_CLOCK_UNITS = "s"
+"""The ``units`` of a variable that is a wall-clock time of this machine.  The engine's own time
+is in the scenes' units (``"time units"``, ``"A/v0"``), never in SI seconds, so ``"s"`` marks a
+stopwatch reading (the work-precision figure's timings, its cost model fitted to them)."""
+
+
+def is_wall_clock(variable: xr.DataArray) -> bool:
+    """Whether ``variable`` is a wall-clock measurement (:data:`WALL_CLOCK_UNITS`)."""
+    return str(variable.attrs.get("units", "")) == WALL_CLOCK_UNITS
+
+
+def relative_difference(x: np.ndarray, y: np.ndarray) -> float:
+    """Largest elementwise ``|x - y| / max(|x|, |y|)`` over the values finite in both (0 where
+    both are 0); 0.0 when there are none."""
+    ok = np.isfinite(x) & np.isfinite(y)
+    if not ok.any():
+        return 0.0
+    a, b = x[ok], y[ok]
+    scale = np.maximum(np.abs(a), np.abs(b))
+    d = np.abs(a - b)
+    return float(np.max(np.where(scale > 0, d / np.where(scale > 0, scale, 1.0), 0.0)))
+
+
 @dataclass
 class Comparison:
     """The differences between one figure's derived datasets in two stores."""
@@ -52,6 +79,10 @@ class Comparison:
     attrs: list[str] = field(default_factory=list)
     """Dataset attributes that differ (volatile ones left out)."""
     variable_attrs: list[str] = field(default_factory=list)
+    relative: dict[str, float] = field(default_factory=dict)
+    """Largest relative difference of each common numeric variable (wall-clock ones left out)."""
+    wall_clock: list[str] = field(default_factory=list)
+    """Common variables measured in wall-clock seconds (not in :attr:`relative`)."""
 
     def line(self) -> str:
         return (
@@ -86,6 +117,10 @@ def compare_datasets(name: str, before: xr.Dataset, after: xr.Dataset) -> Compar
             d = float(np.max(np.abs(x[ok] - y[ok]))) if ok.any() else 0.0
             if d > out.largest:
                 out.largest, out.largest_at = d, v
+            if is_wall_clock(before[v]) or is_wall_clock(after[v]):
+                out.wall_clock.append(v)
+            else:
+                out.relative[v] = relative_difference(x, y)
             out.identical += same and d == 0.0
         elif same:
             same = bool(np.array_equal(x, y))
