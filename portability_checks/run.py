@@ -22,7 +22,7 @@ It prints, per derived variable, the largest relative difference over all config
 against :data:`RTOL`, and exits 1 when a verdict differs, a variable differs by more than
 :data:`RTOL` (or in its shape, NaNs, labels or counts), a dataset is missing, or a run fails.
 
-``python -m portability_checks.run [--all-tests] [--only NAME ...]``
+``python -m portability_checks.run [--all-tests] [--only NAME ...] [--compare-only]``
 """
 
 from __future__ import annotations
@@ -190,6 +190,8 @@ class Table:
     """Per derived variable (``figure/variable``): the largest relative difference and where."""
 
     worst: dict[str, tuple[float, str]] = field(default_factory=dict)
+    exact: set[str] = field(default_factory=set)
+    """Counts, flags and labels (compared exactly; a difference is in :attr:`worst` as inf)."""
     wall_clock: set[str] = field(default_factory=set)
     problems: list[str] = field(default_factory=list)
 
@@ -208,14 +210,17 @@ class Table:
             for side, names in (("default", r.only_before), (config, r.only_after)):
                 self.problems += [f"{config}: {r.name}/{v} only in {side}'s dataset" for v in names]
             self.wall_clock |= {f"{r.name}/{v}" for v in r.wall_clock}
+            self.exact |= {f"{r.name}/{v}" for v in r.exact}
 
     def lines(self) -> list[str]:
-        width = max((len(k) for k in self.worst), default=10)
+        keys = sorted(self.worst.keys() | self.exact)
+        width = max((len(k) for k in keys), default=10)
         out = [f"{'derived variable':{width}s}  largest relative difference  (configuration)"]
-        for key, (d, config) in sorted(self.worst.items()):
-            mark = "  OVER" if d > RTOL else ""
+        for key in keys:
+            d, config = self.worst.get(key, (0.0, ""))
+            shown = "differs" if np.isinf(d) else "identical" if key in self.exact else f"{d:.2e}"
             where = f"  ({config})" if d > 0 else ""
-            out.append(f"{key:{width}s}  {'differs' if np.isinf(d) else f'{d:.2e}':>10s}{where}{mark}")
+            out.append(f"{key:{width}s}  {shown:>10s}{where}{'  OVER' if d > RTOL else ''}")
         return out
 
     def over(self) -> list[str]:
@@ -226,6 +231,11 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m portability_checks.run", description=__doc__.splitlines()[0])
     p.add_argument("--all-tests", action="store_true", help="rerun every unit test under each configuration")
     p.add_argument("--only", nargs="+", default=None, help="only these configurations (default always runs)")
+    p.add_argument(
+        "--compare-only",
+        action="store_true",
+        help="run nothing: compare the folders the last run left (.cache/portability/) again",
+    )
     args = p.parse_args(argv)
     found, skipped = this_machine()
     if args.only:
@@ -246,6 +256,13 @@ def main(argv: list[str] | None = None) -> int:
     for line in skipped:
         print(line)
     tests = ["tests", *([] if args.all_tests else [f"--ignore={t}" for t in NOT_RERUN])]
+    if args.compare_only:
+        runs = [Run(c) for c in found]
+        missing = [str(r.data) for r in runs if not r.data.is_dir()]
+        if missing:
+            print(f"error: no earlier run to compare: {', '.join(missing)} missing", file=sys.stderr)
+            return 2
+        return report(runs, skipped)
     runs = [run_configuration(c, tests) for c in found]
     return report(runs, skipped)
 

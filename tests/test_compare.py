@@ -49,3 +49,34 @@ def test_cli_fails_on_a_difference_and_a_missing_side(tmp_path: Path) -> None:
     assert main(["compare", str(a), str(b)]) == 1
     assert main(["compare", str(a), str(b), "--atol", "1e-11"]) == 0
     assert main(["compare", str(a), str(tmp_path / "empty")]) == 1
+
+
+def test_relative_differences_per_variable_and_wall_clock_left_out() -> None:
+    before = xr.Dataset(
+        {
+            "c": ("i", [1.0, -2.0, 0.0, np.nan]),
+            "t": ("i", [0.5, 0.6, 0.7, 0.8]),
+            "wall": ("i", [1.0, 2.0, 3.0, 4.0]),
+        }
+    )
+    after = before.copy(deep=True)
+    after["c"].values[1] = -2.0 * (1 + 3e-13)
+    after["t"].values[:] = [0.5, 0.6, 0.7, 0.9]
+    for ds in (before, after):
+        ds["t"].attrs["units"] = "time units"  # the engine's time: compared
+        ds["wall"].attrs["units"] = "s"  # a stopwatch: not compared
+    after["wall"].values[:] *= 3
+    r = compare_datasets("f", before, after)
+    assert r.relative["c"] == pytest.approx(3e-13, rel=1e-3)  # 0 == 0 and NaN == NaN add nothing
+    assert r.relative["t"] == pytest.approx(0.1 / 0.9)
+    assert "wall" not in r.relative and r.wall_clock == ["wall"]
+    assert r.largest == 8.0, "the absolute difference (the command's --atol) still sees every variable"
+
+
+def test_the_machine_is_left_out_of_a_comparison(tmp_path: Path) -> None:
+    from pipeline.store.provenance import MACHINE_ATTRS
+
+    a = _store(tmp_path / "a", np.array([0.1, 0.2, 0.3]), **{k: "this CPU" for k in MACHINE_ATTRS})
+    b = _store(tmp_path / "b", np.array([0.1, 0.2, 0.3]), **{k: "another CPU" for k in MACHINE_ATTRS})
+    (r,) = compare_stores(a, b)
+    assert not r.attrs

@@ -83,6 +83,8 @@ class Comparison:
     """Largest relative difference of each common numeric variable (wall-clock ones left out)."""
     wall_clock: list[str] = field(default_factory=list)
     """Common variables measured in wall-clock seconds (not in :attr:`relative`)."""
+    exact: list[str] = field(default_factory=list)
+    """Common variables that are not floating point (counts, flags, labels): compared exactly."""
 
     def line(self) -> str:
         return (
@@ -123,6 +125,7 @@ def compare_datasets(name: str, before: xr.Dataset, after: xr.Dataset) -> Compar
                 out.relative[v] = relative_difference(x, y)
             out.identical += same and d == 0.0
         elif same:
+            out.exact.append(v)
             same = bool(np.array_equal(x, y))
             out.identical += same
         if not same:
