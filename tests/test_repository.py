@@ -33,15 +33,18 @@ def machine_paths(data: bytes) -> list[str]:
     return [m.group(0).decode() for m in MACHINE_PATH.finditer(data)]
 
 
+def _p(*parts: str) -> str:
+    """A path written in pieces, so that this file names no machine path itself."""
+    return "/".join(("", *parts))
+
+
 def test_the_pattern_finds_machine_paths_and_nothing_else():
-    assert machine_paths(b"open('/home/me/x')") == ["/home/"]
-    assert machine_paths(b"x = '/work/shared/paper'\n/Users/a/b /root/.cache") == [
-        "/work/",
-        "/Users/",
-        "/root/",
-    ]
-    assert machine_paths(b"https://github.com/Users/x ./work/ ~/work/ /tmp/x data/home/") == []
-    assert machine_paths(b"\0\1/home/x/") == []
+    assert machine_paths(f"open('{_p('home', 'me', 'x')}')".encode()) == [_p("home", "")]
+    text = f"x = '{_p('work', 'shared', 'paper')}'\n{_p('Users', 'a', 'b')} {_p('root', '.cache')}"
+    assert machine_paths(text.encode()) == [_p("work", ""), _p("Users", ""), _p("root", "")]
+    relative = f"https://github.com{_p('Users', 'x')} .{_p('work', '')} ~{_p('work', '')} {_p('tmp', 'x')} data{_p('home', '')}"
+    assert machine_paths(relative.encode()) == []
+    assert machine_paths(b"\0\1" + _p("home", "x", "").encode()) == []
 
 
 def test_no_tracked_file_names_a_machine_path():
