@@ -22,7 +22,7 @@ def _names(found: list[pc.Configuration]) -> list[str]:
 
 
 def test_an_avx2_cpu_emulates_sse_and_avx2_kernels_and_says_why_not_avx512() -> None:
-    found, skipped = pc.configurations("x86_64", AVX2, ["X86_V3"], "numpy Haswell; scipy Haswell")
+    found, skipped = pc.configurations("x86_64", AVX2, ["X86_V3"], "numpy Haswell, scipy Haswell")
     assert _names(found) == [
         "default",
         "openblas-Nehalem",
@@ -39,16 +39,16 @@ def test_an_avx2_cpu_emulates_sse_and_avx2_kernels_and_says_why_not_avx512() -> 
 
 def test_an_avx512_cpu_adds_skylakex_and_switches_off_every_dispatch_group() -> None:
     groups = ["X86_V3", "X86_V4", "AVX512_ICL"]
-    found, skipped = pc.configurations("x86_64", AVX512, groups, "numpy SkylakeX; scipy SkylakeX")
+    found, skipped = pc.configurations("x86_64", AVX512, groups, "numpy SkylakeX, scipy SkylakeX")
     assert "openblas-SkylakeX" in _names(found) and not skipped
     assert found[-1].env == {"NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL"}
 
 
 def test_other_machines_skip_what_they_cannot_run_and_say_why() -> None:
-    found, skipped = pc.configurations("arm64", {}, ["ASIMDHP"], "numpy other; scipy neoversen1")
+    found, skipped = pc.configurations("arm64", {}, ["ASIMDHP"], "numpy other, scipy neoversen1")
     assert _names(found) == ["default", "numba-generic", "numpy-baseline"]
     assert "skipped on arm64" in skipped[0] and "x86" in skipped[0]
-    found, skipped = pc.configurations("x86_64", AVX2, [], "numpy other; scipy other")
+    found, skipped = pc.configurations("x86_64", AVX2, [], "numpy other, scipy other")
     assert _names(found) == ["default", "numba-generic"]
     assert any("not a bundled OpenBLAS" in s for s in skipped)
     assert any("numpy dispatches nothing" in s for s in skipped)

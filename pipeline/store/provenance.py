@@ -233,14 +233,14 @@ def _sysctl(key: str) -> str:
 def numpy_simd() -> str:
     """numpy's SIMD code paths on this CPU: its compiled-in baseline and the dispatch targets
     it runs here (those the CPU has and ``NPY_DISABLE_CPU_FEATURES`` leaves on), e.g.
-    ``"baseline X86_V2; dispatched X86_V3"``."""
+    ``"baseline X86_V2, dispatched X86_V3"``."""
     try:
         from numpy._core import _multiarray_umath as umath
     except ImportError:
         return "unknown"
     baseline = list(getattr(umath, "__cpu_baseline__", []))
     running = dispatched_features()
-    return f"baseline {' '.join(baseline) or 'none'}; dispatched {' '.join(running) or 'none'}"
+    return f"baseline {' '.join(baseline) or 'none'}, dispatched {' '.join(running) or 'none'}"
 
 
 def dispatched_features() -> list[str]:
@@ -278,7 +278,7 @@ _CORENAME = ("scipy_openblas_get_corename64_", "scipy_openblas_get_corename", "o
 
 def blas_kernel() -> str:
     """The OpenBLAS kernel numpy's and scipy's bundled OpenBLAS chose for this CPU (they honour
-    ``OPENBLAS_CORETYPE``), e.g. ``"numpy Haswell; scipy Haswell"``; a package whose BLAS is not a
+    ``OPENBLAS_CORETYPE``), e.g. ``"numpy Haswell, scipy Haswell"``; a package whose BLAS is not a
     bundled OpenBLAS (Accelerate, MKL, a system library) is ``"other"``."""
     parts = []
     for package in ("numpy", "scipy"):
@@ -286,7 +286,7 @@ def blas_kernel() -> str:
         if spec is None or not spec.submodule_search_locations:
             continue
         parts.append(f"{package} {_openblas_corename(Path(next(iter(spec.submodule_search_locations))))}")
-    return "; ".join(parts) or "unknown"
+    return ", ".join(parts) or "unknown"
 
 
 def _openblas_corename(package_dir: Path) -> str:
