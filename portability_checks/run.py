@@ -12,7 +12,9 @@ emulated CPU:
 * ``numpy-baseline``: numpy's run-time dispatch switched off (``NPY_DISABLE_CPU_FEATURES`` with
   every dispatch group this CPU has, read from numpy at run time), so only its baseline code runs;
 
-and ``default`` (nothing emulated) is run the same way as the reference.  Each run writes into
+and ``default`` (nothing emulated: the figures and the report, the reference; the tests as they
+are run in ``nox -s tests``).  A kernel that OpenBLAS already picks here is the default run, and
+is not run twice.  Each run writes into
 its own folders (``--data``/``--out`` of the command line, ``PIPELINE_DATA``/``PIPELINE_OUT`` of
 the paper checks) under ``.cache/portability/``, so the repository's ``data/`` is left alone.
 Then every derived dataset is compared with the default run's (:mod:`pipeline.store.compare`),
@@ -96,7 +98,11 @@ def configurations(
         )
     else:
         for kernel, needs in KERNELS.items():
-            if all(features.get(f) for f in needs):
+            if f"numpy {kernel}" in blas:
+                skipped.append(
+                    f"openblas-{kernel}: skipped: the kernel OpenBLAS already runs here (the default run)"
+                )
+            elif all(features.get(f) for f in needs):
                 found.append(
                     Configuration(
                         f"openblas-{kernel}", {"OPENBLAS_CORETYPE": kernel}, f"OpenBLAS's {kernel} kernel"
@@ -154,7 +160,8 @@ class Run:
 
 
 def run_configuration(config: Configuration, tests: list[str]) -> Run:
-    """Every figure, the report, the paper checks and ``tests`` under ``config``, from empty folders."""
+    """Every figure, the report, the paper checks and ``tests`` under ``config``, from empty folders
+    (the default run: the figures and the report only; ``nox -s tests`` runs the tests as they are)."""
     run = Run(config)
     shutil.rmtree(WORK / config.name, ignore_errors=True)
     run.data.mkdir(parents=True)
@@ -166,6 +173,8 @@ def run_configuration(config: Configuration, tests: list[str]) -> Run:
         "paper checks": [sys.executable, "-m", "pytest", "paper_checks", "-q", "-p", "no:cacheprovider"],
         "unit tests": [sys.executable, "-m", "pytest", *tests, "-q", "-p", "no:cacheprovider"],
     }
+    if config.name == "default":
+        steps = {k: steps[k] for k in ("figures", "report")}
     start = time.perf_counter()
     for step, command in steps.items():
         print(f"--- {config.name}: {step}", flush=True)
@@ -204,7 +213,7 @@ class Table:
                 key = f"{r.name}/{v}"
                 if key not in self.worst or d > self.worst[key][0]:
                     self.worst[key] = (d, config)
-            for v in r.mismatched:
+            for v in (v for v in r.mismatched if v not in r.wall_clock):
                 self.worst[f"{r.name}/{v}"] = (float("inf"), config)
                 self.problems.append(f"{config}: {r.name}/{v} differs in shape, NaNs or exact values")
             for side, names in (("default", r.only_before), (config, r.only_after)):

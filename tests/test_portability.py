@@ -22,7 +22,7 @@ def _names(found: list[pc.Configuration]) -> list[str]:
 
 
 def test_an_avx2_cpu_emulates_sse_and_avx2_kernels_and_says_why_not_avx512() -> None:
-    found, skipped = pc.configurations("x86_64", AVX2, ["X86_V3"], "numpy Haswell, scipy Haswell")
+    found, skipped = pc.configurations("x86_64", AVX2, ["X86_V3"], "numpy Zen, scipy Zen")
     assert _names(found) == [
         "default",
         "openblas-Nehalem",
@@ -39,9 +39,18 @@ def test_an_avx2_cpu_emulates_sse_and_avx2_kernels_and_says_why_not_avx512() -> 
 
 def test_an_avx512_cpu_adds_skylakex_and_switches_off_every_dispatch_group() -> None:
     groups = ["X86_V3", "X86_V4", "AVX512_ICL"]
-    found, skipped = pc.configurations("x86_64", AVX512, groups, "numpy SkylakeX, scipy SkylakeX")
+    found, skipped = pc.configurations("x86_64", AVX512, groups, "numpy Cooperlake, scipy Cooperlake")
     assert "openblas-SkylakeX" in _names(found) and not skipped
+    found, skipped = pc.configurations("x86_64", AVX512, groups, "numpy SkylakeX, scipy SkylakeX")
+    assert "openblas-SkylakeX" not in _names(found)
+    assert skipped == ["openblas-SkylakeX: skipped: the kernel OpenBLAS already runs here (the default run)"]
     assert found[-1].env == {"NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL"}
+
+
+def test_the_kernel_openblas_already_runs_is_the_default_run() -> None:
+    found, skipped = pc.configurations("x86_64", AVX2, ["X86_V3"], "numpy Haswell, scipy Haswell")
+    assert "openblas-Haswell" not in _names(found) and "openblas-Nehalem" in _names(found)
+    assert "openblas-Haswell: skipped: the kernel OpenBLAS already runs here (the default run)" in skipped
 
 
 def test_other_machines_skip_what_they_cannot_run_and_say_why() -> None:
@@ -61,7 +70,8 @@ def test_this_machine_has_a_default_and_a_generic_numba() -> None:
 
 def _write(work: Path, name: str, values: list[float], status: str, wall: float = 1.0) -> pc.Run:
     run = pc.Run(pc.Configuration(name))
-    ds = xr.Dataset({"c0": ("i", np.array(values)), "n": ("i", [1, 2]), "wall_time_s": ("i", [wall, wall])})
+    walls = [wall, wall if wall == 1.0 else np.nan]  # a stopwatch may even read NaN on one run
+    ds = xr.Dataset({"c0": ("i", np.array(values)), "n": ("i", [1, 2]), "wall_time_s": ("i", walls)})
     ds["wall_time_s"].attrs["units"] = "s"
     netcdf.write_dataset(ds, run.data / "derived" / "figx" / "figx-abc.nc")
     run.out.mkdir(parents=True)
