@@ -305,11 +305,11 @@ def report(runs: list[Run], skipped: list[str]) -> int:
         print(f"verdicts (default): {counts}; identical in: {', '.join(same) or 'none'}")
     for line in skipped:
         print(line)
-    for run in runs:
-        print(
-            f"{run.config.name}: {run.seconds:.0f} s{'; FAILED: ' + ', '.join(run.failed) if run.failed else ''}"
-        )
-    print(f"total: {sum(r.seconds for r in runs):.0f} s")
+    if any(r.seconds for r in runs):  # not with --compare-only, which runs nothing
+        for run in runs:
+            failed = f"; FAILED: {', '.join(run.failed)}" if run.failed else ""
+            print(f"{run.config.name}: {run.seconds:.0f} s{failed}")
+        print(f"total: {sum(r.seconds for r in runs):.0f} s")
     failures = (
         [f"{r.config.name}: {f}" for r in runs for f in r.failed]
         + verdict_problems
