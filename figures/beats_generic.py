@@ -249,6 +249,8 @@ _THREE_SIGMA = (
 CLAIMS = [
     Claim(
         id="beats-three-strikers-lines",
+        kind="by construction",
+        construction="a steady pulse on a lattice of unit spacing repeats every grain, so every lattice sum it makes is periodic at c / 1 grain: λ = 1 for any steady pulse",
         paper_words=f"{_GENERIC} … When m grains hit a linear Hertzian chain of identical grains, m solitons are generated. "
         "… the frequency of the kinetic energy oscillation is related to the velocity of the soliton as c = fλ",
         measure=lines_measure("three"),
@@ -261,6 +263,8 @@ CLAIMS = [
     ),
     Claim(
         id="beats-three-strikers-differences",
+        kind="by construction",
+        construction="two (or three) steady pulses make spectral lines at their speeds (λ = 1), and two lines beat at their difference for any model of this form; what could fail -- the distinct speeds -- other claims check",
         paper_words=f"{_GENERIC} … Two neighboring frequency oscillations make beats as a function of the difference in "
         "frequencies.",
         measure=differences_measure("three"),
@@ -273,6 +277,8 @@ CLAIMS = [
     ),
     Claim(
         id="beats-other-n",
+        kind="by construction",
+        construction="two (or three) steady pulses make spectral lines at their speeds (λ = 1), and two lines beat at their difference for any model of this form; what could fail -- the distinct speeds -- other claims check",
         paper_words=f"{_GENERIC} … Two neighboring frequency oscillations make beats as a function of the difference in "
         "frequencies.",
         measure=differences_measure("n2"),

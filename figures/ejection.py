@@ -204,6 +204,8 @@ _COUNT_TOLERANCE = (
 CLAIMS = [
     Claim(
         id="ejection-one-striker",
+        kind="physics",
+        bite="paper_checks/test_new_claims_bite.py::test_ejection_heavy_strikers",
         paper_words="It is well known that when one sphere collides with the linear chain at one end, a sphere at the "
         "opposite side is ejected from the chain.",
         measure=ejected_measure(1),
@@ -214,6 +216,8 @@ CLAIMS = [
     ),
     Claim(
         id="ejection-two-strikers",
+        kind="physics",
+        bite="paper_checks/test_new_claims_bite.py::test_ejection_heavy_strikers",
         paper_words="If two spheres collide, then two spheres will be ejected.",
         measure=ejected_measure(2),
         check=within_tolerance,

@@ -473,10 +473,15 @@ _EQ7 = (
 _EQ7_FORMULA = "c = C0(3/2)(P/m)^{1/2} A^{1/4} = C'0(3/2)(P/m)^{2/5} v0^{1/5}"
 _EQ5_FORMULA = "c = C'0(n)(P/m)^{1/(n+1)} v0^{(n-1)/(n+1)}"
 
+BY_SCALING = "the exponents follow from the chain's scaling symmetry: with F = P [overlap]^n, time, length and velocity rescale so that every speed is a power of v0, P and m fixed by n alone (Eq. 5), for any model of this form"
+"""Why the exponents hold by construction."""
+
 CLAIMS = [
     *(
         Claim(
             id=f"exponent-{name}-hertz",
+            kind="by construction",
+            construction=BY_SCALING,
             paper_words=f"{_EQ7} … {_EQ7_FORMULA} (7)",
             measure=exponent_measure(f"{row}_n1.5"),
             check=within_tolerance,
@@ -493,6 +498,8 @@ CLAIMS = [
     *(
         Claim(
             id=f"exponent-v0-n{n}",
+            kind="by construction",
+            construction=BY_SCALING,
             paper_words=f"If we express the amplitude A in terms of the impact velocity v0 … we get the impact velocity "
             f"dependence as {_EQ5_FORMULA} (5)",
             measure=exponent_measure(f"v0_n{n}"),
@@ -505,6 +512,8 @@ CLAIMS = [
     ),
     Claim(
         id="exponent-v0-hertz-paper-method",
+        kind="by construction",
+        construction=BY_SCALING,
         paper_words=f"{_EQ7} … We applied the fourth-order Gear predictor-corrector algorithm … The infinitesimal "
         "integration time is set to 10^{-4}.",
         measure=exponent_measure("v0_n1.5_gear4"),
@@ -516,6 +525,8 @@ CLAIMS = [
     *(
         Claim(
             id=f"exponent-{name}-{label}",
+            kind="by construction",
+            construction=BY_SCALING,
             paper_words="When two spheres collide, two solitons are generated … These two solitons have the same power "
             "dependence on the impact velocity and the material constants as in the case of one colliding "
             f"sphere. … {_EQ7_FORMULA} (7)",

@@ -174,6 +174,7 @@ def two_solitons_measure(ds: xr.Dataset, *, shared_windows: int) -> Measurement:
 CLAIMS = [
     Claim(
         id="fig1-two-solitons",
+        kind="physics",
         paper_words="When two spheres collide, two solitons are generated with some time delay between them.",
         measure=two_solitons_measure,
         check=exceeds_lower,

@@ -287,6 +287,7 @@ def k_dependence_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
 CLAIMS = [
     Claim(
         id="fig2-depends-on-k",
+        kind="physics",
         paper_words="the coefficient C'0(3/2) in Eq. (7) depends on the number of colliding spheres and the "
         "sequential occurrence of the collisions.",
         measure=k_dependence_measure,
@@ -299,6 +300,7 @@ CLAIMS = [
     ),
     Claim(
         id="fig2-leading-grows",
+        kind="physics",
         paper_words="Figure 2 shows the hierarchical form of the coefficients. … FIG. 2. Plot of the coefficient "
         "C'0(3/2) in Eq. (7) as a function of the number of colliding spheres.",
         measure=leading_grows_measure,
@@ -313,6 +315,7 @@ CLAIMS = [
     ),
     Claim(
         id="fig2-hierarchy",
+        kind="physics",
         paper_words="At one particular colliding sphere number, the early generated solitons have larger "
         "coefficient values.",
         measure=hierarchy_measure,
@@ -326,6 +329,7 @@ CLAIMS = [
     ),
     Claim(
         id="fig2-settled",
+        kind="numerics",
         paper_words="When we needed more spheres for the velocity to settle down, we increased the grain number to 200.",
         measure=settled_measure,
         check=below_upper,

@@ -282,6 +282,7 @@ _WORDS = (
 CLAIMS = [
     Claim(
         id="fig5-gap-single-speed",
+        kind="physics",
         paper_words=_WORDS,
         measure=gap_single_speed_measure,
         check=in_bounds,
@@ -291,6 +292,7 @@ CLAIMS = [
     ),
     Claim(
         id="fig5-gap-monotone",
+        kind="physics",
         paper_words=_WORDS,
         measure=gap_monotone_measure,
         check=in_bounds,
@@ -302,6 +304,8 @@ CLAIMS = [
     ),
     Claim(
         id="fig5-settling-longer",
+        kind="physics",
+        bite="paper_checks/test_new_claims_bite.py::test_settling_finding_fails_when_the_transient_stays_long",
         paper_words=f"{_WORDS} But, the distance required for the solitons to reach their final velocity becomes longer.",
         measure=settling_longer_measure,
         check=in_bounds,

@@ -360,6 +360,8 @@ def ke_min_evenest_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
 CLAIMS = [
     Claim(
         id="fig6-wavelength",
+        kind="by construction",
+        construction="a steady pulse on a lattice of unit spacing repeats every grain, so every lattice sum it makes is periodic at c / 1 grain: λ = 1 for any steady pulse",
         paper_words="the frequency of the kinetic energy oscillation is related to the velocity of the soliton as "
         "c = fλ, where f is the frequency of the energy oscillation and λ is the effective wavelength of "
         "the soliton in the energy transfer process. From Fig. 6, we find λ to be one grain diameter "
@@ -375,6 +377,7 @@ CLAIMS = [
     ),
     Claim(
         id="fig6-two-grains",
+        kind="physics",
         paper_words="Two consecutive spheres indexed as 21 and 22 have most of the positive velocity throughout the "
         "chain.",
         measure=two_grains_measure,
@@ -386,6 +389,8 @@ CLAIMS = [
     ),
     Claim(
         id="fig6-potential-oscillates",
+        kind="by construction",
+        construction="the potential energy is E − KE with E conserved, so it oscillates with the kinetic energy whatever the model",
         paper_words="We find, however, oscillations in both the kinetic and potential energies.",
         measure=potential_oscillates_measure,
         check=in_bounds,
@@ -398,6 +403,8 @@ CLAIMS = [
     ),
     Claim(
         id="fig6-ke-min-evenest",
+        kind="by construction",
+        construction="the evenness measure is about momentum² / (2 KE) of the moving grains, so the kinetic energy's minimum at the evenest profile restates an identity",
         paper_words="The constraint of momentum conservation, … makes the kinetic energy have its minimum "
         "value when the velocities are evenly distributed. In our example of Fig. 6(b), the more evenly "
         "distributed velocity profile which has a label b makes the total kinetic energy a minimum. The most "

@@ -255,6 +255,8 @@ def beat_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
 CLAIMS = [
     Claim(
         id="fig7-beats",
+        kind="by construction",
+        construction="two (or three) steady pulses make spectral lines at their speeds (λ = 1), and two lines beat at their difference for any model of this form; what could fail -- the distinct speeds -- other claims check",
         paper_words="These different velocities will give rise to the oscillations of kinetic energy with different "
         "frequencies. Two neighboring frequency oscillations make beats as a function of the difference "
         "in frequencies.",

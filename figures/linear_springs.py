@@ -126,6 +126,8 @@ CLAIMS = [
     # Eq. 5 for n > 1, a scaling symmetry of the chain).
     Claim(
         id="linear-speed-independent",
+        kind="by construction",
+        construction="F = P [overlap]_+ is homogeneous of degree 1, so the motion at v0 is the motion at 1 scaled by v0 and no speed can depend on v0 (a scaling symmetry of the chain)",
         paper_words="When the force exponent n is equal to 1, which is the normal linear wave case governed by "
         "Hook's law, the propagation velocity c does not depend on the wave amplitude.",
         measure=exponent_measure,
@@ -141,6 +143,8 @@ CLAIMS = [
     # A model with the Hertz law here keeps the amplitude (ratio 1) and fails.
     Claim(
         id="linear-disperses",
+        kind="physics",
+        bite="paper_checks/test_supplementary_bite.py::test_hertz_bodies_in_a_linear_scene",
         paper_words="The wave in this case can be approximated to a normal sound wave. … Nesterenko showed "
         "that the nonlinear compression wave is a soliton",
         measure=dispersion_measure,

@@ -32,6 +32,8 @@ _CONSERVATION = (
 CLAIMS = [
     Claim(
         id="conservation-energy",
+        kind="by construction",
+        construction="the integrator's step was chosen so that the energy tolerance is met (the limit is a setting of the runs, not a prediction)",
         paper_words=_CONSERVATION,
         measure=conservation_measure("energy_rel_drift", ENERGY_DRIFT_LIMIT),
         check=in_bounds,
@@ -44,6 +46,8 @@ CLAIMS = [
     ),
     Claim(
         id="conservation-momentum",
+        kind="by construction",
+        construction="the forces are pairwise, equal and opposite, so every integrator of this form conserves the momentum to rounding",
         paper_words=_CONSERVATION,
         measure=conservation_measure("momentum_rel_drift", MOMENTUM_DRIFT_LIMIT),
         check=in_bounds,

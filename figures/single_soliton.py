@@ -224,6 +224,8 @@ CLAIMS = [
     # when the soliton does not carry (nearly) all of the striker's energy.
     Claim(
         id="single-eq4-amplitude",
+        kind="physics",
+        bite="paper_checks/test_supplementary_bite.py::test_heavy_striker",
         paper_words="If we express the amplitude A in terms of the impact velocity v_0 of the sphere using the "
         "energy conservation equation, … (4)",
         measure=eq4_measure,
@@ -249,6 +251,8 @@ CLAIMS = [
     # (or a numerically smeared one) has another width.
     Claim(
         id="single-width",
+        kind="physics",
+        bite="paper_checks/test_supplementary_bite.py::test_wrong_force_exponent",
         paper_words="We also found the oscillation and beats in the kinetic energy of the chain, which come "
         "from the discreteness of the medium in comparison with the spatial spreading of the soliton.",
         measure=width_measure,
@@ -265,6 +269,8 @@ CLAIMS = [
     # would fail it; the read of "quickly" is the speed transient's five or six contacts.
     Claim(
         id="single-ke-transient",
+        kind="physics",
+        bite="paper_checks/test_supplementary_bite.py::test_heavy_striker",
         paper_words="As previously mentioned, the boundary effect which appears as a transient part in the "
         "oscillation quickly fades out.",
         measure=ke_transient_measure,

@@ -299,6 +299,8 @@ CLAIMS = [
     # of one speed fails it.
     Claim(
         id="two-unequal-velocities",
+        kind="physics",
+        bite="paper_checks/test_supplementary_bite.py::test_two_strikers_claims_bite",
         paper_words="when two solitons propagate they have two different velocities, whether they had the "
         "same initial value or not.",
         measure=unequal_speeds_measure,
@@ -314,6 +316,8 @@ CLAIMS = [
     # is the two different speeds, which two-unequal-velocities checks.
     Claim(
         id="two-unequal-beats",
+        kind="by construction",
+        construction="two (or three) steady pulses make spectral lines at their speeds (λ = 1), and two lines beat at their difference for any model of this form; what could fail -- the distinct speeds -- other claims check",
         paper_words="These different velocities will give rise to the oscillations of kinetic energy with "
         "different frequencies. Two neighboring frequency oscillations make beats as a function of the "
         "difference in frequencies.",
@@ -330,6 +334,8 @@ CLAIMS = [
     # touching strikers' interaction) keeps it at any gap, and fails.
     Claim(
         id="two-secondary-needs-touching",
+        kind="physics",
+        bite="paper_checks/test_supplementary_bite.py::test_two_strikers_claims_bite",
         paper_words="Our results show that the generation of this secondary soliton is a general phenomenon "
         "which does not require two oppositely directed identical solitons. Only a slight touching of two "
         "propagating solitons is sufficient.",
@@ -353,6 +359,8 @@ CLAIMS = [
     # model with no delay (the gap ignored) fails at the first contact.
     Claim(
         id="two-gap-separation",
+        kind="physics",
+        bite="paper_checks/test_supplementary_bite.py::test_two_strikers_claims_bite",
         paper_words="With finite Δx , the second impact is made with an additional time delay after the first "
         "one. Eventually, this additional time delay makes the two solitons have larger initial spatial "
         "distance as compared with the no-gap case.",

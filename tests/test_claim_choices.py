@@ -3,6 +3,7 @@ cached derived data alone (no simulation, no analysis)."""
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 
 import numpy as np
@@ -147,3 +148,75 @@ def test_the_measures_read_nothing_but_the_dataset() -> None:
     }
     # |0.05 exp(-j/3)| <= tol from j = 3 ln(50) = 11.7 (1e-3) and 3 ln(500) = 18.6 (1e-4) on
     assert at[1e-3].measurement.value == 12 and at[1e-4].measurement.value == 19
+
+
+def test_robustness_from_the_cache_alone(cached: stages.Paths, no_engine: None) -> None:
+    """The report's evaluation (cache only) varies every declared choice of Figs. 3 and 4's claims
+    without running anything; fig4-secondary-detachment is fragile exactly at the trough
+    fractions whose stored detachment contact lies outside its tolerance, and every trial at a
+    declared value repeats the claim's own status."""
+    claims = _claims(cached)
+    chosen = [c for c in claims.values() if c.figure in CHOSEN]
+    results = {r.claim.id: r for r in cl.evaluate_claims(cached, chosen, compute=False)}
+    for r in results.values():
+        rob = r.robustness
+        assert (rob is None) == (r.status == "not evaluated"), r.claim.id
+        if rob is None:
+            continue
+        assert rob.status == r.status, r.claim.id
+        declared = report_choices(r.claim)
+        assert len(rob.trials) == sum(len(c.values) for c in declared.values()), r.claim.id
+        for t in rob.trials:
+            if declared[t.choice].value == t.value:
+                assert t.status == r.status, (r.claim.id, t)
+    detach = results["fig4-secondary-detachment"]
+    ds = _derived(cached, "fig4").sel(gap=0.0)
+    m = detach.measurement
+    outside = {
+        f
+        for f in detach.claim.choices["trough_fraction"].values
+        if abs(float(ds["detachment_contact_by_fraction"].sel(trough_fraction=f)) - m.expected) > m.tolerance
+    }
+    assert detach.status == "pass"
+    assert detach.robustness.verdict == ("fragile" if outside else "robust")
+    assert {t.value for t in detach.robustness.flips} == outside
+
+
+def report_choices(claim: cl.Claim) -> dict[str, cl.Choice]:
+    return {**claim.choices, **(claim.finding.choices if claim.finding else {})}
+
+
+def _dataset_claim(check_value: float) -> tuple[cl.Claim, cl.Evidence]:
+    """A claim whose measure reads a stored series along a choice axis ``x``: it passes where
+    the stored value is at most 1."""
+
+    def measure(ds: xr.Dataset, *, x: float) -> cl.Measurement:
+        return cl.Measurement(float(ds["y"].sel(x=x)), 0.0, upper=1.0)
+
+    choice = cl.Choice(value=1.0, values=(0.5, 1.0, 2.0), reason="r")
+    claim = cl.Claim(
+        id="c", paper_words="w", measure=measure, check=cl.in_bounds, tolerance_text="t",
+        choices={"x": choice}, figure="f", kind="physics",
+    )  # fmt: skip
+    ds = xr.Dataset({"y": ("x", [0.5, 0.9, check_value])}, coords={"x": [0.5, 1.0, 2.0]})
+    return claim, cl.Evidence({"f": ds})
+
+
+@pytest.mark.parametrize("stored, verdict", [(0.95, "robust"), (1.5, "fragile")])
+def test_robustness_verdict_follows_the_stored_values(stored: float, verdict: str) -> None:
+    claim, evidence = _dataset_claim(stored)
+    rob = cl.robustness(claim, evidence)
+    assert rob.verdict == verdict and [t.status for t in rob.trials][:2] == ["pass", "pass"]
+    assert [t.value for t in rob.flips] == ([2.0] if verdict == "fragile" else [])
+
+
+def test_a_documented_difference_that_holds_at_some_value_is_ambiguous() -> None:
+    """A "differs" claim whose paper words hold at one declared value is ambiguous (the
+    difference does not stand), and one whose words fail at every value stays robust."""
+    claim, evidence = _dataset_claim(1.5)
+    claim = dataclasses.replace(claim, differs="d", check=lambda m: m.value > 1.2)
+    assert cl.evaluate_claim(claim, evidence).status == "differs"
+    rob = cl.robustness(claim, evidence)
+    assert rob.verdict == "ambiguous" and [(t.value, t.status) for t in rob.flips] == [(2.0, "pass")]
+    never = dataclasses.replace(claim, check=lambda m: m.value > 2.0)
+    assert cl.robustness(never, evidence).verdict == "robust"

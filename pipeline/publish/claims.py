@@ -42,6 +42,17 @@ speeds and asymptotic speeds, with :func:`pipeline.analysis.solitons.settled_con
 the declared values the measure reproduces the stored result exactly.  Choices made inside
 ``analyse`` (the fit window, the end margin) are not claim choices: varying them needs a new
 analysis of the cached raw data.
+
+**Kinds.**  Every claim says what it can detect (``kind``): ``"physics"`` -- it could fail on a
+wrong model (``bite`` names the test, ``paper_checks/…py::test_…``, that shows it failing on one);
+``"numerics"`` -- accuracy, conservation, convergence; ``"by construction"`` -- true for any
+model of this form, with the reason in ``construction`` (it tests the analysis, not the physics).
+
+**Robustness.**  :func:`robustness` varies each declared choice over its declared values, one at
+a time, from the cached derived data alone, and gives the verdict at each: ``robust`` (the same
+status everywhere), ``fragile`` (the status flips at some value), ``ambiguous`` (a documented
+difference -- "differs" -- that turns into "pass" at some value or reading: the paper's words
+hold on some reasonable readings and fail on others, each measured).
 """
 
 from __future__ import annotations
@@ -67,6 +78,11 @@ Status = Literal["pass", "differs", "fail", "not evaluated"]
 disagreement (``Claim.differs``) together with what we find instead (``Claim.finding``), which
 passes.  A documented disagreement is not a failure of the report; a failing claim without one
 is, and so is a documented one whose own finding no longer holds."""
+
+
+Kind = Literal["physics", "numerics", "by construction"]
+KINDS: tuple[str, ...] = ("physics", "numerics", "by construction")
+"""What a claim can detect, in the order the report and the page group them."""
 
 
 class NotEvaluated(Exception):
@@ -136,8 +152,8 @@ class Choice:
     the one the verdict uses, ``values`` a few other reasonable ones (the value among them), and
     ``reason`` why ``value`` -- written before looking at the verdict."""
 
-    value: float
-    values: tuple[float, ...]
+    value: float | str
+    values: tuple[float | str, ...]
     reason: str
 
     def __post_init__(self) -> None:
@@ -203,6 +219,19 @@ class Claim:
     finding: Finding | None = None
     choices: Mapping[str, Choice] = field(default_factory=dict)
     figure: str = ""
+    kind: Kind | Literal[""] = ""
+    construction: str = ""
+    bite: str = ""
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("", *KINDS):
+            raise ValueError(f"claim {self.id}: kind {self.kind!r} is none of {', '.join(KINDS)}")
+        if self.bite and self.kind != "physics":
+            raise ValueError(f"claim {self.id}: only a physics claim names a bite test")
+        if (self.kind == "by construction") != bool(self.construction):
+            raise ValueError(
+                f"claim {self.id}: a claim true by construction says why in construction=, and only it"
+            )
 
     def stems(self) -> tuple[str, ...]:
         """The figures whose derived data this claim reads: its own, then ``needs``."""
@@ -281,6 +310,7 @@ class ClaimResult:
     finding: Measurement | None = None
     finding_passed: bool | None = None
     peers: tuple[PeerResult, ...] = ()
+    robustness: Robustness | None = None
 
     @property
     def passed(self) -> bool:
@@ -511,6 +541,63 @@ def _documented(claim: Claim, m: Measurement, ok: bool, evidence: Evidence) -> C
     )
 
 
+# ------------------------------------------------------------------------------ robustness
+
+RobustnessVerdict = Literal["robust", "fragile", "ambiguous"]
+
+
+@dataclass(frozen=True)
+class Trial:
+    """A claim's status with one analysis choice at one of its declared values."""
+
+    choice: str
+    value: float | str
+    status: Status
+    measured: float | None = None
+
+
+@dataclass(frozen=True)
+class Robustness:
+    """A claim's verdict across its declared choices: ``trials`` every (choice, value) tried,
+    ``flips`` those whose status differs from the declared one (``fragile``), or, for a
+    documented difference, those where the paper's words hold (``ambiguous``)."""
+
+    verdict: RobustnessVerdict
+    status: Status
+    trials: tuple[Trial, ...] = ()
+
+    @property
+    def flips(self) -> tuple[Trial, ...]:
+        return tuple(t for t in self.trials if t.status != self.status and t.status != "not evaluated")
+
+
+def robustness(
+    claim: Claim, evidence: Evidence, missing: Mapping[str, str] | None = None, status: Status | None = None
+) -> Robustness:
+    """Vary each analysis choice of ``claim`` (and of its finding) over its declared values, one
+    at a time with the others at their declared values, on ``evidence`` (cached data: the
+    measures select or recompute, they never run); ``status``: the claim's status at its declared
+    choices (evaluated when not given).  A value that cannot be evaluated is listed, not counted
+    as a flip.  "ambiguous": a documented difference ("differs") whose paper words hold ("pass")
+    at some value; "fragile": any other change of status; "robust": none (also a claim without
+    choices)."""
+    if status is None:
+        status = evaluate_claim(claim, evidence, missing).status
+    names = {**claim.choices, **(claim.finding.choices if claim.finding else {})}
+    trials = []
+    for name, choice in names.items():
+        for v in choice.values:
+            r = evaluate_claim(claim, evidence, missing, choices={name: v})
+            value = r.measurement.value if r.measurement is not None else None
+            trials.append(Trial(name, v, r.status, value))
+    got = Robustness("robust", status, tuple(trials))
+    if not got.flips:
+        return got
+    if status == "differs" and any(t.status == "pass" for t in got.flips):
+        return dataclasses.replace(got, verdict="ambiguous")
+    return dataclasses.replace(got, verdict="fragile")
+
+
 def found_peer_checks(figures: Collection, claims: Sequence[Claim]) -> dict[str, list[PeerCheck]]:
     """Every figure's ``PEER_CHECKS`` by claim id (ValueError naming an id no claim has)."""
     ids = {c.id for c in claims}
@@ -564,7 +651,9 @@ def _evaluate(claims: Sequence[Claim], source: DataSource) -> list[ClaimResult]:
             continue
         loaded = {s: ds for s in claim.stems() if (ds := source.load(s)) is not None}
         evidence = Evidence(loaded, source.raws)
-        results.append(evaluate_claim(claim, evidence, source.missing))
+        r = evaluate_claim(claim, evidence, source.missing)
+        rob = robustness(claim, evidence, source.missing, r.status) if r.status != "not evaluated" else None
+        results.append(dataclasses.replace(r, robustness=rob))
     return results
 
 

@@ -48,3 +48,4 @@ class Page:
     sections: tuple[Section, ...]
     footer: str
     link_dir: str = ""
+    by_kind: tuple[str, ...] = ()  # Markdown lines: the claims grouped by what they can detect

@@ -24,7 +24,7 @@ import xarray as xr
 
 from pipeline.engine.simulate import resolve_dt
 from pipeline.publish import html
-from pipeline.publish.claims import found_claims
+from pipeline.publish.claims import KINDS, Claim, found_claims
 from pipeline.publish.content import ClaimLink, Page, Section
 from pipeline.publish.report import CLAIMS_NAME, REPORT_NAME, anchor, read_claims, shown_folder
 from pipeline.publish.text import MISSING, cell
@@ -241,7 +241,29 @@ def build(
         ),
         footer="Regenerate: `nox -s figures`, or `python -m pipeline --data DATA --out OUT gallery`.",
         link_dir=image_dir,
+        by_kind=tuple(kind_lines(found_claims(figures), read_robustness(paths), f"{image_dir}{REPORT_NAME}")),
     )
+
+
+KIND_MEANING = {
+    "physics": "could fail on a wrong model (a bite test shows it failing)",
+    "numerics": "accuracy, conservation, convergence",
+    "by construction": "true for any model of this form: it tests the analysis, not the physics",
+}
+
+
+def kind_lines(claims: Sequence[Claim], robustness: dict[str, str], report_link: str) -> list[str]:
+    """The claims grouped by kind, each with its robustness verdict from ``claims.json``."""
+    lines = ["## Claims by what they can detect", ""]
+    for kind in KINDS:
+        these = [c for c in claims if c.kind == kind]
+        lines += [f"**{kind.capitalize()}** ({len(these)}: {KIND_MEANING[kind]}):", ""]
+        lines += [
+            f"- [{c.id}]({report_link}#{anchor(c.id)}) ({robustness.get(c.id, 'robustness unknown')})"
+            for c in these
+        ]
+        lines.append("")
+    return lines
 
 
 def read_peer_statuses(paths: stages.Paths) -> dict[str, str]:
@@ -255,6 +277,14 @@ def read_peer_statuses(paths: stages.Paths) -> dict[str, str]:
         for c in claims
         if c.get("peers")
     }
+
+
+def read_robustness(paths: stages.Paths) -> dict[str, str]:
+    """Each claim's robustness verdict from ``claims.json`` ({} without one)."""
+    try:
+        return {c["id"]: c["robustness"]["verdict"] for c in read_claims(Path(paths.out) / CLAIMS_NAME)}
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
 
 
 def read_statuses(paths: stages.Paths) -> dict[str, str]:
@@ -301,7 +331,7 @@ def to_markdown(page: Page) -> str:
     ]
     for s in page.sections:
         lines += _section_markdown(s, report_link)
-    lines += ["---", "", page.footer, ""]
+    lines += [*page.by_kind, "---", "", page.footer, ""]
     return "\n".join(lines)
 
 

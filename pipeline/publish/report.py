@@ -25,6 +25,7 @@ import yaml
 
 from pipeline.publish import html
 from pipeline.publish.claims import (
+    KINDS,
     Choice,
     Claim,
     ClaimResult,
@@ -265,11 +266,15 @@ def claim_section(r: ClaimResult, out_dir: Path, paths) -> list[str]:
         lines.append(f"- **Expected:** {expected_text(c, m)}")
         lines.append(f"- **Checked:** {deviation_text(m, c.check)}")
     lines.append(f"- **Tolerance:** {' '.join(c.tolerance_text.split())}")
+    lines.append(f"- **Kind:** {kind_text(c)}")
     for name, ch in all_choices(c).items():
-        tried = ", ".join(f"{v:g}" for v in ch.values)
+        tried = ", ".join(choice_text(v) for v in ch.values)
         lines.append(
-            f"- **Analysis choice** `{name}` = {ch.value:g} (reasonable: {tried}): {' '.join(ch.reason.split())}"
+            f"- **Analysis choice** `{name}` = {choice_text(ch.value)} (reasonable: {tried}): "
+            f"{' '.join(ch.reason.split())}"
         )
+    if r.robustness is not None and r.robustness.trials:
+        lines.append(f"- **Robustness:** {robustness_text(r)}")
     png = figure_png(paths, c.figure) if c.figure != "all" else None
     fig = (
         f"[{c.figure}]({png.relative_to(out_dir)})"
@@ -287,6 +292,85 @@ def claim_section(r: ClaimResult, out_dir: Path, paths) -> list[str]:
         lines.append(f"- **Why {STATUS_TEXT[r.status].lower()}:** {' '.join(r.reason.split())}")
     lines += [peer_line(p) for p in r.peers]
     lines.append("")
+    return lines
+
+
+def choice_text(v: float | str) -> str:
+    return v if isinstance(v, str) else f"{v:g}"
+
+
+def kind_text(c: Claim) -> str:
+    if c.kind == "by construction":
+        return f"by construction ({' '.join(c.construction.split())})"
+    if c.kind == "physics":
+        return f"physics (bite test: `{c.bite}`)" if c.bite else "physics (no bite test yet)"
+    return c.kind or "not stated"
+
+
+def robustness_verdict(r: ClaimResult) -> str:
+    """robust / fragile / ambiguous, or "not evaluated" (a claim that could not be measured)."""
+    return r.robustness.verdict if r.robustness is not None else "not evaluated"
+
+
+def robustness_text(r: ClaimResult) -> str:
+    """A claim's verdict across its choices, with where it flips."""
+    rob = r.robustness
+    if rob is None:
+        return "not evaluated"
+    if not rob.trials:
+        return "robust (no analysis choice to vary)"
+    if not rob.flips:
+        return f"robust ({len(rob.trials)} values of {len({t.choice for t in rob.trials})} choices tried, all {rob.status})"
+    flips = "; ".join(f"`{t.choice}` = {choice_text(t.value)}: {t.status}" for t in rob.flips)
+    return f"{rob.verdict}: {rob.status} at the declared choices, but {flips}"
+
+
+def robustness_table(r: ClaimResult) -> list[str]:
+    """The status (and measured value) at each value of each choice of a claim."""
+    lines = ["| Choice | Value | Measured | Status |", "|---|---|---|---|"]
+    declared = all_choices(r.claim)
+    for t in r.robustness.trials if r.robustness else ():
+        mark = " (declared)" if declared[t.choice].value == t.value else ""
+        measured = number(t.measured, 4) if t.measured is not None else "—"
+        lines.append(f"| `{t.choice}` | {choice_text(t.value)}{mark} | {measured} | {t.status} |")
+    return lines
+
+
+def headline_lines(results: Sequence[ClaimResult]) -> list[str]:
+    """Counts per kind, robust / fragile / ambiguous counts, and every claim that is not robust
+    with where it flips (a small table each)."""
+    kinds = {k: sum(r.claim.kind == k for r in results) for k in KINDS}
+    unstated = sum(not r.claim.kind for r in results)
+    bitten = sum(r.claim.kind == "physics" and bool(r.claim.bite) for r in results)
+    verdicts = {
+        v: sum(robustness_verdict(r) == v for r in results) for v in ("robust", "fragile", "ambiguous")
+    }
+    without = sum(r.robustness is not None and not r.robustness.trials for r in results)
+    lines = [
+        "**What the claims can detect:** "
+        + ", ".join(f"{n} {k}" for k, n in kinds.items())
+        + (f", {unstated} not stated" if unstated else "")
+        + f"; {bitten} of the {kinds['physics']} physics claims have a bite test showing them fail on a wrong model"
+        + " (physics: could fail on a wrong model, a bite test shows it; numerics: accuracy, conservation, "
+        "convergence; by construction: true for any model of this form, so it tests the analysis).",
+        "",
+        f"**Robustness across the declared analysis choices** (each varied over its declared values, one at a "
+        f"time, from the cached derived data): {verdicts['robust']} robust ({without} of them have no choice "
+        f"to vary), {verdicts['fragile']} fragile, {verdicts['ambiguous']} ambiguous (a documented difference "
+        "that holds on some readings or choices and fails on others)"
+        + (
+            f", {len(results) - sum(verdicts.values())} not evaluated."
+            if len(results) > sum(verdicts.values())
+            else "."
+        ),
+        "",
+    ]
+    shaky = [r for r in results if robustness_verdict(r) in ("fragile", "ambiguous")]
+    if shaky:
+        lines += ["### Claims that are not robust", ""]
+        for r in shaky:
+            lines += [f"- [{r.claim.id}](#{anchor(r.claim.id)}): {robustness_text(r)}", ""]
+            lines += robustness_table(r) + [""]
     return lines
 
 
@@ -360,6 +444,7 @@ def render(
             )
         ),
         "",
+        *headline_lines(results),
         "## Summary",
         "",
         *summary_table(results),
@@ -413,15 +498,35 @@ def claims_record(results: Sequence[ClaimResult]) -> list[dict]:
             entry.update(value=m.value, uncertainty=m.uncertainty, unit=m.unit, tolerance=_tolerance(m))
             entry.update(expected=m.expected, lower=m.lower, upper=m.upper)
         entry = {k: _json_number(v) for k, v in entry.items()}
+        entry["kind"] = r.claim.kind
+        if r.claim.bite:
+            entry["bite"] = r.claim.bite
+        if r.claim.construction:
+            entry["construction"] = r.claim.construction
         if choices := all_choices(r.claim):
             entry["choices"] = {
                 n: {"value": c.value, "values": list(c.values), "reason": c.reason}
                 for n, c in choices.items()
             }
+        entry["robustness"] = _robustness_record(r)
         if r.peers:
             entry["peers"] = [_peer_record(p) for p in r.peers]
         out.append(entry)
     return out
+
+
+def _robustness_record(r: ClaimResult) -> dict:
+    rob = r.robustness
+    if rob is None:
+        return {"verdict": "not evaluated", "trials": []}
+    return {
+        "verdict": rob.verdict,
+        "trials": [
+            {"choice": t.choice, "value": t.value, "status": t.status, "measured": _json_number(t.measured)}
+            for t in rob.trials
+        ],
+        "flips": [{"choice": t.choice, "value": t.value, "status": t.status} for t in rob.flips],
+    }
 
 
 def all_choices(claim: Claim) -> dict[str, Choice]:
