@@ -357,21 +357,68 @@ def _second_slows_note(n: dict[str, float]) -> str:
     )
 
 
-def second_slows_measure(ds: xr.Dataset, *, trough_fraction: float) -> Measurement:
+LITERAL = "22 starts to slow"
+READINGS = (LITERAL, "the secondary starts to slow", "22 has slowed halfway", "22 ends slowing")
+"""The readings of "the velocity of the second soliton starts to decrease" (Fig. 4(b)): the second
+primary (22) is fastest; the secondary soliton is fastest; 22's speed has dropped half-way from
+its maximum to its asymptotic speed; 22 has settled (its slowing ends)."""
+
+READING = Choice(
+    value=LITERAL,
+    values=READINGS,
+    reason="the literal reading: 'the second soliton' is the second primary (22) and 'starts to "
+    "decrease' its speed maximum; the other readings -- the secondary (the paragraph's subject), a "
+    "half-drop, the end of the slowing -- are measured from the same stored speeds",
+)
+
+
+def reading_contact(ds: xr.Dataset, reading: str) -> float:
+    """The contact where "the second soliton starts to slow" under ``reading`` (one of
+    READINGS), touching strikers, from the stored speeds (``speed`` along contact)."""
+    g = ds.sel(gap=0.0)
+    prim = [str(x) for x in g["primary"].values]
+    i22 = prim.index("22")
+    contacts = np.asarray(g["contact"].values)
+    if reading == LITERAL:
+        return float(np.asarray(g["speed_max_contact"].values)[i22])
+    if reading == "22 ends slowing":
+        return float(np.asarray(g["settled_contact"].values)[i22])
+    label = "secondary" if reading == "the secondary starts to slow" else "22"
+    c = np.asarray(g["speed"].sel(soliton=label).values, dtype=float)
+    # the fitted range only: near the far end of the chain the speeds feel the wall
+    keep = np.isfinite(c) & (contacts <= int(np.asarray(g["fit_last_contact"].values)[i22]))
+    if not keep.any():
+        raise NotEvaluated(f"no stored speed of soliton {label}")
+    jmax = int(np.argmax(np.where(keep, c, -np.inf)))
+    if reading == "the secondary starts to slow":
+        return float(contacts[jmax])
+    if reading == "22 has slowed halfway":
+        half = 0.5 * (c[jmax] + float(np.asarray(g["asymptotic_speed"].values)[i22]))
+        below = np.flatnonzero(keep & (contacts > contacts[jmax]) & (c <= half))
+        if below.size == 0:
+            raise NotEvaluated("soliton 22 never slows half-way to its asymptotic speed")
+        return float(contacts[below[0]])
+    raise NotEvaluated(f"unknown reading {reading!r} (readings: {', '.join(READINGS)})")
+
+
+def second_slows_measure(ds: xr.Dataset, *, trough_fraction: float, reading: str = LITERAL) -> Measurement:
     """Fig. 4(b), the paper read literally: "this" is the point named just before, the
     detachment of the secondary (~22nd contact).  Value: the contact of the speed maximum of
-    soliton 22 (where it starts to slow down); expected: the detachment contact; tolerance: the
+    soliton 22 (where it starts to slow down), or under another ``reading`` (READINGS) the
+    contact it names; expected: the detachment contact; tolerance: the
     resolution of the speed maximum plus the largest move of the detachment contact over the
     reported trough fractions (0.5 .. 0.05) -- read as generously to the paper as the data allows."""
     n = _second_slows_numbers(ds, trough_fraction)
     spread = max(abs(n["det_lo"] - n["det"]), abs(n["det_hi"] - n["det"]))
+    at = n["jmax"] if reading == LITERAL else reading_contact(ds, reading)
     return Measurement(
-        n["jmax"],
+        at,
         SPEED_MAX_RESOLUTION,
         "contacts",
         expected=n["det"],
         tolerance=SPEED_MAX_RESOLUTION + spread,
-        note=_second_slows_note(n),
+        note=_second_slows_note(n)
+        + ("" if reading == LITERAL else f"; read as '{reading}': contact {at:.0f}"),
     )
 
 
@@ -398,7 +445,10 @@ SECOND_SLOWS_DIFFERS = (
     "generation point, slows from there, and has settled by the contact where the secondary detaches "
     "(the detachment marks where the slowing ends, not where it starts); the contacts of this run are "
     "in the note. The generation point is not a reading we substitute for the paper's: it is our own "
-    "finding, stated post hoc and asserted separately."
+    "finding, stated post hoc and asserted separately. The sentence has other readings (the "
+    "analysis choice `reading`, each measured from the stored speeds): read as the secondary's own "
+    "speed maximum, or as the end of 22's slowing, it holds; read as 22's speed maximum or its "
+    "half-drop it fails -- so the difference does not stand on every reading (robustness: ambiguous)."
 )
 
 
@@ -529,7 +579,7 @@ CLAIMS = [
             "bracket was chosen after seeing the data",
             choices={"trough_fraction": TROUGH_FRACTION},
         ),
-        choices={"trough_fraction": TROUGH_FRACTION},
+        choices={"trough_fraction": TROUGH_FRACTION, "reading": READING},
     ),
     Claim(
         id="fig4-gap-weaker-secondary",
