@@ -18,7 +18,16 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
-from pipeline.publish.claims import SIGMAS, Choice, Claim, Finding, Measurement, below_upper, in_bounds
+from pipeline.publish.claims import (
+    SIGMAS,
+    Choice,
+    Claim,
+    Finding,
+    Measurement,
+    NotEvaluated,
+    below_upper,
+    in_bounds,
+)
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import PAREN_NOTE, attr, fixed, num, paren, pm, table, value
 from pipeline.store.variables import Variable, shared
@@ -28,6 +37,18 @@ REACH_TOLERANCE = 1e-3
 
 VARIABLES = {
     **so.speed_variables(("gap", "generation")),
+    "speed": Variable(
+        ("gap", "generation", "contact"),
+        so.TRACK_ATTRS["speed"]["units"],
+        so.TRACK_ATTRS["speed"]["long_name"] + " (NaN off the track)",
+    ),
+    "speed_single": Variable(
+        ("contact",), so.TRACK_ATTRS["speed"]["units"], "speed of the one-ball soliton at the contact"
+    ),
+    "asymptotic_speed_single": Variable(
+        (), "grain diameters per time unit", "late-window speed of the one-ball soliton"
+    ),
+    "fit_last_contact_single": Variable((), "1", "last contact of the one-ball soliton's late fit window"),
     "deviation": Variable(("gap",), "1", "max over both solitons of |C0'/C0'_11 - 1|"),
     "c0_prime_single": Variable((), "1", "C0' of the one-ball (single striker) soliton"),
     "c0_prime_single_uncertainty": Variable((), "1", "uncertainty of c0_prime_single"),
@@ -67,16 +88,20 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     gaps = np.array([float(sweep["gap"].values[m]) for m in members])
     order = np.argsort(gaps)
     speeds = so.SpeedTable()
+    contacts = np.arange(0, max(so.physics_of(sweep, m).grains for m in members), dtype=np.int32)
+    per_contact = []
     for i in order:
         phys = so.physics_of(sweep, members[i])
         _, prim = so.primaries(sweep, members[i], 2)
         for tr in prim[:2]:
             speeds.add(tr, phys, so.FIT_WINDOW, 0, so.SETTLE_TOLERANCE)
+        per_contact.append(so.track_arrays(list(prim[:2]), contacts)["speed"])
     arr = speeds.arrays((gaps.size, 2))
     one = so.SpeedTable()
     phys1 = so.physics_of(single)
     _, p1 = so.primaries(single, None, 1)
     one.add(p1[0], phys1, so.FIT_WINDOW, 0, so.SETTLE_TOLERANCE)
+    single_speed = so.track_arrays([p1[0]], contacts)["speed"][0]
     c11 = one.arrays()["c0_prime"][0]
     u11 = one.arrays()["c0_prime_uncertainty"][0]
     dev = np.max(np.abs(arr["c0_prime"] / c11 - 1.0), axis=1)
@@ -88,9 +113,17 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
             "c0_prime_single": ((), c11),
             "c0_prime_single_uncertainty": ((), u11),
             "settled_contact_single": ((), np.int32(one.arrays()["settled_contact"][0])),
+            "speed": (("gap", "generation", "contact"), np.stack(per_contact)),
+            "speed_single": (("contact",), single_speed),
+            "asymptotic_speed_single": ((), float(one.arrays()["asymptotic_speed"][0])),
+            "fit_last_contact_single": ((), np.int32(one.arrays()["fit_last_contact"][0])),
             "reach_gap": ((), reach_gap(gaps[order], dev, REACH_TOLERANCE)),
         },
-        coords={"gap": ("gap", gaps[order]), "generation": ("generation", np.array([1, 2], dtype=np.int32))},
+        coords={
+            "gap": ("gap", gaps[order]),
+            "generation": ("generation", np.array([1, 2], dtype=np.int32)),
+            "contact": ("contact", contacts),
+        },
     )
     out.attrs.update(
         {
@@ -144,6 +177,33 @@ def numbers(ds: xr.Dataset) -> list[str]:
         ),
         "",
         PAREN_NOTE,
+        *settling_lines(ds),
+    ]
+
+
+SHOWN_TOLERANCES = (1e-3, 3e-4, 1e-4)
+"""Settle tolerances of the page's settling table (the analysis's, and two tighter)."""
+
+
+def settling_lines(ds: xr.Dataset) -> list[str]:
+    """Settled contact of 21 and 22 against the gap at each of SHOWN_TOLERANCES, recomputed
+    from the stored speeds (empty for a dataset without them)."""
+    if "speed" not in ds:
+        return []
+    by = {t: settled_contacts(ds, t) for t in SHOWN_TOLERANCES}
+    rows = [
+        [f"{float(g):.1f}", *(f"{by[t][i, q]:.0f}" for t in SHOWN_TOLERANCES for q in (0, 1))]
+        for i, g in enumerate(ds["gap"].values)
+    ]
+    rows.append(["one ball", *(f"{settled_single(ds, t):.0f}" for t in SHOWN_TOLERANCES for _ in (0, 1))])
+    head = ["Δx12", *(f"{s} at {t:g}" for t in SHOWN_TOLERANCES for s in ("21", "22"))]
+    return [
+        "",
+        "Settled contact (speed within the settle tolerance of its late-window value from there on) against "
+        "the gap, at three settle tolerances: the rise and the collapse are there at each, the gap of the "
+        "collapse moves with the tolerance.",
+        "",
+        *table(head, rows),
     ]
 
 
@@ -204,10 +264,58 @@ RISE = Choice(
 )
 
 
-def _settling(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
+SETTLE = Choice(
+    value=so.SETTLE_TOLERANCE,
+    values=(3e-3, so.SETTLE_TOLERANCE, 3e-4, 1e-4),
+    reason="the analysis's settle tolerance (pipeline.analysis.solitons.SETTLE_TOLERANCE), as for Fig. 3's "
+    "transients; the settled contacts are recomputed from the stored speeds at any other",
+)
+
+
+def settled_contacts(ds: xr.Dataset, settle_tolerance: float) -> np.ndarray:
+    """Settled contact (gap, generation) of both primaries at ``settle_tolerance``, recomputed
+    from the stored speeds (-1 where a soliton never settles); at the analysis's tolerance the
+    stored ``settled_contact``."""
+    if settle_tolerance == so.SETTLE_TOLERANCE:
+        return np.asarray(ds["settled_contact"].values, dtype=float)
+    if "speed" not in ds:
+        raise NotEvaluated("no per-contact speeds stored: recompute Fig. 5's derived dataset")
+    contacts = ds["contact"].values
+    out = np.empty(ds["settled_contact"].shape)
+    for i in range(out.shape[0]):
+        for q in range(out.shape[1]):
+            row = ds.isel(gap=i, generation=q)
+            out[i, q] = so.settled_contact_of(
+                contacts,
+                row["speed"].values,
+                float(row["asymptotic_speed"]),
+                settle_tolerance,
+                int(row["fit_last_contact"]),
+            )
+    return out
+
+
+def settled_single(ds: xr.Dataset, settle_tolerance: float) -> float:
+    """The one-ball soliton's settled contact at ``settle_tolerance`` (stored at the analysis's)."""
+    if settle_tolerance == so.SETTLE_TOLERANCE:
+        return float(ds["settled_contact_single"])
+    if "speed_single" not in ds:
+        raise NotEvaluated("no per-contact speeds stored: recompute Fig. 5's derived dataset")
+    return float(
+        so.settled_contact_of(
+            ds["contact"].values,
+            ds["speed_single"].values,
+            float(ds["asymptotic_speed_single"]),
+            settle_tolerance,
+            int(ds["fit_last_contact_single"]),
+        )
+    )
+
+
+def _settling(ds: xr.Dataset, settle_tolerance: float = so.SETTLE_TOLERANCE) -> tuple[np.ndarray, np.ndarray]:
     """(gaps, settled contacts (gap, generation)) of Fig. 5, -1 where a soliton never settles."""
     gaps = np.asarray(ds["gap"].values, dtype=float)
-    return gaps, np.asarray(ds["settled_contact"].values, dtype=float)
+    return gaps, settled_contacts(ds, settle_tolerance)
 
 
 def _settling_note(gaps: np.ndarray, settled: np.ndarray) -> str:
@@ -220,11 +328,11 @@ def _settling_note(gaps: np.ndarray, settled: np.ndarray) -> str:
     )
 
 
-def settling_longer_measure(ds: xr.Dataset, *, resolution: int) -> Measurement:
+def settling_longer_measure(ds: xr.Dataset, *, resolution: int, settle_tolerance: float) -> Measurement:
     """The paper read literally over Fig. 5's sweep: the largest decrease (contacts) of the
     settled contact of either soliton from one gap to the next (a longer distance at every
     larger gap means no decrease beyond the resolution)."""
-    gaps, settled = _settling(ds)
+    gaps, settled = _settling(ds, settle_tolerance)
     if np.any(settled < 0):
         return Measurement(math.nan, 0.0, "contacts", lower=-resolution, note="a soliton never settles")
     steps = np.diff(settled, axis=0)
@@ -239,13 +347,15 @@ def settling_longer_measure(ds: xr.Dataset, *, resolution: int) -> Measurement:
     )
 
 
-def settling_finding_measure(ds: xr.Dataset, *, resolution: int, rise_min_gap: float) -> Measurement:
+def settling_finding_measure(
+    ds: xr.Dataset, *, resolution: int, rise_min_gap: float, settle_tolerance: float
+) -> Measurement:
     """Our finding: each soliton's settled contact never falls (beyond the resolution) from gap 0
     up to the gap of its largest value, which lies at RISE_MIN_GAP or beyond; value: from the
     reach gap on (both speeds at the one-ball value), the largest settled contact over the one-ball
     soliton's (NaN, with the reason in the note, when the rise fails)."""
-    gaps, settled = _settling(ds)
-    single = float(ds["settled_contact_single"])
+    gaps, settled = _settling(ds, settle_tolerance)
+    single = settled_single(ds, settle_tolerance)
     reach = float(ds["reach_gap"])
     why = []
     for q in range(settled.shape[1]):
@@ -314,7 +424,7 @@ CLAIMS = [
         "resolution, over the whole sweep of Fig. 5",
         where="Sec. III B; Fig. 5",
         expected_text="non-decreasing with Δx12",
-        choices={"resolution": RESOLUTION},
+        choices={"resolution": RESOLUTION, "settle_tolerance": SETTLE},
         differs=SETTLING_DIFFERS,
         finding=Finding(
             text="Our own finding, stated post hoc: the settling distance of both solitons grows with the gap "
@@ -327,7 +437,7 @@ CLAIMS = [
             f"{RISE_MIN_GAP:g}; beyond the reach gap: settled contact < {MUCH_LONGER:g} × the one-ball "
             "soliton's, the factor that reads 'much longer' in fig3-multi-transient. Post hoc: chosen after "
             "seeing the sweep",
-            choices={"resolution": RESOLUTION, "rise_min_gap": RISE},
+            choices={"resolution": RESOLUTION, "rise_min_gap": RISE, "settle_tolerance": SETTLE},
         ),
     ),
 ]

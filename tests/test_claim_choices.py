@@ -13,12 +13,12 @@ import xarray as xr
 from pipeline.publish import claims as cl
 from pipeline.workflow import stages
 
-CHOSEN = ("fig3", "fig4")
+CHOSEN = ("fig3", "fig4", "fig5")
 
 
 @pytest.fixture(scope="module")
 def cached(tmp_path_factory: pytest.TempPathFactory) -> stages.Paths:
-    """Figs. 3 and 4 simulated and analysed once into a temporary data folder."""
+    """Figs. 3, 4 and 5 simulated and analysed once into a temporary data folder."""
     root = tmp_path_factory.mktemp("choices")
     paths = stages.Paths(root / "data", root / "out", stages.FIGURES)
     figures = stages.collection(paths)
@@ -220,3 +220,25 @@ def test_a_documented_difference_that_holds_at_some_value_is_ambiguous() -> None
     assert rob.verdict == "ambiguous" and [(t.value, t.status) for t in rob.flips] == [(2.0, "pass")]
     never = dataclasses.replace(claim, check=lambda m: m.value > 2.0)
     assert cl.robustness(never, evidence).verdict == "robust"
+
+
+def test_fig5_settling_reevaluated_at_other_settle_tolerances(cached: stages.Paths, no_engine: None) -> None:
+    """Fig. 5's settled contacts recomputed from the stored per-contact speeds: the analysis's own
+    numbers at its tolerance, never earlier at a tighter one; fig5-settling-longer is evaluated at
+    every declared tolerance from the cache alone, its value the largest fall of the recomputed
+    settled contacts."""
+    ds = _derived(cached, "fig5")
+    module = stages.collection(cached).get("fig5").module
+    stored = np.asarray(ds["settled_contact"].values)
+    assert np.array_equal(module.settled_contacts(ds, 1e-3 * (1 + 1e-12)), stored)  # the recomputation itself
+    assert module.settled_single(ds, 1e-3 * (1 + 1e-12)) == int(ds["settled_contact_single"])
+    claim = _claims(cached)["fig5-settling-longer"]
+    tolerances = sorted(claim.choices["settle_tolerance"].values, reverse=True)
+    previous = None
+    for t in tolerances:
+        s = module.settled_contacts(ds, t)
+        if previous is not None:
+            assert np.all(s[previous >= 0] >= previous[previous >= 0])  # tighter: never settles earlier
+        previous = s
+        r = cl.evaluate_claim(claim, cl.Evidence({"fig5": ds}), choices={"settle_tolerance": t})
+        assert r.measurement.value == float(np.min(np.diff(s, axis=0)))
