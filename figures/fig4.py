@@ -238,6 +238,18 @@ def numbers(ds: xr.Dataset) -> list[str]:
 # ------------------------------------------------------------------------------ claims
 
 
+PAPER_INDEX_SHIFT = 1
+"""The paper's contact i is our i or our i + 1 (docs/contact_index.md): a contact it names, with
+the measure's own tolerance d, is held by [i - d, i + 1 + d] in our index."""
+ABOUT_CONTACTS = 1.5
+"""The measure's own tolerance on "about the i-th contact" (see _ABOUT)."""
+
+
+def paper_contact_bounds(i: float) -> tuple[float, float]:
+    """Our contacts that hold the paper's "about the i-th contact" under either index reading."""
+    return i - ABOUT_CONTACTS, i + PAPER_INDEX_SHIFT + ABOUT_CONTACTS
+
+
 def secondary_generation_measure(ds: xr.Dataset) -> Measurement:
     """Touching strikers: the generation contact of the secondary soliton."""
     ds = ds.sel(gap=0.0)
@@ -246,8 +258,8 @@ def secondary_generation_measure(ds: xr.Dataset) -> Measurement:
         g,
         0.5,
         "contacts",
-        expected=8.0,
-        tolerance=1.5,
+        lower=paper_contact_bounds(8.0)[0],
+        upper=paper_contact_bounds(8.0)[1],
         note=f"first resolved as a separate maximum at contact {int(ds['first_resolved_contact'])}",
     )
 
@@ -290,8 +302,8 @@ def secondary_detachment_measure(ds: xr.Dataset, *, trough_fraction: float) -> M
         d,
         0.5,
         "contacts",
-        expected=22.0,
-        tolerance=1.5,
+        lower=paper_contact_bounds(22.0)[0],
+        upper=paper_contact_bounds(22.0)[1],
         note=f"trough/secondary-peak ratio below {trough_fraction}; first whole contact {first}",
     )
 
@@ -524,6 +536,10 @@ _ABOUT = (
     "'about' read as ±1 contact, +0.5 for the contact resolution of the paper's grey-scale picture; the "
     "measured point depends on the analysis's definition (see the note and docs/solitons.md)"
 )
+_INDEX = (
+    "the paper's contact i is our i or i + 1 (its 49 contacts for 50 spheres leave one out, "
+    "docs/contact_index.md), so the interval reaches from i − 1.5 to i + 1 + 1.5"
+)
 
 CLAIMS = [
     Claim(
@@ -533,21 +549,21 @@ CLAIMS = [
         "the chain. Its magnified picture, Fig. 4(b), shows that the secondary soliton is generated at "
         "about the eighth contact from the impact point",
         measure=secondary_generation_measure,
-        check=within_tolerance,
-        tolerance_text=f"8 ± 1.5 contacts: {_ABOUT}; here the branch point of the secondary's track off the 2nd primary's",
+        check=in_bounds,
+        tolerance_text=f"[6.5, 10.5] contacts, 8 ± 1.5 in the paper's index: {_ABOUT}; {_INDEX}; here the branch point of the secondary's track off the 2nd primary's",
         where="Sec. III B; Fig. 4(b)",
-        expected_text="contact 8",
+        expected_text="contact 8 (our 8 or 9)",
     ),
     Claim(
         id="fig4-secondary-detachment",
         kind="physics",
         paper_words="and it is detached from the two primary solitons at around the 22nd contact.",
         measure=secondary_detachment_measure,
-        check=within_tolerance,
-        tolerance_text=f"22 ± 1.5 contacts: {_ABOUT}; here where the trough between the 2nd primary and the secondary "
+        check=in_bounds,
+        tolerance_text=f"[20.5, 24.5] contacts, 22 ± 1.5 in the paper's index: {_ABOUT}; {_INDEX}; here where the trough between the 2nd primary and the secondary "
         "falls below a fraction of the secondary's peak",
         where="Sec. III B; Fig. 4(b)",
-        expected_text="contact 22",
+        expected_text="contact 22 (our 22 or 23)",
         choices={"trough_fraction": TROUGH_FRACTION},
     ),
     Claim(

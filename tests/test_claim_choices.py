@@ -88,7 +88,8 @@ def test_fig4_detachment_reevaluated_at_other_trough_fractions(cached: stages.Pa
         r = cl.evaluate_claim(claim, evidence, choices={"trough_fraction": f})
         stored = float(ds["detachment_contact_by_fraction"].sel(trough_fraction=f))
         assert r.measurement.value == stored
-        assert r.status == ("pass" if abs(stored - 22.0) <= 1.5 else "fail")
+        m = r.measurement
+        assert r.status == ("pass" if m.lower <= stored <= m.upper else "fail")
         seen.append(stored)
     # a smaller fraction asks for a deeper trough: the secondary detaches later, never earlier
     assert seen == sorted(seen) and seen[0] < seen[-1]
@@ -175,7 +176,7 @@ def test_robustness_from_the_cache_alone(cached: stages.Paths, no_engine: None) 
     outside = {
         f
         for f in detach.claim.choices["trough_fraction"].values
-        if abs(float(ds["detachment_contact_by_fraction"].sel(trough_fraction=f)) - m.expected) > m.tolerance
+        if not m.lower <= float(ds["detachment_contact_by_fraction"].sel(trough_fraction=f)) <= m.upper
     }
     assert detach.status == "pass"
     assert detach.robustness.verdict == ("fragile" if outside else "robust")
