@@ -446,10 +446,45 @@ CLAIMS = [
 # ------------------------------------------------------------------------------ drawing
 
 
+SPEED_PANEL_GAPS = (0.0, 0.3, 0.6, 0.8, 0.9, 1.0, 1.2, 1.6)
+"""The gaps whose speed against contact the supplementary panel shows."""
+
+
+def _speed_panel(ax: plt.Axes, derived: xr.Dataset) -> None:
+    """Supplementary: |c_j / c_late - 1| of soliton 21 against contact at several gaps, with the
+    settle tolerances of the page's table: where each curve last crosses a tolerance is its settled
+    contact (the paper's "distance required")."""
+    j = derived["contact"].values
+    gaps = [x for x in SPEED_PANEL_GAPS if np.any(np.isclose(derived["gap"].values, x))]
+    colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(gaps)))
+    for x, colour in zip(gaps, colours):
+        row = derived.sel(gap=x, method="nearest").sel(generation=1)
+        last = int(row["fit_last_contact"])
+        dev = np.abs(row["speed"].values / float(row["asymptotic_speed"]) - 1.0)
+        keep = np.isfinite(dev) & (j <= last) & (dev > 0)
+        ax.semilogy(j[keep], dev[keep], "-", lw=1, color=colour, label=f"Δx12 = {x:g}")
+    for t in SHOWN_TOLERANCES:
+        ax.axhline(t, color="0.4", ls=":", lw=0.8)
+        ax.text(j.max() * 0.99, t * 1.1, f"{t:g}", ha="right", va="bottom", fontsize=7, color="0.3")
+    ax.set_xlabel("contact j")
+    ax.set_ylabel(r"$|c_j / c_{\mathrm{late}} - 1|$, first generated soliton (21)")
+    ax.set_ylim(1e-6, 1e-1)
+    ax.legend(fontsize=7, ncol=2, loc="upper right")
+    ax.set_title(
+        "supplementary: speed against contact, per gap (settled where it stays below a tolerance)", fontsize=8
+    )
+
+
 def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
     """Write ``<stem_path>.png`` and ``.pdf``."""
     g = derived["gap"].values
-    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    with_speeds = "speed" in derived
+    fig, axes = plt.subplots(
+        1, 2 if with_speeds else 1, figsize=(12.4 if with_speeds else 6.4, 4.6), squeeze=False
+    )
+    ax = axes[0, 0]
+    if with_speeds:
+        _speed_panel(axes[0, 1], derived)
     for q, mk, name in ((1, "o", "first generated soliton (21)"), (2, "s", "second generated soliton (22)")):
         y = derived["c0_prime"].sel(generation=q).values
         e = derived["c0_prime_uncertainty"].sel(generation=q).values
