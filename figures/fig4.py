@@ -700,16 +700,81 @@ def _panel(ax: plt.Axes, derived: xr.Dataset, g: int, vmax: float, zoom: bool) -
     return mesh
 
 
+def _speed_panel(ax: plt.Axes, derived: xr.Dataset) -> None:
+    """Supplementary (e): touching strikers, the speed of soliton 22 and of the secondary against
+    contact, with the contact each reading of "the second soliton starts to slow" names."""
+    g = derived.sel(gap=0.0)
+    j = g["contact"].values
+    last = int(np.asarray(g["fit_last_contact"].values).max())
+    for label, colour, what in (("22", "C1", "soliton 22"), ("secondary", "c", "secondary")):
+        c = g["speed"].sel(soliton=label).values
+        keep = np.isfinite(c) & (j <= min(last, ZOOM_CONTACTS))
+        ax.plot(
+            j[keep], c[keep] / np.nanmax(c[keep]), "-", color=colour, lw=1.2, label=f"{what} (/ its maximum)"
+        )
+    for reading, style in zip(READINGS, ("-", "--", ":", "-.")):
+        try:
+            at = reading_contact(derived, reading)
+        except NotEvaluated:
+            continue
+        ax.axvline(at, color="0.35", ls=style, lw=0.9, label=f"{reading}: j = {at:.0f}")
+    det = float(g["detachment_contact"])
+    ax.axvspan(
+        *paper_contact_bounds(22.0),
+        color="C0",
+        alpha=0.12,
+        lw=0,
+        label=f"the paper's ~22nd (detachment {det:.1f})",
+    )
+    ax.set_xlabel("contact j")
+    ax.set_ylabel("speed / its maximum")
+    ax.legend(fontsize=6.5, loc="lower left")
+    ax.set_title("supplementary: speeds, $\\Delta x_{12} = 0$", fontsize=9)
+
+
+def _dilation_panel(ax: plt.Axes, derived: xr.Dataset) -> matplotlib.image.AxesImage:
+    """Supplementary (f): touching strikers, the overlap with its sign (negative: dilation, the
+    gaps the colour maps of (a)-(d) clip away), magnified as (b)."""
+    comp = derived["compression"].isel(gap=0)
+    t = derived["compression_time"].values
+    j = derived["contact"].values
+    dt_s = float(t[1] - t[0])
+    limit = ZOOM_VMAX_FACTOR * float(derived["secondary_max_amplitude"].values[0])
+    mesh = ax.imshow(
+        comp.values.T,
+        origin="lower",
+        extent=(t[0] - dt_s / 2, t[-1] + dt_s / 2, j[0] - 0.5, j[-1] + 0.5),
+        aspect="auto",
+        interpolation="nearest",
+        cmap="RdBu_r",
+        vmin=-limit,
+        vmax=limit,
+    )
+    ax.set_xlim(0, ZOOM_TIME)
+    ax.set_ylim(0, ZOOM_CONTACTS)
+    ax.set_xlabel("time t")
+    ax.set_ylabel("contact j")
+    ax.set_title("supplementary: overlap with dilation (blue < 0), $\\Delta x_{12} = 0$", fontsize=9)
+    return mesh
+
+
 def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
-    """Write ``<stem_path>.png`` and ``.pdf``."""
+    """Write ``<stem_path>.png`` and ``.pdf``: (a)-(d) as the paper's Fig. 4, (e) and (f)
+    supplementary (speeds, dilation)."""
     full = float(np.nanmax(derived["compression"].values))
     zoom = ZOOM_VMAX_FACTOR * float(derived["secondary_max_amplitude"].values[0])
-    fig, axes = plt.subplots(2, 2, figsize=(10.5, 8.6))
-    fig.subplots_adjust(left=0.07, right=0.9, bottom=0.07, top=0.92, wspace=0.45, hspace=0.3)
+    fig, axes = plt.subplots(2, 3, figsize=(15.5, 8.6))
+    fig.subplots_adjust(left=0.05, right=0.95, bottom=0.07, top=0.92, wspace=0.5, hspace=0.3)
     for g in range(derived.sizes["gap"]):
         m_full = _panel(axes[g, 0], derived, g, full, zoom=False)
         m_zoom = _panel(axes[g, 1], derived, g, zoom, zoom=True)
-    for ax, letter in zip(axes.ravel(), "abcd"):
+    _speed_panel(axes[0, 2], derived)
+    m_dil = _dilation_panel(axes[1, 2], derived)
+    box = axes[1, 2].get_position()
+    fig.colorbar(
+        m_dil, cax=fig.add_axes((box.x1 + 0.008, box.y0, 0.008, box.height)), label="overlap", extend="both"
+    )
+    for ax, letter in zip(axes[:, :2].ravel(), "abcd"):
         ax.text(
             0.02,
             0.97,
@@ -734,6 +799,8 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
             )
         )
         fig.colorbar(mesh, cax=cax, label=label, extend=ext)
+    for ax, letter in ((axes[0, 2], "e"), (axes[1, 2], "f")):
+        ax.text(0.02, 0.97, f"({letter})", transform=ax.transAxes, va="top", fontsize=11, fontweight="bold")
     axes[0, 1].legend(loc="lower right", fontsize=8)
     fig.suptitle(
         f"Two strikers, $v_0 = 1$, {derived.attrs.get('grains', '')} grains.  Detachment: trough "
