@@ -321,7 +321,15 @@ def robustness_text(r: ClaimResult) -> str:
         return "robust (no analysis choice to vary)"
     if not rob.flips:
         return f"robust ({len(rob.trials)} values of {len({t.choice for t in rob.trials})} choices tried, all {rob.status})"
-    flips = "; ".join(f"`{t.choice}` = {choice_text(t.value)}: {t.status}" for t in rob.flips)
+
+    def why(t) -> str:
+        return (
+            " (the paper's words still fail; our own finding fails)"
+            if rob.status == "differs" and t.status == "fail"
+            else ""
+        )
+
+    flips = "; ".join(f"`{t.choice}` = {choice_text(t.value)}: {t.status}{why(t)}" for t in rob.flips)
     return f"{rob.verdict}: {rob.status} at the declared choices, but {flips}"
 
 
