@@ -238,6 +238,18 @@ def numbers(ds: xr.Dataset) -> list[str]:
 # ------------------------------------------------------------------------------ claims
 
 
+PAPER_INDEX_SHIFT = 1
+"""The paper's contact i is our i or our i + 1 (docs/contact_index.md): a contact it names, with
+the measure's own tolerance d, is held by [i - d, i + 1 + d] in our index."""
+ABOUT_CONTACTS = 1.5
+"""The measure's own tolerance on "about the i-th contact" (see _ABOUT)."""
+
+
+def paper_contact_bounds(i: float) -> tuple[float, float]:
+    """Our contacts that hold the paper's "about the i-th contact" under either index reading."""
+    return i - ABOUT_CONTACTS, i + PAPER_INDEX_SHIFT + ABOUT_CONTACTS
+
+
 def secondary_generation_measure(ds: xr.Dataset) -> Measurement:
     """Touching strikers: the generation contact of the secondary soliton."""
     ds = ds.sel(gap=0.0)
@@ -246,8 +258,8 @@ def secondary_generation_measure(ds: xr.Dataset) -> Measurement:
         g,
         0.5,
         "contacts",
-        expected=8.0,
-        tolerance=1.5,
+        lower=paper_contact_bounds(8.0)[0],
+        upper=paper_contact_bounds(8.0)[1],
         note=f"first resolved as a separate maximum at contact {int(ds['first_resolved_contact'])}",
     )
 
@@ -290,8 +302,8 @@ def secondary_detachment_measure(ds: xr.Dataset, *, trough_fraction: float) -> M
         d,
         0.5,
         "contacts",
-        expected=22.0,
-        tolerance=1.5,
+        lower=paper_contact_bounds(22.0)[0],
+        upper=paper_contact_bounds(22.0)[1],
         note=f"trough/secondary-peak ratio below {trough_fraction}; first whole contact {first}",
     )
 
@@ -357,21 +369,68 @@ def _second_slows_note(n: dict[str, float]) -> str:
     )
 
 
-def second_slows_measure(ds: xr.Dataset, *, trough_fraction: float) -> Measurement:
+LITERAL = "22 starts to slow"
+READINGS = (LITERAL, "the secondary starts to slow", "22 has slowed halfway", "22 ends slowing")
+"""The readings of "the velocity of the second soliton starts to decrease" (Fig. 4(b)): the second
+primary (22) is fastest; the secondary soliton is fastest; 22's speed has dropped half-way from
+its maximum to its asymptotic speed; 22 has settled (its slowing ends)."""
+
+READING = Choice(
+    value=LITERAL,
+    values=READINGS,
+    reason="the literal reading: 'the second soliton' is the second primary (22) and 'starts to "
+    "decrease' its speed maximum; the other readings -- the secondary (the paragraph's subject), a "
+    "half-drop, the end of the slowing -- are measured from the same stored speeds",
+)
+
+
+def reading_contact(ds: xr.Dataset, reading: str) -> float:
+    """The contact where "the second soliton starts to slow" under ``reading`` (one of
+    READINGS), touching strikers, from the stored speeds (``speed`` along contact)."""
+    g = ds.sel(gap=0.0)
+    prim = [str(x) for x in g["primary"].values]
+    i22 = prim.index("22")
+    contacts = np.asarray(g["contact"].values)
+    if reading == LITERAL:
+        return float(np.asarray(g["speed_max_contact"].values)[i22])
+    if reading == "22 ends slowing":
+        return float(np.asarray(g["settled_contact"].values)[i22])
+    label = "secondary" if reading == "the secondary starts to slow" else "22"
+    c = np.asarray(g["speed"].sel(soliton=label).values, dtype=float)
+    # the fitted range only: near the far end of the chain the speeds feel the wall
+    keep = np.isfinite(c) & (contacts <= int(np.asarray(g["fit_last_contact"].values)[i22]))
+    if not keep.any():
+        raise NotEvaluated(f"no stored speed of soliton {label}")
+    jmax = int(np.argmax(np.where(keep, c, -np.inf)))
+    if reading == "the secondary starts to slow":
+        return float(contacts[jmax])
+    if reading == "22 has slowed halfway":
+        half = 0.5 * (c[jmax] + float(np.asarray(g["asymptotic_speed"].values)[i22]))
+        below = np.flatnonzero(keep & (contacts > contacts[jmax]) & (c <= half))
+        if below.size == 0:
+            raise NotEvaluated("soliton 22 never slows half-way to its asymptotic speed")
+        return float(contacts[below[0]])
+    raise NotEvaluated(f"unknown reading {reading!r} (readings: {', '.join(READINGS)})")
+
+
+def second_slows_measure(ds: xr.Dataset, *, trough_fraction: float, reading: str = LITERAL) -> Measurement:
     """Fig. 4(b), the paper read literally: "this" is the point named just before, the
     detachment of the secondary (~22nd contact).  Value: the contact of the speed maximum of
-    soliton 22 (where it starts to slow down); expected: the detachment contact; tolerance: the
+    soliton 22 (where it starts to slow down), or under another ``reading`` (READINGS) the
+    contact it names; expected: the detachment contact; tolerance: the
     resolution of the speed maximum plus the largest move of the detachment contact over the
     reported trough fractions (0.5 .. 0.05) -- read as generously to the paper as the data allows."""
     n = _second_slows_numbers(ds, trough_fraction)
     spread = max(abs(n["det_lo"] - n["det"]), abs(n["det_hi"] - n["det"]))
+    at = n["jmax"] if reading == LITERAL else reading_contact(ds, reading)
     return Measurement(
-        n["jmax"],
+        at,
         SPEED_MAX_RESOLUTION,
         "contacts",
         expected=n["det"],
         tolerance=SPEED_MAX_RESOLUTION + spread,
-        note=_second_slows_note(n),
+        note=_second_slows_note(n)
+        + ("" if reading == LITERAL else f"; read as '{reading}': contact {at:.0f}"),
     )
 
 
@@ -398,7 +457,10 @@ SECOND_SLOWS_DIFFERS = (
     "generation point, slows from there, and has settled by the contact where the secondary detaches "
     "(the detachment marks where the slowing ends, not where it starts); the contacts of this run are "
     "in the note. The generation point is not a reading we substitute for the paper's: it is our own "
-    "finding, stated post hoc and asserted separately."
+    "finding, stated post hoc and asserted separately. The sentence has other readings (the "
+    "analysis choice `reading`, each measured from the stored speeds): read as the secondary's own "
+    "speed maximum, or as the end of 22's slowing, it holds; read as 22's speed maximum or its "
+    "half-drop it fails -- so the difference does not stand on every reading (robustness: ambiguous)."
 )
 
 
@@ -474,32 +536,39 @@ _ABOUT = (
     "'about' read as ±1 contact, +0.5 for the contact resolution of the paper's grey-scale picture; the "
     "measured point depends on the analysis's definition (see the note and docs/solitons.md)"
 )
+_INDEX = (
+    "the paper's contact i is our i or i + 1 (its 49 contacts for 50 spheres leave one out, "
+    "docs/contact_index.md), so the interval reaches from i − 1.5 to i + 1 + 1.5"
+)
 
 CLAIMS = [
     Claim(
         id="fig4-secondary-generation",
+        kind="physics",
         paper_words="Figure 4(a) shows the solitons generated by the collision of two slightly touching balls hitting "
         "the chain. Its magnified picture, Fig. 4(b), shows that the secondary soliton is generated at "
         "about the eighth contact from the impact point",
         measure=secondary_generation_measure,
-        check=within_tolerance,
-        tolerance_text=f"8 ± 1.5 contacts: {_ABOUT}; here the branch point of the secondary's track off the 2nd primary's",
+        check=in_bounds,
+        tolerance_text=f"[6.5, 10.5] contacts, 8 ± 1.5 in the paper's index: {_ABOUT}; {_INDEX}; here the branch point of the secondary's track off the 2nd primary's",
         where="Sec. III B; Fig. 4(b)",
-        expected_text="contact 8",
+        expected_text="contact 8 (our 8 or 9)",
     ),
     Claim(
         id="fig4-secondary-detachment",
+        kind="physics",
         paper_words="and it is detached from the two primary solitons at around the 22nd contact.",
         measure=secondary_detachment_measure,
-        check=within_tolerance,
-        tolerance_text=f"22 ± 1.5 contacts: {_ABOUT}; here where the trough between the 2nd primary and the secondary "
+        check=in_bounds,
+        tolerance_text=f"[20.5, 24.5] contacts, 22 ± 1.5 in the paper's index: {_ABOUT}; {_INDEX}; here where the trough between the 2nd primary and the secondary "
         "falls below a fraction of the secondary's peak",
         where="Sec. III B; Fig. 4(b)",
-        expected_text="contact 22",
+        expected_text="contact 22 (our 22 or 23)",
         choices={"trough_fraction": TROUGH_FRACTION},
     ),
     Claim(
         id="fig4-second-slows",
+        kind="physics",
         paper_words="and it is detached from the two primary solitons at around the 22nd contact. We observed that "
         "this is the same point where the velocity of the second soliton starts to decrease.",
         measure=second_slows_measure,
@@ -526,10 +595,11 @@ CLAIMS = [
             "bracket was chosen after seeing the data",
             choices={"trough_fraction": TROUGH_FRACTION},
         ),
-        choices={"trough_fraction": TROUGH_FRACTION},
+        choices={"trough_fraction": TROUGH_FRACTION, "reading": READING},
     ),
     Claim(
         id="fig4-gap-weaker-secondary",
+        kind="physics",
         paper_words="Figure 4(c) has the same simulation conditions as (a) except for the initial gap … Δx12(t=0)=0.3. "
         "… Its magnified picture (d) with resolution the same as (b) shows that there are much smaller "
         "but still noticeable secondary waves.",
@@ -542,6 +612,8 @@ CLAIMS = [
     ),
     Claim(
         id="fig4-secondary-slower",
+        kind="physics",
+        bite="paper_checks/test_new_claims_bite.py::test_secondary_slower_and_weaker",
         paper_words="there appear secondary solitons which are weaker in magnitude and much slower than the primary "
         "ones [6]. Our results show that the generation of this secondary soliton is a general phenomenon",
         measure=secondary_slower_measure,
@@ -554,6 +626,8 @@ CLAIMS = [
     ),
     Claim(
         id="fig4-secondary-weaker",
+        kind="physics",
+        bite="paper_checks/test_new_claims_bite.py::test_secondary_slower_and_weaker",
         paper_words="there appear secondary solitons which are weaker in magnitude and much slower than the primary "
         "ones [6]. Our results show that the generation of this secondary soliton is a general phenomenon",
         measure=secondary_weaker_measure,
@@ -626,16 +700,81 @@ def _panel(ax: plt.Axes, derived: xr.Dataset, g: int, vmax: float, zoom: bool) -
     return mesh
 
 
+def _speed_panel(ax: plt.Axes, derived: xr.Dataset) -> None:
+    """Supplementary (e): touching strikers, the speed of soliton 22 and of the secondary against
+    contact, with the contact each reading of "the second soliton starts to slow" names."""
+    g = derived.sel(gap=0.0)
+    j = g["contact"].values
+    last = int(np.asarray(g["fit_last_contact"].values).max())
+    for label, colour, what in (("22", "C1", "soliton 22"), ("secondary", "c", "secondary")):
+        c = g["speed"].sel(soliton=label).values
+        keep = np.isfinite(c) & (j <= min(last, ZOOM_CONTACTS))
+        ax.plot(
+            j[keep], c[keep] / np.nanmax(c[keep]), "-", color=colour, lw=1.2, label=f"{what} (/ its maximum)"
+        )
+    for reading, style in zip(READINGS, ("-", "--", ":", "-.")):
+        try:
+            at = reading_contact(derived, reading)
+        except NotEvaluated:
+            continue
+        ax.axvline(at, color="0.35", ls=style, lw=0.9, label=f"{reading}: j = {at:.0f}")
+    det = float(g["detachment_contact"])
+    ax.axvspan(
+        *paper_contact_bounds(22.0),
+        color="C0",
+        alpha=0.12,
+        lw=0,
+        label=f"the paper's ~22nd (detachment {det:.1f})",
+    )
+    ax.set_xlabel("contact j")
+    ax.set_ylabel("speed / its maximum")
+    ax.legend(fontsize=6.5, loc="lower left")
+    ax.set_title("supplementary: speeds, $\\Delta x_{12} = 0$", fontsize=9)
+
+
+def _dilation_panel(ax: plt.Axes, derived: xr.Dataset) -> matplotlib.image.AxesImage:
+    """Supplementary (f): touching strikers, the overlap with its sign (negative: dilation, the
+    gaps the colour maps of (a)-(d) clip away), magnified as (b)."""
+    comp = derived["compression"].isel(gap=0)
+    t = derived["compression_time"].values
+    j = derived["contact"].values
+    dt_s = float(t[1] - t[0])
+    limit = ZOOM_VMAX_FACTOR * float(derived["secondary_max_amplitude"].values[0])
+    mesh = ax.imshow(
+        comp.values.T,
+        origin="lower",
+        extent=(t[0] - dt_s / 2, t[-1] + dt_s / 2, j[0] - 0.5, j[-1] + 0.5),
+        aspect="auto",
+        interpolation="nearest",
+        cmap="RdBu_r",
+        vmin=-limit,
+        vmax=limit,
+    )
+    ax.set_xlim(0, ZOOM_TIME)
+    ax.set_ylim(0, ZOOM_CONTACTS)
+    ax.set_xlabel("time t")
+    ax.set_ylabel("contact j")
+    ax.set_title("supplementary: overlap with dilation (blue < 0), $\\Delta x_{12} = 0$", fontsize=9)
+    return mesh
+
+
 def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
-    """Write ``<stem_path>.png`` and ``.pdf``."""
+    """Write ``<stem_path>.png`` and ``.pdf``: (a)-(d) as the paper's Fig. 4, (e) and (f)
+    supplementary (speeds, dilation)."""
     full = float(np.nanmax(derived["compression"].values))
     zoom = ZOOM_VMAX_FACTOR * float(derived["secondary_max_amplitude"].values[0])
-    fig, axes = plt.subplots(2, 2, figsize=(10.5, 8.6))
-    fig.subplots_adjust(left=0.07, right=0.9, bottom=0.07, top=0.92, wspace=0.45, hspace=0.3)
+    fig, axes = plt.subplots(2, 3, figsize=(15.5, 8.6))
+    fig.subplots_adjust(left=0.05, right=0.95, bottom=0.07, top=0.92, wspace=0.5, hspace=0.3)
     for g in range(derived.sizes["gap"]):
         m_full = _panel(axes[g, 0], derived, g, full, zoom=False)
         m_zoom = _panel(axes[g, 1], derived, g, zoom, zoom=True)
-    for ax, letter in zip(axes.ravel(), "abcd"):
+    _speed_panel(axes[0, 2], derived)
+    m_dil = _dilation_panel(axes[1, 2], derived)
+    box = axes[1, 2].get_position()
+    fig.colorbar(
+        m_dil, cax=fig.add_axes((box.x1 + 0.008, box.y0, 0.008, box.height)), label="overlap", extend="both"
+    )
+    for ax, letter in zip(axes[:, :2].ravel(), "abcd"):
         ax.text(
             0.02,
             0.97,
@@ -660,6 +799,8 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
             )
         )
         fig.colorbar(mesh, cax=cax, label=label, extend=ext)
+    for ax, letter in ((axes[0, 2], "e"), (axes[1, 2], "f")):
+        ax.text(0.02, 0.97, f"({letter})", transform=ax.transAxes, va="top", fontsize=11, fontweight="bold")
     axes[0, 1].legend(loc="lower right", fontsize=8)
     fig.suptitle(
         f"Two strikers, $v_0 = 1$, {derived.attrs.get('grains', '')} grains.  Detachment: trough "
