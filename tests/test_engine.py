@@ -13,11 +13,13 @@ Measured convergence orders (see the two order tests):
   predictor-corrector is a 4th-order method globally for x'' = a(x); its error falls faster
   (local slopes 4.3-4.8) before it settles to 4 below dt ~ 1/300 of the time window;
 * on the real Hertz chain (1 striker + 20 grains, t = 10): verlet 2.0, while every 4th-order
-  method drops to about 2.2-2.6 (fitted over 5 halvings: gear4 2.63, rkn4 2.29, bm4 2.18),
+  method drops to about 2.2-2.6 (fitted over 5 halvings: gear4 2.63, rkn4 2.29, bm4 2.19),
   with a staircase (the error sometimes barely changes over one
   halving, then falls by 10x): each contact that opens or closes crosses the kink of
   delta^(3/2) at delta = 0 inside some step, which costs O(dt^2.5) in velocity per event
-  whatever the method, and where the kink falls in its step varies with dt.
+  whatever the method, and where the kink falls in its step varies with dt.  The test asserts
+  what follows from this (KINK_ORDER), not these fits, against a reference whose own error it
+  measures.
 """
 
 from __future__ import annotations
@@ -342,12 +344,30 @@ def test_gear4_start_up_matters(smooth_problem) -> None:
 
 
 CHAIN_T = 10.0
-CHAIN_STEPS = {  # steps over t = 10 (dt_natural 0.046 .. 0.0007), and the measured fitted order
-    "gear4": ([1000, 2000, 4000, 8000, 16000, 32000], 2.63),  # local slopes 2.2 3.4 1.8 2.3 3.9
-    "verlet": ([1000, 2000, 4000, 8000, 16000], 2.00),  # 2.00 2.00 2.00 2.00
-    "rkn4": ([500, 1000, 2000, 4000, 8000, 16000], 2.29),  # 4.4 0.03 3.2 3.4 0.3
-    "bm4": ([500, 1000, 2000, 4000, 8000, 16000], 2.18),  # 0.9 2.8 3.3 0.8 2.7
+CHAIN_STEPS = {  # steps over t = 10 (dt_natural 0.046 .. 0.0007), halved five times; every error
+    # at least 100x the reference's own error (checked in the test)
+    "gear4": [1000, 2000, 4000, 8000, 16000, 32000],  # local slopes 2.2 3.4 1.8 2.3 3.9, fit 2.63
+    "verlet": [1000, 2000, 4000, 8000, 16000],  # 2.00 2.00 2.00 2.00, fit 2.00
+    "rkn4": [500, 1000, 2000, 4000, 8000, 16000],  # 4.4 0.03 3.2 3.4 0.3, fit 2.29
+    "bm4": [500, 1000, 2000, 4000, 8000, 16000],  # 0.9 2.8 3.3 0.8 2.7, fit 2.19
 }
+KINK_ORDER = 2.5
+"""Global order of a method of order >= 3 on the Hertz chain: the force P delta^(3/2) is
+C^1 with a second derivative singular (delta^(-1/2)) where a contact opens or closes.  A step
+across such a time sees a force whose deviation from any linear polynomial is O(dt^(3/2)), so
+it makes a velocity error O(dt^(5/2)) whatever the method's order; a run crosses a number of
+kinks that does not depend on dt, so these local errors add up to O(dt^(5/2)) globally, and the
+smooth O(dt^p) error falls faster.  Second-order verlet keeps its O(dt^2)."""
+KINK_SPREAD = 0.5
+"""Half-width of the band the fitted order of a 4th-order method must fall in around
+KINK_ORDER.  The coefficient of each kink's dt^(5/2) error depends on where the kink falls in
+its step, which changes erratically with dt (the staircase of local slopes above): over five
+halvings a factor 2^2.5 = 5.7 of that coefficient between the coarse and the fine end moves the
+fitted slope by 0.5.  The band [2, 3] keeps the two statements the physics makes: faster than a
+second-order method, and clearly not the method's 4."""
+REFERENCE_MARGIN = 100.0
+"""Every fitted error is at least this many times the reference's own error, so that error moves
+each fitted error by at most 1 % and the fitted slope by at most log(1.01/0.99)/log(32) = 0.006."""
 
 
 def chain_scene(integrator: str, steps: int, **method) -> Scene:
@@ -361,34 +381,59 @@ def chain_scene(integrator: str, steps: int, **method) -> Scene:
     return make_scene(integrator, grains=20, time=CHAIN_T, record=rec, dt=CHAIN_T / steps, **method)
 
 
+def chain_error(ds, ref) -> float:
+    """Largest deviation over the whole trajectory: compression / A and velocity / v0 (v0 = 1)
+    every 0.1 time units at every contact and grain."""
+    assert np.array_equal(ds.compression_time.values, ref.compression_time.values)
+    A = ref.attrs["overlap_scale"]
+    return max(
+        np.abs(ds.compression.values - ref.compression.values).max() / A,
+        np.abs(ds.velocity.values - ref.velocity.values).max(),
+    )
+
+
 @pytest.fixture(scope="module")
 def chain_reference():
-    return sim.simulate(chain_scene("dop853", 1000, rtol=1e-13, atol=1e-15))
+    """dop853 at rtol 1e-15 and the bound on its own error: its distance to the same at rtol 1e-14
+    (the error falls about 10x per decade of rtol here: 3.1e-9, 1.9e-10, 1.4e-11 between rtol
+    1e-12, 1e-13, 1e-14 and 1e-15, so the tighter run's error is below that distance)."""
+    ref = sim.simulate(chain_scene("dop853", 1000, rtol=1e-15, atol=1e-17))
+    looser = sim.simulate(chain_scene("dop853", 1000, rtol=1e-14, atol=1e-16))
+    return ref, chain_error(looser, ref)
 
 
 @pytest.mark.parametrize("integrator", FIXED)
 def test_order_on_hertz_chain(integrator: str, chain_reference) -> None:
-    """Error = largest deviation from dop853 over the whole trajectory (compression / A and
-    velocity / v0 every 0.1 time units at every contact and grain)."""
-    ref = chain_reference
-    A = ref.attrs["overlap_scale"]
-    steps, measured = CHAIN_STEPS[integrator]
-    err = []
-    for n in steps:
-        ds = sim.simulate(chain_scene(integrator, n))
-        assert np.array_equal(ds.compression_time.values, ref.compression_time.values)
-        err.append(
-            max(
-                np.abs(ds.compression.values - ref.compression.values).max() / A,
-                np.abs(ds.velocity.values - ref.velocity.values).max(),
-            )
-        )
-    err = np.array(err)
-    order = fitted_order(CHAIN_T / np.array(steps), err)
-    print(f"{integrator}: errors {err}, local slopes {np.log2(err[:-1] / err[1:])}, fitted order {order:.3f}")
-    assert order == pytest.approx(measured, abs=0.25)
-    if INTEGRATORS[integrator].order == 4:
-        assert order < 3.0  # the kink of delta^(3/2), not the method, sets the order
+    """The fitted order of each method on the Hertz chain: verlet's 2, and for the 4th-order
+    methods the kink's 2.5 (KINK_ORDER, KINK_SPREAD), fitted only on errors well above the
+    reference's own (REFERENCE_MARGIN)."""
+    ref, ref_error = chain_reference
+    steps = np.array(CHAIN_STEPS[integrator])
+    err = np.array([chain_error(sim.simulate(chain_scene(integrator, int(n))), ref) for n in steps])
+    order = fitted_order(CHAIN_T / steps, err)
+    print(
+        f"{integrator}: reference error {ref_error:.2g}, errors {err}, "
+        f"local slopes {np.log2(err[:-1] / err[1:])}, fitted order {order:.3f}"
+    )
+    assert err.min() >= REFERENCE_MARGIN * ref_error  # the ladder stays above the reference's error
+    if INTEGRATORS[integrator].order == 2:
+        # the smooth O(dt^2) error dominates the kinks' O(dt^2.5) (local slopes 2.00 throughout);
+        # 0.1 lets the kink term be as large as the smooth one at the coarse end
+        assert order == pytest.approx(2.0, abs=0.1)
+    else:
+        assert order == pytest.approx(KINK_ORDER, abs=KINK_SPREAD)
+
+
+def test_reference_error_on_hertz_chain(chain_reference) -> None:
+    """The reference against a method of known order run far finer: rkn4 at 128000 steps
+    (dt_natural 1.8e-4).  Its own error there is about its value at 16000 steps (1.2e-8) over
+    8^KINK_ORDER = 181, i.e. about 7e-11, and rounding over 128000 steps adds about 1e-11: the
+    two agree to that, an independent check of the error bound the order test relies on
+    (measured: 1.5e-11 against rtol 1e-15, whose own bound is 1.4e-11)."""
+    ref, ref_error = chain_reference
+    fine = chain_error(sim.simulate(chain_scene("rkn4", 128000)), ref)
+    assert fine < 1e-10  # rkn4's estimated 7e-11 plus its rounding, with the reference's 1.4e-11
+    assert ref_error < 1e-10  # the same budget: the reference is at least as good as the fine run
 
 
 # --------------------------------------------------------------------------------------------
