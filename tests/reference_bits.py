@@ -143,7 +143,9 @@ def main() -> int:
     for label, got in results.items():
         diff = [f"{s}.{v}" for s in base for v in base[s] if got[s].get(v) != base[s][v]]
         n = sum(len(v) for v in base.values())
-        print(f"{label:40s} {'identical' if not diff else 'DIFFERS: ' + ', '.join(diff)} ({n} arrays and attributes)")
+        print(
+            f"{label:40s} {'identical' if not diff else 'DIFFERS: ' + ', '.join(diff)} ({n} arrays and attributes)"
+        )
         bad += bool(diff)
     return 1 if bad else 0
 

@@ -283,30 +283,46 @@ def test_energy_and_momentum_conservation(integrator: str, method: dict, bound: 
 # --------------------------------------------------------------------------------------------
 
 
+REFERENCE_MARGIN = 100.0
+"""Every fitted error is at least this many times the reference's own error, so that error moves
+each fitted error by at most 1 % and the fitted slope by at most log(1.01/0.99)/log(32) = 0.006."""
+
+
 @pytest.fixture(scope="module")
 def smooth_problem():
     """Three grains, both contacts precompressed (overlap 0.05) and closing further
     (v = 0.6, 0, -0.3): over t in [0, 1] the overlaps stay in [0.05, 0.25], so the force is
-    smooth.  Reference: dop853 at rtol 1e-13 (its error, against rkn4 at dt = 1/2560, < 4e-14)."""
+    smooth.  Reference: dop853 at rtol 1e-15, with the bound on its own error, its distance to
+    the same at rtol 1e-14 (measured 4.7e-15; rtol 1e-13 is within 1.9e-14 of rtol 1e-14, so the
+    error falls with rtol; rkn4 at dt = 1/5120 agrees with rtol 1e-15 to 2.1e-15)."""
     bodies = ch.Bodies(
         0, 3, np.ones(3), np.array([-0.05, -0.05]), np.full(2, 10.0), 1.5, np.array([0.6, 0.0, -0.3])
-    )
-    scene = Scene(
-        name="smooth",
-        chain=Chain(grains=3),
-        method=Method(integrator="dop853", rtol=1e-13, atol=1e-15),
-        stop=Stop(time=1.0),
     )
     dt, n = 1e-3, 1000
     plan = plan_record(
         Record(fields=(Field_(quantity="compression", at="all", every=dt),)), bodies, dt, n, 1.0
     )
-    rec = run_dop853(scene, bodies, plan, dt, n)
-    assert rec.out.min() >= 0.05 - 1e-12  # the contacts never open
-    return bodies, rec.final
+    finals = []
+    for rtol in (1e-15, 1e-14):
+        scene = Scene(
+            name="smooth",
+            chain=Chain(grains=3),
+            method=Method(integrator="dop853", rtol=rtol, atol=rtol / 100),
+            stop=Stop(time=1.0),
+        )
+        rec = run_dop853(scene, bodies, plan, dt, n)
+        assert rec.out.min() >= 0.05 - 1e-12  # the contacts never open
+        finals.append(rec.final)
+    return bodies, finals[0], smooth_error(finals[1], finals[0])
 
 
-SMOOTH_STEPS = {  # steps over t = 1, halved four times; errors 1e-4 .. 1e-12, above the reference's
+def smooth_error(y: np.ndarray, ref: np.ndarray) -> float:
+    """Largest deviation of the final state: displacement / 0.05 and velocity / 0.6."""
+    return max(np.abs(y[0] - ref[0]).max() / 0.05, np.abs(y[1] - ref[1]).max() / 0.6)
+
+
+SMOOTH_STEPS = {  # steps over t = 1, halved three times; errors 4e-3 .. 6e-13, at least 100x the
+    # reference's error (checked in the test)
     "gear4": [160, 320, 640, 1280],  # local slopes 4.22 3.97 3.96 (4.3-4.8 at coarser steps)
     "verlet": [20, 40, 80, 160],  # 2.01 2.00 2.00
     "rkn4": [20, 40, 80, 160],  # 4.05 4.03 4.01
@@ -316,14 +332,14 @@ SMOOTH_STEPS = {  # steps over t = 1, halved four times; errors 1e-4 .. 1e-12, a
 
 @pytest.mark.parametrize("integrator", FIXED)
 def test_order_on_smooth_problem(integrator: str, smooth_problem) -> None:
-    bodies, ref = smooth_problem
+    """Where the force is smooth, each method shows its own order (INTEGRATORS[...].order);
+    0.3 covers the higher-order terms at the coarse end (gear4's local slopes reach 4.2)."""
+    bodies, ref, ref_error = smooth_problem
     steps = np.array(SMOOTH_STEPS[integrator])
-    err = []
-    for n in steps:
-        y, _, _ = run_kernel(integrator, bodies, 1.0 / n, int(n))
-        err.append(max(np.abs(y[0] - ref[0]).max() / 0.05, np.abs(y[1] - ref[1]).max() / 0.6))
-    order = fitted_order(1.0 / steps, np.array(err))
-    print(f"{integrator}: errors {np.array(err)}, fitted order {order:.3f}")
+    err = np.array([smooth_error(run_kernel(integrator, bodies, 1.0 / n, int(n))[0], ref) for n in steps])
+    order = fitted_order(1.0 / steps, err)
+    print(f"{integrator}: reference error {ref_error:.2g}, errors {err}, fitted order {order:.3f}")
+    assert err.min() >= REFERENCE_MARGIN * ref_error
     assert order == pytest.approx(INTEGRATORS[integrator].order, abs=0.3)
 
 
@@ -332,12 +348,11 @@ def test_gear4_start_up_matters(smooth_problem) -> None:
     chain): the first corrector turns the wrong predicted acceleration (off by dt x''') into a
     velocity error 3/4 (dt/2) dt x''' = O(dt^2) that stays: measured order 2.00.  The scenes
     never need this (strikers just touch, the force and its derivatives vanish at t = 0)."""
-    bodies, ref = smooth_problem
+    bodies, ref, _ = smooth_problem
     steps = np.array([160, 320, 640, 1280])
-    err = []
-    for n in steps:
-        y, _, _ = run_kernel("gear4", bodies, 1.0 / n, int(n), exact_start=False)
-        err.append(max(np.abs(y[0] - ref[0]).max() / 0.05, np.abs(y[1] - ref[1]).max() / 0.6))
+    err = [
+        smooth_error(run_kernel("gear4", bodies, 1.0 / n, int(n), exact_start=False)[0], ref) for n in steps
+    ]
     order = fitted_order(1.0 / steps, np.array(err))
     print(f"gear4, naive start-up: errors {np.array(err)}, fitted order {order:.3f}")
     assert 1.8 < order < 2.2  # measured 2.000
@@ -365,9 +380,6 @@ its step, which changes erratically with dt (the staircase of local slopes above
 halvings a factor 2^2.5 = 5.7 of that coefficient between the coarse and the fine end moves the
 fitted slope by 0.5.  The band [2, 3] keeps the two statements the physics makes: faster than a
 second-order method, and clearly not the method's 4."""
-REFERENCE_MARGIN = 100.0
-"""Every fitted error is at least this many times the reference's own error, so that error moves
-each fitted error by at most 1 % and the fitted slope by at most log(1.01/0.99)/log(32) = 0.006."""
 
 
 def chain_scene(integrator: str, steps: int, **method) -> Scene:

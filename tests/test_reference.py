@@ -100,7 +100,7 @@ def test_agrees_with_converged_engine(pair) -> None:
     np.testing.assert_array_equal(ref.peak_contact.values, eng.peak_contact.values)
     assert np.abs(ref.peak_time.values - eng.peak_time.values).max() < 1e-6
     assert np.abs(ref.peak_compression.values - eng.peak_compression.values).max() / A < 1e-7
-    assert ref.attrs["energy_rel_drift"] < 5e-10  # measured 1.4e-10 at rtol 1e-12 (not symplectic)
+    assert ref.attrs["energy_rel_drift"] < 5e-10  # measured 5.2e-11 at rtol 1e-12 (not symplectic)
     assert ref.attrs["momentum_rel_drift"] < 1e-13
 
 
@@ -124,30 +124,53 @@ def test_front_that_never_arrives_is_an_error() -> None:
         sim.simulate(scene("dop853", stop=stop, record=Record(peaks=Peaks(contacts=[19]))))
 
 
-def test_refuses_many_peak_contacts() -> None:
-    s = Scene(
-        name="many",
-        chain=Chain(grains=100),
-        method=Method(integrator="dop853"),
-        stop=Stop(time=1.0),
-        record=Record(peaks=Peaks(contacts="chain")),
-    )
-    with pytest.raises(sim.SimulationError, match=f"at most {reference.MAX_PEAK_CONTACTS} observed contacts"):
-        sim.simulate(s)
+def test_peaks_at_many_contacts() -> None:
+    """Peaks at every contact of a 100-grain chain (one zero search per turned contact in the
+    kernel): the same peaks as bm4 at a small step, to its accuracy."""
+
+    def run(integrator: str, **method):
+        return sim.simulate(
+            Scene(
+                name="many",
+                chain=Chain(grains=100),
+                method=Method(integrator=integrator, dt_natural=0.005, **method),
+                stop=Stop(time=30.0),
+                record=Record(peaks=Peaks(contacts="chain", threshold=1e-2)),
+            )
+        )
+
+    ref, eng = run("dop853", rtol=1e-12), run("bm4")
+    assert ref.peak_time.size == eng.peak_time.size > 60
+    np.testing.assert_array_equal(ref.peak_contact.values, eng.peak_contact.values)
+    # bm4 at dt_natural 0.005 is converged to about 1e-8 in peak times and values here
+    assert np.abs(ref.peak_time.values - eng.peak_time.values).max() < 1e-6
+    assert np.abs(ref.peak_compression.values - eng.peak_compression.values).max() < 1e-7
 
 
-def test_force_evals_counts_rhs_calls(monkeypatch) -> None:
+def test_force_evals_counts_derivative_calls(monkeypatch) -> None:
+    """The kernel's count of derivative evaluations equals the calls, counted by running the
+    stepping loop as plain Python (its ``py_func``) with a counting derivative; the plain-Python
+    run also gives the compiled run's bits (no contraction or reordering by the compiler in the
+    loop's own arithmetic)."""
+    from pipeline.engine.kernels import dop853
+
+    s = scene("dop853", record=Record(energy=Energy(every=1.0), final_state=True))
+    compiled = sim.simulate(s)
     calls = [0]
-    original = reference._rhs
+    original = dop853._derivative
 
     def counting(*args):
         calls[0] += 1
         return original(*args)
 
-    monkeypatch.setattr(reference, "_rhs", counting)
-    s = scene("dop853", record=Record(energy=Energy(every=1.0)))
-    ds = sim.simulate(s)
-    assert ds.attrs["force_evaluations"] == calls[0] > 0
+    monkeypatch.setattr(dop853, "_derivative", counting)
+    monkeypatch.setattr(dop853, "_first_step", dop853._first_step.py_func)
+    monkeypatch.setattr(dop853, "integrate", dop853.integrate.py_func)
+    plain = sim.simulate(s)
+    assert plain.attrs["force_evaluations"] == calls[0] > 0
+    assert compiled.attrs["force_evaluations"] == calls[0]
+    for name in ("total_energy", "final_displacement", "final_velocity"):
+        np.testing.assert_array_equal(plain[name].values, compiled[name].values, err_msg=name)
 
 
 def test_precompressed_bodies() -> None:
@@ -173,8 +196,8 @@ def test_precompressed_bodies() -> None:
 
 
 def test_field_sampled_every_step() -> None:
-    """Thousands of samples per segment (evaluated in batches) land on the same grid as the
-    engine's and agree with it."""
+    """A field sampled at every grid step (thousands of samples, several inside each of the
+    integrator's own steps) lands on the same grid as the engine's and agrees with it."""
     rec = Record(fields=(Field_(quantity="compression", at=[0, 7], every=1e-9),))
     ref = sim.simulate(
         scene("dop853", record=rec).model_copy(
@@ -185,6 +208,7 @@ def test_field_sampled_every_step() -> None:
         scene("bm4", record=rec).model_copy(update={"method": Method(integrator="bm4", dt_natural=0.002)})
     )
     assert ref.compression.shape == eng.compression.shape == (ref.attrs["steps"] + 1, 2)
-    assert ref.attrs["steps"] > 2 * reference._SAMPLE_BATCH
+    assert ref.attrs["steps"] > 4096
+    assert ref.attrs["force_evaluations"] < ref.attrs["steps"]  # fewer integrator steps than samples
     np.testing.assert_array_equal(ref.compression_time.values, eng.compression_time.values)
     assert np.abs(ref.compression.values - eng.compression.values).max() / ref.attrs["overlap_scale"] < 1e-8
