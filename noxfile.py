@@ -123,13 +123,15 @@ def snapshot(session: nox.Session) -> None:
 
 @nox.session(python=PYTHON)
 def bench(session: nox.Session) -> None:
-    """Engine, sweep, start-up and all-figures benchmarks (speed ratios measured in one run)."""
+    """Engine, sweep, start-up and all-figures benchmarks (speed ratios measured in one run), and the
+    time limits the unit tests leave to a benchmark."""
     _install(session)
     session.run("python", "benchmarks/bench_engine.py")
     session.run("python", "benchmarks/bench_startup.py")  # LAMMPS's row: skipped without LAMMPS
     session.run("python", "benchmarks/bench_figures.py")  # the baseline's row: skipped without git history
     session.run("python", "benchmarks/bench_sweep.py")
     session.run("python", "benchmarks/bench_lammps.py")  # says "skipped" without LAMMPS (nox -s peers)
+    session.run("python", "benchmarks/bench_limits.py")
 
 
 @nox.session(python=PYTHON)

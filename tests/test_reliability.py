@@ -39,8 +39,15 @@ def scene_file(tmp_path: Path, body: str, name: str = "s.yaml", extends: str | P
     return path
 
 
-def load_error(path: Path, within: float = 10.0) -> ScenarioError:
-    """The ScenarioError of loading ``path``, which must come within ``within`` seconds."""
+HANG_S = 60.0
+"""How long a load may take before it counts as hung.  The loads here take milliseconds; what
+they guard against (opening a named pipe, reading /dev/zero, building a list of 1e11 entries)
+never returns, so a bound this generous tells a hang from a slow or busy machine.  How quick the
+refusals are is measured by benchmarks/bench_limits.py, not asserted here."""
+
+
+def load_error(path: Path) -> ScenarioError:
+    """The ScenarioError of loading ``path``, which must come at all (within ``HANG_S``)."""
     box: dict[str, BaseException] = {}
 
     def target() -> None:
@@ -49,13 +56,11 @@ def load_error(path: Path, within: float = 10.0) -> ScenarioError:
         except BaseException as exc:  # noqa: BLE001 -- handed to the test thread
             box["exc"] = exc
 
-    t0 = time.perf_counter()
     worker = threading.Thread(target=target, daemon=True)
     worker.start()
-    worker.join(within)
-    assert not worker.is_alive(), f"loading {path} took more than {within} s"
+    worker.join(HANG_S)
+    assert not worker.is_alive(), f"loading {path} did not return within {HANG_S} s"
     assert isinstance(box.get("exc"), ScenarioError), box.get("exc")
-    assert time.perf_counter() - t0 < within
     return box["exc"]  # type: ignore[return-value]
 
 
@@ -65,7 +70,7 @@ def load_error(path: Path, within: float = 10.0) -> ScenarioError:
 def test_a_named_pipe_is_refused_without_opening_it(tmp_path: Path) -> None:
     fifo = tmp_path / "x.yaml"
     os.mkfifo(fifo)
-    err = load_error(fifo, within=5)
+    err = load_error(fifo)
     assert "named pipe" in str(err)
     assert "named pipe" in str(load_error(scene_file(tmp_path, "stop: {time: 1}\n", extends=fifo)))
 
@@ -80,14 +85,14 @@ def test_extends_names_what_the_target_is(tmp_path: Path, target: str, kind: str
 def test_file_size_is_capped_before_parsing(tmp_path: Path) -> None:
     big = tmp_path / "big.yaml"
     big.write_text("scenes: {}\ntitle: '" + "x" * MAX_FILE_BYTES + "'\n")
-    assert "at most" in str(load_error(big, within=2))
+    assert "at most" in str(load_error(big))
 
 
 def test_node_count_is_capped_while_parsing(tmp_path: Path) -> None:
     many = tmp_path / "many.yaml"
     many.write_text("scenes: {}\ntitle: [" + ",".join(["0"] * (MAX_WRITTEN_NODES * 3)) + "]\n")
     assert many.stat().st_size < MAX_FILE_BYTES
-    err = load_error(many, within=6)
+    err = load_error(many)
     assert "document too large" in str(err) and err.line == 2
 
 
@@ -100,7 +105,7 @@ def test_sweep_index_is_bounded_by_its_list(tmp_path: Path) -> None:
           - {dim: g, path: strikers.gaps.99999999999, values: [0.1]}
         """,
     )
-    err = load_error(f, within=2)
+    err = load_error(f)
     assert err.path == "scenes.s.sweep.0.path" and "has no entry 99999999999" in str(err)
     ok = scene_file(
         tmp_path,
@@ -265,13 +270,12 @@ def test_workers_above_the_cores_are_capped_with_a_warning(capsys: pytest.Captur
     assert runner.workers == default_workers() and "warning" in capsys.readouterr().err
 
 
-def test_an_unreachable_scheduler_fails_fast_naming_it() -> None:
-    t0 = time.perf_counter()
+def test_an_unreachable_scheduler_is_an_error_naming_it() -> None:
+    """How quickly (the 1 s timeout honoured): benchmarks/bench_limits.py."""
     for address in ("tcp://127.0.0.1:9", "not a url"):
         with pytest.raises(ClusterError, match="cannot reach a dask scheduler at") as info:
             connect(address, timeout=1)
         assert address in str(info.value)
-    assert time.perf_counter() - t0 < 15
 
 
 def test_a_sweep_with_no_worker_left_fails_after_a_bounded_wait(tmp_path: Path) -> None:
@@ -286,12 +290,9 @@ def test_a_sweep_with_no_worker_left_fails_after_a_bounded_wait(tmp_path: Path) 
         Client(cluster, set_as_default=False) as client,
     ):
         runner = DaskRunner(client=client, progress=False, local_below=0, workerless_wait=1.0)
-        t0 = time.perf_counter()
         with pytest.raises(ClusterError, match="no dask worker left") as info:
             runner(sc, members, paths, False)
-        assert time.perf_counter() - t0 < 10 and "0 member(s) done are in the cache, 2 not run" in str(
-            info.value
-        )
+        assert "0 member(s) done are in the cache, 2 not run" in str(info.value)
 
 
 # ------------------------------------------------------------------------------ budgets
@@ -332,11 +333,9 @@ def paper_scene(**over: object) -> Scene:
 )
 def test_runs_that_cannot_finish_or_fit_are_refused_before_they_start(over: dict, words: str) -> None:
     scene = paper_scene(**over)
-    t0 = time.perf_counter()
     with pytest.raises(budget.BudgetError, match="refused before it starts") as info:
         budget.check(scene, budget.Budget(memory_bytes=3e9, wall_time_s=budget.DEFAULT_WALL_TIME_S))
     assert words in str(info.value) and "limit" in str(info.value) or "shorter" in str(info.value)
-    assert time.perf_counter() - t0 < 2
 
 
 def test_the_memory_estimate_is_what_the_run_allocates() -> None:
@@ -374,10 +373,9 @@ def test_budgets_are_raised_by_the_scene_and_the_command_line(tmp_path: Path) ->
 
 def test_the_cli_refuses_a_run_that_would_never_finish(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     f = str(scene_file(tmp_path, "chain: {grains: 10}\nmethod: {dt: 1.0e-30}\nstop: {time: 5}\n"))
-    t0 = time.perf_counter()
     status, err = cli(tmp_path, capsys, "simulate", f)
     assert status == 1 and "refused before it starts" in err and "--allow-long" in err
-    assert time.perf_counter() - t0 < 10 and not (tmp_path / "data").exists()
+    assert not (tmp_path / "data").exists()
     assert main(["--data", str(tmp_path / "data"), "plan", f]) == 0
     out = capsys.readouterr().out
     assert "years" in out and "REFUSED" in out and not re.search(r"[0-9]{10}", out)
@@ -473,7 +471,8 @@ def test_a_bad_member_of_a_quick_sweep_is_reported_where_it_was_written(tmp_path
     assert {i.line for i in err.issues} == {7}
 
 
-def test_a_300_by_300_sweep_plans_within_10_s(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+def test_a_300_by_300_sweep_plans(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """Planning 90000 members computes nothing (how quickly: benchmarks/bench_limits.py)."""
     f = scene_file(
         tmp_path,
         """\
@@ -486,9 +485,8 @@ def test_a_300_by_300_sweep_plans_within_10_s(tmp_path: Path, capsys: pytest.Cap
           - {dim: g, path: strikers.gaps.0, linspace: [0, 1, 300]}
         """,
     )
-    t0 = time.perf_counter()
     assert main(["--data", str(tmp_path / "data"), "plan", str(f)]) == 0
-    assert time.perf_counter() - t0 < 10
+    assert not (tmp_path / "data").exists()  # nothing computed
     assert "s: 90000 members (v 300 x g 300): 0 cached, 90000 to compute; bm4" in capsys.readouterr().out
 
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 import os
 import re
-import time
 
 import numpy as np
 import pytest
@@ -126,10 +125,9 @@ def test_large_gaps_leave_the_first_soliton_alone() -> None:
 
 
 def test_1e7_steps_of_the_paper_integrator_keep_round_off_bounded() -> None:
-    """1e7 gear4 steps (a few seconds at most): energy drift at round-off level, exact end time."""
-    t0 = time.perf_counter()
+    """1e7 gear4 steps: energy drift at round-off level, exact end time (how long they take:
+    benchmarks/bench_limits.py)."""
     _assert_rows(sc.family_long_run(10_000_000, ("gear4",)))
-    assert time.perf_counter() - t0 < 15.0
 
 
 @pytest.mark.slow
@@ -150,13 +148,22 @@ def test_step_just_under_the_guard_is_finite_and_bounded(integrator: str, strike
 
 
 @pytest.mark.parametrize("integrator", FIXED_STEP)
-def test_step_just_over_the_guard_is_refused_up_front(integrator: str) -> None:
+def test_step_just_over_the_guard_is_refused_up_front(
+    integrator: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Refused before any stepping or allocation: the recording's plan (which allocates) and the
+    stepping loop must not be reached (how quickly: benchmarks/bench_limits.py)."""
+    from pipeline.engine import simulate as sim
+
+    def reached(*args: object, **kwargs: object) -> None:
+        raise AssertionError("the run went past the guard")
+
+    monkeypatch.setattr(sim, "plan_record", reached)
+    monkeypatch.setattr(sim, "_run_fixed_step", reached)
     scene = sc.guard_scene(integrator, sc.GUARD_OVER, 2)
     huge = scene.model_copy(update={"stop": scene.stop.model_copy(update={"time": 1e12})})  # ~1e13 steps
-    t0 = time.perf_counter()
     with pytest.raises(SimulationError, match="too large for the contact vibration") as err:
         simulate(huge)
-    assert time.perf_counter() - t0 < 0.5  # refused before any stepping (or allocation)
     assert "use dt <=" in str(err.value) and "dt_natural <=" in str(err.value)
 
 
