@@ -19,12 +19,17 @@ on any CPU (its arithmetic in a fixed order, without BLAS), not at being fast.
 * ``force_evals``: the kernel's count of derivative evaluations (starting step, stages, dense
   output stages).
 
-Its own error, measured on the Hertz chain of the engine's order test (1 striker, 20 grains,
-t = 10, compression / A and velocity / v0 at every contact and grain every 0.1 time units):
-against itself at rtol/100 it differs by about 30 rtol (rtol 1e-13: 1.1e-12; 1e-12: 2.0e-11;
-1e-11: 2.1e-10; 1e-10: 2.7e-9); against rkn4 at dt_natural 1.4e-5 (its own error there, from
-its ladder, about 1e-11) rtol 1e-13 agrees to the rkn4 run's error.  On a smooth problem (three
-precompressed grains) rtol 1e-13 is within 4e-14 of rkn4 at dt = 1/2560.
+Its own error (``atol = rtol / 100``), largest deviation of compression / A and velocity / v0
+at every contact and grain every 0.1 time units:
+
+* the Hertz chain of the engine's order test (1 striker, 20 grains, t = 10): against itself one
+  decade tighter, 3.1e-9 at rtol 1e-12, 1.9e-10 at 1e-13, 1.4e-11 at 1e-14 (falling about 10x
+  per decade: about 2000 rtol, set by the steps across the kink of delta^(3/2), where the
+  error estimate of a smooth solution under-reports); rkn4 at 128000 steps (dt_natural 1.8e-4,
+  its own error about 7e-11 from its ladder, rounding about 1e-11) is within 1.5e-11 of rtol
+  1e-15 and 1.9e-10 of rtol 1e-13;
+* a smooth problem (three precompressed grains, t = 1): 1.9e-14 between rtol 1e-13 and 1e-14,
+  4.7e-15 between 1e-14 and 1e-15; rkn4 at dt = 1/5120 within 2.1e-15 of rtol 1e-15.
 """
 
 from __future__ import annotations
