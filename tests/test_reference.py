@@ -212,3 +212,16 @@ def test_field_sampled_every_step() -> None:
     assert ref.attrs["force_evaluations"] < ref.attrs["steps"]  # fewer integrator steps than samples
     np.testing.assert_array_equal(ref.compression_time.values, eng.compression_time.values)
     assert np.abs(ref.compression.values - eng.compression.values).max() / ref.attrs["overlap_scale"] < 1e-8
+
+
+def test_peak_buffer_growth_changes_nothing(pair, monkeypatch) -> None:
+    """Peak buffers that fill up many times (the kernel returns, they grow, it goes on) give
+    the run of buffers big enough from the start, bit for bit."""
+    ref, _ = pair
+    monkeypatch.setattr(reference, "PEAK_BUFFER", 1)  # the least: room for two steps' peaks
+    small = sim.simulate(scene("dop853"))
+    # 21 observed contacts: the kernel returns for growth once more than 2 * 21 - 21 peaks are in
+    assert ref.peak_time.size > 21
+    for name in ref.data_vars:
+        np.testing.assert_array_equal(small[name].values, ref[name].values, err_msg=name)
+    assert small.attrs["force_evaluations"] == ref.attrs["force_evaluations"]

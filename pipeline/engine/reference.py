@@ -72,7 +72,7 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
     ke, pe, p0 = energies(y, m, gap, Pc, bodies.mass, n, law)
     sample_groups(0, y, m, gap, Pc, bodies.mass, n, law, *groups)
     tf = np.array([0.0, 0.0, ke + pe, 0.0])
-    ti = np.zeros(6, np.int64)
+    ti = np.zeros(7, np.int64)
     ti[k.S_END] = nmax
     K, F = np.zeros((16, 2, m)), np.zeros((7, 2, m))
     y_new, tmp = np.zeros((2, m)), np.zeros((2, m))

@@ -61,9 +61,9 @@ RUNNING, DONE, FULL, TOO_SMALL, NON_FINITE = 0, 1, 2, -1, -2
 
 T, H, E0, EDEV = 0, 1, 2, 3
 """Slots of the float carry ``tf``: time, next step, initial energy, largest |E - E0|."""
-S_END, NFEV, ARRIVED, STATUS, S_DONE, STARTED = 0, 1, 2, 3, 4, 5
-"""Slots of the integer carry ``ti``: end step, derivative evaluations, front arrived (0/1),
-status, last grid step sampled, first step chosen (0/1)."""
+S_END, NFEV, ARRIVED, STATUS, S_DONE, STARTED, REJECTED = 0, 1, 2, 3, 4, 5, 6
+"""Slots of the integer carry ``ti`` (7 of them): end step, derivative evaluations, front arrived
+(0/1), status, last grid step sampled, first step chosen (0/1), last step rejected (0/1)."""
 
 
 @njit(cache=True)
@@ -238,8 +238,7 @@ def integrate(
     nq = pk_b.shape[0]
     cap = pk_c.shape[0]
     eps = 2.220446049250313e-16
-    rejected = False
-    if ti[STARTED] == 0:
+    if ti[STARTED] == 0 and ti[S_END] * dt > tf[T]:
         _derivative(y, K[0], gap, P, inv_mass, n, law, m)
         tf[H] = _first_step(y, K, tmp, rtol, atol, ti[S_END] * dt - tf[T], gap, P, inv_mass, n, law, m)
         ti[NFEV] += 2
@@ -272,12 +271,12 @@ def integrate(
             else:
                 fac = max(MIN_FACTOR, SAFETY / _root8(err))
             tf[H] = h * fac
-            rejected = True
+            ti[REJECTED] = 1
             continue
         fac = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY / _root8(err))
-        if rejected:
+        if ti[REJECTED] == 1:
             fac = min(1.0, fac)
-        rejected = False
+        ti[REJECTED] = 0
         h_next = h * fac
         t_new = t_end if landing else t + h
         _derivative(y_new, K[12], gap, P, inv_mass, n, law, m)
