@@ -1,4 +1,4 @@
-"""Supplementary: the kinetic-energy lines and beats of three strikers (n = 3/2) and of two
+"""The kinetic-energy lines and beats of three strikers (n = 3/2) and of two
 strikers with another force law (n = 2), beside the paper's two strikers at n = 3/2 (Fig. 7).
 
 Runs ``beats_generic.yaml``: groups ``three_strikers`` (case ``three``, solitons 31, 32, 33) and
@@ -27,19 +27,10 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.analysis import spectra as sp
-from pipeline.publish.claims import Claim, Evidence, Measure, Measurement, variable, within_tolerance
+from pipeline.publish.claims import SIGMAS, Claim, Measure, Measurement, within_tolerance
 from pipeline.publish.plotting import TIME_LABEL, save_figure
 from pipeline.publish.text import PAREN_NOTE, paren, table, value
 from pipeline.store.variables import Variable
-
-HEADING = "Supplementary: KE beats for three strikers and for n = 2"
-CAPTION = (
-    'Not a figure of the paper: the paper concludes "These oscillations and beats are generic to a '
-    'granular chain" from two strikers at n = 3/2 (Fig. 7). Here three touching strikers at n = 3/2 '
-    "(three solitons, three KE lines, three difference frequencies) and two touching strikers with "
-    "the force law F = P δ^2. Left: the KE and its envelope; right: the spectrum of the power "
-    "envelope with the differences of the KE lines marked."
-)
 
 CASES = {"three": ("three_strikers", 3), "n2": ("other_n", 2)}
 """Case -> (scene group, number of strikers = of solitons)."""
@@ -205,17 +196,16 @@ def lines_measure(case: str) -> Measure:
     """lambda_i = c_i / f_i of the case's lines, the one furthest from 1 grain diameter in units
     of its uncertainty; tolerance 3 x that uncertainty."""
 
-    def measure(evidence: Evidence) -> Measurement:
-        ds = evidence["beats_generic"]
-        lam = np.asarray(variable(ds, f"{case}_wavelength").values, dtype=float)
-        dlam = np.asarray(variable(ds, f"{case}_wavelength_uncertainty").values, dtype=float)
+    def measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
+        lam = np.asarray(ds[f"{case}_wavelength"].values, dtype=float)
+        dlam = np.asarray(ds[f"{case}_wavelength_uncertainty"].values, dtype=float)
         k = _worst(lam, np.full(lam.size, WAVELENGTH), dlam)
         return Measurement(
             float(lam[k]),
             float(dlam[k]),
             "grain diameters",
             expected=WAVELENGTH,
-            tolerance=3.0 * float(dlam[k]),
+            tolerance=sigmas * float(dlam[k]),
             note=f"{lam.size} lines; λ_i = " + ", ".join(f"{x:.8f}" for x in lam) + f"; worst: line {k + 1}",
         )
 
@@ -227,12 +217,11 @@ def differences_measure(case: str) -> Measure:
     decreasing order), the pair furthest from agreement in units of the combined uncertainty;
     tolerance 3 x that combined uncertainty."""
 
-    def measure(evidence: Evidence) -> Measurement:
-        ds = evidence["beats_generic"]
-        env = np.asarray(variable(ds, f"{case}_envelope_frequency").values, dtype=float)
-        denv = np.asarray(variable(ds, f"{case}_envelope_frequency_uncertainty").values, dtype=float)
-        d = np.asarray(variable(ds, f"{case}_difference").values, dtype=float)
-        dd = np.asarray(variable(ds, f"{case}_difference_uncertainty").values, dtype=float)
+    def measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
+        env = np.asarray(ds[f"{case}_envelope_frequency"].values, dtype=float)
+        denv = np.asarray(ds[f"{case}_envelope_frequency_uncertainty"].values, dtype=float)
+        d = np.asarray(ds[f"{case}_difference"].values, dtype=float)
+        dd = np.asarray(ds[f"{case}_difference_uncertainty"].values, dtype=float)
         sigma = np.hypot(denv, dd)
         k = _worst(env, d, sigma)
         pairs = [str(p) for p in ds[f"pair_{case}"].values]
@@ -241,7 +230,7 @@ def differences_measure(case: str) -> Measure:
             float(denv[k]),
             "1 / time unit",
             expected=float(d[k]),
-            tolerance=3.0 * float(sigma[k]),
+            tolerance=sigmas * float(sigma[k]),
             note=f"{env.size} envelope lines vs f_i − f_j: "
             + ", ".join(f"{p}: {e:.7f} vs {x:.7f}" for p, e, x in zip(pairs, env, d))
             + f"; worst: pair {pairs[k]}",
@@ -259,38 +248,40 @@ _THREE_SIGMA = (
 
 CLAIMS = [
     Claim(
-        "beats-three-strikers-lines",
-        "beats_generic",
-        f"{_GENERIC} … When m grains hit a linear Hertzian chain of identical grains, m solitons are generated. "
+        id="beats-three-strikers-lines",
+        paper_words=f"{_GENERIC} … When m grains hit a linear Hertzian chain of identical grains, m solitons are generated. "
         "… the frequency of the kinetic energy oscillation is related to the velocity of the soliton as c = fλ",
-        lines_measure("three"),
-        within_tolerance,
-        _THREE_SIGMA.format(what="line") + "; three lines, each at c_i / λ with λ = 1 grain diameter",
-        "Sec. III C and IV; three touching strikers, n = 3/2",
-        "λ = 1 for each of 3 lines",
+        measure=lines_measure("three"),
+        check=within_tolerance,
+        tolerance_text=_THREE_SIGMA.format(what="line")
+        + "; three lines, each at c_i / λ with λ = 1 grain diameter",
+        where="Sec. III C and IV; three touching strikers, n = 3/2",
+        expected_text="λ = 1 for each of 3 lines",
+        choices={"sigmas": SIGMAS},
     ),
     Claim(
-        "beats-three-strikers-differences",
-        "beats_generic",
-        f"{_GENERIC} … Two neighboring frequency oscillations make beats as a function of the difference in "
+        id="beats-three-strikers-differences",
+        paper_words=f"{_GENERIC} … Two neighboring frequency oscillations make beats as a function of the difference in "
         "frequencies.",
-        differences_measure("three"),
-        within_tolerance,
-        _THREE_SIGMA.format(what="pair")
+        measure=differences_measure("three"),
+        check=within_tolerance,
+        tolerance_text=_THREE_SIGMA.format(what="pair")
         + "; the three lines of the power envelope at the three differences f_i − f_j of the KE lines",
-        "Sec. III C and IV; three touching strikers, n = 3/2",
-        "f1 − f2, f1 − f3, f2 − f3",
+        where="Sec. III C and IV; three touching strikers, n = 3/2",
+        expected_text="f1 − f2, f1 − f3, f2 − f3",
+        choices={"sigmas": SIGMAS},
     ),
     Claim(
-        "beats-other-n",
-        "beats_generic",
-        f"{_GENERIC} … Two neighboring frequency oscillations make beats as a function of the difference in "
+        id="beats-other-n",
+        paper_words=f"{_GENERIC} … Two neighboring frequency oscillations make beats as a function of the difference in "
         "frequencies.",
-        differences_measure("n2"),
-        within_tolerance,
-        _THREE_SIGMA.format(what="pair") + "; two touching strikers with F = P δ^2: the beat at f1 − f2",
-        "Sec. III C and IV; two touching strikers, n = 2",
-        "f1 − f2",
+        measure=differences_measure("n2"),
+        check=within_tolerance,
+        tolerance_text=_THREE_SIGMA.format(what="pair")
+        + "; two touching strikers with F = P δ^2: the beat at f1 − f2",
+        where="Sec. III C and IV; two touching strikers, n = 2",
+        expected_text="f1 − f2",
+        choices={"sigmas": SIGMAS},
     ),
 ]
 

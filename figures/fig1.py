@@ -1,4 +1,4 @@
-"""Fig. 1: compression-wave propagation in (time, contact) for two colliding spheres.
+"""Compression-wave propagation in (time, contact) for two colliding spheres.
 
 Runs ``fig1.yaml``: group ``two_strikers`` (two touching strikers on 50 grains, the paper's gear4
 at dt = 1e-4).  Derived: ``compression`` (compression_time, contact) in grain diameters, the
@@ -21,24 +21,15 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.publish.claims import (
+    Choice,
     Claim,
-    Evidence,
     Measurement,
     NotEvaluated,
     exceeds_lower,
-    labelled,
-    variable,
 )
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import attr, fixed, index, num, pm, table, value
-from pipeline.store.variables import Variable
-
-PAPER_FIGURE = 1
-HEADING = "Fig. 1: compression waves of two colliding spheres"
-CAPTION = (
-    "FIG. 1. Compression wave propagation as a function of time. The contact index starts from 0 "
-    "to 48, with 50 spheres. See the text for the simulation parameters."
-)
+from pipeline.store.variables import Variable, shared
 
 FIG1_WINDOW = 10
 """Contacts in the late fit window (50 grains: a shorter window than the other figures')."""
@@ -49,10 +40,7 @@ VARIABLES = {
     ),
     **so.track_variables(("soliton", "contact")),
     **so.speed_variables(("soliton",)),
-    "compression_time": Variable(("compression_time",), "time units", "time of the compression samples"),
-    "contact": Variable(
-        ("contact",), "1", "contact index (contact j between grain j-1 and grain j; 0 = impact point)"
-    ),
+    **shared("compression_time", "contact"),
     "soliton": Variable(("soliton",), None, "soliton label kq (k strikers, q-th generated)"),
 }
 
@@ -126,13 +114,16 @@ def numbers(ds: xr.Dataset) -> list[str]:
 
 # ------------------------------------------------------------------------------ claims
 
-FIG1_SHARED_WINDOWS = 2
-"""The two primary tracks must share at least this many late fit windows (``fit_window`` attr,
-10 contacts): enough for each soliton's speed fit and its settle term (late window and the
-adjacent earlier one), so both tracks carry a C0'."""
+SHARED_WINDOWS = Choice(
+    value=2,
+    values=(1, 2, 3),
+    reason="enough for each soliton's speed fit and its settle term (the late window and the adjacent "
+    "earlier one), so both tracks carry a C0'",
+)
+"""Late fit windows (``fit_window`` attr, 10 contacts) the two primary tracks must share."""
 
 
-def two_solitons_measure(evidence: Evidence) -> Measurement:
+def two_solitons_measure(ds: xr.Dataset, *, shared_windows: int) -> Measurement:
     """Two distinct primary tracks (21, 22) whose delay grows from contact to contact.
 
     Value: the smallest increase of the delay t22 - t21 from one shared contact to the next (time
@@ -141,15 +132,14 @@ def two_solitons_measure(evidence: Evidence) -> Measurement:
     The peak-time resolution is bounded by the run's step ``dt``: a maximum is recorded in the step
     where the compression rate changes sign, so its time is off by less than dt (the Hermite
     refinement makes it far smaller, ~1e-4 dt, tests/test_engine.py).  The value is NaN -- the claim
-    fails -- when the tracks share fewer than ``FIG1_SHARED_WINDOWS`` x ``fit_window`` contacts or
+    fails -- when the tracks share fewer than ``shared_windows`` x ``fit_window`` contacts or
     when the delay is ever within dt of zero (the tracks would not be distinct)."""
-    ds = evidence["fig1"]
-    t21 = np.asarray(labelled(ds, "soliton", "21")["arrival_time"].values, dtype=float)
-    t22 = np.asarray(labelled(ds, "soliton", "22")["arrival_time"].values, dtype=float)
+    t21 = np.asarray(ds.sel(soliton="21")["arrival_time"].values, dtype=float)
+    t22 = np.asarray(ds.sel(soliton="22")["arrival_time"].values, dtype=float)
     if "dt" not in ds.attrs or "fit_window" not in ds.attrs:
         raise KeyError("fig1 derived attrs dt / fit_window are missing")
     dt, window = float(ds.attrs["dt"]), int(ds.attrs["fit_window"])
-    need = FIG1_SHARED_WINDOWS * window
+    need = shared_windows * window
     both = np.isfinite(t21) & np.isfinite(t22)
     contacts = np.asarray(ds["contact"].values)[both]
     if contacts.size < 2:
@@ -163,7 +153,7 @@ def two_solitons_measure(evidence: Evidence) -> Measurement:
     why = [] if shared_ok else [f"only {contacts.size} shared contacts (< {need})"]
     if not distinct:
         why.append(f"delay within dt = {dt:g} of zero at contact {int(contacts[np.argmin(delay)])}")
-    c0p = np.asarray(variable(ds, "c0_prime").values, dtype=float)
+    c0p = np.asarray(ds["c0_prime"].values, dtype=float)
     return Measurement(
         float(steps[i]) if shared_ok and distinct else math.nan,
         4.0 * dt,
@@ -183,19 +173,19 @@ def two_solitons_measure(evidence: Evidence) -> Measurement:
 
 CLAIMS = [
     Claim(
-        "fig1-two-solitons",
-        "fig1",
-        "When two spheres collide, two solitons are generated with some time delay between them.",
-        two_solitons_measure,
-        exceeds_lower,
-        "two distinct primary tracks sharing ≥ 2 fit windows (20 contacts), the delay t22 − t21 > dt at "
+        id="fig1-two-solitons",
+        paper_words="When two spheres collide, two solitons are generated with some time delay between them.",
+        measure=two_solitons_measure,
+        check=exceeds_lower,
+        tolerance_text="two distinct primary tracks sharing ≥ 2 fit windows (20 contacts), the delay t22 − t21 > dt at "
         "every shared contact (never the same pulse), and growing at every step from one contact to the "
         "next by more than 4 dt (the two have different speeds; the labels order the tracks by arrival at "
         "one contact, the growth is not by construction). dt bounds the peak-time resolution: a maximum "
         "is found in the step where the compression rate changes sign (Hermite refinement: ~1e-4 dt); a "
         "delay step involves four peak times",
-        "Sec. III A; Fig. 1",
-        "delay > 0, growing",
+        where="Sec. III A; Fig. 1",
+        expected_text="delay > 0, growing",
+        choices={"shared_windows": SHARED_WINDOWS},
     ),
 ]
 

@@ -1,4 +1,4 @@
-"""Fig. 6: (a) kinetic energy while one soliton propagates, inset one steady cycle with its
+"""(a) kinetic energy while one soliton propagates, inset one steady cycle with its
 extrema a, b, c; (b) grain velocities at a, b, c.
 
 Runs ``fig6.yaml``: one group, one striker, with the kinetic energy (energy_time), the compression
@@ -26,26 +26,18 @@ from pipeline.analysis import solitons as so
 from pipeline.analysis import spectra as sp
 from pipeline.analysis.travelling_wave import solitary_wave
 from pipeline.publish.claims import (
+    SIGMAS,
+    Choice,
     Claim,
-    Evidence,
     Measurement,
     exceeds_lower,
     in_bounds,
     scalar,
-    variable,
     within_tolerance,
 )
 from pipeline.publish.plotting import TIME_LABEL, save_figure
 from pipeline.publish.text import MISSING, fixed, index, num, pm, table, value
-from pipeline.store.variables import Variable
-
-PAPER_FIGURE = 6
-HEADING = "Fig. 6: kinetic-energy oscillation of one soliton"
-CAPTION = (
-    "FIG. 6. (a) Kinetic energy of the chain along which a soliton propagates. The inset is an "
-    "expanded figure for one full cycle. (b) Velocities of each of the spheres where the "
-    "soliton passes at three different times corresponding to *a*, *b*, and *c* in (a)."
-)
+from pipeline.store.variables import Variable, shared
 
 _F = sp.FREQUENCY_UNITS
 _C = sp.SPEED_UNITS
@@ -98,9 +90,7 @@ VARIABLES = {
     "profile_top2_grains": Variable(
         ("cycle", "pair"), "1", "the two fastest grains at a, b, c (0 = struck end)"
     ),
-    "time": Variable(("time",), "time units", "time"),
-    "frequency": Variable(("frequency",), _F, "frequency"),
-    "grain": Variable(("grain",), "1", "grain index (0 = struck end)"),
+    **shared("time", "frequency", "grain"),
 }
 """The coordinate ``cycle`` (labels a, b, c) carries only a long name, set by :func:`analyse`."""
 
@@ -286,26 +276,24 @@ def numbers(ds: xr.Dataset) -> list[str]:
 # ------------------------------------------------------------------------------ claims
 
 
-def wavelength_measure(evidence: Evidence) -> Measurement:
+def wavelength_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     """lambda = c / f (grain diameters) with its uncertainty."""
-    ds = evidence["fig6"]
     lam, dlam = scalar(ds, "wavelength"), scalar(ds, "wavelength_uncertainty")
     return Measurement(
         lam,
         dlam,
         "grain diameters",
         expected=1.0,
-        tolerance=3.0 * dlam,
+        tolerance=sigmas * dlam,
         note=f"c = {scalar(ds, 'soliton_speed'):.6g}, f = {scalar(ds, 'ke_frequency'):.6g}",
     )
 
 
-def two_grains_measure(evidence: Evidence) -> Measurement:
+def two_grains_measure(ds: xr.Dataset) -> Measurement:
     """Fig. 6(b): the smallest share, over the profiles a, b, c, of the positive velocity carried
     by the two fastest grains (which must be neighbours)."""
-    ds = evidence["fig6"]
-    frac = np.asarray(variable(ds, "profile_top2_fraction").values, dtype=float)
-    grains = np.asarray(variable(ds, "profile_top2_grains").values)
+    frac = np.asarray(ds["profile_top2_fraction"].values, dtype=float)
+    grains = np.asarray(ds["profile_top2_grains"].values)
     adjacent = bool(np.all(np.abs(np.diff(np.sort(grains, axis=-1), axis=-1)) == 1))
     share = float(np.min(frac)) if adjacent else math.nan
     return Measurement(
@@ -323,36 +311,39 @@ PE_MIN_RELATIVE = 1e-4
 """Smallest PE oscillation amplitude, relative to the total energy, read as an oscillation:
 100 x the project's energy tolerance (1e-6, figures/paper.yaml), so no integration error can
 make it."""
+PE_MIN = Choice(
+    value=PE_MIN_RELATIVE,
+    values=(1e-5, 1e-4, 1e-3),
+    reason="100 x the project's energy tolerance (1e-6, figures/paper.yaml): no integration error can make it",
+)
 
 
-def potential_oscillates_measure(evidence: Evidence) -> Measurement:
+def potential_oscillates_measure(ds: xr.Dataset, *, sigmas: float, pe_min_relative: float) -> Measurement:
     """The PE oscillation amplitude over the mean total energy, in the steady window; NaN when
     its frequency is not the KE's within 3 combined uncertainties (then it is not the same
     oscillation)."""
-    ds = evidence["fig6"]
     a, e = scalar(ds, "pe_oscillation_amplitude"), scalar(ds, "total_energy_mean")
     fp, dfp = scalar(ds, "pe_frequency"), scalar(ds, "pe_frequency_uncertainty")
     fk, dfk = scalar(ds, "ke_frequency"), scalar(ds, "ke_frequency_uncertainty")
     z = abs(fp - fk) / math.hypot(dfp, dfk) if math.hypot(dfp, dfk) > 0 else math.inf
-    same = z <= 3.0
+    same = z <= sigmas
     return Measurement(
         a / e if same else math.nan,
         0.0,
         "1",
-        lower=PE_MIN_RELATIVE,
+        lower=pe_min_relative,
         note=f"PE line at f = {fp:.7f} ± {dfp:.1g}, KE line at {fk:.7f} ± {dfk:.1g} ({z:.2f} σ apart); "
         f"PE amplitude {a:.4g}, KE amplitude {scalar(ds, 'ke_oscillation_amplitude'):.4g}, total energy {e:.6g}",
     )
 
 
-def ke_min_evenest_measure(evidence: Evidence) -> Measurement:
+def ke_min_evenest_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     """Fig. 6(b): how much more even the profile at the KE minimum b is than the more even of
     a and c (effective grains, :func:`effective_grains`); lower bound: 3 x |a - c|, the spread of
     two profiles one period apart, which a steady wave makes equal (measurement noise)."""
-    ds = evidence["fig6"]
-    n = np.asarray(variable(ds, "profile_effective_grains").values, dtype=float)
-    ke = np.asarray(variable(ds, "cycle_kinetic_energy").values, dtype=float)
-    labels = [str(x) for x in variable(ds, "cycle").values]
+    n = np.asarray(ds["profile_effective_grains"].values, dtype=float)
+    ke = np.asarray(ds["cycle_kinetic_energy"].values, dtype=float)
+    labels = [str(x) for x in ds["cycle"].values]
     ia, ib, ic = (labels.index(x) for x in "abc")
     noise = abs(n[ia] - n[ic])
     is_min = ke[ib] < min(ke[ia], ke[ic])
@@ -360,7 +351,7 @@ def ke_min_evenest_measure(evidence: Evidence) -> Measurement:
         float(n[ib] - max(n[ia], n[ic])) if is_min else math.nan,
         noise,
         "grains",
-        lower=3.0 * noise,
+        lower=sigmas * noise,
         note=f"effective grains a, b, c: {n[ia]:.5f}, {n[ib]:.5f}, {n[ic]:.5f}; KE {ke[ia]:.6f}, {ke[ib]:.6f}, "
         f"{ke[ic]:.6f}" + ("" if is_min else " (b is not the KE minimum)"),
     )
@@ -368,58 +359,57 @@ def ke_min_evenest_measure(evidence: Evidence) -> Measurement:
 
 CLAIMS = [
     Claim(
-        "fig6-wavelength",
-        "fig6",
-        "the frequency of the kinetic energy oscillation is related to the velocity of the soliton as "
+        id="fig6-wavelength",
+        paper_words="the frequency of the kinetic energy oscillation is related to the velocity of the soliton as "
         "c = fλ, where f is the frequency of the energy oscillation and λ is the effective wavelength of "
         "the soliton in the energy transfer process. From Fig. 6, we find λ to be one grain diameter "
         "length",
-        wavelength_measure,
-        within_tolerance,
-        "3 × the measurement uncertainty of λ = c/f (line-fit standard error and half-window split of f, "
+        measure=wavelength_measure,
+        check=within_tolerance,
+        tolerance_text="3 × the measurement uncertainty of λ = c/f (line-fit standard error and half-window split of f, "
         "standard error of c): a steady wave repeats after one grain and a time 1/c, so λ = 1 exactly and "
         "only the measurement limits the check",
-        "Sec. III C; Fig. 6",
-        "1 grain diameter",
+        where="Sec. III C; Fig. 6",
+        expected_text="1 grain diameter",
+        choices={"sigmas": SIGMAS},
     ),
     Claim(
-        "fig6-two-grains",
-        "fig6",
-        "Two consecutive spheres indexed as 21 and 22 have most of the positive velocity throughout the "
+        id="fig6-two-grains",
+        paper_words="Two consecutive spheres indexed as 21 and 22 have most of the positive velocity throughout the "
         "chain.",
-        two_grains_measure,
-        in_bounds,
-        "'most' read as more than half: the two fastest grains are neighbours and carry ≥ 0.5 of the "
+        measure=two_grains_measure,
+        check=in_bounds,
+        tolerance_text="'most' read as more than half: the two fastest grains are neighbours and carry ≥ 0.5 of the "
         "positive velocity at each of a, b, c (the paper's grain labels are 1-based)",
-        "Sec. III C; Fig. 6(b)",
-        "> 1/2",
+        where="Sec. III C; Fig. 6(b)",
+        expected_text="> 1/2",
     ),
     Claim(
-        "fig6-potential-oscillates",
-        "fig6",
-        "We find, however, oscillations in both the kinetic and potential energies.",
-        potential_oscillates_measure,
-        in_bounds,
-        f"the PE has a spectral line at the KE's frequency (within 3 combined uncertainties) whose amplitude is "
+        id="fig6-potential-oscillates",
+        paper_words="We find, however, oscillations in both the kinetic and potential energies.",
+        measure=potential_oscillates_measure,
+        check=in_bounds,
+        tolerance_text=f"the PE has a spectral line at the KE's frequency (within 3 combined uncertainties) whose amplitude is "
         f"≥ {PE_MIN_RELATIVE:g} of the total energy: 100 × the energy tolerance, so the integration error "
         "cannot make it",
-        "Sec. III C; Fig. 6",
-        f"≥ {PE_MIN_RELATIVE:g} of E",
+        where="Sec. III C; Fig. 6",
+        expected_text=f"≥ {PE_MIN_RELATIVE:g} of E",
+        choices={"sigmas": SIGMAS, "pe_min_relative": PE_MIN},
     ),
     Claim(
-        "fig6-ke-min-evenest",
-        "fig6",
-        "The constraint of momentum conservation, … makes the kinetic energy have its minimum "
+        id="fig6-ke-min-evenest",
+        paper_words="The constraint of momentum conservation, … makes the kinetic energy have its minimum "
         "value when the velocities are evenly distributed. In our example of Fig. 6(b), the more evenly "
         "distributed velocity profile which has a label b makes the total kinetic energy a minimum. The most "
         "uneven distributions at points a and c correspond to the maximum kinetic energy.",
-        ke_min_evenest_measure,
-        exceeds_lower,
-        "evenness as the participation number (Σv+)²/Σv+² of the positive velocities; the profile at the KE "
+        measure=ke_min_evenest_measure,
+        check=exceeds_lower,
+        tolerance_text="evenness as the participation number (Σv+)²/Σv+² of the positive velocities; the profile at the KE "
         "minimum b must be more even than both a and c by more than 3 × |a − c| (a and c are one period "
         "apart, so their difference is the measurement's noise)",
-        "Sec. III C; Fig. 6(b)",
-        "b the most even",
+        where="Sec. III C; Fig. 6(b)",
+        expected_text="b the most even",
+        choices={"sigmas": SIGMAS},
     ),
 ]
 

@@ -1,4 +1,4 @@
-"""Fig. 7: beats of the kinetic energy when two solitons propagate, initial gap Delta x12 = 0, 0.1,
+"""Beats of the kinetic energy when two solitons propagate, initial gap Delta x12 = 0, 0.1,
 0.2, 0.3 (rows a-d).  Left: KE against time with the Hilbert envelope of its oscillation in the
 steady window; right: the KE spectrum there, with the two lines and the speeds c1, c2 of the
 solitons (expected at f = c / lambda, lambda = 1 grain diameter).
@@ -24,18 +24,10 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.analysis import spectra as sp
-from pipeline.publish.claims import Claim, Evidence, Measurement, variable, within_tolerance
+from pipeline.publish.claims import SIGMAS, Claim, Measurement, within_tolerance
 from pipeline.publish.plotting import TIME_LABEL, save_figure
 from pipeline.publish.text import PAREN_NOTE, fixed, paren, table, value
-from pipeline.store.variables import Variable
-
-PAPER_FIGURE = 7
-HEADING = "Fig. 7: beats of the kinetic energy of two solitons"
-CAPTION = (
-    "FIG. 7. Beats of kinetic energy when two solitons propagate along the chain with four "
-    "different initial conditions: (a) $\\Delta x_{12}(t=0)=0$, (b) $\\Delta x_{12}(t=0)=0.1$, "
-    "(c) $\\Delta x_{12}(t=0)=0.2$, and (d) $\\Delta x_{12}(t=0)=0.3$."
-)
+from pipeline.store.variables import Variable, shared
 
 SPECTRUM_GRID = 5e-4
 """Frequency step (cycles per time unit) of the common grid the spectra are stored on."""
@@ -85,9 +77,7 @@ VARIABLES = {
     "ke_spectrum": Variable(
         (*_M, "frequency"), _E, "amplitude spectrum of the detrended KE in the steady window (Hann)"
     ),
-    "gap": Variable(_M, "grain diameters", "initial gap Delta x12"),
-    "time": Variable(("time",), "time units", "time"),
-    "frequency": Variable(("frequency",), _F, "frequency"),
+    **shared("gap", "time", "frequency", dims={"gap": _M}),
 }
 """The coordinates ``line`` and ``soliton`` (labels 1, 2) carry only a long name, set by
 :func:`analyse`; ``member`` (0, 1, ...) carries none."""
@@ -241,14 +231,13 @@ def numbers(ds: xr.Dataset) -> list[str]:
 # ------------------------------------------------------------------------------ claims
 
 
-def beat_measure(evidence: Evidence) -> Measurement:
+def beat_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     """Beat frequency vs f1 - f2 of the two KE lines (cycles per time unit), the run furthest from
     agreement (in units of its combined uncertainty)."""
-    ds = evidence["fig7"]
-    b = np.atleast_1d(variable(ds, "beat_frequency").values).astype(float)
-    db = np.atleast_1d(variable(ds, "beat_frequency_uncertainty").values).astype(float)
-    d = np.atleast_1d(variable(ds, "line_difference").values).astype(float)
-    dd = np.atleast_1d(variable(ds, "line_difference_uncertainty").values).astype(float)
+    b = np.atleast_1d(ds["beat_frequency"].values).astype(float)
+    db = np.atleast_1d(ds["beat_frequency_uncertainty"].values).astype(float)
+    d = np.atleast_1d(ds["line_difference"].values).astype(float)
+    dd = np.atleast_1d(ds["line_difference_uncertainty"].values).astype(float)
     sigma = np.hypot(db, dd)
     z = np.abs(b - d) / sigma
     k = int(np.nanargmax(z)) if np.any(np.isfinite(z)) else 0
@@ -258,24 +247,24 @@ def beat_measure(evidence: Evidence) -> Measurement:
         float(db[k]),
         "1 / time unit",
         expected=float(d[k]),
-        tolerance=3.0 * float(sigma[k]),
+        tolerance=sigmas * float(sigma[k]),
         note=f"worst of {b.size} runs ({gap}, z = {z[k]:.2f})",
     )
 
 
 CLAIMS = [
     Claim(
-        "fig7-beats",
-        "fig7",
-        "These different velocities will give rise to the oscillations of kinetic energy with different "
+        id="fig7-beats",
+        paper_words="These different velocities will give rise to the oscillations of kinetic energy with different "
         "frequencies. Two neighboring frequency oscillations make beats as a function of the difference "
         "in frequencies.",
-        beat_measure,
-        within_tolerance,
-        "3 × the combined uncertainty of the beat frequency (Hilbert envelope) and of f1 − f2 (two-line "
+        measure=beat_measure,
+        check=within_tolerance,
+        tolerance_text="3 × the combined uncertainty of the beat frequency (Hilbert envelope) and of f1 − f2 (two-line "
         "fit) in the run that agrees worst: the two are measured independently from the same series",
-        "Sec. III C; Fig. 7",
-        "f1 − f2",
+        where="Sec. III C; Fig. 7",
+        expected_text="f1 − f2",
+        choices={"sigmas": SIGMAS},
     ),
 ]
 

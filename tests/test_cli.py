@@ -19,6 +19,7 @@ from pipeline.workflow import process, stages
 FIG3_SMALL = """\
 extends: {paper}
 title: "small Fig. 3"
+figure: {{paper: 3, caption: "a small Fig. 3"}}
 scenes:
   strikers:
     chain: {{grains: 70}}
@@ -75,9 +76,8 @@ def test_figure_keeps_an_up_to_date_drawing_and_force_redraws(tmp_path: Path, sm
 def _second_figure(small_fig3: Path, name: str = "fig9", number: int = 9) -> Path:
     """A copy of the small Fig. 3 beside it under another name and paper number."""
     folder = small_fig3.parent
-    (folder / f"{name}.yaml").write_text(small_fig3.read_text())
-    text = (folder / "fig3.py").read_text().replace("PAPER_FIGURE = 3", f"PAPER_FIGURE = {number}")
-    (folder / f"{name}.py").write_text(text)
+    (folder / f"{name}.yaml").write_text(small_fig3.read_text().replace("paper: 3", f"paper: {number}"))
+    (folder / f"{name}.py").write_text((folder / "fig3.py").read_text())
     return folder / f"{name}.yaml"
 
 
@@ -97,11 +97,20 @@ def test_figures_in_worker_processes_draw_the_same_files(tmp_path: Path, small_f
 
 
 def test_figures_in_workers_show_one_bar(
-    tmp_path: Path, small_fig3: Path, capfd: pytest.CaptureFixture
+    tmp_path: Path, small_fig3: Path, capfd: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """Workers at once draw no bars of their own (theirs would write over each other on the one
-    stderr): the parent shows one over the figures.  One after the other, each sweep has its bar."""
+    stderr): the parent shows one over the figures.  One after the other, each sweep has its bar.
+    Bars are drawn on a terminal only: none is left in a log."""
     other = _second_figure(small_fig3)
+    assert _run(tmp_path, "figure", str(small_fig3), str(other), "--force", "--jobs", "1") == 0
+    err = capfd.readouterr().err
+    assert "\r" not in err and "member" not in err and "figures:" not in err  # not a terminal: no bar
+    assert err.splitlines() == [  # only what was done, one line per figure
+        "fig3: computed its derived dataset; drew it",
+        "fig9: computed its derived dataset; drew it",
+    ]
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)  # as on a terminal
     bars = {}
     for jobs in ("2", "1"):
         assert _run(tmp_path, "figure", str(small_fig3), str(other), "--force", "--jobs", jobs) == 0

@@ -67,6 +67,7 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
     law = law_code(n)
     groups = plan.kernel_groups()
 
+    tab = k.tableau()
     y = np.zeros((2, m))
     y[1] = bodies.v_init
     ke, pe, p0 = energies(y, m, gap, Pc, bodies.mass, n, law)
@@ -82,6 +83,7 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
     pk_b = np.ascontiguousarray(plan.peak_internal, dtype=np.int64)
     while True:
         k.integrate(
+            *tab,
             y, K, F, y_new, tmp, tf, ti, dt, nmax, scene.method.rtol, atol, gap, Pc, inv_mass,
             bodies.mass, n, law, pk_b, plan.peak_threshold, front_q, float(scene.stop.after),
             pk_c, pk_t, pk_v, pk_n, *groups,

@@ -13,12 +13,8 @@ from __future__ import annotations
 
 import atexit
 import contextlib
-import fcntl
-import hashlib
-import json
 import logging
 import os
-import socket
 import sys
 import threading
 import time
@@ -34,6 +30,7 @@ import xarray as xr
 from pipeline.scenes.loading import Member, Scenario
 from pipeline.store import netcdf as store
 from pipeline.workflow import batches, stages
+from pipeline.workflow.warm import families_of, warm_numba
 
 log = logging.getLogger(__name__)
 
@@ -101,172 +98,6 @@ class SweepError(RuntimeError):
 
 
 # --------------------------------------------------------------------------------------------
-# numba: compile once per process, one writer at a time
-# --------------------------------------------------------------------------------------------
-
-FAMILIES = ("fixed", "dop853")
-"""Kernel families: ``fixed`` (the stepping loop of gear4/verlet/rkn4/bm4 and the samplers),
-``dop853`` (the reference's right-hand side)."""
-
-_warm_lock = threading.Lock()
-_warmed: set[str] = set()
-
-
-def family_of(integrator: str) -> str:
-    """The kernel family an integrator runs on."""
-    return "dop853" if integrator == "dop853" else "fixed"
-
-
-def _warmup_scene(family: str) -> Any:
-    """A 2-striker, 3-grain scene that records everything, so that one tiny run compiles every
-    kernel (and every signature) the family's real runs use."""
-    from pipeline.scenes.model import Scene
-
-    method = {"integrator": "dop853"} if family == "dop853" else {"integrator": "bm4", "dt_natural": 0.02}
-    return Scene(
-        name=f"numba-warmup-{family}",
-        chain={"grains": 3},
-        strikers={"count": 2, "gaps": [0.01]},
-        method=method,
-        stop={"time": 0.5},
-        tolerance={"energy": 1.0},
-        record={
-            "peaks": {"contacts": "all"},
-            "fields": [
-                {"quantity": q, "at": "all", "every": 0.1}
-                for q in ("compression", "velocity", "displacement")
-            ],
-            "energy": {"every": 0.1},
-            "profiles": {"times": [0.2]},
-            "final_state": True,
-        },
-    )
-
-
-def _dispatchers(families: Iterable[str] = FAMILIES) -> dict[str, Any]:
-    """The numba dispatchers of ``families`` (the kernels; the reference for dop853), by
-    ``module.name``."""
-    import importlib
-    import pkgutil
-
-    from numba.core.registry import CPUDispatcher
-
-    from pipeline.engine import kernels
-
-    names = [f"pipeline.engine.kernels.{m.name}" for m in pkgutil.iter_modules(kernels.__path__)]
-    if "dop853" in families:
-        names.append("pipeline.engine.reference")
-    found = {}
-    for name in names:
-        mod = importlib.import_module(name)
-        for attr, obj in vars(mod).items():
-            if isinstance(obj, CPUDispatcher) and obj.__module__ == name:
-                found[f"{name}.{attr}"] = obj
-    return found
-
-
-def numba_stats(families: Iterable[str] = FAMILIES) -> dict[str, dict[str, int]]:
-    """This process's numba state per dispatcher: ``overloads`` compiled or loaded in memory,
-    ``hits`` (loaded from the disk cache) and ``misses`` (compiled here).  For tests and
-    diagnostics: run it on workers with ``client.run(numba_stats)``."""
-    return {
-        name: {
-            "overloads": len(d.overloads),
-            "hits": sum(d.stats.cache_hits.values()),
-            "misses": sum(d.stats.cache_misses.values()),
-        }
-        for name, d in _dispatchers(families).items()
-    }
-
-
-def numba_cache_dir() -> Path:
-    """The folder numba caches compiled kernels in for this process."""
-    from numba.core import config
-
-    if config.CACHE_DIR:
-        return Path(config.CACHE_DIR)
-    return Path(__file__).resolve().parents[1] / "engine" / "kernels" / "__pycache__"
-
-
-def _fingerprint(family: str) -> str:
-    """What numba's cache keys depend on for this family: numba and Python versions, the CPU
-    (numba's codegen magic tuple) and the stamp (mtime, size) of every kernel source file."""
-    import numba
-    from numba.core.registry import cpu_target
-
-    sources = sorted({Path(sys.modules[d.__module__].__file__) for d in _dispatchers([family]).values()})
-    stamps = [(p.name, p.stat().st_mtime_ns, p.stat().st_size) for p in sources]
-    try:
-        cpu = list(cpu_target.target_context.codegen().magic_tuple())
-    except Exception:  # noqa: BLE001 -- private numba API: fall back to the host name
-        cpu = [socket.gethostname()]
-    payload = json.dumps([family, numba.__version__, sys.version, cpu, stamps])
-    return hashlib.sha256(payload.encode()).hexdigest()[:20]
-
-
-@contextlib.contextmanager
-def cache_lock(exclusive: bool) -> Iterator[None]:
-    """An inter-process lock on this process's numba cache folder (``flock``; shared or
-    exclusive).  Writers of the cache hold it exclusively."""
-    folder = numba_cache_dir()
-    folder.mkdir(parents=True, exist_ok=True)
-    with open(folder / "pipeline-warm.lock", "a+b") as fh:
-        fcntl.flock(fh.fileno(), fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
-        try:
-            yield
-        finally:
-            fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
-
-
-def _misses(family: str) -> int:
-    return sum(s["misses"] for s in numba_stats([family]).values())
-
-
-def warm_numba(families: Iterable[str] = ("fixed",)) -> dict[str, str]:
-    """Compile (or load from the disk cache) the kernels of ``families`` in this process, once.
-
-    Returns ``{family: how}`` with ``how`` one of ``"in memory"`` (this process was warm),
-    ``"loaded"`` (from the disk cache, under a shared lock) or ``"compiled"`` (and saved, under
-    the exclusive lock).  Safe to call from many processes and threads at once.
-    """
-    from pipeline.engine.simulate import simulate
-
-    done: dict[str, str] = {}
-    with _warm_lock:
-        for family in dict.fromkeys(families):
-            if family not in FAMILIES:
-                raise ValueError(f"unknown kernel family {family!r}; known: {', '.join(FAMILIES)}")
-            if family in _warmed:
-                done[family] = "in memory"
-                continue
-            marker = numba_cache_dir() / "pipeline-warm" / f"{family}-{_fingerprint(family)}.ok"
-            how = "loaded"
-            if marker.exists():
-                with cache_lock(exclusive=False):
-                    before = _misses(family)
-                    simulate(_warmup_scene(family))
-                    if _misses(family) > before:
-                        # the marker outlived cache files someone removed: this process compiled
-                        # under the shared lock; drop the marker so the next one takes the
-                        # exclusive lock and rewrites the cache alone
-                        log.warning(
-                            "numba cache in %s was incomplete; compiled %s", marker.parent.parent, family
-                        )
-                        marker.unlink(missing_ok=True)
-                        how = "compiled"
-            else:
-                with cache_lock(exclusive=True):
-                    before = _misses(family)
-                    simulate(_warmup_scene(family))
-                    how = "compiled" if _misses(family) > before else "loaded"
-                    marker.parent.mkdir(parents=True, exist_ok=True)
-                    marker.write_text(f"warmed by pid {os.getpid()} on {socket.gethostname()}\n")
-            _warmed.add(family)
-            done[family] = how
-    return done
-
-
-# --------------------------------------------------------------------------------------------
 # Tasks
 # --------------------------------------------------------------------------------------------
 
@@ -306,7 +137,7 @@ def compute_batch(
     """Warm numba (once per process), simulate a batch's missing members and write its file;
     returns the batch as stored (None when every member failed) and the failures.  ``found``:
     where its members are stored already, when the caller has looked."""
-    warm_numba(sorted({family_of(m.scene.method.integrator) for m in batch.members}))
+    warm_numba(families_of(m.scene for m in batch.members))
     failed: stages.Failures = []
     with netcdf_io():
         ds = stages.simulate_batch(scenario, batch, paths, force, failures=failed, found=found)
@@ -323,6 +154,8 @@ class Landed:
     path: str
     keys: tuple[str, ...]
     worker: str | None
+    key: str | None = None
+    """A single run's key (its file's ``store_key``); None for a batch, whose ``keys`` say it."""
 
 
 def batch_task(
@@ -338,13 +171,14 @@ def batch_task(
     if ds is None:
         return None, failures
     keys = tuple(batches.keys_of(ds)) if batch.sweep else ()
+    key = None if batch.sweep else ds.attrs.get(store.KEY_ATTR)
     try:
         from distributed import get_worker
 
         worker: str | None = get_worker().address
     except (ImportError, ValueError):  # not in a worker
         worker = None
-    return Landed(str(stored_path(scenario, batch, paths, keys)), keys, worker), failures
+    return Landed(str(stored_path(scenario, batch, paths, keys)), keys, worker, key), failures
 
 
 def stored_path(scenario: Scenario, batch: stages.Batch, paths: stages.Paths, keys: tuple[str, ...]) -> Path:
@@ -355,11 +189,12 @@ def stored_path(scenario: Scenario, batch: stages.Batch, paths: stages.Paths, ke
     return stages.member_path(scenario, batch.members[0], paths)
 
 
-def read_file(path: str | Path, keys: tuple[str, ...] = ()) -> xr.Dataset | None:
-    """The valid dataset at ``path`` (holding the members ``keys``, when given), or None."""
+def read_file(path: str | Path, keys: tuple[str, ...] = (), key: str | None = None) -> xr.Dataset | None:
+    """The valid dataset at ``path`` (holding the members ``keys``, or stored under ``key``, when
+    given), or None.  Says nothing: a file not used is computed again, and that says why."""
     with netcdf_io():
-        ds = store.read_dataset(Path(path))
-    if ds is not None and keys and tuple(batches.keys_of(ds)) != tuple(keys):
+        ds, _ = store.check_dataset(Path(path), key)
+    if ds is not None and keys and not batches.holds(ds, list(keys)):
         return None
     return ds
 
@@ -367,7 +202,8 @@ def read_file(path: str | Path, keys: tuple[str, ...] = ()) -> xr.Dataset | None
 def expected_file(scenario: Scenario, batch: stages.Batch, paths: stages.Paths) -> Landed:
     """The file that holds exactly the batch's members when it is cached (it may not be there)."""
     if not batch.sweep:
-        return Landed(str(stages.member_path(scenario, batch.members[0], paths)), (), None)
+        key = stages.member_key(batch.members[0])
+        return Landed(str(stages.member_path(scenario, batch.members[0], paths, key=key)), (), None, key)
     keys = stages.member_keys(batch.members, None, batch.base)
     return Landed(str(stages.batch_path(scenario, batch, paths, keys)), tuple(keys), None)
 
@@ -596,7 +432,7 @@ class DaskRunner:
             entry, results[i] = results[i], None
             if entry is None:
                 continue
-            ds = read_file(entry.path, entry.keys) if isinstance(entry, Landed) else entry
+            ds = read_file(entry.path, entry.keys, entry.key) if isinstance(entry, Landed) else entry
             if ds is None:
                 ds, failed = compute_batch(scenario, b, paths, False, stages.files_index(scenario, paths))
                 if failed or ds is None:
@@ -625,9 +461,7 @@ class DaskRunner:
     ) -> Iterator[tuple[int, xr.Dataset | None, list[MemberFailure]]]:
         session = self._session()
         client = session.client
-        families = {
-            family_of(m.scene.method.integrator) for i in todo for m in batch_list[i].members
-        } - session.warmed
+        families = set(families_of(m.scene for i in todo for m in batch_list[i].members)) - session.warmed
         if families:
             # every worker now, in parallel; workers that join later warm in their first task
             client.run(warm_numba, sorted(families))
@@ -684,12 +518,14 @@ class DaskRunner:
         without a shared disk: the one time a batch itself comes back)."""
         local = Path(paths.data).resolve() / Path(summary.path).relative_to(remote.data)
         if not local.exists():
-            fut = client.submit(read_file, summary.path, summary.keys, workers=summary.worker, pure=False)
+            fut = client.submit(
+                read_file, summary.path, summary.keys, summary.key, workers=summary.worker, pure=False
+            )
             ds = fut.result()
             if ds is not None:
                 with netcdf_io():
-                    store.write_dataset(ds, local)
-        return Landed(str(local), summary.keys, None)
+                    store.write_dataset(ds, local, key=summary.key)
+        return Landed(str(local), summary.keys, None, summary.key)
 
     def _alive(self, client: Any, idle_since: float | None, left: int, done: int) -> float | None:
         """Raise :class:`ClusterError` when the scheduler is lost, or no worker has been there

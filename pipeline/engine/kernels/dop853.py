@@ -6,7 +6,7 @@ first-order system u' = v, v' = a(u)).  Stage derivatives ``K`` have shape (16, 
 the method's stages (row 0 the derivative at the step start), row 12 the derivative at the step
 end (first same as last: the next step's row 0), rows 13-15 the three extra stages of the dense
 output.  Coefficients: Hairer's DOP853 tableau, taken from scipy's table
-(``scipy.integrate._ivp.dop853_coefficients``), not its code.
+(``scipy.integrate._ivp.dop853_coefficients``, read by :func:`tableau`), not its code.
 
 Why a kernel of its own: an adaptive controller turns a last-bit difference of its error norm
 into a different step sequence, i.e. a trajectory that differs at the level of the tolerance.
@@ -42,16 +42,22 @@ The extra stages of the dense output are computed only on steps that hold a samp
 
 import numpy as np
 from numba import njit
-from scipy.integrate._ivp import dop853_coefficients as _tab
 
 from pipeline.engine.kernels.forces import accelerations
 from pipeline.engine.kernels.observe import energies, sample_groups
 
-A = np.ascontiguousarray(_tab.A, dtype=np.float64)  # (16, 16), row 12 = B
-B = np.ascontiguousarray(_tab.B, dtype=np.float64)  # (12,)
-E3 = np.ascontiguousarray(_tab.E3[:12], dtype=np.float64)  # the 13th weights are 0
-E5 = np.ascontiguousarray(_tab.E5[:12], dtype=np.float64)
-D = np.ascontiguousarray(_tab.D, dtype=np.float64)  # (4, 16)
+
+def tableau() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(A (16, 16) with row 12 = B, B (12,), E3 (12,), E5 (12,), D (4, 16)): the coefficients the
+    kernels take as arguments (scipy imported here only, so that importing the kernels does not
+    import scipy; the 13th error weights are 0 and dropped)."""
+    from scipy.integrate._ivp import dop853_coefficients as tab
+
+    def f64(a: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(a, dtype=np.float64)
+
+    return f64(tab.A), f64(tab.B), f64(tab.E3[:12]), f64(tab.E5[:12]), f64(tab.D)
+
 
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 """Step-size controller: safety factor, least and largest factor of one change."""
@@ -95,7 +101,7 @@ def _root8(x):
 
 
 @njit(cache=True)
-def _error_norm(y, y_new, K, h, rtol, atol, m):
+def _error_norm(y, y_new, K, h, rtol, atol, m, E3, E5):
     """Hairer's DOP853 error norm of the step (see the module docstring); sums over rows, then
     bodies, in order."""
     e5, e3 = 0.0, 0.0
@@ -116,7 +122,7 @@ def _error_norm(y, y_new, K, h, rtol, atol, m):
 
 
 @njit(cache=True)
-def _dense_coefficients(y, y_new, K, h, F, m):
+def _dense_coefficients(y, y_new, K, h, F, m, D):
     """The dense output's coefficients F (7, 2, M) of the step from y to y_new (K rows 0-15 filled)."""
     for r in range(2):
         for i in range(m):
@@ -223,7 +229,7 @@ def _first_step(y, K, tmp, rtol, atol, t_span, gap, P, inv_mass, n, law, m):
 
 @njit(cache=True)
 def integrate(
-    y, K, F, y_new, tmp, tf, ti, dt, nmax, rtol, atol, gap, P, inv_mass, mass, n, law,
+    A, B, E3, E5, D, y, K, F, y_new, tmp, tf, ti, dt, nmax, rtol, atol, gap, P, inv_mass, mass, n, law,
     pk_b, threshold, front_q, after, pk_c, pk_t, pk_v, pk_n,
     g_stride, g_first, g_last, g_p0, g_p1, g_base, g_energy, prb_kind, prb_idx, out,
 ):  # fmt: skip
@@ -233,7 +239,7 @@ def integrate(
     when done, on a failure, or when the peak buffers may not hold one more step's peaks
     (``ti[STATUS]`` = FULL: grow them and call again; the run goes on bit for bit as if
     uninterrupted).  ``y`` (2, M) is the state at ``tf[T]`` and ``K[0]`` its derivative.
-    ``atol`` (2, M) absolute tolerances."""
+    ``atol`` (2, M) absolute tolerances; ``A`` .. ``D`` the coefficients of :func:`tableau`."""
     m = y.shape[1]
     nq = pk_b.shape[0]
     cap = pk_c.shape[0]
@@ -264,7 +270,7 @@ def integrate(
             _derivative(tmp, K[s], gap, P, inv_mass, n, law, m)
         ti[NFEV] += 11
         _combine(y, K, B, h, 12, y_new, m)
-        err = _error_norm(y, y_new, K, h, rtol, atol, m)
+        err = _error_norm(y, y_new, K, h, rtol, atol, m, E3, E5)
         if not (err <= 1.0):
             if not np.isfinite(err):
                 fac = MIN_FACTOR
@@ -296,7 +302,7 @@ def integrate(
                 _combine(y, K, A[s], h, s, tmp, m)
                 _derivative(tmp, K[s], gap, P, inv_mass, n, law, m)
             ti[NFEV] += 3
-            _dense_coefficients(y, y_new, K, h, F, m)
+            _dense_coefficients(y, y_new, K, h, F, m, D)
             k0 = pk_n[0]
             k = k0
             if turned:
