@@ -135,7 +135,8 @@ def snapshot(session: nox.Session) -> None:
 
 @nox.session(python=PYTHON)
 def bench(session: nox.Session) -> None:
-    """Engine, compile, sweep, start-up and all-figures benchmarks (speed ratios measured in one run)."""
+    """Engine, compile, sweep, start-up and all-figures benchmarks (speed ratios measured in one run),
+    and the time limits the unit tests leave to a benchmark."""
     _install(session)
     session.run("python", "benchmarks/bench_engine.py")
     session.run("python", "benchmarks/bench_compile.py")  # each kernel's compile time, figure 4 cold/warm
@@ -143,6 +144,7 @@ def bench(session: nox.Session) -> None:
     session.run("python", "benchmarks/bench_figures.py")  # the baseline's row: skipped without git history
     session.run("python", "benchmarks/bench_sweep.py")
     session.run("python", "benchmarks/bench_lammps.py")  # says "skipped" without LAMMPS (nox -s peers)
+    session.run("python", "benchmarks/bench_limits.py")
 
 
 @nox.session(python=PYTHON)
