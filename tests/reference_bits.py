@@ -38,26 +38,16 @@ def _scenes():
         Field_,
         Method,
         Peaks,
-        Profiles,
         Record,
         Scene,
-        Span,
         Stop,
         Strikers,
         Tolerance,
     )
 
-    full = Record(
-        peaks=Peaks(contacts="all", threshold=1e-3),
-        fields=(
-            Field_(quantity="compression", at=Span(first=-1, last=10), every=0.05),
-            Field_(quantity="velocity", at="all", every=0.5, window=(2.0, 6.0)),
-            Field_(quantity="displacement", at="all", every=0.25),
-        ),
-        energy=Energy(every=0.1),
-        profiles=Profiles(times=(0.0, 3.3, 9.0)),
-        final_state=True,
-    )
+    sys.path.insert(0, str(ROOT / "tests"))
+    from test_reference import RECORD as full  # the recording the reference's unit tests check
+
     chain = Record(
         fields=(
             Field_(quantity="compression", at="all", every=0.1),
