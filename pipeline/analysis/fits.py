@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pipeline.analysis.exact_sums import dot, mean
+
 
 @dataclass(frozen=True)
 class LineFit:
@@ -38,15 +40,15 @@ def fit_line(x: np.ndarray, y: np.ndarray) -> LineFit:
     n = x.size
     if n < 2:
         return LineFit(math.nan, math.nan, math.nan, math.nan, math.nan, n)
-    xm, ym = x.mean(), y.mean()
+    xm, ym = mean(x), mean(y)  # exactly rounded sums: the same on every CPU (see exact_sums)
     dx = x - xm
-    sxx = float(dx @ dx)
+    sxx = dot(dx, dx)
     if sxx == 0.0:
         return LineFit(math.nan, math.nan, math.nan, math.nan, math.nan, n)
-    slope = float(dx @ (y - ym)) / sxx
-    intercept = float(ym - slope * xm)
+    slope = dot(dx, y - ym) / sxx
+    intercept = ym - slope * xm
     resid = (y - ym) - slope * dx  # about the centroid: no cancellation against the intercept
-    rss = float(resid @ resid)
+    rss = dot(resid, resid)
     if n > 2:
         s2 = rss / (n - 2)
         slope_se = math.sqrt(s2 / sxx)

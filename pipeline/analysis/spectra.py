@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import exact_sums as exact
 from pipeline.analysis.fits import fit_speed
 from pipeline.analysis.solitons import Track
 from pipeline.store.variables import SHARED
@@ -61,17 +62,18 @@ def _check_series(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray,
 
 
 def _lsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Least-squares solution of A x = b (A tall, full rank, a few tens of columns) by the
-    normal equations of the column-normalised A.  The products are taken with ``np.einsum``,
-    which does not call the threaded BLAS: on a loaded 2-core machine an OpenBLAS QR or SVD of a
-    6000 x 17 matrix was measured 20-50 times slower than single-threaded.  The columns here
-    (Legendre trend, sines and cosines over many periods) are nearly orthogonal, so squaring the
-    condition number costs nothing that matters (checked against numpy's lstsq in the tests)."""
-    norm = np.sqrt(np.einsum("ij,ij->j", A, A))
-    norm[norm == 0] = 1.0
-    An = A / norm
-    G = np.einsum("ij,ik->jk", An, An)
-    return np.linalg.solve(G, np.einsum("ij,i->j", An, b)) / norm
+    """Least-squares solution of A x = b (A tall, full rank, a few tens of columns):
+    :func:`pipeline.analysis.exact_sums.least_squares`, whose sums are exactly rounded and so the
+    same on every CPU (a BLAS's QR or its threaded products are neither; an OpenBLAS QR of a
+    6000 x 17 matrix was also measured 20-50 times slower on a loaded 2-core machine)."""
+    return exact.least_squares(A, b)
+
+
+def _modulus(z: np.ndarray) -> np.ndarray:
+    """|z| as sqrt(re^2 + im^2): correctly rounded IEEE operations only, so the same on every CPU
+    (numpy's ``abs`` of a complex array takes a SIMD path chosen by the CPU, whose last bits
+    differ).  The values here are far from overflow and underflow."""
+    return np.sqrt(z.real * z.real + z.imag * z.imag)
 
 
 def _scaled_time(t: np.ndarray) -> np.ndarray:
@@ -85,7 +87,7 @@ def detrend(t: np.ndarray, y: np.ndarray, degree: int = DETREND_DEGREE) -> np.nd
     s = _scaled_time(np.asarray(t, dtype=float))
     V = np.polynomial.legendre.legvander(s, degree)
     coef = _lsq(V, y)
-    return y - V @ coef
+    return y - exact.times(V, coef)
 
 
 def spectrum(
@@ -100,7 +102,7 @@ def spectrum(
     x = detrend(t, y, degree)
     w = np.hanning(x.size)
     nfft = pad * (1 << int(np.ceil(np.log2(x.size))))
-    amp = 2.0 * np.abs(np.fft.rfft(x * w, nfft)) / np.sum(w)
+    amp = 2.0 * _modulus(np.fft.rfft(x * w, nfft)) / exact.total(w)
     return np.fft.rfftfreq(nfft, dt), amp
 
 
@@ -206,17 +208,17 @@ def fit_tones(
     T = t[-1] - t[0]
     X, _ = _design(t, f, degree, harmonics)
     beta = _lsq(X, y)
-    rss = float(np.sum((y - X @ beta) ** 2))
+    rss = exact.dot(r := y - exact.times(X, beta), r)
     p = X.shape[1]
     for _ in range(50):
         X, J = _jacobian(t, f, beta, degree, harmonics)
-        step = _lsq(J, y - X @ beta)
+        step = _lsq(J, y - exact.times(X, beta))
         lam = 1.0
         while lam > 1e-6:
             f_new = np.clip(f + lam * step[p:], f0 - 1.0 / T, f0 + 1.0 / T)
             Xn, _ = _design(t, f_new, degree, harmonics)
             b_new = _lsq(Xn, y)  # variable projection of the linear part
-            rss_new = float(np.sum((y - Xn @ b_new) ** 2))
+            rss_new = exact.dot(r := y - exact.times(Xn, b_new), r)
             if rss_new <= rss:
                 break
             lam *= 0.5
@@ -228,8 +230,8 @@ def fit_tones(
             break
     X, J = _jacobian(t, f, beta, degree, harmonics)
     dof = max(t.size - J.shape[1], 1)
-    cov = rss / dof * np.linalg.pinv(np.einsum("ij,ik->jk", J, J))  # einsum: see _lsq
-    se = np.sqrt(np.maximum(np.diag(cov)[p:], 0.0))
+    var = rss / dof * exact.inverse_diagonal(exact.gram(J))
+    se = np.sqrt(np.maximum(var[p:], 0.0))
     ab = beta[degree + 1 :].reshape(f.size, harmonics, 2)
     return ToneFit(f, se, np.hypot(ab[:, 0, 0], ab[:, 0, 1]), float(np.sqrt(rss / t.size)))
 
@@ -323,7 +325,7 @@ def envelope(
     z = np.fft.ifft(X)[: x.size]
     cut = round(trim * x.size)
     keep = slice(cut, x.size - cut)
-    return t[keep], np.abs(z[keep])
+    return t[keep], _modulus(z[keep])
 
 
 def beat_frequency(
@@ -422,7 +424,7 @@ def refined_extremum(t: np.ndarray, y: np.ndarray, k: int, half: int) -> tuple[f
     through samples k-half .. k+half."""
     s = slice(max(k - half, 0), min(k + half + 1, t.size))
     tt = t[s] - t[k]
-    c2, c1, c0 = np.polyfit(tt, y[s], 2)
+    c0, c1, c2 = _lsq(np.column_stack([np.ones_like(tt), tt, tt * tt]), y[s])
     dtau = -c1 / (2.0 * c2)
     if abs(dtau) > (tt[-1] - tt[0]) / 2:
         dtau = 0.0

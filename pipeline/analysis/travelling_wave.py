@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pipeline.analysis import exact_sums as exact
+
 __all__ = [
     "C0",
     "C0_nesterenko",
@@ -103,7 +105,7 @@ def _petviashvili(n: float, lam: float, half: int, ppg: int) -> tuple[np.ndarray
     for it in range(1, _MAXIT + 1):
         F = np.maximum(R, 0.0) ** n
         MF = np.fft.irfft(mult * np.fft.rfft(F).real, N)  # .real: even symmetry about xi = 0
-        S = np.dot(R, R) / np.dot(R, MF)
+        S = exact.dot(R, R) / exact.dot(R, MF)  # exactly rounded: the same on every CPU
         Rn = S**gamma * MF
         err = float(np.max(np.abs(Rn - R)) / np.max(np.abs(Rn)))
         R = Rn
@@ -195,7 +197,7 @@ class TravellingWave:
     @property
     def momentum(self) -> float:
         """Total momentum ``sum_j m v_j`` (phase independent; = m c int R)."""
-        return float(self.m * np.sum(self.velocity) / self.points_per_grain)
+        return self.m * exact.total(self.velocity) / self.points_per_grain
 
     def lattice_state(self, phase: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(j, r_j, v_j) at time t = phase / c: integers j in the box, overlap of contact j,
@@ -211,8 +213,8 @@ class TravellingWave:
     def lattice_energies(self, phase: float = 0.0) -> tuple[float, float]:
         """(kinetic, potential) energy of the lattice at phase ``c t``; their sum is constant."""
         _, r, v = self.lattice_state(phase)
-        ke = 0.5 * self.m * float(np.sum(v**2))
-        pe = self.P / (self.n + 1.0) * float(np.sum(np.maximum(r, 0.0) ** (self.n + 1.0)))
+        ke = 0.5 * self.m * exact.dot(v, v)
+        pe = self.P / (self.n + 1.0) * exact.total(np.maximum(r, 0.0) ** (self.n + 1.0))
         return ke, pe
 
     def lattice_residual(self) -> float:
@@ -240,8 +242,8 @@ def _build(
     # V(xi) = P/(m c) int_xi^{xi+1} f(R): multiplier e^{ik/2} sinc(k/2)
     V = np.fft.irfft((P / (m * c)) * np.exp(0.5j * k) * np.sinc(k / (2.0 * np.pi)) * np.fft.rfft(F), N)
     h = 1.0 / ppg
-    ke = 0.5 * m * float(np.sum(V**2)) * h
-    pe = P / (n + 1.0) * float(np.sum(F * np.maximum(R, 0.0))) * h
+    ke = 0.5 * m * exact.dot(V, V) * h
+    pe = P / (n + 1.0) * exact.dot(F, np.maximum(R, 0.0)) * h
     A = float(np.max(R))
     lam = P / (m * c * c)
     res = _fixed_point_residual(n, lam, R, ppg)
