@@ -25,6 +25,10 @@ against :data:`RTOL`, and exits 1 when a verdict differs, a variable differs by 
 :data:`RTOL` (or in its shape, NaNs, labels or counts), a dataset is missing, or a run fails.
 
 ``python -m portability_checks.run [--all-tests] [--only NAME ...] [--compare-only]``
+
+To find which analysis makes a number depend on the CPU, ``python -m portability_checks.analyses
+[FIGURE ...]`` reruns only the analyses, on the raw data already computed, under each
+configuration (seconds instead of minutes).
 """
 
 from __future__ import annotations
