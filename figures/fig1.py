@@ -175,6 +175,7 @@ CLAIMS = [
     Claim(
         id="fig1-two-solitons",
         kind="physics",
+        bite="paper_checks/test_figure_bites.py::test_fig1_fig2_strikers_that_never_interact",
         paper_words="When two spheres collide, two solitons are generated with some time delay between them.",
         measure=two_solitons_measure,
         check=exceeds_lower,

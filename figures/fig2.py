@@ -288,6 +288,7 @@ CLAIMS = [
     Claim(
         id="fig2-depends-on-k",
         kind="physics",
+        bite="paper_checks/test_figure_bites.py::test_fig1_fig2_strikers_that_never_interact",
         paper_words="the coefficient C'0(3/2) in Eq. (7) depends on the number of colliding spheres and the "
         "sequential occurrence of the collisions.",
         measure=k_dependence_measure,
@@ -301,6 +302,7 @@ CLAIMS = [
     Claim(
         id="fig2-leading-grows",
         kind="physics",
+        bite="paper_checks/test_figure_bites.py::test_fig1_fig2_strikers_that_never_interact",
         paper_words="Figure 2 shows the hierarchical form of the coefficients. … FIG. 2. Plot of the coefficient "
         "C'0(3/2) in Eq. (7) as a function of the number of colliding spheres.",
         measure=leading_grows_measure,
@@ -316,6 +318,7 @@ CLAIMS = [
     Claim(
         id="fig2-hierarchy",
         kind="physics",
+        bite="paper_checks/test_figure_bites.py::test_fig1_fig2_strikers_that_never_interact",
         paper_words="At one particular colliding sphere number, the early generated solitons have larger "
         "coefficient values.",
         measure=hierarchy_measure,

@@ -13,10 +13,6 @@ from pipeline.workflow import stages
 CLAIMS = found_claims(stages.collection(stages.Paths()))
 
 AWAITING_BITE = {
-    "fig1-two-solitons",
-    "fig2-depends-on-k",
-    "fig2-leading-grows",
-    "fig2-hierarchy",
     "fig3-single-transient",
     "fig3-multi-transient",
     "fig3-multi-trend",
