@@ -405,6 +405,7 @@ CLAIMS = [
     Claim(
         id="fig3-single-transient",
         kind="physics",
+        bite="paper_checks/test_figure_bites.py::test_fig3_heavy_striker",
         paper_words="It is known that the boundary effect makes the compressional wave achieve its asymptotic "
         "velocity after it passes five or six grains from the boundary [9]. We can see this transient "
         "period from the trace which is labeled as 11 in Fig. 3.",
@@ -435,6 +436,7 @@ CLAIMS = [
     Claim(
         id="fig3-multi-transient",
         kind="physics",
+        bite="paper_checks/test_figure_bites.py::test_fig3_strikers_that_never_interact",
         paper_words="On the contrary, multisolitons have a much longer transient period.",
         measure=multi_transient_measure,
         check=in_bounds,
@@ -446,6 +448,7 @@ CLAIMS = [
     Claim(
         id="fig3-multi-trend",
         kind="physics",
+        bite="paper_checks/test_figure_bites.py::test_fig3_strikers_that_never_interact",
         paper_words="While the soliton generated earlier becomes faster, the latter one becomes slower.",
         measure=multi_trend_measure,
         check=in_bounds,

@@ -393,6 +393,7 @@ CLAIMS = [
     Claim(
         id="fig5-gap-single-speed",
         kind="physics",
+        bite="paper_checks/test_figure_bites.py::test_fig5_gap_ignored",
         paper_words=_WORDS,
         measure=gap_single_speed_measure,
         check=in_bounds,
@@ -403,6 +404,7 @@ CLAIMS = [
     Claim(
         id="fig5-gap-monotone",
         kind="physics",
+        bite="paper_checks/test_figure_bites.py::test_fig5_heavy_strikers",
         paper_words=_WORDS,
         measure=gap_monotone_measure,
         check=in_bounds,

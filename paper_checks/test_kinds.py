@@ -13,15 +13,6 @@ from pipeline.workflow import stages
 CLAIMS = found_claims(stages.collection(stages.Paths()))
 
 AWAITING_BITE = {
-    "fig3-single-transient",
-    "fig3-multi-transient",
-    "fig3-multi-trend",
-    "fig4-secondary-generation",
-    "fig4-secondary-detachment",
-    "fig4-second-slows",
-    "fig4-gap-weaker-secondary",
-    "fig5-gap-single-speed",
-    "fig5-gap-monotone",
     "fig6-two-grains",
 }
 """Physics claims no test yet shows failing on a wrong model (the report says so for each);
