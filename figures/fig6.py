@@ -378,6 +378,7 @@ CLAIMS = [
     Claim(
         id="fig6-two-grains",
         kind="physics",
+        bite="paper_checks/test_figure_bites.py::test_fig6_nearly_linear_contacts",
         paper_words="Two consecutive spheres indexed as 21 and 22 have most of the positive velocity throughout the "
         "chain.",
         measure=two_grains_measure,

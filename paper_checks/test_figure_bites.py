@@ -27,10 +27,12 @@ The wrong models and what they do (measured with these scenes):
   ([20.5, 24.5]), ``fig4-second-slows``: soliton 22 fastest before the secondary's birth ->
   all fail.
 
-``fig6-two-grains`` has no bite here: bodies with n = 1.25 and 1.1 (on longer chains) still give
-two neighbours carrying 0.69 and 0.53 of the positive velocity (> 1/2), heavier strikers change
-no soliton's shape, and linear springs (n = 1) make no steady soliton, which the figure's
-analysis refuses (the claim is then "not evaluated", never passed).
+- force exponent n = 1.05 in the bodies while the scene says 1.5 (a soliton ~8 times as wide):
+  ``fig6-two-grains``: the two fastest neighbours carry 0.41 of the positive velocity (> 1/2)
+  -> fail.  At n = 1.25 and 1.1 they still carry 0.69 and 0.53 (1.5: 0.79): the claim's "more
+  than half" sees only a soliton several times as wide as the paper's.  Heavier strikers
+  change no soliton's shape, and linear springs make no steady soliton (the figure's analysis
+  refuses the run: "not evaluated").
 """
 
 from __future__ import annotations
@@ -253,3 +255,35 @@ def test_fig5_heavy_strikers(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) ->
     _wrong_bodies(monkeypatch, striker_mass=2.0)
     r = _results(tmp_path, "fig5", FIG5)
     assert _statuses(r) == dict.fromkeys(FIG5, "fail"), _notes(r)
+
+
+# ------------------------------------------------------------------------------ Fig. 6
+
+FIG6_LONG = {
+    "integrator: gear4, dt: 1.0e-4": "integrator: bm4, dt_natural: 0.01",
+    "grains: 100}": "grains: 500}",
+    "time: 44.0": "time: 300.0",
+    "at: {first: 12, last: 30}, every: 0.005, window: [10.0, 11.0]": (
+        "at: {first: 100, last: 499}, every: 0.005, window: [100.0, 101.0]"
+    ),
+}
+"""Fig. 6's scene on a chain long enough for a soliton of n = 1.05 to become steady (500 grains,
+velocity profiles during [100, 101], when the n = 1.05 soliton is near grain 295 and the
+n = 1.5 one near grain 210, both inside their steady windows), with bm4 at the default step for
+speed (~2-4 s a run)."""
+
+
+def test_fig6_control(tmp_path: Path) -> None:
+    """The long Fig. 6 variant, model intact: the two fastest neighbours carry 0.79 of the
+    positive velocity at a, b and c ("fig6-two-grains" passes, as on the figure's own scene)."""
+    r = _results(tmp_path, "fig6", ("fig6-two-grains",), _scene_text("fig6", FIG6_LONG))
+    assert _statuses(r) == {"fig6-two-grains": "pass"}, _notes(r)
+
+
+def test_fig6_nearly_linear_contacts(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Bodies with n = 1.05 while the scene says 1.5: the solitary wave's length grows as
+    (n + 1) / (n - 1), ~8 times the paper's, and its positive velocity is spread over many grains;
+    the two fastest neighbours carry 0.41 of it ("fig6-two-grains", > 1/2, fails)."""
+    _wrong_bodies(monkeypatch, dn=-0.45)
+    r = _results(tmp_path, "fig6", ("fig6-two-grains",), _scene_text("fig6", FIG6_LONG))
+    assert _statuses(r) == {"fig6-two-grains": "fail"}, _notes(r)

@@ -12,9 +12,7 @@ from pipeline.workflow import stages
 
 CLAIMS = found_claims(stages.collection(stages.Paths()))
 
-AWAITING_BITE = {
-    "fig6-two-grains",
-}
+AWAITING_BITE: set[str] = set()
 """Physics claims no test yet shows failing on a wrong model (the report says so for each);
 a claim leaves this list when its bite test is written and named in its ``bite``."""
 
