@@ -21,6 +21,7 @@ import numpy as np
 import xarray as xr
 
 from pipeline.analysis import solitons as so
+from pipeline.analysis.hierarchy import neighbour_gaps
 from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
 from pipeline.publish.claims import (
     SIGMAS,
@@ -52,23 +53,6 @@ VARIABLES = {
 # ------------------------------------------------------------------------------ analysis
 
 
-def _gap_matrix(c: np.ndarray) -> np.ndarray:
-    """For C0'(k, q) (NaN where q > k): the smallest |difference| to the neighbouring level(s)
-    q-1, q+1 of the same k (NaN for k = 1)."""
-    gaps = np.full_like(c, np.nan)
-    for i in range(c.shape[0]):
-        row = c[i]
-        for q in range(row.size):
-            if not math.isfinite(row[q]):
-                continue
-            near = [
-                abs(row[q] - row[p]) for p in (q - 1, q + 1) if 0 <= p < row.size and math.isfinite(row[p])
-            ]
-            if near:
-                gaps[i, q] = min(near)
-    return gaps
-
-
 def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     """C0' of every primary soliton of every k, and how well the speeds have settled (see the
     module docstring)."""
@@ -87,7 +71,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
         for q in range(kmax):
             speeds.add(prim[q] if q < len(prim) else None, phys, so.FIT_WINDOW, 0, so.SETTLE_TOLERANCE)
     arr = speeds.arrays((len(ks), kmax))
-    gaps = _gap_matrix(arr["c0_prime"])
+    gaps = neighbour_gaps(arr["c0_prime"])
     ratio = np.abs(arr["c0_prime_settle"]) / gaps
     n = so.physics_of(ds, members[0]).law.n
     c = arr["c0_prime"]
