@@ -37,17 +37,13 @@ The wrong models and what they do (measured with these scenes):
 
 from __future__ import annotations
 
-import dataclasses
-import shutil
 from pathlib import Path
 
 import pytest
 
-from pipeline.engine import chain
-from pipeline.publish.claims import ClaimResult, evaluate_claims, found_claims
+from paper_checks.bites import notes, run_variants, statuses, wrong_bodies
+from pipeline.publish.claims import ClaimResult
 from pipeline.workflow import stages
-
-CLAIMS = {c.id: c for c in found_claims(stages.collection(stages.Paths()))}
 
 FIG1 = ("fig1-two-solitons",)
 FIG2 = ("fig2-depends-on-k", "fig2-leading-grows", "fig2-hierarchy")
@@ -66,54 +62,13 @@ def _results(
     folder: Path, stem: str, ids: tuple[str, ...], text: str | None = None
 ) -> dict[str, ClaimResult]:
     """The claims ``ids`` of figure ``stem`` on its scenario ``text`` (default: the figure's own)."""
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / f"{stem}.yaml").write_text(text or _scene_text(stem), encoding="utf-8")
-    shutil.copy(stages.FIGURES / f"{stem}.py", folder / f"{stem}.py")
-    for name in ("paper.py", "paper.yaml"):
-        shutil.copy(stages.FIGURES / name, folder / name)
-    results = evaluate_claims(stages.Paths(folder / "data", folder / "out", folder), [CLAIMS[i] for i in ids])
-    return {r.claim.id: r for r in results}
-
-
-def _statuses(results: dict[str, ClaimResult]) -> dict[str, str]:
-    return {i: r.status for i, r in results.items()}
-
-
-def _notes(results: dict[str, ClaimResult]) -> list[str]:
-    return [
-        f"{i}: {r.status} {r.reason} {r.measurement.note if r.measurement else ''}"
-        for i, r in results.items()
-    ]
-
-
-def _wrong_bodies(
-    monkeypatch: pytest.MonkeyPatch,
-    *,
-    striker_gap: float | None = None,
-    dn: float = 0.0,
-    striker_mass: float = 1.0,
-) -> None:
-    """Break the model the engine builds: ``striker_gap`` the free distance between every two
-    consecutive strikers (whatever the scene says), ``dn`` added to the force exponent,
-    ``striker_mass`` multiplying the strikers' masses."""
-    right = chain.build_bodies
-
-    def wrong(scene):
-        bodies = right(scene)
-        gap = bodies.gap.copy()
-        if striker_gap is not None:
-            gap[: bodies.strikers - 1] = striker_gap  # internal contacts between strikers
-        mass = bodies.mass.copy()
-        mass[: bodies.strikers] *= striker_mass
-        return dataclasses.replace(bodies, gap=gap, n=bodies.n + dn, mass=mass)
-
-    monkeypatch.setattr(chain, "build_bodies", wrong)
+    return run_variants(folder, {stem: text or _scene_text(stem)}, ids)
 
 
 def _separated(monkeypatch: pytest.MonkeyPatch) -> None:
     """Strikers 2 grain diameters apart in the bodies (the scenes say touching): each soliton
     has left the struck end before the next striker arrives, so they never interact."""
-    _wrong_bodies(monkeypatch, striker_gap=2.0)
+    wrong_bodies(monkeypatch, striker_gap=2.0)
 
 
 # ------------------------------------------------------------------------------ Fig. 1, Fig. 2
@@ -124,7 +79,7 @@ def test_fig1_fig2_control(tmp_path: Path) -> None:
     "fig1-two-solitons", "fig2-depends-on-k", "fig2-leading-grows" and "fig2-hierarchy" pass."""
     r = _results(tmp_path / "fig1", "fig1", FIG1)
     r |= _results(tmp_path / "fig2", "fig2", FIG2)
-    assert _statuses(r) == dict.fromkeys((*FIG1, *FIG2), "pass"), _notes(r)
+    assert statuses(r) == dict.fromkeys((*FIG1, *FIG2), "pass"), notes(r)
 
 
 def test_fig1_fig2_strikers_that_never_interact(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -137,7 +92,7 @@ def test_fig1_fig2_strikers_that_never_interact(tmp_path: Path, monkeypatch: pyt
     _separated(monkeypatch)
     r = _results(tmp_path / "fig1", "fig1", FIG1)
     r |= _results(tmp_path / "fig2", "fig2", FIG2)
-    assert _statuses(r) == dict.fromkeys((*FIG1, *FIG2), "fail"), _notes(r)
+    assert statuses(r) == dict.fromkeys((*FIG1, *FIG2), "fail"), notes(r)
 
 
 # ------------------------------------------------------------------------------ Fig. 3
@@ -150,7 +105,7 @@ def test_fig3_control(tmp_path: Path) -> None:
     "fig3-single-transient" (11 settles at contact 6), "fig3-multi-transient" (21 at 13, 22 at
     22) and "fig3-multi-trend" (21 speeds up by 1.2 %, 22 slows down by 0.96 %) pass."""
     r = _results(tmp_path, "fig3", FIG3)
-    assert _statuses(r) == dict.fromkeys(FIG3, "pass"), _notes(r)
+    assert statuses(r) == dict.fromkeys(FIG3, "pass"), notes(r)
 
 
 def test_fig3_strikers_that_never_interact(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -161,7 +116,7 @@ def test_fig3_strikers_that_never_interact(tmp_path: Path, monkeypatch: pytest.M
     collisions with each other, which this model removes."""
     _separated(monkeypatch)
     r = _results(tmp_path, "fig3", FIG3[1:])
-    assert _statuses(r) == dict.fromkeys(FIG3[1:], "fail"), _notes(r)
+    assert statuses(r) == dict.fromkeys(FIG3[1:], "fail"), notes(r)
 
 
 def test_fig3_heavy_striker(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -170,9 +125,9 @@ def test_fig3_heavy_striker(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> 
     contact 11 ("fig3-single-transient": 5.5 +- 1.5 contacts, the boundary transient of an
     equal-mass impact, fails).  At 3 times the mass it settles at contact 7, still within the
     tolerance: the claim sees a heavy striker, not a slightly heavy one."""
-    _wrong_bodies(monkeypatch, striker_mass=5.0)
+    wrong_bodies(monkeypatch, striker_mass=5.0)
     r = _results(tmp_path, "fig3", FIG3[:1])
-    assert _statuses(r) == {"fig3-single-transient": "fail"}, _notes(r)
+    assert statuses(r) == {"fig3-single-transient": "fail"}, notes(r)
 
 
 # ------------------------------------------------------------------------------ Fig. 4
@@ -196,7 +151,7 @@ def test_fig4_control(tmp_path: Path) -> None:
     holding."""
     r = _results(tmp_path, "fig4", FIG4, _scene_text("fig4", FIG4_STEP))
     expected = dict.fromkeys(FIG4, "pass") | {"fig4-second-slows": "differs"}
-    assert _statuses(r) == expected, _notes(r)
+    assert statuses(r) == expected, notes(r)
 
 
 def test_fig4_wrong_force_exponent(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -207,10 +162,10 @@ def test_fig4_wrong_force_exponent(tmp_path: Path, monkeypatch: pytest.MonkeyPat
     [20.5, 24.5], fails); soliton 22 is fastest at contact 20, before the secondary's birth,
     where our own finding puts it between the birth (21.3) and the first contact the secondary
     is a separate maximum (33): "fig4-second-slows" fails."""
-    _wrong_bodies(monkeypatch, dn=-0.25)
+    wrong_bodies(monkeypatch, dn=-0.25)
     ids = FIG4[:3]
     r = _results(tmp_path, "fig4", ids, _scene_text("fig4", FIG4_STEP))
-    assert _statuses(r) == dict.fromkeys(ids, "fail"), _notes(r)
+    assert statuses(r) == dict.fromkeys(ids, "fail"), notes(r)
 
 
 def test_fig4_gap_ignored(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -218,9 +173,9 @@ def test_fig4_gap_ignored(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> No
     touching run, its secondary as strong (ratio 1.0; "fig4-gap-weaker-secondary" needs <= 0.5
     and fails).  The gap lets the first striker's soliton start before the second arrives,
     which weakens the secondary; without it nothing changes."""
-    _wrong_bodies(monkeypatch, striker_gap=0.0)
+    wrong_bodies(monkeypatch, striker_gap=0.0)
     r = _results(tmp_path, "fig4", FIG4[3:], _scene_text("fig4", FIG4_STEP))
-    assert _statuses(r) == {"fig4-gap-weaker-secondary": "fail"}, _notes(r)
+    assert statuses(r) == {"fig4-gap-weaker-secondary": "fail"}, notes(r)
 
 
 # ------------------------------------------------------------------------------ Fig. 5
@@ -233,16 +188,16 @@ def test_fig5_control(tmp_path: Path) -> None:
     at Δx12 = 1.6 both C0' are within 1.1e-4 of the one-ball value and the deviation never
     grows from one gap to the next: "fig5-gap-single-speed" and "fig5-gap-monotone" pass."""
     r = _results(tmp_path, "fig5", FIG5)
-    assert _statuses(r) == dict.fromkeys(FIG5, "pass"), _notes(r)
+    assert statuses(r) == dict.fromkeys(FIG5, "pass"), notes(r)
 
 
 def test_fig5_gap_ignored(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Strikers touching in the bodies whatever the scene's gap: every gap gives the touching
     pair's solitons, 8.1 % from the one-ball C0' at Δx12 = 1.6 ("fig5-gap-single-speed"
     needs 1e-3 and fails)."""
-    _wrong_bodies(monkeypatch, striker_gap=0.0)
+    wrong_bodies(monkeypatch, striker_gap=0.0)
     r = _results(tmp_path, "fig5", FIG5[:1])
-    assert _statuses(r) == {"fig5-gap-single-speed": "fail"}, _notes(r)
+    assert statuses(r) == {"fig5-gap-single-speed": "fail"}, notes(r)
 
 
 def test_fig5_heavy_strikers(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -252,9 +207,9 @@ def test_fig5_heavy_strikers(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) ->
     by 1.1e-4 between Δx12 = 1.4 and 1.5 (bound 3 sigma ~ 5e-10: "fig5-gap-monotone" fails), and
     is still 2.5e-3 at 1.6 ("fig5-gap-single-speed", 1e-3, fails too).  (Measured; which
     soliton of which train the rise comes from is not separated here.)"""
-    _wrong_bodies(monkeypatch, striker_mass=2.0)
+    wrong_bodies(monkeypatch, striker_mass=2.0)
     r = _results(tmp_path, "fig5", FIG5)
-    assert _statuses(r) == dict.fromkeys(FIG5, "fail"), _notes(r)
+    assert statuses(r) == dict.fromkeys(FIG5, "fail"), notes(r)
 
 
 # ------------------------------------------------------------------------------ Fig. 6
@@ -277,13 +232,13 @@ def test_fig6_control(tmp_path: Path) -> None:
     """The long Fig. 6 variant, model intact: the two fastest neighbours carry 0.79 of the
     positive velocity at a, b and c ("fig6-two-grains" passes, as on the figure's own scene)."""
     r = _results(tmp_path, "fig6", ("fig6-two-grains",), _scene_text("fig6", FIG6_LONG))
-    assert _statuses(r) == {"fig6-two-grains": "pass"}, _notes(r)
+    assert statuses(r) == {"fig6-two-grains": "pass"}, notes(r)
 
 
 def test_fig6_nearly_linear_contacts(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Bodies with n = 1.05 while the scene says 1.5: the solitary wave's length grows as
     (n + 1) / (n - 1), ~8 times the paper's, and its positive velocity is spread over many grains;
     the two fastest neighbours carry 0.41 of it ("fig6-two-grains", > 1/2, fails)."""
-    _wrong_bodies(monkeypatch, dn=-0.45)
+    wrong_bodies(monkeypatch, dn=-0.45)
     r = _results(tmp_path, "fig6", ("fig6-two-grains",), _scene_text("fig6", FIG6_LONG))
-    assert _statuses(r) == {"fig6-two-grains": "fail"}, _notes(r)
+    assert statuses(r) == {"fig6-two-grains": "fail"}, notes(r)

@@ -24,19 +24,14 @@ What each breakage does (measured with these variants):
 
 from __future__ import annotations
 
-import dataclasses
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
 
-from pipeline.engine import chain
-from pipeline.publish.claims import ClaimResult, Evidence, evaluate_claim, evaluate_claims, found_claims
-from pipeline.workflow import stages
-
-CLAIMS = {c.id: c for c in found_claims(stages.collection(stages.Paths()))}
+from paper_checks.bites import CLAIMS, notes, run_variants, statuses, wrong_bodies
+from pipeline.publish.claims import ClaimResult, Evidence, evaluate_claim
 
 TWO_STRIKERS = """extends: paper.yaml
 title: "two strikers, small"
@@ -114,38 +109,11 @@ VARIANTS = {
 
 def _results(folder: Path, stems: tuple[str, ...], ids: tuple[str, ...]) -> dict[str, ClaimResult]:
     """The claims ``ids`` on the small variants of ``stems`` (with the figures' own modules)."""
-    folder.mkdir(parents=True, exist_ok=True)
-    for name in stems:
-        (folder / f"{name}.yaml").write_text(VARIANTS[name], encoding="utf-8")
-        shutil.copy(stages.FIGURES / f"{name}.py", folder / f"{name}.py")
-    for name in ("paper.py", "paper.yaml"):
-        shutil.copy(stages.FIGURES / name, folder / name)
-    chosen = [CLAIMS[i] for i in ids]
-    results = evaluate_claims(stages.Paths(folder / "data", folder / "out", folder), chosen)
-    return {r.claim.id: r for r in results}
-
-
-def _statuses(results: dict[str, ClaimResult]) -> dict[str, str]:
-    return {i: r.status for i, r in results.items()}
-
-
-def _notes(results: dict[str, ClaimResult]) -> list[str]:
-    return [
-        f"{i}: {r.status} {r.reason} {r.measurement.note if r.measurement else ''}"
-        for i, r in results.items()
-    ]
+    return run_variants(folder, {name: VARIANTS[name] for name in stems}, ids)
 
 
 def _scaled(monkeypatch: pytest.MonkeyPatch, *, dn: float = 0.0, striker_mass: float = 1.0) -> None:
-    right = chain.build_bodies
-
-    def wrong(scene):
-        bodies = right(scene)
-        mass = bodies.mass.copy()
-        mass[: bodies.strikers] *= striker_mass
-        return dataclasses.replace(bodies, n=bodies.n + dn, mass=mass)
-
-    monkeypatch.setattr(chain, "build_bodies", wrong)
+    wrong_bodies(monkeypatch, dn=dn, striker_mass=striker_mass)
 
 
 TWO = ("two-unequal-velocities", "two-secondary-needs-touching", "two-gap-separation", "two-unequal-beats")
@@ -163,7 +131,7 @@ def test_control_the_intact_model_passes(tmp_path: Path) -> None:
     expected = dict.fromkeys((*TWO, *ONE_C0, *LINEAR_IDS, *SINGLE_IDS), "pass") | {
         "single-eq4-amplitude": "differs"
     }
-    assert _statuses(r) == expected, _notes(r)
+    assert statuses(r) == expected, notes(r)
 
 
 def test_wrong_force_exponent(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -172,7 +140,7 @@ def test_wrong_force_exponent(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -
     _scaled(monkeypatch, dn=0.1)
     r = _results(tmp_path / "two", ("two_strikers", "hierarchy200"), ("hierarchy-one-c0",))
     r |= _results(tmp_path / "one", ("single_soliton",), ("single-width",))
-    assert _statuses(r) == {"hierarchy-one-c0": "fail", "single-width": "fail"}, _notes(r)
+    assert statuses(r) == {"hierarchy-one-c0": "fail", "single-width": "fail"}, notes(r)
 
 
 def test_hertz_bodies_in_a_linear_scene(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -180,7 +148,7 @@ def test_hertz_bodies_in_a_linear_scene(tmp_path: Path, monkeypatch: pytest.Monk
     speed that grows with v0."""
     _scaled(monkeypatch, dn=0.5)
     r = _results(tmp_path, ("linear_springs",), LINEAR_IDS)
-    assert _statuses(r) == dict.fromkeys(LINEAR_IDS, "fail"), _notes(r)
+    assert statuses(r) == dict.fromkeys(LINEAR_IDS, "fail"), notes(r)
 
 
 def test_heavy_striker(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -189,7 +157,7 @@ def test_heavy_striker(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     energy's swing never settles."""
     _scaled(monkeypatch, striker_mass=5.0)
     r = _results(tmp_path, ("single_soliton",), ("single-eq4-amplitude", "single-ke-transient"))
-    assert _statuses(r) == {"single-eq4-amplitude": "fail", "single-ke-transient": "fail"}, _notes(r)
+    assert statuses(r) == {"single-eq4-amplitude": "fail", "single-ke-transient": "fail"}, notes(r)
 
 
 # ------------------------------------------------------------------------------ derived datasets
