@@ -4,22 +4,13 @@ and the page says "(uncommitted changes)"."""
 
 from __future__ import annotations
 
-import subprocess
 from pathlib import Path
 
 import xarray as xr
+from git_repo import git
 
 from pipeline.publish.page import _made_line
 from pipeline.store import netcdf, provenance
-
-
-def _git(cwd: Path, *args: str) -> None:
-    subprocess.run(
-        ["git", "-c", "user.name=t", "-c", "user.email=t@t", "-c", "commit.gpgsign=false", *args],
-        cwd=cwd,
-        check=True,
-        capture_output=True,
-    )
 
 
 def _repo(tmp_path: Path) -> Path:
@@ -29,9 +20,9 @@ def _repo(tmp_path: Path) -> Path:
         (repo / f).parent.mkdir(parents=True, exist_ok=True)
         (repo / f).write_text("# committed\n")
     (repo / ".gitignore").write_text("figures/out/\n__pycache__/\n")
-    _git(repo, "init", "-q")
-    _git(repo, "add", ".")
-    _git(repo, "commit", "-q", "-m", "init")
+    git(repo, "init", "-q")
+    git(repo, "add", ".")
+    git(repo, "commit", "-q", "-m", "init")
     return repo
 
 

@@ -9,10 +9,10 @@ from __future__ import annotations
 import json
 import re
 import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
+from git_repo import git
 from PIL import Image
 
 from pipeline import cli
@@ -91,12 +91,6 @@ def test_snapshot_command_says_what_is_missing(tmp_path: Path, capsys: pytest.Ca
     assert "no index.md" in capsys.readouterr().err
 
 
-def _git(repo: Path, *args: str) -> None:
-    subprocess.run(
-        ["git", "-c", "user.name=t", "-c", "user.email=t@t", *args], cwd=repo, check=True, capture_output=True
-    )
-
-
 @pytest.fixture
 def repo(tmp_path: Path) -> Path:
     """A committed repository with a package file, a figure and an ignored output folder."""
@@ -111,9 +105,9 @@ def repo(tmp_path: Path) -> Path:
     }.items():
         (root / name).parent.mkdir(parents=True, exist_ok=True)
         (root / name).write_text(text, encoding="utf-8")
-    _git(root, "init", "-q")
-    _git(root, "add", "-A")
-    _git(root, "commit", "-q", "-m", "start")
+    git(root, "init", "-q")
+    git(root, "add", "-A")
+    git(root, "commit", "-q", "-m", "start")
     return root
 
 
@@ -136,8 +130,8 @@ def test_snapshot_is_refused_unless_the_tree_is_a_commit(repo: Path, tmp_path: P
         with pytest.raises(snap.SnapshotError, match="uncommitted changes or untracked files") as err:
             snap.write_snapshot(out, target, repo=repo)
         assert expected in str(err.value) and "commit" in str(err.value)
-        _git(repo, "checkout", "-q", "--", ".")
-        _git(repo, "clean", "-q", "-f", "pipeline", "figures")
+        git(repo, "checkout", "-q", "--", ".")
+        git(repo, "clean", "-q", "-f", "pipeline", "figures")
     (repo / "notes.txt").write_text("an untracked file outside the package and figures/\n")
     snap.write_snapshot(out, target, repo=repo)
 

@@ -6,7 +6,6 @@ import json
 import logging
 import os
 import re
-import subprocess
 import sys
 from pathlib import Path
 from typing import Any
@@ -14,6 +13,7 @@ from typing import Any
 import numpy as np
 import pytest
 import xarray as xr
+from git_repo import git
 
 from pipeline.scenes.model import Scene
 from pipeline.store import netcdf as store
@@ -519,23 +519,14 @@ def test_package_versions_keys() -> None:
     assert all(isinstance(v, str) and v for v in versions.values())
 
 
-def _git(cwd: Path, *args: str) -> None:
-    subprocess.run(
-        ["git", "-c", "user.name=t", "-c", "user.email=t@t", "-c", "commit.gpgsign=false", *args],
-        cwd=cwd,
-        check=True,
-        capture_output=True,
-    )
-
-
 def test_code_version_clean_dirty_and_data(tmp_path: Path) -> None:
     repo = tmp_path / "repo"
     (repo / "data").mkdir(parents=True)
     (repo / "code.py").write_text("A = 1\n")
     (repo / "data" / "table.csv").write_text("1\n")
-    _git(repo, "init", "-q")
-    _git(repo, "add", ".")
-    _git(repo, "commit", "-q", "-m", "init")
+    git(repo, "init", "-q")
+    git(repo, "add", ".")
+    git(repo, "commit", "-q", "-m", "init")
 
     clean = provenance.code_version(repo)
     assert re.fullmatch(r"[0-9a-f]{40}", clean["commit"]) and clean["dirty"] is False
@@ -549,7 +540,7 @@ def test_code_version_clean_dirty_and_data(tmp_path: Path) -> None:
     assert provenance.code_version(repo) == {"commit": clean["commit"], "dirty": True}
 
 
-def test_code_version_without_git(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_code_version_withoutgit(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     assert provenance.code_version(tmp_path)["commit"] == "unknown"
     monkeypatch.setenv("PATH", str(tmp_path))  # no git executable at all
     assert provenance.code_version(REPO_ROOT) == {"commit": "unknown", "dirty": True}
