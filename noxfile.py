@@ -13,7 +13,8 @@ nox -s peers              LAMMPS as a second code (installed here, pinned): the 
                           LAMMPS benchmark; skipped with a message where the LAMMPS wheel cannot load
 nox -s browser            the HTML pages in headless Chromium: images load, links resolve, a screenshot
 nox -s snapshot           regenerate docs/snapshot/ (the committed page for readers) from a run
-nox -s bench              benchmarks: ratios measured side by side in one run
+nox -s bench              benchmarks: ratios measured side by side in one run, written to
+                          docs/benchmarks/ and docs/performance.md's tables (-- engine: only those)
 nox -s lint               ruff check, ruff format --check, actionlint on .github/workflows/
 nox -s lock               refresh requirements/lock.txt (pip-compile --generate-hashes)
 
@@ -133,18 +134,27 @@ def snapshot(session: nox.Session) -> None:
     session.run("python", "-m", "pipeline", "snapshot")
 
 
+BENCH_RESULTS = "docs/benchmarks"
+"""Where ``nox -s bench`` writes each benchmark's results (JSON) for docs/performance.md's tables."""
+BENCHMARKS = ("engine", "compile", "startup", "figures", "sweep", "lammps", "limits")
+"""``benchmarks/bench_<name>.py``, in the order run.  Without LAMMPS (Debian's ``lmp`` or ``nox -s
+peers``' wheel) ``startup``'s LAMMPS row and ``lammps`` say skipped; without the git history
+``figures``' baseline row does."""
+
+
 @nox.session(python=PYTHON)
 def bench(session: nox.Session) -> None:
-    """Engine, compile, sweep, start-up and all-figures benchmarks (speed ratios measured in one run),
-    and the time limits the unit tests leave to a benchmark."""
+    """Engine, compile, start-up, all-figures and sweep benchmarks (speed ratios measured in one
+    run), LAMMPS beside the engine, and the time limits the unit tests leave to a benchmark; their
+    results go to docs/benchmarks/ and their tables into docs/performance.md (commit both).
+    ``nox -s bench -- engine limits`` runs only those (the other tables keep their results)."""
+    unknown = [name for name in session.posargs if name not in BENCHMARKS]
+    if unknown:
+        session.error(f"no benchmark {', '.join(unknown)}: say some of {', '.join(BENCHMARKS)}")
     _install(session)
-    session.run("python", "benchmarks/bench_engine.py")
-    session.run("python", "benchmarks/bench_compile.py")  # each kernel's compile time, figure 4 cold/warm
-    session.run("python", "benchmarks/bench_startup.py")  # LAMMPS's row: skipped without LAMMPS
-    session.run("python", "benchmarks/bench_figures.py")  # the baseline's row: skipped without git history
-    session.run("python", "benchmarks/bench_sweep.py")
-    session.run("python", "benchmarks/bench_lammps.py")  # says "skipped" without LAMMPS (nox -s peers)
-    session.run("python", "benchmarks/bench_limits.py")
+    for name in session.posargs or BENCHMARKS:
+        session.run("python", f"benchmarks/bench_{name}.py", env={"BENCH_RESULTS": BENCH_RESULTS})
+    session.run("python", "benchmarks/tables.py", BENCH_RESULTS)
 
 
 @nox.session(python=PYTHON)

@@ -31,6 +31,7 @@ import time
 from pathlib import Path
 
 from bench_startup import ROOT
+from results import Results
 
 INTEGRATORS = ("bm4", "gear4", "verlet", "rkn4")
 COLD_WARM_TARGET = 2.0
@@ -69,10 +70,6 @@ make_figure(find_figures(Path("figures")).get(sys.argv[2]), Paths(data=out / "da
 """
 
 
-def said(ok: bool, what: str) -> str:
-    return f"  {'met' if ok else 'MISSED'}: {what}"
-
-
 def compiles(integrator: str, cache: Path) -> dict:
     """One fresh process's run of the reference scene with ``integrator`` on the numba cache
     ``cache``: the kernels compiled (qualname -> (own s, in all s)) and the process's seconds."""
@@ -106,6 +103,7 @@ def _children_cpu() -> float:
 
 
 def main() -> None:
+    results = Results("compile")
     print(f"load average before: {os.getloadavg()[0]:.2f}")
     print("\nkernels compiled by a first run of the reference scene (empty numba cache), CPU seconds:")
     for integ in INTEGRATORS:
@@ -114,23 +112,26 @@ def main() -> None:
             warm = compiles(integ, Path(cache))
         spans = sorted(cold["spans"].items(), key=lambda kv: -kv[1][1])
         others = [k for k in cold["spans"] if any(o in k for o in INTEGRATORS if o != integ)]
+        cpu_cold = results.add(f"{integ}: a run's process, empty numba cache, CPU", cold["cpu"], ".1f", "s")
+        cpu_warm = results.add(f"{integ}: a run's process, warm numba cache, CPU", warm["cpu"], ".1f", "s")
+        loop_name, (_, loop_s) = spans[0] if spans else ("", (0.0, 0.0))
+        loop = results.add(
+            f"{integ}: its costliest kernel ({loop_name}) with its callees, CPU", loop_s, ".1f", "s"
+        )
         print(
-            f"  {integ}: process {cold['seconds']:.1f} s cold ({cold['cpu']:.1f} s CPU), "
-            f"{warm['seconds']:.1f} s warm ({warm['cpu']:.1f} s CPU)"
+            f"  {integ}: process {cold['seconds']:.1f} s cold ({cpu_cold.text} CPU), "
+            f"{warm['seconds']:.1f} s warm ({cpu_warm.text} CPU); {loop_name} in all {loop.text}"
         )
         for name, (own, total) in spans:
             print(f"    {name:<24} own {own:6.2f}  in all {total:6.2f}")
-        print(
-            said(
-                not others, f"{integ}: compiles no other integrator's kernel ({', '.join(others) or 'none'})"
-            )
+        alone = results.check(
+            f"{integ}: compiles no other integrator's kernel", not others, ", ".join(others) or "none"
         )
-        print(
-            said(
-                not warm["spans"],
-                f"{integ}: a second process compiles nothing ({len(warm['spans'])} kernels)",
-            )
+        print(f"  {alone.verdict}: {alone.label} ({alone.text})")
+        again = results.check(
+            f"{integ}: a second process compiles nothing", not warm["spans"], f"{len(warm['spans'])} kernels"
         )
+        print(f"  {again.verdict}: {again.label} ({again.text})")
     cold_s, warm_s = [], []
     for _ in range(ROUNDS):
         cache = Path(tempfile.mkdtemp())
@@ -142,15 +143,13 @@ def main() -> None:
     print("\nfigure 4, empty data folder, medians of the interleaved runs:")
     for i, what in ((0, "wall"), (1, "CPU")):
         cold, warm = statistics.median(c[i] for c in cold_s), statistics.median(w[i] for w in warm_s)
-        ratio = cold / warm
-        print(f"  {what}: cold cache {cold:.1f} s, warm {warm:.1f} s")
-        print(
-            said(
-                ratio <= COLD_WARM_TARGET,
-                f"figure 4 cold / warm ({what}) = {ratio:.2f} (target <= {COLD_WARM_TARGET})",
-            )
-        )
+        c = results.add(f"figure 4, empty numba cache ({what})", cold, ".1f", "s")
+        w = results.add(f"figure 4, warm numba cache ({what})", warm, ".1f", "s")
+        ratio = results.add(f"figure 4 cold / warm ({what})", cold / warm, ".2f", at_most=COLD_WARM_TARGET)
+        print(f"  {what}: cold cache {c.text}, warm {w.text}")
+        print(f"  {ratio.verdict}: {ratio.label} = {ratio.text} ({ratio.said})")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
+    results.write()
 
 
 if __name__ == "__main__":

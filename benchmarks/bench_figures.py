@@ -37,7 +37,8 @@ from collections import defaultdict
 from collections.abc import Callable
 from pathlib import Path
 
-from bench_startup import ROOT, interleaved, verdict, whole_process
+from bench_startup import ROOT, interleaved, whole_process
+from results import Results
 
 BASELINE = "335720a"
 """The baseline commit: the code before figures were made in worker processes."""
@@ -202,8 +203,9 @@ def print_timeline(records: list[dict]) -> None:
 
 
 def main() -> int:
-    from pipeline.workflow.sweep import default_workers
+    from pipeline.workflow.clusters import default_workers
 
+    results = Results("figures")
     jobs = default_workers()
     why_not = has_commit(BASELINE)
     scratch = Path(tempfile.mkdtemp(prefix="bench_figures_"))
@@ -237,21 +239,28 @@ def main() -> int:
         f"{REPEATS} interleaved repeats; {jobs} CPU(s), of which {cpus:.2f} were free for {jobs} processes "
         f"just before (1 = no parallel gain possible); load average {os.getloadavg()[0]:.2f} at the end"
     )
+    free = results.add(f"CPUs free for {jobs} processes just before", cpus, ".2f")
     print("\n| process | median (s) | min (s) |\n|---|---:|---:|")
     for k, v in times.items():
-        print(f"| {k} | {med[k]:.3f} | {min(v):.3f} |")
+        r = results.add(f"figures 1-7 --force, {k}", med[k], ".2f", "s")
+        print(f"| {k} | {r.value:.3f} | {min(v):.3f} |")
     current = med[f"current, --jobs {jobs}"]
-    print("\n| ratio (medians) | value | target | |\n|---|---:|---:|---|")
     if why_not is None:
-        r = med[f"baseline commit {BASELINE}"] / current
-        print(
-            f"| baseline commit / current (--jobs {jobs}) | {r:.2f} | >= {TARGET:g} | {verdict(r, TARGET, False)} |"
+        gain = results.add(
+            f"baseline commit / current (--jobs {jobs})",
+            med[f"baseline commit {BASELINE}"] / current,
+            ".2f",
+            at_least=TARGET,
         )
     else:
-        print(f"| baseline commit / current (--jobs {jobs}) | skipped: {why_not} | >= {TARGET:g} | |")
-    r = med["current, --jobs 1"] / current
-    print(f"| current: --jobs 1 / --jobs {jobs} | {r:.2f} | (no target) | |")
+        gain = results.skip(f"baseline commit / current (--jobs {jobs})", why_not, at_least=TARGET)
+    workers = results.add(f"current: --jobs 1 / --jobs {jobs}", med["current, --jobs 1"] / current, ".2f")
+    print("\n| ratio (medians) | value | target | |\n|---|---:|---:|---|")
+    for r in (gain, workers):
+        print(f"| {r.label} | {r.text} | {r.target or '(no target)'} | {r.verdict} |")
+    print(f"({free.text} of {jobs} CPUs were free for {jobs} processes just before)")
     print_timeline(records)
+    results.write()
     return 0
 
 

@@ -38,6 +38,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np
+from results import Results
 
 from pipeline.engine import chain as ch
 from pipeline.engine.simulate import simulate
@@ -159,10 +160,13 @@ def _env() -> dict[str, str]:
 
 
 def main() -> int:
+    results = Results("lammps")
     why = lammps.available()
     program = debian_lmp()
     if why and program is None:
-        print(f"bench_lammps: skipped: no Debian lmp on the PATH, and {why}")
+        r = results.skip("LAMMPS against the engine", f"no Debian lmp on the PATH, and {why.splitlines()[0]}")
+        print(f"bench_lammps: {r.text}")
+        results.write()
         return 0
     module = None if why else lammps.load()
     ref = c0_prime(simulate(scene("bm4", dt_natural=0.001)))
@@ -217,7 +221,10 @@ def main() -> int:
         "\n| setting | C0' error | loop time (s) | faster LAMMPS (run alone) / this |\n|---|---:|---:|---:|"
     )
     for k, t in med.items():
-        print(f"| {k} | {configs[k][0]:.1e} | {t:.4f} | {base / t:.1f} |")
+        err = results.add(f"{k}: C0' error", configs[k][0], ".1e")
+        loop = results.add(f"{k}: loop time", t, ".4f", "s")
+        gain = results.add(f"{k}: faster LAMMPS's loop / this", base / t, ".2g" if base / t < 10 else ".0f")
+        print(f"| {k} | {err.text} | {loop.value:.4f} | {gain.text} |")
     process: dict[str, object] = {}
     if program is not None:
         process["LAMMPS (Debian lmp, verlet dt=1e-3, nothing observed)"] = lambda: lmp_run(program)[0]
@@ -232,12 +239,14 @@ def main() -> int:
     pm = {k: statistics.median(v) for k, v in proc.items()}
     print("\n| whole process, one run | seconds |\n|---|---:|")
     for k, t in pm.items():
-        print(f"| {k} | {t:.2f} |")
+        r = results.add(f"whole process, one run: {k}", t, ".2f", "s")
+        print(f"| {k} | {r.value:.2f} |")
     engine = pm.pop("engine (default, peaks)")
     faster = min(pm, key=pm.get)
-    print(
-        f"\nfaster LAMMPS ({faster.split(',')[0].removeprefix('LAMMPS (')}) / engine, whole process: {pm[faster] / engine:.1f}"
-    )
+    name = faster.split(",")[0].removeprefix("LAMMPS (")
+    r = results.add(f"whole process: faster LAMMPS ({name}) / engine", pm[faster] / engine, ".2f")
+    print(f"\n{r.label}: {r.text}")
+    results.write()
     return 0
 
 

@@ -33,14 +33,16 @@ import pipeline  # noqa: F401  (first: it points numba's cache at a folder named
 import contextlib
 import io
 
+from results import Results
+
 from pipeline.analysis import stiff_cases as sc
 from pipeline.cli import main
 from pipeline.engine import budget
 from pipeline.engine.outcome import SimulationError
 from pipeline.engine.simulate import simulate
 from pipeline.scenes.loading import load_scenario
-from pipeline.workflow import stages
-from pipeline.workflow.sweep import ClusterError, connect
+from pipeline.workflow.clusters import ClusterError, connect
+from pipeline.workflow.paths import FIGURES
 
 REPEATS = 3
 
@@ -73,7 +75,7 @@ def guard_refusal() -> None:
 
 def _scene_file(folder: Path, body: str, name: str) -> Path:
     path = folder / name
-    path.write_text(f"extends: {stages.FIGURES / 'paper.yaml'}\nscenes:\n  s:\n" + body)
+    path.write_text(f"extends: {FIGURES / 'paper.yaml'}\nscenes:\n  s:\n" + body)
     return path
 
 
@@ -137,6 +139,7 @@ def unreachable_scheduler() -> None:
 
 
 def main_bench() -> int:
+    results = Results("limits")
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         rows = [
@@ -149,8 +152,9 @@ def main_bench() -> int:
         ]
         print(f"{'case':45s} {'median s':>10s} {'target s':>10s}")
         for label, fn, target, repeats in rows:
-            t = median_time(fn, repeats)
-            print(f"{label:45s} {t:10.3g} {target:10.3g}  {'met' if t <= target else 'MISSED'}")
+            r = results.add(label, median_time(fn, repeats), ".3g", "s", at_most=target)
+            print(f"{label:45s} {r.value:10.3g} {target:10.3g}  {r.verdict}")
+    results.write()
     return 0
 
 

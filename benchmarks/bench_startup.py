@@ -16,8 +16,10 @@ the rows interleaved (every row once per round), medians and minima printed:
   (``bench_lammps.lammps_process_code``: Python, ``import lammps``, setup and the run) in this
   interpreter when it loads here, else in ``$LAMMPS_PYTHON``.  Target: the pipeline at most
   ``LAMMPS_TARGET`` x the faster LAMMPS's time (the row says which); none found: skipped.
-  Beside it the floor of any simulate process (:data:`FLOOR`: the libraries imported and numba's
-  CPU target set up by one kernel loaded from the cache).
+  Beside it the floors of a simulate process (:data:`FLOORS`: numpy, netCDF4 and numba with its
+  CPU target set up by one kernel loaded from the cache; then with xarray, which imports pandas;
+  then with dask.array, which xarray imports at its first Variable where dask is installed --
+  its own netCDF encoder makes Variables, so every write through xarray imports it).
   Where the simulate process's time goes is printed from one instrumented process;
 * the all-figures run against the baseline commit is ``bench_figures.py``.
 
@@ -26,6 +28,7 @@ The machine is shared: the ratios are what one run measured, and the load averag
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import shutil
@@ -36,6 +39,8 @@ import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
+
+from results import Results
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "benchmarks" / "reference.yaml"
@@ -54,7 +59,7 @@ def count(phase, info):
 gc.callbacks.append(count)
 t0 = time.perf_counter()
 from pipeline import cli
-from pipeline.workflow import stages
+from pipeline.workflow import runs
 t_imports = time.perf_counter() - t0
 from numba.core import dispatcher
 from pipeline.store import netcdf
@@ -75,12 +80,12 @@ def load(self, *a, **k):
     return r
 dispatcher.Dispatcher._compile_for_args = load
 netcdf._write_netcdf = timed("netCDF write", netcdf._write_netcdf)
-simulate_variables = timed("simulate_variables", stages.simulate_variables)
+simulate_variables = timed("simulate_variables", runs.simulate_variables)
 def simulate(*a, **k):
     variables, attrs = simulate_variables(*a, **k)
     parts["  the run"] += float(attrs["wall_time_s"])
     return variables, attrs
-stages.simulate_variables = simulate
+runs.simulate_variables = simulate
 import runpy
 try:
     runpy.run_module("pipeline", run_name="__main__")  # as python -m pipeline, its exit included
@@ -99,13 +104,20 @@ collector ran in all of it; and which heavy libraries the process imported.  Wha
 first-use imports) is the rest of 'total in Python'."""
 
 
-FLOOR = """
-import numpy as np, xarray, netCDF4
+_KERNEL = """
 from pipeline.engine.kernels.observe import energies
 energies(np.zeros((5, 2)), 2, np.zeros(1), np.ones(1), np.ones(2), 1.5, 3)
 """
-"""What any simulate process pays before its own work: numpy, xarray and netCDF4 imported, numba
-imported and its CPU target set up by loading one kernel from the disk cache."""
+FLOORS = {
+    "floor: numpy, netCDF4, one cached kernel": "import numpy as np, netCDF4" + _KERNEL,
+    "floor: the same + xarray (pandas)": "import numpy as np, netCDF4, xarray" + _KERNEL,
+    "floor: the same + dask.array": "import numpy as np, netCDF4, xarray, dask.array" + _KERNEL,
+}
+"""What a simulate process pays before its own work: the libraries imported, numba imported and
+its CPU target set up by loading one kernel from the disk cache; each row adds a library that a
+process writing its dataset through xarray imports."""
+FLOOR = "floor: the same + dask.array"
+"""The floor of :data:`FLOORS` that a simulate process stands on (what it imports)."""
 
 
 def whole_process(argv: list[str], env: dict[str, str] | None = None, cwd: Path = ROOT) -> float:
@@ -151,12 +163,8 @@ def interleaved(rows: dict[str, Callable[[], float]], repeats: int) -> dict[str,
     return times
 
 
-def verdict(ratio: float, target: float, at_most: bool = True) -> str:
-    ok = ratio <= target if at_most else ratio >= target
-    return "met" if ok else "MISSED"
-
-
 def main() -> int:
+    results = Results("startup")
     py = sys.executable
     scratch = Path(tempfile.mkdtemp(prefix="bench_startup_"))
     try:
@@ -168,7 +176,7 @@ def main() -> int:
             "--help": lambda: whole_process([py, "-m", "pipeline", "--help"]),
             "list": lambda: whole_process([py, "-m", "pipeline", "list"]),
             "simulate (reference scene)": lambda: whole_process(simulate),
-            "floor: the libraries and one cached kernel": lambda: whole_process([py, "-c", FLOOR]),
+            **{name: functools.partial(whole_process, [py, "-c", code]) for name, code in FLOORS.items()},
         }
         lmp, why = lammps_python()
         program = shutil.which("lmp")
@@ -208,28 +216,40 @@ def main() -> int:
     )
     print("\n| process | median (s) | min (s) |\n|---|---:|---:|")
     for k in med:
-        print(f"| {k} | {med[k]:.3f} | {low[k]:.3f} |")
+        r = results.add(f"whole process: {k.replace('LAMMPS whole process', 'LAMMPS')}", med[k], ".3f", "s")
+        print(f"| {k} | {r.value:.3f} | {low[k]:.3f} |")
     numpy_s = med["import numpy"]
-    checks = [
-        ("--help / import numpy", med["--help"] / numpy_s, 2.5),
-        ("list / import numpy", med["list"] / numpy_s, 5.0),
+    ratios = [
+        results.add("--help / import numpy", med["--help"] / numpy_s, ".2f", at_most=2.5),
+        results.add("list / import numpy", med["list"] / numpy_s, ".2f", at_most=5.0),
+        results.add(
+            "simulate / the floor",
+            med["simulate (reference scene)"] / med[FLOOR],
+            ".2f",
+        ),
     ]
-    print("\n| ratio (medians) | value | target | |\n|---|---:|---:|---|")
-    for name, value, target in checks:
-        print(f"| {name} | {value:.2f} | <= {target:g} | {verdict(value, target)} |")
     builds = [k for k in med if k.startswith("LAMMPS whole process")]
     if builds:
         faster = min(builds, key=med.get)
-        r = med["simulate (reference scene)"] / med[faster]
         name = faster.removeprefix("LAMMPS whole process ")
-        print(
-            f"| simulate / LAMMPS {name}, whole process | {r:.2f} | <= {LAMMPS_TARGET:g} | "
-            f"{verdict(r, LAMMPS_TARGET)} |"
-        )
+        for k in ("simulate (reference scene)", *FLOORS):
+            ratios.append(
+                results.add(
+                    f"{k.removesuffix(' (reference scene)')} / LAMMPS {name}, whole process",
+                    med[k] / med[faster],
+                    ".2f",
+                    at_most=LAMMPS_TARGET if k.startswith("simulate") else None,
+                )
+            )
     else:
-        print(
-            f"| simulate / LAMMPS, whole process | skipped: no lmp on the PATH, {why} | <= {LAMMPS_TARGET:g} | |"
+        ratios.append(
+            results.skip(
+                "simulate / LAMMPS, whole process", f"no lmp on the PATH, {why}", at_most=LAMMPS_TARGET
+            )
         )
+    print("\n| ratio (medians) | value | target | |\n|---|---:|---:|---|")
+    for r in ratios:
+        print(f"| {r.label} | {r.text} | {r.target} | {r.verdict} |")
 
     loaded = breakdown.pop("loaded")
     heavy = breakdown.pop("heavy")
@@ -239,12 +259,14 @@ def main() -> int:
         "whole time less 'total in Python' -- the interpreter's start, the module teardown at exit):"
     )
     for k, v in breakdown.items():
-        print(f"  {k:28s} {v:.3f}")
+        r = results.add(f"one simulate process: {k.strip()}", v, ".2f", "s")
+        print(f"  {k:28s} {r.value:.3f}")
     print(f"  heavy libraries imported: {', '.join(heavy) or 'none'}")
     print(
         f"  numba: {len(loaded)} kernel(s) loaded from the on-disk cache, {misses} compilation(s)"
         + ("" if misses == 0 else "  <-- a fresh process compiled: the cache is cold or stale")
     )
+    results.write()
     return 0
 
 

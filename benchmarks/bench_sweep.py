@@ -41,10 +41,13 @@ import time
 from pathlib import Path
 
 import numpy as np
+from results import Results
 
 from pipeline import cli
-from pipeline.scenes.loading import Scenario, load_scenario
-from pipeline.workflow import stages, sweep, warm
+from pipeline.scenes.loading import load_scenario
+from pipeline.scenes.scenario import Scenario
+from pipeline.workflow import cache_keys, runners, runs, stages, sweep, warm
+from pipeline.workflow.paths import Paths
 
 SCENARIO = """\
 title: "bench: {n} small scenes, gap x v0"
@@ -75,18 +78,18 @@ def scenario_file(folder: Path, members: int) -> Path:
     return path
 
 
-def fresh(root: Path, name: str) -> stages.Paths:
+def fresh(root: Path, name: str) -> Paths:
     shutil.rmtree(root / name, ignore_errors=True)
-    return stages.Paths(data=root / name / "data", out=root / name / "out")
+    return Paths(data=root / name / "data", out=root / name / "out")
 
 
-def disk(paths: stages.Paths) -> tuple[int, int]:
+def disk(paths: Paths) -> tuple[int, int]:
     """(files, bytes) under ``data/raw``."""
     files = [p for p in (paths.data / "raw").rglob("*") if p.is_file()]
     return len(files), sum(p.stat().st_size for p in files)
 
 
-def run(sc: Scenario, paths: stages.Paths, runner: stages.MemberRunner) -> tuple[float, float]:
+def run(sc: Scenario, paths: Paths, runner: runners.MemberRunner) -> tuple[float, float]:
     """(end-to-end seconds, engine seconds summed over the members)."""
     t0 = time.perf_counter()
     raws = stages.simulate_scenario(sc, paths, runner=runner)
@@ -131,7 +134,7 @@ def time_process(path: Path, root: Path) -> tuple[float, float]:
         env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])},
     )
     wall = time.perf_counter() - t0
-    raws = stages.simulate_scenario(load_scenario(path), paths, runner=stages.run_batches_serial)
+    raws = stages.simulate_scenario(load_scenario(path), paths, runner=runners.run_batches_serial)
     return wall, sum(float(np.nansum(ds["run_wall_time_s"].values)) for ds in raws.values())
 
 
@@ -151,17 +154,13 @@ def mark_cached(path: Path, root: Path) -> None:
     ``root / "plan"``: an empty file of each batch's expected name (``plan`` looks the batches
     up by name and reads none; simulating 1e5 members would take minutes)."""
     sc = load_scenario(path)
-    paths = stages.Paths(data=root / "plan", out=root / "plan-out")
-    engine = stages.engine_key()
-    for b in stages.scenario_batches(sc):
-        keys = stages.member_keys(b.members, engine, sc.groups[b.group].base)
-        target = stages.batch_path(sc, b, paths, keys)
+    paths = Paths(data=root / "plan", out=root / "plan-out")
+    engine = cache_keys.engine_key()
+    for b in runs.scenario_batches(sc):
+        keys = cache_keys.member_keys(b.members, engine, sc.groups[b.group].base)
+        target = cache_keys.batch_path(sc, b, paths, keys)
         target.parent.mkdir(parents=True, exist_ok=True)
         target.touch()
-
-
-def verdict(value: float, target: float) -> str:
-    return "met" if value <= target else "MISSED"
 
 
 def main() -> None:
@@ -171,6 +170,8 @@ def main() -> None:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--no-dask", action="store_true", help="leave out the cluster run")
     args = p.parse_args()
+    results = Results("sweep")
+    add = results.add
     warm.warm_numba(["bm4/law3"])
     with tempfile.TemporaryDirectory(prefix="bench_sweep_") as tmp:
         root = Path(tmp)
@@ -178,87 +179,68 @@ def main() -> None:
         n = sum(len(g.members) for g in sc.groups.values())
         print(f"sweep: {sc.title}; {os.cpu_count()} CPUs; load average {os.getloadavg()[0]:.1f}")
         paths = fresh(root, "serial")
-        serial, engine = run(sc, paths, stages.run_batches_serial)
+        serial, engine = run(sc, paths, runners.run_batches_serial)
         files, size = disk(paths)
         whole, whole_engine = time_process(scenario_file(root, args.members), root)
-        # (measure, value, ratio, target, verdict)
+        # (measure, ratio or None): each a record; the target is the ratio's, else the measure's
         rows = [
             (
-                "engine time, summed over members",
-                f"{engine:.2f} s",
-                f"{1e3 * engine / n:.3f} ms/member",
-                "",
-                "",
+                add("engine time, summed over members", engine, ".2f", "s"),
+                add("engine time per member", 1e3 * engine / n, ".3f", "ms"),
             ),
             (
-                "serial, end to end",
-                f"{serial:.2f} s",
-                f"{serial / engine:.2f}x engine",
-                "<= 1.5x engine",
-                verdict(serial / engine, 1.5),
+                add("serial, end to end", serial, ".2f", "s"),
+                add("serial / engine", serial / engine, ".2f", at_most=1.5),
             ),
             (
-                "whole process (python -m pipeline simulate)",
-                f"{whole:.2f} s",
-                f"{whole / whole_engine:.2f}x its engine time ({whole_engine:.2f} s)",
-                "<= 1.3x engine",
-                verdict(whole / whole_engine, 1.3),
+                add("whole process (python -m pipeline simulate)", whole, ".2f", "s"),
+                add("whole process / its engine time", whole / whole_engine, ".2f", at_most=1.3),
             ),
         ]
         if not args.no_dask:
             total, alone, busy, computing = time_dask(sc, root, args.workers)
+            w = f"dask {args.workers} workers"
             rows += [
                 (
-                    f"dask {args.workers} workers, sweep",
-                    f"{alone:.2f} s",
-                    f"{alone / serial:.2f}x serial",
-                    "<= 0.8x serial",
-                    verdict(alone / serial, 0.8),
+                    add(f"{w}, sweep", alone, ".2f", "s"),
+                    add(f"{w}, sweep / serial", alone / serial, ".2f", at_most=0.8),
                 ),
                 (
-                    f"dask {args.workers} workers, with start",
-                    f"{total:.2f} s",
-                    f"{total / serial:.2f}x serial",
-                    "",
-                    "",
+                    add(f"{w}, with start", total, ".2f", "s"),
+                    add(f"{w}, with start / serial", total / serial, ".2f"),
                 ),
                 (
-                    f"dask {args.workers} workers, tasks' span",
-                    f"{busy:.2f} s",
-                    f"{busy / serial:.2f}x serial",
-                    "(steady state)",
-                    "",
+                    add(f"{w}, tasks' span (steady state)", busy, ".2f", "s"),
+                    add(f"{w}, tasks' span / serial", busy / serial, ".2f"),
                 ),
                 (
-                    "dask, a worker's time per member",
-                    f"{1e3 * computing / n:.3f} ms",
-                    f"{computing / serial:.2f}x serial's",
-                    "(1x: a core each)",
-                    "",
+                    add("dask, a worker's time per member", 1e3 * computing / n, ".3f", "ms"),
+                    add("dask, a worker's time / serial's (1: a core each)", computing / serial, ".2f"),
                 ),
             ]
         plan_file = scenario_file(root, args.plan_members)
         plan, plan_cpu = time_plan(plan_file, root)
         mark_cached(plan_file, root)
         cached, cached_cpu = time_plan(plan_file, root)
+        m = args.plan_members
         rows += [
-            (f"plan, {args.plan_members} members", f"{plan:.2f} s", "", "<= 5 s", verdict(plan, 5.0)),
-            (f"plan, {args.plan_members} members, CPU time", f"{plan_cpu:.2f} s", "", "", ""),
+            (add(f"plan, {m} members", plan, ".2f", "s", at_most=5.0), None),
+            (add(f"plan, {m} members, CPU time", plan_cpu, ".2f", "s"), None),
+            (add(f"plan, {m} members cached", cached, ".2f", "s", at_most=5.0), None),
+            (add(f"plan, {m} members cached, CPU time", cached_cpu, ".2f", "s"), None),
+            (add("data/raw files", files, "d"), add("data/raw files per member", files / n, ".4f")),
             (
-                f"plan, {args.plan_members} members cached",
-                f"{cached:.2f} s",
-                "",
-                "<= 5 s",
-                verdict(cached, 5.0),
+                add("data/raw bytes", size / 2**20, ".1f", "MiB"),
+                add("data/raw bytes per member", size / n / 1024, ".2f", "KiB"),
             ),
-            (f"plan, {args.plan_members} members cached, CPU time", f"{cached_cpu:.2f} s", "", "", ""),
-            ("data/raw files", f"{files}", f"{files / n:.4f} per member", "", ""),
-            ("data/raw bytes", f"{size / 2**20:.1f} MiB", f"{size / n / 1024:.2f} KiB per member", "", ""),
         ]
         print(f"{n} members; load average now {os.getloadavg()[0]:.1f}")
         print("| measure | value | ratio | target | |\n|---|---|---|---|---|")
-        for row in rows:
-            print("| " + " | ".join(row) + " |")
+        for measure, ratio in rows:
+            judged = ratio if ratio is not None and ratio.target else measure
+            cells = (measure.label, measure.text, ratio.text if ratio else "", judged.target, judged.verdict)
+            print("| " + " | ".join(cells) + " |")
+    results.write()
 
 
 if __name__ == "__main__":

@@ -13,13 +13,13 @@ from urllib.parse import unquote, urlsplit
 
 import pytest
 
-from pipeline.workflow import stages
+from pipeline.workflow.paths import OUT, REPO
 
 PAGES = {
-    "run": stages.OUT / "index.html",
-    "snapshot": stages.REPO / "docs" / "snapshot" / "index.html",
+    "run": OUT / "index.html",
+    "snapshot": REPO / "docs" / "snapshot" / "index.html",
 }
-SCREENSHOT = stages.OUT / "screenshot.png"
+SCREENSHOT = OUT / "screenshot.png"
 
 _IMAGES = "return Array.from(document.images).map(i => [i.getAttribute('src'), i.complete, i.naturalWidth]);"
 _LINKS = "return Array.from(document.querySelectorAll('a[href]')).map(a => a.getAttribute('href'));"
@@ -84,4 +84,4 @@ def test_screenshot(driver) -> None:
     driver.set_window_size(1280, min(int(height), 16000))
     assert driver.save_screenshot(str(SCREENSHOT)), "the screenshot was not written"
     assert SCREENSHOT.stat().st_size > 10_000
-    print(f"screenshot: {SCREENSHOT.relative_to(stages.REPO)} ({SCREENSHOT.stat().st_size / 1e3:.0f} kB)")
+    print(f"screenshot: {SCREENSHOT.relative_to(REPO)} ({SCREENSHOT.stat().st_size / 1e3:.0f} kB)")

@@ -25,11 +25,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import energy_lines as el
 from pipeline.analysis import solitons as so
 from pipeline.analysis import spectra as sp
-from pipeline.publish.claims import SIGMAS, Claim, Measure, Measurement, within_tolerance
+from pipeline.publish.claims import SIGMAS, Claim, Measure, Measurement, within_tolerance, worst_agreement
 from pipeline.publish.plotting import TIME_LABEL, save_figure
 from pipeline.publish.text import PAREN_NOTE, paren, table, value
+from pipeline.store import members
 from pipeline.store.variables import Variable
 
 CASES = {"three": ("three_strikers", 3), "n2": ("other_n", 2)}
@@ -79,18 +81,13 @@ def case_numbers(raw: xr.Dataset, k: int, case: str) -> tuple[dict[str, tuple], 
     """(data variables, coordinates) of one case: k solitons, their k KE lines, the k(k-1)/2
     differences and the k(k-1)/2 strongest lines of the power envelope (see the module
     docstring)."""
-    t_all = raw["energy_time"].values
-    t, ke = sp.energy_series(raw)
-    tracks = so.primary_tracks(*so.member_peaks(raw), k)
-    w = sp.steady_window(tracks, sp.chain_grains(raw))
-    speeds = sp.speeds_in_window(tracks, w)
-    m = sp.in_window(t, w)
-    c = np.array([s for s, _ in speeds])
-    dc = np.array([e for _, e in speeds])
-    band = (0.5 * float(np.mean(c)) / WAVELENGTH, 1.5 * float(np.mean(c)) / WAVELENGTH)
-    lines = sp.measure_lines(t[m], ke[m], k, band, harmonics=sp.HARMONICS)
-    f = np.array([ln.frequency for ln in lines])
-    df = np.array([ln.uncertainty for ln in lines])
+    run = members.run(raw)
+    t_all = run["energy_time"].values
+    s = el.steady_lines(
+        run, so.primary_tracks(*so.member_peaks(run), k), sp.chain_grains(raw), wavelength=WAVELENGTH
+    )
+    t, ke, w, m, band = s.time, s.energy, s.window, s.steady, s.band
+    f, df, c, dc = s.frequency, s.frequency_uncertainty, s.speed, s.speed_uncertainty
     pairs = [(i, j) for i in range(k) for j in range(i + 1, k)]
     diff = np.array([f[i] - f[j] for i, j in pairs])
     ddiff = np.array([math.hypot(df[i], df[j]) for i, j in pairs])
@@ -102,17 +99,16 @@ def case_numbers(raw: xr.Dataset, k: int, case: str) -> tuple[dict[str, tuple], 
     keep = freq <= 1.5 * float(np.max(diff))
     envelope_full = np.full(t_all.size, np.nan)
     envelope_full[np.searchsorted(t_all, te)] = env
-    lam = c / f
     t_dim, line, pair = f"time_{case}", f"line_{case}", f"pair_{case}"
     data = {
-        f"{case}_kinetic_energy": ((t_dim,), raw["kinetic_energy"].values),
+        f"{case}_kinetic_energy": ((t_dim,), run["kinetic_energy"].values),
         f"{case}_envelope": ((t_dim,), envelope_full),
         f"{case}_line_frequency": ((line,), f),
         f"{case}_line_frequency_uncertainty": ((line,), df),
         f"{case}_soliton_speed": ((line,), c),
         f"{case}_soliton_speed_uncertainty": ((line,), dc),
-        f"{case}_wavelength": ((line,), lam),
-        f"{case}_wavelength_uncertainty": ((line,), lam * np.hypot(df / f, dc / c)),
+        f"{case}_wavelength": ((line,), s.wavelength),
+        f"{case}_wavelength_uncertainty": ((line,), s.wavelength_uncertainty),
         f"{case}_difference": ((pair,), diff[order]),
         f"{case}_difference_uncertainty": ((pair,), ddiff[order]),
         f"{case}_envelope_frequency": ((pair,), np.array([ln.frequency for ln in env_lines])),
@@ -187,11 +183,6 @@ def numbers(ds: xr.Dataset) -> list[str]:
 # ------------------------------------------------------------------------------ claims
 
 
-def _worst(value_: np.ndarray, expected: np.ndarray, sigma: np.ndarray) -> int:
-    z = np.abs(value_ - expected) / sigma
-    return int(np.nanargmax(z)) if np.any(np.isfinite(z)) else 0
-
-
 def lines_measure(case: str) -> Measure:
     """lambda_i = c_i / f_i of the case's lines, the one furthest from 1 grain diameter in units
     of its uncertainty; tolerance 3 x that uncertainty."""
@@ -199,7 +190,7 @@ def lines_measure(case: str) -> Measure:
     def measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
         lam = np.asarray(ds[f"{case}_wavelength"].values, dtype=float)
         dlam = np.asarray(ds[f"{case}_wavelength_uncertainty"].values, dtype=float)
-        k = _worst(lam, np.full(lam.size, WAVELENGTH), dlam)
+        k, _ = worst_agreement(lam, np.full(lam.size, WAVELENGTH), dlam)
         return Measurement(
             float(lam[k]),
             float(dlam[k]),
@@ -223,7 +214,7 @@ def differences_measure(case: str) -> Measure:
         d = np.asarray(ds[f"{case}_difference"].values, dtype=float)
         dd = np.asarray(ds[f"{case}_difference_uncertainty"].values, dtype=float)
         sigma = np.hypot(denv, dd)
-        k = _worst(env, d, sigma)
+        k, _ = worst_agreement(env, d, sigma)
         pairs = [str(p) for p in ds[f"pair_{case}"].values]
         return Measurement(
             float(env[k]),

@@ -16,7 +16,6 @@ it: nothing behind can reach it any more.  Units: m = 1, P = 10, grain diameter 
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -27,6 +26,7 @@ from pipeline.publish.claims import Claim, Measure, Measurement, within_toleranc
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import fixed, num, table
 from pipeline.scenes.model import Strikers
+from pipeline.store import members
 from pipeline.store.variables import Variable, shared
 
 GROUPS = {1: "one_striker", 2: "two_strikers"}
@@ -91,8 +91,8 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     sv = np.full((len(cases), max(cases)), np.nan)
     v0s = np.zeros(len(cases))
     for c, k in enumerate(cases):
-        raw = raws[GROUPS[k]]
-        scene = json.loads(raw.attrs["scene_json"])
+        raw = members.run(raws[GROUPS[k]])
+        scene = members.scene(raws[GROUPS[k]])
         st = Strikers(**scene["strikers"])
         m = float(scene["chain"]["mass"])
         u, v = raw["final_displacement"].values, raw["final_velocity"].values

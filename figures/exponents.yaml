@@ -5,7 +5,7 @@
 #
 # One striker, a short chain.  The speed c of the leading soliton is fitted to the arrival
 # times of the first compression maximum at contacts 15..30 (after the boundary transient of
-# ~10 grains); the analysis (figures/exponents.py) fits every recorded contact, so the window
+# ~10 grains); the analysis (figures/exponents/analysis.py) fits every recorded contact, so the window
 # is set here, by `record.peaks.contacts`, and nowhere else.
 #
 # The v0 sweeps run 8 points over 7 decades for Hertz and 4 over 6 decades for n = 2, 5/2, 3

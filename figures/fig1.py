@@ -11,7 +11,6 @@ index, with the two soliton ridges labelled 21 and 22.
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -29,6 +28,7 @@ from pipeline.publish.claims import (
 )
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import attr, fixed, index, num, pm, table, value
+from pipeline.store import members
 from pipeline.store.variables import Variable, shared
 
 FIG1_WINDOW = 10
@@ -51,9 +51,10 @@ VARIABLES = {
 def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     """The compression field and the two primary tracks of the run (see the module docstring)."""
     (ds,) = raws.values()
+    run = members.run(ds)
     phys = so.physics_of(ds)
-    _, prim = so.primaries(ds, None, phys.strikers)
-    contacts = ds["contact"].values
+    _, prim = so.primaries(ds, 0, phys.strikers)
+    contacts = run["contact"].values
     arrays = so.track_arrays(prim, contacts)
     speeds = so.SpeedTable()
     for tr in prim:
@@ -63,11 +64,11 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     labels = [so.soliton_label(phys.strikers, q + 1) for q in range(len(prim))]
     out = xr.Dataset(
         {
-            "compression": ds["compression"],
+            "compression": run["compression"],
             **{k: (("soliton", "contact"), v) for k, v in arrays.items()},
             **{k: (("soliton",), v) for k, v in speeds.arrays().items()},
         },
-        coords={"soliton": ("soliton", labels), "contact": ds["contact"]},
+        coords={"soliton": ("soliton", labels), "contact": run["contact"]},
     )
     out.attrs.update(
         {
@@ -75,7 +76,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
             **so.run_attrs(ds),
             "grains": phys.grains,
             "strikers": phys.strikers,
-            "gap": json.loads(ds.attrs["scene_json"])["strikers"]["gaps"],
+            "gap": members.scene(ds)["strikers"]["gaps"],
         }
     )
     return out

@@ -31,6 +31,7 @@ from pipeline.publish.claims import (
     below_upper,
     exceeds_lower,
     in_bounds,
+    least_significant,
 )
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import MISSING, PAREN_NOTE, attr, finite, num, paren, table, value, yes_no
@@ -169,28 +170,6 @@ def _fig2_table(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, list[int]]:
     return c[order], u[order], ks
 
 
-def _least_significant(
-    d: np.ndarray, s: np.ndarray, labels: list[str], what: str, sigmas: float
-) -> Measurement:
-    """Measurement of the smallest margin d / s (in sigma) over pairs; lower bound 3 sigma.  A NaN
-    difference (a soliton not found) makes the value NaN: the claim fails, never skips it."""
-    z = d / s
-    if not np.all(np.isfinite(z)):
-        bad = [lab for lab, zz in zip(labels, z) if not np.isfinite(zz)]
-        return Measurement(
-            math.nan, math.nan, "σ", lower=sigmas, note=f"{what}: undefined for {', '.join(bad)}"
-        )
-    i = int(np.argmin(z))
-    return Measurement(
-        float(z[i]),
-        0.0,
-        "σ",
-        lower=sigmas,
-        note=f"{d.size} {what}; least significant {labels[i]}: difference {float(d[i]):.4g} = "
-        f"{float(z[i]):.3g} σ (σ = {float(s[i]):.2g}); smallest difference {float(np.min(d)):.4g}",
-    )
-
-
 def _hierarchy_pairs(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, list[str]]:
     """C0'(k, q) - C0'(k, q+1) and its uncertainty for every k >= 2 and q = 1..k-1 (with labels)."""
     c, u, ks = _fig2_table(ds)
@@ -208,7 +187,7 @@ def hierarchy_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     sigma of the pair's difference, of C0'(k, q) - C0'(k, q+1) over all 45 pairs (lower bound
     3 sigma)."""
     d, s, labels = _hierarchy_pairs(ds)
-    return _least_significant(d, s, labels, "consecutive pairs (k, q), (k, q+1), k = 2..10", sigmas)
+    return least_significant(d, s, labels, "consecutive pairs (k, q), (k, q+1), k = 2..10", sigmas)
 
 
 def leading_grows_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
@@ -218,7 +197,7 @@ def leading_grows_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     c, u, ks = _fig2_table(ds)
     d = np.diff(c[:, 0])
     s = np.hypot(u[1:, 0], u[:-1, 0])
-    m = _least_significant(d, s, [f"{k}1-{k + 1}1" for k in ks[:-1]], "steps k -> k+1", sigmas)
+    m = least_significant(d, s, [f"{k}1-{k + 1}1" for k in ks[:-1]], "steps k -> k+1", sigmas)
     return dataclasses.replace(
         m, note=m.note + "; C0'(k,1), k = 1..10: " + ", ".join(f"{x:.5f}" for x in c[:, 0])
     )

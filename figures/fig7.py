@@ -22,11 +22,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import energy_lines as el
 from pipeline.analysis import solitons as so
 from pipeline.analysis import spectra as sp
-from pipeline.publish.claims import SIGMAS, Claim, Measurement, within_tolerance
+from pipeline.publish.claims import SIGMAS, Claim, Measurement, within_tolerance, worst_agreement
 from pipeline.publish.plotting import TIME_LABEL, save_figure
 from pipeline.publish.text import PAREN_NOTE, fixed, paren, table, value
+from pipeline.store import members
 from pipeline.store.variables import Variable, shared
 
 SPECTRUM_GRID = 5e-4
@@ -91,41 +93,32 @@ def member_numbers(raw: xr.Dataset, grains: int) -> dict[str, np.ndarray | float
     variable names of VARIABLES without the ``member`` dim, and ``"_spectrum"``: (frequency,
     amplitude) of the KE in the steady window on the FFT's own grid."""
     t_all = raw["energy_time"].values
-    ke_all = raw["kinetic_energy"].values
-    t, ke = sp.energy_series(raw)
     tracks = so.primary_tracks(*so.member_peaks(raw), 2)
-    w = sp.steady_window(tracks, grains)
-    speeds = sp.speeds_in_window(tracks, w)
-    m = sp.in_window(t, w)
-    c_mean = float(np.mean([s for s, _ in speeds]))
-    band = (0.5 * c_mean / WAVELENGTH, 1.5 * c_mean / WAVELENGTH)
-    lines = sp.measure_lines(t[m], ke[m], 2, band, harmonics=sp.HARMONICS)
-    beat, te, env = sp.beat_frequency(t[m], ke[m], band)
+    s = el.steady_lines(raw, tracks, grains, wavelength=WAVELENGTH)
+    t, ke, w, m = s.time, s.energy, s.window, s.steady
+    beat, te, env = sp.beat_frequency(t[m], ke[m], s.band)
     trend = ke[m] - sp.detrend(t[m], ke[m])
     at = np.searchsorted(t_all, te)
     upper, lower = np.full(t_all.size, np.nan), np.full(t_all.size, np.nan)
     base = np.interp(te, t[m], trend)
     upper[at], lower[at] = base + env, base - env
-    f = np.array([ln.frequency for ln in lines])
-    df = np.array([ln.uncertainty for ln in lines])
-    c = np.array([s for s, _ in speeds])
-    dc = np.array([e for _, e in speeds])
+    f, df, c, dc = s.frequency, s.frequency_uncertainty, s.speed, s.speed_uncertainty
     amp = np.array([float(np.mean(tr.amplitude[sp.in_window(tr.time, w)])) for tr in tracks])
     freq, spec = sp.spectrum(t[m], ke[m])
     return {
-        "kinetic_energy": ke_all,
+        "kinetic_energy": raw["kinetic_energy"].values,
         "ke_envelope_upper": upper,
         "ke_envelope_lower": lower,
         "line_frequency": f,
         "line_frequency_uncertainty": df,
-        "line_amplitude": np.array([ln.amplitude for ln in lines]),
-        "line_frequency_resolution": lines[0].resolution,
+        "line_amplitude": np.array([ln.amplitude for ln in s.lines]),
+        "line_frequency_resolution": s.lines[0].resolution,
         "soliton_speed": c,
         "soliton_speed_uncertainty": dc,
         "soliton_amplitude": amp,
         "predicted_line_frequency": c / WAVELENGTH,
-        "line_wavelength": c / f,
-        "line_wavelength_uncertainty": (c / f) * np.hypot(df / f, dc / c),
+        "line_wavelength": s.wavelength,
+        "line_wavelength_uncertainty": s.wavelength_uncertainty,
         "line_difference": f[0] - f[1],
         "line_difference_uncertainty": float(np.hypot(*df)),
         "speed_difference_frequency": (c[0] - c[1]) / WAVELENGTH,
@@ -149,10 +142,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     grid of step ``SPECTRUM_GRID`` from 0.9 f2 to 1.1 f1 (lowest and highest line of all runs)."""
     (raw,) = raws.values()
     grains = sp.chain_grains(raw)
-    if "member" in raw.dims:
-        rows = [member_numbers(raw.isel(member=i), grains) for i in range(raw.sizes["member"])]
-    else:
-        rows = [member_numbers(raw, grains)]
+    rows = [member_numbers(members.run(raw, i), grains) for i in range(members.count(raw))]
     t = raw["energy_time"].values
     data = {
         name: (VARIABLES[name].dims, np.array([row[name] for row in rows]))
@@ -239,8 +229,7 @@ def beat_measure(ds: xr.Dataset, *, sigmas: float) -> Measurement:
     d = np.atleast_1d(ds["line_difference"].values).astype(float)
     dd = np.atleast_1d(ds["line_difference_uncertainty"].values).astype(float)
     sigma = np.hypot(db, dd)
-    z = np.abs(b - d) / sigma
-    k = int(np.nanargmax(z)) if np.any(np.isfinite(z)) else 0
+    k, z = worst_agreement(b, d, sigma)
     gap = f"gap {float(ds['gap'].values[k]):g}" if "gap" in ds.coords else f"run {k}"
     return Measurement(
         float(b[k]),

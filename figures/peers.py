@@ -18,12 +18,11 @@ project's finer run.  Derived on ``quantity`` (every number both codes measure):
 
 Needs LAMMPS (``figure.peer`` in its YAML): found always, computed only where it loads (``nox -s peers``); the page
 shows it and the report's LAMMPS column reads it only when its derived data is cached
-(``figure.page_computes: false``, ``PEER_CHECKS``).
+(``figure.peer``, ``PEER_CHECKS``).
 """
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -36,6 +35,7 @@ from pipeline.analysis import spectra as sp
 from pipeline.publish.claims import Measurement, NotEvaluated, PeerCheck
 from pipeline.publish.plotting import save_figure
 from pipeline.publish.text import num, table
+from pipeline.store import members
 from pipeline.store.variables import Variable
 
 SAFETY = 3.0
@@ -66,7 +66,7 @@ def _runs(ds: xr.Dataset) -> dict[tuple[str, int], int]:
     one physics value; ``ds`` is one physics value's members (a sweep over ``run``)."""
     found: dict[str, list[tuple[float, int]]] = {c: [] for c in CODES}
     for m in range(ds.sizes["member"]):
-        method = json.loads(str(ds["run_scene_json"].values[m]))["method"]
+        method = members.scene(ds, m)["method"]
         code = "lammps" if method["integrator"] == "lammps" else "engine"
         found[code].append((float(method["dt_natural"]), m))
     out = {}

@@ -13,7 +13,6 @@
 extends: paper.yaml
 title: "LAMMPS beside the engine: the paper's numbers from a second code"
 figure:
-  page_computes: false
   every_run: false
   peer: "lammps"
   caption: >-

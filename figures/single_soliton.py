@@ -21,7 +21,6 @@ m (2R)^2 / time^2):
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -42,6 +41,7 @@ from pipeline.publish.claims import (
     within_tolerance,
 )
 from pipeline.publish.plotting import save_figure
+from pipeline.store import members
 from pipeline.store.variables import Variable, shared
 
 _E = "m (2R)^2 / time^2"
@@ -87,12 +87,13 @@ VARIABLES = {
 
 def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     """Amplitude against Eq. (4), width, kinetic-energy swings (see the module docstring)."""
-    (ds,) = raws.values()
-    phys = so.physics_of(ds)
-    scene = json.loads(ds.attrs["scene_json"])
+    (group,) = raws.values()
+    ds = members.run(group)
+    phys = so.physics_of(group)
+    scene = members.scene(group)
     n, P = phys.law.n, phys.law.P
     m0 = float(scene["strikers"]["mass"])
-    (tr,) = so.primaries(ds, None, 1)[1]
+    (tr,) = so.primaries(group, 0, 1)[1]
     fit = so.asymptotic_speed(tr, so.FIT_WINDOW, 0)
     keep = (tr.contact >= fit.first) & (tr.contact <= fit.last)
     A = float(np.mean(tr.amplitude[keep]))
@@ -130,7 +131,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
         },
     )
     out.attrs.update(
-        {**so.common_attrs(so.FIT_WINDOW), **so.run_attrs(ds), "extent_fraction": EXTENT_FRACTION}
+        {**so.common_attrs(so.FIT_WINDOW), **so.run_attrs(group), "extent_fraction": EXTENT_FRACTION}
     )
     return out
 

@@ -16,7 +16,6 @@ over the same window) and the strikers' ``unequal_velocity``.
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -24,11 +23,14 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import energy_lines as el
 from pipeline.analysis import solitons as so
 from pipeline.analysis import spectra as sp
+from pipeline.analysis.hierarchy import separation
 from pipeline.publish.claims import SIGMAS, Choice, Claim, Measurement, NotEvaluated, exceeds_lower, in_bounds
 from pipeline.publish.plotting import save_figure
 from pipeline.scenes.model import Strikers
+from pipeline.store import members
 from pipeline.store.variables import Variable, shared
 
 ORDERS = ("faster_first", "faster_second")
@@ -91,16 +93,6 @@ VARIABLES = {
 # ------------------------------------------------------------------------------ analysis
 
 
-def _separation(lead: so.Track, trail: so.Track, contacts: np.ndarray) -> np.ndarray:
-    """At each contact j of ``trail``: contact of ``lead`` at the time trail's maximum reaches j
-    (linear in arrival time along lead's track) minus j; NaN where lead's track does not cover it."""
-    out = np.full(contacts.size, np.nan)
-    for j, t in zip(trail.contact, trail.time):
-        if lead.time[0] <= t <= lead.time[-1] and 0 <= j < contacts.size:
-            out[int(j)] = float(np.interp(t, lead.time, lead.contact.astype(float))) - float(j)
-    return out
-
-
 def _gap_analysis(ds: xr.Dataset, contacts: np.ndarray) -> dict[str, np.ndarray]:
     members = so.members_of(ds)
     amp, arr, ratio, sep = [], [], [], []
@@ -113,7 +105,7 @@ def _gap_analysis(ds: xr.Dataset, contacts: np.ndarray) -> dict[str, np.ndarray]
         arr.append(np.vstack([rows["arrival_time"], pad]))
         amp.append(np.vstack([rows["peak_amplitude"], pad]))
         ratio.append(third.strength / prim[1].strength if third else 0.0)
-        sep.append(_separation(prim[0], prim[1], contacts))
+        sep.append(separation(prim[0], prim[1], contacts))
     return {
         "arrival_time": np.array(arr),
         "peak_amplitude": np.array(amp),
@@ -127,26 +119,15 @@ def _beats(raw: xr.Dataset, prim: list[so.Track]) -> tuple:
     their uncertainties sqrt(se^2 + split^2), the beat frequency of the KE's Hilbert envelope and its uncertainty) of a
     two-striker run with an energy series (``pipeline.analysis.spectra``; band 0.5..1.5 x the
     mean speed over lambda = 1)."""
-    t, ke = sp.energy_series(raw)
-    w = sp.steady_window(prim, sp.chain_grains(raw))
-    speeds = sp.speeds_in_window(prim, w)
-    m = sp.in_window(t, w)
-    c = np.array([s for s, _ in speeds])
-    # the speed's split, as the lines': half the difference of the fits on the window's two halves
-    mid = 0.5 * (w.start + w.end)
-    halves = [
-        sp.speeds_in_window(prim, sp.Window(w.start, mid, w.start_contact, w.end_contact)),
-        sp.speeds_in_window(prim, sp.Window(mid, w.end, w.start_contact, w.end_contact)),
-    ]
-    split = [0.5 * abs(a[0] - b[0]) for a, b in zip(*halves)]
-    band = (0.5 * float(np.mean(c)), 1.5 * float(np.mean(c)))
-    lines = sp.measure_lines(t[m], ke[m], 2, band, harmonics=sp.HARMONICS)
-    beat, _, _ = sp.beat_frequency(t[m], ke[m], band)
+    s = el.steady_lines(members.run(raw), prim, sp.chain_grains(raw))
+    t, ke, w, m = s.time, s.energy, s.window, s.steady
+    split = el.speed_split(prim, w)
+    beat, _, _ = sp.beat_frequency(t[m], ke[m], s.band)
     return (
-        [ln.frequency for ln in lines],
-        [ln.uncertainty for ln in lines],
-        list(c),
-        [math.hypot(e, d) for (_, e), d in zip(speeds, split)],
+        list(s.frequency),
+        list(s.frequency_uncertainty),
+        list(s.speed),
+        [math.hypot(e, d) for e, d in zip(s.speed_uncertainty, split)],
         beat.frequency,
         beat.uncertainty,
     )
@@ -162,7 +143,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     beats: dict[str, list] = {k: [] for k in ("f", "df", "c", "dc", "beat", "dbeat")}
     for order in ORDERS:
         ds = raws[order]
-        _, prim = so.primaries(ds, None, 2)
+        _, prim = so.primaries(ds, 0, 2)
         for k, v in zip(beats, _beats(ds, prim)):
             beats[k].append(v)
         row_c, row_u, row_a = [], [], []
@@ -175,7 +156,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
         speed.append(row_c)
         unc.append(row_u)
         amp.append(row_a)
-        vel.append(list(Strikers(**json.loads(ds.attrs["scene_json"])["strikers"]).velocities()))
+        vel.append(list(Strikers(**members.scene(ds)["strikers"]).velocities()))
     out = xr.Dataset(
         {
             "arrival_time": (("gap", "track", "contact"), g["arrival_time"]),

@@ -1,7 +1,7 @@
 # yaml-language-server: $schema=scene.schema.json
-# Work-precision study: error against run time for every integrator (analysis and drawing
-# figures/work_precision.py on pipeline/analysis/work_precision.py, table work_precision.md beside the
-# figure).
+# Work-precision study: error against run time for every integrator (timing stage, analysis and
+# drawing figures/work_precision.py on pipeline/analysis/work_precision_study.py, table
+# work_precision.md beside the figure).
 #
 # Group `study`, the case: two touching strikers (Delta x_12 = 0) hit a chain of 80 grains, paper
 # units (m = 1, P = 10, 2R = 1, n = 3/2, v0 = 1): two solitons run along the chain, a secondary one
@@ -46,14 +46,16 @@
 # change of paper.yaml reaches the cached study.  It is also the run on which the candidates for
 # the recommendation are timed (below).
 #
-# Timings.  Each setting of `study` is timed by the analysis, which reruns its scene (from the
-# scene_json of its raw dataset, the energy series not recorded: the figures' runs time the
-# integration, not the diagnostics) three times, in three interleaved passes over all settings
-# after one untimed warm-up run per integrator, and takes the median of the runs' wall_time_s; the
-# paper's setting and the recommended default are then timed again in five interleaved pairs for
-# the headline speed-up.  So every timing of the figure comes from one process and one moment,
-# whatever the cache holds; each rerun is checked to reproduce its raw dataset's final state bit
-# for bit.  The choice between integrators uses a robust line through each integrator's ladder of
+# Timings.  Each setting of `study` is timed by the figure's timing stage (`time_runs`, after the
+# runs and before the analysis), which reruns its scene (from the scene_json of its raw dataset,
+# the energy series not recorded: the figures' runs time the integration, not the diagnostics)
+# three times, in three interleaved passes over all settings after one untimed warm-up run per
+# integrator; the analysis takes the median of the runs' wall_time_s.  The paper's setting and the
+# recommended default are then timed again in five interleaved pairs for the headline speed-up.
+# So every timing of the figure comes from one process and one moment; each rerun is checked to
+# reproduce its raw dataset's final state bit for bit.  The timings are stored as raw data
+# (data/raw/work_precision/timings-<key>.nc), cached with the runs they time; `--force` measures
+# them again.  The choice between integrators uses a robust line through each integrator's ladder of
 # timings, so one noisy millisecond timing does not decide it.  The recommended default must meet
 # every tolerance by a factor 1.5 (the long cases only sample the figures' members; see
 # RECOMMEND_MARGIN in pipeline/analysis/work_precision.py).  The candidates (per integrator the coarsest
@@ -62,7 +64,7 @@
 # passes, since the 80-grain costs rank them differently (gear4 at dt_natural 0.00625 against bm4
 # at 0.025: 1.24x on 80 grains, 1.59x there); the least median wins, costs within 15 % counting
 # as equal (then the larger margin wins).
-# Run the study on an otherwise idle machine.
+# Run the study on an otherwise idle machine (`figure --jobs` makes it after the other figures).
 #
 # The setting axis zips description (the label, parsed by the analysis), integrator, dt_natural
 # and, in `study`, rtol and atol (dop853 only; its dt_natural is only its sampling grid).  The
@@ -71,12 +73,8 @@
 extends: paper.yaml
 title: "Supplementary: work-precision study of the integrators"
 figure:
-  # The analysis reruns and times every setting: the page shows the study only when it is cached.
-  page_computes: false
   # The study runs coarse steps on purpose: the claims about every run leave its runs out.
   every_run: false
-  # The study times its runs: no other figure's work runs beside it (``figure --jobs``).
-  runs_alone: true
   caption: >-
     Not a figure of the paper: error against run time for every integrator (the paper's Gear
     predictor-corrector at dt = 1e-4 among them), which chose the project's default method.

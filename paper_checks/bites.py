@@ -12,9 +12,11 @@ import pytest
 
 from pipeline.engine import chain
 from pipeline.publish.claims import ClaimResult, evaluate_claims, found_claims
-from pipeline.workflow import stages
+from pipeline.workflow import targets
+from pipeline.workflow.figures import copy_module
+from pipeline.workflow.paths import FIGURES, Paths
 
-CLAIMS = {c.id: c for c in found_claims(stages.collection(stages.Paths()))}
+CLAIMS = {c.id: c for c in found_claims(targets.collection(Paths()))}
 """Every claim of the figures, by id."""
 
 
@@ -24,10 +26,10 @@ def run_variants(folder: Path, texts: Mapping[str, str], ids: tuple[str, ...]) -
     folder.mkdir(parents=True, exist_ok=True)
     for stem, text in texts.items():
         (folder / f"{stem}.yaml").write_text(text, encoding="utf-8")
-        shutil.copy(stages.FIGURES / f"{stem}.py", folder / f"{stem}.py")
+        copy_module(FIGURES, stem, folder)
     for name in ("paper.py", "paper.yaml"):
-        shutil.copy(stages.FIGURES / name, folder / name)
-    results = evaluate_claims(stages.Paths(folder / "data", folder / "out", folder), [CLAIMS[i] for i in ids])
+        shutil.copy(FIGURES / name, folder / name)
+    results = evaluate_claims(Paths(folder / "data", folder / "out", folder), [CLAIMS[i] for i in ids])
     return {r.claim.id: r for r in results}
 
 

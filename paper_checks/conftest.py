@@ -14,14 +14,14 @@ from pathlib import Path
 import pytest
 
 from pipeline.publish.claims import ClaimResult, evaluate_claims
-from pipeline.workflow import stages
+from pipeline.workflow.paths import DATA, OUT, Paths
 
 
-def pipeline_paths() -> stages.Paths:
-    """``stages.Paths()``, with the folders from PIPELINE_DATA / PIPELINE_OUT where set."""
+def pipeline_paths() -> Paths:
+    """``Paths()``, with the folders from PIPELINE_DATA / PIPELINE_OUT where set."""
     data = os.environ.get("PIPELINE_DATA")
     out = os.environ.get("PIPELINE_OUT")
-    return stages.Paths(Path(data) if data else stages.DATA, Path(out) if out else stages.OUT)
+    return Paths(Path(data) if data else DATA, Path(out) if out else OUT)
 
 
 @pytest.fixture(scope="session")

@@ -218,7 +218,7 @@
   note: "the KE oscillation's own transient (single_soliton); the speed's transient it refers back to is fig3-single-transient"
 - section: III C. Beats in energy
   text: "The inset of the figure shows one full period of steady oscillation. Figure 6(b) shows the velocity profiles of the spheres at each time corresponding to a, b, and c in Fig. 6(a)."
-  not_testable: "figure description (drawn: figures/fig6.py)"
+  not_testable: "figure description (drawn: figures/fig6/drawing.py)"
 - section: III C. Beats in energy
   text: "Two consecutive spheres indexed as 21 and 22 have most of the positive velocity throughout the chain."
   claims: [fig6-two-grains]
@@ -252,7 +252,7 @@
   note: "equal strikers at four gaps (Fig. 7) and unequal ones in both orders (two_strikers)"
 - section: FIG. 6 and FIG. 7 captions
   text: "(a) Kinetic energy of the chain along which a soliton propagates. … Beats of kinetic energy when two solitons propagate along the chain with four different initial conditions"
-  not_testable: "figure descriptions (drawn: figures/fig6.py, fig7.py)"
+  not_testable: "figure descriptions (drawn: figures/fig6/drawing.py, fig7.py)"
 - section: IV. Conclusion
   text: "The multisoliton propagation problem in a linear Hertzian system shows various effects which were not seen in the propagation of a single soliton."
   claims: [fig3-multi-transient, fig4-secondary-generation, fig2-hierarchy]

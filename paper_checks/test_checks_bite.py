@@ -54,10 +54,12 @@ from pipeline.engine import chain, integrators
 from pipeline.engine.simulate import resolve_dt, safe_dt
 from pipeline.publish.claims import ClaimResult, evaluate_claims, found_claims
 from pipeline.scenes.loading import load_scenario
-from pipeline.workflow import stages
+from pipeline.workflow import targets
+from pipeline.workflow.figures import copy_module
+from pipeline.workflow.paths import FIGURES, Paths
 
-PAPER_YAML = stages.FIGURES / "paper.yaml"
-CLAIMS = found_claims(stages.collection(stages.Paths()))
+PAPER_YAML = FIGURES / "paper.yaml"
+CLAIMS = found_claims(targets.collection(Paths()))
 
 EXPONENT_CLAIMS = (
     "exponent-v0-hertz",
@@ -205,9 +207,9 @@ def evaluate(folder: Path, ids: tuple[str, ...] = ALL) -> dict[str, ClaimResult]
     chosen = [dataclasses.replace(c, needs=STEMS) if c.figure == "all" else c for c in chosen]
     assert {c.id for c in chosen} == set(ids)
     for name in ("paper", *STEMS):  # the figures' own modules beside the small scenario variants
-        shutil.copy(stages.FIGURES / f"{name}.py", folder / f"{name}.py")
+        copy_module(FIGURES, name, folder)
     shutil.copy(PAPER_YAML, folder / "paper.yaml")
-    results = evaluate_claims(stages.Paths(folder / "data", folder / "out", folder), chosen)
+    results = evaluate_claims(Paths(folder / "data", folder / "out", folder), chosen)
     return {r.claim.id: r for r in results}
 
 

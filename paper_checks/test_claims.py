@@ -9,9 +9,10 @@ from __future__ import annotations
 import pytest
 
 from pipeline.publish.claims import ClaimResult, found_claims
-from pipeline.workflow import stages
+from pipeline.workflow import targets
+from pipeline.workflow.paths import Paths
 
-CLAIMS = found_claims(stages.collection(stages.Paths()))
+CLAIMS = found_claims(targets.collection(Paths()))
 
 
 def _detail(r: ClaimResult) -> str:

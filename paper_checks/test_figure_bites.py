@@ -43,7 +43,7 @@ import pytest
 
 from paper_checks.bites import notes, run_variants, statuses, wrong_bodies
 from pipeline.publish.claims import ClaimResult
-from pipeline.workflow import stages
+from pipeline.workflow.paths import FIGURES
 
 FIG1 = ("fig1-two-solitons",)
 FIG2 = ("fig2-depends-on-k", "fig2-leading-grows", "fig2-hierarchy")
@@ -51,7 +51,7 @@ FIG2 = ("fig2-depends-on-k", "fig2-leading-grows", "fig2-hierarchy")
 
 def _scene_text(stem: str, replace: dict[str, str] | None = None) -> str:
     """The figure's own scenario, with the textual replacements ``replace`` (a small variant)."""
-    text = (stages.FIGURES / f"{stem}.yaml").read_text(encoding="utf-8")
+    text = (FIGURES / f"{stem}.yaml").read_text(encoding="utf-8")
     for old, new in (replace or {}).items():
         assert old in text, (stem, old)
         text = text.replace(old, new)

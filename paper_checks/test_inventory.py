@@ -6,9 +6,10 @@ from __future__ import annotations
 
 from pipeline.publish.claims import found_claims
 from pipeline.publish.report import load_inventory
-from pipeline.workflow import stages
+from pipeline.workflow import targets
+from pipeline.workflow.paths import Paths
 
-FIGURES = stages.collection(stages.Paths())
+FIGURES = targets.collection(Paths())
 ROWS = load_inventory(FIGURES.folder, FIGURES.inventory)
 FOUND = {c.id for c in found_claims(FIGURES)}
 

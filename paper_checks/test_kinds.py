@@ -8,9 +8,10 @@ import ast
 from pathlib import Path
 
 from pipeline.publish.claims import KINDS, found_claims
-from pipeline.workflow import stages
+from pipeline.workflow import targets
+from pipeline.workflow.paths import REPO, Paths
 
-CLAIMS = found_claims(stages.collection(stages.Paths()))
+CLAIMS = found_claims(targets.collection(Paths()))
 
 AWAITING_BITE: set[str] = set()
 """Physics claims no test yet shows failing on a wrong model (the report says so for each);
@@ -33,7 +34,7 @@ def test_every_physics_claim_names_its_bite_test_or_awaits_one() -> None:
         if not c.bite:
             continue
         path, _, name = c.bite.partition("::")
-        source = (stages.REPO / Path(path)).read_text(encoding="utf-8")
+        source = (REPO / Path(path)).read_text(encoding="utf-8")
         tests = {n.name for n in ast.walk(ast.parse(source)) if isinstance(n, ast.FunctionDef)}
         assert name in tests, (c.id, c.bite)
         assert f'"{c.id}"' in source, f"{c.bite} never names {c.id}"

@@ -25,9 +25,10 @@ import xarray as xr
 
 from pipeline.engine import chain
 from pipeline.publish.claims import ClaimResult, Evidence, evaluate_claim, evaluate_claims, found_claims
-from pipeline.workflow import stages
+from pipeline.workflow import targets
+from pipeline.workflow.paths import FIGURES, Paths
 
-CLAIMS = {c.id: c for c in found_claims(stages.collection(stages.Paths()))}
+CLAIMS = {c.id: c for c in found_claims(targets.collection(Paths()))}
 
 
 def _evaluate(claim_id: str, stem: str, ds: xr.Dataset) -> ClaimResult:
@@ -225,10 +226,10 @@ def test_other_n_beat(beat: float, status: str) -> None:
 def _ejection_results(folder: Path) -> dict[str, ClaimResult]:
     """The ejection claims on the figure's own scenes and module, run into ``folder``."""
     for name in ("paper", "ejection"):
-        shutil.copy(stages.FIGURES / f"{name}.py", folder / f"{name}.py")
-        shutil.copy(stages.FIGURES / f"{name}.yaml", folder / f"{name}.yaml")
+        shutil.copy(FIGURES / f"{name}.py", folder / f"{name}.py")
+        shutil.copy(FIGURES / f"{name}.yaml", folder / f"{name}.yaml")
     chosen = [CLAIMS[i] for i in EJECTION]
-    results = evaluate_claims(stages.Paths(folder / "data", folder / "out", folder), chosen)
+    results = evaluate_claims(Paths(folder / "data", folder / "out", folder), chosen)
     return {r.claim.id: r for r in results}
 
 

@@ -7,29 +7,27 @@ The public API (imported on first use, so ``python -m pipeline --help`` stays fa
     scenario = load_scenario("figures/fig5.yaml")
     ds = simulate(scenario.groups["single"].members[0].scene)   # an xarray Dataset
 
-numba's on-disk cache checks only the source file of the function it compiled, not the files
-of the kernels it calls, so an edited step function could be served stale from a cached loop.
-The cache therefore lives in a folder named after a hash of every kernel source, set here
-before numba is imported (unless the user set NUMBA_CACHE_DIR).
+numba's on-disk cache lives in a folder named after a hash of every kernel source, set here
+before numba is imported, unless the user set NUMBA_CACHE_DIR (``pipeline.engine.numba_cache``
+says why).
 """
 
-import hashlib
 import importlib
-import os
-from pathlib import Path
+
+from pipeline.engine.numba_cache import use_kernel_cache_dir
 
 __version__ = "0.1.0"
 
 _PUBLIC = {
     "Scene": "pipeline.scenes.model",
-    "Scenario": "pipeline.scenes.loading",
+    "Scenario": "pipeline.scenes.scenario",
     "load_scenario": "pipeline.scenes.loading",
     "ScenarioError": "pipeline.scenes.issues",
     "simulate": "pipeline.engine.simulate",
     "SimulationError": "pipeline.engine.outcome",
-    "Paths": "pipeline.workflow.stages",
+    "Paths": "pipeline.workflow.paths",
     "make_figure": "pipeline.workflow.stages",
-    "resolve_figure": "pipeline.workflow.stages",
+    "resolve_figure": "pipeline.workflow.targets",
     "find_figures": "pipeline.workflow.figures",
     "Variable": "pipeline.store.variables",
     "read_dataset": "pipeline.store.netcdf",
@@ -47,12 +45,4 @@ def __dir__() -> list[str]:
     return sorted([*globals(), *__all__])
 
 
-def _kernel_cache_dir() -> Path:
-    kernels = Path(__file__).parent / "engine" / "kernels"
-    h = hashlib.sha256()
-    for f in sorted(kernels.glob("*.py")):
-        h.update(f.name.encode() + b"\0" + f.read_bytes())
-    return Path(__file__).resolve().parent.parent / ".cache" / "numba" / h.hexdigest()[:16]
-
-
-os.environ.setdefault("NUMBA_CACHE_DIR", str(_kernel_cache_dir()))
+use_kernel_cache_dir()

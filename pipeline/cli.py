@@ -25,10 +25,13 @@ from pipeline.workflow.paths import DATA, FIGURES, OUT, REPO, Paths
 if TYPE_CHECKING:
     from collections.abc import Callable
 
+    import xarray as xr
+
     from pipeline.engine.budget import Budget, Estimate
-    from pipeline.scenes.loading import SceneGroup
     from pipeline.scenes.model import Limits, Scene
-    from pipeline.workflow.stages import MemberRunner
+    from pipeline.scenes.scenario import Scenario, SceneGroup
+    from pipeline.workflow.runners import MemberRunner
+    from pipeline.workflow.runs import Batch
 
 # Each command imports what it uses when it runs, so ``--help``, ``list`` and ``plan`` start
 # without the engine, xarray or matplotlib (tests/test_cli.py checks it).
@@ -65,10 +68,11 @@ def _runner(args: argparse.Namespace) -> MemberRunner:
     address = getattr(args, "scheduler", None) or os.environ.get("DASK_SCHEDULER_ADDRESS")
     workers = getattr(args, "workers", None)
     if address is None and workers is None:
-        from pipeline.workflow.stages import run_batches_serial
+        from pipeline.workflow.runners import run_batches_serial
 
         return run_batches_serial
-    from pipeline.workflow.sweep import dask_runner, default_workers
+    from pipeline.workflow.clusters import default_workers
+    from pipeline.workflow.sweep import dask_runner
 
     if address is None and workers is not None and workers > default_workers():
         print(
@@ -123,7 +127,8 @@ PLAN_REFUSED_SHOWN = 10
 
 def cmd_plan(args: argparse.Namespace) -> int:
     from pipeline.engine import budget
-    from pipeline.workflow import stages
+    from pipeline.workflow import cache_keys, inventory, timing
+    from pipeline.workflow.targets import resolve_scenario
 
     paths = _paths(args)
     limits = _limits(args)
@@ -137,14 +142,18 @@ def cmd_plan(args: argparse.Namespace) -> int:
     total_missing = seconds = 0.0
     refused = 0
     for t in targets:
-        sc, fig = stages.resolve_scenario(t, paths)
+        sc, fig = resolve_scenario(t, paths)
         derived = (
             ""
             if fig is None
-            else (f": derived data {'cached' if stages.derived_path(fig, paths).exists() else 'to compute'}")
+            else (f": derived data {'cached' if inventory.derived_stored(fig, paths) else 'to compute'}")
         )
+        if fig is not None and fig.timed:
+            key = timing.timings_key(fig, cache_keys.raw_keys(fig))
+            stored = inventory.stored_key(timing.timings_path(fig, paths, key)) == key
+            derived += f"; timings {'cached' if stored else 'to measure'}"
         print(f"{sc.file.name}{derived}")
-        hits = iter(stages.cached_members(sc, paths))
+        hits = iter(inventory.cached_members(sc, paths))
         for g in sc.groups.values():
             lines, work, time, no = _plan_group(g, [next(hits) for _ in g.members], args.members, budgets)
             total_missing, seconds, refused = total_missing + work, seconds + time, refused + no
@@ -221,23 +230,23 @@ def _targets(args: argparse.Namespace, paths: Paths) -> list[str]:
     """The named targets, or every figure but those whose other code does not load (said)."""
     if args.targets:
         return args.targets
-    from pipeline.workflow import stages
+    from pipeline.workflow import targets
 
-    names, skipped = stages.default_targets(paths)
+    names, skipped = targets.default_targets(paths)
     for name, why in skipped.items():
         print(f"{name}: skipped: {why}", file=sys.stderr)
     return names
 
 
 def cmd_figure(args: argparse.Namespace) -> int:
-    from pipeline.workflow import stages
-    from pipeline.workflow.sweep import default_workers
+    from pipeline.workflow import runners, stages, targets
+    from pipeline.workflow.clusters import default_workers
 
     paths = _paths(args)
-    figures = [stages.resolve_figure(t, paths) for t in _targets(args, paths)]
+    figures = [targets.resolve_figure(t, paths) for t in _targets(args, paths)]
     runner = _runner(args)
     jobs = args.jobs
-    serial = runner is stages.run_batches_serial
+    serial = runner is runners.run_batches_serial
     if jobs is None:  # default: figures at once on the free CPUs, unless a dask cluster runs the sweeps
         jobs = _free_cpus(default_workers()) if serial else 1
     elif jobs > 1 and not serial:
@@ -271,43 +280,60 @@ def _free_cpus(cpus: int) -> int:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    from pipeline.workflow import stages
+    from pipeline.workflow import stages, targets
 
     paths = _paths(args)
     for t in args.targets:
-        sc, _ = stages.resolve_scenario(t, paths)
-        stages.simulate_scenario(sc, paths, force=args.force, runner=_runner(args), limits=_limits(args))
-        for b in stages.scenario_batches(sc):
-            if b.sweep:
-                keys = stages.member_keys(b.members, None, b.base)
-                path, runs = stages.batch_path(sc, b, paths, keys), f"{len(keys)} run(s)"
-            else:
-                path, runs = stages.member_path(sc, b.members[0], paths), "1 run"
-            print(f"{path} ({b.group}: {runs})", flush=True)
+        sc, _ = targets.resolve_scenario(t, paths)
+        landed: list[str] = []
+        stages.simulate_scenario(
+            sc,
+            paths,
+            force=args.force,
+            runner=_runner(args),
+            limits=_limits(args),
+            stored=functools.partial(_say_stored, sc, paths, landed),
+        )
+        print("\n".join(landed), flush=True)
     return 0
 
 
+def _say_stored(scenario: Scenario, paths: Paths, lines: list[str], batch: Batch, ds: xr.Dataset) -> None:
+    """Append to ``lines`` where ``batch`` is stored, from the keys its dataset carries (a
+    sweep's ``member_key``, a single run's ``store_key``): no key is computed again."""
+    from pipeline.store.netcdf import KEY_ATTR
+    from pipeline.workflow import batches, cache_keys
+
+    if batch.sweep:
+        keys = batches.keys_of(ds)
+        path, runs = cache_keys.batch_path(scenario, batch, paths, keys), f"{len(keys)} run(s)"
+    else:
+        path = cache_keys.member_path(scenario, batch.members[0], paths, key=ds.attrs[KEY_ATTR])
+        runs = "1 run"
+    lines.append(f"{path} ({batch.group}: {runs})")
+
+
 def cmd_analyse(args: argparse.Namespace) -> int:
-    from pipeline.workflow import stages
+    from pipeline.workflow import cache_keys, stages, targets
 
     for t in args.targets:
-        fig = stages.resolve_figure(t, _paths(args))
+        fig = targets.resolve_figure(t, _paths(args))
         _, hit = stages.analyse_figure(
             fig, _paths(args), force=args.force, runner=_runner(args), limits=_limits(args)
         )
-        print(f"{stages.derived_path(fig, _paths(args))} ({'cached' if hit else 'computed'})")
+        print(f"{cache_keys.derived_path(fig, _paths(args))} ({'cached' if hit else 'computed'})")
     return 0
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    from pipeline.workflow import stages
+    from pipeline.workflow import cache_keys, inventory, stages, targets
 
     for t in args.targets:
-        fig = stages.resolve_figure(t, _paths(args))
-        ds = stages.cached_derived(fig, _paths(args))
+        fig = targets.resolve_figure(t, _paths(args))
+        ds = inventory.cached_derived(fig, _paths(args))
         if ds is None:
             print(
-                f"error: no valid derived dataset for {t} at {stages.derived_path(fig, _paths(args))}; "
+                f"error: no valid derived dataset for {t} at {cache_keys.derived_path(fig, _paths(args))}; "
                 f"run `analyse {t}` first",
                 file=sys.stderr,
             )
@@ -320,9 +346,9 @@ def cmd_plot(args: argparse.Namespace) -> int:
 def _say_computing(command: str, figures: list, paths: Paths) -> None:
     """Say which of ``figures`` (the ones ``command`` reads, computing what is missing) have no
     derived dataset stored intact, so that the command computes them."""
-    from pipeline.workflow import stages
+    from pipeline.workflow import inventory
 
-    todo = stages.not_stored(figures, paths)
+    todo = inventory.not_stored(figures, paths)
     if todo:
         names = ", ".join(f.name for f in todo)
         print(
@@ -335,10 +361,10 @@ def _say_computing(command: str, figures: list, paths: Paths) -> None:
 def cmd_report(args: argparse.Namespace) -> int:
     from pipeline.publish.claims import found_claims
     from pipeline.publish.report import write_report
-    from pipeline.workflow import stages
+    from pipeline.workflow import targets
 
     paths = _paths(args)
-    figures = stages.collection(paths)
+    figures = targets.collection(paths)
     read = dict.fromkeys(s for c in found_claims(figures) for s in c.stems())
     _say_computing("report", [f for f in figures.figures if f.name in read], paths)
     path, ok = write_report(paths)
@@ -348,10 +374,10 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 def cmd_gallery(args: argparse.Namespace) -> int:
     from pipeline.publish.page import write_gallery
-    from pipeline.workflow import stages
+    from pipeline.workflow import targets
 
     paths = _paths(args)
-    _say_computing("gallery", [f for f in stages.collection(paths).figures if f.page_computes], paths)
+    _say_computing("gallery", [f for f in targets.collection(paths).figures if f.page_computes], paths)
     print(write_gallery(paths))
     return 0
 
@@ -545,8 +571,8 @@ _FAILURES = (
     ("pipeline.store.variables", "DeclarationError", 2, "error"),
     ("pipeline.engine.budget", "BudgetError", 1, "error"),
     ("pipeline.engine.outcome", "SimulationError", 1, "run failed"),
-    ("pipeline.workflow.sweep", "SweepError", 1, "sweep failed"),
-    ("pipeline.workflow.sweep", "ClusterError", 1, "dask failed"),
+    ("pipeline.workflow.sweep_tasks", "SweepError", 1, "sweep failed"),
+    ("pipeline.workflow.clusters", "ClusterError", 1, "dask failed"),
 )
 """The library's failures, in the order they are told apart (a budget refusal is a
 ``SimulationError`` too): (module, class, exit status, message prefix).  A class is looked up

@@ -21,7 +21,7 @@ import sys
 from pathlib import Path
 
 from pipeline.store import compare
-from pipeline.workflow import stages
+from pipeline.workflow import targets
 from pipeline.workflow.paths import REPO, Paths
 from portability_checks.run import RTOL, WORK, Table, this_machine
 
@@ -43,7 +43,7 @@ def main(argv: list[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 2
-    figures = args.figures or stages.default_targets(Paths())[0]
+    figures = args.figures or targets.default_targets(Paths())[0]
     found, skipped = this_machine()
     if args.only:
         found = [c for c in found if c.name == "default" or c.name in args.only]

@@ -21,21 +21,22 @@ from pathlib import Path
 
 import pytest
 
-from pipeline.workflow import stages
+from pipeline.workflow.paths import REPO
 
 KEYS = """
 import json, sys
 import pipeline
-from pipeline.workflow import stages
+from pipeline.workflow import cache_keys, targets
+from pipeline.workflow.paths import Paths
 assert pipeline.__file__.startswith(sys.argv[1]), pipeline.__file__
-paths = stages.Paths()
+paths = Paths()
 out = {"raw": {}, "derived": {}, "drawing": {}}
-for f in stages.collection(paths).figures:
+for f in targets.collection(paths).figures:
     for g in f.scenario.groups.values():
         for m in g.members:
-            out["raw"][f.name + "/" + m.scene.name] = stages.member_path(f.scenario, m, paths).name
-    out["derived"][f.name] = stages.derived_path(f, paths).name
-    out["drawing"][f.name] = stages.drawing_key(f, paths)
+            out["raw"][f.name + "/" + m.scene.name] = cache_keys.member_path(f.scenario, m, paths).name
+    out["derived"][f.name] = cache_keys.derived_path(f, paths).name
+    out["drawing"][f.name] = cache_keys.drawing_key(f, paths)
 print(json.dumps(out))
 """
 
@@ -44,8 +45,8 @@ print(json.dumps(out))
 def repo(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("repo")
     ignore = shutil.ignore_patterns("__pycache__", "out")
-    shutil.copytree(stages.REPO / "pipeline", root / "pipeline", ignore=ignore)
-    shutil.copytree(stages.REPO / "figures", root / "figures", ignore=ignore)
+    shutil.copytree(REPO / "pipeline", root / "pipeline", ignore=ignore)
+    shutil.copytree(REPO / "figures", root / "figures", ignore=ignore)
     return root
 
 
@@ -92,11 +93,11 @@ def test_the_machine_enters_no_key(repo: Path, base: dict) -> None:
 
 
 def test_edits_recompute_what_they_touch(repo: Path, base: dict) -> None:
-    fig5 = repo / "figures" / "fig5.py"
+    fig5 = repo / "figures" / "fig5"  # a package: analysis, claims, drawing
 
     # the caption (declared in the scenario file), a claim, the page, the report: nothing
     edit(repo / "figures" / "fig5.yaml", "  caption: >-\n", "  caption: >-\n    (edited)\n")
-    edit(fig5, 'expected_text="non-increasing",', 'expected_text="non-increasing (edited)",')
+    edit(fig5 / "claims.py", 'expected_text="non-increasing",', 'expected_text="non-increasing (edited)",')
     edit(
         repo / "pipeline" / "publish" / "page.py",
         'PAGE_NAME = "index.md"',
@@ -107,7 +108,7 @@ def test_edits_recompute_what_they_touch(repo: Path, base: dict) -> None:
     assert now == base
 
     # Fig. 5's analysis: its derived data only
-    edit(fig5, "    dev = np.max(", "    _edited = 0\n    dev = np.max(")
+    edit(fig5 / "analysis.py", "    dev = np.max(", "    _edited = 0\n    dev = np.max(")
     now = keys(repo)
     assert changed(base, now, "derived") == {"fig5"}
     assert changed(base, now, "raw") == set()
@@ -115,7 +116,7 @@ def test_edits_recompute_what_they_touch(repo: Path, base: dict) -> None:
 
     # Fig. 5's drawing: its drawing only
     after_analysis = now
-    edit(fig5, "    fig.tight_layout()\n", "    fig.tight_layout()  # edited\n")
+    edit(fig5 / "drawing.py", "    fig.tight_layout()\n", "    fig.tight_layout()  # edited\n")
     now = keys(repo)
     assert changed(after_analysis, now, "drawing") == {"fig5"}
     assert changed(after_analysis, now, "derived") == set()

@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 
 from pipeline.store.variables import SHARED, Variable, shared
-from pipeline.workflow import stages
+from pipeline.workflow import targets
+from pipeline.workflow.paths import Paths
 
 
 def test_shared_declarations_carry_the_catalogue_units_and_names() -> None:
@@ -19,7 +20,7 @@ def test_shared_declarations_carry_the_catalogue_units_and_names() -> None:
 def test_no_figure_declares_a_shared_name_its_own_way() -> None:
     """Every figure that declares a catalogued name declares it with the catalogue's units and
     long name (the drift this catches: ``contact`` in units "1" in one figure, none in another)."""
-    figures = stages.collection(stages.Paths())
+    figures = targets.collection(Paths())
     seen = 0
     for f in figures.figures:
         for name, var in f.variables.items():

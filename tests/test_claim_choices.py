@@ -11,17 +11,18 @@ import pytest
 import xarray as xr
 
 from pipeline.publish import claims as cl
-from pipeline.workflow import stages
+from pipeline.workflow import runs, stages, targets
+from pipeline.workflow.paths import FIGURES, Paths
 
 CHOSEN = ("fig3", "fig4", "fig5")
 
 
 @pytest.fixture(scope="module")
-def cached(tmp_path_factory: pytest.TempPathFactory) -> stages.Paths:
+def cached(tmp_path_factory: pytest.TempPathFactory) -> Paths:
     """Figs. 3, 4 and 5 simulated and analysed once into a temporary data folder."""
     root = tmp_path_factory.mktemp("choices")
-    paths = stages.Paths(root / "data", root / "out", stages.FIGURES)
-    figures = stages.collection(paths)
+    paths = Paths(root / "data", root / "out", FIGURES)
+    figures = targets.collection(paths)
     for name in CHOSEN:
         stages.load_derived(figures.get(name), paths)
     return paths
@@ -34,22 +35,22 @@ def no_engine(monkeypatch: pytest.MonkeyPatch) -> None:
     def refuse(*args: object, **kwargs: object) -> None:
         raise AssertionError("the engine (or an analysis) was called")
 
-    for name in ("simulate_scenario", "analyse_figure", "run_scene"):
-        monkeypatch.setattr(stages, name, refuse)
+    for module, name in ((stages, "simulate_scenario"), (stages, "analyse_figure"), (runs, "run_scene")):
+        monkeypatch.setattr(module, name, refuse)
 
 
-def _claims(paths: stages.Paths) -> dict[str, cl.Claim]:
-    return {c.id: c for c in cl.found_claims(stages.collection(paths))}
+def _claims(paths: Paths) -> dict[str, cl.Claim]:
+    return {c.id: c for c in cl.found_claims(targets.collection(paths))}
 
 
-def _derived(paths: stages.Paths, name: str):
-    return stages.load_derived(stages.collection(paths).get(name), paths, compute=False)
+def _derived(paths: Paths, name: str):
+    return stages.load_derived(targets.collection(paths).get(name), paths, compute=False)
 
 
 def test_every_declared_choice_is_a_keyword_of_its_measure() -> None:
     """A choice names a keyword parameter of the measure it is declared for; its value is one
     of its reasonable values and it says why."""
-    found = cl.found_claims(stages.collection(stages.Paths()))
+    found = cl.found_claims(targets.collection(Paths()))
     assert any(c.choices for c in found)
     for c in found:
         for measure, choices in (
@@ -68,12 +69,12 @@ def test_every_declared_choice_is_a_keyword_of_its_measure() -> None:
 def test_a_choice_value_outside_its_values_is_refused() -> None:
     with pytest.raises(ValueError, match="not among its values"):
         cl.Choice(value=0.2, values=(0.1, 0.3), reason="r")
-    claim = _claims(stages.Paths())["fig4-secondary-detachment"]
+    claim = _claims(Paths())["fig4-secondary-detachment"]
     with pytest.raises(KeyError, match="no analysis choice"):
         claim.at(settle_tolerance=1e-4)
 
 
-def test_fig4_detachment_reevaluated_at_other_trough_fractions(cached: stages.Paths, no_engine: None) -> None:
+def test_fig4_detachment_reevaluated_at_other_trough_fractions(cached: Paths, no_engine: None) -> None:
     """fig4-secondary-detachment at every trough fraction of its declared range, from the cached
     derived dataset: the value is the stored detachment contact at that fraction, the verdict
     follows from it, and the declared value gives the claim's own result."""
@@ -97,15 +98,13 @@ def test_fig4_detachment_reevaluated_at_other_trough_fractions(cached: stages.Pa
     assert r.status == "not evaluated" and "no detachment stored at trough fraction 0.3" in r.reason
 
 
-def test_fig3_transients_reevaluated_at_other_settle_tolerances(
-    cached: stages.Paths, no_engine: None
-) -> None:
+def test_fig3_transients_reevaluated_at_other_settle_tolerances(cached: Paths, no_engine: None) -> None:
     """The transient claims of Fig. 3 at other settle tolerances, recomputed from the stored
     speeds: at the declared tolerance the recomputed settled contacts are the stored ones; a
     tighter tolerance never settles earlier; the report's path (evaluate_claims from the cache
     only) gives the same verdicts as the declared evaluation."""
     ds = _derived(cached, "fig3")
-    module = stages.collection(cached).get("fig3").module
+    module = targets.collection(cached).get("fig3").module.claims  # its measures
     for label in ds["soliton"].values:
         stored = int(ds.sel(soliton=label)["settled_contact"])
         assert module.settled(ds, str(label), module.SETTLE.value) == stored, label
@@ -132,7 +131,7 @@ def test_fig3_transients_reevaluated_at_other_settle_tolerances(
 
 def test_the_measures_read_nothing_but_the_dataset() -> None:
     """A re-evaluation needs no data folder at all: the derived dataset is the whole input."""
-    claim = _claims(stages.Paths())["fig3-single-transient"]
+    claim = _claims(Paths())["fig3-single-transient"]
     contacts = np.arange(40)
     speed = np.where(contacts < 1, np.nan, 1.0 + 0.05 * np.exp(-contacts / 3.0))
     ds = xr.Dataset(
@@ -151,7 +150,7 @@ def test_the_measures_read_nothing_but_the_dataset() -> None:
     assert at[1e-3].measurement.value == 12 and at[1e-4].measurement.value == 19
 
 
-def test_robustness_from_the_cache_alone(cached: stages.Paths, no_engine: None) -> None:
+def test_robustness_from_the_cache_alone(cached: Paths, no_engine: None) -> None:
     """The report's evaluation (cache only) varies every declared choice of Figs. 3 and 4's claims
     without running anything; fig4-secondary-detachment is fragile exactly at the trough
     fractions whose stored detachment contact lies outside its tolerance, and every trial at a
@@ -223,13 +222,13 @@ def test_a_documented_difference_that_holds_at_some_value_is_ambiguous() -> None
     assert cl.robustness(never, evidence).verdict == "robust"
 
 
-def test_fig5_settling_reevaluated_at_other_settle_tolerances(cached: stages.Paths, no_engine: None) -> None:
+def test_fig5_settling_reevaluated_at_other_settle_tolerances(cached: Paths, no_engine: None) -> None:
     """Fig. 5's settled contacts recomputed from the stored per-contact speeds: the analysis's own
     numbers at its tolerance, never earlier at a tighter one; fig5-settling-longer is evaluated at
     every declared tolerance from the cache alone, its value the largest fall of the recomputed
     settled contacts."""
     ds = _derived(cached, "fig5")
-    module = stages.collection(cached).get("fig5").module
+    module = targets.collection(cached).get("fig5").module.settling  # its settled contacts
     stored = np.asarray(ds["settled_contact"].values)
     assert np.array_equal(module.settled_contacts(ds, 1e-3 * (1 + 1e-12)), stored)  # the recomputation itself
     assert module.settled_single(ds, 1e-3 * (1 + 1e-12)) == int(ds["settled_contact_single"])

@@ -13,13 +13,14 @@ import xarray as xr
 from figure_modules import figure_module
 from pipeline.publish import claims as cl
 from pipeline.publish import report as rp
-from pipeline.workflow import stages
+from pipeline.workflow import targets
+from pipeline.workflow.paths import Paths
 
 
 def _figure_claims() -> list[cl.Claim]:
     """The claims of the paper's figures, as their modules define them."""
     papers = {f"fig{i}" for i in range(1, 8)}
-    return [c for c in cl.found_claims(stages.collection(stages.Paths())) if c.figure in papers]
+    return [c for c in cl.found_claims(targets.collection(Paths())) if c.figure in papers]
 
 
 def _measure(offset: float) -> cl.Measure:
@@ -77,7 +78,7 @@ def test_documented_difference_statuses() -> None:
 
 def test_documented_difference_in_the_report(tmp_path: Path) -> None:
     results = [cl.evaluate_claim(_claim(0.0, _finding(0.0)), EV)]
-    path, ok = rp.write_results(results, stages.Paths(tmp_path / "data", tmp_path / "out"))
+    path, ok = rp.write_results(results, Paths(tmp_path / "data", tmp_path / "out"))
     text = path.read_text(encoding="utf-8")
     assert ok, "a documented difference whose finding holds is not a failure of the report"
     assert "### c: DIFFERS FROM PAPER (documented)" in text
@@ -87,7 +88,7 @@ def test_documented_difference_in_the_report(tmp_path: Path) -> None:
     assert "- **Note:** x = 10.0" in text
     assert "1 differs from the paper in a documented way" in text
     bad = [cl.evaluate_claim(_claim(0.0, _finding(5.0)), EV)]
-    _, ok = rp.write_results(bad, stages.Paths(tmp_path / "data", tmp_path / "out2"))
+    _, ok = rp.write_results(bad, Paths(tmp_path / "data", tmp_path / "out2"))
     assert not ok
 
 
@@ -222,10 +223,11 @@ def test_fig2_settled() -> None:
 
 def _fig3(amplitude: np.ndarray, speed: float, c0p: float) -> xr.Dataset:
     """Fig. 3's derived data of soliton 11 (its window amplitude as fig3's analysis computes it)."""
+    from pipeline.analysis.speed_amplitude import window_amplitude
     from pipeline.analysis.travelling_wave import speed_at_amplitude
 
     contacts = np.arange(amplitude.size)
-    a, sa = figure_module("fig3").window_amplitude(amplitude, contacts, 10, 39)
+    a, sa = window_amplitude(amplitude, contacts, 10, 39)
     return xr.Dataset(
         {
             "window_amplitude": ("soliton", [a]),
@@ -286,7 +288,7 @@ def test_travelling_wave_claim() -> None:
     r = cl.evaluate_claim(claim, _tw_evidence(1.0, step_error=2e-6))  # budget too large to mean anything
     assert (
         r.status == "fail"
-        and r.measurement.tolerance > figure_module("fig3").TW_ERROR_BUDGET * r.measurement.expected
+        and r.measurement.tolerance > figure_module("fig3").claims.TW_ERROR_BUDGET * r.measurement.expected
     )
     r = cl.evaluate_claim(claim, _tw_evidence(1.0, exp_integrator="gear4"))  # step error not measured
     assert r.status == "not evaluated" and "no measured step error applies" in r.reason
@@ -304,7 +306,7 @@ def test_report_writes_claims_json_and_html(tmp_path: Path) -> None:
         tolerance_text="≤ 1",
     )
     results = [cl.evaluate_claim(_claim(0.0, _finding(0.0)), EV), cl.evaluate_claim(bound, EV)]
-    out = stages.Paths(tmp_path / "data", tmp_path / "out")
+    out = Paths(tmp_path / "data", tmp_path / "out")
     rp.write_results(results, out)
     record = {c["id"]: c for c in rp.read_claims(out.out / rp.CLAIMS_NAME)}
     assert (
@@ -317,3 +319,19 @@ def test_report_writes_claims_json_and_html(tmp_path: Path) -> None:
     )
     text = (out.out / rp.HTML_REPORT_NAME).read_text(encoding="utf-8")
     assert f'<a id="{rp.anchor("c")}"></a>' in text and "<table>" in text and "<h3>" in text
+
+
+def test_the_worst_agreement_is_the_furthest_in_units_of_its_uncertainty() -> None:
+    value, expected = np.array([1.0, 1.3, 2.0]), np.array([1.0, 1.0, 1.0])
+    k, z = cl.worst_agreement(value, expected, np.array([0.1, 0.1, 10.0]))
+    assert k == 1 and z == pytest.approx([0.0, 3.0, 0.1])  # the largest difference is not the worst
+    assert cl.worst_agreement(value, expected, np.full(3, np.nan))[0] == 0
+
+
+def test_the_least_significant_difference_sets_the_margin_and_a_missing_one_fails() -> None:
+    d, s = np.array([0.5, 0.2, 1.0]), np.array([0.1, 0.1, 0.01])
+    m = cl.least_significant(d, s, ["a", "b", "c"], "pairs", 3.0)
+    assert m.value == pytest.approx(2.0) and m.lower == 3.0 and not cl.exceeds_lower(m)
+    assert "least significant b" in m.note
+    m = cl.least_significant(np.array([0.5, np.nan]), np.array([0.1, 0.1]), ["a", "b"], "pairs", 3.0)
+    assert np.isnan(m.value) and "undefined for b" in m.note and not cl.exceeds_lower(m)

@@ -14,7 +14,9 @@ from pathlib import Path
 import pytest
 
 from pipeline.cli import main
-from pipeline.workflow import process, stages
+from pipeline.workflow import drawings, process, targets
+from pipeline.workflow.figures import copy_module, find_figures
+from pipeline.workflow.paths import FIGURES, REPO, Paths
 
 FIG3_SMALL = """\
 extends: {paper}
@@ -33,12 +35,17 @@ scenes:
 
 @pytest.fixture()
 def small_fig3(tmp_path: Path) -> Path:
-    """figures/fig3.py beside a small fig3.yaml (the stem picks the analysis and the drawing)."""
+    """figures/fig3/ beside a small fig3.yaml (the stem picks the analysis and the drawing)."""
     folder = tmp_path / "scenes"
     folder.mkdir()
-    (folder / "fig3.yaml").write_text(FIG3_SMALL.format(paper=stages.FIGURES / "paper.yaml"))
-    shutil.copy(stages.FIGURES / "fig3.py", folder / "fig3.py")
+    (folder / "fig3.yaml").write_text(FIG3_SMALL.format(paper=FIGURES / "paper.yaml"))
+    copy_module(FIGURES, "fig3", folder)
     return folder / "fig3.yaml"
+
+
+def _source(yaml: Path) -> Path:
+    """The module file of the figure of scenario file ``yaml`` (its package's ``__init__.py``)."""
+    return find_figures(yaml.parent).get(yaml.stem).source
 
 
 def _run(tmp_path: Path, *args: str) -> int:
@@ -77,7 +84,7 @@ def _second_figure(small_fig3: Path, name: str = "fig9", number: int = 9) -> Pat
     """A copy of the small Fig. 3 beside it under another name and paper number."""
     folder = small_fig3.parent
     (folder / f"{name}.yaml").write_text(small_fig3.read_text().replace("paper: 3", f"paper: {number}"))
-    (folder / f"{name}.py").write_text((folder / "fig3.py").read_text())
+    copy_module(folder, "fig3", folder, name)
     return folder / f"{name}.yaml"
 
 
@@ -121,7 +128,7 @@ def test_figures_in_workers_show_one_bar(
 
 def test_workers_inherit_a_frozen_heap_and_collect_less_often(tmp_path: Path, small_fig3: Path) -> None:
     other = _second_figure(small_fig3)
-    py = other.with_suffix(".py")
+    py = _source(other)
     py.write_text(
         py.read_text()
         + "\n\n_plot = plot\n\n\ndef plot(derived, stem_path):\n    import gc\n\n"
@@ -152,7 +159,7 @@ def test_workers_start_the_longest_figures_first(tmp_path: Path, small_fig3: Pat
     last, once one of the others is drawn, whatever the order asked for."""
     figures = [small_fig3, _second_figure(small_fig3), _second_figure(small_fig3, "fig8", 8)]
     for yaml in figures:
-        py = yaml.with_suffix(".py")
+        py = _source(yaml)
         py.write_text(
             py.read_text()
             + "\n\n_plot = plot\n\n\ndef plot(derived, stem_path):\n    import time\n\n"
@@ -169,19 +176,19 @@ def test_workers_start_the_longest_figures_first(tmp_path: Path, small_fig3: Pat
     span = {n: [float(t) for t in (out / f"{n}.span").read_text().split()] for n in ("fig3", "fig8", "fig9")}
     assert span["fig9"][0] > min(span["fig3"][1], span["fig8"][1])
     assert 0 < json.loads((out / ".fig9.drawn.json").read_text())["seconds"] < 60  # recorded again
-    fig = stages.resolve_figure(str(small_fig3), stages.Paths())
-    assert stages.last_seconds(fig, stages.Paths(out=tmp_path / "never drawn")) == float("inf")
+    fig = targets.resolve_figure(str(small_fig3), Paths())
+    assert drawings.last_seconds(fig, Paths(out=tmp_path / "never drawn")) == float("inf")
 
 
 def test_a_failure_in_a_worker_reaches_the_error_boundary(
     tmp_path: Path, small_fig3: Path, capsys: pytest.CaptureFixture
 ) -> None:
     other = _second_figure(small_fig3)
-    py = other.with_suffix(".py")
+    py = _source(other)
     py.write_text(py.read_text() + "\n\ndef plot(derived, stem_path):\n    raise ValueError('no ink')\n")
     assert _run(tmp_path, "figure", str(small_fig3), str(other), "--jobs", "2") == 2
     err = capsys.readouterr().err
-    assert "fig9.py: plot failed: ValueError: no ink" in err and "Traceback" not in err
+    assert "fig9/__init__.py: plot failed: ValueError: no ink" in err and "Traceback" not in err
     assert (tmp_path / "out" / "fig3.png").exists()  # the other figure was made
 
 
@@ -268,14 +275,14 @@ of start-up)."""
 def _traced_imports(args: list[str]) -> set[str]:
     """The modules ``python -m pipeline ARGS`` imports in a fresh process (``-X importtime``);
     the command must succeed."""
-    env = {**os.environ, "PYTHONPATH": str(stages.REPO)}
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
     env.pop("DASK_SCHEDULER_ADDRESS", None)  # a sweep option; no command here uses it
     done = subprocess.run(
         [sys.executable, "-X", "importtime", "-m", "pipeline", *args],
         capture_output=True,
         text=True,
         env=env,
-        cwd=stages.REPO,
+        cwd=REPO,
         check=False,
     )
     assert done.returncode == 0, done.stderr[-2000:]
@@ -311,7 +318,7 @@ def test_simulate_imports_no_cluster_and_no_drawing_library(tmp_path: Path) -> N
     """One run in a fresh process, imports traced by ``-X importtime``: the run is written
     (netCDF4 imported, the file there) and none of :data:`NOT_FOR_SIMULATE` is imported."""
     scene = tmp_path / "reference.yaml"
-    scene.write_text(SIMULATE_SMALL.format(reference=stages.REPO / "benchmarks" / "reference.yaml"))
+    scene.write_text(SIMULATE_SMALL.format(reference=REPO / "benchmarks" / "reference.yaml"))
     imported = _traced_imports(["--data", str(tmp_path / "data"), "simulate", str(scene)])
     assert len(list((tmp_path / "data" / "raw" / "reference").glob("reference-*.nc"))) == 1
     assert {"pipeline.engine.simulate", "netCDF4"} <= imported
@@ -321,22 +328,24 @@ def test_simulate_imports_no_cluster_and_no_drawing_library(tmp_path: Path) -> N
 def test_list_leaves_the_figure_modules_unimported_and_they_load_on_use(tmp_path: Path) -> None:
     """Discovery reads a figure's declarations from its source; the module is imported (and
     checked) the first time its code is needed, and an import failure then still names the file."""
-    from pipeline.workflow.figures import FigureError, find_figures
+    from pipeline.workflow.figures import FigureError
 
     figs = tmp_path / "figs"
     figs.mkdir()
     for name in ("paper", "fig5"):
-        for suffix in (".yaml", ".py"):
-            shutil.copy(stages.FIGURES / f"{name}{suffix}", figs / f"{name}{suffix}")
+        shutil.copy(FIGURES / f"{name}.yaml", figs / f"{name}.yaml")
+        copy_module(FIGURES, name, figs)
     fig = find_figures(figs).get("fig5")
     assert fig.heading.startswith("Fig. 5") and fig.paper_figure == 5 and fig.peer is None
     assert "module" not in vars(fig)  # not imported yet
     assert callable(fig.analyse) and "module" in vars(fig)
-    (figs / "fig5.py").write_text((figs / "fig5.py").read_text() + "\nimport no_such_module\n")
+    (figs / "fig5" / "drawing.py").write_text(
+        (figs / "fig5" / "drawing.py").read_text() + "\nimport no_such_module\n"
+    )
     broken = find_figures(figs).get("fig5")
     assert broken.heading.startswith("Fig. 5")  # still read from the source
     with pytest.raises(
-        FigureError, match=r"fig5.py:\d+: the figure module fails to import: ModuleNotFoundError"
+        FigureError, match=r"fig5/drawing.py:\d+: the figure module fails to import: ModuleNotFoundError"
     ):
         _ = broken.plot
 
@@ -344,8 +353,7 @@ def test_list_leaves_the_figure_modules_unimported_and_they_load_on_use(tmp_path
 def test_bad_input_exits_2_with_the_file_and_key(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text(
-        f"extends: {stages.FIGURES / 'paper.yaml'}\nscenes:\n  s:\n    law: {{n: 0.5}}\n"
-        "    stop: {time: 1}\n"
+        f"extends: {FIGURES / 'paper.yaml'}\nscenes:\n  s:\n    law: {{n: 0.5}}\n    stop: {{time: 1}}\n"
     )
     assert _run(tmp_path, "simulate", str(bad)) == 2
     err = capsys.readouterr().err
@@ -357,7 +365,7 @@ def test_bad_input_exits_2_with_the_file_and_key(tmp_path: Path, capsys: pytest.
 def test_a_failing_run_exits_1_and_writes_nothing(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     bad = tmp_path / "steep.yaml"
     bad.write_text(
-        f"extends: {stages.FIGURES / 'paper.yaml'}\nscenes:\n  s:\n    chain: {{grains: 20}}\n"
+        f"extends: {FIGURES / 'paper.yaml'}\nscenes:\n  s:\n    chain: {{grains: 20}}\n"
         "    method: {dt_natural: 0.5}\n    stop: {time: 5}\n"
     )
     assert _run(tmp_path, "simulate", str(bad)) == 1

@@ -7,13 +7,13 @@ from __future__ import annotations
 
 import argparse
 import re
-import shutil
 from pathlib import Path
 
 import pytest
 
 from pipeline.cli import build_parser, main
-from pipeline.workflow import stages
+from pipeline.workflow.figures import copy_module
+from pipeline.workflow.paths import DATA, FIGURES
 
 SMALL_FIG3 = """\
 extends: {paper}
@@ -51,8 +51,8 @@ def _listed_options(argv: list[str], capsys: pytest.CaptureFixture) -> set[str]:
 def folders(tmp_path: Path) -> dict[str, Path]:
     scenes = tmp_path / "scenes"
     scenes.mkdir()
-    (scenes / "fig3.yaml").write_text(SMALL_FIG3.format(paper=stages.FIGURES / "paper.yaml"))
-    shutil.copy(stages.FIGURES / "fig3.py", scenes / "fig3.py")
+    (scenes / "fig3.yaml").write_text(SMALL_FIG3.format(paper=FIGURES / "paper.yaml"))
+    copy_module(FIGURES, "fig3", scenes)
     return {"scenes": scenes, "data": tmp_path / "data", "out": tmp_path / "out", "tmp": tmp_path}
 
 
@@ -143,7 +143,7 @@ def test_global_options_before_or_after_the_subcommand(name: str, tmp_path: Path
     for ns in (before, after, between):
         assert ns.debug is True and ns.data == str(tmp_path / "d") and ns.out == str(tmp_path / "o")
         assert ns.figures == str(tmp_path)
-    assert none.debug is False and none.data == str(stages.DATA)  # the defaults, given nowhere
+    assert none.debug is False and none.data == str(DATA)  # the defaults, given nowhere
     # given on both sides, the one after the subcommand wins (it is the later one)
     both = parser.parse_args(["--data", "first", name, *rest, "--data", "second"])
     assert both.data == "second"

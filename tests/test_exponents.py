@@ -1,4 +1,4 @@
-"""Tests of the exponent study (pipeline.analysis.exponents and figures/exponents.py), the claims
+"""Tests of the exponent study (pipeline.analysis.exponents and figures/exponents/), the claims
 (pipeline.publish.claims) and the replication report (pipeline.publish.report).
 
 Units are the project's (m = 1, P = 10, 2R = 1; speeds in grain diameters per time unit).
@@ -22,13 +22,14 @@ from pipeline.publish import claims as cl
 from pipeline.publish import report as rp
 from pipeline.scenes.loading import load_scenario_text
 from pipeline.store.variables import apply_declared
-from pipeline.workflow import stages
+from pipeline.workflow import stages, targets
+from pipeline.workflow.paths import FIGURES, REPO, Paths
 
 PAPER_NAME = "multisoliton-granular-chain.txt"
 PAPER = (
     Path(os.environ["PAPER_TEXT"])
     if os.environ.get("PAPER_TEXT")
-    else stages.REPO.parent / "shared" / "paper" / PAPER_NAME
+    else REPO.parent / "shared" / "paper" / PAPER_NAME
 )
 """The paper's text (not distributed with the code: it is the publisher's): ``$PAPER_TEXT``, else
 ``../shared/paper/`` beside the repository."""
@@ -85,6 +86,27 @@ def test_step_error_and_tolerance():
     assert ex.exponent_tolerance(math.nan, 10.0, 0.0) == math.inf
 
 
+def test_the_largest_step_error_is_taken_over_the_matched_members():
+    c = np.array([1.0, 2.0 * (1 + 1e-6), 3.0])
+    c_half = np.array([2.0, 1.0 + 1e-9])  # member 0 of the half-step sweep reruns member 1
+    assert ex.largest_step_error(c, c_half, [(1, 0), (0, 1)]) == pytest.approx(2e-6, rel=1e-6)
+
+
+def test_a_table_of_fitted_laws_has_one_row_per_law_and_the_laws_tolerance():
+    x = np.geomspace(0.1, 10.0, 5)
+    laws = [
+        ex.FittedLaw("v0_n1.5", "v0", 1.5, "bm4", 0.2, ex.fit_power_law(x, 2.0 * x**0.2), 1e-9),
+        ex.FittedLaw("P_n1.5", "P", 1.5, "bm4", 0.4, ex.fit_power_law(x, x**0.4), 0.0),
+    ]
+    cols = ex.fit_columns(laws)
+    assert cols["exponent"] == pytest.approx([0.2, 0.4], abs=1e-14)
+    assert cols["fit_prefactor"] == pytest.approx([2.0, 1.0])
+    assert cols["fit_points"] == [5, 5] and cols["fit_variable"] == ["v0", "P"]
+    L = math.log(100.0)
+    assert cols["exponent_tolerance"][0] == pytest.approx(3 * 1e-9 / L + 3 * laws[0].fit.exponent_se)
+    assert cols["exponent_tolerance"][1] == pytest.approx(3 * ex.EPS_FLOOR / L + 3 * laws[1].fit.exponent_se)
+
+
 # ------------------------------------------------------------------------------ a real sweep
 
 SMALL = """
@@ -125,11 +147,11 @@ scenes:
 
 @pytest.fixture(scope="module")
 def small_derived(tmp_path_factory: pytest.TempPathFactory) -> xr.Dataset:
-    scenario = load_scenario_text(SMALL, "exponents.yaml", stages.FIGURES)
+    scenario = load_scenario_text(SMALL, "exponents.yaml", FIGURES)
     root = tmp_path_factory.mktemp("exponents")
-    raws = stages.simulate_scenario(scenario, stages.Paths(root / "data", root / "out"))
+    raws = stages.simulate_scenario(scenario, Paths(root / "data", root / "out"))
     figure = figure_module("exponents")
-    return apply_declared(figure.analyse(raws), figure.VARIABLES, "figures/exponents.py")
+    return apply_declared(figure.analyse(raws), figure.VARIABLES, "figures/exponents/analysis.py")
 
 
 def test_real_sweep_gives_one_fifth_within_the_stated_tolerance(small_derived: xr.Dataset):
@@ -138,7 +160,7 @@ def test_real_sweep_gives_one_fifth_within_the_stated_tolerance(small_derived: x
     tol = float(row.exponent_tolerance)
     assert 1e-14 < tol < 1e-6  # derived from a measured step error of ~1e-9 over 5 decades
     assert abs(float(row.exponent) - 0.2) <= tol
-    measured = figure_module("exponents").exponent_measure("v0_n1.5")(small_derived)
+    measured = figure_module("exponents").claims.exponent_measure("v0_n1.5")(small_derived)
     assert cl.within_tolerance(measured)
 
 
@@ -223,7 +245,7 @@ def _table_cells(line: str) -> list[str]:
 
 def test_report_rows_and_markdown_are_well_formed(tmp_path: Path):
     results = _fake_results()
-    path, ok = rp.write_results(results, stages.Paths(tmp_path / "data", tmp_path / "out"))
+    path, ok = rp.write_results(results, Paths(tmp_path / "data", tmp_path / "out"))
     assert not ok and path == tmp_path / "out" / "replication_report.md"
     text = path.read_text(encoding="utf-8")
     assert "**Result: FAIL**: 1 passed, 1 failed, 4 not evaluated, of 6 claims" in text
@@ -252,7 +274,7 @@ def test_report_rows_and_markdown_are_well_formed(tmp_path: Path):
 
 def test_write_report_counts_missing_figures_as_failures(tmp_path: Path):
     claims = [c for c in _fake_claims() if c.id == "no-figure"]
-    path, ok = rp.write_report(stages.Paths(tmp_path / "data", tmp_path / "out"), claims, compute=False)
+    path, ok = rp.write_report(Paths(tmp_path / "data", tmp_path / "out"), claims, compute=False)
     assert not ok
     assert "NOT EVALUATED" in path.read_text(encoding="utf-8")
 
@@ -266,7 +288,7 @@ def test_value_formatting():
 
 
 def test_claim_ids_unique_and_quotes_are_the_papers_words():
-    claims = cl.found_claims(stages.collection(stages.Paths()))
+    claims = cl.found_claims(targets.collection(Paths()))
     ids = [c.id for c in claims]
     assert len(ids) == len(set(ids))
     if not PAPER.exists():

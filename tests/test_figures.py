@@ -11,9 +11,11 @@ from pathlib import Path
 import pytest
 
 from pipeline.cli import main
+from pipeline.publish.claims import found_claims
 from pipeline.publish.report import read_claims
-from pipeline.workflow import stages
-from pipeline.workflow.figures import FigureError, find_figures
+from pipeline.workflow import cache_keys, stages, targets
+from pipeline.workflow.figures import FigureError, copy_module, find_figures
+from pipeline.workflow.paths import FIGURES, REPO, Paths
 
 
 def _folder(tmp_path: Path, *names: str) -> Path:
@@ -21,23 +23,30 @@ def _folder(tmp_path: Path, *names: str) -> Path:
     figs = tmp_path / "figs"
     figs.mkdir()
     for name in ("paper", *names):
-        for suffix in (".yaml", ".py"):
-            shutil.copy(stages.FIGURES / f"{name}{suffix}", figs / f"{name}{suffix}")
+        shutil.copy(FIGURES / f"{name}.yaml", figs / f"{name}.yaml")
+        copy_module(FIGURES, name, figs)
     return figs
 
 
 def _copy_as(figs: Path, src: str, dst: str, number: int) -> None:
-    """Copy figure ``src`` to ``dst``, renaming inside as a contributor would."""
-    for suffix in (".yaml", ".py"):
-        text = (figs / f"{src}{suffix}").read_text(encoding="utf-8")
-        n = src.removeprefix("fig")
+    """Copy figure ``src`` to ``dst`` (its scenario file and module, a file or a package),
+    renaming inside every file as a contributor would."""
+    source = copy_module(figs, src, figs, dst)
+    files = [
+        figs / f"{dst}.yaml",
+        *(source.parent.glob("*.py") if source.name == "__init__.py" else [source]),
+    ]
+    shutil.copy(figs / f"{src}.yaml", files[0])
+    n = src.removeprefix("fig")
+    for f in files:
+        text = f.read_text(encoding="utf-8")
         text = (
             text.replace(src, dst)
             .replace(f"Fig. {n}", f"Fig. {number}")
             .replace(f"FIG. {n}", f"FIG. {number}")
         )
         text = text.replace(f"paper: {n}", f"paper: {number}")
-        (figs / f"{dst}{suffix}").write_text(text, encoding="utf-8")
+        f.write_text(text, encoding="utf-8")
 
 
 def _cli(figs: Path, tmp_path: Path, *args: str) -> int:
@@ -67,21 +76,21 @@ def test_a_copied_figure_works_alone(tmp_path: Path, capsys: pytest.CaptureFixtu
 def test_deleting_a_figure_removes_it(tmp_path: Path) -> None:
     figs = _folder(tmp_path, "fig5")
     _copy_as(figs, "fig5", "fig8", 8)
-    for suffix in (".yaml", ".py"):
-        (figs / f"fig8{suffix}").unlink()
+    (figs / "fig8.yaml").unlink()
+    shutil.rmtree(figs / "fig8")
     assert find_figures(figs).names() == ["fig5"]
 
 
 @pytest.mark.parametrize("part", ["VARIABLES", "analyse", "plot"])
 def test_a_missing_part_is_named(tmp_path: Path, part: str, capsys: pytest.CaptureFixture[str]) -> None:
     figs = _folder(tmp_path, "fig5")
-    text = (figs / "fig5.py").read_text(encoding="utf-8")
-    (figs / "fig5.py").write_text(text + f"\ndel {part}\n", encoding="utf-8")
-    with pytest.raises(FigureError, match=f"fig5.py: the figure module lacks {part}"):
+    init = figs / "fig5" / "__init__.py"
+    init.write_text(init.read_text(encoding="utf-8") + f"\ndel {part}\n", encoding="utf-8")
+    with pytest.raises(FigureError, match=f"fig5/__init__.py: the figure module lacks {part}"):
         find_figures(figs)
     assert _cli(figs, tmp_path, "list") == 2
     err = capsys.readouterr().err
-    assert "fig5.py" in err and part in err and "Traceback" not in err
+    assert "fig5/__init__.py" in err and part in err and "Traceback" not in err
 
 
 @pytest.mark.parametrize(
@@ -93,6 +102,7 @@ def test_a_missing_part_is_named(tmp_path: Path, part: str, capsys: pytest.Captu
         ),
         (("  paper: 5\n", "  paper: five\n"), "figure.paper = 'five' must be int"),
         (("  paper: 5\n", "  paper: 5\n  every_run: 1\n"), "figure.every_run = 1 must be bool"),
+        (("  paper: 5\n", "  paper: 5\n  runs_alone: true\n"), "figure.runs_alone is not a declaration"),
         (('title: "Fig. 5', 'subtitle: "Fig. 5'), "unknown key"),
     ],
 )
@@ -113,11 +123,13 @@ def test_the_declarations_are_read_without_the_module(tmp_path: Path) -> None:
     """Heading, caption, paper number and flags come from the scenario file: a module that
     would fail to run is not imported to read them."""
     figs = _folder(tmp_path, "fig5")
-    text = (figs / "fig5.py").read_text(encoding="utf-8")
-    (figs / "fig5.py").write_text(text + "\n\ndef _never():\n    raise SystemExit(3)\n", encoding="utf-8")
+    init = figs / "fig5" / "__init__.py"
+    init.write_text(
+        init.read_text(encoding="utf-8") + "\n\ndef _never():\n    raise SystemExit(3)\n", encoding="utf-8"
+    )
     fig = find_figures(figs).get("fig5")
     assert fig.heading.startswith("Fig. 5:") and fig.caption.startswith("FIG. 5.") and fig.paper_figure == 5
-    assert (fig.page_computes, fig.every_run, fig.peer, fig.runs_alone) == (True, True, None, False)
+    assert (fig.page_computes, fig.every_run, fig.peer, fig.timed) == (True, True, None, False)
     assert "module" not in fig.__dict__  # not imported
 
 
@@ -130,9 +142,27 @@ def test_module_without_scenario_file(tmp_path: Path) -> None:
 
 def test_module_that_fails_to_import_names_file_and_line(tmp_path: Path) -> None:
     figs = _folder(tmp_path, "fig5")
-    (figs / "fig5.py").write_text("HEADING = 'x'\nCAPTION = (\n", encoding="utf-8")
-    with pytest.raises(FigureError, match=r"fig5.py:\d+: the figure module fails to import: SyntaxError"):
+    (figs / "fig5" / "__init__.py").write_text("HEADING = 'x'\nCAPTION = (\n", encoding="utf-8")
+    with pytest.raises(
+        FigureError, match=r"fig5/__init__.py:\d+: the figure module fails to import: SyntaxError"
+    ):
         find_figures(figs)
+
+
+def test_a_package_file_that_fails_to_import_is_named_before_any_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A syntax error in a sibling file of a figure package (its drawing) is said with that file
+    and line, as bad input (exit 2), before any of the figure's runs starts."""
+    figs = _folder(tmp_path, "fig5")
+    drawing = figs / "fig5" / "drawing.py"
+    lines = drawing.read_text(encoding="utf-8").count("\n")
+    drawing.write_text(drawing.read_text(encoding="utf-8") + "def plot(:\n", encoding="utf-8")
+    assert _cli(figs, tmp_path, "analyse", "5") == 2
+    err = capsys.readouterr().err
+    assert f"fig5/drawing.py:{lines + 1}: the figure module fails to import: SyntaxError" in err
+    assert "scene group" not in err  # the hint about analyse's input has nothing to do with it
+    assert not (tmp_path / "data" / "raw").exists()  # nothing was simulated
 
 
 def test_two_figures_with_one_number(tmp_path: Path) -> None:
@@ -144,39 +174,95 @@ def test_two_figures_with_one_number(tmp_path: Path) -> None:
 
 def test_undeclared_variable_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     figs = _folder(tmp_path, "fig5")
-    text = (figs / "fig5.py").read_text(encoding="utf-8")
+    analysis = figs / "fig5" / "analysis.py"
+    text = analysis.read_text(encoding="utf-8")
     text = text.replace('"deviation": (("gap",), dev),', '"deviation": (("gap",), dev), "extra": ((), 1.0),')
-    (figs / "fig5.py").write_text(text, encoding="utf-8")
+    analysis.write_text(text, encoding="utf-8")
     assert _cli(figs, tmp_path, "analyse", "fig5") == 2
     err = capsys.readouterr().err
-    assert "fig5.py" in err and "extra: computed but not declared in VARIABLES" in err
+    assert "fig5/__init__.py" in err and "extra: computed but not declared in VARIABLES" in err
 
 
 def test_paper_figures_first_then_supplementary() -> None:
-    names = find_figures(stages.FIGURES).names()
+    names = find_figures(FIGURES).names()
     assert names[:7] == [f"fig{i}" for i in range(1, 8)]
     assert set(names[7:]) >= {"exponents", "work_precision"}
 
 
 def test_a_figure_may_be_a_folder(tmp_path: Path) -> None:
-    """``figures/<name>/__init__.py`` with sibling modules imported relatively: found, run, and
-    keyed by the siblings its analysis reaches."""
+    """``figures/<name>/__init__.py`` with sibling modules imported relatively (a copy of Fig. 5,
+    a package, its analysis reading a new sibling): found, run, and keyed by the siblings its
+    analysis reaches, at any depth."""
     figs = _folder(tmp_path, "fig5")
     _copy_as(figs, "fig5", "fig9", 9)
-    text = (figs / "fig9.py").read_text(encoding="utf-8")
-    (figs / "fig9.py").unlink()
-    (figs / "fig9").mkdir()
+    analysis = figs / "fig9" / "analysis.py"
+    text = analysis.read_text(encoding="utf-8")
     assert "REACH_TOLERANCE = 1e-3\n" in text
     text = text.replace("REACH_TOLERANCE = 1e-3\n", "from .settings import REACH_TOLERANCE\n")
-    (figs / "fig9" / "__init__.py").write_text(text, encoding="utf-8")
+    analysis.write_text(text, encoding="utf-8")
     (figs / "fig9" / "settings.py").write_text("REACH_TOLERANCE = 1e-3\n", encoding="utf-8")
-    paths = stages.Paths(tmp_path / "data", tmp_path / "out", figs)
-    fig = stages.resolve_figure("9", paths)
+    paths = Paths(tmp_path / "data", tmp_path / "out", figs)
+    fig = targets.resolve_figure("9", paths)
     assert fig.source == figs / "fig9" / "__init__.py"
     assert stages.make_figure(fig, paths)[0].name == "fig9.png"
-    key = stages.derived_path(fig, paths)
+    key = cache_keys.derived_path(fig, paths)
     (figs / "fig9" / "settings.py").write_text("REACH_TOLERANCE = 2e-3\n", encoding="utf-8")
-    assert stages.derived_path(stages.resolve_figure("9", paths), paths) != key
+    assert cache_keys.derived_path(targets.resolve_figure("9", paths), paths) != key
+
+    # made in a worker process (``--jobs 2``), found by its folder (the scenario file's), not its own
+    assert _cli(figs, tmp_path, "figure", "5", "9", "--jobs", "2") == 0
+    assert (tmp_path / "out" / "fig9.png").is_file() and (tmp_path / "out" / "fig5.png").is_file()
+
+
+def test_a_figure_package_is_keyed_by_the_files_each_job_reaches(tmp_path: Path) -> None:
+    """Fig. 4 as a package (analysis, measures, claims, drawing): editing its claims moves
+    neither the key of its derived data nor that of its drawing; editing its drawing moves only
+    the drawing's; editing its analysis moves both.  Its claims are bound to it."""
+    figs = _folder(tmp_path)
+    shutil.copy(FIGURES / "fig4.yaml", figs / "fig4.yaml")
+    assert copy_module(FIGURES, "fig4", figs) == figs / "fig4" / "__init__.py"
+    assert not list((figs / "fig4").glob("__pycache__"))
+    paths = Paths(tmp_path / "data", tmp_path / "out", figs)
+
+    def keys() -> tuple[str, str]:
+        fig = targets.resolve_figure("4", paths)
+        return cache_keys.analysis_key(fig), cache_keys.drawing_key(fig, paths)
+
+    fig = targets.resolve_figure("4", paths)
+    assert fig.source == figs / "fig4" / "__init__.py"
+    assert {c.id for c in fig.claims} >= {"fig4-secondary-generation", "fig4-second-slows"}
+    assert {c.figure for c in found_claims(find_figures(figs)) if c.id.startswith("fig4-")} == {"fig4"}
+    before = keys()
+
+    def edit(name: str) -> None:
+        f = figs / "fig4" / name
+        f.write_text(f.read_text(encoding="utf-8") + "\nEDITED = 1\n", encoding="utf-8")
+
+    edit("claims.py")
+    assert keys() == before
+    edit("drawing.py")
+    after_drawing = keys()
+    assert after_drawing[0] == before[0] and after_drawing[1] != before[1]
+    edit("analysis.py")
+    after_analysis = keys()
+    assert after_analysis[0] != before[0] and after_analysis[1] != after_drawing[1]
+
+
+def test_copy_module_copies_a_file_or_a_package(tmp_path: Path) -> None:
+    """``copy_module``: a one-file module as ``<as_name>.py``, a package as its folder; a name
+    with no module is refused, naming the folder."""
+    src = tmp_path / "src"
+    (src / "big").mkdir(parents=True)
+    (src / "small.py").write_text("X = 1\n")
+    (src / "big" / "__init__.py").write_text("from .part import X\n")
+    (src / "big" / "part.py").write_text("X = 2\n")
+    dest = tmp_path / "dest"
+    dest.mkdir()
+    assert copy_module(src, "small", dest, "other") == dest / "other.py"
+    assert copy_module(src, "big", dest) == dest / "big" / "__init__.py"
+    assert (dest / "big" / "part.py").read_text() == "X = 2\n"
+    with pytest.raises(FileNotFoundError, match="no figure module none.py or none/__init__.py in"):
+        copy_module(src, "none", dest)
 
 
 def test_the_outline_reads_what_the_source_says(tmp_path: Path) -> None:
@@ -211,7 +297,7 @@ def test_the_outline_reads_what_the_source_says(tmp_path: Path) -> None:
 
 def _minimal_figure() -> tuple[str, str]:
     """The YAML and Python blocks of docs/architecture.md's minimal figure."""
-    doc = (stages.REPO / "docs" / "architecture.md").read_text(encoding="utf-8")
+    doc = (REPO / "docs" / "architecture.md").read_text(encoding="utf-8")
     section = doc.split("## A minimal figure", 1)[1].split("\n## ", 1)[0]
     yaml_text = section.split("```yaml\n", 1)[1].split("```", 1)[0]
     python_text = section.split("```python\n", 1)[1].split("```", 1)[0]
@@ -228,7 +314,7 @@ def test_the_minimal_figure_of_the_docs_runs_through_every_stage(
     assert len(python_text.splitlines()) <= 60
     figs = tmp_path / "figures"
     figs.mkdir()
-    shutil.copy(stages.FIGURES / "paper.yaml", figs / "paper.yaml")
+    shutil.copy(FIGURES / "paper.yaml", figs / "paper.yaml")
     (figs / "speed.yaml").write_text(yaml_text, encoding="utf-8")
     (figs / "speed.py").write_text(python_text, encoding="utf-8")
     assert find_figures(figs).names() == ["speed"]

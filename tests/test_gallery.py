@@ -20,7 +20,8 @@ from markupsafe import escape
 from pipeline.publish import page as gallery
 from pipeline.publish import report
 from pipeline.publish import text as fmt
-from pipeline.workflow import stages
+from pipeline.workflow import targets
+from pipeline.workflow.paths import Paths
 
 NAN = np.nan
 
@@ -298,15 +299,15 @@ FAKES = {
 
 
 @pytest.fixture
-def paths(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> stages.Paths:
+def paths(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Paths:
     """Paths under tmp_path, the fake datasets behind the loader, and PNGs for all but fig7."""
-    p = stages.Paths(data=tmp_path / "data", out=tmp_path / "out")
+    p = Paths(data=tmp_path / "data", out=tmp_path / "out")
     p.out.mkdir(parents=True)
     for stem in FAKES:
         if stem != "fig7":
             (p.out / f"{stem}.png").write_bytes(b"\x89PNG fake")
 
-    def fake_load(fig, paths: stages.Paths, compute: bool = True):
+    def fake_load(fig, paths: Paths, compute: bool = True):
         assert fig.name in FAKES, fig.name
         return FAKES[fig.name](), ""
 
@@ -332,12 +333,12 @@ def _cells(line: str) -> int:
     return len(re.split(r"(?<!\\)\|", line.strip())) - 2
 
 
-def test_page_has_every_section_and_is_well_formed(paths: stages.Paths) -> None:
+def test_page_has_every_section_and_is_well_formed(paths: Paths) -> None:
     path = gallery.write_gallery(paths)
     assert path == paths.out / "index.md"
     text = path.read_text(encoding="utf-8")
     assert not list(paths.out.glob(".*.tmp*")), "temporary file left behind"
-    figures = stages.collection(paths).figures
+    figures = targets.collection(paths).figures
     assert {f.name for f in figures} == set(FAKES)
     for fig in figures:
         assert f"## {fig.heading}" in text
@@ -358,7 +359,7 @@ def test_page_has_every_section_and_is_well_formed(paths: stages.Paths) -> None:
         assert all(_cells(row) == width for row in block), block[0]
 
 
-def test_measured_numbers_appear(paths: stages.Paths) -> None:
+def test_measured_numbers_appear(paths: Paths) -> None:
     text = gallery.to_markdown(gallery.build(paths, stamp="2026-01-01 00:00 UTC"))
     assert "0.87917 ± 4e-05" in text  # fig1, C0' of 21
     assert "| k = 10 |" in text and "0.841043" in text  # fig2 table and travelling-wave value
@@ -371,8 +372,8 @@ def test_measured_numbers_appear(paths: stages.Paths) -> None:
     assert "gear4, dt = 1e-4" in text  # scene of fig1 (from figures/fig1.yaml)
 
 
-def test_missing_dataset_and_cache_only_figures(paths: stages.Paths, monkeypatch: pytest.MonkeyPatch) -> None:
-    def loader(fig, paths: stages.Paths, compute: bool = True):
+def test_missing_dataset_and_cache_only_figures(paths: Paths, monkeypatch: pytest.MonkeyPatch) -> None:
+    def loader(fig, paths: Paths, compute: bool = True):
         if fig.name == "fig3":
             return None, "ValueError: broken"
         if not compute:
@@ -382,7 +383,9 @@ def test_missing_dataset_and_cache_only_figures(paths: stages.Paths, monkeypatch
     monkeypatch.setattr(gallery, "load_derived", loader)
     text = gallery.to_markdown(gallery.build(paths, image_dir="out/"))
     assert "*Not available: ValueError: broken*" in text
-    assert "work-precision" not in text.lower()  # cache-only section left out when not cached
+    # a figure whose runs need another code (figure.peer) is shown only from the cache: left out
+    assert "LAMMPS beside the engine" not in text
+    assert "work-precision study" in text.lower()  # a figure with a timing stage is computed
     assert "](out/fig1.png)" in text and "](out/replication_report.md" in text
     assert not re.search(r"\bnan\b", text, re.IGNORECASE)
 
@@ -408,12 +411,12 @@ def test_pm_and_index() -> None:
     assert gallery.short(1e-4) == "1e-4" and gallery.short(0.0108843) == "0.0109"
 
 
-def test_html_page_has_the_same_content(paths: stages.Paths) -> None:
+def test_html_page_has_the_same_content(paths: Paths) -> None:
     """index.html beside index.md: every section with its anchor, image, caption and tables; the
     claim links coloured by the statuses of the report's claims.json and pointing into the
     HTML report."""
-    figures = stages.collection(paths).figures
-    ids = [c.id for c in gallery.found_claims(stages.collection(paths))]
+    figures = targets.collection(paths).figures
+    ids = [c.id for c in gallery.found_claims(targets.collection(paths))]
     record = {"claims": [{"id": ids[0], "status": "pass"}, {"id": ids[1], "status": "fail"}]}
     (paths.out / "claims.json").write_text(json.dumps(record), encoding="utf-8")
     gallery.write_gallery(paths)

@@ -7,9 +7,9 @@ import tomllib
 from pathlib import Path
 
 from pipeline.store import provenance
-from pipeline.workflow import stages
+from pipeline.workflow.paths import REPO
 
-LOCK = stages.REPO / provenance.LOCK_FILE
+LOCK = REPO / provenance.LOCK_FILE
 
 TEXT = """\
 numpy==2.2.0 \\
@@ -50,7 +50,7 @@ def test_no_lock_file(tmp_path: Path) -> None:
 
 
 def test_lock_status_of_this_environment() -> None:
-    status = provenance.lock_status(stages.REPO)
+    status = provenance.lock_status(REPO)
     assert status == "yes" or status.startswith("no: "), status
 
 
@@ -58,7 +58,7 @@ def test_the_lock_pins_every_dependency_with_hashes() -> None:
     """Every runtime, test and browser dependency of pyproject.toml is pinned, each pin hashed."""
     text = LOCK.read_text(encoding="utf-8")
     pins = provenance.locked_versions(text)
-    with (stages.REPO / "pyproject.toml").open("rb") as fh:
+    with (REPO / "pyproject.toml").open("rb") as fh:
         project = tomllib.load(fh)["project"]
     wanted = [*project["dependencies"], *project["optional-dependencies"]["test"]]
     wanted += project["optional-dependencies"]["browser"]

@@ -13,11 +13,11 @@ import pytest
 
 from pipeline.publish import report
 from pipeline.store import netcdf, provenance
-from pipeline.workflow import stages
+from pipeline.workflow.paths import REPO, Paths
 
 
 def test_every_dataset_names_the_machine() -> None:
-    attrs = netcdf.provenance_attrs({}, stages.REPO)
+    attrs = netcdf.provenance_attrs({}, REPO)
     machine = provenance.machine()
     assert tuple(machine) == provenance.MACHINE_ATTRS
     assert {k: attrs[k] for k in provenance.MACHINE_ATTRS} == machine
@@ -51,7 +51,7 @@ def test_numpy_dispatch_and_the_blas_kernel_follow_the_environment() -> None:
     env = {**os.environ, "NPY_DISABLE_CPU_FEATURES": " ".join(groups), "OPENBLAS_CORETYPE": "Nehalem"}
     code = "from pipeline.store import provenance as p; print(p.numpy_simd()); print(p.blas_kernel())"
     done = subprocess.run(
-        [sys.executable, "-c", code], cwd=stages.REPO, env=env, capture_output=True, text=True, timeout=120
+        [sys.executable, "-c", code], cwd=REPO, env=env, capture_output=True, text=True, timeout=120
     )
     assert done.returncode == 0, done.stderr[-2000:]
     simd, kernel = done.stdout.splitlines()
@@ -74,5 +74,5 @@ def test_the_report_header_names_the_machine() -> None:
 
 
 def test_the_report_says_which_machine_wrote_it(tmp_path: Path) -> None:
-    text = report.render([], stages.Paths(tmp_path / "data", tmp_path / "out"), stamp="now")
+    text = report.render([], Paths(tmp_path / "data", tmp_path / "out"), stamp="now")
     assert f"Machine: {report.machine_text(provenance.machine())}." in text.splitlines()

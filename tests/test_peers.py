@@ -15,8 +15,9 @@ from pipeline.engine.simulate import simulate
 from pipeline.peers import lammps
 from pipeline.publish.claims import PeerCheck, evaluate_peer
 from pipeline.scenes.model import Scene
-from pipeline.workflow import stages
+from pipeline.workflow import targets
 from pipeline.workflow.figures import find_figures
+from pipeline.workflow.paths import FIGURES, Paths
 
 MISSING = lammps.available()
 needs_lammps = pytest.mark.skipif(MISSING is not None, reason=f"LAMMPS not available: {MISSING}")
@@ -72,26 +73,26 @@ def test_engine_refuses_another_codes_scene():
 @pytest.mark.skipif(MISSING is None, reason="LAMMPS loads here")
 def test_without_lammps_a_message_and_a_skip():
     assert "pip install" in MISSING
-    names, skipped = stages.default_targets(stages.Paths())
+    names, skipped = targets.default_targets(Paths())
     assert "peers" not in names and "pip install" in skipped["peers"]
     with pytest.raises(SimulationError, match="pip install"):
         lammps.simulate(scene())
 
 
 def test_peers_figure_declares_its_code():
-    fig = find_figures(stages.FIGURES).get("peers")
+    fig = find_figures(FIGURES).get("peers")
     assert fig.peer == "lammps" and not fig.page_computes and not fig.every_run and not fig.claims
     assert {p.claim for p in fig.peer_checks} <= {
-        c.id for f in find_figures(stages.FIGURES).figures for c in f.claims
+        c.id for f in find_figures(FIGURES).figures for c in f.claims
     }
 
 
 def test_peer_check_without_cached_data_is_not_run(tmp_path):
     from pipeline.publish.claims import DataSource
 
-    paths = stages.Paths(data=tmp_path / "data", out=tmp_path / "out")
+    paths = Paths(data=tmp_path / "data", out=tmp_path / "out")
     check = PeerCheck("fig6-wavelength", "LAMMPS", "peers", lambda e: None, "t")
-    r = evaluate_peer(check, DataSource(paths, stages.collection(paths), compute=False))
+    r = evaluate_peer(check, DataSource(paths, targets.collection(paths), compute=False))
     assert r.status == "not run" and r.ok
 
 

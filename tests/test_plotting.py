@@ -8,7 +8,7 @@ import matplotlib.figure
 import matplotlib.pyplot as plt
 import pytest
 
-from pipeline.publish.plotting import METADATA, OPTIONS, save_figure
+from pipeline.publish.plotting import METADATA, OPTIONS, save_figure, spread_labels
 
 
 def _figure() -> plt.Figure:
@@ -36,3 +36,11 @@ def test_the_bytes_are_those_of_a_plain_savefig(tmp_path: Path) -> None:
         fig.savefig(plain, dpi=150, metadata=METADATA[f.suffix], **OPTIONS[f.suffix])
         assert f.read_bytes() == plain.read_bytes(), f.suffix
     plt.close(fig)
+
+
+def test_labels_move_apart_keeping_their_order() -> None:
+    ys = spread_labels([1.0, 1.01, 5.0, 0.99], gap=0.1)
+    assert ys[3] < ys[0] < ys[1] < ys[2]  # the order of the heights is kept
+    assert min(b - a for a, b in zip(sorted(ys), sorted(ys)[1:])) >= 0.1 - 1e-12
+    assert ys[2] == 5.0  # a label far from the others stays put
+    assert spread_labels([0.0, 1.0], gap=0.5) == [0.0, 1.0]

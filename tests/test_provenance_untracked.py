@@ -62,3 +62,19 @@ def test_a_modified_scene_marks_the_stamp_uncommitted(tmp_path: Path) -> None:
     repo = _repo(tmp_path)
     (repo / "figures" / "fig1.yaml").write_text("# edited\n")
     assert provenance.code_version(repo)["dirty"] is True
+
+
+def test_a_callers_own_outputs_leave_the_tree_clean_and_nothing_else(tmp_path: Path) -> None:
+    # the benchmarks rewrite their committed results one after the other: each later benchmark
+    # must still see the code it runs as committed, and a change of code must still show
+    repo = _repo(tmp_path)
+    (repo / "docs" / "benchmarks").mkdir(parents=True)
+    (repo / "docs" / "benchmarks" / "engine.json").write_text("{}\n")
+    git(repo, "add", ".")
+    git(repo, "commit", "-q", "-m", "results")
+    (repo / "docs" / "benchmarks" / "engine.json").write_text('{"new": 1}\n')
+    outputs = ("data", "docs/benchmarks")
+    assert provenance.code_version(repo)["dirty"] is True
+    assert provenance.code_version(repo, outputs=outputs)["dirty"] is False
+    (repo / "figures" / "fig1.py").write_text("# edited\n")
+    assert provenance.code_version(repo, outputs=outputs)["dirty"] is True

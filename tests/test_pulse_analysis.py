@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from pipeline.analysis import pulse_shape as ps
-from pipeline.analysis.hierarchy import neighbour_gaps, strength_ratios
+from pipeline.analysis.hierarchy import neighbour_gaps, separation, strength_ratios
 from pipeline.analysis.solitons import Track
 from pipeline.analysis.speed_amplitude import amplitude_constant
 
@@ -42,6 +42,12 @@ def test_sampled_widths_vary_with_the_phase_and_offsets_follow_it() -> None:
     assert np.all(np.isfinite(w)) and np.ptp(w) > 0.05
     assert off[0] == pytest.approx(0.0, abs=1e-12) and np.max(np.abs(off)) <= 0.5 + 1e-12
     assert np.allclose(off[1 : ppg // 2], -off[: ppg // 2 : -1]) and np.all(np.diff(off[: ppg // 2]) < 0)
+
+
+def test_effective_grains_count_the_grains_that_share_the_positive_velocities() -> None:
+    profiles = np.array([[0.0, 2.0, 0.0, -1.0], [1.0, 1.0, 0.0, -5.0], [0.5, 0.5, 0.5, 0.5]])
+    assert ps.effective_grains(profiles) == pytest.approx([1.0, 2.0, 4.0])  # negatives do not count
+    assert ps.effective_grains(np.array([3.0, 1.0])) == pytest.approx(16.0 / 10.0)
 
 
 def test_cycle_swings_and_settled_cycle_of_a_decaying_transient() -> None:
@@ -81,3 +87,26 @@ def test_neighbour_gaps_and_strength_ratios() -> None:
     extra, step = strength_ratios(tracks, 2)
     assert extra == pytest.approx(0.05) and step == pytest.approx(0.5)
     assert strength_ratios(tracks[:1], 1) == (0.0, pytest.approx(math.nan, nan_ok=True))
+
+
+def test_the_window_amplitude_is_the_mean_and_scatter_over_the_window() -> None:
+    from pipeline.analysis.speed_amplitude import window_amplitude
+
+    contacts = np.arange(10)
+    amp = np.array([9.0, 9.0, 1.0, 2.0, np.nan, 3.0, 9.0, 9.0, 9.0, 9.0])  # NaN: no peak recorded
+    assert window_amplitude(amp, contacts, 2, 5) == pytest.approx((2.0, 1.0))  # ddof = 1
+    assert all(math.isnan(v) for v in window_amplitude(amp, contacts, 2, 4))  # two amplitudes only
+    assert all(math.isnan(v) for v in window_amplitude(amp, contacts, 5, 2))
+
+
+def test_the_separation_of_two_solitons_grows_with_their_speed_difference() -> None:
+    contacts = np.arange(40)
+    # soliton 1 at speed 2 from contact 0 at t = 0; soliton 2 at speed 1.5 from contact 0 at t = 1
+    lead = Track(contacts, contacts / 2.0, np.ones(40))
+    trail = Track(contacts[:30], 1.0 + contacts[:30] / 1.5, np.ones(30))
+    sep = separation(lead, trail, contacts)
+    j = np.arange(30)
+    # lead is at 2 t when trail reaches j at t = 1 + j / 1.5; covered while 2 t <= 39
+    covered = 2.0 * (1.0 + j / 1.5) <= 39.0
+    np.testing.assert_allclose(sep[:30][covered], 2.0 * (1.0 + j[covered] / 1.5) - j[covered], rtol=1e-12)
+    assert np.all(np.isnan(sep[:30][~covered])) and np.all(np.isnan(sep[30:]))

@@ -19,15 +19,19 @@ from test_cli import FIG3_SMALL
 from pipeline.cli import main
 from pipeline.engine import budget
 from pipeline.engine.simulate import max_steps, resolve_dt
-from pipeline.scenes.issues import HIDDEN
-from pipeline.scenes.loading import MAX_FILE_BYTES, ScenarioError, load_scenario
+from pipeline.scenes.issues import HIDDEN, ScenarioError
+from pipeline.scenes.loading import load_scenario
 from pipeline.scenes.model import Scene
+from pipeline.scenes.reading import MAX_FILE_BYTES
 from pipeline.scenes.yaml_source import MAX_WRITTEN_NODES
 from pipeline.store import atomic
-from pipeline.workflow import stages
-from pipeline.workflow.sweep import ClusterError, DaskRunner, connect, default_workers
+from pipeline.workflow import cache_keys, runs, stages
+from pipeline.workflow.clusters import ClusterError, connect, default_workers
+from pipeline.workflow.figures import copy_module
+from pipeline.workflow.paths import FIGURES, Paths
+from pipeline.workflow.sweep import DaskRunner
 
-PAPER = stages.FIGURES / "paper.yaml"
+PAPER = FIGURES / "paper.yaml"
 SECRET = "hunter2-s3cr3t"
 
 
@@ -283,8 +287,8 @@ def test_a_sweep_with_no_worker_left_fails_after_a_bounded_wait(tmp_path: Path) 
 
     f = scene_file(tmp_path, TINY + "sweep:\n  - {dim: v, path: strikers.velocity, values: [1.0, 2.0]}\n")
     sc = load_scenario(f)
-    members = stages.scenario_batches(sc, size=1)
-    paths = stages.Paths(data=tmp_path / "data", out=tmp_path / "out")
+    members = runs.scenario_batches(sc, size=1)
+    paths = Paths(data=tmp_path / "data", out=tmp_path / "out")
     with (
         LocalCluster(n_workers=0, processes=False, dashboard_address=None) as cluster,
         Client(cluster, set_as_default=False) as client,
@@ -368,7 +372,7 @@ def test_budgets_are_raised_by_the_scene_and_the_command_line(tmp_path: Path) ->
         load_scenario(scene_file(tmp_path, TINY + extra, name=f"{i}.yaml")).groups["s"].members[0]
         for i, extra in enumerate(("", "limits: {wall_time_s: 5000}\n"))
     )
-    assert stages.member_key(plain) == stages.member_key(limited)
+    assert cache_keys.member_key(plain) == cache_keys.member_key(limited)
 
 
 def test_the_cli_refuses_a_run_that_would_never_finish(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
@@ -397,7 +401,7 @@ def test_damaged_drawings_are_redrawn_and_drawings_are_reproducible(
     folder = tmp_path / "scenes"
     folder.mkdir()
     (folder / "fig3.yaml").write_text(FIG3_SMALL.format(paper=PAPER))  # the CLI tests' small Fig. 3
-    shutil.copy(stages.FIGURES / "fig3.py", folder / "fig3.py")
+    copy_module(FIGURES, "fig3", folder)
     target = str(folder / "fig3.yaml")
     png, pdf = tmp_path / "out" / "fig3.png", tmp_path / "out" / "fig3.pdf"
     assert cli(tmp_path, capsys, "figure", target)[0] == 0
@@ -442,35 +446,6 @@ def test_stale_temporary_files_of_killed_runs_are_removed(
 # -------------------------------------------------------------------------------- big sweeps
 
 
-@pytest.mark.parametrize("name", sorted(p.stem for p in stages.FIGURES.glob("*.yaml")))
-def test_sweep_members_built_from_the_base_equal_fully_validated_ones(
-    name: str, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    from pipeline.scenes import loading
-
-    quick = load_scenario(stages.FIGURES / f"{name}.yaml")
-    monkeypatch.setattr(loading, "_swept_parts", lambda merged, axes: None)
-    full = load_scenario(stages.FIGURES / f"{name}.yaml")
-    dumps = [[m.scene.model_dump(mode="json") for m in g.members] for g in quick.groups.values()]
-    assert dumps == [[m.scene.model_dump(mode="json") for m in g.members] for g in full.groups.values()]
-
-
-def test_a_bad_member_of_a_quick_sweep_is_reported_where_it_was_written(tmp_path: Path) -> None:
-    f = scene_file(
-        tmp_path,
-        """\
-        chain: {grains: 10}
-        stop: {time: 1}
-        sweep:
-          - {dim: v, path: strikers.velocity, values: [1.0, -2.0, 1.0e-300]}
-        """,
-    )
-    err = load_error(f)
-    paths = {i.path for i in err.issues}
-    assert paths == {"scenes.s[v=-2.0].strikers.velocity", "scenes.s[v=1e-300].strikers.velocity"}
-    assert {i.line for i in err.issues} == {7}
-
-
 def test_a_300_by_300_sweep_plans(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     """Planning 90000 members computes nothing (how quickly: benchmarks/bench_limits.py)."""
     f = scene_file(
@@ -499,6 +474,6 @@ def test_a_figure_whose_analysis_fails_names_its_module(
         f"extends: {PAPER}\ntitle: x\nfigure: {{caption: c}}\n"
         "scenes:\n  other:\n    chain: {grains: 5}\n    stop: {time: 1}\n"
     )
-    shutil.copy(stages.FIGURES / "fig3.py", folder / "fig3.py")
+    copy_module(FIGURES, "fig3", folder)
     status, err = cli(tmp_path, capsys, "analyse", str(folder / "fig3.yaml"))
-    assert status == 2 and "fig3.py: analyse failed: " in err and "scene groups: other" in err
+    assert status == 2 and "fig3/__init__.py: analyse failed: " in err and "scene groups: other" in err

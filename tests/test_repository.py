@@ -7,7 +7,7 @@ import subprocess
 
 import pytest
 
-from pipeline.workflow import stages
+from pipeline.workflow.paths import REPO
 
 MACHINE_PATH = re.compile(rb"(?<![\w.~])/(?:home|root|work|Users)/")
 """An absolute path under a home, root's home or a work folder: it exists on one machine only.
@@ -17,7 +17,7 @@ MACHINE_PATH = re.compile(rb"(?<![\w.~])/(?:home|root|work|Users)/")
 def _tracked_files() -> list[str]:
     try:
         done = subprocess.run(
-            ["git", "ls-files", "-z"], cwd=stages.REPO, capture_output=True, timeout=30, check=False
+            ["git", "ls-files", "-z"], cwd=REPO, capture_output=True, timeout=30, check=False
         )
     except (OSError, subprocess.SubprocessError) as exc:
         pytest.skip(f"git cannot list the tracked files here ({exc}): not a git checkout")
@@ -50,7 +50,7 @@ def test_the_pattern_finds_machine_paths_and_nothing_else():
 def test_no_tracked_file_names_a_machine_path():
     found = {}
     for name in _tracked_files():
-        path = stages.REPO / name
+        path = REPO / name
         if path.is_file() and (hits := machine_paths(path.read_bytes())):
             found[name] = hits
     assert not found, (

@@ -17,17 +17,10 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from pipeline.scenes.issues import HIDDEN
-from pipeline.scenes.loading import (
-    MISSING,
-    Member,
-    Scenario,
-    ScenarioError,
-    SceneGroup,
-    load_scenario,
-    load_scenario_text,
-)
+from pipeline.scenes.issues import HIDDEN, MISSING, ScenarioError
+from pipeline.scenes.loading import load_scenario, load_scenario_text
 from pipeline.scenes.model import Scene, rules_touching, scale_problem
+from pipeline.scenes.scenario import Member, Scenario, SceneGroup
 
 VALID = """\
 scenes:
@@ -453,33 +446,6 @@ def test_a_swept_value_breaking_a_rule_across_parts_in_some_members_names_them(t
         "the paper's (v0 = 1, P = 10, m = 1) (and 2 more members)",
     )
     assert len(err.issues) == 2
-
-
-def test_sweep_members_pass_every_rule_across_parts(tmp_path: Path) -> None:
-    """Members built on the fast path (their swept parts validated, the rules they enter
-    checked) are the scenes a full validation of each member gives."""
-    f = write(
-        tmp_path,
-        """\
-        scenes:
-          s:
-            chain: {grains: 12}
-            strikers: {count: 2}
-            method: {integrator: gear4, dt_natural: 1.0e-3}
-            stop: {front_contact: 5, time: 50}
-            record: {peaks: {contacts: chain}, profiles: {times: [1.0, 2.0]}}
-            sweep:
-              - {dim: gap, path: strikers.gaps.0, values: [0.0, 0.5]}
-              - {dim: v0, path: strikers.velocity, logspace: [-1, 1, 3]}
-              - {dim: front, path: stop.front_contact, values: [2, 11]}
-              - {dim: T, path: stop.time, values: [30.0, 60.0]}
-        """,
-    )
-    g = load_scenario(f).groups["s"]
-    assert len(g.members) == 24
-    for m in g.members:
-        again = Scene.model_validate(m.scene.model_dump())  # every rule, on the whole scene
-        assert again == m.scene and again.model_dump() == m.scene.model_dump()
 
 
 @pytest.mark.parametrize(

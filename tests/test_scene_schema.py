@@ -11,7 +11,7 @@ import pytest
 from pydantic import BaseModel
 
 from pipeline.cli import main
-from pipeline.scenes import loading, model, schema
+from pipeline.scenes import axes, document, model, schema
 from pipeline.workflow import figures
 
 REPO = Path(__file__).resolve().parents[1]
@@ -62,8 +62,8 @@ def test_every_model_key_is_in_the_schema_and_the_reference() -> None:
 
 
 def test_the_keys_around_the_scenes_are_the_loaders() -> None:
-    assert tuple(schema.ScenarioFile.model_fields) == loading.TOP_KEYS
-    assert tuple(schema.Axis.model_fields) == loading.AXIS_KEYS
+    assert tuple(schema.ScenarioFile.model_fields) == document.TOP_KEYS
+    assert tuple(schema.Axis.model_fields) == axes.AXIS_KEYS
     assert tuple(schema.FigureBlock.model_fields) == tuple(figures.DECLARED)
 
 

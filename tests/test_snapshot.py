@@ -21,7 +21,8 @@ from pipeline.publish import report
 from pipeline.publish import snapshot as snap
 from pipeline.publish.claims import found_claims
 from pipeline.publish.report import read_claims
-from pipeline.workflow import stages
+from pipeline.workflow import targets
+from pipeline.workflow.paths import Paths
 
 DOCS = [p for p in sorted(snap.SNAPSHOT.iterdir()) if p.suffix in (".md", ".html", ".json")]
 _LINK = re.compile(r"""(?:\]\(|href=")([^)"#\s]+)(?:#[^)"]*)?[)"]""")
@@ -52,7 +53,7 @@ def test_no_machine_paths_and_small() -> None:
 
 def test_the_snapshot_lists_every_claim() -> None:
     ids = {c["id"] for c in read_claims(snap.SNAPSHOT / "claims.json")}
-    assert ids == {c.id for c in found_claims(stages.collection(stages.Paths()))}
+    assert ids == {c.id for c in found_claims(targets.collection(Paths()))}
 
 
 def _out(tmp_path: Path, page: str = "![Fig](fig1.png)\n") -> Path:

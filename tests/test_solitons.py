@@ -16,6 +16,8 @@ from pipeline.analysis import fits
 from pipeline.analysis import solitons as so
 from pipeline.engine.simulate import simulate
 from pipeline.scenes.model import Law, Scene
+from pipeline.store import members
+from pipeline.workflow.combine import one_run
 
 # ------------------------------------------------------------------ synthetic peak sets
 
@@ -210,15 +212,6 @@ def test_trough_ratio_reads_the_field_between_the_two_pulses() -> None:
     assert sep > 0 and r[j - 10] == pytest.approx(expect, rel=1e-3)
 
 
-def test_reach_gap_interpolates_the_last_crossing() -> None:
-    g = np.array([0.0, 0.5, 1.0, 1.5, 2.0])
-    dev = np.array([0.1, 0.01, 0.002, 0.0005, 0.0001])
-    assert figure_module("fig5").reach_gap(g, dev, 1e-3) == pytest.approx(
-        1.0 + 0.5 * (0.002 - 1e-3) / (0.002 - 0.0005)
-    )
-    assert math.isnan(figure_module("fig5").reach_gap(g, np.full(5, 0.1), 1e-3))
-
-
 # ------------------------------------------------------------------ one small real run
 
 
@@ -240,14 +233,15 @@ def two_strikers() -> xr.Dataset:
     )
     ds = simulate(scene)
     ds.attrs["scene_json"] = json.dumps(scene.model_dump(mode="json"))
-    return ds
+    return one_run(ds)
 
 
 def test_real_run_two_primaries_and_the_secondary(two_strikers: xr.Dataset) -> None:
     ds = two_strikers
     phys = so.physics_of(ds)
     assert (phys.strikers, phys.grains) == (2, 60)
-    tracks = so.link_tracks(*so.member_peaks(ds))
+    run = members.run(ds)
+    tracks = so.link_tracks(*so.member_peaks(run))
     prim = so.primary_solitons(tracks, 2)
     c21, c22 = (phys.c0_prime(so.asymptotic_speed(so.truncated(tr, 45), 10).speed) for tr in prim)
     assert c21 > c22
@@ -256,18 +250,13 @@ def test_real_run_two_primaries_and_the_secondary(two_strikers: xr.Dataset) -> N
     assert sec is not None and sec.strength < 0.05 * prim[1].strength
     gen = so.generation_contact(sec, prim[1])
     assert 4 <= gen <= 14
-    js, r = so.trough_ratio(ds["compression"], prim[1], sec)
+    js, r = so.trough_ratio(run["compression"], prim[1], sec)
     assert 15 <= so.detachment_contact(js, r, 0.1) <= 30
 
 
 def test_real_run_fig4_analysis(two_strikers: xr.Dataset) -> None:
     """The Fig. 4 analysis on the run (as a one-member sweep over the gap)."""
-    ds = two_strikers.expand_dims(member=1).assign_coords(gap=("member", [0.0]))
-    ds["run_scene_json"] = ("member", [two_strikers.attrs["scene_json"]])
-    ds["run_dt"] = ("member", [two_strikers.attrs["dt"]])
-    ds["run_energy_rel_drift"] = ("member", [two_strikers.attrs["energy_rel_drift"]])
-    for v in ("peak_contact", "peak_time", "peak_compression", "compression"):
-        ds[v] = two_strikers[v].expand_dims(member=1)
+    ds = two_strikers.assign_coords(gap=("member", [0.0]))
     out = figure_module("fig4").analyse({"two_strikers": ds})
     assert 4 <= float(out["generation_contact"][0]) <= 14
     assert 15 <= float(out["detachment_contact"][0]) <= 30
@@ -282,12 +271,13 @@ def test_secondary_case_is_one_typed_result(two_strikers: xr.Dataset) -> None:
     from pipeline.analysis.secondary import SecondaryCase, secondary_case
 
     contacts = two_strikers["contact"].values
-    case = secondary_case(two_strikers, None, contacts, (0.5, 0.1, 0.05), rows=3)
+    case = secondary_case(two_strikers, 0, contacts, (0.5, 0.1, 0.05), rows=3)
     assert isinstance(case, SecondaryCase)
-    tracks = so.link_tracks(*so.member_peaks(two_strikers))
+    run = members.run(two_strikers)
+    tracks = so.link_tracks(*so.member_peaks(run))
     prim = so.primary_solitons(tracks, 2)
     sec = so.find_secondary(tracks, prim)
-    js, r = so.trough_ratio(two_strikers["compression"], prim[1], sec)
+    js, r = so.trough_ratio(run["compression"], prim[1], sec)
     assert case.detachment_contact == so.detachment_contact(js, r, 0.1) == case.detachment_by_fraction[1]
     assert case.generation_contact == so.generation_contact(sec, prim[1])
     assert case.first_resolved_contact == sec.first > case.generation_contact

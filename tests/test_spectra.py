@@ -1,5 +1,5 @@
 """Tests for pipeline.analysis.spectra: the frequency, line and beat estimators on synthetic signals with
-known answers, and two small real runs through the analyses of figures/fig6.py (one soliton:
+known answers, and two small real runs through the analyses of figures/fig6/ (one soliton:
 f = c / 1 diameter) and figures/fig7.py (two solitons: lines at c1, c2 and beats at f1 - f2).
 
 Accuracy stated (and asserted) here, for series sampled every 0.01 over T = 40-60 time units,
@@ -15,8 +15,6 @@ i.e. like the kinetic energy of Figs. 6 and 7:
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
 
@@ -25,7 +23,9 @@ from pipeline.analysis import solitons as sol
 from pipeline.analysis import spectra as sp
 from pipeline.engine.simulate import simulate
 from pipeline.scenes.model import Scene
+from pipeline.store import members
 from pipeline.store.variables import apply_declared
+from pipeline.workflow.combine import one_run
 
 DT = 0.01
 
@@ -182,7 +182,7 @@ def _run(scene: dict) -> dict:
     s = Scene.model_validate(scene)
     ds = simulate(s)
     ds.attrs["scene_json"] = s.model_dump_json()
-    return {"run": ds}
+    return {"run": one_run(ds)}
 
 
 def test_one_soliton_frequency_is_speed_over_one_diameter():
@@ -222,7 +222,7 @@ def test_one_soliton_frequency_is_speed_over_one_diameter():
     assert share[1] > share[0] and share[1] > share[2]
     assert list(d["profile_top2_grains"].values[1]) == [20, 21]
     assert float(d["ke_peak_to_peak"]) == pytest.approx(float(d["travelling_wave_ke_peak_to_peak"]), rel=0.01)
-    assert json.loads(raws["run"].attrs["scene_json"])["chain"]["grains"] == 60
+    assert members.scene(raws["run"])["chain"]["grains"] == 60
 
 
 def test_two_solitons_lines_at_their_speeds_and_beats():

@@ -27,8 +27,11 @@ from test_cli import FIG3_SMALL
 
 from pipeline.cli import main
 from pipeline.scenes.loading import load_scenario
+from pipeline.store import codehash
 from pipeline.store import netcdf as store
-from pipeline.workflow import stages
+from pipeline.workflow import cache_keys, runners, stages, targets
+from pipeline.workflow.figures import copy_module
+from pipeline.workflow.paths import FIGURES, Paths
 from pipeline.workflow.sweep import DaskRunner
 
 ONE_RUN = """\
@@ -85,7 +88,7 @@ def _data_equal(a: xr.Dataset, b: xr.Dataset) -> bool:
     return store.variables_sha256(timeless(a)) == store.variables_sha256(timeless(b))
 
 
-def _raw(path: Path, paths: stages.Paths, runner: stages.MemberRunner = stages.run_batches_serial) -> dict:
+def _raw(path: Path, paths: Paths, runner: runners.MemberRunner = runners.run_batches_serial) -> dict:
     return stages.simulate_scenario(load_scenario(path), paths, runner=runner)
 
 
@@ -97,8 +100,8 @@ def test_a_raw_file_of_another_scene_copied_under_a_key_is_recomputed(
     """A single run's file, or a batch file, of another scene copied over this scene's: the
     right run again, one warning naming the file (the serial runner, and the dask runner, which
     reads what is cached in the client and computes there what it finds wrong)."""
-    run = stages.run_batches_serial if runner == "serial" else DaskRunner(progress=False)
-    paths = stages.Paths(data=tmp_path / "data", out=tmp_path / "out")
+    run = runners.run_batches_serial if runner == "serial" else DaskRunner(progress=False)
+    paths = Paths(data=tmp_path / "data", out=tmp_path / "out")
     mine = _scenario(tmp_path / "a", "study", text.format(count=2, velocity=1.0))
     theirs = _scenario(tmp_path / "b", "study", text.format(**({"count": 2, "velocity": 1.0} | other)))
     right = _raw(mine, paths)
@@ -129,7 +132,7 @@ def test_a_raw_file_of_another_scene_copied_under_a_key_is_recomputed(
 def test_a_file_stored_before_files_carried_their_key_is_recomputed_once(
     tmp_path: Path, caplog: pytest.LogCaptureFixture
 ) -> None:
-    paths = stages.Paths(data=tmp_path / "data", out=tmp_path / "out")
+    paths = Paths(data=tmp_path / "data", out=tmp_path / "out")
     mine = _scenario(tmp_path, "study", ONE_RUN.format(count=2))
     right = _raw(mine, paths)
     (file,) = sorted((paths.data / "raw" / "study").glob("*.nc"))
@@ -144,7 +147,8 @@ def test_a_file_stored_before_files_carried_their_key_is_recomputed_once(
     assert len(said) == 1 and str(file) in said[0] and store.KEY_ATTR in said[0], said
     assert _data_equal(again["run"], right["run"])
     assert (
-        store.read_dataset(file, stages.member_key(load_scenario(mine).groups["run"].members[0])) is not None
+        store.read_dataset(file, cache_keys.member_key(load_scenario(mine).groups["run"].members[0]))
+        is not None
     )
 
 
@@ -189,19 +193,32 @@ def two_figures(tmp_path: Path) -> tuple[Path, Path]:
     """The small Fig. 3 of the CLI tests and a figure fig9 of the same module on other scenes."""
     folder = tmp_path / "scenes"
     folder.mkdir()
-    paper = stages.FIGURES / "paper.yaml"
+    paper = FIGURES / "paper.yaml"
     (folder / "fig3.yaml").write_text(FIG3_SMALL.format(paper=paper))
     fig9 = FIG3_SMALL.format(paper=paper).replace("grains: 70", "grains: 60").replace("paper: 3", "paper: 9")
     (folder / "fig9.yaml").write_text(fig9)
-    text = (stages.FIGURES / "fig3.py").read_text()
-    (folder / "fig3.py").write_text(text)
-    (folder / "fig9.py").write_text(text)
+    copy_module(FIGURES, "fig3", folder)
+    copy_module(FIGURES, "fig3", folder, "fig9")
     return folder / "fig3.yaml", folder / "fig9.yaml"
 
 
 def _derived(tmp_path: Path, name: str) -> Path:
     (path,) = sorted((tmp_path / "data" / "derived" / name).glob("*.nc"))
     return path
+
+
+def test_how_a_scenario_file_is_read_is_in_no_key() -> None:
+    """A raw dataset's key holds its resolved scene and a derived one's the raw keys, so the
+    loader's code (reading, extends, merging, sweeps) is in neither's code closure: reorganising
+    it recomputes nothing.  The loaded results' types (scenes.scenario) are part of the handover."""
+    loader = {
+        f"pipeline.scenes.{m}"
+        for m in ("loading", "document", "groups", "merge", "axes", "quick_members", "reading")
+    }
+    engine = set(codehash.module_closure(cache_keys.ENGINE))
+    handover = set(codehash.module_closure(cache_keys.HANDOVER))
+    assert "pipeline.scenes.model" in engine and "pipeline.scenes.scenario" in handover
+    assert not loader & (engine | handover), sorted(loader & (engine | handover))
 
 
 def test_a_derived_file_of_another_figure_copied_under_a_key_is_recomputed(
@@ -221,6 +238,41 @@ def test_a_derived_file_of_another_figure_copied_under_a_key_is_recomputed(
     assert "(computed)" in out.out
     again = store.read_dataset(mine)
     assert again is not None and _data_equal(again, right)
+
+
+def test_plan_counts_a_file_of_another_key_as_to_compute(
+    tmp_path: Path, two_figures: tuple[Path, Path], capsys: pytest.CaptureFixture
+) -> None:
+    """``plan`` says "cached" of a file stored under its own key only, as the reader checks: a
+    single run's file of another scene, and a derived dataset of another figure, copied under
+    this one's are "to compute" (and the reader computes them again)."""
+    mine = _scenario(tmp_path / "a", "study", ONE_RUN.format(count=2))
+    theirs = _scenario(tmp_path / "b", "study", ONE_RUN.format(count=3))
+    assert _cli(tmp_path, "simulate", str(mine)) == 0
+    (file,) = sorted((tmp_path / "data" / "raw" / "study").glob("*.nc"))
+    capsys.readouterr()
+    assert _cli(tmp_path, "plan", str(mine)) == 0
+    assert " cached " in capsys.readouterr().out  # its own file
+    file.unlink()
+    assert _cli(tmp_path, "simulate", str(theirs)) == 0
+    (foreign,) = sorted((tmp_path / "data" / "raw" / "study").glob("*.nc"))
+    foreign.rename(file)  # the other scene's run under my key
+    capsys.readouterr()
+    assert _cli(tmp_path, "plan", str(mine)) == 0
+    out = capsys.readouterr().out
+    assert " to compute " in out and " cached " not in out, out
+
+    fig3, fig9 = two_figures
+    assert _cli(tmp_path, "analyse", str(fig3), str(fig9)) == 0
+    capsys.readouterr()
+    assert _cli(tmp_path, "plan", str(fig3)) == 0
+    assert "derived data cached" in capsys.readouterr().out
+    shutil.copy(_derived(tmp_path, "fig9"), _derived(tmp_path, "fig3"))
+    assert _cli(tmp_path, "plan", str(fig3)) == 0
+    out = capsys.readouterr().out
+    assert "derived data to compute" in out and " to compute" not in out.split("derived data to compute")[1]
+    assert _cli(tmp_path, "analyse", str(fig3)) == 0
+    assert "(computed)" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("damage", ["emptied", "deleted", "another figure's"])
@@ -269,6 +321,6 @@ def test_figure_prints_its_numbers_and_claims(
     claims = [
         line for line in out if line.lstrip().startswith(("pass:", "fail:", "differs:", "not evaluated:"))
     ]
-    own = stages.resolve_figure(str(fig3), stages.Paths()).claims
+    own = targets.resolve_figure(str(fig3), Paths()).claims
     assert len(claims) == len(own) > 0
     assert all(f": {c.id}" in "\n".join(claims) for c in own)

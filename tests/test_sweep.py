@@ -31,9 +31,23 @@ import xarray as xr
 from distributed import Client, LocalCluster, get_task_stream
 
 from pipeline import cli
-from pipeline.scenes.loading import Member, Scenario, load_scenario
+from pipeline.engine import budget, numba_cache
+from pipeline.scenes.loading import load_scenario
+from pipeline.scenes.scenario import Member, Scenario
 from pipeline.store import netcdf as store
-from pipeline.workflow import batches, combine, stages, sweep, warm
+from pipeline.workflow import (
+    batches,
+    cache_keys,
+    clusters,
+    combine,
+    runners,
+    runs,
+    stages,
+    sweep,
+    sweep_tasks,
+    warm,
+)
+from pipeline.workflow.paths import Paths
 
 SCENARIO = """\
 title: "sweep test"
@@ -85,12 +99,12 @@ def members_of(sc: Scenario) -> list[Member]:
     return [m for g in sc.groups.values() for m in g.members]
 
 
-def batches_of(sc: Scenario, size: int | None = None) -> list[stages.Batch]:
-    return stages.scenario_batches(sc, size)
+def batches_of(sc: Scenario, size: int | None = None) -> list[runs.Batch]:
+    return runs.scenario_batches(sc, size)
 
 
-def paths_in(root: Path) -> stages.Paths:
-    return stages.Paths(data=root / "data", out=root / "out")
+def paths_in(root: Path) -> Paths:
+    return Paths(data=root / "data", out=root / "out")
 
 
 def assert_same_members(a: list[xr.Dataset], b: list[xr.Dataset]) -> None:
@@ -131,14 +145,14 @@ def client():
 def no_sessions():
     """Close the clients the CLI's runners open."""
     yield
-    sweep.close_all()
+    clusters.close_all()
 
 
 def test_results_equal_serial_and_combine(client, tmp_path):
     sc = load_scenario(scenario_file(tmp_path))
     members, bl = members_of(sc), batches_of(sc)
     serial_paths, dask_paths = paths_in(tmp_path / "serial"), paths_in(tmp_path / "dask")
-    serial = list(stages.run_batches_serial(sc, bl, serial_paths, False))
+    serial = list(runners.run_batches_serial(sc, bl, serial_paths, False))
     runner = sweep.DaskRunner(client=client, progress=False)
     dask = list(runner(sc, bl, dask_paths, False))
     assert runner.last == sweep.SweepStats(cached=0, submitted=len(members), tasks=len(bl))
@@ -161,7 +175,7 @@ def test_failed_member_is_reported_and_the_others_land(client, tmp_path):
     members, bl = members_of(sc), batches_of(sc, size=1)
     paths = paths_in(tmp_path)
     runner = sweep.DaskRunner(client=client, progress=False)
-    with pytest.raises(sweep.SweepError) as info:
+    with pytest.raises(sweep_tasks.SweepError) as info:
         runner(sc, bl, paths, False)
     err = info.value
     assert isinstance(err, RuntimeError)
@@ -173,15 +187,15 @@ def test_failed_member_is_reported_and_the_others_land(client, tmp_path):
     assert "steps[dtn=50.0] (dtn=50.0): SimulationError" in str(err)
     assert [r is None for r in err.results] == [False, True, False]
     for b, r in zip(bl, err.results, strict=True):
-        keys = [stages.member_key(m) for m in b.members]
-        assert stages.batch_path(sc, b, paths, keys).exists() == (r is not None)
+        keys = [cache_keys.member_key(m) for m in b.members]
+        assert cache_keys.batch_path(sc, b, paths, keys).exists() == (r is not None)
     assert runner.last == sweep.SweepStats(cached=0, submitted=3, failed=1, tasks=3)
     # one batch of all three: the failed member is left out of its file, the others land
     whole = batches_of(sc)
-    with pytest.raises(sweep.SweepError) as info:
+    with pytest.raises(sweep_tasks.SweepError) as info:
         sweep.DaskRunner(client=client, progress=False, local_below=0)(sc, whole, paths, True)
     (landed,) = info.value.results
-    assert batches.keys_of(landed) == [stages.member_key(members[i]) for i in (0, 2)]
+    assert batches.keys_of(landed) == [cache_keys.member_key(members[i]) for i in (0, 2)]
     assert pickle.loads(pickle.dumps(err)).failures == err.failures
 
 
@@ -226,11 +240,31 @@ def test_cli_scheduler_and_exit_status(client, tmp_path, monkeypatch, capsys, no
     assert cli.main([*base, str(good)]) == 0
     out = capsys.readouterr().out
     assert "sweeptest/gaps.batch-0-3-" in out and "(gaps: 4 run(s))" in out  # the file written
-    assert address in {key[0] for key in sweep._sessions}  # the CLI's runners share one client
+    assert address in {key[0] for key in clusters._sessions}  # the CLI's runners share one client
+
+
+def test_simulate_prints_the_files_it_stored(tmp_path, capsys):
+    # the paths come from the keys the stored datasets carry; they must be the files the keys
+    # of the scenario name, in batch order, and the same when everything is read back
+    path = scenario_file(tmp_path)
+    base = ["--data", str(tmp_path / "data"), "simulate", str(path)]
+    assert cli.main(base) == 0
+    first = capsys.readouterr().out.splitlines()
+    sc = load_scenario(path)
+    paths = Paths(data=tmp_path / "data", out=tmp_path / "out")
+    expected = [
+        f"{cache_keys.batch_path(sc, b, paths, cache_keys.member_keys(b.members, None, b.base))} "
+        f"({b.group}: {len(b.members)} run(s))"
+        for b in runs.scenario_batches(sc)
+    ]
+    assert first == expected
+    assert all(Path(line.split(" (")[0]).is_file() for line in first)
+    assert cli.main(base) == 0  # all cached: read back, nothing computed
+    assert capsys.readouterr().out.splitlines() == expected
 
 
 def test_cache_lock_excludes_other_processes(tmp_path):
-    lock = warm.numba_cache_dir() / "pipeline-warm.lock"
+    lock = numba_cache.numba_cache_dir() / "pipeline-warm.lock"
     probe = (
         f"import fcntl; f = open({str(lock)!r}, 'a+b')\n"
         "try:\n    fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB); print('free')\n"
@@ -241,7 +275,7 @@ def test_cache_lock_excludes_other_processes(tmp_path):
         done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
         return done.stdout
 
-    with warm.cache_lock(exclusive=True):
+    with numba_cache.cache_lock(exclusive=True):
         held = run_probe()
     free = run_probe()
     assert (held.strip(), free.strip()) == ("held", "free")
@@ -253,13 +287,13 @@ def test_worker_processes_cold_numba_cache(tmp_path, monkeypatch):
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba"))  # inherited by the workers
     sc = load_scenario(scenario_file(tmp_path))
     bl = batches_of(sc, size=2)
-    serial = list(stages.run_batches_serial(sc, bl, paths_in(tmp_path / "serial"), False))
+    serial = list(runners.run_batches_serial(sc, bl, paths_in(tmp_path / "serial"), False))
     with two_workers(processes=True) as c:
         runner = sweep.DaskRunner(client=c, progress=False)
         dask = list(runner(sc, bl, paths_in(tmp_path / "dask"), False))
         per_worker = c.run(warm.numba_stats, ["bm4/law3"])
         again = c.run(warm.warm_numba, ["bm4/law3"])
-        homes = c.run(warm.numba_cache_dir)
+        homes = c.run(numba_cache.numba_cache_dir)
     assert_same_members(serial, dask)
     assert set(map(str, homes.values())) == {str(tmp_path / "numba")}
     loops = [s["pipeline.engine.kernels.advance.advance_bm4_law3"] for s in per_worker.values()]
@@ -276,8 +310,8 @@ def test_batch_file_round_trip_and_one_changed_member(tmp_path):
     sc = load_scenario(scenario_file(tmp_path))
     paths = paths_in(tmp_path)
     (bl,) = [b for b in batches_of(sc) if b.group == "counts"]  # ragged peaks
-    stored = stages.simulate_batch(sc, bl, paths)
-    fresh = [stages.compute_member(sc, m) for m in bl.members]
+    stored = runs.simulate_batch(sc, bl, paths)
+    fresh = [runs.compute_member(sc, m) for m in bl.members]
     for i, ds in enumerate(fresh):
         back = batches.unpack(stored, i)
         assert back.attrs["content_sha256"] == store.content_sha256(ds)
@@ -287,18 +321,18 @@ def test_batch_file_round_trip_and_one_changed_member(tmp_path):
     )
     other = dataclasses.replace(bl, members=[bl.members[0], changed, bl.members[2]])
     ran: list[str] = []
-    real = stages.compute_part
+    real = runs.compute_part
 
     def counting(scenario, member, progress=False, **given):
         ran.append(member.scene.name)
         return real(scenario, member, progress, **given)
 
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(stages, "compute_part", counting)
-        again = stages.simulate_batch(sc, other, paths)
+        mp.setattr(runs, "compute_part", counting)
+        again = runs.simulate_batch(sc, other, paths)
     assert ran == [changed.scene.name]
-    assert batches.keys_of(again) == [stages.member_key(m) for m in other.members]
-    assert len(batches.group_files(stages.raw_folder(sc, paths), "counts")) == 1
+    assert batches.keys_of(again) == [cache_keys.member_key(m) for m in other.members]
+    assert len(batches.group_files(cache_keys.raw_folder(sc, paths), "counts")) == 1
     first = store.prepare(fresh[0])
     one = store.prepare(batches.pack([first], ["k"]))  # a batch of one keeps its member's digest
     assert batches.member_attrs(one, "content_sha256") == [first.attrs["content_sha256"]]
@@ -310,7 +344,7 @@ def test_numpy_stack_equals_concat(tmp_path):
     batch (ragged peaks, int and float variables), and batches into a group."""
     sc = load_scenario(scenario_file(tmp_path))
     for g in sc.groups.values():
-        members = [store.prepare(stages.compute_member(sc, m)) for m in g.members]
+        members = [store.prepare(runs.compute_member(sc, m)) for m in g.members]
         ragged = batches.ragged_dims(members)
         fast = batches._numpy_stack(members, ragged)
         assert fast is not None
@@ -328,7 +362,7 @@ def test_members_as_parts_pack_as_their_datasets(tmp_path):
     from the Datasets, attributes included."""
     sc = load_scenario(scenario_file(tmp_path))
     for g in sc.groups.values():
-        parts = [stages.compute_part(sc, m) for m in g.members]
+        parts = [runs.compute_part(sc, m) for m in g.members]
         datasets = [store.prepare(p.dataset()) for p in parts]
         for p in parts:
             p.attrs = store.prepare_in_place(p.variables, p.attrs)
@@ -344,10 +378,10 @@ def test_batch_size_follows_the_members_memory(tmp_path, monkeypatch):
     BATCH_BYTES together are cut into smaller batches."""
     sc = load_scenario(scenario_file(tmp_path))
     gaps = sc.groups["gaps"].members
-    assert stages.batch_size(gaps) == batches.SIZE
-    each = stages.budget.estimate(gaps[0].scene).memory_bytes
-    monkeypatch.setattr(stages, "BATCH_BYTES", 2.5 * each)
-    cut = [b for b in stages.scenario_batches(sc) if b.group == "gaps"]
+    assert runs.batch_size(gaps) == batches.SIZE
+    each = budget.estimate(gaps[0].scene).memory_bytes
+    monkeypatch.setattr(runs, "BATCH_BYTES", 2.5 * each)
+    cut = [b for b in runs.scenario_batches(sc) if b.group == "gaps"]
     assert [len(b.members) for b in cut] == [2, 2]
 
 
@@ -358,7 +392,7 @@ def test_combine_takes_batches_one_by_one(tmp_path):
     sc = load_scenario(scenario_file(tmp_path))
     paths = paths_in(tmp_path)
     for name, g in sc.groups.items():
-        parts = list(stages.run_batches_serial(sc, batches_of(sc, size=2), paths, False))
+        parts = list(runners.run_batches_serial(sc, batches_of(sc, size=2), paths, False))
         mine = [p for b, p in zip(batches_of(sc, size=2), parts, strict=True) if b.group == name]
         whole = combine.combine(g, mine)
         xr.testing.assert_identical(combine.combine(g, iter(mine)), whole)
@@ -380,7 +414,7 @@ def test_combine_keeps_another_codes_version_where_a_member_has_one(tmp_path):
     parts = [
         p
         for b, p in zip(
-            batches_of(sc, size=2), stages.run_batches_serial(sc, batches_of(sc, size=2), paths, False)
+            batches_of(sc, size=2), runners.run_batches_serial(sc, batches_of(sc, size=2), paths, False)
         )
         if b.group == name
     ]
@@ -402,10 +436,10 @@ def test_member_keys_by_parts_equal_the_whole_scene_keys(tmp_path):
     )
     sc = load_scenario(scenario_file(tmp_path, text))
     for g in sc.groups.values():
-        assert stages.member_keys(g.members, base=g.base) == [stages.member_key(m) for m in g.members]
-        assert stages.member_keys(g.members) == [stages.member_key(m) for m in g.members]
-        texts = [t for _, t in stages.member_texts(g.members, base=g.base)]
-        assert texts == [store.canonical_json(stages.scene_json(m)) for m in g.members]
+        assert cache_keys.member_keys(g.members, base=g.base) == [cache_keys.member_key(m) for m in g.members]
+        assert cache_keys.member_keys(g.members) == [cache_keys.member_key(m) for m in g.members]
+        texts = [t for _, t in cache_keys.member_texts(g.members, base=g.base)]
+        assert texts == [store.canonical_json(cache_keys.scene_json(m)) for m in g.members]
     assert len(sc.groups["gaps"].members) == 8
 
 
@@ -414,7 +448,7 @@ def test_stack_of_members_with_different_time_grids(tmp_path):
     outer join xr.concat gives."""
     text = FAILING.replace("[0.02, 50.0, 0.03]", "[0.02, 0.025, 0.03]")
     sc = load_scenario(scenario_file(tmp_path, text, "grids"))
-    members = [store.prepare(stages.compute_member(sc, m)) for m in sc.groups["steps"].members]
+    members = [store.prepare(runs.compute_member(sc, m)) for m in sc.groups["steps"].members]
     assert len({m.sizes["energy_time"] for m in members}) > 1
     ragged = batches.ragged_dims(members)
     xr.testing.assert_identical(batches.stack(members, ragged), batches.concat_stack(members, ragged))
@@ -426,10 +460,10 @@ def test_serial_failure_keeps_the_members_done_before(tmp_path):
     sc = load_scenario(scenario_file(tmp_path, FAILING, "failing"))
     paths = paths_in(tmp_path)
     with pytest.raises(Exception, match="too large"):
-        list(stages.run_batches_serial(sc, batches_of(sc), paths, False))
-    (file,) = batches.group_files(stages.raw_folder(sc, paths), "steps")
+        list(runners.run_batches_serial(sc, batches_of(sc), paths, False))
+    (file,) = batches.group_files(cache_keys.raw_folder(sc, paths), "steps")
     kept = store.read_dataset(file)
-    assert batches.keys_of(kept) == [stages.member_key(sc.groups["steps"].members[0])]
+    assert batches.keys_of(kept) == [cache_keys.member_key(sc.groups["steps"].members[0])]
 
 
 def test_simulate_scenario_holds_one_batch_at_a_time(tmp_path, monkeypatch):
@@ -439,13 +473,13 @@ def test_simulate_scenario_holds_one_batch_at_a_time(tmp_path, monkeypatch):
     import gc
     import weakref
 
-    monkeypatch.setattr(stages, "batch_size", lambda members: 2)  # several batches per group
+    monkeypatch.setattr(runs, "batch_size", lambda members: 2)  # several batches per group
     sc = load_scenario(scenario_file(tmp_path))
     paths = paths_in(tmp_path)
     alive: list[weakref.ref] = []
 
     def runner(scenario, batch_list, p, force):
-        for ds in stages.run_batches_serial(scenario, batch_list, p, force):
+        for ds in runners.run_batches_serial(scenario, batch_list, p, force):
             gc.collect()
             assert [r for r in alive if r() is not None] == []
             alive.append(weakref.ref(ds))
@@ -453,9 +487,9 @@ def test_simulate_scenario_holds_one_batch_at_a_time(tmp_path, monkeypatch):
             del ds
 
     streamed = stages.simulate_scenario(sc, paths, runner=runner)
-    bl = stages.scenario_batches(sc)
+    bl = runs.scenario_batches(sc)
     assert len(alive) == len(bl) > len(sc.groups)
-    listed = list(stages.run_batches_serial(sc, bl, paths, False))
+    listed = list(runners.run_batches_serial(sc, bl, paths, False))
     for name, g in sc.groups.items():
         mine = [p for b, p in zip(bl, listed, strict=True) if b.group == name]
         xr.testing.assert_identical(streamed[name], combine.combine(g, mine))
@@ -467,17 +501,17 @@ def test_tasks_return_summaries_and_a_disk_not_shared(client, tmp_path, monkeypa
     the batch read on the worker that wrote it and writes it into its own cache."""
     sc = load_scenario(scenario_file(tmp_path))
     bl = batches_of(sc, size=2)
-    summary, failed = client.submit(sweep.batch_task, sc, bl[0], paths_in(tmp_path / "w0"), False).result()
-    assert isinstance(summary, sweep.Landed) and failed == []
+    summary, failed = client.submit(
+        sweep_tasks.batch_task, sc, bl[0], paths_in(tmp_path / "w0"), False
+    ).result()
+    assert isinstance(summary, sweep_tasks.Landed) and failed == []
     assert Path(summary.path).exists() and summary.worker in client.nthreads()
-    assert list(summary.keys) == stages.member_keys(bl[0].members, None, bl[0].base)
+    assert list(summary.keys) == cache_keys.member_keys(bl[0].members, None, bl[0].base)
     assert len(pickle.dumps(summary)) < 2000
 
-    reference = list(stages.run_batches_serial(sc, bl, paths_in(tmp_path / "serial"), False))
+    reference = list(runners.run_batches_serial(sc, bl, paths_in(tmp_path / "serial"), False))
     theirs = paths_in(tmp_path / "worker-disk")
-    monkeypatch.setattr(
-        sweep, "_absolute", lambda paths: sweep.stages.Paths(theirs.data.resolve(), theirs.out)
-    )
+    monkeypatch.setattr(sweep, "_absolute", lambda paths: Paths(theirs.data.resolve(), theirs.out))
     mine = paths_in(tmp_path / "client-disk")
     runner = sweep.DaskRunner(client=client, progress=False, local_below=0)
     got = list(runner(sc, bl, mine, False))
@@ -494,9 +528,9 @@ def test_cached_file_found_corrupt_when_read_is_computed_again(tmp_path):
     sc = load_scenario(scenario_file(tmp_path))
     bl = batches_of(sc, size=2)
     paths = paths_in(tmp_path)
-    reference = list(stages.run_batches_serial(sc, bl, paths, False))
-    keys = stages.member_keys(bl[0].members, None, bl[0].base)
-    file = stages.batch_path(sc, bl[0], paths, keys)
+    reference = list(runners.run_batches_serial(sc, bl, paths, False))
+    keys = cache_keys.member_keys(bl[0].members, None, bl[0].base)
+    file = cache_keys.batch_path(sc, bl[0], paths, keys)
     file.write_bytes(file.read_bytes()[:100])
     runner = sweep.DaskRunner(client=object(), progress=False, local_below=0)
     again = list(runner(sc, bl, paths, False))

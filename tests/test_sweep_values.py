@@ -11,8 +11,10 @@ import numpy as np
 import pytest
 
 from pipeline.cli import main
-from pipeline.scenes.loading import GENERATED_DIGITS, ScenarioError, canonical_linspace, load_scenario
-from pipeline.workflow import stages
+from pipeline.scenes.axes import GENERATED_DIGITS, canonical_linspace
+from pipeline.scenes.issues import ScenarioError
+from pipeline.scenes.loading import load_scenario
+from pipeline.workflow import cache_keys
 
 SCENE = """\
 scenes:
@@ -59,8 +61,8 @@ def test_logspace_values_are_rounded_too(tmp_path: Path) -> None:
 def test_extending_a_linspace_keeps_the_cache_keys_of_the_old_points(tmp_path: Path) -> None:
     old = _scenario(tmp_path, "linspace: [0.0, 1.6, 17]", "a.yaml").groups["gap"]
     new = _scenario(tmp_path, "linspace: [0.0, 1.7, 18]", "a.yaml").groups["gap"]
-    old_keys = stages.member_keys(old.members, None, old.base)
-    new_keys = stages.member_keys(new.members, None, new.base)
+    old_keys = cache_keys.member_keys(old.members, None, old.base)
+    new_keys = cache_keys.member_keys(new.members, None, new.base)
     assert new_keys[:17] == old_keys and new_keys[17] not in old_keys
 
 

@@ -185,6 +185,20 @@ def test_lattice_energy_phase_independent(n):
     assert abs(kes[0] - kes[-1]) < 1e-12 * w.energy  # period one grain in phase
 
 
+def test_the_lattice_ke_oscillation_scales_with_the_waves_energy():
+    """The KE's peak to peak over a phase period: sampled finer it grows only slightly (the
+    extrema are smooth), and since every solitary wave of one n is the same wave rescaled, it is
+    the same fraction of the wave's energy at any amplitude."""
+    w = tw.solitary_wave(1.5, P=10.0, m=1.0, amplitude=0.7)
+    pp = w.lattice_ke_peak_to_peak()
+    assert 1e-3 * w.energy < pp < w.energy
+    # 64 phases resolve the smooth extrema: 256 change the range by well under 1 %
+    assert w.lattice_ke_peak_to_peak(256) == pytest.approx(pp, rel=1e-2)
+    assert w.lattice_ke_peak_to_peak(256) >= pp - 1e-15 * w.energy  # a finer sampling includes these phases
+    other = tw.solitary_wave(1.5, P=10.0, m=1.0, amplitude=0.35)
+    assert other.lattice_ke_peak_to_peak() / other.energy == pytest.approx(pp / w.energy, rel=1e-6)
+
+
 @pytest.mark.parametrize("n", NS)
 def test_virial_ratio(n):
     """int V^2 = (P/m) int R^{n+1}: V^ = (P/mc) e^{ik/2} sinc(k/2) F^ and R^ = (P/mc^2) sinc^2 F^

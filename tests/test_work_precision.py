@@ -1,7 +1,8 @@
-"""The work-precision study (``pipeline.analysis.work_precision``, ``figures/work_precision.py``): its
-helpers, the choice of the cheapest setting and of the recommendation, the long energy cases
-against the figures they stand for, the figures' own step against every member of Figs. 2, 5 and
-7 (a few seconds), and the analysis end to end on a five-setting study (a few seconds)."""
+"""The work-precision study (``pipeline.analysis.work_precision`` and ``work_precision_study``,
+``figures/work_precision.py``): its helpers, the choice of the cheapest setting and of the
+recommendation, the settings timed on the figures' run, the long energy cases against the figures
+they stand for, the figures' own step against every member of Figs. 2, 5 and 7 (a few seconds),
+and the timing plan and the analysis end to end on a five-setting study (a few seconds)."""
 
 from __future__ import annotations
 
@@ -12,12 +13,15 @@ import pytest
 import xarray as xr
 
 from figure_modules import figure_module
-from pipeline.analysis import fits
+from pipeline.analysis import fits, timing
 from pipeline.analysis import work_precision as wp
+from pipeline.analysis import work_precision_study as study
 from pipeline.engine.simulate import simulate
+from pipeline.publish.work_precision_table import markdown_table
 from pipeline.scenes.loading import load_scenario
 from pipeline.scenes.model import Scene
 from pipeline.workflow import stages
+from pipeline.workflow.paths import Paths
 
 FIGURES = Path(__file__).resolve().parent.parent / "figures"
 
@@ -70,8 +74,9 @@ def test_cheapest_is_converged_from_there_on_then_least_cost() -> None:
     assert wp.cheapest(ds, np.zeros(6, bool)) is None
 
 
-def test_recommend_needs_the_margin_and_breaks_cost_ties_by_it() -> None:
-    # three integrators, each converged from its coarsest setting; costs 3.0, 3.3, 2.9
+def _three_integrators() -> xr.Dataset:
+    """Three integrators, each converged from its coarsest setting; costs 3.0, 3.3, 2.9 (then
+    twice that), margins 1.9, 4.0, 1.2 (then larger)."""
     ds = _toy(
         [0.0] * 6,
         [100, 200, 100, 200, 100, 200],
@@ -80,6 +85,11 @@ def test_recommend_needs_the_margin_and_breaks_cost_ties_by_it() -> None:
     )
     ds["cost_model_s"] = ds["wall_time_s"]
     ds["margin"] = ("setting", np.array([1.9, 3.0, 4.0, 8.0, 1.2, 3.0]))
+    return ds
+
+
+def test_recommend_needs_the_margin_and_breaks_cost_ties_by_it() -> None:
+    ds = _three_integrators()
     ok = np.ones(6, bool)
     # c's coarsest lacks the margin (1.2 < 1.5): c from its 5.8; a (3.0) and b (3.3) tie within
     # 15 %, and b has the larger margin
@@ -94,6 +104,42 @@ def test_recommend_needs_the_margin_and_breaks_cost_ties_by_it() -> None:
     # a cost measured elsewhere (the figures' run) decides instead, NaN: not timed there
     assert wp.recommend(ds, ok, cost=np.array([5.0, np.nan, 3.0, np.nan, np.nan, np.nan]))[0] == 2
     assert wp.recommend(ds, ok, cost=np.array([3.0, np.nan, 5.0, np.nan, np.nan, np.nan]))[0] == 0
+
+
+def test_the_figures_setting_is_timed_on_its_run_unless_far_dearer_than_the_candidates() -> None:
+    ds = _three_integrators()
+    ds["meets_all"] = ("setting", np.ones(6, np.int8))
+    assert study.figure_run_settings(ds) == [0, 2, 5]  # the candidates, cheapest first
+    ds.attrs["figures_setting"] = "s1"  # 6.0: within 2x of the least candidate's 3.0
+    assert study.figure_run_settings(ds) == [0, 2, 5, 1]
+    ds.attrs["figures_setting"] = "s3"  # 6.6: beyond it
+    assert study.figure_run_settings(ds) == [0, 2, 5]
+    # the recommendation is chosen on the figures' run where it was timed there, else on the model
+    assert study.recommendation(ds) == study.Recommendation(2, [0, 2], False)
+    ds["figure_wall_time_s"] = ("setting", np.array([3.0, np.nan, 5.0, np.nan, np.nan, np.nan]))
+    assert study.recommendation(ds) == study.Recommendation(0, [0], True)
+
+
+def test_timings_of_other_settings_or_another_pair_are_refused() -> None:
+    table = xr.Dataset(
+        {"integrator": ("setting", ["gear4", "bm4"]), "dt": ("setting", [1e-4, 1e-2])},
+        coords={"setting": ["paper", "bm4 fast"]},
+        attrs={"recommended": "bm4 fast"},
+    )
+    timings = xr.Dataset(
+        {"wall_time_s": (("repeat", "setting"), np.ones((3, 2)))}, coords={"setting": ["paper", "x"]}
+    )
+    with pytest.raises(ValueError, match="not of the study's"):
+        study.timings_of(table, timings)
+    timings = timings.assign_coords(setting=["paper", "bm4 fast"], pair=["paper", "bm4 fast"])
+    timings["paired_wall_time_s"] = (("pair_repeat", "pair"), np.array([[4.0, 1.0], [6.0, 1.0], [5.0, 2.0]]))
+    timings.attrs["reruns_reproduce_raw"] = 1
+    walls, figure = study.timings_of(table, timings)
+    assert walls.shape == (3, 2) and figure is None
+    attrs = study.timing_attrs(table, timings)
+    assert attrs["speedup_recommended_vs_paper_paired"] == 5.0 and attrs["pair_repeats"] == 3
+    with pytest.raises(ValueError, match="not the paper's setting and the recommended default"):
+        study.timing_attrs(table.assign_attrs(recommended="paper"), timings)
 
 
 def test_case_labels() -> None:
@@ -230,13 +276,23 @@ scenes:
 """
 
 
-def test_analysis_end_to_end(tmp_path: Path) -> None:
+def test_analysis_end_to_end(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     f = tmp_path / "work_precision.yaml"
     f.write_text(SMALL.format(paper=FIGURES / "paper.yaml"))
     sc = load_scenario(f)
-    raws = stages.simulate_scenario(sc, stages.Paths(data=tmp_path / "data", out=tmp_path / "out"))
+    raws = stages.simulate_scenario(sc, Paths(data=tmp_path / "data", out=tmp_path / "out"))
+    timings = study.measure_timings(raws, repeats=2, pair_repeats=2)
+    assert timings["wall_time_s"].shape == (2, 5) and timings.sizes["pair_repeat"] == 2
     figure = figure_module("work_precision")
-    ds = figure.analyse(raws, repeats=2, pair_repeats=2)
+
+    def no_run(scene: Scene) -> None:
+        raise AssertionError(f"the analysis ran {scene.name}")
+
+    monkeypatch.setattr(timing, "simulate", no_run)  # the only simulation the study makes
+    ds = figure.analyse(raws, timings)
+    # the analysis runs nothing: the same runs and timings give the same dataset
+    xr.testing.assert_identical(figure.analyse(raws, timings), ds)
+    assert ds["wall_time_s"].values.tolist() == np.median(timings["wall_time_s"].values, axis=0).tolist()
     labels = list(ds["setting"].values)
     assert ds.attrs["paper_setting"] == "gear4 dt=1e-4 (paper)"
     assert ds.attrs["reruns_reproduce_raw"] == 1
@@ -258,7 +314,7 @@ def test_analysis_end_to_end(tmp_path: Path) -> None:
     want = f"{paper.integrator} dt_natural={paper.dt_natural:g}"
     assert ds.attrs["figures_method"] == want
     assert ds.attrs["figures_setting"] == (want if want in labels else "none")
-    table = figure.markdown_table(ds)
+    table = markdown_table(ds)
     assert "Recommended default" in table and table.count("\n| ") >= 1 + len(labels)
     assert "The figures use (figures/paper.yaml)" in table
     # the candidates were timed on the figures' run, and the recommendation is one of them

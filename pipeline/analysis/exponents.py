@@ -1,5 +1,5 @@
 """The power laws of the solitary-wave speed (paper Eq. 5 and 7): leading-soliton speeds of a
-sweep, the fitted exponent with its standard error, and its tolerance.
+sweep, the fitted exponent with its standard error, its tolerance, and a table of fitted laws.
 
     c = C0'(n) (P/m)^(1/(n+1)) v0^((n-1)/(n+1))          (Eq. 5; Hertz n = 3/2: Eq. 7)
 
@@ -66,6 +66,50 @@ def step_error(speed: float, speed_half_step: float) -> float:
     """Bound on the relative speed error at a step, from the same run at half the step:
     ``2 |c(dt) / c(dt/2) - 1|`` (exact bound for monotone convergence of any order >= 1)."""
     return 2.0 * abs(speed / speed_half_step - 1.0)
+
+
+def largest_step_error(speed: np.ndarray, speed_half_step: np.ndarray, pairs: list[tuple[int, int]]) -> float:
+    """The largest :func:`step_error` over (member, half-step member) ``pairs`` of two sweeps
+    (:func:`pipeline.analysis.sweeps.match_members`)."""
+    return max(step_error(speed[m], speed_half_step[h]) for m, h in pairs)
+
+
+@dataclass(frozen=True)
+class FittedLaw:
+    """One fitted law ``c ~ variable^expected`` at force exponent ``n`` with one ``method``:
+    the fit and the measured relative speed error of the sweep's step (``step_error``), which
+    sets the tolerance of the exponent (:func:`exponent_tolerance`)."""
+
+    label: str
+    variable: str
+    n: float
+    method: str
+    expected: float
+    fit: PowerLawFit
+    step_error: float
+
+    @property
+    def tolerance(self) -> float:
+        return exponent_tolerance(self.step_error, self.fit.log_range, self.fit.exponent_se)
+
+
+def fit_columns(laws: list[FittedLaw]) -> dict[str, list]:
+    """The columns of a table of fitted laws, one list per derived variable name (one row per
+    law): exponent, its standard error, the law's exponent, tolerance, step error, ln-range,
+    prefactor, points, n, swept variable and method."""
+    return {
+        "exponent": [r.fit.exponent for r in laws],
+        "exponent_se": [r.fit.exponent_se for r in laws],
+        "exponent_expected": [r.expected for r in laws],
+        "exponent_tolerance": [r.tolerance for r in laws],
+        "fit_step_error": [r.step_error for r in laws],
+        "fit_log_range": [r.fit.log_range for r in laws],
+        "fit_prefactor": [r.fit.prefactor for r in laws],
+        "fit_points": [r.fit.points for r in laws],
+        "fit_n": [r.n for r in laws],
+        "fit_variable": [r.variable for r in laws],
+        "fit_method": [r.method for r in laws],
+    }
 
 
 # ------------------------------------------------------------------------------- speeds

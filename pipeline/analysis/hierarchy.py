@@ -1,5 +1,6 @@
 """The hierarchy of the solitons of k strikers: gaps between neighbouring levels of a
-coefficient table, and how weak the tracks beyond the k primaries are.
+coefficient table, how weak the tracks beyond the k primaries are, and how far apart two
+solitons travel.
 
 A table ``c[k_index, q_index]`` holds one value per soliton q of each striker count k (NaN where
 q > k).  Tracks are :class:`pipeline.analysis.solitons.Track` sorted by decreasing strength
@@ -41,3 +42,13 @@ def strength_ratios(tracks: list[Track], k: int) -> tuple[float, float]:
     extra = s[k] / s[k - 1] if len(s) > k else 0.0
     steps = [s[q + 1] / s[q] for q in range(k - 1)]
     return extra, (min(steps) if steps else math.nan)
+
+
+def separation(lead: Track, trail: Track, contacts: np.ndarray) -> np.ndarray:
+    """At each contact j of ``trail``: contact of ``lead`` at the time trail's maximum reaches j
+    (linear in arrival time along lead's track) minus j; NaN where lead's track does not cover it."""
+    out = np.full(contacts.size, np.nan)
+    for j, t in zip(trail.contact, trail.time):
+        if lead.time[0] <= t <= lead.time[-1] and 0 <= j < contacts.size:
+            out[int(j)] = float(np.interp(t, lead.time, lead.contact.astype(float))) - float(j)
+    return out

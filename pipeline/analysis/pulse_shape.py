@@ -1,5 +1,5 @@
-"""The shape of a compression pulse on the chain: its width, and how a periodic oscillation
-settles after a transient.
+"""The shape of a compression pulse on the chain: its width, how evenly grains share a velocity
+profile, and how a periodic oscillation settles after a transient.
 
 Units: lengths in grain diameters, times in the scene's time unit.  A compression profile is the
 overlap at consecutive contacts (contact j between grain j-1 and grain j) at one time, so its
@@ -36,6 +36,15 @@ def half_max_width(profile: np.ndarray, spacing: float = 1.0) -> float:
     xa = a + (half - y[a]) / (y[a + 1] - y[a])
     xb = (b - 1) + (y[b - 1] - half) / (y[b - 1] - y[b])
     return float((xb - xa) * spacing)
+
+
+def effective_grains(profiles: np.ndarray) -> np.ndarray:
+    """Evenness of each velocity profile (rows: profiles, columns: grains): the participation
+    number (sum v+)^2 / sum v+^2 of its positive velocities v+, the number of grains that would
+    carry them if shared evenly (1: one grain moves; k: k equal velocities).  For a fixed sum of
+    velocities (momentum) the kinetic energy is least when this is largest."""
+    pos = np.maximum(np.asarray(profiles, dtype=float), 0.0)
+    return pos.sum(axis=-1) ** 2 / np.sum(pos**2, axis=-1)
 
 
 def peak_offset(profile: np.ndarray) -> float:

@@ -20,6 +20,7 @@ import xarray as xr
 
 from pipeline.analysis import solitons as so
 from pipeline.analysis.fits import fit_speed
+from pipeline.store.variables import Variable
 
 SPEED_MIN_PEAKS = 5
 """Fewest peaks of the secondary after its detachment for its speed fit (else its whole track)."""
@@ -62,13 +63,13 @@ def secondary_speed(sec: so.Track, detached: int, min_peaks: int = SPEED_MIN_PEA
 
 def secondary_case(
     ds: xr.Dataset,
-    member: int | None,
+    member: int,
     contacts: np.ndarray,
     fractions: Sequence[float],
     rows: int,
     fraction: float = so.DETACH_FRACTION,
 ) -> SecondaryCase:
-    """The secondary soliton of member ``member`` of raw dataset ``ds`` (None: a single run),
+    """The secondary soliton of run ``member`` of a group's raw dataset ``ds``,
     with its tracks and trough ratio on ``contacts``, its detachment at ``fraction`` and at each
     of ``fractions``, and ``rows`` track rows (see :class:`SecondaryCase`).  The primaries' speed
     table is fitted over a window of ``so.FIT_WINDOW // 2`` contacts ending ``so.END_MARGIN``
@@ -76,7 +77,7 @@ def secondary_case(
     phys = so.physics_of(ds, member)
     tracks, prim = so.primaries(ds, member, phys.strikers)
     sec = so.find_secondary(tracks, prim, so.MAX_LAG, so.GENERATION_FIT)
-    field_ = ds["compression"] if member is None else ds["compression"].isel(member=member)
+    field_ = ds["compression"].isel(member=member)
     last = phys.grains - 1 - so.END_MARGIN
     speeds = so.SpeedTable()
     for tr in prim:
@@ -114,3 +115,126 @@ def secondary_case(
         detachment_by_fraction=tuple(so.detachment_contact(js, r, f) for f in fractions),
         trough_ratio=ratio,
     )
+
+
+# ----------------------------------------------------------------------------- as variables
+
+_FIELDS: dict[str, tuple[str, type, str, str]] = {
+    "generation_contact": (
+        "generation_contact",
+        float,
+        "1",
+        "contact where the line through the secondary's first peaks meets the 2nd primary's line",
+    ),
+    "first_resolved_contact": (
+        "first_resolved_contact",
+        np.int32,
+        "1",
+        "first contact where the secondary soliton is a separate compression maximum",
+    ),
+    "detachment_contact": (
+        "detachment_contact",
+        float,
+        "1",
+        "contact where trough/secondary peak first falls below detach_fraction (log-interpolated)",
+    ),
+    "detachment_first_contact": (
+        "detachment_first_contact",
+        np.int32,
+        "1",
+        "first whole contact with trough/secondary peak below detach_fraction",
+    ),
+    "secondary_max_amplitude": (
+        "max_amplitude",
+        float,
+        "grain diameters",
+        "largest peak compression of the secondary soliton in the recorded window",
+    ),
+    "secondary_amplitude_ratio": (
+        "amplitude_ratio",
+        float,
+        "1",
+        "secondary_max_amplitude / median peak compression of the 2nd primary",
+    ),
+    "secondary_speed": (
+        "speed",
+        float,
+        "grain diameters per time unit",
+        "speed of the secondary soliton: line fit of its arrival times from its detachment on",
+    ),
+    "secondary_speed_se": (
+        "speed_se",
+        float,
+        "grain diameters per time unit",
+        "standard error of secondary_speed",
+    ),
+    "secondary_c0_prime": ("c0_prime", float, "1", "C0' of the secondary soliton (Eq. 5 with its speed)"),
+}
+"""Per-run variables: the field of :class:`SecondaryCase`, its dtype, units and long name."""
+
+
+def case_variables(dim: str) -> dict[str, Variable]:
+    """Declarations of the variables of :func:`case_data` over runs along ``dim``: per run,
+    (``dim``, soliton, contact) for the tracks, (``dim``, primary) for the speed table,
+    (``dim``, trough_fraction) and (``dim``, contact) for the detachment and the trough ratio."""
+    return {
+        **{name: Variable((dim,), units, long) for name, (_, _, units, long) in _FIELDS.items()},
+        **so.track_variables((dim, "soliton", "contact")),
+        **so.speed_variables((dim, "primary")),
+        "detachment_contact_by_fraction": Variable(
+            (dim, "trough_fraction"),
+            "1",
+            "detachment contact for other trough-to-peak fractions (sensitivity)",
+        ),
+        "trough_ratio": Variable(
+            (dim, "contact"), "1", "smallest compression between 2nd primary and secondary / secondary peak"
+        ),
+    }
+
+
+def case_data(cases: Sequence[SecondaryCase], dim: str) -> dict[str, tuple[tuple[str, ...], np.ndarray]]:
+    """The :class:`SecondaryCase` s of runs along ``dim`` as (dims, array) per variable of
+    :func:`case_variables`."""
+    data = {
+        name: ((dim,), np.array([getattr(c, key) for c in cases], dtype=dtype))
+        for name, (key, dtype, _, _) in _FIELDS.items()
+    }
+    for k in so.TRACK_ATTRS:
+        data[k] = ((dim, "soliton", "contact"), np.stack([c.tracks[k] for c in cases]))
+    tables = [c.speeds.arrays() for c in cases]
+    for k in so.SPEED_ATTRS:
+        data[k] = ((dim, "primary"), np.stack([t[k] for t in tables]))
+    data["detachment_contact_by_fraction"] = (
+        (dim, "trough_fraction"),
+        np.array([c.detachment_by_fraction for c in cases], dtype=float),
+    )
+    data["trough_ratio"] = ((dim, "contact"), np.stack([c.trough_ratio for c in cases]))
+    return data
+
+
+DEFINITIONS = {
+    "secondary_definition": (
+        "strongest non-primary track whose first peak lies 0 < lag <= max_lag behind the 2nd primary and "
+        "whose generation contact is >= 0"
+    ),
+    "generation_definition": (
+        f"intersection of straight lines t = a + b j fitted to the first {so.GENERATION_FIT} peaks of the "
+        "secondary and to the 2nd primary on the same contacts"
+    ),
+    "detachment_definition": (
+        "first contact where min(compression between the 2nd primary's and the secondary's arrival) / "
+        f"secondary peak < {so.DETACH_FRACTION}, log-linearly interpolated"
+    ),
+    "detach_fraction": so.DETACH_FRACTION,
+    "generation_fit": so.GENERATION_FIT,
+    "max_lag": so.MAX_LAG,
+    "end_margin": so.END_MARGIN,
+}
+"""Attributes of a derived dataset of secondary solitons: how each is defined, with its parameters."""
+
+
+def first_below(contacts: np.ndarray, trough_ratio: np.ndarray, fraction: float) -> int:
+    """The first of ``contacts`` where a stored trough ratio is below ``fraction`` (-1: never)."""
+    ratio = np.asarray(trough_ratio, dtype=float)
+    below = np.asarray(contacts)[np.isfinite(ratio) & (ratio < fraction)]
+    return int(below[0]) if below.size else -1

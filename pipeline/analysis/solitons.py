@@ -9,7 +9,6 @@ defined in docs/solitons.md; each function's docstring repeats the definition it
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 
@@ -19,6 +18,7 @@ import xarray as xr
 from pipeline.analysis.fits import fit_line, fit_speed
 from pipeline.engine.chain import c0_prime
 from pipeline.scenes.model import Chain, Law, Strikers
+from pipeline.store import members
 from pipeline.store.variables import Variable
 
 # --------------------------------------------------------------------------------------------
@@ -416,26 +416,20 @@ class Physics:
         return c0_prime(speed, self.law, self.grain_mass, self.v0)
 
 
-def physics_of(ds: xr.Dataset, member: int | None = None) -> Physics:
-    """Physics of a raw dataset (its ``scene_json`` attribute) or of one member of a combined
-    sweep (its ``run_scene_json`` variable)."""
-    if member is None:
-        text = ds.attrs["scene_json"]
-    else:
-        text = str(ds["run_scene_json"].values[member])
-    scene = json.loads(text)
+def physics_of(ds: xr.Dataset, member: int = 0) -> Physics:
+    """Physics of run ``member`` of a group's raw dataset (``pipeline.store.members``)."""
+    scene = members.scene(ds, member)
     chain = Chain(**scene["chain"])
     strikers = Strikers(**{k: v for k, v in scene["strikers"].items() if k != "gaps"})
     return Physics(Law(**scene["law"]), chain.mass, strikers.v0, chain.grains, strikers.count)
 
 
-def member_peaks(ds: xr.Dataset, member: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(contact, time, amplitude) of the recorded peaks of a run (or of one sweep member),
-    NaN padding removed."""
-    sel = ds if member is None else ds.isel(member=member)
-    c = sel["peak_contact"].values
-    t = sel["peak_time"].values
-    a = sel["peak_compression"].values
+def member_peaks(run: xr.Dataset) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(contact, time, amplitude) of the recorded peaks of one run (``members.run``, or a
+    dataset without ``member`` of the same variables), NaN padding removed."""
+    c = run["peak_contact"].values
+    t = run["peak_time"].values
+    a = run["peak_compression"].values
     ok = np.isfinite(t) & np.isfinite(a) & np.isfinite(c.astype(float))
     return c[ok].astype(np.int64), t[ok], a[ok]
 
@@ -611,17 +605,18 @@ def common_attrs(window: int) -> dict[str, object]:
     }
 
 
-def primaries(ds: xr.Dataset, member: int | None, k: int) -> tuple[list[Track], list[Track]]:
-    """(all tracks, the k primaries in generation order) of a run."""
-    tracks = link_tracks(*member_peaks(ds, member), PARAMS)
+def primaries(ds: xr.Dataset, member: int, k: int) -> tuple[list[Track], list[Track]]:
+    """(all tracks, the k primaries in generation order) of run ``member`` of a group's raw
+    dataset."""
+    tracks = link_tracks(*member_peaks(ds.isel({members.MEMBER: member})), PARAMS)
     prim = primary_solitons(tracks, k)
     if len(prim) < k:
         raise ValueError(f"found {len(prim)} soliton tracks in a {k}-striker run, expected at least {k}")
     return tracks, prim
 
 
-def members_of(ds: xr.Dataset) -> list[int | None]:
-    return list(range(ds.sizes["member"])) if "member" in ds.dims else [None]
+def members_of(ds: xr.Dataset) -> list[int]:
+    return list(range(members.count(ds)))
 
 
 def soliton_label(k: int, q: int) -> str:
@@ -629,15 +624,9 @@ def soliton_label(k: int, q: int) -> str:
 
 
 def run_attrs(ds: xr.Dataset) -> dict[str, object]:
-    """Integrator, step (time units) and largest relative energy drift of a run or a sweep."""
-    if "member" not in ds.dims:
-        a = ds.attrs
-        return {
-            "integrator": a.get("integrator"),
-            "dt": a.get("dt"),
-            "max_energy_rel_drift": a.get("energy_rel_drift"),
-        }
-    methods = {json.loads(str(t))["method"]["integrator"] for t in ds["run_scene_json"].values}
+    """Integrator(s), largest step (time units) and largest relative energy drift of the runs
+    of a group's raw dataset."""
+    methods = {s["method"]["integrator"] for s in members.scenes(ds)}
     return {
         "integrator": ", ".join(sorted(methods)),
         "dt": float(np.max(ds["run_dt"].values)),

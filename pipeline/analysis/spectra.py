@@ -10,7 +10,6 @@ each in its own docstring.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,6 +18,7 @@ import xarray as xr
 from pipeline.analysis import exact_sums as exact
 from pipeline.analysis.fits import fit_speed
 from pipeline.analysis.solitons import Track
+from pipeline.store import members
 from pipeline.store.variables import SHARED
 
 PAD = 16
@@ -488,13 +488,6 @@ def energy_series(raw: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
 
 
 def chain_grains(raw: xr.Dataset) -> int:
-    """Grains of the chain, from the resolved scene: the ``scene_json`` attribute of a single
-    run, or the ``run_scene_json`` variable of a combined sweep (first member; a sweep that
-    changes the chain is not supported)."""
-    if "scene_json" in raw.attrs:
-        text = raw.attrs["scene_json"]
-    elif "run_scene_json" in raw:
-        text = str(np.ravel(raw["run_scene_json"].values)[0])
-    else:
-        raise ValueError("raw dataset without scene_json / run_scene_json: chain length unknown")
-    return int(json.loads(text)["chain"]["grains"])
+    """Grains of the chain of a group's raw dataset (``pipeline.store.members``), from its
+    first run's scene (a sweep that changes the chain is not supported)."""
+    return int(members.scene(raw)["chain"]["grains"])

@@ -1,5 +1,6 @@
 """The speed-amplitude relation of a solitary wave, c = C0 (P/m)^(1/2) A^((n-1)/2), measured on
-a soliton track: the constant C0 from the track's late-window speed and mean peak compression.
+a soliton track: the constant C0 from the track's late-window speed and mean peak compression,
+and the mean and scatter of the peak compressions over a window of contacts.
 
 Units: speeds in grain diameters per time unit, amplitudes (peak compressions) in grain
 diameters, P in force per grain diameter^n, m the grain mass; C0 is dimensionless.
@@ -62,3 +63,15 @@ def amplitude_constant(track: Track, window: int, n: float, P: float, m: float) 
         int(track.contact[late][0]),
         int(track.contact[late][-1]),
     )
+
+
+def window_amplitude(
+    amplitude: np.ndarray, contacts: np.ndarray, first: int, last: int
+) -> tuple[float, float]:
+    """(mean, sample standard deviation) of a soliton's peak compressions over the contacts
+    ``first``..``last`` of its late fit window (grain diameters); NaN with fewer than 3."""
+    amp = np.asarray(amplitude, dtype=float)[(contacts >= first) & (contacts <= last)]
+    amp = amp[np.isfinite(amp)]
+    if first < 0 or last < first or amp.size < 3:
+        return np.nan, np.nan
+    return float(np.mean(amp)), float(np.std(amp, ddof=1))

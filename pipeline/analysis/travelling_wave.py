@@ -217,6 +217,12 @@ class TravellingWave:
         pe = self.P / (self.n + 1.0) * exact.total(np.maximum(r, 0.0) ** (self.n + 1.0))
         return ke, pe
 
+    def lattice_ke_peak_to_peak(self, phases: int = 64) -> float:
+        """Peak-to-peak oscillation of the lattice kinetic energy over one phase period (a grain
+        passed), sampled at ``phases`` equally spaced phases (energy units)."""
+        ke = [self.lattice_energies(p)[0] for p in np.linspace(0.0, 1.0, phases, endpoint=False)]
+        return float(max(ke) - min(ke))
+
     def lattice_residual(self) -> float:
         """Residual of the advance-delay equation (AD) itself on the grid, relative to P A^n:
         ``max |m c^2 R'' - P (f(R(xi+1)) - 2 f(R) + f(R(xi-1)))| / (P A^n)``, with R'' spectral

@@ -1,7 +1,8 @@
 """Work-precision study: the error of every integrator against its run time, and the choice of
-the default.  The functions the study is made of (errors against the reference, timing in
-interleaved reruns, the cheapest setting per check, the recommendation with its safety margin,
-the cost model, observed orders); ``figures/work_precision.py`` assembles the figure from them.
+the default.  The functions the study is made of (errors against the reference, the cheapest
+setting per check, the recommendation with its safety margin, the cost model, observed orders);
+:mod:`pipeline.analysis.work_precision_study` assembles the study from them, and
+:mod:`pipeline.analysis.timing` times the reruns.
 
 Errors are dimensionless (state over A and v0, energy drift, C0', far arrival time); times in
 seconds.  The scenario, the error definitions and the decision rule: docs/work_precision.md.
@@ -9,7 +10,6 @@ seconds.  The scenario, the error definitions and the decision rule: docs/work_p
 
 from __future__ import annotations
 
-import json
 import math
 import re
 
@@ -18,8 +18,8 @@ import xarray as xr
 
 from pipeline.analysis.fits import first_arrivals, fit_line, fit_speed
 from pipeline.engine.chain import c0_prime, relative_drift
-from pipeline.engine.simulate import simulate
-from pipeline.scenes.model import Law, Scene
+from pipeline.scenes.model import Law
+from pipeline.store import members
 
 TOLERANCES: dict[str, float] = {
     "state": 1e-3,
@@ -42,8 +42,6 @@ CHECKS = ("state", "energy", "c0", "arrival")
 SOLITON_MIN_FRACTION = 0.1
 """Peaks below this fraction of the overlap scale A are not soliton peaks."""
 SOLITONS = 2
-REPEATS = 3
-"""Timed reruns of each setting (the median is used)."""
 PAPER_DT = 1e-4
 """The paper's step (time units); the study's paper point may differ from it by < 1e-5 relative."""
 RECOMMEND_MARGIN = 1.5
@@ -57,9 +55,10 @@ than those sampled, and the engine aborts such a run.  Settings that meet the to
 this margin are still marked (``meets_*``, ``cheapest_*``, ``cheapest_all``)."""
 CANDIDATE_COST_FACTOR = 2.0
 """Candidates for the recommendation: within this factor of the least modelled cost (80 grains).
-They are then timed on the figures' own run (figures/work_precision.py), since the 80-grain costs rank
-settings differently from the figures' 300-grain runs by up to 1.3x (measured: gear4 at dt_natural
-0.00625 against bm4 at 0.025 costs 1.24x on 80 grains, 1.59x on the Fig. 5 run)."""
+They are then timed on the figures' own run (``work_precision_study.measure_timings``), since the
+80-grain costs rank settings differently from the figures' 300-grain runs by up to 1.3x (measured:
+gear4 at dt_natural 0.00625 against bm4 at 0.025 costs 1.24x on 80 grains, 1.59x on the Fig. 5
+run)."""
 COST_TIE = 0.15
 """Modelled costs within this relative distance of the least count as equal in the recommendation.
 Timings on a shared machine scatter by 10-30 % between reruns of one setting (the min-max of the
@@ -155,7 +154,7 @@ def long_drifts(raws: dict[str, xr.Dataset], labels: list[str]) -> tuple[list[st
     cases = []
     for k, name in enumerate(names):
         lg = raws[name]
-        scene0 = json.loads(str(lg["run_scene_json"].values[0]))
+        scene0 = members.scene(lg)
         cases.append(case_label(name, scene0, float(lg["run_end_time"].values[0])))
         for j, lab in enumerate(str(x) for x in lg["setting"].values):
             if lab not in where:
@@ -174,10 +173,10 @@ def figures_setting(
     method): ``figures_method`` in words, ``figures_integrator``, ``figures_dt_natural``, the study
     setting of the same integrator and step (``figures_setting``, "none" if not on the ladders), and
     the drift of that run (``figures_case``, ``figures_case_drift``).  Empty without the group."""
-    ds = raws.get(FIGURES_GROUP)
-    if ds is None:
+    group = raws.get(FIGURES_GROUP)
+    if group is None:
         return {}
-    scene = json.loads(ds.attrs["scene_json"])
+    scene, ds = members.scene(group), members.run(group)
     name, step = scene["method"]["integrator"], float(ds.attrs["dt"])
     hit = [
         i
@@ -213,41 +212,6 @@ def parse_label(label: str) -> tuple[str, str, float]:
             "'<integrator> dt=<x> ...' or 'dop853 rtol=<r>'"
         )
     return m["integ"], m["what"], float(m["value"])
-
-
-# -------------------------------------------------------------------------------- timing
-
-
-def timed_scene(scene: Scene) -> Scene:
-    """``scene`` without its energy series: what a figure's run pays for (the diagnostics of the
-    study do not change the trajectory, so the final state still compares bit for bit)."""
-    return scene.model_copy(update={"record": scene.record.model_copy(update={"energy": None})})
-
-
-def time_settings(scenes: list[Scene], repeats: int = REPEATS) -> tuple[np.ndarray, list[xr.Dataset]]:
-    """Wall times (repeats, len(scenes)) of fresh runs of ``scenes``: one untimed warm-up run per
-    integrator (it loads the compiled kernels), then ``repeats`` interleaved passes over all scenes,
-    each time the run's own ``wall_time_s``.  Also returns the datasets of the last pass."""
-    for first in {sc.method.integrator: sc for sc in reversed(scenes)}.values():
-        simulate(first)
-    walls = np.full((repeats, len(scenes)), np.nan)
-    last: list[xr.Dataset] = []
-    for r in range(repeats):
-        last = []
-        for i, sc in enumerate(scenes):
-            ds = simulate(sc)
-            walls[r, i] = float(ds.attrs["wall_time_s"])
-            last.append(ds)
-    return walls, last
-
-
-def member_scenes(ds: xr.Dataset) -> list[Scene]:
-    """The scene of every member of a combined sweep dataset (from its ``run_scene_json``)."""
-    if "run_scene_json" not in ds:
-        raise ValueError(
-            "the combined study dataset has no run_scene_json: its scenes cannot be rerun for timing"
-        )
-    return [Scene.model_validate(json.loads(str(x))) for x in ds["run_scene_json"].values]
 
 
 # -------------------------------------------------------------------------------- the choice

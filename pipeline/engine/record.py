@@ -156,6 +156,16 @@ def plan_record(
     return RecordPlan(internal, contacts, threshold, groups, max_steps)
 
 
+def variable(dims: tuple[str, ...], data: np.ndarray, attrs: dict[str, str]) -> xr.Variable:
+    """``xr.Variable(dims, data, attrs)`` of a numeric numpy array, the array used as it is
+    (``fastpath``): xarray's conversion checks, which leave such an array as it is, cost ~6 us a
+    variable (measured; a small sweep member's Python around its run is ~100 us).  Arrays of objects, dates
+    or durations are refused (the checks would convert them)."""
+    if not isinstance(data, np.ndarray) or data.dtype.kind in "OMm":
+        raise TypeError(f"variable {dims}: a numeric numpy array is needed, not {type(data).__name__}")
+    return xr.Variable(dims, data, attrs, fastpath=True)
+
+
 def recorded_variables(
     plan: RecordPlan,
     out: np.ndarray,
@@ -177,7 +187,7 @@ def recorded_variables(
         if g.energy:
             tdim = "energy_time"
             for col, (name, units, long_name) in enumerate(ENERGY_VARS):
-                data[name] = xr.Variable((tdim,), block[:, col], {"units": units, "long_name": long_name})
+                data[name] = variable((tdim,), block[:, col], {"units": units, "long_name": long_name})
             data[tdim] = _time_coord(tdim, times, "time of the energy samples")
         elif g.name == "profile":
             if rows:
@@ -187,11 +197,11 @@ def recorded_variables(
             name, units, long_name = _FIELD_META[g.name]
             tdim = f"{g.name}_time"
             idim = "contact" if g.name == "compression" else "grain"
-            data[name] = xr.Variable((tdim, idim), block, {"units": units, "long_name": long_name})
+            data[name] = variable((tdim, idim), block, {"units": units, "long_name": long_name})
             data[tdim] = _time_coord(tdim, times, f"time of the {g.name} samples")
             data[idim] = _index_coord(idim, g.labels)
     if profile_rows:
-        data["velocity_profile"] = xr.Variable(
+        data["velocity_profile"] = variable(
             ("profile_time", "grain_all"),
             np.array(profile_rows),
             {
@@ -206,12 +216,12 @@ def recorded_variables(
     if peaks is not None:
         q, t, v = peaks
         order = np.argsort(t, kind="stable")
-        data["peak_contact"] = xr.Variable(
+        data["peak_contact"] = variable(
             ("peak",),
             plan.peak_contacts[q[order]].astype(np.int32),
             {"units": "1", "long_name": "contact of the compression maximum (0 = impact point)"},
         )
-        data["peak_time"] = xr.Variable(
+        data["peak_time"] = variable(
             ("peak",),
             t[order],
             {
@@ -219,7 +229,7 @@ def recorded_variables(
                 "long_name": "time of the local compression maximum (Hermite-refined)",
             },
         )
-        data["peak_compression"] = xr.Variable(
+        data["peak_compression"] = variable(
             ("peak",),
             v[order],
             {"units": "grain diameters", "long_name": "value of the local compression maximum"},
@@ -228,7 +238,7 @@ def recorded_variables(
 
 
 def _time_coord(dim: str, times: np.ndarray, long_name: str) -> xr.Variable:
-    return xr.Variable((dim,), times, {"units": "time units", "long_name": long_name})
+    return variable((dim,), times, {"units": "time units", "long_name": long_name})
 
 
 def _index_coord(dim: str, labels: np.ndarray | None) -> xr.Variable:
@@ -237,4 +247,4 @@ def _index_coord(dim: str, labels: np.ndarray | None) -> xr.Variable:
         "grain": "grain index (0 = first chain grain; strikers -1, -2, ...)",
         "grain_all": "grain index (0 = first chain grain; strikers -1, -2, ...)",
     }[dim]
-    return xr.Variable((dim,), np.asarray(labels, dtype=np.int32), {"units": "1", "long_name": long})
+    return variable((dim,), np.asarray(labels, dtype=np.int32), {"units": "1", "long_name": long})

@@ -21,7 +21,7 @@ from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.kernels.advance import active_range
 from pipeline.engine.observation import Observation
 from pipeline.engine.outcome import Recording, Runner, SimulationError
-from pipeline.engine.record import RecordPlan, plan_record, recorded_variables
+from pipeline.engine.record import RecordPlan, plan_record, recorded_variables, variable
 from pipeline.engine.reference import run_dop853
 from pipeline.engine.steps import STABLE_OMEGA_DT as STABLE_OMEGA_DT
 from pipeline.engine.steps import max_steps as max_steps
@@ -134,18 +134,18 @@ def simulate_variables(
     _check_drift(scene, drift, dt, runner.order if runner is not None else None)
     if scene.record.final_state:
         labels = np.arange(-bodies.strikers, bodies.grains, dtype=np.int32)
-        data["final_displacement"] = xr.Variable(
+        data["final_displacement"] = variable(
             ("grain_all",),
             rec.final[0],
             {"units": "grain diameters", "long_name": "displacement at the end of the run"},
         )
-        data["final_velocity"] = xr.Variable(
+        data["final_velocity"] = variable(
             ("grain_all",),
             rec.final[1],
             {"units": "grain diameters per time unit", "long_name": "velocity at the end of the run"},
         )
         data.pop("grain_all", None)  # the profiles' labels give way to these, placed last
-        data["grain_all"] = xr.Variable(("grain_all",), labels, {"units": "1", "long_name": "grain index"})
+        data["grain_all"] = variable(("grain_all",), labels, {"units": "1", "long_name": "grain index"})
     attrs = {
         "integrator": scene.method.integrator,
         "dt": dt,
@@ -211,14 +211,20 @@ def _run_fixed_step(
     chunk = chunk_steps(bodies.size, integ.force_evals)
     target = nmax
     step = 0
-    bar = tqdm(
-        total=target,
-        desc=scene.name,
-        unit="step",
-        unit_scale=True,
-        disable=True if not progress else None,  # None: shown on a terminal only
-        mininterval=0.5,
-        leave=False,
+    # a bar only when asked for: a disabled tqdm still costs ~30 us (measured), against ~100 us
+    # of Python around a small sweep member's run (disable=None: shown on a terminal only)
+    bar = (
+        tqdm(
+            total=target,
+            desc=scene.name,
+            unit="step",
+            unit_scale=True,
+            disable=None,
+            mininterval=0.5,
+            leave=False,
+        )
+        if progress
+        else None
     )
     try:
         while step < target:
@@ -229,15 +235,19 @@ def _run_fixed_step(
                 -1 if obs.arrived else obs.front_q, ENERGY_WATCH_EVERY, obs.e_watch, active,
             )  # fmt: skip
             step += done
-            bar.update(done)
+            if bar is not None:
+                bar.update(done)
             obs.make_room()
             # bodies beyond the front (and the one just past it) are at rest: exact zeros
             moved = min(bodies.size, int(active[0]) + 1)
             _check_finite(scene, y[:, :moved], step, dt, bodies)
             obs.check_energy(moved)
-            target = bar.total = obs.front_stop(target, dt)
+            target = obs.front_stop(target, dt)
+            if bar is not None:
+                bar.total = target
     finally:
-        bar.close()
+        if bar is not None:
+            bar.close()
     return obs.recording(step, dt, step * integ.force_evals)
 
 

@@ -5,7 +5,7 @@ of :class:`Section` s) and rendered twice: :func:`to_markdown` and
 :func:`pipeline.publish.html.page_html`.
 
 For each figure (paper figures by number, then the supplementary ones; a figure with
-``figure.page_computes: false`` only when its derived dataset is already cached) a section gives: the
+``figure.peer`` only when its derived dataset is already cached) a section gives: the
 image, its caption (``figure.caption``), what our scene is (read from its scenario file), the lines of its
 ``numbers`` (read from the derived dataset, cached or computed through
 :func:`pipeline.workflow.stages.analyse_figure`) and links to its claims in the replication
@@ -28,10 +28,11 @@ from pipeline.publish.claims import KINDS, Claim, found_claims
 from pipeline.publish.content import ClaimLink, Page, Section
 from pipeline.publish.report import CLAIMS_NAME, REPORT_NAME, anchor, read_claims, shown_folder
 from pipeline.publish.text import MISSING, cell
-from pipeline.scenes.loading import Scenario
+from pipeline.scenes.scenario import Scenario
 from pipeline.store import atomic, provenance
-from pipeline.workflow import stages
+from pipeline.workflow import stages, targets
 from pipeline.workflow.figures import Collection, Figure
+from pipeline.workflow.paths import REPO, Paths
 
 PAGE_NAME = "index.md"
 HTML_PAGE_NAME = "index.html"
@@ -165,7 +166,7 @@ def section(
     fig: Figure,
     ds: xr.Dataset | None,
     why: str,
-    paths: stages.Paths,
+    paths: Paths,
     image_dir: str = "",
     claims: Sequence[ClaimLink] = (),
 ) -> Section:
@@ -185,7 +186,7 @@ def section(
     )
 
 
-def load_derived(fig: Figure, paths: stages.Paths, compute: bool = True) -> tuple[xr.Dataset | None, str]:
+def load_derived(fig: Figure, paths: Paths, compute: bool = True) -> tuple[xr.Dataset | None, str]:
     """The derived dataset of a figure (cached, or computed when ``compute``) and '' -- or None
     and the reason it is missing."""
     try:
@@ -196,9 +197,9 @@ def load_derived(fig: Figure, paths: stages.Paths, compute: bool = True) -> tupl
         return None, f"{type(exc).__name__}: {exc}"
 
 
-def sections(paths: stages.Paths, figures: Collection) -> list[tuple[Figure, xr.Dataset | None, str]]:
+def sections(paths: Paths, figures: Collection) -> list[tuple[Figure, xr.Dataset | None, str]]:
     """Every figure with its derived dataset (or the reason it is missing); a figure whose page
-    shows only cached data (``figure.page_computes: false``) and is not cached is left out."""
+    shows only cached data (``figure.peer``: ``Figure.page_computes``) and is not cached is left out."""
     out = []
     for fig in figures.figures:
         ds, why = load_derived(fig, paths, compute=fig.page_computes)
@@ -209,14 +210,14 @@ def sections(paths: stages.Paths, figures: Collection) -> list[tuple[Figure, xr.
 
 
 def build(
-    paths: stages.Paths,
+    paths: Paths,
     image_dir: str = "",
     stamp: str | None = None,
     loaded: Sequence[tuple[Figure, xr.Dataset | None, str]] | None = None,
 ) -> Page:
     """The page's content, once: ``image_dir`` is the prefix of the image and report links
     (``""`` for the page in ``paths.out``)."""
-    figures = stages.collection(paths)
+    figures = targets.collection(paths)
     loaded = sections(paths, figures) if loaded is None else loaded
     statuses = read_statuses(paths)
     peers = read_peer_statuses(paths)
@@ -225,7 +226,7 @@ def build(
         links.setdefault(c.figure, []).append(
             ClaimLink(c.id, anchor(c.id), statuses.get(c.id, "unknown"), peers.get(c.id, ""))
         )
-    version = provenance.code_version(stages.REPO)
+    version = provenance.code_version(REPO)
     stamp = stamp or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     generated = (
         f"Generated {stamp} from the derived datasets under `{shown_folder(paths.data)}`; code commit "
@@ -266,7 +267,7 @@ def kind_lines(claims: Sequence[Claim], robustness: dict[str, str], report_link:
     return lines
 
 
-def read_peer_statuses(paths: stages.Paths) -> dict[str, str]:
+def read_peer_statuses(paths: Paths) -> dict[str, str]:
     """Each claim's other-code checks from ``claims.json`` ("LAMMPS: agrees"; {} without one)."""
     try:
         claims = read_claims(Path(paths.out) / CLAIMS_NAME)
@@ -279,7 +280,7 @@ def read_peer_statuses(paths: stages.Paths) -> dict[str, str]:
     }
 
 
-def read_robustness(paths: stages.Paths) -> dict[str, str]:
+def read_robustness(paths: Paths) -> dict[str, str]:
     """Each claim's robustness verdict from ``claims.json`` ({} without one)."""
     try:
         return {c["id"]: c["robustness"]["verdict"] for c in read_claims(Path(paths.out) / CLAIMS_NAME)}
@@ -287,7 +288,7 @@ def read_robustness(paths: stages.Paths) -> dict[str, str]:
         return {}
 
 
-def read_statuses(paths: stages.Paths) -> dict[str, str]:
+def read_statuses(paths: Paths) -> dict[str, str]:
     """Each claim's status from the report's ``claims.json`` in ``paths.out`` ({} without one)."""
     try:
         return {c["id"]: c["status"] for c in read_claims(Path(paths.out) / CLAIMS_NAME)}
@@ -341,7 +342,7 @@ def _heading_anchor(heading: str) -> str:
     return "".join(ch if ch.isalnum() or ch in "-_" else "-" if ch == " " else "" for ch in text)
 
 
-def write_gallery(paths: stages.Paths) -> Path:
+def write_gallery(paths: Paths) -> Path:
     """Write ``paths.out / "index.md"`` and, with the same content, ``index.html`` (each
     atomically: a temporary file of this process, renamed into place); return the Markdown's
     path.  Derived datasets are read from the cache or computed."""

@@ -1,14 +1,17 @@
 """What every figure script (figures/*.py) shares: the non-interactive backend, the time-axis
-label in the paper's units, and saving one figure as PNG and PDF."""
+label in the paper's units, labels moved apart so they do not overlap, and saving one figure as
+PNG and PDF."""
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 from matplotlib.layout_engine import PlaceHolderLayoutEngine  # noqa: E402
 
 from pipeline.store import atomic  # noqa: E402
@@ -25,6 +28,22 @@ a figure drawn twice from the same data is the same bytes."""
 OPTIONS = {".png": {"pil_kwargs": {"compress_level": 3}}, ".pdf": {}}
 """Writer options per format.  PNG at zlib level 3: the same pixels as the default level 6, about
 4 % more bytes, and encoded in 0.4 of the time (the encoding was ~10 % of a figure's drawing)."""
+
+
+def spread_labels(ys: list[float], gap: float) -> list[float]:
+    """Label heights: ``ys`` moved apart (keeping their order) until neighbours are >= gap apart."""
+    order = np.argsort(ys)
+    out = np.array(ys, dtype=float)
+    for _ in range(50):
+        moved = False
+        for a, b in itertools.pairwise(order):
+            if out[b] - out[a] < gap:
+                mid = 0.5 * (out[a] + out[b])
+                out[a], out[b] = mid - gap / 2, mid + gap / 2
+                moved = True
+        if not moved:
+            break
+    return list(out)
 
 
 _AUTO_LAYOUT = ("figure.autolayout", "figure.constrained_layout.use")

@@ -38,7 +38,8 @@ from pipeline.publish.claims import (
 )
 from pipeline.publish.text import cell, number
 from pipeline.store import atomic, provenance
-from pipeline.workflow import stages
+from pipeline.workflow import targets
+from pipeline.workflow.paths import REPO, Paths
 
 REPORT_NAME = "replication_report.md"
 HTML_REPORT_NAME = "replication_report.html"
@@ -404,14 +405,14 @@ UNCOMMITTED = "(uncommitted changes)"
 
 def render(
     results: Sequence[ClaimResult],
-    paths: stages.Paths,
+    paths: Paths,
     stamp: str | None = None,
     citation: str | None = None,
     intro: str | None = None,
 ) -> str:
     """The report as Markdown text; ``citation`` and ``intro`` (the units) default to the
     collection module's."""
-    figures = stages.collection(paths)
+    figures = targets.collection(paths)
     citation = figures.citation if citation is None else citation
     intro = figures.intro if intro is None else intro
     try:
@@ -424,7 +425,7 @@ def render(
     ok = report_ok(results)
     peers = [p for r in results for p in r.peers]
     peer_counts = {s: sum(p.status == s for p in peers) for s in PEER_TEXT}
-    version = provenance.code_version(stages.REPO)
+    version = provenance.code_version(REPO)
     stamp = stamp or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     lines = [
         "# Replication report",
@@ -436,7 +437,7 @@ def render(
             f"`{version['commit'][:12]}`{' ' + UNCOMMITTED if version['dirty'] else ''}."
         ),
         "",
-        f"Environment: {environment_text(provenance.lock_status(stages.REPO))}.",
+        f"Environment: {environment_text(provenance.lock_status(REPO))}.",
         "",
         f"Machine: {machine_text(provenance.machine())}.",
         "",
@@ -485,8 +486,8 @@ def shown_folder(folder: Path) -> str:
     """A data folder as the page and report show it: relative to the repository when inside it,
     else its name only (a published page carries no machine paths)."""
     folder = Path(folder).resolve()
-    if folder.is_relative_to(stages.REPO):
-        return folder.relative_to(stages.REPO).as_posix() or "."
+    if folder.is_relative_to(REPO):
+        return folder.relative_to(REPO).as_posix() or "."
     return f"…/{folder.name}"
 
 
@@ -586,7 +587,7 @@ def read_claims(path: Path) -> list[dict]:
 
 
 def write_report(paths, claims: Sequence[Claim] | None = None, compute: bool = True) -> tuple[Path, bool]:
-    """Evaluate the claims on the derived datasets under ``paths`` (a ``stages.Paths``; cached or
+    """Evaluate the claims on the derived datasets under ``paths`` (a ``Paths``; cached or
     computed) and write ``paths.out / "replication_report.md"``.  Returns (path, every claim
     passed or differs in a documented way)."""
     results = evaluate_claims(paths, claims, compute=compute)

@@ -25,9 +25,9 @@ from PIL import Image
 from pipeline.publish.page import HTML_PAGE_NAME, PAGE_NAME
 from pipeline.publish.report import CLAIMS_NAME, HTML_REPORT_NAME, REPORT_NAME, UNCOMMITTED
 from pipeline.store import atomic, provenance
-from pipeline.workflow import stages
+from pipeline.workflow.paths import REPO
 
-SNAPSHOT = stages.REPO / "docs" / "snapshot"
+SNAPSHOT = REPO / "docs" / "snapshot"
 DOCUMENTS = (PAGE_NAME, HTML_PAGE_NAME, REPORT_NAME, HTML_REPORT_NAME, CLAIMS_NAME)
 _IMAGE = re.compile(r"""(?:\]\(|src=")([A-Za-z0-9_.-]+\.png)[)"]""")
 _MACHINE = re.compile(r"(?<![\w.])/(?:tmp|home|root|work|Users)/")
@@ -71,7 +71,7 @@ def refuse_uncommitted(repo: Path, target: Path, report_text: str = "") -> None:
         )
 
 
-def machine_paths(text: str, repo: Path = stages.REPO) -> list[str]:
+def machine_paths(text: str, repo: Path = REPO) -> list[str]:
     """Absolute paths of a machine named in ``text`` (the repository's folder included)."""
     found = [m.group(0) for m in _MACHINE.finditer(text)]
     return found + ([str(repo)] if str(repo) in text else [])
@@ -89,7 +89,7 @@ def compact_png(source: Path, target: Path, colours: int = 256) -> Path:
     return atomic.write_with(target, lambda tmp: small.save(tmp, format="PNG", optimize=True))
 
 
-def write_snapshot(out: Path, target: Path = SNAPSHOT, repo: Path | None = stages.REPO) -> list[Path]:
+def write_snapshot(out: Path, target: Path = SNAPSHOT, repo: Path | None = REPO) -> list[Path]:
     """Copy the page, the report and ``claims.json`` from ``out`` into ``target`` with a compact
     copy of every PNG they link; remove PNGs of ``target`` no longer linked.  Returns the files
     written.  Raises :class:`SnapshotError` naming what is missing, which machine path a

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 from pipeline.publish.claims import ClaimResult, evaluate_claims, found_claims
 from pipeline.publish.report import deviation_text, expected_text, value_with_uncertainty
-from pipeline.workflow import stages
+from pipeline.workflow import inventory, targets
 from pipeline.workflow.figures import Figure
+from pipeline.workflow.paths import Paths
 
 
 def claim_line(r: ClaimResult) -> str:
@@ -27,17 +28,17 @@ def claim_line(r: ClaimResult) -> str:
     return f"{text}; {r.reason}" if r.reason else text
 
 
-def figure_summary(figure: Figure, paths: stages.Paths) -> list[str]:
+def figure_summary(figure: Figure, paths: Paths) -> list[str]:
     """The figure's numbers (its ``numbers`` lines, Markdown) and one line per claim of its
     own, from its stored derived dataset."""
-    ds = stages.cached_derived(figure, paths)
+    ds = inventory.cached_derived(figure, paths)
     lines: list[str] = []
     if ds is not None and figure.numbers is not None:
         try:
             lines += [str(line) for line in figure.numbers(ds)]
         except Exception as exc:  # noqa: BLE001 -- a renamed variable must not hide the claims
             lines.append(f"could not read the numbers: {type(exc).__name__}: {exc}")
-    own = [c for c in found_claims(stages.collection(paths)) if c.figure == figure.name]
+    own = [c for c in found_claims(targets.collection(paths)) if c.figure == figure.name]
     if own:
         lines += [claim_line(r) for r in evaluate_claims(paths, own, compute=False)]
     return lines

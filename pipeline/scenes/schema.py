@@ -60,14 +60,11 @@ class FigureBlock(BaseModel):
     figure."""
     paper: int | None = None
     """Its number in the paper (``figure 5`` then finds it); absent: supplementary."""
-    page_computes: bool | None = None
-    """false: the page shows it only when its derived data is cached (default true)."""
     every_run: bool | None = None
     """false: the collection's claims about every run leave its runs out (default true)."""
     peer: str | None = None
-    """Another code its runs need (``lammps``): skipped, with a message, where it does not load."""
-    runs_alone: bool | None = None
-    """true: made with no other figure's work beside it (a study that times its runs)."""
+    """Another code its runs need (``lammps``): skipped, with a message, where it does not load;
+    the page shows it only when its derived data is cached."""
 
 
 class ScenarioFile(BaseModel):

@@ -21,7 +21,7 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -52,7 +52,7 @@ def imports_of(tree: ast.AST, package_dir: Path = PACKAGE_DIR) -> set[str]:
     names module ``pipeline.x.y`` when that is a module, else ``pipeline.x``.  Packages (their
     ``__init__``) are not returned; ``import pipeline.a.b`` gives ``pipeline.a.b``."""
     found: set[str] = set()
-    for node in ast.walk(tree):
+    for node in _statements([tree]):
         if isinstance(node, ast.Import):
             found.update(a.name for a in node.names if a.name.split(".")[0] == PACKAGE)
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
@@ -62,6 +62,24 @@ def imports_of(tree: ast.AST, package_dir: Path = PACKAGE_DIR) -> set[str]:
                 sub = f"{node.module}.{alias.name}"
                 found.add(sub if module_path(sub, package_dir) is not None else node.module)
     return {m for m in found if module_path(m, package_dir) is not None and not _is_package(m, package_dir)}
+
+
+_BLOCKS = ("body", "orelse", "finalbody", "handlers", "cases")
+"""The fields of a node that hold statements (an except clause's and a match case's own
+``body`` included)."""
+
+
+def _statements(nodes: list[ast.AST]) -> Iterator[ast.AST]:
+    """``nodes`` and every statement inside them, at any depth.  An import is a statement, and
+    statements nest only in these blocks, never in an expression, so this finds every import
+    :func:`ast.walk` finds while visiting a tenth of its nodes (a process's first engine key
+    parses and reads ~18 files)."""
+    for node in nodes:
+        yield node
+        for field in _BLOCKS:
+            inner = getattr(node, field, None)
+            if isinstance(inner, list):
+                yield from _statements(inner)
 
 
 def _parse(path: Path) -> ast.Module:

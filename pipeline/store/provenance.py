@@ -76,11 +76,11 @@ CODE_FOLDERS = ("pipeline", "figures")
 code: the package and the figures (a new figure module or scene the commit does not hold)."""
 
 
-def code_version(repo_root: Path) -> dict:
+def code_version(repo_root: Path, outputs: tuple[str, ...] = ("data",)) -> dict:
     """``{"commit": HEAD sha or "unknown", "dirty": bool}`` for the git tree at ``repo_root``.
 
     ``dirty`` is True when a tracked file differs from HEAD (staged or not), ignoring anything
-    under ``data/``, or when a file under :data:`CODE_FOLDERS` is untracked (and not ignored by
+    under ``outputs`` (paths from the root: what the caller itself writes; default ``data/``), or when a file under :data:`CODE_FOLDERS` is untracked (and not ignored by
     ``.gitignore``): the commit alone would not reproduce what that code made.  When git cannot
     tell (no git, not a repository) the commit is ``"unknown"`` and ``dirty`` is True: a clean
     state cannot be claimed.  Never raises.
@@ -90,7 +90,12 @@ def code_version(repo_root: Path) -> dict:
     if not commit:
         return {"commit": "unknown", "dirty": True}
     status = _git(
-        Path(repo_root), "status", "--porcelain", "--untracked-files=all", "--", ":(top,exclude)data"
+        Path(repo_root),
+        "status",
+        "--porcelain",
+        "--untracked-files=all",
+        "--",
+        *(f":(top,exclude){p}" for p in outputs),
     )
     dirty = True if status is None else any(_uncommitted(line) for line in status.splitlines())
     return {"commit": commit, "dirty": dirty}
@@ -129,11 +134,28 @@ def package_versions() -> dict[str, str]:
 def _find_versions() -> dict[str, str]:
     out = {"python": platform.python_version()}
     for key, dist in PACKAGES.items():
-        try:
-            out[key] = importlib.metadata.version(dist)
-        except importlib.metadata.PackageNotFoundError:
-            out[key] = "absent"
+        version = installed_version(dist)
+        out[key] = "absent" if version is None else version
     return out
+
+
+def installed_version(dist: str) -> str | None:
+    """``importlib.metadata.version(dist)``, None where it is not installed: the distribution
+    found as ``version`` finds it, its ``Version`` read from the head of its metadata file
+    without the e-mail parser ``version`` runs over the whole file (~3x faster: a process
+    that writes a dataset looks up the ~60 packages of the lock)."""
+    try:
+        found = importlib.metadata.distribution(dist)
+    except importlib.metadata.PackageNotFoundError:
+        return None
+    text = found.read_text("METADATA") or found.read_text("PKG-INFO") or ""
+    for line in text.splitlines():
+        if not line:  # the end of the headers
+            break
+        key, sep, value = line.partition(":")
+        if sep and key.strip().lower() == "version":
+            return value.strip()
+    return found.version  # no Version header where looked: the full parse says
 
 
 @functools.lru_cache(maxsize=1)
@@ -187,13 +209,7 @@ def lock_status(repo_root: Path) -> str:
     locked = locked_versions(text)
     if not locked:
         return "no lock"
-    installed: dict[str, str | None] = {}
-    for name in locked:
-        try:
-            installed[name] = importlib.metadata.version(name)
-        except importlib.metadata.PackageNotFoundError:
-            installed[name] = None
-    return compare_with_lock(locked, installed)
+    return compare_with_lock(locked, {name: installed_version(name) for name in locked})
 
 
 # --------------------------------------------------------------------------- the machine

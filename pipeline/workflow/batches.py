@@ -44,7 +44,7 @@ class Batch:
     """Members ``first`` .. ``first + len(members) - 1`` of scene group ``group``; ``sweep``
     False: the one run of a group without sweep (stored in a file of its own); ``base``: the
     group's base scene, whose unswept parts the members share (their keys are computed by
-    parts, ``stages.member_keys``), or None."""
+    parts, ``cache_keys.member_keys``), or None."""
 
     group: str
     first: int

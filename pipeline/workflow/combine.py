@@ -1,4 +1,5 @@
-"""The raw datasets of one scene group as one dataset: a sweep stacked along ``member``.
+"""The raw datasets of one scene group as one dataset: its runs stacked along ``member``, a
+single run as a sweep of one (the shape ``pipeline.store.members`` describes and reads).
 
 Part of every derived dataset's key (an analysis reads what this returns)."""
 
@@ -9,44 +10,73 @@ from collections.abc import Iterable
 import numpy as np
 import xarray as xr
 
-from pipeline.scenes.loading import SceneGroup
+from pipeline.scenes.scenario import SceneGroup
+from pipeline.store import netcdf
+from pipeline.store.compare import VOLATILE_ATTRS
+from pipeline.store.members import CODE_ATTRS, MEMBER, RUN_ATTRS
 from pipeline.workflow import batches
 
-RUN_ATTRS = ("wall_time_s", "energy_rel_drift", "momentum_rel_drift", "dt", "steps", "end_time", "scene_json")
-"""Run attributes kept per member as ``run_<name>`` variables of a combined sweep."""
-CODE_ATTRS = ("peer_version",)
-"""Run attributes that only another code's runs carry (``pipeline.peers``: its version), kept
-as ``run_<name>`` (an empty string for the engine's members) where any member has one."""
+NOT_SHARED = frozenset({netcdf.SHA_ATTR, netcdf.COMPLETE_ATTR, netcdf.KEY_ATTR, *VOLATILE_ATTRS})
+"""Attributes of a stored file about the file -- its digest, completeness and key; when, where and
+with which code it was written -- not about its runs: not kept on the combined dataset (the same
+runs read from two files combine to the same dataset)."""
 
 
 def combine(group: SceneGroup, parts: Iterable[xr.Dataset]) -> xr.Dataset:
-    """One dataset per scene group: a sweep, stored in batch datasets
-    (:func:`pipeline.workflow.batches.pack`, in member order), is stacked along ``member`` with
-    each sweep dimension as a coordinate of it; ragged dims (peaks) are padded with NaN.  A group
-    without sweep is its one run's dataset.  ``parts`` is read once, in order, and each batch is
-    reduced to what the result keeps (its public variables, the ``RUN_ATTRS`` per member) before
-    the next is taken, so a caller that hands them over one by one (``stages.simulate_scenario``)
-    never holds every whole batch and the result at once."""
+    """One dataset per scene group (``pipeline.store.members``): a sweep, stored in batch
+    datasets (:func:`pipeline.workflow.batches.pack`, in member order), or a single run, stored
+    as its own dataset, is stacked along ``member`` with each sweep dimension as a coordinate of
+    it; ragged dims (peaks) are padded with NaN; the ``RUN_ATTRS`` become ``run_<name>`` per
+    member and the attributes all parts share (but for those about the files, ``NOT_SHARED``) stay.
+    ``parts`` is read once, in order, and each batch is reduced to what the result keeps (its
+    public variables, the ``RUN_ATTRS`` per member) before the next is taken, so a caller that
+    hands them over one by one (``stages.simulate_scenario``) never holds every whole batch and
+    the result at once."""
+    if not group.dims:  # a single run's own file: a batch of one
+        parts = (batches.pack([p], [""]) for p in parts)
+    coords = {dim: [m.coords[dim] for m in group.members] for dim in group.dims}
+    return stacked(parts, coords)
+
+
+def one_run(ds: xr.Dataset) -> xr.Dataset:
+    """A single run's own dataset (as simulated or stored) as its group's dataset: a sweep of
+    one (what :func:`combine` gives for a group without sweep)."""
+    return stacked([batches.pack([ds], [""])], {})
+
+
+def stacked(parts: Iterable[xr.Dataset], coords: dict[str, list]) -> xr.Dataset:
+    """Batch datasets stacked along ``member`` (see :func:`combine`), ``coords`` (sweep dim ->
+    value per member) as coordinates along it."""
     public: list[xr.Dataset] = []
     runs: dict[str, list] = {name: [] for name in RUN_ATTRS + CODE_ATTRS}
+    shared: dict | None = None
     for p in parts:
-        if not group.dims:
-            return p
+        attrs = {k: v for k, v in p.attrs.items() if k not in NOT_SHARED and k not in runs}
+        shared = attrs if shared is None else {k: v for k, v in shared.items() if _same(attrs.get(k), v)}
         public.append(batches.public(p))
         for name in runs:
             runs[name] += batches.member_attrs(p, name)
         del p  # the batch goes (but for what ``public`` keeps) before the next is asked for
     ds = batches.stack(public, batches.ragged_dims(public))
     del public
-    ds = ds.assign_coords(member=("member", list(range(ds.sizes["member"]))))
-    for dim in group.dims:
-        ds = ds.assign_coords({dim: ("member", [m.coords[dim] for m in group.members])})
+    n = len(runs[RUN_ATTRS[0]])  # members (a run may record nothing along member: no field, no peak)
+    ds = ds.assign_coords({MEMBER: (MEMBER, list(range(n)))})
+    for dim, values in coords.items():
+        ds = ds.assign_coords({dim: (MEMBER, values)})
     for name in RUN_ATTRS:
-        ds[f"run_{name}"] = ("member", _column(runs.pop(name)))
+        ds[f"run_{name}"] = (MEMBER, _column(runs.pop(name)))
     for name, values in runs.items():
         if any(v is not None for v in values):
-            ds[f"run_{name}"] = ("member", _column(["" if v is None else str(v) for v in values]))
+            ds[f"run_{name}"] = (MEMBER, _column(["" if v is None else str(v) for v in values]))
+    ds.attrs = shared or {}
     return ds
+
+
+def _same(a: object, b: object) -> bool:
+    try:
+        return type(a) is type(b) and bool(np.all(a == b))
+    except (TypeError, ValueError):
+        return False
 
 
 _CHUNK = 4096

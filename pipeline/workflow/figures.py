@@ -16,12 +16,11 @@ key                   required  what
 ``figure.caption``    yes       the caption it stands beside (the paper's words for a paper figure)
 ``figure.paper``      no        its number in the paper (``figure 5`` then finds it); absent:
                                 supplementary
-``figure.page_computes``  no    false: the page shows it only when its derived data is cached
 ``figure.every_run``  no        false: the collection's claims about every run leave its runs out
+                                (a study that loosens the energy tolerance on purpose)
 ``figure.peer``       no        another code its runs need (``lammps``): skipped, with a message, by
-                                the runs of every figure where that code does not load
-``figure.runs_alone`` no        true: made with no other figure's work beside it (a study that times
-                                its runs); ``figure`` with ``--jobs`` makes it after the others
+                                the runs of every figure where that code does not load; the page
+                                shows it only when its derived data is cached
 ====================  ========  ======================================================================
 
 The module provides:
@@ -32,7 +31,12 @@ name               required  what
 ``VARIABLES``      yes       ``{name: Variable(dims, units, long_name)}`` of its derived dataset (the
                              shared coordinates and variables come from
                              :data:`pipeline.store.variables.SHARED`, through ``shared(...)``)
-``analyse``        yes       ``analyse(raws: {group: raw Dataset}) -> derived Dataset``
+``analyse``        yes       ``analyse(raws: {group: raw Dataset}) -> derived Dataset`` (with
+                             ``time_runs``: ``analyse(raws, timings)``)
+``time_runs``      no        ``time_runs(raws) -> timings Dataset``: its timing stage, wall-clock
+                             measurements of reruns of its scenes, stored as raw data
+                             (:mod:`pipeline.workflow.timing`); ``figure --jobs`` makes such a
+                             figure after the others, alone
 ``plot``           yes       ``plot(derived, stem_path) -> [paths]`` (PNG and PDF)
 ``numbers``        no        ``numbers(derived) -> [Markdown lines]`` shown on the page
 ``CLAIMS``         no        the claims it checks (``pipeline.publish.claims.Claim``, built with
@@ -62,6 +66,7 @@ from __future__ import annotations
 import ast
 import functools
 import importlib.util
+import shutil
 import sys
 import traceback
 import types
@@ -71,21 +76,22 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from pipeline.scenes.loading import Scenario, load_scenario, read_declarations
+from pipeline.scenes.loading import load_scenario, read_declarations
+from pipeline.scenes.scenario import Scenario
 from pipeline.store.codehash import file_stamps
 from pipeline.store.variables import Variable
 
 REQUIRED = ("VARIABLES", "analyse", "plot")
+TIMING_HOOK = "time_runs"
+"""The optional name of a module's timing stage (:mod:`pipeline.workflow.timing`)."""
 ANALYSIS_ROOTS = ("analyse", "VARIABLES")
 """The names whose code computes a derived dataset (its cache key follows what they reach)."""
 DRAWING_ROOTS = ("plot",)
 DECLARED: Mapping[str, tuple[type, ...]] = {
     "caption": (str,),
     "paper": (int,),
-    "page_computes": (bool,),
     "every_run": (bool,),
     "peer": (str,),
-    "runs_alone": (bool,),
 }
 """The keys of a scenario file's ``figure`` block and the types of their values."""
 DECLARED_REQUIRED = ("caption",)
@@ -182,6 +188,8 @@ class Figure:
     """The scenario file's ``figure`` block."""
     loaded: types.ModuleType | None = field(default=None, repr=False, compare=False)
     """The module when discovery had to import it already."""
+    timed: bool = field(default=False, compare=False)
+    """Whether the module defines ``time_runs``: the figure has a timing stage."""
 
     @cached_property
     def module(self) -> types.ModuleType:
@@ -212,6 +220,11 @@ class Figure:
         return self.module.plot
 
     @property
+    def time_runs(self) -> Callable:
+        """Its timing stage (only where :attr:`timed`)."""
+        return getattr(self.module, TIMING_HOOK)
+
+    @property
     def numbers(self) -> Callable | None:
         return getattr(self.module, "numbers", None)
 
@@ -225,7 +238,8 @@ class Figure:
 
     @property
     def page_computes(self) -> bool:
-        return bool(self.declared.get("page_computes", True))
+        """Whether the page computes it when it is not cached: not when its runs need another code."""
+        return self.peer is None
 
     @property
     def every_run(self) -> bool:
@@ -234,10 +248,6 @@ class Figure:
     @property
     def peer(self) -> str | None:
         return self.declared.get("peer")
-
-    @property
-    def runs_alone(self) -> bool:
-        return bool(self.declared.get("runs_alone", False))
 
     @property
     def peer_checks(self) -> tuple:
@@ -306,6 +316,21 @@ def _module_source(folder: Path, name: str) -> Path | None:
     return None
 
 
+def copy_module(folder: Path, name: str, dest: Path, as_name: str | None = None) -> Path:
+    """Copy figure ``name``'s module from ``folder`` into ``dest`` under ``as_name`` (default:
+    its name): its file, or its package folder without ``__pycache__``.  Returns the copy's
+    source (``<as_name>.py`` or ``<as_name>/__init__.py``); FileNotFoundError when ``folder`` has
+    no module ``name``.  (Its scenario file is the caller's: copies usually run other scenes.)"""
+    source = _module_source(Path(folder), name)
+    if source is None:
+        raise FileNotFoundError(f"no figure module {name}.py or {name}/__init__.py in {folder}")
+    as_name = as_name or name
+    if source.name != "__init__.py":
+        return Path(shutil.copy(source, Path(dest) / f"{as_name}.py"))
+    shutil.copytree(source.parent, Path(dest) / as_name, ignore=shutil.ignore_patterns("__pycache__"))
+    return Path(dest) / as_name / "__init__.py"
+
+
 def load_module(source: Path, unique: str) -> types.ModuleType:
     """Import a figure module from its file under a name of its own (``unique``); a folder
     module can import its siblings relatively.  Import errors become :class:`FigureError`."""
@@ -316,16 +341,37 @@ def load_module(source: Path, unique: str) -> types.ModuleType:
     if spec is None or spec.loader is None:
         raise FigureError(f"{source}: cannot be imported")
     module = importlib.util.module_from_spec(spec)
+    _forget(unique)  # a package's files imported before (then edited) are read again
     sys.modules[unique] = module
     try:
         spec.loader.exec_module(module)
     except Exception as exc:  # noqa: BLE001 -- any import failure of a figure file is the file's
-        sys.modules.pop(unique, None)
-        frames = [n for f, n in traceback.walk_tb(exc.__traceback__) if f.f_code.co_filename == str(source)]
-        line = getattr(exc, "lineno", None) if isinstance(exc, SyntaxError) else (frames or [None])[-1]
-        where = f"{source}:{line}" if line else str(source)
+        _forget(unique)
+        where = _failing_line(exc, source, is_pkg)
         raise FigureError(f"{where}: the figure module fails to import: {type(exc).__name__}: {exc}") from exc
     return module
+
+
+def _failing_line(exc: BaseException, source: Path, is_pkg: bool) -> str:
+    """``file:line`` of a figure module's import failure: the line of the figure's own file (for a
+    package, any of its files) where it failed, the deepest such frame; else the module's file."""
+    ours = (lambda f: Path(f).parent == source.parent) if is_pkg else (lambda f: Path(f) == source)
+    if isinstance(exc, SyntaxError) and exc.filename and ours(exc.filename):
+        return f"{exc.filename}:{exc.lineno}"
+    frames = [
+        (f.f_code.co_filename, n)
+        for f, n in traceback.walk_tb(exc.__traceback__)
+        if ours(f.f_code.co_filename)
+    ]
+    if frames:
+        return f"{frames[-1][0]}:{frames[-1][1]}"
+    return str(source)
+
+
+def _forget(unique: str) -> None:
+    """Drop module ``unique`` and its submodules (a package's files) from ``sys.modules``."""
+    for key in [k for k in sys.modules if k == unique or k.startswith(f"{unique}.")]:
+        del sys.modules[key]
 
 
 def _check_defined(missing: list[str], source: Path) -> None:
@@ -340,7 +386,9 @@ def check_contract(module: types.ModuleType, source: Path) -> None:
     """Raise :class:`FigureError` naming ``source`` and every missing or malformed part."""
     _check_defined([n for n in REQUIRED if not hasattr(module, n)], source)
     bad = [
-        n for n in ("analyse", "plot", "numbers") if hasattr(module, n) and not callable(getattr(module, n))
+        n
+        for n in ("analyse", "plot", "numbers", TIMING_HOOK)
+        if hasattr(module, n) and not callable(getattr(module, n))
     ]
     variables = module.VARIABLES
     if not isinstance(variables, Mapping) or not all(isinstance(v, Variable) for v in variables.values()):
@@ -420,7 +468,11 @@ def _find_figures(folder: Path, stamp: tuple) -> Collection:
             check_contract(module, source)
         else:
             check_outline(outline, source)  # type: ignore[arg-type]
-        figures.append(Figure(name, scenario_file, source, unique, title, declared, loaded=module))
+        names = set(dir(module)) if module is not None else outline.names  # type: ignore[union-attr]
+        timed = TIMING_HOOK in names
+        figures.append(
+            Figure(name, scenario_file, source, unique, title, declared, loaded=module, timed=timed)
+        )
     numbers: dict[int, str] = {}
     for f in figures:
         if f.paper_figure is not None:

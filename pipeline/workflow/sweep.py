@@ -11,33 +11,39 @@ docs/sweeps.md.
 
 from __future__ import annotations
 
-import atexit
-import contextlib
 import logging
-import os
 import sys
 import threading
 import time
-import traceback
 import uuid
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import xarray as xr
 
-from pipeline.scenes.loading import Member, Scenario
+from pipeline.scenes.scenario import Scenario
 from pipeline.store import netcdf as store
-from pipeline.workflow import batches, stages
+from pipeline.workflow import cache_keys, runners, runs
+from pipeline.workflow.clusters import ClusterError, Session, default_workers, shared_session
+from pipeline.workflow.paths import Paths
+from pipeline.workflow.sweep_tasks import (
+    Landed,
+    MemberFailure,
+    SweepError,
+    batch_task,
+    compute_batch,
+    expected_file,
+    netcdf_io,
+    read_file,
+)
 from pipeline.workflow.warm import families_of, warm_numba
 
 log = logging.getLogger(__name__)
 
 LOCAL_BELOW = 2
 """A call with fewer members than this to compute runs them in the client, not on the cluster."""
-CONNECT_TIMEOUT_S = 10.0
-"""How long connecting to a scheduler may take before it is reported as unreachable."""
 WORKERLESS_WAIT_S = 60.0
 """How long a sweep waits with no worker at all (all lost, none joining) before it fails."""
 POLL_S = 1.0
@@ -45,60 +51,7 @@ POLL_S = 1.0
 
 
 # --------------------------------------------------------------------------------------------
-# Failures
-# --------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class MemberFailure:
-    """One member that raised: its scene ``name``, sweep ``coords`` (dim -> value), the
-    ``error`` as ``"<ExceptionType>: <message>"`` and the formatted (remote) ``traceback``."""
-
-    name: str
-    coords: dict[str, Any]
-    error: str
-    traceback: str = ""
-
-    @classmethod
-    def of(cls, member: Member, exc: BaseException, tb: Any = None) -> MemberFailure:
-        tb = tb if tb is not None else exc.__traceback__
-        text = "".join(traceback.format_exception(type(exc), exc, tb))
-        return cls(member.scene.name, dict(member.coords), f"{type(exc).__name__}: {exc}", text)
-
-    def line(self) -> str:
-        coords = ", ".join(f"{k}={v!r}" for k, v in self.coords.items()) or "no sweep coordinates"
-        return f"{self.name} ({coords}): {self.error}"
-
-
-class ClusterError(RuntimeError):
-    """The dask scheduler cannot be reached, or was lost, or every worker was: what happened,
-    the address and what to do.  Members finished before are in the cache."""
-
-
-class SweepError(RuntimeError):
-    """Some members of a sweep failed; all the others were computed and cached.
-
-    ``failures``: one :class:`MemberFailure` per failed member, in member order;
-    ``results``: the batches' datasets in batch order (read from their files), ``None`` where
-    every member of the batch failed;
-    ``scenario``: the scenario file's stem.
-    """
-
-    def __init__(
-        self, scenario: str, failures: list[MemberFailure], results: list[xr.Dataset | None]
-    ) -> None:
-        self.scenario = scenario
-        self.failures = list(failures)
-        self.results = list(results)
-        head = f"{len(self.failures)} of {len(self.results)} member(s) of {scenario} failed:"
-        super().__init__("\n".join([head, *(f"  {f.line()}" for f in self.failures)]))
-
-    def __reduce__(self) -> tuple[Any, ...]:
-        return (SweepError, (self.scenario, self.failures, self.results))
-
-
-# --------------------------------------------------------------------------------------------
-# Tasks
+# What the client ships to a task
 # --------------------------------------------------------------------------------------------
 
 
@@ -107,207 +60,16 @@ def _shell(scenario: Scenario) -> Scenario:
     return Scenario(scenario.file, scenario.title, {})
 
 
-_io_lock = threading.RLock()
-
-
-@contextlib.contextmanager
-def netcdf_io() -> Iterator[None]:
-    """Hold while reading or writing cache files in a process that runs dask tasks.
-
-    netCDF I/O here (xarray + netCDF4 1.7 + HDF5 2.2) is not safe from two threads of one
-    process at once, xarray's own locks notwithstanding: three threads looping over
-    ``store.write_dataset``/``read_dataset`` segfault within seconds (measured).  So one thread
-    of a process does cache I/O at a time.  Worker processes have one thread each (the default),
-    so this never waits there; thread workers (``processes=False``) run whole members one at a
-    time, which costs them nothing as the numba loop holds the GIL anyway.  (The write lock is
-    the store's own process-local one, whatever the dask scheduler: see
-    ``pipeline.store.netcdf._write_netcdf``.)
-    """
-    with _io_lock:
-        yield
-
-
-def compute_batch(
-    scenario: Scenario,
-    batch: stages.Batch,
-    paths: stages.Paths,
-    force: bool,
-    found: dict[str, tuple[Path, int]] | None = None,
-) -> tuple[xr.Dataset | None, list[MemberFailure]]:
-    """Warm numba (once per process), simulate a batch's missing members and write its file;
-    returns the batch as stored (None when every member failed) and the failures.  ``found``:
-    where its members are stored already, when the caller has looked."""
-    warm_numba(families_of(m.scene for m in batch.members))
-    failed: stages.Failures = []
-    with netcdf_io():
-        ds = stages.simulate_batch(scenario, batch, paths, force, failures=failed, found=found)
-    return ds, [MemberFailure.of(m, exc) for m, exc in failed]
-
-
-@dataclass(frozen=True)
-class Landed:
-    """What a task sends back instead of its batch: the file it wrote (an absolute path on the
-    worker's disk), the member keys it holds (in member order; fewer than the batch's when some
-    failed) and the worker's address (to read the file there when the client's disk is not the
-    worker's).  A few hundred bytes, where the batch would be ~1-2 MB."""
-
-    path: str
-    keys: tuple[str, ...]
-    worker: str | None
-    key: str | None = None
-    """A single run's key (its file's ``store_key``); None for a batch, whose ``keys`` say it."""
-
-
-def batch_task(
-    scenario: Scenario,
-    batch: stages.Batch,
-    paths: stages.Paths,
-    force: bool,
-    found: dict[str, tuple[Path, int]] | None = None,
-) -> tuple[Landed | None, list[MemberFailure]]:
-    """The task: :func:`compute_batch`, returning a :class:`Landed` summary of the file it
-    wrote (None when every member failed) and the failures."""
-    ds, failures = compute_batch(scenario, batch, paths, force, found)
-    if ds is None:
-        return None, failures
-    keys = tuple(batches.keys_of(ds)) if batch.sweep else ()
-    key = None if batch.sweep else ds.attrs.get(store.KEY_ATTR)
-    try:
-        from distributed import get_worker
-
-        worker: str | None = get_worker().address
-    except (ImportError, ValueError):  # not in a worker
-        worker = None
-    return Landed(str(stored_path(scenario, batch, paths, keys)), keys, worker, key), failures
-
-
-def stored_path(scenario: Scenario, batch: stages.Batch, paths: stages.Paths, keys: tuple[str, ...]) -> Path:
-    """Where the dataset of ``batch`` as stored has its file: ``keys``, the members it holds (a
-    sweep's; none for a single run)."""
-    if batch.sweep:
-        return stages.batch_path(scenario, batch, paths, list(keys))
-    return stages.member_path(scenario, batch.members[0], paths)
-
-
-def read_file(path: str | Path, keys: tuple[str, ...] = (), key: str | None = None) -> xr.Dataset | None:
-    """The valid dataset at ``path`` (holding the members ``keys``, or stored under ``key``, when
-    given), or None.  Says nothing: a file not used is computed again, and that says why."""
-    with netcdf_io():
-        ds, _ = store.check_dataset(Path(path), key)
-    if ds is not None and keys and not batches.holds(ds, list(keys)):
-        return None
-    return ds
-
-
-def expected_file(scenario: Scenario, batch: stages.Batch, paths: stages.Paths) -> Landed:
-    """The file that holds exactly the batch's members when it is cached (it may not be there)."""
-    if not batch.sweep:
-        key = stages.member_key(batch.members[0])
-        return Landed(str(stages.member_path(scenario, batch.members[0], paths, key=key)), (), None, key)
-    keys = stages.member_keys(batch.members, None, batch.base)
-    return Landed(str(stages.batch_path(scenario, batch, paths, keys)), tuple(keys), None)
-
-
-def _stored(
-    batch: stages.Batch, found: dict[str, tuple[Path, int]]
-) -> Iterator[tuple[str, tuple[Path, int]]]:
+def _stored(batch: runs.Batch, found: dict[str, tuple[Path, int]]) -> Iterator[tuple[str, tuple[Path, int]]]:
     """The entries of ``found`` for the members of ``batch`` (absolute paths, for a worker)."""
-    for k in stages.member_keys(batch.members, None, batch.base) if batch.sweep else []:
+    for k in cache_keys.member_keys(batch.members, None, batch.base) if batch.sweep else []:
         if k in found:
             path, i = found[k]
             yield k, (Path(path).resolve(), i)
 
 
-def _absolute(paths: stages.Paths) -> stages.Paths:
-    return stages.Paths(data=Path(paths.data).resolve(), out=Path(paths.out).resolve())
-
-
-# --------------------------------------------------------------------------------------------
-# Clusters
-# --------------------------------------------------------------------------------------------
-
-
-def default_workers() -> int:
-    """Worker processes of a default LocalCluster: the CPUs this process may run on."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not Linux
-        return max(1, os.cpu_count() or 1)
-
-
-@dataclass
-class _Session:
-    client: Any
-    cluster: Any = None
-    warmed: set[str] = field(default_factory=set)
-
-    def close(self) -> None:
-        with contextlib.suppress(Exception):
-            self.client.close()
-        if self.cluster is not None:
-            with contextlib.suppress(Exception):
-                self.cluster.close()
-
-
-_sessions: dict[tuple, _Session] = {}
-_sessions_lock = threading.Lock()
-
-
-def close_all() -> None:
-    """Close every client and LocalCluster this module started (also run at exit)."""
-    with _sessions_lock:
-        for s in _sessions.values():
-            s.close()
-        _sessions.clear()
-
-
-atexit.register(close_all)
-
-
-def connect(address: str, timeout: float = CONNECT_TIMEOUT_S) -> Any:
-    """A client of the scheduler at ``address``; :class:`ClusterError` naming it when it does
-    not answer within ``timeout`` seconds (or is no address at all)."""
-    from distributed import Client
-    from distributed.comm import get_address_host_port, parse_address
-
-    try:
-        if parse_address(address)[0] in ("tcp", "tls", "ws", "wss"):
-            get_address_host_port(address)  # a malformed address: refused before a Client exists
-        return Client(address, timeout=timeout, set_as_default=False)
-    except Exception as exc:  # noqa: BLE001 -- OSError, TimeoutError, ValueError for a bad address
-        why = (str(exc).splitlines() or [type(exc).__name__])[0]
-        raise ClusterError(
-            f"cannot reach a dask scheduler at {address!r} within {timeout:g} s ({why}); start one "
-            "(`dask scheduler`) and give its address, or leave out --scheduler and "
-            "$DASK_SCHEDULER_ADDRESS to run serially"
-        ) from None
-
-
-def _session(address: str | None, workers: int | None, processes: bool) -> _Session:
-    """The shared client for a scheduler address, or for a LocalCluster of that shape."""
-    key = (address, workers if address is None else None, processes if address is None else None)
-    with _sessions_lock:
-        s = _sessions.get(key)
-        if s is not None and s.client.status == "running":
-            return s
-        from distributed import Client, LocalCluster
-
-        # set_as_default=False: the user's dask default stays as it was (and xarray in this
-        # process keeps its local netCDF locks)
-        if address is not None:
-            s = _Session(connect(address))
-        else:
-            n = workers or default_workers()
-            cluster = LocalCluster(
-                n_workers=n,
-                threads_per_worker=1,
-                processes=processes,
-                dashboard_address="127.0.0.1:0",
-                silence_logs=logging.CRITICAL,
-            )
-            s = _Session(Client(cluster, set_as_default=False), cluster)
-        _sessions[key] = s
-        return s
+def _absolute(paths: Paths) -> Paths:
+    return Paths(data=Path(paths.data).resolve(), out=Path(paths.out).resolve())
 
 
 # --------------------------------------------------------------------------------------------
@@ -328,7 +90,7 @@ class SweepStats:
 
 
 class DaskRunner:
-    """A :data:`stages.MemberRunner` on dask.distributed (see the module docstring).
+    """A :data:`runners.MemberRunner` on dask.distributed (see the module docstring).
 
     Give ``client`` (an existing ``distributed.Client``), or ``address`` (a scheduler), or
     neither (a LocalCluster of ``workers`` processes, 1 thread each, started on first need).
@@ -356,7 +118,7 @@ class DaskRunner:
         self.progress = progress
         self.local_below = local_below
         self.workerless_wait = workerless_wait
-        self._given = _Session(client) if client is not None else None
+        self._given = Session(client) if client is not None else None
         self.last = SweepStats()
 
     def __repr__(self) -> str:
@@ -364,11 +126,11 @@ class DaskRunner:
             return "DaskRunner(client)"
         return f"DaskRunner({self.address or f'LocalCluster({self.workers or default_workers()})'})"
 
-    def _session(self) -> _Session:
-        return self._given or _session(self.address, self.workers, self.processes)
+    def _session(self) -> Session:
+        return self._given or shared_session(self.address, self.workers, self.processes)
 
     def __call__(
-        self, scenario: Scenario, batch_list: list[stages.Batch], paths: stages.Paths, force: bool
+        self, scenario: Scenario, batch_list: list[runs.Batch], paths: Paths, force: bool
     ) -> Iterator[xr.Dataset]:
         """Compute what is missing (on the cluster, or in the client below ``local_below``
         members), then return an iterator over the batches' datasets in batch order, each read
@@ -385,7 +147,7 @@ class DaskRunner:
         missing = sum(len(batch_list[i].members) for i in todo)
         cached = total - missing
         failures: list[MemberFailure] = []
-        bar = stages.member_bar(scenario, total, cached, disable=not self.progress)
+        bar = runners.member_bar(scenario, total, cached, disable=not self.progress)
         local = missing < self.local_below
         try:
             if not todo:
@@ -421,9 +183,9 @@ class DaskRunner:
     @staticmethod
     def _datasets(
         scenario: Scenario,
-        batch_list: list[stages.Batch],
+        batch_list: list[runs.Batch],
         results: list[Landed | xr.Dataset | None],
-        paths: stages.Paths,
+        paths: Paths,
     ) -> Iterator[xr.Dataset]:
         """Each batch's dataset, in order: read from the file its entry names (dropping the
         entry), or the entry itself; a cached file found invalid now (corrupt) is computed
@@ -434,7 +196,7 @@ class DaskRunner:
                 continue
             ds = read_file(entry.path, entry.keys, entry.key) if isinstance(entry, Landed) else entry
             if ds is None:
-                ds, failed = compute_batch(scenario, b, paths, False, stages.files_index(scenario, paths))
+                ds, failed = compute_batch(scenario, b, paths, False, runs.files_index(scenario, paths))
                 if failed or ds is None:
                     raise SweepError(scenario.file.stem, failed, [ds])
             yield ds
@@ -442,21 +204,21 @@ class DaskRunner:
     def _run_local(
         self,
         scenario: Scenario,
-        batch_list: list[stages.Batch],
+        batch_list: list[runs.Batch],
         todo: list[int],
-        paths: stages.Paths,
+        paths: Paths,
         force: bool = False,
     ) -> Iterator[tuple[int, xr.Dataset | None, list[MemberFailure]]]:
-        found = {} if force else stages.files_index(scenario, paths)
+        found = {} if force else runs.files_index(scenario, paths)
         for i in todo:
             yield i, *compute_batch(scenario, batch_list[i], paths, force, found)
 
     def _run_cluster(
         self,
         scenario: Scenario,
-        batch_list: list[stages.Batch],
+        batch_list: list[runs.Batch],
         todo: list[int],
-        paths: stages.Paths,
+        paths: Paths,
         force: bool = False,
     ) -> Iterator[tuple[int, xr.Dataset | None, list[MemberFailure]]]:
         session = self._session()
@@ -468,7 +230,7 @@ class DaskRunner:
             session.warmed |= families
         shell, remote_paths = _shell(scenario), _absolute(paths)
         run_id = uuid.uuid4().hex[:8]
-        found = {} if force else stages.files_index(scenario, paths)  # once here, not per task
+        found = {} if force else runs.files_index(scenario, paths)  # once here, not per task
         futures = {}
         for i in todo:
             b = batch_list[i]
@@ -511,7 +273,7 @@ class DaskRunner:
                 fut.cancel()
 
     @staticmethod
-    def _keep(client: Any, summary: Landed, remote: stages.Paths, paths: stages.Paths) -> Landed:
+    def _keep(client: Any, summary: Landed, remote: Paths, paths: Paths) -> Landed:
         """The landed file as this client's disk has it: the worker's file when the client sees
         it in its cache (a shared disk), else the dataset read on the worker that wrote it and
         written into this client's cache at the same place under ``paths.data`` (a remote cluster

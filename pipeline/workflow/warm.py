@@ -1,26 +1,25 @@
 """numba: compile once per process, one writer at a time.
 
 A process compiles (or loads from numba's disk cache) the kernels of the integrators it runs once,
-in :func:`warm_numba`; a file lock on the cache folder lets one process compile and write the
-cache while the others wait and then load it.  The sweeps' workers (:mod:`pipeline.workflow.sweep`)
+in :func:`warm_numba`; a file lock on the cache folder (:mod:`pipeline.engine.numba_cache`, where
+the folder is chosen) lets one process compile and write the cache while the others wait and then
+load it.  The sweeps' workers (:mod:`pipeline.workflow.sweep`)
 and the figure workers' parent (:func:`pipeline.workflow.stages.make_figures`, before it forks)
 warm the families their runs use.
 """
 
 from __future__ import annotations
 
-import contextlib
-import fcntl
-import hashlib
-import json
 import logging
 import os
 import socket
 import sys
 import threading
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
+
+from pipeline.engine.numba_cache import cache_lock, warm_marker
 
 log = logging.getLogger(__name__)
 
@@ -143,43 +142,9 @@ def numba_stats(families: Iterable[str]) -> dict[str, dict[str, int]]:
     }
 
 
-def numba_cache_dir() -> Path:
-    """The folder numba caches compiled kernels in for this process."""
-    from numba.core import config
-
-    if config.CACHE_DIR:
-        return Path(config.CACHE_DIR)
-    return Path(__file__).resolve().parents[1] / "engine" / "kernels" / "__pycache__"
-
-
-def _fingerprint(family: str) -> str:
-    """What numba's cache keys depend on for this family: numba and Python versions, the CPU
-    (numba's codegen magic tuple) and the stamp (mtime, size) of every kernel source file."""
-    import numba
-    from numba.core.registry import cpu_target
-
-    sources = sorted({Path(sys.modules[d.__module__].__file__) for d in _dispatchers([family]).values()})
-    stamps = [(p.name, p.stat().st_mtime_ns, p.stat().st_size) for p in sources]
-    try:
-        cpu = list(cpu_target.target_context.codegen().magic_tuple())
-    except Exception:  # noqa: BLE001 -- private numba API: fall back to the host name
-        cpu = [socket.gethostname()]
-    payload = json.dumps([family, numba.__version__, sys.version, cpu, stamps])
-    return hashlib.sha256(payload.encode()).hexdigest()[:20]
-
-
-@contextlib.contextmanager
-def cache_lock(exclusive: bool) -> Iterator[None]:
-    """An inter-process lock on this process's numba cache folder (``flock``; shared or
-    exclusive).  Writers of the cache hold it exclusively."""
-    folder = numba_cache_dir()
-    folder.mkdir(parents=True, exist_ok=True)
-    with open(folder / "pipeline-warm.lock", "a+b") as fh:
-        fcntl.flock(fh.fileno(), fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)
-        try:
-            yield
-        finally:
-            fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+def _sources(family: str) -> set[Path]:
+    """The source files of the family's kernels (what its warm marker is stamped with)."""
+    return {Path(sys.modules[d.__module__].__file__) for d in _dispatchers([family]).values()}
 
 
 def _misses(family: str) -> int:
@@ -202,9 +167,7 @@ def warm_numba(families: Iterable[str]) -> dict[str, str]:
             if family in _warmed:
                 done[family] = "in memory"
                 continue
-            marker = (
-                numba_cache_dir() / "pipeline-warm" / f"{family.replace('/', '-')}-{_fingerprint(family)}.ok"
-            )
+            marker = warm_marker(family, _sources(family))
             how = "loaded"
             if marker.exists():
                 with cache_lock(exclusive=False):

@@ -1,12 +1,4 @@
-"""Maximum compression (a) and soliton speed (b) at each contact, for solitons kq.
-
-Runs ``fig3.yaml``: group ``strikers`` (k = 1..4 touching strikers on 200 grains, peaks at every
-contact).  Derived on (soliton, contact), contact 0 = impact point: ``peak_amplitude`` (grain
-diameters), ``speed`` (grain diameters per time unit) and ``arrival_time`` of every primary
-soliton; per soliton the speed table (late window of ``so.FIT_WINDOW`` contacts), with
-``settled_contact`` (end of the transient) and ``speed_max_contact``.  Coordinates on soliton:
-the label kq ("11", "21", ...: q-th generated of k strikers), ``strikers`` and ``generation``.
-In the drawing, colour is k and line style q.
+"""Fig. 3's claims: the transients of the solitons kq.
 
 Besides the paper's claims about the transients, ``single-c0-travelling-wave`` compares the
 one-striker C0' (soliton 11) with an independent reference the project computes by another
@@ -17,18 +9,13 @@ exponent study measures (``needs = ("fig3", "exponents")``).
 
 from __future__ import annotations
 
-import itertools
-import json
 import math
-from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
 from pipeline.analysis import solitons as so
-from pipeline.analysis.travelling_wave import speed_at_amplitude
-from pipeline.engine.chain import natural_scales
+from pipeline.analysis import sweeps as sw
 from pipeline.publish.claims import (
     SIGMAS,
     Choice,
@@ -36,144 +23,10 @@ from pipeline.publish.claims import (
     Evidence,
     Measurement,
     NotEvaluated,
-    _run_values,
     in_bounds,
     within_tolerance,
 )
-from pipeline.publish.plotting import save_figure
-from pipeline.publish.text import PAREN_NOTE, attr, finite, fixed, index, num, paren, table, value
-from pipeline.scenes.model import Law
-from pipeline.store.variables import Variable, shared
-
-VARIABLES = {
-    **so.track_variables(("soliton", "contact")),
-    **so.speed_variables(("soliton",)),
-    "soliton": Variable(("soliton",), None, "soliton label kq (k strikers, q-th generated)"),
-    **shared(
-        "strikers", "generation", "contact", dims={"strikers": ("soliton",), "generation": ("soliton",)}
-    ),
-    "window_amplitude": Variable(
-        ("soliton",), "grain diameters", "mean peak compression over the late fit window"
-    ),
-    "window_amplitude_std": Variable(
-        ("soliton",),
-        "grain diameters",
-        "sample standard deviation of the peak compression over the late fit window",
-    ),
-    "travelling_wave_speed": Variable(
-        ("soliton",),
-        "grain diameters per time unit",
-        "speed of the lattice's exact solitary wave of amplitude window_amplitude (Eq. 3)",
-    ),
-}
-
-
-# ------------------------------------------------------------------------------ analysis
-
-
-def window_amplitude(
-    amplitude: np.ndarray, contacts: np.ndarray, first: int, last: int
-) -> tuple[float, float]:
-    """(mean, sample standard deviation) of a soliton's peak compressions over the contacts
-    ``first``..``last`` of its late fit window (grain diameters); NaN with fewer than 3."""
-    amp = np.asarray(amplitude, dtype=float)[(contacts >= first) & (contacts <= last)]
-    amp = amp[np.isfinite(amp)]
-    if first < 0 or last < first or amp.size < 3:
-        return np.nan, np.nan
-    return float(np.mean(amp)), float(np.std(amp, ddof=1))
-
-
-def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
-    """Tracks and speed tables of the primary solitons of every k (see the module docstring)."""
-    (ds,) = raws.values()
-    members = so.members_of(ds)
-    ks = [so.physics_of(ds, m).strikers for m in members]
-    contacts = np.arange(0, max(so.physics_of(ds, m).grains for m in members), dtype=np.int32)
-    tracks, labels, kk, qq, laws = [], [], [], [], []
-    speeds = so.SpeedTable()
-    for i in np.argsort(ks):
-        m = members[i]
-        phys = so.physics_of(ds, m)
-        _, prim = so.primaries(ds, m, phys.strikers)
-        for q, tr in enumerate(prim):
-            tracks.append(tr)
-            labels.append(so.soliton_label(phys.strikers, q + 1))
-            kk.append(phys.strikers)
-            qq.append(q + 1)
-            laws.append(phys)
-            speeds.add(tr, phys, so.FIT_WINDOW, 0, so.SETTLE_TOLERANCE)
-    arrays = so.track_arrays(tracks, contacts)
-    table = speeds.arrays()
-    window = [
-        window_amplitude(
-            arrays["peak_amplitude"][i], contacts, table["fit_first_contact"][i], table["fit_last_contact"][i]
-        )
-        for i in range(len(tracks))
-    ]
-    c_tw = [
-        speed_at_amplitude(ph.law.n, ph.law.P, ph.grain_mass, a) if np.isfinite(a) else np.nan
-        for ph, (a, _) in zip(laws, window)
-    ]
-    out = xr.Dataset(
-        {
-            **{k: (("soliton", "contact"), v) for k, v in arrays.items()},
-            **{k: (("soliton",), v) for k, v in table.items()},
-            "window_amplitude": (("soliton",), np.array([a for a, _ in window])),
-            "window_amplitude_std": (("soliton",), np.array([sa for _, sa in window])),
-            "travelling_wave_speed": (("soliton",), np.array(c_tw, dtype=float)),
-        },
-        coords={
-            "soliton": ("soliton", labels),
-            "strikers": ("soliton", np.array(kk, dtype=np.int32)),
-            "generation": ("soliton", np.array(qq, dtype=np.int32)),
-            "contact": ("contact", contacts),
-        },
-    )
-    out.attrs.update({**so.common_attrs(so.FIT_WINDOW), **so.run_attrs(ds)})
-    return out
-
-
-# ------------------------------------------------------------------------------ page
-
-
-def numbers(ds: xr.Dataset) -> list[str]:
-    """Asymptotic speed, C0', end of the transient and speed maximum of every soliton."""
-    rows = []
-    for s in ds["soliton"].values:
-        jmax = value(ds, "speed_max_contact", soliton=s)
-        vmax = (
-            value(ds, "speed", soliton=s, contact=int(jmax)) if finite(jmax) and jmax >= 0 else float("nan")
-        )
-        rows.append(
-            [
-                str(s),
-                fixed(value(ds, "asymptotic_speed", soliton=s), 5),
-                paren(value(ds, "c0_prime", soliton=s), value(ds, "c0_prime_uncertainty", soliton=s)),
-                index(value(ds, "settled_contact", soliton=s)),
-                f"{fixed(vmax, 4)} at contact {index(jmax)}" if finite(vmax) else "none (no overshoot)",
-            ]
-        )
-    return [
-        *table(
-            [
-                "soliton kq",
-                "asymptotic speed c",
-                "C0'(3/2)",
-                "transient ends at contact",
-                "speed maximum (overshoot)",
-            ],
-            rows,
-        ),
-        "",
-        "Transient: the first contact from which the speed stays within "
-        f"{num(100 * attr(ds, 'settle_tolerance'), 2)} % of its asymptotic value (the paper: five or six "
-        "grains for soliton 11, much longer for multisolitons). Speed maximum: where a soliton that "
-        "overshoots its asymptotic speed by more than that starts to slow down. " + PAREN_NOTE,
-    ]
-
-
-# ------------------------------------------------------------------------------ claims
-
+from pipeline.store import members
 
 SETTLE = Choice(
     value=so.SETTLE_TOLERANCE,
@@ -269,25 +122,11 @@ claims resolve (Fig. 5 reaches the one-ball value to 1e-3, Fig. 2's hierarchy st
 their uncertainties ~1e-9 to 1e-5).  A run whose own measured errors exceed it fails."""
 
 
-def _run_scenes(raw: xr.Dataset) -> list[dict]:
-    """The resolved scene (JSON) of every run of a raw dataset, combined sweep or single run."""
-    if "run_scene_json" in raw:
-        return [json.loads(str(t)) for t in np.atleast_1d(raw["run_scene_json"].values)]
-    return [json.loads(raw.attrs["scene_json"])]
-
-
-def _step_of(scene: dict, dt: float) -> tuple[str, float]:
-    """(integrator, step in natural time units A/v0) of a run of ``scene`` at absolute step ``dt``."""
-    law = Law(**scene["law"])
-    scales = natural_scales(law, float(scene["strikers"]["mass"]), float(scene["strikers"]["velocity"]))
-    return str(scene["method"]["integrator"]), dt / scales.time
-
-
 def _single_striker_run(evidence: Evidence) -> tuple[dict, float]:
     """The scene and absolute step of the one-striker run of Fig. 3 (soliton 11)."""
     for raw in evidence.raws("fig3").values():
-        scenes = _run_scenes(raw)
-        dts = _run_values(raw, "dt")
+        scenes = members.scenes(raw)
+        dts = members.values(raw, "dt")
         for scene, dt in zip(scenes, dts):
             if int(scene["strikers"]["count"]) == 1:
                 return scene, float(dt)
@@ -301,14 +140,14 @@ def _step_error_at(evidence: Evidence, scene: dict, dt: float) -> tuple[float, s
     run at the same v0, |c(this method) / c(gear4, dt = 1e-4) - 1| over the same contacts."""
     ex = evidence["exponents"]
     n = float(scene["law"]["n"])
-    method, frac = _step_of(scene, dt)
+    method, frac = sw.natural_step(scene, dt)
     raws = evidence.raws("exponents")
     if "velocity" not in raws:
         raise KeyError("exponents has no `velocity` group")
     vel = raws["velocity"]
     same = [
-        _step_of(sc, float(d))
-        for sc, d in zip(_run_scenes(vel), _run_values(vel, "dt"))
+        sw.natural_step(sc, float(d))
+        for sc, d in zip(members.scenes(vel), members.values(vel, "dt"))
         if math.isclose(float(sc["law"]["n"]), n, rel_tol=1e-12)
     ]
     if not same:
@@ -459,69 +298,3 @@ CLAIMS = [
         choices={"settle_tolerance": SETTLE},
     ),
 ]
-
-
-# ------------------------------------------------------------------------------ drawing
-
-STYLES = ["-", "--", "-.", ":"]
-SHOWN = 100
-"""Contacts shown: the transients are over well before; the speeds stay flat beyond."""
-
-
-def _spread(ys: list[float], gap: float) -> list[float]:
-    """Label heights: ``ys`` moved apart (keeping their order) until neighbours are >= gap apart."""
-    order = np.argsort(ys)
-    out = np.array(ys, dtype=float)
-    for _ in range(50):
-        moved = False
-        for a, b in itertools.pairwise(order):
-            if out[b] - out[a] < gap:
-                mid = 0.5 * (out[a] + out[b])
-                out[a], out[b] = mid - gap / 2, mid + gap / 2
-                moved = True
-        if not moved:
-            break
-    return list(out)
-
-
-def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
-    """Write ``<stem_path>.png`` and ``.pdf``."""
-    j = derived["contact"].values
-    fig, (ax_a, ax_b) = plt.subplots(2, 1, figsize=(6.4, 7.2), sharex=True)
-    last = 0
-    labels: list[tuple[str, str, float, float]] = []
-    for s in derived["soliton"].values:
-        row = derived.sel(soliton=s)
-        k, q = int(row["strikers"]), int(row["generation"])
-        col, ls = f"C{k - 1}", STYLES[(q - 1) % len(STYLES)]
-        amp, c = row["peak_amplitude"].values, row["speed"].values
-        ok = np.isfinite(amp)
-        last = max(last, int(j[ok].max()))
-        amp, c = np.where(j <= SHOWN, amp, np.nan), np.where(j <= SHOWN, c, np.nan)
-        ax_a.plot(j[ok], amp[ok], ls, color=col, lw=1.2)
-        ax_b.plot(j, c, ls, color=col, lw=1.2, label=str(s))
-        end = int(row["settled_contact"])
-        if end >= 0:
-            ax_b.plot([end], [c[end]], "|", color=col, ms=9, mew=1.5)
-        i = min(int(np.flatnonzero(ok)[-1]), SHOWN)
-        labels.append((str(s), col, amp[i], c[i]))
-    x_lab = min(last, SHOWN) + 1.5
-    for col_idx, ax in ((2, ax_a), (3, ax_b)):
-        ys = _spread([lab[col_idx] for lab in labels], 0.035 * np.subtract(*ax.get_ylim()[::-1]))
-        for lab, y in zip(labels, ys):
-            ax.text(x_lab, y, lab[0], color=lab[1], va="center", fontsize=8)
-    for ax, letter in ((ax_a, "(a)"), (ax_b, "(b)")):
-        ax.text(0.015, 0.96, letter, transform=ax.transAxes, va="top", fontsize=11, fontweight="bold")
-        ax.grid(alpha=0.3)
-    ax_a.set_ylabel("maximum compression (grain diameters)")
-    ax_b.set_ylabel("soliton speed (grain diameters per time unit)")
-    ax_b.set_xlabel("contact j (0 = impact point)")
-    ax_b.set_xlim(0, min(last, SHOWN) + 7)
-    ax_b.legend(title="kq", ncol=5, fontsize=8, title_fontsize=8, loc="lower right")
-    ax_a.set_title(
-        "kq: q-th soliton of k colliding spheres.  Ticks in (b): end of the transient\n"
-        f"(speed within {derived.attrs['settle_tolerance'] * 100:g} % of its final value from there on)",
-        fontsize=9,
-    )
-    fig.tight_layout()
-    return save_figure(fig, stem_path)
