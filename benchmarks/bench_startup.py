@@ -16,10 +16,10 @@ the rows interleaved (every row once per round), medians and minima printed:
   (``bench_lammps.lammps_process_code``: Python, ``import lammps``, setup and the run) in this
   interpreter when it loads here, else in ``$LAMMPS_PYTHON``.  Target: the pipeline at most
   ``LAMMPS_TARGET`` x the faster LAMMPS's time (the row says which); none found: skipped.
-  Beside it the floors of a simulate process (:data:`FLOORS`: numpy, netCDF4 and numba with its
-  CPU target set up by one kernel loaded from the cache; then with xarray, which imports pandas;
-  then with dask.array, which xarray imports at its first Variable where dask is installed --
-  its own netCDF encoder makes Variables, so every write through xarray imports it).
+  Beside it the floors of a process (:data:`FLOORS`: numpy, netCDF4 and numba with its CPU
+  target set up by one kernel loaded from the cache -- what a simulate process of one run
+  imports; then with xarray, which imports pandas; then with dask.array, which xarray imports
+  at its first Variable where dask is installed: what a process writing through xarray pays).
   Where the simulate process's time goes is printed from one instrumented process;
 * the all-figures run against the baseline commit is ``bench_figures.py``.
 
@@ -62,7 +62,7 @@ from pipeline import cli
 from pipeline.workflow import runs
 t_imports = time.perf_counter() - t0
 from numba.core import dispatcher
-from pipeline.store import netcdf
+from pipeline.store import plain
 parts = {"simulate_variables": 0.0, "  numba first calls": 0.0, "  the run": 0.0, "netCDF write": 0.0}
 loaded = []
 def timed(key, f):
@@ -79,7 +79,7 @@ def load(self, *a, **k):
     loaded.append((self.__name__, sum(self.stats.cache_misses.values())))
     return r
 dispatcher.Dispatcher._compile_for_args = load
-netcdf._write_netcdf = timed("netCDF write", netcdf._write_netcdf)
+plain.write = timed("netCDF write", plain.write)
 simulate_variables = timed("simulate_variables", runs.simulate_variables)
 def simulate(*a, **k):
     variables, attrs = simulate_variables(*a, **k)
@@ -93,7 +93,7 @@ except SystemExit:
     pass
 parts["  the run"] -= parts["  numba first calls"]
 total = time.perf_counter() - t0
-heavy = [m for m in ("dask", "dask.array", "distributed", "matplotlib") if m in sys.modules]
+heavy = [m for m in ("xarray", "pandas", "dask", "dask.array", "distributed", "matplotlib") if m in sys.modules]
 gc_s = collecting[0]
 print(json.dumps({"imports": t_imports, **parts, "total in Python": total, "  of which garbage collection": gc_s, "loaded": loaded, "heavy": heavy}))
 """
@@ -113,10 +113,11 @@ FLOORS = {
     "floor: the same + xarray (pandas)": "import numpy as np, netCDF4, xarray" + _KERNEL,
     "floor: the same + dask.array": "import numpy as np, netCDF4, xarray, dask.array" + _KERNEL,
 }
-"""What a simulate process pays before its own work: the libraries imported, numba imported and
-its CPU target set up by loading one kernel from the disk cache; each row adds a library that a
-process writing its dataset through xarray imports."""
-FLOOR = "floor: the same + dask.array"
+"""What a process pays before its own work: the libraries imported, numba imported and its CPU
+target set up by loading one kernel from the disk cache; each row adds a library that a process
+writing its dataset through xarray imports (a simulate process of one run imports neither: it
+writes its file with netCDF4 alone, ``pipeline.store.plain``)."""
+FLOOR = "floor: numpy, netCDF4, one cached kernel"
 """The floor of :data:`FLOORS` that a simulate process stands on (what it imports)."""
 
 

@@ -293,6 +293,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             runner=_runner(args),
             limits=_limits(args),
             stored=functools.partial(_say_stored, sc, paths, landed),
+            combined=False,  # stored, not analysed: no Dataset is built of a run just written
         )
         print("\n".join(landed), flush=True)
     return 0

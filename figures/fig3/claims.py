@@ -101,7 +101,8 @@ def multi_trend_measure(ds: xr.Dataset, *, settle_tolerance: float) -> Measureme
         s = ds.sel(soliton=label)
         v = np.asarray(s["speed"].values, dtype=float)[j0:]
         c_inf = float(s["asymptotic_speed"])
-        ext = np.nanmin(v) if sign > 0 else np.nanmax(v)
+        v = v[np.isfinite(v)]  # a chain too short for the soliton to arrive: no value, NaN
+        ext = (v.min() if sign > 0 else v.max()) if v.size else math.nan
         out[label] = sign * (c_inf - ext) / c_inf
     noise = _local_speed_noise(ds, j0) / float(ds.sel(soliton="11")["asymptotic_speed"])
     smaller = min(out.values())

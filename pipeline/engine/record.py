@@ -1,5 +1,7 @@
-"""What a run records: the scene's ``record`` turned into kernel arrays, and back into
-xarray variables.  Nothing the scene did not ask for gets an array.
+"""What a run records: the scene's ``record`` turned into kernel arrays, and back into named
+arrays with dims and attributes (:class:`Recorded`, what the store writes as it is and
+``Recorded.to_xarray`` makes an xarray Variable of).  Nothing the scene did not ask for gets an
+array.
 
 Sampling happens on the step grid: a quantity sampled ``every`` time units is taken every
 ``round(every / dt)`` steps (at least one), and its time coordinate holds the exact step times.
@@ -8,14 +10,16 @@ Sampling happens on the step grid: a quantity sampled ``every`` time units is ta
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
-import xarray as xr
 
 from pipeline.engine.chain import Bodies
 from pipeline.engine.kernels.observe import COMPRESSION, DISPLACEMENT, VELOCITY
 from pipeline.scenes.model import Record, resolve_indices
+
+if TYPE_CHECKING:  # annotations only: a run and its file need no xarray (pandas, dask.array)
+    import xarray as xr
 
 _KIND = {"compression": COMPRESSION, "velocity": VELOCITY, "displacement": DISPLACEMENT}
 _FIELD_META = {
@@ -156,14 +160,50 @@ def plan_record(
     return RecordPlan(internal, contacts, threshold, groups, max_steps)
 
 
-def variable(dims: tuple[str, ...], data: np.ndarray, attrs: dict[str, str]) -> xr.Variable:
-    """``xr.Variable(dims, data, attrs)`` of a numeric numpy array, the array used as it is
-    (``fastpath``): xarray's conversion checks, which leave such an array as it is, cost ~6 us a
-    variable (measured; a small sweep member's Python around its run is ~100 us).  Arrays of objects, dates
-    or durations are refused (the checks would convert them)."""
-    if not isinstance(data, np.ndarray) or data.dtype.kind in "OMm":
+@dataclass
+class Recorded:
+    """One recorded array: its ``dims`` (names, in order), ``values`` (a numeric numpy array,
+    used as it is) and ``attrs`` (``units``, ``long_name``).  Named after its one dim, it is an
+    index coordinate once in a Dataset.  A run's process that only stores its run never imports
+    xarray (its import, with pandas and the dask.array its first Variable imports, is most of a
+    one-run process: docs/performance.md); :meth:`to_xarray` is the Variable where one is
+    needed."""
+
+    dims: tuple[str, ...]
+    values: np.ndarray
+    attrs: dict[str, Any]
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return self.values.shape
+
+    @property
+    def dtype(self) -> np.dtype:
+        return self.values.dtype
+
+    @property
+    def ndim(self) -> int:
+        return self.values.ndim
+
+    @property
+    def size(self) -> int:
+        return self.values.size
+
+    def to_xarray(self) -> xr.Variable:
+        """``xr.Variable(dims, values, attrs)`` with the array used as it is (``fastpath``):
+        xarray's conversion checks, which leave such an array as it is, cost ~6 us a variable
+        (measured; a small sweep member's Python around its run is ~100 us)."""
+        import xarray as xr
+
+        return xr.Variable(self.dims, self.values, self.attrs, fastpath=True)
+
+
+def variable(dims: tuple[str, ...], data: np.ndarray, attrs: dict[str, str]) -> Recorded:
+    """A :class:`Recorded` array of a numeric numpy array; arrays of objects, dates or
+    durations are refused (the store writes numbers as they are)."""
+    if not isinstance(data, np.ndarray) or data.dtype.kind in "OMmUSb":
         raise TypeError(f"variable {dims}: a numeric numpy array is needed, not {type(data).__name__}")
-    return xr.Variable(dims, data, attrs, fastpath=True)
+    return Recorded(dims, data, attrs)
 
 
 def recorded_variables(
@@ -173,11 +213,11 @@ def recorded_variables(
     steps: int,
     dt: float,
     peaks: tuple[np.ndarray, np.ndarray, np.ndarray] | None,
-) -> dict[str, xr.Variable]:
-    """The recorded arrays with physics dims, ``units`` and ``long_name``, as
-    xr.Variables by name, a variable named after its one dim an index coordinate once in a
-    Dataset (no Dataset is built here: a sweep's batch stacks them directly)."""
-    data: dict[str, xr.Variable] = {}
+) -> dict[str, Recorded]:
+    """The recorded arrays with physics dims, ``units`` and ``long_name``, by name, a variable
+    named after its one dim an index coordinate once in a Dataset (no Dataset is built here: a
+    run's file is written from them, a sweep's batch stacks them)."""
+    data: dict[str, Recorded] = {}
     profile_rows: list[np.ndarray] = []
     profile_times: list[float] = []
     for g, b in zip(plan.groups, base):
@@ -237,11 +277,11 @@ def recorded_variables(
     return data
 
 
-def _time_coord(dim: str, times: np.ndarray, long_name: str) -> xr.Variable:
+def _time_coord(dim: str, times: np.ndarray, long_name: str) -> Recorded:
     return variable((dim,), times, {"units": "time units", "long_name": long_name})
 
 
-def _index_coord(dim: str, labels: np.ndarray | None) -> xr.Variable:
+def _index_coord(dim: str, labels: np.ndarray | None) -> Recorded:
     long = {
         "contact": "contact index (contact j between grain j-1 and grain j; 0 = impact point)",
         "grain": "grain index (0 = first chain grain; strikers -1, -2, ...)",

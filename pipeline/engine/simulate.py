@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import math
 import time as _time
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 from tqdm import tqdm
 
 from pipeline.engine import budget
@@ -21,12 +21,15 @@ from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.kernels.advance import active_range
 from pipeline.engine.observation import Observation
 from pipeline.engine.outcome import Recording, Runner, SimulationError
-from pipeline.engine.record import RecordPlan, plan_record, recorded_variables, variable
+from pipeline.engine.record import Recorded, RecordPlan, plan_record, recorded_variables, variable
 from pipeline.engine.reference import run_dop853
 from pipeline.engine.steps import STABLE_OMEGA_DT as STABLE_OMEGA_DT
 from pipeline.engine.steps import max_steps as max_steps
 from pipeline.scenes.model import PEERS, Limits, Scene
 from pipeline.scenes.model import resolve_dt as resolve_dt
+
+if TYPE_CHECKING:  # annotations only: a run that is only stored needs no xarray
+    import xarray as xr
 
 ENERGY_WATCH_EVERY = 32
 """The loop measures the total energy every this many steps (one pass over the bodies, about a
@@ -94,16 +97,18 @@ def simulate(
     check_step(scene, resolve_dt(scene))  # a step too large says so before what it would cost
     over = limits or Limits()
     budget.check(scene, budget.budget_of(scene, over.memory_gb, over.wall_time_s))
+    import xarray as xr
+
     variables, attrs = simulate_variables(scene, progress, runner, follow_front)
-    return xr.Dataset(variables, attrs=attrs)
+    return xr.Dataset({name: v.to_xarray() for name, v in variables.items()}, attrs=attrs)
 
 
 def simulate_variables(
     scene: Scene, progress: bool = False, runner: Runner | None = None, follow_front: bool = True
-) -> tuple[dict[str, xr.Variable], dict[str, object]]:
+) -> tuple[dict[str, Recorded], dict[str, object]]:
     """:func:`simulate`'s dataset as its parts, (variables, attributes): a variable named after
-    its one dim is an index coordinate once in a Dataset.  What a sweep's batch stacks without
-    building a Dataset per member."""
+    its one dim is an index coordinate once in a Dataset.  What a run's file is written from and
+    a sweep's batch stacks, without building a Dataset per member."""
     if (scene.method.integrator in PEERS) != (runner is not None):
         raise SimulationError(
             f"scene {scene.name!r}: integrator {scene.method.integrator!r} "
@@ -163,7 +168,7 @@ def simulate_variables(
     return data, attrs
 
 
-def _energy_drift(rec: Recording, data: dict[str, xr.Variable]) -> float:
+def _energy_drift(rec: Recording, data: dict[str, Recorded]) -> float:
     """Largest relative deviation of the total energy: every ``ENERGY_WATCH_EVERY`` steps and at
     every chunk end (fixed-step runs; the reference: at its samples and segment ends) and, when
     the scene records the energy series, at every sample of it."""

@@ -27,9 +27,9 @@ import math
 import os
 import sys
 from types import ModuleType
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from pipeline.engine import chain as ch
 from pipeline.engine.kernels.advance import OBSERVE_ONLY, active_range
@@ -39,6 +39,9 @@ from pipeline.engine.record import RecordPlan
 from pipeline.engine.simulate import ENERGY_WATCH_EVERY
 from pipeline.engine.simulate import simulate as engine_simulate
 from pipeline.scenes.model import Scene
+
+if TYPE_CHECKING:  # annotations only: xarray is imported where a Dataset is made
+    import xarray as xr
 
 NAME = "lammps"
 """The integrator name of scenes that run here."""

@@ -14,12 +14,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from pipeline.store.netcdf import KEY_ATTR, read_dataset
 from pipeline.store.provenance import MACHINE_ATTRS
+
+if TYPE_CHECKING:  # annotations only: xarray is imported where a Dataset is made
+    import xarray as xr
 
 VOLATILE_ATTRS = frozenset(
     {

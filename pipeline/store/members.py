@@ -10,10 +10,12 @@ and :func:`scene` reads it; :func:`run` gives one member as the run's own datase
 from __future__ import annotations
 
 import json
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import xarray as xr
+
+if TYPE_CHECKING:  # annotations only: xarray is imported where a Dataset is made
+    import xarray as xr
 
 MEMBER = "member"
 RUN_PREFIX = "run_"

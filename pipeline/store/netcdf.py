@@ -36,14 +36,14 @@ import re
 from collections.abc import Callable, Mapping
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import xarray as xr
-from xarray.backends import NetCDF4DataStore
-from xarray.backends.netCDF4_ import NETCDF4_PYTHON_LOCK
 
-from pipeline.store import atomic, provenance
+from pipeline.store import atomic, plain, provenance
+
+if TYPE_CHECKING:  # xarray is imported where a Dataset is read or written: a run's own file needs none
+    import xarray as xr
 
 log = logging.getLogger(__name__)
 
@@ -57,7 +57,6 @@ COMMENT = (
 COMPLETE_ATTR = "pipeline_complete"
 SHA_ATTR = "content_sha256"
 KEY_ATTR = "store_key"
-_COMPRESSION = {"zlib": True, "complevel": 4, "shuffle": True}
 _UNSAFE = re.compile(r"[^A-Za-z0-9_.=-]")
 _INT64 = np.iinfo(np.int64)
 
@@ -271,7 +270,7 @@ def prepare_in_place(variables: Mapping[str, xr.Variable], attrs: Mapping[str, A
 def _encoding(ds: xr.Dataset) -> dict[str, dict[str, Any]]:
     """zlib compression for every float variable that has data (scalars cannot be chunked)."""
     return {
-        str(name): dict(_COMPRESSION)
+        str(name): dict(plain.COMPRESSION)
         for name, var in ds.variables.items()
         if var.dtype.kind == "f" and var.ndim > 0
     }
@@ -290,6 +289,9 @@ def _write_netcdf(ds: xr.Dataset, path: Path) -> None:
     would add has nothing to exclude.  Lazy (dask or on-disk) variables are loaded first, as
     ``to_netcdf`` computes them before it returns.
     """
+    from xarray.backends import NetCDF4DataStore
+    from xarray.backends.netCDF4_ import NETCDF4_PYTHON_LOCK
+
     ds.load()
     store = NetCDF4DataStore.open(os.fspath(path), mode="w", format="NETCDF4", lock=NETCDF4_PYTHON_LOCK)
     try:
@@ -350,6 +352,8 @@ def check_dataset(path: Path, key: str | None = None) -> tuple[xr.Dataset | None
     path = Path(path)
     if not path.is_file():
         return None, "no such file"
+    import xarray as xr
+
     try:
         with xr.open_dataset(
             path, engine="netcdf4", decode_times=False, decode_timedelta=False, cache=False
@@ -388,23 +392,55 @@ def read_dataset(path: Path, key: str | None = None) -> xr.Dataset | None:
     return ds
 
 
+def stored(path: Path, key: str | None = None, force: bool = False) -> xr.Dataset | None:
+    """The valid file at ``path`` stored under ``key``, or None (and, when ``force``, None
+    without looking); a file there that is not used is said in one warning: which, why, and that
+    it is recomputed."""
+    path = Path(path)
+    if force or not path.exists():
+        return None
+    ds, why = check_dataset(path, key)
+    if ds is None:
+        log.warning("recomputing %s: %s", path, why)
+    return ds
+
+
 def cached(
     path: Path, compute: Callable[[], xr.Dataset], force: bool = False, key: str | None = None
 ) -> tuple[xr.Dataset, bool]:
     """``(dataset, hit)``: the valid file at ``path`` stored under ``key`` (``hit`` True), or
     else -- or when ``force`` -- ``compute()``, written atomically to ``path`` with ``key``
     (replacing a corrupt file, or one of another key) and returned with the attributes as stored
-    (``hit`` False).  A file there that is not used is said in one warning: which, why, and that
-    it is recomputed."""
-    path = Path(path)
-    if not force and path.exists():
-        ds, why = check_dataset(path, key)
-        if ds is not None:
-            return ds, True
-        log.warning("recomputing %s: %s", path, why)
+    (``hit`` False).  A file there that is not used is said in one warning (:func:`stored`)."""
+    import xarray as xr
+
+    ds = stored(path, key, force)
+    if ds is not None:
+        return ds, True
     result = compute()
     if not isinstance(result, xr.Dataset):
         raise TypeError(f"compute() returned {type(result).__name__}, not an xarray Dataset")
     prepared = _prepare(result, key)
-    _write_prepared(prepared, path)
+    _write_prepared(prepared, Path(path))
     return prepared, False
+
+
+def write_variables(
+    variables: Mapping[str, Any], attrs: Mapping[str, Any], path: Path, key: str | None = None
+) -> dict[str, Any]:
+    """:func:`write_dataset` of a dataset of ``variables`` (name -> dims, values, attrs; an
+    index coordinate named after its one dim) and ``attrs``, without building it: plain numeric
+    arrays are written by netCDF4 alone (:mod:`pipeline.store.plain`, the same file), anything
+    else through xarray.  The variables' attributes are made safe in place; returns the global
+    attributes as stored."""
+    stored_attrs = prepare_in_place(variables, attrs)
+    if key is not None:
+        stored_attrs[KEY_ATTR] = key
+    if plain.writable(variables):
+        atomic.write_with(Path(path), lambda tmp: plain.write(tmp, variables, stored_attrs))
+    else:
+        import xarray as xr
+
+        arrays = {n: v.to_xarray() if hasattr(v, "to_xarray") else v for n, v in variables.items()}
+        _write_prepared(xr.Dataset(arrays, attrs=stored_attrs), Path(path))
+    return stored_attrs

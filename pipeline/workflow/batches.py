@@ -20,12 +20,14 @@ import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeAlias
 
 import numpy as np
-import xarray as xr
 
 from pipeline.store import netcdf as store
+
+if TYPE_CHECKING:  # a process that stores one run and goes builds no Dataset
+    import xarray as xr
 
 SIZE = 512
 """Members per batch file (and per dask task) at most (``stages.batch_size``: fewer for large
@@ -107,12 +109,14 @@ def index(files: list[Path]) -> dict[str, tuple[Path, int]]:
 
 @dataclass
 class Part:
-    """A member's raw dataset as its parts: ``variables`` (name -> ``xr.Variable``; one named
-    after its only dim is an index coordinate, as in the Dataset they make) and ``attrs``.  What
-    a batch stacks without building a Dataset per member; :func:`stack` and :func:`pack` take
-    Parts and Datasets alike (the attributes below are the Dataset's they read)."""
+    """A member's raw dataset as its parts: ``variables`` (name -> an ``xr.Variable`` or the
+    engine's ``Recorded`` array, which has its dims, values and attrs; one named after its only
+    dim is an index coordinate, as in the Dataset they make) and ``attrs``.  What a run's file is
+    written from and a batch stacks without building a Dataset per member; :func:`stack` and
+    :func:`pack` take Parts and Datasets alike (the attributes below are the Dataset's they
+    read)."""
 
-    variables: dict[str, xr.Variable]
+    variables: dict[str, Any]
     attrs: dict[str, Any]
 
     @property
@@ -134,15 +138,26 @@ class Part:
     def dims(self) -> dict[str, int]:
         return self.sizes
 
+    def xarray(self) -> Part:
+        """The same Part with every variable an ``xr.Variable`` (the data shared)."""
+        return Part({n: _variable(v) for n, v in self.variables.items()}, self.attrs)
+
     def dataset(self) -> xr.Dataset:
-        return xr.Dataset(self.variables, attrs=self.attrs)
+        import xarray as xr
+
+        return xr.Dataset(self.xarray().variables, attrs=self.attrs)
 
 
-Member = xr.Dataset | Part
+def _variable(v: Any) -> xr.Variable:
+    return v.to_xarray() if hasattr(v, "to_xarray") else v
+
+
+Member: TypeAlias = "xr.Dataset | Part"
 """A member's raw dataset, whole or as its parts."""
 
 
-def _dataset(m: Member) -> xr.Dataset:
+def dataset(m: Member) -> xr.Dataset:
+    """A member's raw dataset as a Dataset (a Part's made of its parts)."""
     return m.dataset() if isinstance(m, Part) else m
 
 
@@ -157,12 +172,14 @@ def stack(datasets: list[Member], ragged: list[str]) -> xr.Dataset:
     attributes; the ``ragged`` dims padded with NaN.  What :func:`concat_stack` gives, in
     numpy when the datasets have the same variables, dims, attributes and indexes (a sweep's
     members do), else by it."""
+    datasets = [d.xarray() if isinstance(d, Part) else d for d in datasets]
     fast = _numpy_stack(datasets, ragged)
-    return concat_stack([_dataset(d) for d in datasets], ragged) if fast is None else fast
+    return concat_stack([dataset(d) for d in datasets], ragged) if fast is None else fast
 
 
 def _numpy_stack(datasets: list[Member], ragged: list[str]) -> xr.Dataset | None:
     """:func:`stack` by numpy; None where it needs xarray's alignment (see :func:`stack`)."""
+    import xarray as xr
     from xarray.core.dtypes import maybe_promote
 
     first = datasets[0]
@@ -211,6 +228,8 @@ def _numpy_stack(datasets: list[Member], ragged: list[str]) -> xr.Dataset | None
 def concat_stack(datasets: list[xr.Dataset], ragged: list[str]) -> xr.Dataset:
     """:func:`stack` by ``xr.concat`` (an outer join; the ``ragged`` dims indexed 0..len-1 so
     that it pads them, and that index dropped afterwards)."""
+    import xarray as xr
+
     parts = [d.copy() for d in datasets]
     for p in parts:
         p.attrs = {}
@@ -265,6 +284,8 @@ def _same(values: list[Any]) -> bool:
 def pack(datasets: list[Member], keys: list[str]) -> xr.Dataset:
     """Members' raw datasets (as stored; Datasets or :class:`Part` s) as one batch dataset (see
     the module docstring)."""
+    import xarray as xr
+
     ragged = ragged_dims(datasets)
     batch = stack(datasets, ragged)
     for d in ragged:

@@ -6,15 +6,18 @@ Part of every derived dataset's key (an analysis reads what this returns)."""
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from pipeline.scenes.scenario import SceneGroup
 from pipeline.store import netcdf
 from pipeline.store.compare import VOLATILE_ATTRS
 from pipeline.store.members import CODE_ATTRS, MEMBER, RUN_ATTRS
 from pipeline.workflow import batches
+
+if TYPE_CHECKING:  # annotations only: xarray is imported where a Dataset is made
+    import xarray as xr
 
 NOT_SHARED = frozenset({netcdf.SHA_ATTR, netcdf.COMPLETE_ATTR, netcdf.KEY_ATTR, *VOLATILE_ATTRS})
 """Attributes of a stored file about the file -- its digest, completeness and key; when, where and

@@ -8,13 +8,15 @@ from __future__ import annotations
 import hashlib
 import json
 from pathlib import Path
-
-import xarray as xr
+from typing import TYPE_CHECKING
 
 from pipeline.store import netcdf as store
 from pipeline.workflow.cache_keys import derived_key, derived_path, drawing_key
 from pipeline.workflow.figures import Figure
 from pipeline.workflow.paths import Paths
+
+if TYPE_CHECKING:  # annotations only: xarray is imported where a Dataset is made
+    import xarray as xr
 
 
 def record_path(figure: Figure, paths: Paths) -> Path:

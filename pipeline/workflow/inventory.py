@@ -6,8 +6,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable
 from pathlib import Path
-
-import xarray as xr
+from typing import TYPE_CHECKING
 
 from pipeline.scenes.scenario import Scenario
 from pipeline.store import netcdf as store
@@ -25,6 +24,9 @@ from pipeline.workflow.cache_keys import (
 from pipeline.workflow.figures import Figure
 from pipeline.workflow.paths import Paths
 from pipeline.workflow.runs import scenario_batches
+
+if TYPE_CHECKING:  # annotations only: xarray is imported where a Dataset is made
+    import xarray as xr
 
 
 def cached_members(scenario: Scenario, paths: Paths) -> list[bool]:

@@ -6,15 +6,18 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable, Iterable, Iterator
-from typing import Any
-
-import xarray as xr
+from typing import TYPE_CHECKING, Any, TypeAlias
 
 from pipeline.scenes.scenario import Scenario
 from pipeline.workflow.paths import Paths
 from pipeline.workflow.runs import Batch, files_index, simulate_batch
 
-MemberRunner = Callable[[Scenario, list[Batch], Paths, bool], Iterable[xr.Dataset]]
+if TYPE_CHECKING:  # annotations only: xarray is imported where a Dataset is made
+    import xarray as xr
+
+    from pipeline.workflow.batches import Part
+
+MemberRunner: TypeAlias = Callable[[Scenario, list[Batch], Paths, bool], Iterable["xr.Dataset | Part"]]
 """``runner(scenario, batches, paths, force)``: each batch's dataset as stored, in batch order,
 read once (an iterator: :func:`simulate_scenario` combines each batch as it comes and drops it,
 so a runner should not hold every batch in memory; :func:`run_batches_serial` computes each when
@@ -38,7 +41,7 @@ def member_bar(scenario: Scenario, total: int, initial: int = 0, disable: bool =
 
 def run_batches_serial(
     scenario: Scenario, batch_list: list[Batch], paths: Paths, force: bool, progress: bool = True
-) -> Iterator[xr.Dataset]:
+) -> Iterator[xr.Dataset | Part]:
     """Simulate (or read back) the batches one after the other, each when the caller asks for it,
     with one progress bar over their members (a single run: the engine's bar over its steps), or
     none without ``progress``."""

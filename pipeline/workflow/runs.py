@@ -12,9 +12,7 @@ import json
 import logging
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
-
-import xarray as xr
+from typing import TYPE_CHECKING, Any
 
 from pipeline.engine import budget
 from pipeline.engine.simulate import simulate_variables
@@ -32,6 +30,9 @@ from pipeline.workflow.cache_keys import (
     scene_json,
 )
 from pipeline.workflow.paths import REPO, Paths
+
+if TYPE_CHECKING:  # annotations only: xarray is imported where a Dataset is made
+    import xarray as xr
 
 log = logging.getLogger(__name__)
 
@@ -81,16 +82,19 @@ def compute_part(
 
 def simulate_member(
     scenario: Scenario, member: Member, paths: Paths, force: bool = False, progress: bool = False
-) -> tuple[xr.Dataset, bool]:
+) -> tuple[batches.Member, bool]:
     """Raw dataset of a single run (a group without sweep), from its own cache file when its key
-    is unchanged and the file holds the run of that key (``store_key``).  Returns (ds, hit)."""
+    is unchanged and the file holds the run of that key (``store_key``).  Returns (ds, hit):
+    the Dataset read back, or the run as it was stored, as its parts (a process that stores a
+    run and goes needs no Dataset: :func:`batches.dataset` makes one)."""
     key = member_key(member)
-    return store.cached(
-        member_path(scenario, member, paths, key=key),
-        lambda: compute_member(scenario, member, progress),
-        force=force,
-        key=key,
-    )
+    path = member_path(scenario, member, paths, key=key)
+    found = store.stored(path, key, force)
+    if found is not None:
+        return found, True
+    part = compute_part(scenario, member, progress)
+    part.attrs = store.write_variables(part.variables, part.attrs, path, key)
+    return part, False
 
 
 Batch = batches.Batch

@@ -22,9 +22,7 @@ import time
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
-
-import xarray as xr
+from typing import TYPE_CHECKING, Any
 
 from pipeline.engine import budget
 from pipeline.scenes.model import Limits
@@ -42,6 +40,11 @@ from pipeline.workflow.paths import REPO, Paths
 from pipeline.workflow.runners import MemberRunner, run_batches_serial
 from pipeline.workflow.runs import Batch, scenario_batches
 from pipeline.workflow.targets import resolve_figure
+
+if TYPE_CHECKING:  # annotations only: xarray is imported where a Dataset is made
+    import xarray as xr
+
+    from pipeline.workflow.batches import Part
 
 # ----------------------------------------------------------------------------- simulate
 
@@ -66,11 +69,13 @@ def simulate_scenario(
     force: bool = False,
     runner: MemberRunner = run_batches_serial,
     limits: Limits | None = None,
-    stored: Callable[[Batch, xr.Dataset], object] | None = None,
+    stored: Callable[[Batch, xr.Dataset | Part], object] | None = None,
+    combined: bool = True,
 ) -> dict[str, xr.Dataset]:
     """Every group of a scenario file, simulated (or read back) and combined; no member starts
     unless every member to compute fits its budgets (:func:`check_budgets`).  ``stored`` is
-    called with each batch and its dataset as stored, as it lands (in batch order)."""
+    called with each batch and its dataset as stored, as it lands (in batch order).  Without
+    ``combined``, nothing is combined and ``{}`` returned (a caller that only stores the runs)."""
     members = [m for g in scenario.groups.values() for m in g.members]
     check_budgets(scenario, members, paths, force, limits)
     if members:
@@ -80,7 +85,7 @@ def simulate_scenario(
     if stored is not None:
         landed = _telling(zip(batch_list, landed, strict=True), stored)
     out = {}
-    for name, g in scenario.groups.items():  # a group's batches are consecutive
+    for name, g in scenario.groups.items() if combined else ():  # a group's batches are consecutive
         mine = itertools.islice(landed, sum(b.group == name for b in batch_list))
         out[name] = combine(g, mine)
         for _ in mine:  # what combine left (a single run's one batch is all it reads)
@@ -91,8 +96,8 @@ def simulate_scenario(
 
 
 def _telling(
-    landed: Iterable[tuple[Batch, xr.Dataset]], stored: Callable[[Batch, xr.Dataset], object]
-) -> Iterator[xr.Dataset]:
+    landed: Iterable[tuple[Batch, xr.Dataset | Part]], stored: Callable[[Batch, xr.Dataset | Part], object]
+) -> Iterator[xr.Dataset | Part]:
     """The datasets of ``landed``, ``stored`` called with each batch and its dataset first."""
     for b, ds in landed:
         stored(b, ds)

@@ -21,13 +21,15 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from pathlib import Path
-
-import xarray as xr
+from typing import TYPE_CHECKING
 
 from pipeline.store import atomic, codehash
 from pipeline.store import netcdf as store
 from pipeline.workflow.figures import TIMING_HOOK, Figure
 from pipeline.workflow.paths import REPO, Paths
+
+if TYPE_CHECKING:  # annotations only: xarray is imported where a Dataset is made
+    import xarray as xr
 
 STEM = "timings"
 """The stored timings' file name (before its key), beside the figure's runs."""

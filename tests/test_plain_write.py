@@ -1,0 +1,170 @@
+"""A run's file written by netCDF4 alone (pipeline.store.plain) is the file xarray's writer makes
+of the same run: same dims, variables, types, filters, chunking, fill values and attributes, in
+the same order, and it reads back identical -- so a process that simulates one run and stores it
+need not import xarray (and pandas, dask.array), and the store reads either file the same way."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import netCDF4
+import numpy as np
+import pytest
+import xarray as xr
+
+from pipeline.engine.record import Recorded
+from pipeline.engine.simulate import simulate_variables
+from pipeline.scenes.model import (
+    Chain,
+    Energy,
+    Field_,
+    Method,
+    Peaks,
+    Profiles,
+    Record,
+    Scene,
+    Stop,
+    Strikers,
+    Tolerance,
+)
+from pipeline.store import netcdf as store
+from pipeline.store import plain
+from pipeline.workflow import batches
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _scene(threshold: float = 1e-4, stop: float = 8.0) -> Scene:
+    return Scene(
+        name="plain",
+        chain=Chain(grains=12),
+        strikers=Strikers(count=2, gaps=(0.1,)),
+        method=Method(integrator="verlet", dt_natural=0.01),
+        stop=Stop(time=stop),
+        record=Record(
+            peaks=Peaks(contacts="chain", threshold=threshold),
+            fields=(
+                Field_(quantity="compression", at="chain", every=0.5),
+                Field_(quantity="velocity", at="all", every=1.0),
+            ),
+            energy=Energy(every=0.25),
+            profiles=Profiles(times=(1.0, 4.0)),
+            final_state=True,
+        ),
+        tolerance=Tolerance(energy=1e-3),  # verlet at this step: ~1e-5 (the files are the point)
+    )
+
+
+def header(path: Path) -> dict[str, Any]:
+    """Everything netCDF4 says about a file but the data: global attributes (in order, with
+    types), dims and each variable's type, dims, storage, filters, endianness, fill value and
+    attributes (in order)."""
+
+    def attrs(obj: Any) -> list[tuple[str, str, str]]:
+        out = []
+        for k in obj.ncattrs():
+            v = obj.getncattr(k)
+            out.append((k, type(v).__name__, repr(v.tolist() if isinstance(v, np.ndarray) else v)))
+        return out
+
+    with netCDF4.Dataset(path) as nc:
+        return {
+            "attrs": attrs(nc),
+            "dims": [(d.name, d.size, d.isunlimited()) for d in nc.dimensions.values()],
+            "variables": [
+                {
+                    "name": name,
+                    "dtype": str(var.dtype),
+                    "dims": var.dimensions,
+                    "chunking": var.chunking(),
+                    "filters": var.filters(),
+                    "endian": var.endian(),
+                    "attrs": attrs(var),
+                }
+                for name, var in nc.variables.items()
+            ],
+        }
+
+
+def _data(path: Path) -> dict[str, np.ndarray]:
+    with netCDF4.Dataset(path) as nc:
+        nc.set_auto_maskandscale(False)
+        return {name: var[...] for name, var in nc.variables.items()}
+
+
+@pytest.mark.parametrize("threshold", [1e-4, 0.999], ids=["peaks", "no peaks"])
+def test_plain_file_is_the_xarray_file(tmp_path: Path, threshold: float) -> None:
+    """One run's parts written both ways (no peak at all above a threshold of 0.999: an empty
+    dim): identical headers, identical arrays bit for bit, identical datasets read back."""
+    variables, attrs = simulate_variables(_scene(threshold))
+    assert all(isinstance(v, Recorded) for v in variables.values())
+    attrs = {**store.cf_attrs("plain"), **attrs, "flag": True, "list": [1, 2]}
+    through_xarray = store.write_dataset(
+        batches.Part(dict(variables), dict(attrs)).dataset(), tmp_path / "x.nc", "k" * 64
+    )
+    stored = store.write_variables(dict(variables), dict(attrs), tmp_path / "p.nc", "k" * 64)
+
+    assert header(tmp_path / "p.nc") == header(tmp_path / "x.nc")
+    a, b = _data(tmp_path / "p.nc"), _data(tmp_path / "x.nc")
+    assert list(a) == list(b)
+    for name in a:
+        assert a[name].dtype == b[name].dtype and a[name].tobytes() == b[name].tobytes(), name
+    read_p, read_x = (
+        store.read_dataset(tmp_path / "p.nc", "k" * 64),
+        store.read_dataset(tmp_path / "x.nc", "k" * 64),
+    )
+    assert read_p is not None and read_x is not None
+    xr.testing.assert_identical(read_p, read_x)
+    assert stored == dict(through_xarray.attrs)
+    assert (threshold > 0.5) == (read_p.sizes["peak"] == 0)
+
+
+def test_plain_write_refuses_what_it_cannot_write(tmp_path: Path) -> None:
+    """Strings, booleans and xarray Variables go through xarray (write_variables does so); the
+    plain writer refuses them rather than write another file."""
+    words = Recorded(("x",), np.array(["a", "b"]), {})
+    with pytest.raises(TypeError, match="numeric numpy arrays only"):
+        plain.write(tmp_path / "s.nc", {"x": words}, {})
+    assert not plain.writable({"x": xr.Variable(("x",), np.arange(2.0))})
+    assert plain.writable({"x": Recorded(("x",), np.arange(2.0), {})})
+    stored = store.write_variables({"x": xr.Variable(("x",), np.array(["a", "b"]))}, {}, tmp_path / "v.nc")
+    ds = store.read_dataset(tmp_path / "v.nc")
+    assert ds is not None and ds["x"].values.tolist() == ["a", "b"] and stored[store.COMPLETE_ATTR] == 1
+
+
+def test_one_run_process_imports_no_xarray(tmp_path: Path) -> None:
+    """``python -m pipeline simulate`` of a single run computes and stores it without importing
+    xarray, pandas or dask (most of such a process's time: docs/performance.md), and the file it
+    writes is read back valid."""
+    scene = tmp_path / "one.yaml"
+    scene.write_text(
+        "scenes:\n  one:\n    chain: {grains: 20}\n    method: {integrator: verlet, dt_natural: 0.01}\n"
+        "    stop: {time: 5.0}\n    tolerance: {energy: 1.0e-3}\n"
+        "    record: {peaks: {contacts: chain}, energy: {every: 0.5}}\n"
+    )
+    code = (
+        "import json, runpy, sys\n"
+        "sys.argv = ['pipeline', '--data', sys.argv[1], 'simulate', sys.argv[2], '--force']\n"
+        "try:\n    runpy.run_module('pipeline', run_name='__main__')\n"
+        "except SystemExit as e:\n    assert not e.code, e.code\n"
+        "print(json.dumps(sorted(m for m in ('xarray', 'pandas', 'dask') if m in sys.modules)))\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    done = subprocess.run(
+        [sys.executable, "-c", code, str(tmp_path / "data"), str(scene)],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout.strip().splitlines()[-1]) == []
+    written = sorted((tmp_path / "data" / "raw").rglob("*.nc"))
+    assert len(written) == 1 and str(written[0]) in done.stdout
+    assert store.read_dataset(written[0]) is not None
