@@ -19,19 +19,7 @@ import xarray as xr
 
 from pipeline.engine.record import Recorded
 from pipeline.engine.simulate import simulate_variables
-from pipeline.scenes.model import (
-    Chain,
-    Energy,
-    Field_,
-    Method,
-    Peaks,
-    Profiles,
-    Record,
-    Scene,
-    Stop,
-    Strikers,
-    Tolerance,
-)
+from pipeline.scenes import model as m
 from pipeline.store import netcdf as store
 from pipeline.store import plain
 from pipeline.workflow import batches
@@ -39,24 +27,24 @@ from pipeline.workflow import batches
 REPO = Path(__file__).resolve().parents[1]
 
 
-def _scene(threshold: float = 1e-4, stop: float = 8.0) -> Scene:
-    return Scene(
+def _scene(threshold: float = 1e-4, stop: float = 8.0) -> m.Scene:
+    return m.Scene(
         name="plain",
-        chain=Chain(grains=12),
-        strikers=Strikers(count=2, gaps=(0.1,)),
-        method=Method(integrator="verlet", dt_natural=0.01),
-        stop=Stop(time=stop),
-        record=Record(
-            peaks=Peaks(contacts="chain", threshold=threshold),
+        chain=m.Chain(grains=12),
+        strikers=m.Strikers(count=2, gaps=(0.1,)),
+        method=m.Method(integrator="verlet", dt_natural=0.01),
+        stop=m.Stop(time=stop),
+        record=m.Record(
+            peaks=m.Peaks(contacts="chain", threshold=threshold),
             fields=(
-                Field_(quantity="compression", at="chain", every=0.5),
-                Field_(quantity="velocity", at="all", every=1.0),
+                m.Field_(quantity="compression", at="chain", every=0.5),
+                m.Field_(quantity="velocity", at="all", every=1.0),
             ),
-            energy=Energy(every=0.25),
-            profiles=Profiles(times=(1.0, 4.0)),
+            energy=m.Energy(every=0.25),
+            profiles=m.Profiles(times=(1.0, 4.0)),
             final_state=True,
         ),
-        tolerance=Tolerance(energy=1e-3),  # verlet at this step: ~1e-5 (the files are the point)
+        tolerance=m.Tolerance(energy=1e-3),  # verlet at this step: ~1e-5 (the files are the point)
     )
 
 
