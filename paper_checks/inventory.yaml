@@ -252,7 +252,7 @@
   note: "equal strikers at four gaps (Fig. 7) and unequal ones in both orders (two_strikers)"
 - section: FIG. 6 and FIG. 7 captions
   text: "(a) Kinetic energy of the chain along which a soliton propagates. … Beats of kinetic energy when two solitons propagate along the chain with four different initial conditions"
-  not_testable: "figure descriptions (drawn: figures/fig6/drawing.py, fig7.py)"
+  not_testable: "figure descriptions (drawn: figures/fig6/drawing.py, figures/fig7/drawing.py)"
 - section: IV. Conclusion
   text: "The multisoliton propagation problem in a linear Hertzian system shows various effects which were not seen in the propagation of a single soliton."
   claims: [fig3-multi-transient, fig4-secondary-generation, fig2-hierarchy]

@@ -1,6 +1,6 @@
 """Tests for pipeline.analysis.spectra: the frequency, line and beat estimators on synthetic signals with
 known answers, and two small real runs through the analyses of figures/fig6/ (one soliton:
-f = c / 1 diameter) and figures/fig7.py (two solitons: lines at c1, c2 and beats at f1 - f2).
+f = c / 1 diameter) and figures/fig7/ (two solitons: lines at c1, c2 and beats at f1 - f2).
 
 Accuracy stated (and asserted) here, for series sampled every 0.01 over T = 40-60 time units,
 i.e. like the kinetic energy of Figs. 6 and 7:

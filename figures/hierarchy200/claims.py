@@ -1,30 +1,12 @@
-"""Supplementary: k = 1..10 strikers on the paper's 200 grains -- one C0 of Eq. (3) for every
-soliton, the weakness of the (k+1)-th track, and whether the speeds have settled at 200 grains.
-
-Runs ``hierarchy200.yaml``: group ``strikers`` (k = 1..10 touching strikers at v0 = 1, 200
-grains, peaks at every contact).  Derived on (strikers, generation) (NaN where q > k): the speed
-table of every primary soliton over the last ``so.FIT_WINDOW`` contacts of its track
-(``c0_prime`` ...), ``settle_to_gap`` (|settle of C0'| / C0' gap to the neighbouring level q-1,
-q+1), and Eq. (3)'s constant over the same window, ``eq3_c0`` = c / ((P/m)^(1/2) A^((n-1)/2))
-with A the mean peak compression, with its relative uncertainties ``eq3_rel_fit``,
-``eq3_rel_settle``, ``eq3_rel_amplitude`` (``pipeline.analysis.speed_amplitude``).  Per k:
-``extra_track_ratio`` (strength of the (k+1)-th strongest track / the k-th, 0 when none) and
-``primary_step_ratio`` (smallest strength(q+1)/strength(q) of the primaries, NaN for k = 1).
-Scalar: ``c0_travelling_wave``, C0 of the lattice's exact solitary wave.
-"""
+"""hierarchy200: ``CLAIMS`` and their measures (see the package's docstring)."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
-import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
 from pipeline.analysis import solitons as so
-from pipeline.analysis.hierarchy import neighbour_gaps, strength_ratios
 from pipeline.analysis.speed_amplitude import amplitude_constant
-from pipeline.analysis.travelling_wave import C0
 from pipeline.publish.claims import (
     SIGMAS,
     Choice,
@@ -35,80 +17,8 @@ from pipeline.publish.claims import (
     NotEvaluated,
     below_upper,
 )
-from pipeline.publish.plotting import save_figure
-from pipeline.store.variables import Variable, shared
 
-SETTLE_TO_GAP_LIMIT = 0.05
-"""A speed counts as settled when |settle| is below this fraction of the C0' gap to the
-neighbouring hierarchy level(s) (the limit Fig. 2 uses)."""
-NUMERIC_FLOOR = 1e-6
-"""Relative error floor of a C0 comparison: the largest error budget the one-striker
-travelling-wave comparison allows (``single-c0-travelling-wave``), covering step and rounding."""
-
-_DIMS = ("strikers", "generation")
-VARIABLES = {
-    **shared("strikers", "generation"),
-    **so.speed_variables(_DIMS),
-    "settle_to_gap": Variable(_DIMS, "1", "|settle| / C0' gap to the neighbouring level"),
-    "eq3_c0": Variable(_DIMS, "1", "c / ((P/m)^(1/2) A^((n-1)/2)), A the mean peak compression"),
-    "eq3_amplitude": Variable(_DIMS, "grain diameters", "mean peak compression over the late window"),
-    "eq3_rel_fit": Variable(_DIMS, "1", "relative standard error of the speed"),
-    "eq3_rel_settle": Variable(_DIMS, "1", "relative change of the speed from the earlier window"),
-    "eq3_rel_amplitude": Variable(_DIMS, "1", "(n-1)/2 x relative change of A from the earlier window"),
-    "extra_track_ratio": Variable(("strikers",), "1", "strength of the (k+1)-th track / the k-th (0: none)"),
-    "primary_step_ratio": Variable(("strikers",), "1", "smallest strength(q+1)/strength(q) of the primaries"),
-    "c0_travelling_wave": Variable((), "1", "C0 of the lattice's exact solitary wave"),
-}
-
-
-# ------------------------------------------------------------------------------ analysis
-
-
-def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
-    """Speed table, Eq. (3)'s constant and track strengths of every k (module docstring)."""
-    (ds,) = raws.values()
-    members = so.members_of(ds)
-    ks = [so.physics_of(ds, m).strikers for m in members]
-    kmax = max(ks)
-    speeds = so.SpeedTable()
-    eq3 = {
-        k: np.full((len(ks), kmax), np.nan)
-        for k in ("c0", "amplitude", "rel_fit", "rel_settle", "rel_amplitude")
-    }
-    extra, step = [], []
-    for row, i in enumerate(np.argsort(ks)):
-        phys = so.physics_of(ds, members[i])
-        tracks, prim = so.primaries(ds, members[i], phys.strikers)
-        e, s = strength_ratios(tracks, phys.strikers)
-        extra.append(e)
-        step.append(s)
-        for q in range(kmax):
-            speeds.add(prim[q] if q < len(prim) else None, phys, so.FIT_WINDOW, 0, so.SETTLE_TOLERANCE)
-            if q < len(prim):
-                a = amplitude_constant(prim[q], so.FIT_WINDOW, phys.law.n, phys.law.P, phys.grain_mass)
-                for k in eq3:
-                    eq3[k][row, q] = getattr(a, k)
-    arr = speeds.arrays((len(ks), kmax))
-    n = so.physics_of(ds, members[0]).law.n
-    out = xr.Dataset(
-        {
-            **{k: (_DIMS, v) for k, v in arr.items()},
-            "settle_to_gap": (_DIMS, np.abs(arr["c0_prime_settle"]) / neighbour_gaps(arr["c0_prime"])),
-            **{f"eq3_{k}": (_DIMS, v) for k, v in eq3.items()},
-            "extra_track_ratio": (("strikers",), np.array(extra)),
-            "primary_step_ratio": (("strikers",), np.array(step)),
-            "c0_travelling_wave": ((), C0(n)),
-        },
-        coords={
-            "strikers": ("strikers", np.array(sorted(ks), dtype=np.int32)),
-            "generation": ("generation", np.arange(1, kmax + 1, dtype=np.int32)),
-        },
-    )
-    out.attrs.update({**so.common_attrs(so.FIT_WINDOW), **so.run_attrs(ds)})
-    return out
-
-
-# ------------------------------------------------------------------------------ claims
+from .analysis import NUMERIC_FLOOR, SETTLE_TO_GAP_LIMIT
 
 
 def _secondary_track(evidence: Evidence) -> so.Track:
@@ -278,30 +188,3 @@ CLAIMS = [
         ),
     ),
 ]
-
-
-# ------------------------------------------------------------------------------ drawing
-
-
-def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
-    """Write ``<stem_path>.png`` and ``.pdf``."""
-    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4))
-    k = derived["strikers"].values
-    for q in derived["generation"].values:
-        ax_a.plot(k, derived["c0_prime"].sel(generation=q).values, "o", ms=3, color="C0")
-        ax_a.plot(k, derived["eq3_c0"].sel(generation=q).values, "s", ms=3, color="C1")
-    ax_a.axhline(float(derived["c0_travelling_wave"]), color="C1", ls="--", lw=0.8)
-    ax_a.plot([], [], "o", color="C0", label="C0' (Eq. 5)")
-    ax_a.plot([], [], "s", color="C1", label="C0 (Eq. 3), each soliton")
-    ax_a.legend(fontsize=8)
-    ax_a.set_xlabel("number of colliding spheres k")
-    ax_a.set_ylabel("coefficient")
-    ax_b.semilogy(
-        k, np.maximum(derived["extra_track_ratio"].values, 1e-4), "o-", label="(k+1)-th / k-th track"
-    )
-    ax_b.plot(k, derived["primary_step_ratio"].values, "s-", label="smallest primary step")
-    ax_b.set_xlabel("k")
-    ax_b.set_ylabel("strength ratio")
-    ax_b.legend(fontsize=8)
-    fig.tight_layout()
-    return save_figure(fig, stem_path)

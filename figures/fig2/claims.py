@@ -1,28 +1,13 @@
-"""C0'(3/2) of every primary soliton against the number of colliding spheres k.
-
-Runs ``fig2.yaml``: group ``strikers`` (k = 1..10 touching strikers on 300 grains).  Derived on
-(strikers, generation), NaN where generation q > k: the speed table of every primary soliton kq
-(fitted over the last ``so.FIT_WINDOW`` contacts of its track), ``settle_to_gap`` = |settle| /
-(C0' gap to the neighbouring level q-1, q+1 of the same k), and ``grains`` (strikers).  Attrs:
-``max_settle_to_gap``, ``settled`` (1 when below ``SETTLE_TO_GAP_LIMIT``), ``hierarchy_ordered``
-(1 when C0' falls with generation at every k) and ``c0_prime_travelling_wave`` (one solitary wave
-carrying all of one striker's energy).  In the drawing the points of one generation q are joined
-across k; the dashed line is that travelling wave.
-"""
+"""fig2: ``CLAIMS`` and their measures (see the package's docstring)."""
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
-from pipeline.analysis import solitons as so
-from pipeline.analysis.hierarchy import neighbour_gaps
-from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
 from pipeline.publish.claims import (
     SIGMAS,
     Claim,
@@ -33,128 +18,6 @@ from pipeline.publish.claims import (
     in_bounds,
     least_significant,
 )
-from pipeline.publish.plotting import save_figure
-from pipeline.publish.text import MISSING, PAREN_NOTE, attr, finite, num, paren, table, value, yes_no
-from pipeline.store.variables import Variable, shared
-
-SETTLE_TO_GAP_LIMIT = 0.05
-"""A speed counts as settled when |settle| is below this fraction of the C0' gap to the
-neighbouring hierarchy level(s)."""
-
-VARIABLES = {
-    **so.speed_variables(("strikers", "generation")),
-    "settle_to_gap": Variable(
-        ("strikers", "generation"), "1", "|settle| / C0' gap to the neighbouring level"
-    ),
-    "grains": Variable(("strikers",), "1", "chain length"),
-    **shared("strikers", "generation"),
-}
-
-
-# ------------------------------------------------------------------------------ analysis
-
-
-def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
-    """C0' of every primary soliton of every k, and how well the speeds have settled (see the
-    module docstring)."""
-    (ds,) = raws.values()
-    members = so.members_of(ds)
-    ks = [so.physics_of(ds, m).strikers for m in members]
-    kmax = max(ks)
-    order = np.argsort(ks)
-    speeds = so.SpeedTable()
-    grains = []
-    for i in order:
-        m = members[i]
-        phys = so.physics_of(ds, m)
-        grains.append(phys.grains)
-        _, prim = so.primaries(ds, m, phys.strikers)
-        for q in range(kmax):
-            speeds.add(prim[q] if q < len(prim) else None, phys, so.FIT_WINDOW, 0, so.SETTLE_TOLERANCE)
-    arr = speeds.arrays((len(ks), kmax))
-    gaps = neighbour_gaps(arr["c0_prime"])
-    ratio = np.abs(arr["c0_prime_settle"]) / gaps
-    n = so.physics_of(ds, members[0]).law.n
-    c = arr["c0_prime"]
-    ordered = all(np.all(np.diff(row[np.isfinite(row)]) < 0) for row in c)
-    dims = ("strikers", "generation")
-    out = xr.Dataset(
-        {
-            **{k: (dims, v) for k, v in arr.items()},
-            "settle_to_gap": (dims, ratio),
-            "grains": (("strikers",), np.array(grains, dtype=np.int32)),
-        },
-        coords={
-            "strikers": ("strikers", np.array(sorted(ks), dtype=np.int32)),
-            "generation": ("generation", np.arange(1, kmax + 1, dtype=np.int32)),
-        },
-    )
-    max_ratio = float(np.nanmax(ratio)) if np.isfinite(ratio).any() else math.nan
-    out.attrs.update(
-        {
-            **so.common_attrs(so.FIT_WINDOW),
-            **so.run_attrs(ds),
-            "c0_prime_travelling_wave": C0_prime_if_all_energy(n),
-            "max_settle_to_gap": max_ratio,
-            "max_abs_settle": float(np.nanmax(np.abs(arr["c0_prime_settle"]))),
-            "settle_to_gap_limit": SETTLE_TO_GAP_LIMIT,
-            "settled": int(max_ratio < SETTLE_TO_GAP_LIMIT),
-            "hierarchy_ordered": int(ordered),
-            "settle_note": (
-                "speeds have settled: the change of C0' between the late window and the adjacent earlier "
-                f"window ({so.FIT_WINDOW} contacts each) is at most max_settle_to_gap times the C0' gap between "
-                "neighbouring hierarchy levels"
-            ),
-        }
-    )
-    return out
-
-
-# ------------------------------------------------------------------------------ page
-
-
-def numbers(ds: xr.Dataset) -> list[str]:
-    """The table C0'(k, q) and the checks of the settling and the hierarchy."""
-    qs = [int(q) for q in ds["generation"].values]
-    rows = []
-    for k in ds["strikers"].values:
-        row = [f"k = {int(k)}"]
-        for q in qs:
-            v = value(ds, "c0_prime", strikers=k, generation=q)
-            row.append(
-                paren(v, value(ds, "c0_prime_uncertainty", strikers=k, generation=q))
-                if q <= k and finite(v)
-                else ""
-            )
-        rows.append(row)
-    return [
-        *table(["C0'(3/2)", *(f"q = {q}" for q in qs)], rows),
-        "",
-        PAREN_NOTE + f" Speeds fitted over the last {int(ds.attrs.get('fit_window', 0)) or MISSING} contacts "
-        "of each track; uncertainty = sqrt(fit error² + settle²).",
-        "",
-        *table(
-            ["check", "value"],
-            [
-                ["speeds settled (max settle/gap ≤ limit)", yes_no(ds.attrs.get("settled"))],
-                [
-                    "max settle / gap to the neighbouring level",
-                    f"{num(attr(ds, 'max_settle_to_gap'), 3)} (limit {num(attr(ds, 'settle_to_gap_limit'), 2)})",
-                ],
-                ["max abs settle of C0'", num(attr(ds, "max_abs_settle"), 2)],
-                ["hierarchy ordered (earlier generated faster)", yes_no(ds.attrs.get("hierarchy_ordered"))],
-                [
-                    "C0' of one wave with all of one striker's energy",
-                    num(attr(ds, "c0_prime_travelling_wave"), 6),
-                ],
-                ["chain", f"{int(ds['grains'].values[0])} grains" if "grains" in ds else MISSING],
-            ],
-            align="lr",
-        ),
-    ]
-
-
-# ------------------------------------------------------------------------------ claims
 
 
 def _fig2_table(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray, list[int]]:
@@ -309,48 +172,3 @@ CLAIMS = [
         expected_text="settled",
     ),
 ]
-
-
-# ------------------------------------------------------------------------------ drawing
-
-
-def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
-    """Write ``<stem_path>.png`` and ``.pdf``."""
-    c = derived["c0_prime"]
-    u = derived["c0_prime_uncertainty"]
-    ks = derived["strikers"].values
-    gens = derived["generation"].values
-    cmap = plt.get_cmap("viridis")
-    fig, ax = plt.subplots(figsize=(7.8, 4.8))
-    for i, q in enumerate(gens):
-        y = c.sel(generation=q).values
-        e = u.sel(generation=q).values
-        ok = np.isfinite(y)
-        if not ok.any():
-            continue
-        col = cmap(i / max(1, len(gens) - 1))
-        ax.plot(ks[ok], y[ok], "-", color=col, lw=0.8, alpha=0.6)
-        ax.errorbar(ks[ok], y[ok], yerr=e[ok], fmt="o", ms=4.5, color=col, capsize=3, label=f"q = {q}")
-    ref = derived.attrs["c0_prime_travelling_wave"]
-    ax.axhline(
-        ref, color="C3", ls="--", lw=1, label=f"one solitary wave with all\nof one ball's energy ({ref:.4f})"
-    )
-    ax.set_xlim(0.5, ks.max() + 0.5)
-    ax.set_xticks(ks)
-    ax.set_xlabel("number of colliding spheres k")
-    ax.set_ylabel(r"$C_0'(3/2) = c\,/\,[(P/m)^{2/5} v_0^{1/5}]$")
-    ax.legend(
-        title="generation q (kq)",
-        fontsize=7.5,
-        title_fontsize=8,
-        loc="center left",
-        bbox_to_anchor=(1.02, 0.5),
-        frameon=False,
-    )
-    ax.set_title(
-        f"speeds fitted over the last {derived.attrs['fit_window']} contacts of each soliton's track\n"
-        f"error bars (fit error and window-to-window change) at most {np.nanmax(u.values):.0e}",
-        fontsize=8,
-    )
-    fig.tight_layout()
-    return save_figure(fig, stem_path)
