@@ -256,7 +256,7 @@ def cost_table(u_mid: np.ndarray, bodies: ch.Bodies, results: Results) -> None:
 def long_chain(results: Results) -> None:
     """The 1e5-grain case of ``pipeline.analysis.stiff_cases`` (front stop at contact 40, bm4),
     with the work following the front and over the whole chain; the datasets are identical."""
-    from pipeline.analysis.stiff_cases import scene as case
+    from pipeline.analysis.stiff_scene import scene as case
 
     sc = case("N=100000", grains=100_000, peaks=list(range(10, 41, 5)))
     simulate(sc)

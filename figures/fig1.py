@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import soliton_tables as st
 from pipeline.analysis import solitons as so
 from pipeline.publish.claims import (
     Choice,
@@ -38,8 +39,8 @@ VARIABLES = {
     "compression": Variable(
         ("compression_time", "contact"), "grain diameters", "compression (overlap) at contact"
     ),
-    **so.track_variables(("soliton", "contact")),
-    **so.speed_variables(("soliton",)),
+    **st.track_variables(("soliton", "contact")),
+    **st.speed_variables(("soliton",)),
     **shared("compression_time", "contact"),
     "soliton": Variable(("soliton",), None, "soliton label kq (k strikers, q-th generated)"),
 }
@@ -55,8 +56,8 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     phys = so.physics_of(ds)
     _, prim = so.primaries(ds, 0, phys.strikers)
     contacts = run["contact"].values
-    arrays = so.track_arrays(prim, contacts)
-    speeds = so.SpeedTable()
+    arrays = st.track_arrays(prim, contacts)
+    speeds = st.SpeedTable()
     for tr in prim:
         speeds.add(
             so.truncated(tr, phys.grains - 1 - so.END_MARGIN), phys, FIG1_WINDOW, 0, so.SETTLE_TOLERANCE

@@ -10,7 +10,7 @@ import math
 import pytest
 
 from pipeline.publish.claims import ClaimResult
-from pipeline.publish.report import CLAIMS_NAME, read_claims
+from pipeline.publish.claims_record import CLAIMS_NAME, read_claims
 from pipeline.publish.snapshot import SNAPSHOT
 
 STALE = "docs/snapshot/ is stale: regenerate it with `nox -s snapshot` and commit it"

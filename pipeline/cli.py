@@ -11,34 +11,26 @@ adds the traceback.
 from __future__ import annotations
 
 import argparse
-import errno
 import functools
-import logging
 import os
 import sys
 import traceback
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from pipeline.failures import UsageError, describe, say_warnings
 from pipeline.workflow.paths import DATA, FIGURES, OUT, REPO, Paths
 
 if TYPE_CHECKING:
-    from collections.abc import Callable
-
     import xarray as xr
 
-    from pipeline.engine.budget import Budget, Estimate
-    from pipeline.scenes.model import Limits, Scene
-    from pipeline.scenes.scenario import Scenario, SceneGroup
+    from pipeline.scenes.model import Limits
+    from pipeline.scenes.scenario import Scenario
     from pipeline.workflow.runners import MemberRunner
     from pipeline.workflow.runs import Batch
 
 # Each command imports what it uses when it runs, so ``--help``, ``list`` and ``plan`` start
 # without the engine, xarray or matplotlib (tests/test_cli.py checks it).
-
-
-class UsageError(ValueError):
-    """A command-line option that cannot be used (exit status 2)."""
 
 
 SNAPSHOT_DIR = REPO / "docs" / "snapshot"
@@ -119,15 +111,9 @@ def cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
-PLAN_LISTED = 20
-"""``plan`` lists each member of a group of at most this many; a larger sweep gets a summary line
-(and its refused members, the first :data:`PLAN_REFUSED_SHOWN` of them), all with ``--members``."""
-PLAN_REFUSED_SHOWN = 10
-
-
 def cmd_plan(args: argparse.Namespace) -> int:
     from pipeline.engine import budget
-    from pipeline.workflow import cache_keys, inventory, timing
+    from pipeline.workflow import cache_keys, inventory, plan, timing
     from pipeline.workflow.targets import resolve_scenario
 
     paths = _paths(args)
@@ -155,7 +141,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
         print(f"{sc.file.name}{derived}")
         hits = iter(inventory.cached_members(sc, paths))
         for g in sc.groups.values():
-            lines, work, time, no = _plan_group(g, [next(hits) for _ in g.members], args.members, budgets)
+            lines, work, time, no = plan.group_lines(
+                g, [next(hits) for _ in g.members], args.members, budgets
+            )
             total_missing, seconds, refused = total_missing + work, seconds + time, refused + no
             if lines:
                 print("\n".join(lines))
@@ -165,65 +153,6 @@ def cmd_plan(args: argparse.Namespace) -> int:
         + (f"; {refused} run(s) would be refused" if refused else "")
     )
     return 0
-
-
-def _plan_group(
-    g: SceneGroup, hits: list[bool], every: bool, budgets: Callable[[Scene], Budget]
-) -> tuple[list[str], float, float, int]:
-    """``plan``'s lines for one group (``hits``: whether each member is cached), the
-    grain-evaluations and seconds left to compute and the members refused.  A line per member
-    when ``every`` or the group is small; else one summary line, cached members not estimated,
-    then the first refused members and how many more."""
-    from pipeline.engine import budget
-
-    listed = every or len(g.members) <= PLAN_LISTED
-    lines: list[str] = []
-    work = seconds = memory = 0.0
-    refused, dts, integrators = 0, [], set()
-    for m, cached in zip(g.members, hits, strict=True):
-        if cached and not listed:
-            continue
-        est = budget.estimate(m.scene)
-        why = budget.refusal(m.scene, est, budgets(m.scene))
-        if cached:
-            lines.append(_plan_line(m.scene.name, cached, m.scene.method.integrator, est, why))
-            continue
-        work += est.grain_evaluations
-        seconds += est.seconds
-        refused += why is not None
-        if listed or (why is not None and refused <= PLAN_REFUSED_SHOWN):
-            lines.append(_plan_line(m.scene.name, cached, m.scene.method.integrator, est, why))
-        memory = max(memory, est.memory_bytes)
-        dts.append(est.dt)
-        integrators.add(m.scene.method.integrator)
-    if listed:
-        return lines, work, seconds, refused
-    todo = len(dts)
-    left = (
-        f"; {'/'.join(sorted(integrators))} dt={min(dts):.3g}..{max(dts):.3g}, ~{work:.2g} "
-        f"grain-evaluations, ~{budget.duration(seconds)}, ~{budget.size(memory)} each at most"
-        if todo
-        else ""
-    )
-    shape = " x ".join(f"{d} {len(v)}" for d, v in g.dims.items())
-    head = (
-        f"    {g.name}: {len(g.members)} members ({shape}): {len(g.members) - todo} cached, "
-        f"{todo} to compute{left} (plan --members lists each)"
-    )
-    more = refused - min(refused, PLAN_REFUSED_SHOWN)
-    tail = [f"    ... and {more} more refused member(s) of {g.name}"] if more else []
-    return [head, *lines, *tail], work, seconds, refused
-
-
-def _plan_line(name: str, cached: bool, integrator: str, est: Estimate, why: str | None) -> str:
-    """One member's line of ``plan``: cached or not, its step and its estimated cost."""
-    from pipeline.engine import budget
-
-    return (
-        f"    {name:40s} {'cached' if cached else 'to compute':10s} {integrator:6s} dt={est.dt:.3g} "
-        f"~{est.grain_evaluations:.2g} grain-evaluations, ~{budget.duration(est.seconds)}, "
-        f"~{budget.size(est.memory_bytes)}" + ("" if why is None else f"  REFUSED: {why}")
-    )
 
 
 def _targets(args: argparse.Namespace, paths: Paths) -> list[str]:
@@ -240,7 +169,7 @@ def _targets(args: argparse.Namespace, paths: Paths) -> list[str]:
 
 def cmd_figure(args: argparse.Namespace) -> int:
     from pipeline.workflow import runners, stages, targets
-    from pipeline.workflow.clusters import default_workers
+    from pipeline.workflow.clusters import default_workers, free_cpus
 
     paths = _paths(args)
     figures = [targets.resolve_figure(t, paths) for t in _targets(args, paths)]
@@ -248,7 +177,7 @@ def cmd_figure(args: argparse.Namespace) -> int:
     jobs = args.jobs
     serial = runner is runners.run_batches_serial
     if jobs is None:  # default: figures at once on the free CPUs, unless a dask cluster runs the sweeps
-        jobs = _free_cpus(default_workers()) if serial else 1
+        jobs = free_cpus(default_workers()) if serial else 1
     elif jobs > 1 and not serial:
         raise UsageError(
             "--jobs above 1 runs figures in worker processes; with --workers or --scheduler use --jobs 1"
@@ -267,16 +196,6 @@ def cmd_figure(args: argparse.Namespace) -> int:
             for line in figure_summary(fig, paths):
                 print(f"  {line}", flush=True)
     return 0
-
-
-def _free_cpus(cpus: int) -> int:
-    """The CPUs not already busy: ``cpus`` less the whole part of the 1-minute load average, at
-    least 1 (on a machine other work keeps busy, figures made at once only share the same CPU)."""
-    try:
-        load = os.getloadavg()[0]
-    except OSError:  # not available on this platform
-        load = 0.0
-    return max(1, cpus - int(load))
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -384,7 +303,7 @@ def cmd_gallery(args: argparse.Namespace) -> int:
 
 
 def cmd_snapshot(args: argparse.Namespace) -> int:
-    from pipeline.publish.snapshot import SnapshotError, size_bytes, write_snapshot
+    from pipeline.publish.snapshot import SnapshotError, size_bytes, update_readme, write_snapshot
 
     try:
         written = write_snapshot(Path(args.out), Path(args.to), repo=REPO)
@@ -392,18 +311,8 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(f"{args.to}: {len(written)} files, {size_bytes(Path(args.to)) / 1e6:.2f} MB")
-    if Path(args.to).resolve() == SNAPSHOT_DIR.resolve():  # the committed snapshot: the README's table too
-        import json
-
-        from pipeline.publish.snapshot import with_results
-        from pipeline.store import atomic
-
-        readme = REPO / "README.md"
-        text = readme.read_text(encoding="utf-8")
-        new = with_results(text, json.loads((SNAPSHOT_DIR / "claims.json").read_text(encoding="utf-8")))
-        if new != text:
-            atomic.write_text(readme, new)
-            print(f"{readme}: results table updated")
+    if Path(args.to).resolve() == SNAPSHOT_DIR.resolve() and update_readme(REPO / "README.md", SNAPSHOT_DIR):
+        print(f"{REPO / 'README.md'}: results table updated")  # the committed snapshot: its table too
     return 0
 
 
@@ -466,6 +375,8 @@ def _global_options(p: argparse.ArgumentParser, defaults: bool) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from pipeline.workflow.plan import LISTED
+
     p = argparse.ArgumentParser(
         prog="python -m pipeline",
         description=__doc__.splitlines()[0],
@@ -482,7 +393,7 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument(
         "--members",
         action="store_true",
-        help=f"a line for every member (default: for sweeps of more than {PLAN_LISTED} members, a "
+        help=f"a line for every member (default: for sweeps of more than {LISTED} members, a "
         "summary and the refused ones)",
     )
     _budget_options(pl)
@@ -563,82 +474,10 @@ def _sub_parser(common: argparse.ArgumentParser) -> type[argparse.ArgumentParser
     return SubParser
 
 
-_SPACE = {errno.ENOSPC, errno.EDQUOT}
-_PERMISSION = {errno.EACCES, errno.EPERM, errno.EROFS}
-
-_FAILURES = (
-    ("pipeline.scenes.issues", "ScenarioError", 2, "error"),
-    ("pipeline.workflow.figures", "FigureError", 2, "error"),
-    ("pipeline.store.variables", "DeclarationError", 2, "error"),
-    ("pipeline.engine.budget", "BudgetError", 1, "error"),
-    ("pipeline.engine.outcome", "SimulationError", 1, "run failed"),
-    ("pipeline.workflow.sweep_tasks", "SweepError", 1, "sweep failed"),
-    ("pipeline.workflow.clusters", "ClusterError", 1, "dask failed"),
-)
-"""The library's failures, in the order they are told apart (a budget refusal is a
-``SimulationError`` too): (module, class, exit status, message prefix).  A class is looked up
-only in a module already imported -- an exception of a module never imported cannot have been
-raised -- so telling failures apart imports nothing, even when an import is what failed."""
-
-
-def _failure(exc: BaseException) -> tuple[int, str] | None:
-    if isinstance(exc, UsageError):
-        return 2, "error"
-    for module, name, code, prefix in _FAILURES:
-        cls = getattr(sys.modules.get(module), name, None)
-        if cls is not None and isinstance(exc, cls):
-            return code, prefix
-    return None
-
-
-def describe(exc: BaseException) -> tuple[int, str]:
-    """Exit status and the message for a failure (see the module docstring)."""
-    if (known := _failure(exc)) is not None:
-        return known[0], f"{known[1]}: {exc}"
-    if isinstance(exc, MemoryError):
-        return 1, "out of memory; record less, or raise the budget only if the machine has the memory"
-    if isinstance(exc, OSError):
-        where = exc.filename or "?"
-        if exc.errno in _SPACE:
-            return (
-                1,
-                f"no space left on the device holding {where}; free space there or give --data/--out elsewhere",
-            )
-        if exc.errno in _PERMISSION:
-            return (
-                1,
-                f"permission denied: {where}; make it writable or give --data/--out a folder you may write",
-            )
-        return 1, f"error: {exc.strerror or exc}: {where}"
-    first = (str(exc).splitlines() or [""])[0]
-    return 1, f"internal error: {type(exc).__name__}: {first} (run with --debug for the traceback)"
-
-
-class _Lines(logging.Handler):
-    """The library's warnings (a file set aside and recomputed, ...) as whole lines on stderr,
-    written above a progress bar that is showing (``tqdm.write``) rather than onto it."""
-
-    def emit(self, record: logging.LogRecord) -> None:
-        try:
-            from tqdm import tqdm
-
-            tqdm.write(self.format(record), file=sys.stderr)
-        except Exception:  # noqa: BLE001 -- logging must never break the command
-            self.handleError(record)
-
-
-def _say_warnings() -> None:
-    """Route the ``pipeline`` loggers' warnings through :class:`_Lines` (once per process)."""
-    logger = logging.getLogger("pipeline")
-    if not any(isinstance(h, _Lines) for h in logger.handlers):
-        handler = _Lines(logging.WARNING)
-        logger.addHandler(handler)
-
-
 def main(argv: list[str] | None = None) -> int:
     """Run a command; the one place failures become messages and exit statuses."""
     args = build_parser().parse_args(argv)
-    _say_warnings()
+    say_warnings()
     try:
         return args.func(args)
     except KeyboardInterrupt:

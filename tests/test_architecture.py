@@ -109,3 +109,22 @@ def test_library_knows_no_figure() -> None:
             ):
                 hits.append(f"{path.relative_to(PACKAGE.parent)}:{node.lineno}: {node.value!r}")
     assert not hits, hits
+
+
+MODULE_LINES = 500
+FIGURE_LINES = 300
+"""A reader takes in a file at once: no library module over ``MODULE_LINES`` lines, no figure file
+over ``FIGURE_LINES`` (a larger figure is a package, ``figures/<name>/``, split by job)."""
+
+
+def test_modules_stay_small() -> None:
+    """Every module of the package and every file of ``figures/`` within its size (see
+    :data:`FIGURE_LINES`)."""
+    figures = PACKAGE.parent / "figures"
+    sizes = {p: len(p.read_text(encoding="utf-8").splitlines()) for p in _modules().values()}
+    big = [f"{p.relative_to(PACKAGE.parent)}: {n} lines" for p, n in sizes.items() if n > MODULE_LINES]
+    for p in sorted(figures.rglob("*.py")):
+        n = len(p.read_text(encoding="utf-8").splitlines())
+        if n > FIGURE_LINES:
+            big.append(f"{p.relative_to(PACKAGE.parent)}: {n} lines")
+    assert sizes and not big, big

@@ -12,6 +12,7 @@ import xarray as xr
 
 from figure_modules import figure_module
 from pipeline.publish import claims as cl
+from pipeline.publish import claims_record
 from pipeline.publish import report as rp
 from pipeline.workflow import targets
 from pipeline.workflow.paths import Paths
@@ -308,7 +309,7 @@ def test_report_writes_claims_json_and_html(tmp_path: Path) -> None:
     results = [cl.evaluate_claim(_claim(0.0, _finding(0.0)), EV), cl.evaluate_claim(bound, EV)]
     out = Paths(tmp_path / "data", tmp_path / "out")
     rp.write_results(results, out)
-    record = {c["id"]: c for c in rp.read_claims(out.out / rp.CLAIMS_NAME)}
+    record = {c["id"]: c for c in claims_record.read_claims(out.out / claims_record.CLAIMS_NAME)}
     assert (
         record["c"]["status"] == "differs"
         and record["c"]["value"] == 10.0

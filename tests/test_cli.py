@@ -193,14 +193,14 @@ def test_a_failure_in_a_worker_reaches_the_error_boundary(
 
 
 def test_the_default_jobs_leave_out_the_busy_cpus(monkeypatch: pytest.MonkeyPatch) -> None:
-    from pipeline.cli import _free_cpus
+    from pipeline.workflow.clusters import free_cpus
 
     monkeypatch.setattr(os, "getloadavg", lambda: (0.6, 0.0, 0.0))
-    assert _free_cpus(2) == 2
+    assert free_cpus(2) == 2
     monkeypatch.setattr(os, "getloadavg", lambda: (1.2, 0.0, 0.0))
-    assert _free_cpus(2) == 1
+    assert free_cpus(2) == 1
     monkeypatch.setattr(os, "getloadavg", lambda: (7.0, 0.0, 0.0))
-    assert _free_cpus(2) == 1
+    assert free_cpus(2) == 1
 
 
 def test_jobs_with_a_dask_cluster_is_refused(
@@ -227,7 +227,7 @@ def test_plan_summarises_a_large_sweep_and_names_its_refused_members(
     tmp_path: Path, capsys: pytest.CaptureFixture
 ) -> None:
     """A sweep of more than ``PLAN_LISTED`` members gets one line (members, cached, the work
-    left) and its refused members each named, the first ``PLAN_REFUSED_SHOWN``; ``--members``
+    left) and its refused members each named, the first ``plan.REFUSED_SHOWN``; ``--members``
     lists every member."""
     f = tmp_path / "big.yaml"
     f.write_text(
@@ -252,7 +252,7 @@ def test_plan_summarises_a_large_sweep_and_names_its_refused_members(
     every = capsys.readouterr().out.splitlines()
     assert len(every) == 1 + 30 + 1 and every[-1] == out[-1]
     assert [line for line in every if "REFUSED" in line] == refused
-    shown = 10  # cli.PLAN_REFUSED_SHOWN
+    shown = 10  # pipeline.workflow.plan.REFUSED_SHOWN
     f.write_text(f.read_text().replace("1.0e+12]", "1.0e+12, 2.0e+12, 3.0e+12]"))
     assert _run(tmp_path, "plan", str(f)) == 0
     out = capsys.readouterr().out.splitlines()

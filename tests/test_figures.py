@@ -12,7 +12,7 @@ import pytest
 
 from pipeline.cli import main
 from pipeline.publish.claims import found_claims
-from pipeline.publish.report import read_claims
+from pipeline.publish.claims_record import read_claims
 from pipeline.workflow import cache_keys, stages, targets
 from pipeline.workflow.figures import FigureError, copy_module, find_figures
 from pipeline.workflow.paths import FIGURES, REPO, Paths

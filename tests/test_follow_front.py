@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from pipeline.analysis.stiff_cases import scene as stiff_scene
+from pipeline.analysis.stiff_scene import scene as stiff_scene
 from pipeline.engine import budget
 from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS

@@ -20,7 +20,7 @@ from pipeline.cli import main
 from pipeline.publish import report
 from pipeline.publish import snapshot as snap
 from pipeline.publish.claims import found_claims
-from pipeline.publish.report import read_claims
+from pipeline.publish.claims_record import read_claims
 from pipeline.workflow import targets
 from pipeline.workflow.paths import Paths
 

@@ -12,7 +12,7 @@ import pytest
 import xarray as xr
 
 from figure_modules import figure_module
-from pipeline.analysis import fits
+from pipeline.analysis import fits, secondary
 from pipeline.analysis import solitons as so
 from pipeline.engine.simulate import simulate
 from pipeline.scenes.model import Law, Scene
@@ -160,24 +160,24 @@ def secondary_scene() -> tuple[so.Track, so.Track, list[so.Track], so.Track]:
 
 def test_secondary_soliton_found_and_its_generation_contact() -> None:
     p1, p2, tracks, want = secondary_scene()
-    sec = so.find_secondary(tracks, [p1, p2])
+    sec = secondary.find_secondary(tracks, [p1, p2])
     assert sec is want and sec.first == 13
-    assert so.generation_contact(sec, p2) == pytest.approx(8.0, abs=1e-9)
+    assert secondary.generation_contact(sec, p2) == pytest.approx(8.0, abs=1e-9)
 
 
 def test_no_secondary_when_nothing_branches_off() -> None:
     p1 = pulse(J, 0.5, 2.2, 0.35)
     p2 = pulse(J, 1.6, 1.95, 0.21)
     tracks = so.link_tracks(*merge(p1, p2))
-    assert so.find_secondary(tracks, so.primary_solitons(tracks, 2)) is None
+    assert secondary.find_secondary(tracks, so.primary_solitons(tracks, 2)) is None
 
 
 def test_detachment_contact_interpolates_an_exponential_trough() -> None:
     js = np.arange(13, 40)
     ratio = np.exp(-(js - 13) / 4.0)
-    d = so.detachment_contact(js, ratio, 0.1)
+    d = secondary.detachment_contact(js, ratio, 0.1)
     assert d == pytest.approx(13 + 4 * math.log(10.0), abs=1e-9)
-    assert math.isnan(so.detachment_contact(js, np.full(js.size, 0.5), 0.1))
+    assert math.isnan(secondary.detachment_contact(js, np.full(js.size, 0.5), 0.1))
 
 
 def test_trough_ratio_reads_the_field_between_the_two_pulses() -> None:
@@ -196,7 +196,7 @@ def test_trough_ratio_reads_the_field_between_the_two_pulses() -> None:
     da = xr.DataArray(
         field, dims=("compression_time", "contact"), coords={"compression_time": t, "contact": contacts}
     )
-    js, r = so.trough_ratio(da, lead, trail)
+    js, r = secondary.trough_ratio(da, lead, trail)
     np.testing.assert_array_equal(js, contacts[10:])
     assert np.all(np.diff(r) < 0)  # the pulses separate
     j = 25
@@ -246,12 +246,12 @@ def test_real_run_two_primaries_and_the_secondary(two_strikers: xr.Dataset) -> N
     c21, c22 = (phys.c0_prime(so.asymptotic_speed(so.truncated(tr, 45), 10).speed) for tr in prim)
     assert c21 > c22
     assert c21 == pytest.approx(0.879, abs=0.003) and c22 == pytest.approx(0.772, abs=0.003)
-    sec = so.find_secondary(tracks, prim)
+    sec = secondary.find_secondary(tracks, prim)
     assert sec is not None and sec.strength < 0.05 * prim[1].strength
-    gen = so.generation_contact(sec, prim[1])
+    gen = secondary.generation_contact(sec, prim[1])
     assert 4 <= gen <= 14
-    js, r = so.trough_ratio(run["compression"], prim[1], sec)
-    assert 15 <= so.detachment_contact(js, r, 0.1) <= 30
+    js, r = secondary.trough_ratio(run["compression"], prim[1], sec)
+    assert 15 <= secondary.detachment_contact(js, r, 0.1) <= 30
 
 
 def test_real_run_fig4_analysis(two_strikers: xr.Dataset) -> None:
@@ -276,10 +276,12 @@ def test_secondary_case_is_one_typed_result(two_strikers: xr.Dataset) -> None:
     run = members.run(two_strikers)
     tracks = so.link_tracks(*so.member_peaks(run))
     prim = so.primary_solitons(tracks, 2)
-    sec = so.find_secondary(tracks, prim)
-    js, r = so.trough_ratio(run["compression"], prim[1], sec)
-    assert case.detachment_contact == so.detachment_contact(js, r, 0.1) == case.detachment_by_fraction[1]
-    assert case.generation_contact == so.generation_contact(sec, prim[1])
+    sec = secondary.find_secondary(tracks, prim)
+    js, r = secondary.trough_ratio(run["compression"], prim[1], sec)
+    assert (
+        case.detachment_contact == secondary.detachment_contact(js, r, 0.1) == case.detachment_by_fraction[1]
+    )
+    assert case.generation_contact == secondary.generation_contact(sec, prim[1])
     assert case.first_resolved_contact == sec.first > case.generation_contact
     by = case.detachment_by_fraction
     assert by[0] < by[1] < by[2]

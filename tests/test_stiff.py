@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from pipeline.analysis import stiff_cases as sc
+from pipeline.analysis import stiff_scene as ss
 from pipeline.engine import chain as ch
 from pipeline.engine.outcome import SimulationError
 from pipeline.engine.simulate import check_step, resolve_dt, safe_dt, simulate
@@ -34,7 +35,7 @@ def slow(request: pytest.FixtureRequest) -> None:
         pytest.skip("slow: select with -m slow or RUN_SLOW=1")
 
 
-def _assert_rows(rows: list[sc.Row]) -> None:
+def _assert_rows(rows: list[ss.Row]) -> None:
     bad = [f"{r.family} / {r.case}: measured {r.measured}; expected {r.expected}" for r in rows if not r.ok]
     assert not bad, "\n".join(bad)
 
@@ -61,16 +62,16 @@ def test_force_constant_and_steel_beads_in_si_give_one_c0_prime() -> None:
 
 def test_steel_beads_engine_handles_si_units() -> None:
     """Overlaps of tens of micrometres, times of microseconds: the run is the paper-units run scaled."""
-    st = sc.steel_beads()
+    st = ss.steel_beads()
     assert st["P"] == pytest.approx(1.03605e10, rel=1e-4)  # Eq. (1): 2Y/(3(1-s^2)) sqrt(R/2)
     assert st["mass"] == pytest.approx(0.032673, rel=1e-4)  # 7800 kg/m^3 x 4/3 pi (1 cm)^3
-    steel = sc.scene(
+    steel = ss.scene(
         "steel",
         chain={"mass": st["mass"], "diameter": st["diameter"]},
         strikers={"mass": st["mass"]},
         law={"P": st["P"]},
     )
-    paper = sc.scene("paper")
+    paper = ss.scene("paper")
     a, b = simulate(steel), simulate(paper)
     A_s, A_p = a.attrs["overlap_scale"], b.attrs["overlap_scale"]
     T_s, T_p = a.attrs["time_scale"], b.attrs["time_scale"]
@@ -93,18 +94,18 @@ def test_mass_ratio_1em2_to_1e3_speeds_and_heavy_striker_trains() -> None:
     striker's slow time scale is refused up front."""
     rows = sc.family_mass_ratio()
     _assert_rows(rows)
-    refused = [r for r in rows if r.case.endswith(f"dt_natural = {sc.DT_NATURAL}")]
+    refused = [r for r in rows if r.case.endswith(f"dt_natural = {ss.DT_NATURAL}")]
     assert {r.case.split()[2] for r in refused} == {"100", "1000"}
     trains = [r for r in rows if "train" in r.expected]
     assert len(trains) == 3
 
 
 def test_heavy_striker_train_amplitudes_decrease() -> None:
-    base = sc.scene(
+    base = ss.scene(
         "M=30", grains=300, strikers={"mass": 30.0}, peaks=[150, 200, 250, 290], stop={"time": 150.0}
     )
-    ds = simulate(sc.guarded(base))
-    speeds, amps = sc.soliton_speeds(ds, 4)
+    ds = simulate(ss.guarded(base))
+    speeds, amps = ss.soliton_speeds(ds, 4)
     assert np.all(np.isfinite(amps)) and np.all(np.diff(amps) < 0)
     assert np.all(np.diff(speeds) < 0)
 
@@ -182,8 +183,8 @@ def test_refusal_names_a_safe_step_that_is_accepted_and_runs(case: str) -> None:
     suggested dt_natural stays finite and within the energy tolerance."""
     kw = CASES_REFUSED[case]
     if kw == "steel":
-        st = sc.steel_beads()
-        scene = sc.scene(
+        st = ss.steel_beads()
+        scene = ss.scene(
             "steel",
             chain={"mass": st["mass"], "diameter": st["diameter"]},
             strikers={"mass": st["mass"]},
@@ -191,7 +192,7 @@ def test_refusal_names_a_safe_step_that_is_accepted_and_runs(case: str) -> None:
             dt=1e-4,
         )
     else:
-        scene = sc.scene(case.replace(" ", "_").replace(",", ""), **kw)
+        scene = ss.scene(case.replace(" ", "_").replace(",", ""), **kw)
     with pytest.raises(SimulationError) as err:
         check_step(scene, resolve_dt(scene))
     msg = str(err.value)

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import soliton_tables as st
 from pipeline.analysis import solitons as so
 from pipeline.analysis.hierarchy import neighbour_gaps
 from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
@@ -17,7 +18,7 @@ SETTLE_TO_GAP_LIMIT = 0.05
 neighbouring hierarchy level(s)."""
 
 VARIABLES = {
-    **so.speed_variables(("strikers", "generation")),
+    **st.speed_variables(("strikers", "generation")),
     "settle_to_gap": Variable(
         ("strikers", "generation"), "1", "|settle| / C0' gap to the neighbouring level"
     ),
@@ -37,7 +38,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     ks = [so.physics_of(ds, m).strikers for m in members]
     kmax = max(ks)
     order = np.argsort(ks)
-    speeds = so.SpeedTable()
+    speeds = st.SpeedTable()
     grains = []
     for i in order:
         m = members[i]

@@ -12,14 +12,15 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import soliton_tables as st
 from pipeline.analysis import solitons as so
 from pipeline.analysis import speed_amplitude as sa
 from pipeline.analysis.travelling_wave import speed_at_amplitude
 from pipeline.store.variables import Variable, shared
 
 VARIABLES = {
-    **so.track_variables(("soliton", "contact")),
-    **so.speed_variables(("soliton",)),
+    **st.track_variables(("soliton", "contact")),
+    **st.speed_variables(("soliton",)),
     "soliton": Variable(("soliton",), None, "soliton label kq (k strikers, q-th generated)"),
     **shared(
         "strikers", "generation", "contact", dims={"strikers": ("soliton",), "generation": ("soliton",)}
@@ -47,7 +48,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     ks = [so.physics_of(ds, m).strikers for m in members]
     contacts = np.arange(0, max(so.physics_of(ds, m).grains for m in members), dtype=np.int32)
     tracks, labels, kk, qq, laws = [], [], [], [], []
-    speeds = so.SpeedTable()
+    speeds = st.SpeedTable()
     for i in np.argsort(ks):
         m = members[i]
         phys = so.physics_of(ds, m)
@@ -59,7 +60,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
             qq.append(q + 1)
             laws.append(phys)
             speeds.add(tr, phys, so.FIT_WINDOW, 0, so.SETTLE_TOLERANCE)
-    arrays = so.track_arrays(tracks, contacts)
+    arrays = st.track_arrays(tracks, contacts)
     table = speeds.arrays()
     window = [
         sa.window_amplitude(

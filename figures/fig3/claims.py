@@ -4,8 +4,7 @@ Besides the paper's claims about the transients, ``single-c0-travelling-wave`` c
 one-striker C0' (soliton 11) with an independent reference the project computes by another
 method (the exact solitary wave of the lattice, ``pipeline.analysis.travelling_wave``, at the
 measured amplitude), within the run's measured numerical errors; it reads the step error the
-exponent study measures (``needs = ("fig3", "exponents")``).
-"""
+exponent study measures (``needs = ("fig3", "exponents")``)."""
 
 from __future__ import annotations
 

@@ -1,7 +1,5 @@
 """What Fig. 4's claims measure, read from its derived dataset, with their analysis choices.
-
-Contacts in our index (contact j between grain j-1 and grain j, 0 = the impact point).
-"""
+Contacts in our index (contact j between grain j-1 and grain j, 0 = the impact point)."""
 
 from __future__ import annotations
 

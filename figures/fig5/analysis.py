@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import soliton_tables as st
 from pipeline.analysis import solitons as so
 from pipeline.analysis import speed_profiles as sp
 from pipeline.analysis.travelling_wave import C0_prime_if_all_energy
@@ -19,14 +20,14 @@ REACH_TOLERANCE = 1e-3
 """A soliton has reached the one-ball value when |C0'/C0'_11 - 1| <= this."""
 
 VARIABLES = {
-    **so.speed_variables(("gap", "generation")),
+    **st.speed_variables(("gap", "generation")),
     "speed": Variable(
         ("gap", "generation", "contact"),
-        so.TRACK_ATTRS["speed"]["units"],
-        so.TRACK_ATTRS["speed"]["long_name"] + " (NaN off the track)",
+        st.TRACK_ATTRS["speed"]["units"],
+        st.TRACK_ATTRS["speed"]["long_name"] + " (NaN off the track)",
     ),
     "speed_single": Variable(
-        ("contact",), so.TRACK_ATTRS["speed"]["units"], "speed of the one-ball soliton at the contact"
+        ("contact",), st.TRACK_ATTRS["speed"]["units"], "speed of the one-ball soliton at the contact"
     ),
     "asymptotic_speed_single": Variable(
         (), "grain diameters per time unit", "late-window speed of the one-ball soliton"

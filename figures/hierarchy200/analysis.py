@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import soliton_tables as st
 from pipeline.analysis import solitons as so
 from pipeline.analysis.hierarchy import neighbour_gaps, strength_ratios
 from pipeline.analysis.speed_amplitude import amplitude_constant
@@ -21,7 +22,7 @@ travelling-wave comparison allows (``single-c0-travelling-wave``), covering step
 _DIMS = ("strikers", "generation")
 VARIABLES = {
     **shared("strikers", "generation"),
-    **so.speed_variables(_DIMS),
+    **st.speed_variables(_DIMS),
     "settle_to_gap": Variable(_DIMS, "1", "|settle| / C0' gap to the neighbouring level"),
     "eq3_c0": Variable(_DIMS, "1", "c / ((P/m)^(1/2) A^((n-1)/2)), A the mean peak compression"),
     "eq3_amplitude": Variable(_DIMS, "grain diameters", "mean peak compression over the late window"),
@@ -43,7 +44,7 @@ def analyse(raws: dict[str, xr.Dataset]) -> xr.Dataset:
     members = so.members_of(ds)
     ks = [so.physics_of(ds, m).strikers for m in members]
     kmax = max(ks)
-    speeds = so.SpeedTable()
+    speeds = st.SpeedTable()
     eq3 = {
         k: np.full((len(ks), kmax), np.nan)
         for k in ("c0", "amplitude", "rel_fit", "rel_settle", "rel_amplitude")

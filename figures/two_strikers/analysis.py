@@ -8,6 +8,7 @@ import numpy as np
 import xarray as xr
 
 from pipeline.analysis import energy_lines as el
+from pipeline.analysis import soliton_tables as st
 from pipeline.analysis import solitons as so
 from pipeline.analysis import spectra as sp
 from pipeline.analysis.hierarchy import separation
@@ -82,7 +83,7 @@ def _gap_analysis(ds: xr.Dataset, contacts: np.ndarray) -> dict[str, np.ndarray]
         tracks, prim = so.primaries(ds, m, 2)
         others = [tr for tr in tracks if not any(tr is p for p in prim)]
         third = others[0] if others else None
-        rows = so.track_arrays([*prim, *([third] if third else [])], contacts)
+        rows = st.track_arrays([*prim, *([third] if third else [])], contacts)
         pad = np.full((3 - rows["arrival_time"].shape[0], contacts.size), np.nan)
         arr.append(np.vstack([rows["arrival_time"], pad]))
         amp.append(np.vstack([rows["peak_amplitude"], pad]))

@@ -18,12 +18,102 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import soliton_tables as st
 from pipeline.analysis import solitons as so
-from pipeline.analysis.fits import fit_speed
+from pipeline.analysis.fits import fit_line, fit_speed
 from pipeline.store.variables import Variable
 
 SPEED_MIN_PEAKS = 5
 """Fewest peaks of the secondary after its detachment for its speed fit (else its whole track)."""
+
+
+def _line(contacts: np.ndarray, times: np.ndarray) -> tuple[float, float]:
+    """(intercept, slope) of t = a + b j by least squares."""
+    line = fit_line(contacts, times)
+    return line.intercept, line.slope
+
+
+def generation_contact(secondary: so.Track, primary: so.Track, fit: int = 5) -> float:
+    """Where the secondary soliton branches off ``primary`` (fractional contact).
+
+    Straight lines t = a + b j are fitted to the first ``fit`` peaks of the secondary track and
+    to the primary's peaks on the same contacts (or its nearest ``fit`` contacts); the contact
+    where the two lines cross is returned (NaN if they do not cross ahead of the secondary's
+    first resolved contact)."""
+    n = min(fit, len(secondary))
+    js = secondary.contact[:n]
+    a_s, b_s = _line(js, secondary.time[:n])
+    on = np.isin(primary.contact, js)
+    if on.sum() < 2:
+        near = np.argsort(np.abs(primary.contact - js.mean()))[:n]
+        on = np.zeros(len(primary), bool)
+        on[near] = True
+    a_p, b_p = _line(primary.contact[on], primary.time[on])
+    if b_s <= b_p:
+        return math.nan
+    j = (a_p - a_s) / (b_s - b_p)
+    return float(j) if j <= secondary.first else math.nan
+
+
+def find_secondary(
+    tracks: list[so.Track], primaries: list[so.Track], max_lag: float = 6.0, fit: int = 5
+) -> so.Track | None:
+    """The secondary soliton (see docs/solitons.md), or None.
+
+    Among tracks that are not primaries: its first peak lies 0 < t - t_last_primary <= max_lag
+    (time units) behind the last primary at the same contact, it is slower there than that
+    primary (larger arrival-time step), and :func:`generation_contact` lies inside the chain
+    (>= 0).  The strongest (median amplitude) such track is returned."""
+    if not primaries:
+        return None
+    last = primaries[-1]
+    ids = {id(p) for p in primaries}
+    best: so.Track | None = None
+    for tr in tracks:
+        if id(tr) in ids:
+            continue
+        lag = tr.time[0] - last.time_at(tr.first)
+        if not (0.0 < lag <= max_lag):
+            continue
+        g = generation_contact(tr, last, fit)
+        if not (math.isfinite(g) and g >= 0.0):
+            continue
+        if best is None or tr.strength > best.strength:
+            best = tr
+    return best
+
+
+def trough_ratio(field: xr.DataArray, lead: so.Track, trail: so.Track) -> tuple[np.ndarray, np.ndarray]:
+    """(contacts, ratio): at each contact of ``trail`` inside the field, the smallest
+    compression between the two arrival times (lead's, trail's) divided by the trail's peak
+    amplitude.  ``field`` is a compression field on (compression_time, contact)."""
+    times = field["compression_time"].values
+    have = {int(c) for c in field["contact"].values}
+    js, ratios = [], []
+    for j, t_trail, a_trail in zip(trail.contact, trail.time, trail.amplitude):
+        t_lead = lead.time_at(int(j))
+        if int(j) not in have or not math.isfinite(t_lead):
+            continue
+        inside = (times > t_lead) & (times < t_trail)
+        if inside.sum() < 1 or t_trail > times[-1]:
+            continue
+        x = field.sel(contact=int(j)).values[inside]
+        js.append(int(j))
+        ratios.append(float(np.nanmin(x)) / float(a_trail))
+    return np.array(js, dtype=np.int64), np.array(ratios)
+
+
+def detachment_contact(contacts: np.ndarray, ratio: np.ndarray, fraction: float = 0.1) -> float:
+    """First contact at which the trough ratio falls below ``fraction`` (fractional, by
+    log-linear interpolation from the contact before; NaN if it never does)."""
+    below = np.flatnonzero(ratio < fraction)
+    if below.size == 0:
+        return math.nan
+    i = int(below[0])
+    if i == 0 or ratio[i - 1] <= 0 or ratio[i] <= 0 or contacts[i] - contacts[i - 1] != 1:
+        return float(contacts[i])
+    l0, l1, lf = math.log(ratio[i - 1]), math.log(ratio[i]), math.log(fraction)
+    return float(contacts[i - 1] + (l0 - lf) / (l0 - l1))
 
 
 @dataclass(frozen=True)
@@ -37,7 +127,7 @@ class SecondaryCase:
     ``detachment_by_fraction``: the detachment contact at each of the fractions asked for."""
 
     tracks: dict[str, np.ndarray]
-    speeds: so.SpeedTable
+    speeds: st.SpeedTable
     generation_contact: float
     first_resolved_contact: int
     detachment_contact: float
@@ -76,13 +166,13 @@ def secondary_case(
     contacts before the chain's end."""
     phys = so.physics_of(ds, member)
     tracks, prim = so.primaries(ds, member, phys.strikers)
-    sec = so.find_secondary(tracks, prim, so.MAX_LAG, so.GENERATION_FIT)
+    sec = find_secondary(tracks, prim, so.MAX_LAG, so.GENERATION_FIT)
     field_ = ds["compression"].isel(member=member)
     last = phys.grains - 1 - so.END_MARGIN
-    speeds = so.SpeedTable()
+    speeds = st.SpeedTable()
     for tr in prim:
         speeds.add(so.truncated(tr, last), phys, so.FIT_WINDOW // 2, 0, so.SETTLE_TOLERANCE)
-    arrays = so.track_arrays(prim + ([sec] if sec else []), contacts)
+    arrays = st.track_arrays(prim + ([sec] if sec else []), contacts)
     if len(prim) < rows:
         for k in arrays:
             arrays[k] = np.vstack([arrays[k], np.full((rows - arrays[k].shape[0], contacts.size), np.nan)])
@@ -92,7 +182,7 @@ def secondary_case(
         return SecondaryCase(
             arrays, speeds, nan, -1, nan, -1, nan, nan, nan, nan, nan, (nan,) * len(fractions), ratio
         )
-    js, r = so.trough_ratio(field_, prim[-1], sec)
+    js, r = trough_ratio(field_, prim[-1], sec)
     pos = {int(j): i for i, j in enumerate(contacts)}
     for j, v in zip(js, r):
         if int(j) in pos:
@@ -103,16 +193,16 @@ def secondary_case(
     return SecondaryCase(
         tracks=arrays,
         speeds=speeds,
-        generation_contact=so.generation_contact(sec, prim[-1], so.GENERATION_FIT),
+        generation_contact=generation_contact(sec, prim[-1], so.GENERATION_FIT),
         first_resolved_contact=sec.first,
-        detachment_contact=so.detachment_contact(js, r, fraction),
+        detachment_contact=detachment_contact(js, r, fraction),
         detachment_first_contact=first_below,
         max_amplitude=float(np.max(sec.amplitude)),
         amplitude_ratio=float(np.max(sec.amplitude) / np.nanmedian(prim[-1].amplitude)),
         speed=c_sec,
         speed_se=c_se,
         c0_prime=phys.c0_prime(c_sec),
-        detachment_by_fraction=tuple(so.detachment_contact(js, r, f) for f in fractions),
+        detachment_by_fraction=tuple(detachment_contact(js, r, f) for f in fractions),
         trough_ratio=ratio,
     )
 
@@ -179,8 +269,8 @@ def case_variables(dim: str) -> dict[str, Variable]:
     (``dim``, trough_fraction) and (``dim``, contact) for the detachment and the trough ratio."""
     return {
         **{name: Variable((dim,), units, long) for name, (_, _, units, long) in _FIELDS.items()},
-        **so.track_variables((dim, "soliton", "contact")),
-        **so.speed_variables((dim, "primary")),
+        **st.track_variables((dim, "soliton", "contact")),
+        **st.speed_variables((dim, "primary")),
         "detachment_contact_by_fraction": Variable(
             (dim, "trough_fraction"),
             "1",
@@ -199,10 +289,10 @@ def case_data(cases: Sequence[SecondaryCase], dim: str) -> dict[str, tuple[tuple
         name: ((dim,), np.array([getattr(c, key) for c in cases], dtype=dtype))
         for name, (key, dtype, _, _) in _FIELDS.items()
     }
-    for k in so.TRACK_ATTRS:
+    for k in st.TRACK_ATTRS:
         data[k] = ((dim, "soliton", "contact"), np.stack([c.tracks[k] for c in cases]))
     tables = [c.speeds.arrays() for c in cases]
-    for k in so.SPEED_ATTRS:
+    for k in st.SPEED_ATTRS:
         data[k] = ((dim, "primary"), np.stack([t[k] for t in tables]))
     data["detachment_contact_by_fraction"] = (
         (dim, "trough_fraction"),

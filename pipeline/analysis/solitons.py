@@ -10,7 +10,7 @@ defined in docs/solitons.md; each function's docstring repeats the definition it
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
@@ -19,7 +19,6 @@ from pipeline.analysis.fits import fit_line, fit_speed
 from pipeline.engine.chain import c0_prime
 from pipeline.scenes.model import Chain, Law, Strikers
 from pipeline.store import members
-from pipeline.store.variables import Variable
 
 # --------------------------------------------------------------------------------------------
 # Tracks
@@ -196,7 +195,7 @@ def track_speed(track: Track) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------------------------
-# Primary and secondary solitons
+# Primary solitons (the secondary soliton: pipeline.analysis.secondary)
 # --------------------------------------------------------------------------------------------
 
 
@@ -221,95 +220,6 @@ def primary_solitons(tracks: list[Track], k: int) -> list[Track]:
     """The k strongest tracks (by median amplitude), in generation order (arrival order)."""
     strongest = sorted(tracks, key=lambda tr: -tr.strength)[:k]
     return generation_order(strongest)
-
-
-def _line(contacts: np.ndarray, times: np.ndarray) -> tuple[float, float]:
-    """(intercept, slope) of t = a + b j by least squares."""
-    line = fit_line(contacts, times)
-    return line.intercept, line.slope
-
-
-def generation_contact(secondary: Track, primary: Track, fit: int = 5) -> float:
-    """Where the secondary soliton branches off ``primary`` (fractional contact).
-
-    Straight lines t = a + b j are fitted to the first ``fit`` peaks of the secondary track and
-    to the primary's peaks on the same contacts (or its nearest ``fit`` contacts); the contact
-    where the two lines cross is returned (NaN if they do not cross ahead of the secondary's
-    first resolved contact)."""
-    n = min(fit, len(secondary))
-    js = secondary.contact[:n]
-    a_s, b_s = _line(js, secondary.time[:n])
-    on = np.isin(primary.contact, js)
-    if on.sum() < 2:
-        near = np.argsort(np.abs(primary.contact - js.mean()))[:n]
-        on = np.zeros(len(primary), bool)
-        on[near] = True
-    a_p, b_p = _line(primary.contact[on], primary.time[on])
-    if b_s <= b_p:
-        return math.nan
-    j = (a_p - a_s) / (b_s - b_p)
-    return float(j) if j <= secondary.first else math.nan
-
-
-def find_secondary(
-    tracks: list[Track], primaries: list[Track], max_lag: float = 6.0, fit: int = 5
-) -> Track | None:
-    """The secondary soliton (see module docstring), or None.
-
-    Among tracks that are not primaries: its first peak lies 0 < t - t_last_primary <= max_lag
-    (time units) behind the last primary at the same contact, it is slower there than that
-    primary (larger arrival-time step), and :func:`generation_contact` lies inside the chain
-    (>= 0).  The strongest (median amplitude) such track is returned."""
-    if not primaries:
-        return None
-    last = primaries[-1]
-    ids = {id(p) for p in primaries}
-    best: Track | None = None
-    for tr in tracks:
-        if id(tr) in ids:
-            continue
-        lag = tr.time[0] - last.time_at(tr.first)
-        if not (0.0 < lag <= max_lag):
-            continue
-        g = generation_contact(tr, last, fit)
-        if not (math.isfinite(g) and g >= 0.0):
-            continue
-        if best is None or tr.strength > best.strength:
-            best = tr
-    return best
-
-
-def trough_ratio(field: xr.DataArray, lead: Track, trail: Track) -> tuple[np.ndarray, np.ndarray]:
-    """(contacts, ratio): at each contact of ``trail`` inside the field, the smallest
-    compression between the two arrival times (lead's, trail's) divided by the trail's peak
-    amplitude.  ``field`` is a compression field on (compression_time, contact)."""
-    times = field["compression_time"].values
-    have = {int(c) for c in field["contact"].values}
-    js, ratios = [], []
-    for j, t_trail, a_trail in zip(trail.contact, trail.time, trail.amplitude):
-        t_lead = lead.time_at(int(j))
-        if int(j) not in have or not math.isfinite(t_lead):
-            continue
-        inside = (times > t_lead) & (times < t_trail)
-        if inside.sum() < 1 or t_trail > times[-1]:
-            continue
-        x = field.sel(contact=int(j)).values[inside]
-        js.append(int(j))
-        ratios.append(float(np.nanmin(x)) / float(a_trail))
-    return np.array(js, dtype=np.int64), np.array(ratios)
-
-
-def detachment_contact(contacts: np.ndarray, ratio: np.ndarray, fraction: float = 0.1) -> float:
-    """First contact at which the trough ratio falls below ``fraction`` (fractional, by
-    log-linear interpolation from the contact before; NaN if it never does)."""
-    below = np.flatnonzero(ratio < fraction)
-    if below.size == 0:
-        return math.nan
-    i = int(below[0])
-    if i == 0 or ratio[i - 1] <= 0 or ratio[i] <= 0 or contacts[i] - contacts[i - 1] != 1:
-        return float(contacts[i])
-    l0, l1, lf = math.log(ratio[i - 1]), math.log(ratio[i]), math.log(fraction)
-    return float(contacts[i - 1] + (l0 - lf) / (l0 - l1))
 
 
 # --------------------------------------------------------------------------------------------
@@ -456,105 +366,6 @@ DEFINITIONS = {
         "the asymptotic speed"
     ),
 }
-
-
-def track_arrays(tracks: list[Track], contacts: np.ndarray) -> dict[str, np.ndarray]:
-    """(soliton, contact) arrays of arrival time, peak amplitude and speed (NaN off-track)."""
-    shape = (len(tracks), contacts.size)
-    out = {name: np.full(shape, np.nan) for name in ("arrival_time", "peak_amplitude", "speed")}
-    pos = {int(j): i for i, j in enumerate(contacts)}
-    for s, tr in enumerate(tracks):
-        speed = track_speed(tr)
-        for i, j in enumerate(tr.contact):
-            col = pos.get(int(j))
-            if col is None:
-                continue
-            out["arrival_time"][s, col] = tr.time[i]
-            out["peak_amplitude"][s, col] = tr.amplitude[i]
-            out["speed"][s, col] = speed[i]
-    return out
-
-
-TRACK_ATTRS = {
-    "arrival_time": {"units": "time units", "long_name": "arrival time of the soliton's compression maximum"},
-    "peak_amplitude": {
-        "units": "grain diameters",
-        "long_name": "maximum compression of the soliton at the contact",
-    },
-    "speed": {
-        "units": "grain diameters per time unit",
-        "long_name": "soliton speed at the contact, 2 / (t_{j+1} - t_{j-1})",
-    },
-}
-
-SPEED_ATTRS = {
-    "asymptotic_speed": {"units": "grain diameters per time unit", "long_name": "late-window soliton speed"},
-    "c0_prime": {"units": "1", "long_name": "C0'(n) of Eq. (5) from the late-window speed"},
-    "c0_prime_uncertainty": {"units": "1", "long_name": "sqrt(stderr^2 + settle^2) of C0'"},
-    "c0_prime_stderr": {"units": "1", "long_name": "least-squares standard error of C0'"},
-    "c0_prime_settle": {
-        "units": "1",
-        "long_name": "C0' of the late window minus C0' of the adjacent earlier window",
-    },
-    "fit_first_contact": {"units": "1", "long_name": "first contact of the late fit window"},
-    "fit_last_contact": {"units": "1", "long_name": "last contact of the late fit window"},
-    "settled_contact": {
-        "units": "1",
-        "long_name": "first contact from which the speed stays within settle_tolerance of "
-        "the asymptotic speed (end of the transient)",
-    },
-    "speed_max_contact": {
-        "units": "1",
-        "long_name": (
-            "contact of the soliton's largest speed when it overshoots the asymptotic speed by more than "
-            "settle_tolerance (where it starts to slow down); -1: no overshoot"
-        ),
-    },
-}
-
-
-def track_variables(dims: tuple[str, ...]) -> dict[str, Variable]:
-    """Declarations of the per-contact track variables (:data:`TRACK_ATTRS`) on ``dims``."""
-    return {k: Variable(dims, a["units"], a["long_name"]) for k, a in TRACK_ATTRS.items()}
-
-
-def speed_variables(dims: tuple[str, ...]) -> dict[str, Variable]:
-    """Declarations of the speed-table variables (:data:`SPEED_ATTRS`) on ``dims``."""
-    return {k: Variable(dims, a["units"], a["long_name"]) for k, a in SPEED_ATTRS.items()}
-
-
-@dataclass
-class SpeedTable:
-    """Per-soliton late-window results, filled by :func:`measure`."""
-
-    values: dict[str, list[float]] = field(default_factory=lambda: {k: [] for k in SPEED_ATTRS})
-
-    def add(
-        self, tr: Track | None, phys: Physics, window: int, fit_end: int, settle_tolerance: float
-    ) -> None:
-        v = self.values
-        if tr is None:
-            for k in v:
-                v[k].append(math.nan if not k.endswith("contact") else -1)
-            return
-        f = asymptotic_speed(tr, window, fit_end)
-        scale = phys.c0_prime(1.0)
-        v["asymptotic_speed"].append(f.speed)
-        v["c0_prime"].append(f.speed * scale)
-        v["c0_prime_uncertainty"].append(f.uncertainty * scale)
-        v["c0_prime_stderr"].append(f.stderr * scale)
-        v["c0_prime_settle"].append(f.settle * scale)
-        v["fit_first_contact"].append(f.first)
-        v["fit_last_contact"].append(f.last)
-        v["settled_contact"].append(settled_contact(tr, f.speed, settle_tolerance, f.last))
-        v["speed_max_contact"].append(speed_max_contact(tr, f.speed, settle_tolerance, f.last))
-
-    def arrays(self, shape: tuple[int, ...] | None = None) -> dict[str, np.ndarray]:
-        out = {}
-        for k, vals in self.values.items():
-            a = np.array(vals, dtype=np.int32 if k.endswith("contact") else float)
-            out[k] = a.reshape(shape) if shape is not None else a
-        return out
 
 
 # --------------------------------------------------------------------------------------------

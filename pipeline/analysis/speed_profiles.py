@@ -14,13 +14,14 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
+from pipeline.analysis import soliton_tables as st
 from pipeline.analysis import solitons as so
 
 
 @dataclass(frozen=True)
 class PrimarySpeeds:
     """The k primaries of each of the runs ``members`` (in that order): ``table`` the speed
-    table (:class:`~pipeline.analysis.solitons.SpeedTable` arrays, shape (runs, k)) over the
+    table (:class:`~pipeline.analysis.st.SpeedTable` arrays, shape (runs, k)) over the
     late window of ``so.FIT_WINDOW`` contacts, ``speed`` (runs, k, contact) the speed at each of
     ``contacts``, ``physics`` each run's :class:`~pipeline.analysis.solitons.Physics`."""
 
@@ -37,14 +38,14 @@ def primary_speeds(
     all, in member order) of a group's raw dataset ``ds``; speeds settled at
     ``so.SETTLE_TOLERANCE``."""
     members = so.members_of(ds) if members is None else list(members)
-    table = so.SpeedTable()
+    table = st.SpeedTable()
     speed, physics = [], []
     for m in members:
         phys = so.physics_of(ds, m)
         _, prim = so.primaries(ds, m, k)
         for tr in prim[:k]:
             table.add(tr, phys, so.FIT_WINDOW, 0, so.SETTLE_TOLERANCE)
-        speed.append(so.track_arrays(list(prim[:k]), contacts)["speed"])
+        speed.append(st.track_arrays(list(prim[:k]), contacts)["speed"])
         physics.append(phys)
     return PrimarySpeeds(members, table.arrays((len(members), k)), np.stack(speed), physics)
 

@@ -29,209 +29,36 @@ Families (paper units unless said: m = 1, P = 10, 2R = 1, n = 3/2, v0 = 1; one s
 
 Speeds are fitted as in ``pipeline.analysis.work_precision`` (``fits.first_arrivals``: first peaks
 above 10% of A at each contact, least squares of arrival time against contact).
-``SAFE_FRACTION``: a run that should not test the guard uses dt = min(dt_natural * A/v0,
-SAFE_FRACTION * safe_dt), because dt_natural is a fraction of the *striker's* time scale, which for
-a heavy striker is much slower than the chain's contacts.
+The cases' scenes and rows: :mod:`pipeline.analysis.stiff_scene`.
 """
 
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
 
 import numpy as np
-import xarray as xr
 
-from pipeline.analysis.fits import first_arrivals, fit_speed
+from pipeline.analysis.stiff_scene import (
+    DT_NATURAL,
+    ENERGY_BOUND,
+    SCALING_RTOL,
+    TRAIN,
+    WAVE_RTOL,
+    Row,
+    c0_of,
+    case_row,
+    guarded,
+    refusal,
+    refused_row,
+    scene,
+    soliton_speeds,
+    steel_beads,
+)
 from pipeline.analysis.travelling_wave import speed_at_amplitude
 from pipeline.engine import chain as ch
-from pipeline.engine.outcome import SimulationError
-from pipeline.engine.simulate import check_step, resolve_dt, safe_dt, simulate
+from pipeline.engine.simulate import safe_dt, simulate
 from pipeline.scenes.model import FIXED_STEP, Scene
-
-DT_NATURAL = 0.02
-"""Step of the cases, in natural time units (the paper.yaml default when written; every check
-compares runs at one dt_natural, so the checks hold for any step the guard accepts)."""
-SAFE_FRACTION = 0.1
-ENERGY_BOUND = 1e-6
-"""Energy tolerance of the cases that must run (the paper's)."""
-SCALING_RTOL = 1e-9
-"""Invariance under the scaling symmetry: equal C0' to this relative accuracy (rounding only)."""
-WAVE_RTOL = 2e-3
-"""A soliton's speed against the exact solitary wave's at its measured amplitude (a lone soliton
-agrees to ~1e-8; the third of a heavy striker's train, still separating, to ~1e-3)."""
-TRAIN = 3
-"""Solitons of a heavy striker's train that are checked."""
-
-STEEL_Y, STEEL_SIGMA, STEEL_RADIUS, STEEL_RHO = 200e9, 0.3, 0.01, 7800.0
-
-
-@dataclass(frozen=True)
-class Row:
-    """One case of the table: what ran (or was refused) and what was checked."""
-
-    family: str
-    case: str
-    integrator: str
-    dt: float
-    dt_natural: float
-    steps: int
-    wall_s: float
-    energy_drift: float
-    measured: str
-    expected: str
-    ok: bool
-
-    def as_dict(self) -> dict:
-        return asdict(self)
-
-
-# ------------------------------------------------------------------------------------------ helpers
-
-
-def steel_beads() -> dict[str, float]:
-    """Steel beads in SI units: P from Eq. (1), P = 2Y/(3(1-sigma^2)) sqrt(R/2) (N/m^1.5), mass
-    rho 4/3 pi R^3 (kg), diameter 2R (m)."""
-    P = 2.0 * STEEL_Y / (3.0 * (1.0 - STEEL_SIGMA**2)) * math.sqrt(STEEL_RADIUS / 2.0)
-    m = STEEL_RHO * 4.0 / 3.0 * math.pi * STEEL_RADIUS**3
-    return {"P": P, "mass": m, "diameter": 2.0 * STEEL_RADIUS}
-
-
-def scene(
-    name: str,
-    grains: int = 60,
-    strikers: dict | None = None,
-    law: dict | None = None,
-    chain: dict | None = None,
-    integrator: str = "bm4",
-    dt_natural: float | None = DT_NATURAL,
-    dt: float | None = None,
-    stop: dict | None = None,
-    peaks: list[int] | None = None,
-    energy_every: float | None = None,
-    tolerance: float = ENERGY_BOUND,
-) -> Scene:
-    """A case scene: ``peaks`` are the observed contacts (threshold 1e-3 A), the stop defaults to
-    the front reaching the last of them."""
-    peaks = peaks if peaks is not None else list(range(20, 51, 5))
-    record: dict = {"peaks": {"contacts": peaks, "threshold": 1e-3}}
-    if energy_every is not None:
-        record["energy"] = {"every": energy_every}
-    method = {"integrator": integrator, "dt": dt, "dt_natural": None if dt is not None else dt_natural}
-    return Scene.model_validate(
-        {
-            "name": name,
-            "chain": {"grains": grains, **(chain or {})},
-            "strikers": strikers or {},
-            "law": law or {},
-            "method": method,
-            "stop": stop or {"front_contact": peaks[-1], "after": 0.0},
-            "record": record,
-            "tolerance": {"energy": tolerance},
-        }
-    )
-
-
-def guarded(sc: Scene) -> Scene:
-    """``sc`` with its step lowered to SAFE_FRACTION of the guard's limit where it is above it."""
-    dt = resolve_dt(sc)
-    limit = SAFE_FRACTION * safe_dt(sc)
-    if dt <= limit:
-        return sc
-    return sc.model_copy(update={"method": sc.method.model_copy(update={"dt": limit, "dt_natural": None})})
-
-
-def soliton_speeds(ds: xr.Dataset, count: int = 1, rel: float = 0.2) -> tuple[np.ndarray, np.ndarray]:
-    """(speeds, amplitudes at the last observed contact) of the first ``count`` peaks above ``rel``
-    times the largest peak at the last observed contact, at every observed contact, in order of
-    arrival; speeds in contacts per time unit, amplitudes in the scene's length unit (NaN where
-    fewer peaks arrived)."""
-    contact = np.asarray(ds["peak_contact"].values, float)
-    t, v = np.asarray(ds["peak_time"].values, float), np.asarray(ds["peak_compression"].values, float)
-    contacts = np.unique(contact[np.isfinite(contact)].astype(np.int64))
-    last = contact == contacts[-1]
-    big = rel * float(np.max(v[last]))
-    arr = first_arrivals(contact, t, contacts, count, v, big)
-    speeds = np.array([fit_speed(contacts, arr[q])[0] for q in range(count)])
-    keep = last & (v > big)
-    amps = v[keep][np.argsort(t[keep])][:count]
-    return speeds, np.pad(amps, (0, count - amps.size), constant_values=np.nan)
-
-
-def c0_of(ds: xr.Dataset, sc: Scene, q: int = 0) -> float:
-    """C0' of the q-th soliton of a run (Eq. 5, with the chain's grain mass)."""
-    speeds, _ = soliton_speeds(ds, q + 1)
-    return ch.c0_prime(float(speeds[q]), sc.law, sc.chain.mass, sc.strikers.v0)
-
-
-def _row(
-    family: str,
-    case: str,
-    sc: Scene,
-    ds: xr.Dataset | None,
-    measured: str,
-    expected: str,
-    ok: bool,
-    wall: float | None = None,
-) -> Row:
-    if ds is None:
-        dt = resolve_dt(sc)
-        return Row(
-            family,
-            case,
-            sc.method.integrator,
-            dt,
-            dt / ch.scales_of(sc).time,
-            0,
-            wall or 0.0,
-            math.nan,
-            measured,
-            expected,
-            ok,
-        )
-    return Row(
-        family,
-        case,
-        sc.method.integrator,
-        float(ds.attrs["dt"]),
-        float(ds.attrs["dt_natural"]),
-        int(ds.attrs["steps"]),
-        float(ds.attrs["wall_time_s"]),
-        float(ds.attrs["energy_rel_drift"]),
-        measured,
-        expected,
-        ok,
-    )
-
-
-def refusal(sc: Scene) -> tuple[str | None, float]:
-    """(the guard's message or None, seconds it took): the step check alone, before any run."""
-    t0 = time.perf_counter()
-    try:
-        check_step(sc, resolve_dt(sc))
-    except SimulationError as exc:
-        return str(exc), time.perf_counter() - t0
-    return None, time.perf_counter() - t0
-
-
-def refused_row(family: str, case: str, sc: Scene) -> Row:
-    """A case that must be refused up front, naming the step and a safe one."""
-    msg, took = refusal(sc)
-    ok = msg is not None and "too large" in msg and f"{resolve_dt(sc):.4g}" in msg and "use dt <=" in msg
-    shown = msg.split(": ", 1)[1] if msg else "not refused"
-    return _row(
-        family,
-        case,
-        sc,
-        None,
-        f"refused in {took * 1e3:.2f} ms: {shown}",
-        "refused up front, with the cause and a safe step",
-        ok,
-        took,
-    )
-
 
 # ------------------------------------------------------------------------------------------ families
 
@@ -248,7 +75,7 @@ def family_impact_velocity() -> list[Row]:
         dev = abs(c0 / c_ref - 1.0)
         A = float(ds.attrs["overlap_scale"])
         rows.append(
-            _row(
+            case_row(
                 "impact velocity",
                 f"v0 = {v0:g} (A = {A:.3g} diameters)",
                 sc,
@@ -288,7 +115,7 @@ def family_force_constant() -> list[Row]:
     for case, (sc, ds, c0, note) in runs.items():
         dev = abs(c0 / c_ref - 1.0)
         rows.append(
-            _row(
+            case_row(
                 "force constant",
                 case,
                 sc,
@@ -347,7 +174,7 @@ def family_mass_ratio() -> list[Row]:
             ok = ok and bool(np.all(np.diff(amps) < 0) and np.all(np.diff(speeds) < 0))
             expected += f"; the first {TRAIN} of a train, amplitude and speed decreasing"
         rows.append(
-            _row(
+            case_row(
                 "mass ratio",
                 f"M/m = {ratio:g}" + (" (step: guard/10)" if sc is not base else ""),
                 sc,
@@ -382,7 +209,7 @@ def family_exponent() -> list[Row]:
         drift = max(float(ds.attrs["energy_rel_drift"]), float(ds2.attrs["energy_rel_drift"]))
         ok = dev <= SCALING_RTOL and wave_dev <= tol and drift <= ENERGY_BOUND
         rows.append(
-            _row(
+            case_row(
                 "exponent",
                 f"n = {n:g}",
                 sc,
@@ -409,7 +236,7 @@ def family_chain_length(lengths: tuple[int, ...] = (1_000, 10_000, 100_000)) -> 
         same = t.shape == t_ref.shape and float(np.max(np.abs(t - t_ref))) <= 1e-12 * float(t_ref.max())
         ns = 1e9 * float(ds.attrs["wall_time_s"]) / (float(ds.attrs["force_evaluations"]) * (N + 1))
         rows.append(
-            _row(
+            case_row(
                 "chain length",
                 f"N = {N:g}",
                 sc,
@@ -435,7 +262,7 @@ def family_large_gap(gaps: tuple[float, ...] = (10.0, 100.0, 1000.0)) -> list[Ro
         dev = abs(c0 / c_one - 1.0)
         case = f"Delta x12 = {g:g} diameters ({g / ch.scales_of(sc).overlap:.3g} A)"
         rows.append(
-            _row(
+            case_row(
                 "large gap",
                 case,
                 sc,
@@ -469,7 +296,7 @@ def family_long_run(steps: int = 10_000_000, integrators: tuple[str, ...] = ("ge
         exact = int(ds.attrs["steps"]) == steps and abs(float(ds.attrs["end_time"]) - T) <= 1e-12 * T
         ns = 1e9 * float(ds.attrs["wall_time_s"]) / steps
         rows.append(
-            _row(
+            case_row(
                 "long run",
                 f"{steps:.0e} steps, 10 grains",
                 sc,
@@ -513,7 +340,7 @@ def family_step_guard() -> list[Row]:
         drift = float(ds.attrs["energy_rel_drift"])
         finite = bool(np.all(np.isfinite(ds["peak_time"].values)))
         rows.append(
-            _row(
+            case_row(
                 "step guard",
                 f"{integ} at {GUARD_UNDER} x the limit (omega_max dt = {GUARD_UNDER * 0.5:.4g}), 2 strikers",
                 sc,

@@ -25,8 +25,9 @@ import xarray as xr
 from pipeline.engine.simulate import resolve_dt
 from pipeline.publish import html
 from pipeline.publish.claims import KINDS, Claim, found_claims
+from pipeline.publish.claims_record import CLAIMS_NAME, read_claims
 from pipeline.publish.content import ClaimLink, Page, Section
-from pipeline.publish.report import CLAIMS_NAME, REPORT_NAME, anchor, read_claims, shown_folder
+from pipeline.publish.report import REPORT_NAME, anchor, shown_folder
 from pipeline.publish.text import MISSING, cell
 from pipeline.scenes.scenario import Scenario
 from pipeline.store import atomic, provenance

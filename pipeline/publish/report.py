@@ -26,7 +26,6 @@ import yaml
 from pipeline.publish import html
 from pipeline.publish.claims import (
     KINDS,
-    Choice,
     Claim,
     ClaimResult,
     Measurement,
@@ -36,6 +35,13 @@ from pipeline.publish.claims import (
     exceeds_lower,
     figure_png,
 )
+from pipeline.publish.claims_record import CLAIMS_NAME, all_choices, claims_record
+from pipeline.publish.robustness_text import (
+    choice_text,
+    robustness_table,
+    robustness_text,
+    robustness_verdict,
+)
 from pipeline.publish.text import cell, number
 from pipeline.store import atomic, provenance
 from pipeline.workflow import targets
@@ -43,8 +49,6 @@ from pipeline.workflow.paths import REPO, Paths
 
 REPORT_NAME = "replication_report.md"
 HTML_REPORT_NAME = "replication_report.html"
-CLAIMS_NAME = "claims.json"
-"""Every claim's status and measurement, machine-readable (:func:`claims_record`)."""
 STATUS_TEXT = {
     "pass": "PASS",
     "differs": "DIFFERS FROM PAPER (documented)",
@@ -296,53 +300,12 @@ def claim_section(r: ClaimResult, out_dir: Path, paths) -> list[str]:
     return lines
 
 
-def choice_text(v: float | str) -> str:
-    return v if isinstance(v, str) else f"{v:g}"
-
-
 def kind_text(c: Claim) -> str:
     if c.kind == "by construction":
         return f"by construction ({' '.join(c.construction.split())})"
     if c.kind == "physics":
         return f"physics (bite test: `{c.bite}`)" if c.bite else "physics (no bite test yet)"
     return c.kind or "not stated"
-
-
-def robustness_verdict(r: ClaimResult) -> str:
-    """robust / fragile / ambiguous, or "not evaluated" (a claim that could not be measured)."""
-    return r.robustness.verdict if r.robustness is not None else "not evaluated"
-
-
-def robustness_text(r: ClaimResult) -> str:
-    """A claim's verdict across its choices, with where it flips."""
-    rob = r.robustness
-    if rob is None:
-        return "not evaluated"
-    if not rob.trials:
-        return "robust (no analysis choice to vary)"
-    if not rob.flips:
-        return f"robust ({len(rob.trials)} values of {len({t.choice for t in rob.trials})} choices tried, all {rob.status})"
-
-    def why(t) -> str:
-        return (
-            " (the paper's words still fail; our own finding fails)"
-            if rob.status == "differs" and t.status == "fail"
-            else ""
-        )
-
-    flips = "; ".join(f"`{t.choice}` = {choice_text(t.value)}: {t.status}{why(t)}" for t in rob.flips)
-    return f"{rob.verdict}: {rob.status} at the declared choices, but {flips}"
-
-
-def robustness_table(r: ClaimResult) -> list[str]:
-    """The status (and measured value) at each value of each choice of a claim."""
-    lines = ["| Choice | Value | Measured | Status |", "|---|---|---|---|"]
-    declared = all_choices(r.claim)
-    for t in r.robustness.trials if r.robustness else ():
-        mark = " (declared)" if declared[t.choice].value == t.value else ""
-        measured = number(t.measured, 4) if t.measured is not None else "—"
-        lines.append(f"| `{t.choice}` | {choice_text(t.value)}{mark} | {measured} | {t.status} |")
-    return lines
 
 
 def headline_lines(results: Sequence[ClaimResult]) -> list[str]:
@@ -508,82 +471,6 @@ def machine_text(machine: dict[str, str]) -> str:
         f"CPU {machine['machine_cpu']}; numpy SIMD {machine['numpy_simd']}; numba compiled for "
         f"{machine['numba_target']}; OpenBLAS kernel {machine['blas_kernel']}"
     )
-
-
-def claims_record(results: Sequence[ClaimResult]) -> list[dict]:
-    """Each claim's id, figure, status and measurement (value, uncertainty, unit, expected, and
-    ``tolerance``: the claim's own, or for a bound the margin of the value to it), for the
-    snapshot and the page's status colours."""
-    out = []
-    for r in results:
-        m = r.measurement
-        entry: dict = {"id": r.claim.id, "figure": r.claim.figure, "status": r.status}
-        if m is not None:
-            entry.update(value=m.value, uncertainty=m.uncertainty, unit=m.unit, tolerance=_tolerance(m))
-            entry.update(expected=m.expected, lower=m.lower, upper=m.upper)
-        entry = {k: _json_number(v) for k, v in entry.items()}
-        entry["kind"] = r.claim.kind
-        if r.claim.bite:
-            entry["bite"] = r.claim.bite
-        if r.claim.construction:
-            entry["construction"] = r.claim.construction
-        if choices := all_choices(r.claim):
-            entry["choices"] = {
-                n: {"value": c.value, "values": list(c.values), "reason": c.reason}
-                for n, c in choices.items()
-            }
-        entry["robustness"] = _robustness_record(r)
-        if r.peers:
-            entry["peers"] = [_peer_record(p) for p in r.peers]
-        out.append(entry)
-    return out
-
-
-def _robustness_record(r: ClaimResult) -> dict:
-    rob = r.robustness
-    if rob is None:
-        return {"verdict": "not evaluated", "trials": []}
-    return {
-        "verdict": rob.verdict,
-        "trials": [
-            {"choice": t.choice, "value": t.value, "status": t.status, "measured": _json_number(t.measured)}
-            for t in rob.trials
-        ],
-        "flips": [{"choice": t.choice, "value": t.value, "status": t.status} for t in rob.flips],
-    }
-
-
-def all_choices(claim: Claim) -> dict[str, Choice]:
-    """The analysis choices of a claim and of its finding, by name."""
-    return {**claim.choices, **(claim.finding.choices if claim.finding else {})}
-
-
-def _peer_record(p: PeerResult) -> dict:
-    m = p.measurement
-    entry: dict = {"code": p.check.code, "status": p.status}
-    if m is not None:
-        entry.update(value=m.value, uncertainty=m.uncertainty, expected=m.expected, tolerance=m.tolerance)
-    return {k: _json_number(v) for k, v in entry.items()}
-
-
-def _tolerance(m: Measurement) -> float | None:
-    if m.tolerance is not None:
-        return m.tolerance
-    margins = [abs(m.value - b) for b in (m.lower, m.upper) if b is not None and math.isfinite(b)]
-    return min(margins) if margins and math.isfinite(m.value) else None
-
-
-def _json_number(v: object) -> object:
-    """NaN and infinities as strings (JSON has none); numpy scalars as Python floats."""
-    if isinstance(v, str) or v is None:
-        return v
-    x = float(v)  # type: ignore[arg-type]
-    return x if math.isfinite(x) else str(x)
-
-
-def read_claims(path: Path) -> list[dict]:
-    """The entries of a ``claims.json`` written by :func:`write_results`."""
-    return json.loads(Path(path).read_text(encoding="utf-8"))["claims"]
 
 
 def write_report(paths, claims: Sequence[Claim] | None = None, compute: bool = True) -> tuple[Path, bool]:

@@ -22,8 +22,9 @@ from pathlib import Path
 
 from PIL import Image
 
+from pipeline.publish.claims_record import CLAIMS_NAME
 from pipeline.publish.page import HTML_PAGE_NAME, PAGE_NAME
-from pipeline.publish.report import CLAIMS_NAME, HTML_REPORT_NAME, REPORT_NAME, UNCOMMITTED
+from pipeline.publish.report import HTML_REPORT_NAME, REPORT_NAME, UNCOMMITTED
 from pipeline.store import atomic, provenance
 from pipeline.workflow.paths import REPO
 
@@ -160,6 +161,18 @@ def with_results(readme: str, claims: dict) -> str:
     if begin < 0 or end < begin:
         return readme
     return readme[: begin + len(RESULTS_BEGIN)] + "\n" + results_table(claims) + "\n" + readme[end:]
+
+
+def update_readme(readme: Path, snapshot: Path = SNAPSHOT) -> bool:
+    """Rewrite ``readme``'s results block from ``snapshot``'s ``claims.json`` (atomically);
+    whether it changed."""
+    import json
+
+    text = readme.read_text(encoding="utf-8")
+    new = with_results(text, json.loads((snapshot / CLAIMS_NAME).read_text(encoding="utf-8")))
+    if new != text:
+        atomic.write_text(readme, new)
+    return new != text
 
 
 def size_bytes(folder: Path) -> int:

@@ -28,14 +28,55 @@ which makes a run invariant under the scaling symmetry of the chain (any v0, any
 
 from __future__ import annotations
 
-import functools
 import math
 import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import Annotated, Any, Literal, get_args
+from typing import Annotated, Literal, get_args
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, model_validator
+
+from pipeline.scenes.frozen import Frozen, NonNegFloat, PositiveFloat
+from pipeline.scenes.recording import (
+    Energy,
+    Field_,
+    IndexSel,
+    Peaks,
+    Profiles,
+    Record,
+    Span,
+    explicit,
+    resolve_indices,
+)
+
+__all__ = [  # the scene's types, one door (those of what it records live in scenes.recording)
+    "Chain",
+    "Energy",
+    "Field_",
+    "IndexSel",
+    "Law",
+    "Limits",
+    "Method",
+    "Peaks",
+    "Profiles",
+    "Record",
+    "Scene",
+    "Span",
+    "Stop",
+    "Strikers",
+    "Tolerance",
+    "FIXED_STEP",
+    "INTEGRATORS",
+    "PEERS",
+    "REFERENCE",
+    "NaturalScales",
+    "natural_scales",
+    "fastest_angular_frequency",
+    "resolve_dt",
+    "resolve_indices",
+    "rules_touching",
+    "scale_problem",
+]
 
 EngineIntegrator = Literal["gear4", "verlet", "rkn4", "bm4", "dop853"]
 PeerIntegrator = Literal["lammps"]
@@ -51,48 +92,8 @@ REFERENCE = "dop853"
 """The adaptive reference integrator; every other one takes a fixed step."""
 FIXED_STEP: tuple[str, ...] = tuple(i for i in INTEGRATORS if i != REFERENCE)
 
-PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 
-
-def _takes_bool(tp: Any) -> bool:
-    """Whether the annotation ``tp`` accepts a boolean anywhere (``bool`` among its types)."""
-    return tp is bool or any(_takes_bool(a) for a in get_args(tp))
-
-
-def _has_bool(value: Any) -> bool:
-    return isinstance(value, bool) or (
-        isinstance(value, list | tuple) and any(isinstance(v, bool) for v in value)
-    )
-
-
-class _Frozen(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=False, use_attribute_docstrings=True)
-    # the docstring under each field is its description: in the JSON Schema of the scenario
-    # files and in docs/scenes.md (``pipeline.scenes.schema``); a trailing [...] gives its units
-
-    @model_validator(mode="before")
-    @classmethod
-    def _no_bool_as_number(cls, data: Any) -> Any:
-        """Booleans are not numbers: ``grains: true`` is refused, not read as 1."""
-        if isinstance(data, dict):
-            numeric = _numeric_fields(cls)
-            for key, value in data.items():
-                if _has_bool(value) and key in numeric:
-                    raise ValueError(
-                        f"{key}: must not be true or false; give a number (or what the key allows)"
-                    )
-        return data
-
-
-@functools.cache
-def _numeric_fields(model: type[BaseModel]) -> frozenset[str]:
-    """The fields of ``model`` that take no boolean."""
-    return frozenset(k for k, f in model.model_fields.items() if not _takes_bool(f.annotation))
-
-
-class Chain(_Frozen):
+class Chain(Frozen):
     """The chain at rest: ``grains`` identical grains of ``mass``, just touching.
 
     ``diameter`` is the grain diameter in the scene's length unit (the one P is given in: 1 in
@@ -109,7 +110,7 @@ class Chain(_Frozen):
     lengths per time unit, changes no dynamics [length units]."""
 
 
-class Strikers(_Frozen):
+class Strikers(Frozen):
     """``count`` strikers moving toward the chain at t = 0: one ``velocity`` and one ``mass`` for
     all, or a list of ``count`` of each (striker 1, the one that hits first, first: the paper's
     v01, v02, ...).
@@ -173,7 +174,7 @@ class Strikers(_Frozen):
         return m[0] if isinstance(m, tuple) else float(m)
 
 
-class Law(_Frozen):
+class Law(Frozen):
     """Contact law F = P [overlap]_+^n between neighbours (n = 3/2: Hertz)."""
 
     P: PositiveFloat = 10.0
@@ -182,7 +183,7 @@ class Law(_Frozen):
     """Exponent of the contact law (3/2: Hertz; 1: linear springs) [1]."""
 
 
-class Method(_Frozen):
+class Method(Frozen):
     """Integrator and step.  Give exactly one of ``dt`` (absolute, time units) and
     ``dt_natural`` (fraction of the natural time scale A / v0).  ``rtol``/``atol`` are used by
     the adaptive ``dop853`` reference only (``atol`` relative to the natural scales)."""
@@ -206,7 +207,7 @@ class Method(_Frozen):
         return self
 
 
-class Stop(_Frozen):
+class Stop(Frozen):
     """When to stop: at ``time``, or ``after`` time units once the leading compression peak has
     reached contact ``front_contact``; ``time`` is then an upper bound (a run that reaches it
     before the front arrives is an error)."""
@@ -227,89 +228,7 @@ class Stop(_Frozen):
         return self
 
 
-class Span(_Frozen):
-    """An inclusive index range ``[first, last]`` of contacts or grains."""
-
-    first: int
-    """First index of the range (inclusive)."""
-    last: int
-    """Last index of the range (inclusive, at least ``first``)."""
-
-    @model_validator(mode="after")
-    def _ordered(self) -> Span:
-        if self.last < self.first:
-            raise ValueError(f"last ({self.last}) is below first ({self.first})")
-        return self
-
-
-IndexSel = Literal["all", "chain"] | list[int] | Span
-"""``all``: every contact (or grain) including those of the strikers; ``chain``: only those of
-the chain (contacts 0..N-1, grains 0..N-1); a list of indices; or a ``{first, last}`` span."""
-
-
-class Peaks(_Frozen):
-    """Every local maximum of compression above ``threshold`` (relative to the overlap scale A)
-    at the selected contacts, with time and value refined by Hermite interpolation."""
-
-    contacts: IndexSel = "chain"
-    """Contacts watched: ``chain`` (0..N-1), ``all`` (strikers' too), a list, or {first, last}."""
-    threshold: Annotated[float, Field(gt=0, lt=1)] = 1e-4
-    """Smallest compression kept as a peak, as a fraction of the overlap scale A [A]."""
-
-
-class Field_(_Frozen):
-    """A field sampled every ``every`` time units (rounded to a whole number of steps) inside
-    ``window`` (default: the whole run)."""
-
-    quantity: Literal["compression", "velocity", "displacement"]
-    """What is sampled: compression at contacts, velocity or displacement of grains."""
-    at: IndexSel = "chain"
-    """Where: ``chain``, ``all``, a list of indices, or {first, last} (contacts or grains)."""
-    every: PositiveFloat
-    """Sampling interval, rounded to a whole number of steps [time units]."""
-    window: tuple[NonNegFloat, NonNegFloat] | None = None
-    """[start, end] of the sampling; default: the whole run [time units]."""
-
-    @field_validator("window")
-    @classmethod
-    def _window_ordered(cls, w: tuple[float, float] | None) -> tuple[float, float] | None:
-        if w is not None and w[1] <= w[0]:
-            raise ValueError(f"window end {w[1]} must be after its start {w[0]}")
-        return w
-
-
-class Energy(_Frozen):
-    """Kinetic, potential and total energy and momentum, sampled every ``every`` time units."""
-
-    every: PositiveFloat
-    """Sampling interval of the energy series [time units]."""
-    window: tuple[NonNegFloat, NonNegFloat] | None = None
-    """[start, end] of the sampling; default: the whole run [time units]."""
-
-
-class Profiles(_Frozen):
-    """Grain velocities (all grains, strikers included) at the given times."""
-
-    times: tuple[NonNegFloat, ...] = Field(min_length=1)
-    """Times at which every grain's velocity is kept [time units]."""
-
-
-class Record(_Frozen):
-    """What the run keeps.  Anything not asked for is neither computed nor stored."""
-
-    peaks: Peaks | None = None
-    """Compression peaks (time, value) at chosen contacts; needed by a front stop."""
-    fields: tuple[Field_, ...] = ()
-    """Sampled fields, each quantity at most once."""
-    energy: Energy | None = None
-    """Kinetic, potential and total energy and momentum against time."""
-    profiles: Profiles | None = None
-    """Velocity profiles of all grains at given times."""
-    final_state: bool = False
-    """Keep every body's displacement and velocity at the end of the run."""
-
-
-class Tolerance(_Frozen):
+class Tolerance(Frozen):
     """Largest allowed relative drift of the total energy; the run fails above it."""
 
     energy: Annotated[float, Field(gt=0, le=1)] = 1e-6
@@ -394,7 +313,7 @@ def scale_problem(scene: Scene) -> str | None:
     )
 
 
-class Limits(_Frozen):
+class Limits(Frozen):
     """Budgets a run must fit before it is started (``pipeline.engine.budget``); None: the
     default (half the memory available, 30 minutes of estimated wall time); ``.inf``: no limit.
     They change nothing a run computes, so they are not part of its cache key."""
@@ -405,7 +324,7 @@ class Limits(_Frozen):
     """Estimated wall time a run may take; default: 1800, .inf: no limit [s]."""
 
 
-class Scene(_Frozen):
+class Scene(Frozen):
     """One run.  See the module docstring for units and indexing."""
 
     name: str
@@ -495,7 +414,7 @@ def _selections_problem(scene: Scene) -> str | None:
         else:
             sels.append((f"record.fields.{i}.at", f.at, lo_g, hi_g, "grains"))
     for where, sel, lo, hi, what in sels:
-        for idx in _explicit(sel):
+        for idx in explicit(sel):
             if not lo <= idx <= hi:
                 return (
                     f"{where}: {what[:-1]} {idx} does not exist; with {k} "
@@ -543,23 +462,3 @@ def rules_touching(paths: Iterable[tuple[str | int, ...]]) -> tuple[Rule, ...]:
     return tuple(
         r for r in RULES if any(p[: len(i)] == i or i[: len(p)] == p for p in paths for i in r.inputs)
     )
-
-
-def _explicit(sel: IndexSel) -> list[int]:
-    if isinstance(sel, Span):
-        return [sel.first, sel.last]
-    if isinstance(sel, list):
-        return list(sel)
-    return []
-
-
-def resolve_indices(sel: IndexSel, lo_all: int, hi: int) -> list[int]:
-    """Expand a selection into sorted indices; ``lo_all`` is the lowest index of ``all``
-    (the striker side), 0 is the lowest of ``chain``."""
-    if sel == "all":
-        return list(range(lo_all, hi + 1))
-    if sel == "chain":
-        return list(range(0, hi + 1))
-    if isinstance(sel, Span):
-        return list(range(sel.first, sel.last + 1))
-    return sorted(set(sel))

@@ -107,3 +107,13 @@ def shared_session(address: str | None, workers: int | None, processes: bool) ->
             s = Session(Client(cluster, set_as_default=False), cluster)
         _sessions[key] = s
         return s
+
+
+def free_cpus(cpus: int) -> int:
+    """The CPUs not already busy: ``cpus`` less the whole part of the 1-minute load average, at
+    least 1 (on a machine other work keeps busy, figures made at once only share the same CPU)."""
+    try:
+        load = os.getloadavg()[0]
+    except OSError:  # not available on this platform
+        load = 0.0
+    return max(1, cpus - int(load))
