@@ -5,14 +5,16 @@ Public API: :func:`parse_located` (text -> located value, None for an empty docu
 :class:`Located` and :func:`to_plain` (located value -> plain dicts, lists and scalars).  Problems
 are raised as :class:`~pipeline.scenes.issues.ScenarioError`, all of a document together.
 
-YAML is read with a ``SafeLoader`` subclass that refuses duplicate keys and any tag other than
-plain strings, numbers, booleans, null, lists and mappings, reads ``1e-4`` as a float (PyYAML's
-YAML 1.1 resolver wants a dot) and keeps dates and ``=`` as strings.  Merge keys (``<<: *a``)
-are honoured; an alias that refers to a value containing it is refused, and a document of more
-than :data:`MAX_NODES` values after alias expansion (an "alias bomb") is refused.  The loader
-counts nodes while it composes them, so a document of too many values is refused as soon as it
-has them, not after PyYAML has read it all.  Messages never quote the text of a line that is not
-valid YAML (the file may be anything: a password file named by ``extends``).
+YAML is read with libyaml's parser and composer (PyYAML's ``CSafeLoader``: a scenario file
+composes in about a tenth of the pure-Python loader's time, and libyaml refuses nesting deeper
+than 1000 levels) with PyYAML's safe resolver, changed to read ``1e-4`` as a float (its YAML 1.1
+resolver wants a dot) and to keep dates and ``=`` as strings; the located values built from the
+nodes refuse duplicate keys and any tag other than plain strings, numbers, booleans, null, lists
+and mappings.  Merge keys (``<<: *a``) are honoured; an alias that refers to a value containing
+it is refused, a document of more than :data:`MAX_WRITTEN_NODES` values as written is refused
+before any is built, and one of more than :data:`MAX_NODES` values after alias expansion (an
+"alias bomb") as soon as it has them.  Messages never quote the text of a line that is not valid
+YAML (the file may be anything: a password file named by ``extends``).
 """
 
 from __future__ import annotations
@@ -46,26 +48,35 @@ _FLOAT_RE = re.compile(
 
 
 class _TooManyNodes(Exception):
-    """Raised by the loader when a document composes more than :data:`MAX_WRITTEN_NODES` nodes."""
+    """A document of more than :data:`MAX_WRITTEN_NODES` nodes as written (:func:`_written`)."""
 
     def __init__(self, line: int) -> None:
         super().__init__(line)
         self.line = line
 
 
-class _Loader(yaml.SafeLoader):
-    """SafeLoader with the float fix (``1e-4`` is a float), no date or ``=`` resolution, and a
-    count of the nodes it composes (refused above :data:`MAX_WRITTEN_NODES`)."""
+class _Loader(yaml.CSafeLoader):
+    """libyaml's safe loader with the float fix (``1e-4`` is a float) and no date or ``=``
+    resolution (:func:`_implicit_resolvers`)."""
 
-    def __init__(self, stream: str) -> None:
-        super().__init__(stream)
-        self.composed = 0
 
-    def compose_node(self, parent: yaml.Node | None, index: object) -> yaml.Node:
-        self.composed += 1
-        if self.composed > MAX_WRITTEN_NODES:
-            raise _TooManyNodes(self.peek_event().start_mark.line + 1)
-        return super().compose_node(parent, index)
+def _written(root: yaml.Node) -> None:
+    """Raise :class:`_TooManyNodes` (at the line of the first node past the limit) when the
+    document holds more than :data:`MAX_WRITTEN_NODES` nodes as written: each node once, an
+    alias's target not again."""
+    seen: set[int] = set()
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        if len(seen) > MAX_WRITTEN_NODES:
+            raise _TooManyNodes(_line(node))
+        if isinstance(node, yaml.MappingNode):
+            stack.extend(n for pair in node.value for n in pair)
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend(node.value)
 
 
 def _implicit_resolvers() -> dict[str, list[tuple[str, re.Pattern[str]]]]:
@@ -239,6 +250,7 @@ def parse_located(text: str, file: str) -> Located | None:
         node = loader.get_single_node()
         if node is None:
             return None
+        _written(node)
         builder = _Builder(loader, file)
         root = builder.build(node, (), _line(node))
     except yaml.YAMLError as exc:
