@@ -55,8 +55,9 @@ class _TooManyNodes(Exception):
         self.line = line
 
 
-class _Loader(yaml.CSafeLoader):
-    """libyaml's safe loader with the float fix (``1e-4`` is a float) and no date or ``=``
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
+    """libyaml's safe loader (PyYAML's pure-Python one where PyYAML was built without libyaml:
+    the same values, slower) with the float fix (``1e-4`` is a float) and no date or ``=``
     resolution (:func:`_implicit_resolvers`)."""
 
 
