@@ -62,9 +62,9 @@ class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[mi
 
 
 def _written(root: yaml.Node) -> None:
-    """Raise :class:`_TooManyNodes` (at the line of the first node past the limit) when the
-    document holds more than :data:`MAX_WRITTEN_NODES` nodes as written: each node once, an
-    alias's target not again."""
+    """Raise :class:`_TooManyNodes` (at the line of the first node past the limit, in document
+    order) when the document holds more than :data:`MAX_WRITTEN_NODES` nodes as written: each
+    node once, an alias's target not again."""
     seen: set[int] = set()
     stack = [root]
     while stack:
@@ -74,10 +74,10 @@ def _written(root: yaml.Node) -> None:
         seen.add(id(node))
         if len(seen) > MAX_WRITTEN_NODES:
             raise _TooManyNodes(_line(node))
-        if isinstance(node, yaml.MappingNode):
-            stack.extend(n for pair in node.value for n in pair)
+        if isinstance(node, yaml.MappingNode):  # children pushed last first: document order
+            stack.extend(n for pair in reversed(node.value) for n in reversed(pair))
         elif isinstance(node, yaml.SequenceNode):
-            stack.extend(node.value)
+            stack.extend(reversed(node.value))
 
 
 def _implicit_resolvers() -> dict[str, list[tuple[str, re.Pattern[str]]]]:
