@@ -156,3 +156,27 @@ def test_one_run_process_imports_no_xarray(tmp_path: Path) -> None:
     written = sorted((tmp_path / "data" / "raw").rglob("*.nc"))
     assert len(written) == 1 and str(written[0]) in done.stdout
     assert store.read_dataset(written[0]) is not None
+
+
+def test_interrupt_inside_the_plain_write_leaves_the_previous_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Ctrl-C after the new file was created and its first variable written: nothing of it is
+    left, and the run stored there before reads back as it was."""
+    variables, attrs = simulate_variables(_scene())
+    path = tmp_path / "run.nc"
+    store.write_variables(dict(variables), dict(attrs), path, "k" * 64)
+    before = path.read_bytes()
+    real, calls = plain._variable, []
+
+    def interrupted(nc: Any, name: str, var: Any) -> None:
+        calls.append(name)
+        real(nc, name, var)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(plain, "_variable", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        store.write_variables(dict(variables), dict(attrs), path, "k" * 64)
+    assert calls and path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc"]
+    assert store.read_dataset(path, "k" * 64) is not None
