@@ -117,9 +117,10 @@ def _kernel_front(name: str, steps: int, y: np.ndarray, bodies: ch.Bodies, dt: f
     cap = 1 << 16
     integ.loops[law_code(bodies.n)](
         integ.force_evals, y, np.zeros((3, bodies.size)), 0, steps, dt, bodies.gap, bodies.P, 1.0 / bodies.mass,
-        bodies.mass, bodies.n, law_code(bodies.n), integ.coef_a, integ.coef_b, pk, plan.peak_threshold,
-        *peak_memory(y), np.zeros(cap, np.int64),
-        np.zeros(cap), np.zeros(cap), np.zeros(1, np.int64), *groups, -1, 0, np.zeros(2), active,
+        bodies.mass, bodies.n, law_code(bodies.n), integ.coef_a, integ.coef_b,
+        (pk, plan.peak_threshold, *peak_memory(y), np.zeros(cap, np.int64), np.zeros(cap), np.zeros(cap),
+         np.zeros(1, np.int64)),
+        tuple(groups), -1, 0, np.zeros(2), active,
     )  # fmt: skip
     return int(active[0])
 

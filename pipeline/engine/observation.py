@@ -85,7 +85,7 @@ class Observation:
         )
 
     def peak_arguments(self) -> tuple:
-        """The peak finder's arguments of ``advance``, in its order (pass them on as ``*``)."""
+        """The peak finder's arguments of ``advance``, in its order (its ``peaks`` tuple)."""
         p = self.plan
         return (
             p.peak_internal,

@@ -83,10 +83,10 @@ def run_dop853(scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nma
     pk_b = np.ascontiguousarray(plan.peak_internal, dtype=np.int64)
     while True:
         k.integrate(
-            *tab,
+            tab,
             y, K, F, y_new, tmp, tf, ti, dt, nmax, scene.method.rtol, atol, gap, Pc, inv_mass,
             bodies.mass, n, law, pk_b, plan.peak_threshold, front_q, float(scene.stop.after),
-            pk_c, pk_t, pk_v, pk_n, *groups,
+            pk_c, pk_t, pk_v, pk_n, tuple(groups),
         )  # fmt: skip
         status = int(ti[k.STATUS])
         if status != k.FULL:

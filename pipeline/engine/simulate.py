@@ -236,7 +236,7 @@ def _run_fixed_step(
             # the loop returns right after the step that completes the first peak at the front contact
             done = integ.loops[obs.law](
                 integ.force_evals, y, work, step, min(chunk, target - step), dt, bodies.gap, bodies.P, inv_mass,
-                bodies.mass, bodies.n, obs.law, integ.coef_a, integ.coef_b, *obs.peak_arguments(), *obs.groups,
+                bodies.mass, bodies.n, obs.law, integ.coef_a, integ.coef_b, obs.peak_arguments(), tuple(obs.groups),
                 -1 if obs.arrived else obs.front_q, ENERGY_WATCH_EVERY, obs.e_watch, active,
             )  # fmt: skip
             step += done

@@ -225,7 +225,7 @@ def _run(lmp, scene: Scene, bodies: ch.Bodies, plan: RecordPlan, dt: float, nmax
         obs.make_room()
         OBSERVE_ONLY(
             0, y, no_work, step - 1, 1, dt, bodies.gap, bodies.P, none, bodies.mass, bodies.n, obs.law,
-            none, none, *obs.peak_arguments(), *obs.groups, -1, ENERGY_WATCH_EVERY, obs.e_watch, whole,
+            none, none, obs.peak_arguments(), tuple(obs.groups), -1, ENERGY_WATCH_EVERY, obs.e_watch, whole,
         )  # fmt: skip
 
     lmp.set_fix_external_callback("observe", callback, None)

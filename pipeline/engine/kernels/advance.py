@@ -91,24 +91,8 @@ def _advance(
     law: int,
     coef_a: np.ndarray,
     coef_b: np.ndarray,
-    pk_b: np.ndarray,
-    pk_thr: float,
-    pk_prev_u: np.ndarray,
-    pk_prev_v: np.ndarray,
-    pk_c: np.ndarray,
-    pk_t: np.ndarray,
-    pk_v: np.ndarray,
-    pk_n: np.ndarray,
-    g_stride: np.ndarray,
-    g_first: np.ndarray,
-    g_last: np.ndarray,
-    g_p0: np.ndarray,
-    g_p1: np.ndarray,
-    g_base: np.ndarray,
-    g_energy: np.ndarray,
-    prb_kind: np.ndarray,
-    prb_idx: np.ndarray,
-    out: np.ndarray,
+    peaks: tuple,
+    groups: tuple,
     watch: int,
     e_every: int,
     e_watch: np.ndarray,
@@ -124,12 +108,16 @@ def _advance(
     the front moves at most that many bodies a step).
     ``coef_a``/``coef_b``: the Gear corrector (gear4) or the drift/kick coefficients (bm4).
     ``law``: the force law's code (``forces.law_code(n)``) for the observers, the copy's
-    ``STEP_LAW`` (the same code) for the step.  ``pk_prev_u``/``pk_prev_v``: the peak
-    finder's memory (``observe.peak_memory``).  Every ``e_every`` global steps (0:
+    ``STEP_LAW`` (the same code) for the step.  ``peaks``: the peak finder's arguments
+    ``(pk_b, pk_thr, pk_prev_u, pk_prev_v, pk_c, pk_t, pk_v, pk_n)`` (``observe.observe_peaks``;
+    ``pk_prev_u``/``pk_prev_v`` its memory, ``observe.peak_memory``); ``groups``: the sampled
+    groups (``record.KernelGroups`` as a tuple, ``observe.sample_groups``).  Every ``e_every`` global steps (0:
     never) the energy deviation is kept in ``e_watch``.  ``active``: ``[hi, floor]`` of the
     front (module docstring; :func:`active_range`), ``hi`` updated in place.
     Time at global step s is s * dt.
     """
+    pk_b, pk_thr, pk_prev_u, pk_prev_v, pk_c, pk_t, pk_v, pk_n = peaks
+    g_stride, g_first, g_last, g_p0, g_p1, g_base, g_energy, prb_kind, prb_idx, out = groups
     n_obs = pk_b.shape[0]
     room = pk_t.shape[0]
     has_samples = g_stride.shape[0] > 0

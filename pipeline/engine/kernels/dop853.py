@@ -229,17 +229,19 @@ def _first_step(y, K, tmp, rtol, atol, t_span, gap, P, inv_mass, n, law, m):
 
 @njit(cache=True)
 def integrate(
-    A, B, E3, E5, D, y, K, F, y_new, tmp, tf, ti, dt, nmax, rtol, atol, gap, P, inv_mass, mass, n, law,
-    pk_b, threshold, front_q, after, pk_c, pk_t, pk_v, pk_n,
-    g_stride, g_first, g_last, g_p0, g_p1, g_base, g_energy, prb_kind, prb_idx, out,
+    tab, y, K, F, y_new, tmp, tf, ti, dt, nmax, rtol, atol, gap, P, inv_mass, mass, n, law,
+    pk_b, threshold, front_q, after, pk_c, pk_t, pk_v, pk_n, groups,
 ):  # fmt: skip
     """Integrate from ``tf[T]`` to grid step ``ti[S_END]`` (times ``dt``), recording into the
-    sample groups (``g_*``, ``prb_*``, ``out`` as :func:`sample_groups`) and the peak buffers
-    (``pk_*``, internal contacts ``pk_b``, the front's index ``front_q`` in them or -1).  Returns
-    when done, on a failure, or when the peak buffers may not hold one more step's peaks
-    (``ti[STATUS]`` = FULL: grow them and call again; the run goes on bit for bit as if
-    uninterrupted).  ``y`` (2, M) is the state at ``tf[T]`` and ``K[0]`` its derivative.
-    ``atol`` (2, M) absolute tolerances; ``A`` .. ``D`` the coefficients of :func:`tableau`."""
+    sample groups (``groups``: ``record.KernelGroups`` as a tuple, as :func:`sample_groups` takes
+    them) and the peak buffers (``pk_*``, internal contacts ``pk_b``, the front's index
+    ``front_q`` in them or -1).  Returns when done, on a failure, or when the peak buffers may
+    not hold one more step's peaks (``ti[STATUS]`` = FULL: grow them and call again; the run goes
+    on bit for bit as if uninterrupted).  ``y`` (2, M) is the state at ``tf[T]`` and ``K[0]`` its
+    derivative.  ``atol`` (2, M) absolute tolerances; ``tab`` the coefficients
+    ``(A, B, E3, E5, D)`` of :func:`tableau`."""
+    A, B, E3, E5, D = tab
+    g_stride, g_first, g_last, g_p0, g_p1, g_base, g_energy, prb_kind, prb_idx, out = groups
     m = y.shape[1]
     nq = pk_b.shape[0]
     cap = pk_c.shape[0]
