@@ -112,6 +112,30 @@ def test_plain_file_is_the_xarray_file(tmp_path: Path, threshold: float) -> None
     assert (threshold > 0.5) == (read_p.sizes["peak"] == 0)
 
 
+def test_every_numeric_kind_is_written_as_xarray_writes_it(tmp_path: Path) -> None:
+    """Beyond what a run records today: a scalar, float32, unsigned and 32-bit integers, a
+    non-contiguous view, a 2-D array with an index on one dim only, and NaN."""
+    view = np.arange(12.0).reshape(3, 4)[:, ::2]
+    variables = {
+        "x": Recorded(("x",), np.array([0.5, 1.5, 2.5]), {"units": "1", "long_name": "x"}),
+        "field": Recorded(("x", "y"), view, {"long_name": "a view"}),
+        "single": Recorded(("x",), np.array([1.0, np.nan, 3.0], np.float32), {}),
+        "count": Recorded(("y",), np.array([1, 2], np.uint16), {}),
+        "index": Recorded(("y",), np.array([-1, 7], np.int32), {}),
+        "scalar": Recorded((), np.array(2.5), {"units": "s"}),
+    }
+    attrs = {"title": "kinds", "flag": True, "n": 3, "values": np.array([1.0, 2.0])}
+    xr_vars = {n: v.to_xarray() for n, v in variables.items()}
+    store.write_dataset(xr.Dataset(xr_vars, attrs=dict(attrs)), tmp_path / "x.nc", "k" * 64)
+    store.write_variables(variables, dict(attrs), tmp_path / "p.nc", "k" * 64)
+    assert header(tmp_path / "p.nc") == header(tmp_path / "x.nc")
+    a, b = _data(tmp_path / "p.nc"), _data(tmp_path / "x.nc")
+    assert all(a[n].tobytes() == b[n].tobytes() for n in a) and list(a) == list(b)
+    read_p, read_x = (store.read_dataset(tmp_path / f, "k" * 64) for f in ("p.nc", "x.nc"))
+    assert read_p is not None and read_x is not None
+    xr.testing.assert_identical(read_p, read_x)
+
+
 def test_plain_write_refuses_what_it_cannot_write(tmp_path: Path) -> None:
     """Strings, booleans and xarray Variables go through xarray (write_variables does so); the
     plain writer refuses them rather than write another file."""
