@@ -26,6 +26,7 @@ if TYPE_CHECKING:
 
     from pipeline.scenes.model import Limits
     from pipeline.scenes.scenario import Scenario
+    from pipeline.workflow.batches import Part
     from pipeline.workflow.runners import MemberRunner
     from pipeline.workflow.runs import Batch
 
@@ -218,7 +219,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _say_stored(scenario: Scenario, paths: Paths, lines: list[str], batch: Batch, ds: xr.Dataset) -> None:
+def _say_stored(
+    scenario: Scenario, paths: Paths, lines: list[str], batch: Batch, ds: xr.Dataset | Part
+) -> None:
     """Append to ``lines`` where ``batch`` is stored, from the keys its dataset carries (a
     sweep's ``member_key``, a single run's ``store_key``): no key is computed again."""
     from pipeline.store.netcdf import KEY_ATTR

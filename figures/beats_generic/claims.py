@@ -64,6 +64,12 @@ _THREE_SIGMA = (
     "from the same run"
 )
 
+_BEATS_CONSTRUCTION = (
+    "two (or three) steady pulses make spectral lines at their speeds (λ = 1), and two lines beat at their "
+    "difference for any model of this form; what could fail -- the distinct speeds -- other claims check"
+)
+_BEATS_WORDS = f"{_GENERIC} … Two neighboring frequency oscillations make beats as a function of the difference in frequencies."
+
 CLAIMS = [
     Claim(
         id="beats-three-strikers-lines",
@@ -82,9 +88,8 @@ CLAIMS = [
     Claim(
         id="beats-three-strikers-differences",
         kind="by construction",
-        construction="two (or three) steady pulses make spectral lines at their speeds (λ = 1), and two lines beat at their difference for any model of this form; what could fail -- the distinct speeds -- other claims check",
-        paper_words=f"{_GENERIC} … Two neighboring frequency oscillations make beats as a function of the difference in "
-        "frequencies.",
+        construction=_BEATS_CONSTRUCTION,
+        paper_words=_BEATS_WORDS,
         measure=differences_measure("three"),
         check=within_tolerance,
         tolerance_text=_THREE_SIGMA.format(what="pair")
@@ -96,9 +101,8 @@ CLAIMS = [
     Claim(
         id="beats-other-n",
         kind="by construction",
-        construction="two (or three) steady pulses make spectral lines at their speeds (λ = 1), and two lines beat at their difference for any model of this form; what could fail -- the distinct speeds -- other claims check",
-        paper_words=f"{_GENERIC} … Two neighboring frequency oscillations make beats as a function of the difference in "
-        "frequencies.",
+        construction=_BEATS_CONSTRUCTION,
+        paper_words=_BEATS_WORDS,
         measure=differences_measure("n2"),
         check=within_tolerance,
         tolerance_text=_THREE_SIGMA.format(what="pair")

@@ -182,10 +182,6 @@ class Recorded:
         return self.values.dtype
 
     @property
-    def ndim(self) -> int:
-        return self.values.ndim
-
-    @property
     def size(self) -> int:
         return self.values.size
 

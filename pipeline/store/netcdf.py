@@ -441,6 +441,6 @@ def write_variables(
     else:
         import xarray as xr
 
-        arrays = {n: v.to_xarray() if hasattr(v, "to_xarray") else v for n, v in variables.items()}
+        arrays = {n: (v.dims, v.values, v.attrs) for n, v in variables.items()}
         _write_prepared(xr.Dataset(arrays, attrs=stored_attrs), Path(path))
     return stored_attrs

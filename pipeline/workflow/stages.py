@@ -85,11 +85,12 @@ def simulate_scenario(
     if stored is not None:
         landed = _telling(zip(batch_list, landed, strict=True), stored)
     out = {}
-    for name, g in scenario.groups.items() if combined else ():  # a group's batches are consecutive
-        mine = itertools.islice(landed, sum(b.group == name for b in batch_list))
-        out[name] = combine(g, mine)
-        for _ in mine:  # what combine left (a single run's one batch is all it reads)
-            pass
+    if combined:
+        for name, g in scenario.groups.items():  # a group's batches are consecutive
+            mine = itertools.islice(landed, sum(b.group == name for b in batch_list))
+            out[name] = combine(g, mine)
+            for _ in mine:  # what combine left (a single run's one batch is all it reads)
+                pass
     for _ in landed:  # the runner's end (its progress bar closes)
         pass
     return out
