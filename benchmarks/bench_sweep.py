@@ -11,7 +11,11 @@ starts from an empty data folder with a warm numba cache.  Measured, in one run:
   serial runner, against ``engine``, the members' own ``wall_time_s`` summed (target <= 1.5x);
 * ``whole process``: ``python -m pipeline simulate`` of the sweep in a fresh process (start,
   imports, kernels loaded, the runs, the files written, exit), against the engine time its
-  members recorded (target <= 1.3x);
+  members recorded (target <= 1.3x); ``floor``: the same process for a sweep of 4 such
+  members (what any sweep's process costs before its members: start, imports, kernels loaded),
+  against the large sweep's engine time (the least its ratio can be); ``beyond the floor, per
+  member``: the whole process less the floor, per member, against the engine time per member
+  (the ratio a sweep tends to as it grows);
 * ``dask``: the same on a warm 2-worker LocalCluster (target <= 0.8x serial); ``with start``
   adds starting the cluster and loading the kernels on its workers; ``tasks' span`` is the
   workers' busy time alone (first task start to last task end), the steady state without the
@@ -182,6 +186,7 @@ def main() -> None:
         serial, engine = run(sc, paths, runners.run_batches_serial)
         files, size = disk(paths)
         whole, whole_engine = time_process(scenario_file(root, args.members), root)
+        floor = min(time_process(scenario_file(root, 4), root)[0] for _ in range(3))
         # (measure, ratio or None): each a record; the target is the ratio's, else the measure's
         rows = [
             (
@@ -195,6 +200,14 @@ def main() -> None:
             (
                 add("whole process (python -m pipeline simulate)", whole, ".2f", "s"),
                 add("whole process / its engine time", whole / whole_engine, ".2f", at_most=1.3),
+            ),
+            (
+                add("floor: whole process of a 4-member sweep", floor, ".2f", "s"),
+                add("floor / the large sweep's engine time", floor / whole_engine, ".2f"),
+            ),
+            (
+                add("whole process beyond the floor, per member", 1e3 * (whole - floor) / n, ".3f", "ms"),
+                add("beyond the floor / engine, per member", (whole - floor) / whole_engine, ".2f"),
             ),
         ]
         if not args.no_dask:

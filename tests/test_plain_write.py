@@ -137,28 +137,81 @@ def test_every_numeric_kind_is_written_as_xarray_writes_it(tmp_path: Path) -> No
 
 
 def test_plain_write_refuses_what_it_cannot_write(tmp_path: Path) -> None:
-    """Strings, booleans and xarray Variables go through xarray (write_variables does so); the
-    plain writer refuses them rather than write another file."""
-    words = Recorded(("x",), np.array(["a", "b"]), {})
-    with pytest.raises(TypeError, match="numeric numpy arrays only"):
-        plain.write(tmp_path / "s.nc", {"x": words}, {})
+    """Booleans, bytes, objects and xarray Variables go through xarray (write_variables does
+    so); the plain writer refuses them rather than write another file."""
+    for odd in (np.array([True, False]), np.array([b"a", b"b"]), np.array(["a", None], dtype=object)):
+        with pytest.raises(TypeError, match="arrays of numbers or strings only"):
+            plain.write(tmp_path / "s.nc", {"x": Recorded(("x",), odd, {})}, {})
     assert not plain.writable({"x": xr.Variable(("x",), np.arange(2.0))})
     assert plain.writable({"x": Recorded(("x",), np.arange(2.0), {})})
+    assert plain.writable({"x": Recorded(("x",), np.array(["a", "b"]), {})})
     stored = store.write_variables({"x": xr.Variable(("x",), np.array(["a", "b"]))}, {}, tmp_path / "v.nc")
     ds = store.read_dataset(tmp_path / "v.nc")
     assert ds is not None and ds["x"].values.tolist() == ["a", "b"] and stored[store.COMPLETE_ATTR] == 1
 
 
-def test_one_run_process_imports_no_xarray(tmp_path: Path) -> None:
-    """``python -m pipeline simulate`` of a single run computes and stores it without importing
-    xarray, pandas or dask (most of such a process's time: docs/performance.md), and the file it
-    writes is read back valid."""
+@pytest.mark.parametrize("records", ["peaks", "fields"])
+def test_a_batch_file_is_the_xarray_file(tmp_path: Path, records: str) -> None:
+    """A sweep's batch as plain arrays (``batches.pack_part``: ragged peaks padded, per-member
+    attributes as number and string columns, the member keys) written by netCDF4 alone is the
+    file xarray writes of ``batches.pack``'s Dataset: the same header and bytes, read back the
+    same, and each member unpacked from it as it was.  Members of different lengths (fields:
+    their time grids differ) are joined by xarray and written through it."""
+    scenes = [_scene(threshold=t, stop=s) for t, s in ((1e-4, 8.0), (1e-4, 6.0), (0.999, 8.0))]
+    if records == "peaks":
+        scenes = [s.model_copy(update={"record": m.Record(peaks=s.record.peaks)}) for s in scenes]
+    members = []
+    for i, scene in enumerate(scenes):
+        variables, attrs = simulate_variables(scene)
+        attrs = {**store.cf_attrs("batch"), **attrs, "title": f"member {i}", "sweep_coords": "{}"}
+        attrs = store.prepare_in_place(variables, attrs)
+        members.append(batches.Part(dict(variables), attrs))
+    keys = [f"key{i}" for i in range(len(members))]
+    part = batches.pack_part(members, keys)
+    assert plain.writable(part.variables) == (records == "peaks")  # fields: energy grids differ
+    stored = store.write_variables(part.variables, dict(part.attrs), tmp_path / "p.nc")
+    through_xarray = store.write_dataset(batches.pack(members, keys), tmp_path / "x.nc")
+    assert header(tmp_path / "p.nc") == header(tmp_path / "x.nc")
+    a, b = _data(tmp_path / "p.nc"), _data(tmp_path / "x.nc")
+    assert list(a) == list(b)
+    for name in a:
+        assert a[name].dtype == b[name].dtype, name
+        if a[name].dtype.kind == "O":  # variable-length strings
+            assert a[name].tolist() == b[name].tolist(), name
+        else:
+            assert a[name].tobytes() == b[name].tobytes(), name
+    read_p, read_x = (store.read_dataset(tmp_path / f) for f in ("p.nc", "x.nc"))
+    assert read_p is not None and read_x is not None
+    xr.testing.assert_identical(read_p, read_x)
+    assert stored == dict(through_xarray.attrs)
+    assert batches.keys_of(read_p) == keys
+    if records == "peaks":  # fields: the time grids joined, as xr.concat joins them
+        for i, member in enumerate(members):
+            xr.testing.assert_identical(batches.unpack(read_p, i), member.dataset())
+
+
+ONE_RUN = """\
+scenes:
+  one:
+    chain: {grains: 20}
+    method: {integrator: verlet, dt_natural: 0.01}
+    stop: {time: 5.0}
+    tolerance: {energy: 1.0e-3}
+    record: {peaks: {contacts: chain}, energy: {every: 0.5}}
+"""
+SWEEP = ONE_RUN.replace(
+    "    record:", "    sweep: [{dim: m, path: chain.mass, values: [0.5, 1.0, 2.0]}]\n    record:"
+)
+
+
+@pytest.mark.parametrize("text", [ONE_RUN, SWEEP], ids=["one run", "sweep"])
+def test_simulate_process_imports_no_xarray(tmp_path: Path, text: str) -> None:
+    """``python -m pipeline simulate`` of a single run, or of a sweep whose members stack in
+    numpy (the same time grids: the grain mass changes no step), computes and stores it without
+    importing xarray, pandas or dask (most of such a process's time: docs/performance.md), and
+    the file it writes is read back valid."""
     scene = tmp_path / "one.yaml"
-    scene.write_text(
-        "scenes:\n  one:\n    chain: {grains: 20}\n    method: {integrator: verlet, dt_natural: 0.01}\n"
-        "    stop: {time: 5.0}\n    tolerance: {energy: 1.0e-3}\n"
-        "    record: {peaks: {contacts: chain}, energy: {every: 0.5}}\n"
-    )
+    scene.write_text(text)
     code = (
         "import json, runpy, sys\n"
         "sys.argv = ['pipeline', '--data', sys.argv[1], 'simulate', sys.argv[2], '--force']\n"
@@ -179,24 +232,39 @@ def test_one_run_process_imports_no_xarray(tmp_path: Path) -> None:
     assert json.loads(done.stdout.strip().splitlines()[-1]) == []
     written = sorted((tmp_path / "data" / "raw").rglob("*.nc"))
     assert len(written) == 1 and str(written[0]) in done.stdout
-    assert store.read_dataset(written[0]) is not None
+    stored = store.read_dataset(written[0])
+    assert stored is not None
+    if text is SWEEP:
+        assert stored.sizes["member"] == 3 and len(batches.keys_of(stored)) == 3
 
 
+@pytest.mark.parametrize("when", ["defining", "writing"])
 def test_interrupt_inside_the_plain_write_leaves_the_previous_file(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, when: str
 ) -> None:
-    """Ctrl-C after the new file was created and its first variable written: nothing of it is
-    left, and the run stored there before reads back as it was."""
+    """Ctrl-C after the new file was created, its first variable defined (or, every variable
+    defined, its first data written): nothing of it is left, and the run stored there before
+    reads back as it was."""
     variables, attrs = simulate_variables(_scene())
     path = tmp_path / "run.nc"
     store.write_variables(dict(variables), dict(attrs), path, "k" * 64)
     before = path.read_bytes()
     real, calls = plain._variable, []
 
-    def interrupted(nc: Any, name: str, var: Any) -> None:
+    class Interrupting:
+        def __init__(self, out: Any) -> None:
+            self.out = out
+
+        def __setitem__(self, key: Any, data: Any) -> None:
+            self.out[key] = data
+            raise KeyboardInterrupt
+
+    def interrupted(nc: Any, name: str, var: Any) -> Any:
         calls.append(name)
-        real(nc, name, var)
-        raise KeyboardInterrupt
+        out = real(nc, name, var)
+        if when == "defining":
+            raise KeyboardInterrupt
+        return Interrupting(out)
 
     monkeypatch.setattr(plain, "_variable", interrupted)
     with pytest.raises(KeyboardInterrupt):

@@ -107,11 +107,11 @@ def paths_in(root: Path) -> Paths:
     return Paths(data=root / "data", out=root / "out")
 
 
-def assert_same_members(a: list[xr.Dataset], b: list[xr.Dataset]) -> None:
+def assert_same_members(a: list[batches.Member], b: list[batches.Member]) -> None:
     """Same data, bit for bit (the content digest covers every variable and coordinate), but for
-    the members' own wall times."""
+    the members' own wall times (a batch as written or read back)."""
     assert len(a) == len(b)
-    for x, y in zip(a, b, strict=True):
+    for x, y in zip(map(batches.dataset, a), map(batches.dataset, b), strict=True):
         clock = ("run_wall_time_s", "run_content_sha256", "run_history")  # when, and how long
         xr.testing.assert_identical(
             x.drop_attrs().drop_vars(clock, errors="ignore"), y.drop_attrs().drop_vars(clock, errors="ignore")

@@ -87,19 +87,24 @@ def overlaps(u: np.ndarray, bodies: Bodies) -> np.ndarray:
     return u[:-1] - u[1:] - _column(bodies.gap, u)
 
 
+# the sums below are np.sum's own reduction, called without np.sum's argument handling (a few
+# us a call: a small sweep member's run calls them at its start and end)
+
+
 def kinetic_energy(v: np.ndarray, bodies: Bodies) -> float | np.ndarray:
     """1/2 sum m v^2 over the bodies; per column for ``v`` of shape (M, K)."""
-    return 0.5 * np.sum(_column(bodies.mass, v) * v * v, axis=0)
+    return 0.5 * np.add.reduce(_column(bodies.mass, v) * v * v, axis=0)
 
 
 def potential_energy(u: np.ndarray, bodies: Bodies) -> float | np.ndarray:
     """sum P d_+^(n+1) / (n+1) over the contacts; per column for ``u`` of shape (M, K)."""
     d = np.maximum(overlaps(u, bodies), 0.0)
-    return np.sum(_column(bodies.P, u) * d ** (bodies.n + 1.0), axis=0) / (bodies.n + 1.0)
+    return np.add.reduce(_column(bodies.P, u) * d ** (bodies.n + 1.0), axis=0) / (bodies.n + 1.0)
 
 
 def momentum(v: np.ndarray, bodies: Bodies) -> float:
-    return float(np.sum(bodies.mass * v))
+    """sum m v over the bodies."""
+    return float(np.add.reduce(bodies.mass * v, axis=None))
 
 
 def total_energy(y: np.ndarray, bodies: Bodies) -> float | np.ndarray:

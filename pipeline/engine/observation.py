@@ -61,7 +61,9 @@ class Observation:
         groups = plan.kernel_groups()
         sample_groups(0, y, bodies.size, bodies.gap, bodies.P, bodies.mass, bodies.n, law, *groups)
         cap = max(1024, 16 * plan.peak_internal.shape[0])
-        e0 = ch.total_energy(y, bodies)
+        # no contact compressed at t = 0 (every gap >= 0): no elastic energy, +0.0 exactly
+        pressed = bool((bodies.gap < 0.0).any())
+        e0 = ch.total_energy(y, bodies) if pressed else ch.kinetic_energy(y[1], bodies) + 0.0
         prev_u, prev_v = peak_memory(y)
         front = scene.stop.front_contact
         return cls(

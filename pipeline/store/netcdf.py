@@ -28,12 +28,13 @@ is bit-for-bit what was written.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import logging
 import os
 import re
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -142,7 +143,15 @@ def attrs_safe(attrs: Mapping[str, Any]) -> dict[str, Any]:
     JSON; ints outside int64 become strings; ``None`` values are dropped (absent = unset).
     Anything else raises ``TypeError``.
     """
-    return {str(k): _attr_value(str(k), v) for k, v in attrs.items() if v is not None}
+    out: dict[str, Any] = {}
+    for k, v in attrs.items():
+        if v is not None:  # most attributes are of a type stored as it is: no check for them
+            out[str(k)] = v if type(v) in _AS_IS else _attr_value(str(k), v)
+    return out
+
+
+_AS_IS = frozenset({str, float, np.float64, np.float32, np.int64, np.int32, np.int8})
+"""Attribute types :func:`_attr_value` returns as they are."""
 
 
 def cf_attrs(title: str, **extra: Any) -> dict[str, Any]:
@@ -227,18 +236,17 @@ def variables_sha256(variables: Mapping[str, xr.Variable]) -> str:
         var = variables[name]
         label, data = _canonical_values(np.asarray(var.values))
         size = data.nbytes if isinstance(data, np.ndarray) else len(data)
-        header = canonical_json(
-            {
-                "name": name,
-                "dims": list(map(str, var.dims)),
-                "dtype": label,
-                "shape": list(var.shape),
-                "nbytes": size,
-            }
-        )
-        digest.update(header.encode("utf-8") + b"\n")
+        digest.update(_header(name, tuple(map(str, var.dims)), label, tuple(var.shape), size))
         digest.update(data)
     return digest.hexdigest()
+
+
+@functools.lru_cache(maxsize=4096)
+def _header(name: str, dims: tuple[str, ...], label: str, shape: tuple[int, ...], nbytes: int) -> bytes:
+    """The line :func:`variables_sha256` digests before a variable's values (kept: a sweep's
+    members repeat the same few)."""
+    header = {"name": name, "dims": list(dims), "dtype": label, "shape": list(shape), "nbytes": nbytes}
+    return canonical_json(header).encode("utf-8") + b"\n"
 
 
 # --------------------------------------------------------------------------- writing
@@ -426,21 +434,26 @@ def cached(
 
 
 def write_variables(
-    variables: Mapping[str, Any], attrs: Mapping[str, Any], path: Path, key: str | None = None
+    variables: Mapping[str, Any],
+    attrs: Mapping[str, Any],
+    path: Path,
+    key: str | None = None,
+    coords: Sequence[str] = (),
 ) -> dict[str, Any]:
     """:func:`write_dataset` of a dataset of ``variables`` (name -> dims, values, attrs; an
-    index coordinate named after its one dim) and ``attrs``, without building it: plain numeric
-    arrays are written by netCDF4 alone (:mod:`pipeline.store.plain`, the same file), anything
-    else through xarray.  The variables' attributes are made safe in place; returns the global
-    attributes as stored."""
+    index coordinate named after its one dim; ``coords``: the other coordinates) and ``attrs``,
+    without building it: plain arrays of numbers or strings are written by netCDF4 alone
+    (:mod:`pipeline.store.plain`, the same file), anything else through xarray.  The variables'
+    attributes are made safe in place; returns the global attributes as stored."""
     stored_attrs = prepare_in_place(variables, attrs)
     if key is not None:
         stored_attrs[KEY_ATTR] = key
-    if plain.writable(variables):
+    if plain.writable(variables) and not coords:
         atomic.write_with(Path(path), lambda tmp: plain.write(tmp, variables, stored_attrs))
     else:
         import xarray as xr
 
         arrays = {n: (v.dims, v.values, v.attrs) for n, v in variables.items()}
-        _write_prepared(xr.Dataset(arrays, attrs=stored_attrs), Path(path))
+        ds = xr.Dataset(arrays, attrs=stored_attrs)
+        _write_prepared(ds.set_coords(list(coords)) if coords else ds, Path(path))
     return stored_attrs

@@ -3,10 +3,11 @@
 importing xarray -- whose import, with pandas and the dask.array its first Variable imports, is
 most of a process that simulates one run and stores it (docs/performance.md).
 
-Only plain arrays are written here: numeric numpy arrays with their dims and attributes (the
-engine's :class:`~pipeline.engine.record.Recorded`), each named after its one dim an index
-coordinate, the others data variables.  ``tests/test_plain_write.py`` holds the two writers to
-the same file.
+Only plain arrays are written here: numpy arrays of numbers or unicode strings (a batch's
+member keys and per-member attributes) with their dims and attributes (the engine's
+:class:`~pipeline.engine.record.Recorded`), each named after its one dim an index coordinate,
+the others data variables.  ``tests/test_plain_write.py`` holds the two writers to the same
+file.
 """
 
 from __future__ import annotations
@@ -43,12 +44,12 @@ def _lock() -> contextlib.AbstractContextManager[Any]:
 
 
 def writable(variables: Mapping[str, Any]) -> bool:
-    """Whether every variable is a plain numeric array this module writes (no xarray Variable,
-    no strings, dates or booleans)."""
+    """Whether every variable is a plain array this module writes: numbers or unicode strings
+    (no xarray Variable, no bytes, objects, dates or booleans)."""
     return all(
         isinstance(getattr(v, "values", None), np.ndarray)
         and not hasattr(v, "encoding")
-        and v.values.dtype.kind in "iuf"
+        and v.values.dtype.kind in "iufU"
         for v in variables.values()
     )
 
@@ -59,7 +60,7 @@ def write(path: Path, variables: Mapping[str, Array], attrs: Mapping[str, Any]) 
     import netCDF4
 
     if not writable(variables):
-        raise TypeError("plain.write takes numeric numpy arrays only (write others through xarray)")
+        raise TypeError("plain.write takes arrays of numbers or strings only (write others through xarray)")
     with _lock():
         nc = netCDF4.Dataset(os.fspath(path), mode="w", format="NETCDF4")
         try:
@@ -72,16 +73,26 @@ def write(path: Path, variables: Mapping[str, Array], attrs: Mapping[str, Any]) 
                     sizes.setdefault(dim, n)
             for dim, n in sizes.items():
                 nc.createDimension(dim, n)
-            for name, var in variables.items():
-                _variable(nc, name, var)
+            # every variable defined before any is written: a definition after a write
+            # re-enters netCDF's define mode, dearer with each variable written (a batch's 19
+            # variables: 22 ms each defined and written in turn, xarray's way; 17 ms so)
+            created = [(_variable(nc, name, var), var.values) for name, var in variables.items()]
+            for out, data in created:
+                out[...] = data.astype(object) if data.dtype.kind == "U" else data
         finally:
             nc.close()
 
 
-def _variable(nc: Any, name: str, var: Array) -> None:
-    """One variable as xarray's netCDF4 backend creates it: floats with a NaN ``_FillValue``
-    and, with data, :data:`COMPRESSION`; integers without a fill value, uncompressed."""
+def _variable(nc: Any, name: str, var: Array) -> Any:
+    """One variable defined as xarray's netCDF4 backend defines it, its data not written: floats
+    with a NaN ``_FillValue`` and, with data, :data:`COMPRESSION`; integers without a fill value,
+    uncompressed; unicode strings as variable-length strings, without a fill value,
+    uncompressed."""
     data = var.values
+    if data.dtype.kind == "U":
+        out = nc.createVariable(name, str, var.dims)
+        out.setncatts(dict(var.attrs))
+        return out
     floating = data.dtype.kind == "f"
     filters = COMPRESSION if floating and data.ndim > 0 else {}
     out = nc.createVariable(
@@ -100,4 +111,4 @@ def _variable(nc: Any, name: str, var: Array) -> None:
     )
     out.setncatts(dict(var.attrs))
     out.set_auto_maskandscale(False)
-    out[...] = data
+    return out

@@ -2,7 +2,9 @@
 
     data/raw/<scenario>/<group>.batch-<first>-<last>-<key>.nc
 
-A batch file is its members' raw datasets stacked along ``member`` (:func:`pack`): dims of
+A batch file is its members' raw datasets stacked along ``member`` (:func:`pack_part`, as plain
+arrays that netCDF4 alone writes where the members stack in numpy; :func:`pack`, the same batch
+as a Dataset): dims of
 different length between members (peaks) are padded with NaN, and their lengths kept per member
 (``size_<dim>``) with each padded variable's own dtype, so :func:`unpack` gives each member back
 bit for bit.  Each member keeps its cache key (``member_key`` along ``member``); an attribute
@@ -24,6 +26,7 @@ from typing import TYPE_CHECKING, Any, TypeAlias
 
 import numpy as np
 
+from pipeline.engine.record import Recorded
 from pipeline.store import netcdf as store
 
 if TYPE_CHECKING:  # a process that stores one run and goes builds no Dataset
@@ -31,8 +34,9 @@ if TYPE_CHECKING:  # a process that stores one run and goes builds no Dataset
 
 SIZE = 512
 """Members per batch file (and per dask task) at most (``stages.batch_size``: fewer for large
-records).  A batch file costs ~10 ms to write whatever its size (per variable): 512 members of
-small scenes write in 0.054 ms each, 128 in 0.14 ms each (measured on the benchmark's scenes)."""
+records).  Packing and writing a batch file costs ~6 ms a file (netCDF's per-variable cost)
+and ~0.06 ms a member: 512 members of small scenes are packed and written in 0.07 ms each, 128
+in 0.11 ms each (measured on the benchmark's scenes)."""
 KEY_VAR = "member_key"
 """The variable along ``member`` that holds each member's cache key."""
 SIZE_PREFIX = "size_"
@@ -109,15 +113,24 @@ def index(files: list[Path]) -> dict[str, tuple[Path, int]]:
 
 @dataclass
 class Part:
-    """A member's raw dataset as its parts: ``variables`` (name -> an ``xr.Variable`` or the
-    engine's ``Recorded`` array, which has its dims, values and attrs; one named after its only
-    dim is an index coordinate, as in the Dataset they make) and ``attrs``.  What a run's file is
-    written from and a batch stacks without building a Dataset per member; :func:`stack` and
-    :func:`pack` take Parts and Datasets alike (the attributes below are the Dataset's they
-    read)."""
+    """A member's raw dataset as its parts: ``variables`` (name -> an ``xr.Variable`` or a plain
+    ``Recorded`` array, which has its dims, values and attrs; one named after its only dim is an
+    index coordinate, as in the Dataset they make), ``attrs``, and ``other_coords``, the
+    coordinates that are no index (none in what the engine records).  What a run's or a batch's
+    file is written from, and what a batch stacks, without building a Dataset; :func:`stack`,
+    :func:`pack_part` and :func:`pack` take Parts and Datasets alike (the attributes below are
+    the Dataset's they read)."""
 
     variables: dict[str, Any]
     attrs: dict[str, Any]
+    other_coords: tuple[str, ...] = ()
+
+    @classmethod
+    def of(cls, ds: xr.Dataset) -> Part:
+        """A Dataset's parts (its variables and attributes shared, not copied)."""
+        return cls(
+            dict(ds.variables), dict(ds.attrs), tuple(str(n) for n in ds.coords if n not in ds.indexes)
+        )
 
     @property
     def indexes(self) -> list[str]:
@@ -125,7 +138,7 @@ class Part:
 
     @property
     def coords(self) -> list[str]:
-        return self.indexes
+        return self.indexes + [n for n in self.other_coords if n not in self.indexes]
 
     @property
     def sizes(self) -> dict[str, int]:
@@ -140,16 +153,17 @@ class Part:
 
     def xarray(self) -> Part:
         """The same Part with every variable an ``xr.Variable`` (the data shared)."""
-        return Part({n: _variable(v) for n, v in self.variables.items()}, self.attrs)
+        return Part({n: _variable(v) for n, v in self.variables.items()}, self.attrs, self.other_coords)
 
     def dataset(self) -> xr.Dataset:
         import xarray as xr
 
-        return xr.Dataset(self.xarray().variables, attrs=self.attrs)
+        ds = xr.Dataset(self.xarray().variables, attrs=self.attrs)
+        return ds.set_coords(list(self.other_coords)) if self.other_coords else ds
 
 
 def _variable(v: Any) -> xr.Variable:
-    return v.to_xarray() if hasattr(v, "to_xarray") else v
+    return v.to_xarray() if isinstance(v, Recorded) else v
 
 
 Member: TypeAlias = "xr.Dataset | Part"
@@ -163,8 +177,9 @@ def dataset(m: Member) -> xr.Dataset:
 
 def ragged_dims(datasets: list[Member]) -> list[str]:
     """Dims without an index whose length differs between the datasets (peaks)."""
-    unindexed = {str(d) for p in datasets for d in p.dims if d != "member" and d not in p.indexes}
-    return sorted(d for d in unindexed if len({q.sizes.get(d) for q in datasets}) > 1)
+    sizes = [dict(p.sizes) for p in datasets]
+    unindexed = {str(d) for p, s in zip(datasets, sizes) for d in s if d != "member" and d not in p.indexes}
+    return sorted(d for d in unindexed if len({s.get(d) for s in sizes}) > 1)
 
 
 def stack(datasets: list[Member], ragged: list[str]) -> xr.Dataset:
@@ -172,47 +187,75 @@ def stack(datasets: list[Member], ragged: list[str]) -> xr.Dataset:
     attributes; the ``ragged`` dims padded with NaN.  What :func:`concat_stack` gives, in
     numpy when the datasets have the same variables, dims, attributes and indexes (a sweep's
     members do), else by it."""
-    datasets = [d.xarray() if isinstance(d, Part) else d for d in datasets]
     fast = _numpy_stack(datasets, ragged)
     return concat_stack([dataset(d) for d in datasets], ragged) if fast is None else fast
 
 
 def _numpy_stack(datasets: list[Member], ragged: list[str]) -> xr.Dataset | None:
     """:func:`stack` by numpy; None where it needs xarray's alignment (see :func:`stack`)."""
-    import xarray as xr
-    from xarray.core.dtypes import maybe_promote
+    plain = _plain_stack(datasets, ragged)
+    return None if plain is None else plain.dataset()
 
+
+def _equal(a: Any, b: Any) -> bool:
+    """``xr.Variable.equals`` of two arrays: the same dims and values (NaN equal to NaN)."""
+    x, y = np.asarray(a.values), np.asarray(b.values)
+    return (
+        a.dims == b.dims
+        and x.shape == y.shape
+        and bool(np.array_equal(x, y, equal_nan=x.dtype.kind in "fc" and y.dtype.kind in "fc"))
+    )
+
+
+def _promote(dtype: np.dtype) -> np.dtype | None:
+    """The type a padded numeric array takes to hold NaN, as xarray promotes it (``dtypes.
+    maybe_promote``: integers of 2 bytes or fewer to float32, others to float64); None for
+    other kinds (padded by xarray)."""
+    if dtype.kind == "f":
+        return dtype
+    if dtype.kind in "iu":
+        return np.dtype(np.float32 if dtype.itemsize <= 2 else np.float64)
+    return None
+
+
+def _plain_stack(datasets: list[Member], ragged: list[str]) -> Part | None:
+    """:func:`stack` as a Part of plain arrays (``Recorded``: data variables first, then the
+    coordinates, as xarray orders them); None where it needs xarray's alignment (see
+    :func:`stack`)."""
     first = datasets[0]
     along = "member" in first.dims
     names = list(first.variables)
     indexes = set(first.indexes)
+    coord_names = set(first.coords)
     if any(list(ds.variables) != names for ds in datasets) or "member" in indexes:
         return None
-    if any(not ds.variables[n].equals(first.variables[n]) for n in indexes for ds in datasets[1:]):
+    if any(not _equal(ds.variables[n], first.variables[n]) for n in indexes for ds in datasets[1:]):
         return None  # the outer join would align them
-    sizes = {d: max(ds.sizes.get(d, 0) for ds in datasets) for d in ragged}
-    out: dict[str, xr.Variable] = {}
+    each = [dict(ds.sizes) for ds in datasets] if ragged else []
+    sizes = {d: max(s.get(d, 0) for s in each) for d in ragged}
+    out: dict[str, Recorded] = {}
     for name in names:
         vs = [ds.variables[name] for ds in datasets]
         v0 = vs[0]
         if any(v.dims != v0.dims or v.attrs != v0.attrs for v in vs):
             return None
-        if name in indexes or (name in first.coords and "member" not in v0.dims):
-            if not all(v.equals(v0) for v in vs[1:]):
-                if name in indexes or along:
-                    return None
-            else:
-                out[name] = v0.copy(deep=False)
+        if name in indexes or (name in coord_names and "member" not in v0.dims):
+            if all(_equal(v, v0) for v in vs[1:]):
+                out[name] = Recorded(tuple(v0.dims), np.asarray(v0.values), dict(v0.attrs))
                 continue
-        if along and v0.dims[:1] != ("member",):
+            if name in indexes or along:
+                return None
+        if along and tuple(v0.dims[:1]) != ("member",):
             return None
         arrays = [np.asarray(v.values) for v in vs]
         inner = v0.dims[1:] if along else v0.dims
         shape = [sizes.get(d, n) for d, n in zip(inner, arrays[0].shape[1:] if along else arrays[0].shape)]
         if any(list(a.shape[1:] if along else a.shape) != shape for a in arrays):
-            dtype, fill = maybe_promote(arrays[0].dtype)
+            dtype = _promote(arrays[0].dtype)
+            if dtype is None:
+                return None
             counts = [a.shape[0] if along else 1 for a in arrays]
-            data = np.full((sum(counts), *shape), fill, dtype=dtype)
+            data = np.full((sum(counts), *shape), np.nan, dtype=dtype)
             at = 0
             for a, c in zip(arrays, counts, strict=True):
                 block = a if along else a[np.newaxis]
@@ -220,9 +263,10 @@ def _numpy_stack(datasets: list[Member], ragged: list[str]) -> xr.Dataset | None
                 at += c
         else:
             data = np.concatenate(arrays) if along else np.stack(arrays)
-        out[name] = xr.Variable(v0.dims if along else ("member", *v0.dims), data, dict(v0.attrs))
-    coords = {n: v for n, v in out.items() if n in first.coords}
-    return xr.Dataset({n: v for n, v in out.items() if n not in coords}, coords=coords)
+        out[name] = Recorded(tuple(v0.dims) if along else ("member", *v0.dims), data, dict(v0.attrs))
+    ordered = {n: v for n, v in out.items() if n not in coord_names}
+    ordered.update((n, v) for n, v in out.items() if n in coord_names)
+    return Part(ordered, {}, tuple(n for n in ordered if n in coord_names and n not in indexes))
 
 
 def concat_stack(datasets: list[xr.Dataset], ragged: list[str]) -> xr.Dataset:
@@ -281,18 +325,24 @@ def _same(values: list[Any]) -> bool:
         return False
 
 
-def pack(datasets: list[Member], keys: list[str]) -> xr.Dataset:
-    """Members' raw datasets (as stored; Datasets or :class:`Part` s) as one batch dataset (see
-    the module docstring)."""
-    import xarray as xr
-
+def pack_part(datasets: list[Member], keys: list[str]) -> Part:
+    """Members' raw datasets (as stored; Datasets or :class:`Part` s) as one batch (see the
+    module docstring), as its parts: plain arrays where the members stack in numpy (a sweep's
+    members do), xarray's Variables where they need its alignment (:func:`stack`)."""
     ragged = ragged_dims(datasets)
-    batch = stack(datasets, ragged)
+    batch = _plain_stack(datasets, ragged)
+    if batch is None:
+        batch = Part.of(concat_stack([dataset(d) for d in datasets], ragged))
+    variables = batch.variables
+    coords = set(batch.coords)
+    each = [dict(ds.sizes) for ds in datasets] if ragged else []
     for d in ragged:
-        batch[f"{SIZE_PREFIX}{d}"] = ("member", np.asarray([ds.sizes.get(d, 0) for ds in datasets], np.int64))
-        for name in batch.data_vars:
-            if d in batch[name].dims:
-                batch[name].attrs[DTYPE_ATTR] = datasets[0].variables[name].dtype.str
+        variables[f"{SIZE_PREFIX}{d}"] = Recorded(
+            ("member",), np.asarray([s.get(d, 0) for s in each], np.int64), {}
+        )
+        for name, var in variables.items():
+            if name not in coords and d in var.dims:
+                var.attrs[DTYPE_ATTR] = datasets[0].variables[name].dtype.str
     names = list(dict.fromkeys(k for ds in datasets for k in ds.attrs))
     attrs: dict[str, Any] = {}
     for name in names:
@@ -301,10 +351,15 @@ def pack(datasets: list[Member], keys: list[str]) -> xr.Dataset:
             attrs[name] = values[0]
         else:
             column, vattrs = _attr_column([None if v is _MISSING else v for v in values])
-            batch[f"{RUN_PREFIX}{name}"] = xr.Variable(("member",), column, vattrs)
-    batch[KEY_VAR] = ("member", np.asarray(keys, dtype=str))
+            variables[f"{RUN_PREFIX}{name}"] = Recorded(("member",), column, vattrs)
+    variables[KEY_VAR] = Recorded(("member",), np.asarray(keys, dtype=str), {})
     batch.attrs = attrs
     return batch
+
+
+def pack(datasets: list[Member], keys: list[str]) -> xr.Dataset:
+    """:func:`pack_part`'s batch as a Dataset."""
+    return pack_part(datasets, keys).dataset()
 
 
 def member_attrs(batch: xr.Dataset, name: str) -> list[Any]:
@@ -324,8 +379,9 @@ def _private(name: str) -> bool:
     return name == KEY_VAR or name.startswith((SIZE_PREFIX, RUN_PREFIX))
 
 
-def unpack(batch: xr.Dataset, i: int) -> xr.Dataset:
-    """Member ``i`` of a batch dataset: its raw dataset as it was stored."""
+def unpack(batch: Member, i: int) -> xr.Dataset:
+    """Member ``i`` of a batch (a Dataset or its parts): its raw dataset as it was stored."""
+    batch = dataset(batch)
     sizes = {
         str(n)[len(SIZE_PREFIX) :]: int(batch[n].values[i])
         for n in batch.variables
@@ -350,13 +406,13 @@ def unpack(batch: xr.Dataset, i: int) -> xr.Dataset:
     return ds
 
 
-def keys_of(batch: xr.Dataset) -> list[str]:
-    """The member keys a batch dataset holds, in member order (its ``member_key`` variable,
-    covered by the file's content digest)."""
-    return [str(k) for k in batch[KEY_VAR].values]
+def keys_of(batch: Member) -> list[str]:
+    """The member keys a batch (a Dataset or its parts) holds, in member order (its
+    ``member_key`` variable, covered by the file's content digest)."""
+    return [str(k) for k in batch.variables[KEY_VAR].values]
 
 
-def holds(batch: xr.Dataset, keys: list[str]) -> bool:
+def holds(batch: Member, keys: list[str]) -> bool:
     """Whether a batch dataset holds exactly the members ``keys``, in that order."""
     return KEY_VAR in batch.variables and keys_of(batch) == list(keys)
 
@@ -372,8 +428,10 @@ def other_members(batch: xr.Dataset, keys: list[str]) -> str:
     )
 
 
-def public(batch: xr.Dataset) -> xr.Dataset:
-    """A batch dataset without its bookkeeping (keys, sizes, per-member attributes, dtypes)."""
+def public(batch: Member) -> xr.Dataset:
+    """A batch dataset (or its parts) without its bookkeeping (keys, sizes, per-member
+    attributes, dtypes)."""
+    batch = dataset(batch)
     out = batch.drop_vars([n for n in batch.variables if _private(str(n))])
     for var in out.variables.values():
         var.attrs.pop(DTYPE_ATTR, None)

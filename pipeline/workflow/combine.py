@@ -25,7 +25,7 @@ with which code it was written -- not about its runs: not kept on the combined d
 runs read from two files combine to the same dataset)."""
 
 
-def combine(group: SceneGroup, parts: Iterable[xr.Dataset]) -> xr.Dataset:
+def combine(group: SceneGroup, parts: Iterable[batches.Member]) -> xr.Dataset:
     """One dataset per scene group (``pipeline.store.members``): a sweep, stored in batch
     datasets (:func:`pipeline.workflow.batches.pack`, in member order), or a single run, stored
     as its own dataset, is stacked along ``member`` with each sweep dimension as a coordinate of
@@ -47,13 +47,13 @@ def one_run(ds: xr.Dataset) -> xr.Dataset:
     return stacked([batches.pack([ds], [""])], {})
 
 
-def stacked(parts: Iterable[xr.Dataset], coords: dict[str, list]) -> xr.Dataset:
-    """Batch datasets stacked along ``member`` (see :func:`combine`), ``coords`` (sweep dim ->
-    value per member) as coordinates along it."""
+def stacked(parts: Iterable[batches.Member], coords: dict[str, list]) -> xr.Dataset:
+    """Batch datasets (or their parts) stacked along ``member`` (see :func:`combine`),
+    ``coords`` (sweep dim -> value per member) as coordinates along it."""
     public: list[xr.Dataset] = []
     runs: dict[str, list] = {name: [] for name in RUN_ATTRS + CODE_ATTRS}
     shared: dict | None = None
-    for p in parts:
+    for p in map(batches.dataset, parts):
         attrs = {k: v for k, v in p.attrs.items() if k not in NOT_SHARED and k not in runs}
         shared = attrs if shared is None else {k: v for k, v in shared.items() if _same(attrs.get(k), v)}
         public.append(batches.public(p))

@@ -42,7 +42,7 @@ def run_scene(scene: Scene, progress: bool = False) -> batches.Part:
     names."""
     if scene.method.integrator == lammps.NAME:
         ds = lammps.simulate(scene, progress=progress)
-        return batches.Part(dict(ds.variables), dict(ds.attrs))
+        return batches.Part.of(ds)
     return batches.Part(*simulate_variables(scene, progress=progress))
 
 
@@ -144,11 +144,12 @@ def simulate_batch(
     failures: Failures | None = None,
     engine_progress: bool = False,
     found: dict[str, tuple[Path, int]] | None = None,
-) -> xr.Dataset | None:
-    """A batch's dataset as stored: its file when it holds exactly these members; else each
-    member from any batch file of its group that holds its key, the others simulated, and the
-    batch written again (atomically; other files of its range are removed).  A member that
-    raises propagates, the members done before it written first -- or, given ``failures``, is
+) -> batches.Member | None:
+    """A batch's dataset as stored: its file when it holds exactly these members (read back);
+    else each member from any batch file of its group that holds its key, the others simulated,
+    and the batch written again (atomically; other files of its range are removed) and returned
+    as its parts (:func:`batches.dataset` makes a Dataset of them).  A member that raises
+    propagates, the members done before it written first -- or, given ``failures``, is
     appended there and left out (None when no member is left).  A single run is :func:`simulate_member` (``engine_progress``: its own bar).
     ``found``: :func:`batches.index` of the group's files when the caller has it (else read)."""
     tick = progress or (lambda n: None)
@@ -174,7 +175,7 @@ def simulate_batch(
     opened: dict[Path, xr.Dataset | None] = {}
     done: list[batches.Member] = []
     done_keys: list[str] = []
-    shared = shared_attrs()
+    shared = store.attrs_safe(shared_attrs())  # made safe once, not for every member
     for m, (k, text) in zip(batch.members, texts, strict=True):
         ds: batches.Member | None = None
         if k in found:
@@ -205,13 +206,14 @@ def simulate_batch(
 
 def _store_batch(
     scenario: Scenario, batch: Batch, paths: Paths, done: list[batches.Member], keys: list[str]
-) -> xr.Dataset | None:
+) -> batches.Part | None:
     """Write the members ``done`` of ``batch`` as its file (atomically; the other files of its
-    range are removed); None when there are none."""
+    range are removed) and return the batch as stored, as its parts; None when there are none."""
     if not done:
         return None
     path = batch_path(scenario, batch, paths, keys)
-    stored = store.write_dataset(batches.pack(done, keys), path)
+    stored = batches.pack_part(done, keys)
+    stored.attrs = store.write_variables(stored.variables, stored.attrs, path, coords=stored.other_coords)
     for old in batches.group_files(raw_folder(scenario, paths), batch.group):
         if old != path and old.name.startswith(f"{store.safe_name(batch.stem)}-"):
             old.unlink(missing_ok=True)

@@ -49,13 +49,13 @@ class SweepError(RuntimeError):
     """Some members of a sweep failed; all the others were computed and cached.
 
     ``failures``: one :class:`MemberFailure` per failed member, in member order;
-    ``results``: the batches' datasets in batch order (read from their files), ``None`` where
-    every member of the batch failed;
+    ``results``: the batches' datasets in batch order (read from their files, or as their
+    parts as written), ``None`` where every member of the batch failed;
     ``scenario``: the scenario file's stem.
     """
 
     def __init__(
-        self, scenario: str, failures: list[MemberFailure], results: list[xr.Dataset | None]
+        self, scenario: str, failures: list[MemberFailure], results: list[batches.Member | None]
     ) -> None:
         self.scenario = scenario
         self.failures = list(failures)
@@ -93,7 +93,7 @@ def compute_batch(
     paths: Paths,
     force: bool,
     found: dict[str, tuple[Path, int]] | None = None,
-) -> tuple[xr.Dataset | None, list[MemberFailure]]:
+) -> tuple[batches.Member | None, list[MemberFailure]]:
     """Warm numba (once per process), simulate a batch's missing members and write its file;
     returns the batch as stored (None when every member failed) and the failures.  ``found``:
     where its members are stored already, when the caller has looked."""
