@@ -373,6 +373,41 @@ def test_members_as_parts_pack_as_their_datasets(tmp_path):
         xr.testing.assert_identical(batches.pack(parts, keys), batches.pack(datasets, keys))
 
 
+def test_a_batch_file_is_the_one_its_members_datasets_make(tmp_path):
+    """The batch ``simulate_batch`` stacks from Parts and writes with netCDF4 alone is the file
+    its members' Datasets, packed and written through xarray, make: the same variables, dims and
+    attributes in the same order, the same values -- but for when it was written and the
+    members' wall times (and so the file's digest)."""
+    import netCDF4
+
+    def read(path: Path) -> tuple[list, dict]:
+        with netCDF4.Dataset(path) as nc:
+            nc.set_auto_maskandscale(False)
+            attrs = [(k, nc.getncattr(k)) for k in nc.ncattrs()]
+            data = {
+                n: (v.dimensions, repr([(a, v.getncattr(a)) for a in v.ncattrs()]), v[...])  # repr: NaN fill
+                for n, v in nc.variables.items()
+            }
+        return attrs, data
+
+    sc = load_scenario(scenario_file(tmp_path))
+    b = next(b for b in runs.scenario_batches(sc) if b.sweep)
+    stored = runs.simulate_batch(sc, b, paths_in(tmp_path))
+    keys = batches.keys_of(stored)
+    written = runs.batch_path(sc, b, paths_in(tmp_path), keys)
+    members = [store.prepare(runs.compute_member(sc, m)) for m in b.members]
+    store.write_dataset(batches.pack(members, keys), tmp_path / "through_xarray.nc")
+    (a_attrs, a_data), (x_attrs, x_data) = read(written), read(tmp_path / "through_xarray.nc")
+    when = {"history", store.SHA_ATTR}
+    assert [k for k, _ in a_attrs] == [k for k, _ in x_attrs]
+    assert [(k, v) for k, v in a_attrs if k not in when] == [(k, v) for k, v in x_attrs if k not in when]
+    assert list(a_data) == list(x_data)
+    for name, (dims, attrs, values) in a_data.items():
+        assert (dims, attrs) == x_data[name][:2], name
+        if name != "run_wall_time_s":
+            assert values.tolist() == x_data[name][2].tolist(), name
+
+
 def test_batch_size_follows_the_members_memory(tmp_path, monkeypatch):
     """Small scenes fill batches of batches.SIZE; members that would take more than
     BATCH_BYTES together are cut into smaller batches."""
