@@ -136,6 +136,28 @@ def test_every_numeric_kind_is_written_as_xarray_writes_it(tmp_path: Path) -> No
     xr.testing.assert_identical(read_p, read_x)
 
 
+def test_strings_are_written_as_xarray_writes_them(tmp_path: Path) -> None:
+    """Strings as a batch holds them (keys, titles, scene JSON): empty, non-ASCII, multi-line,
+    long, a 2-D array and a scalar, written both ways: the same header, read back the same."""
+    variables = {
+        "word": Recorded(
+            ("member",), np.array(["", "Δt = 1e-4 (Gear)", "a\nb", "x" * 5000]), {"long_name": "w"}
+        ),
+        "grid": Recorded(("member", "k"), np.array([["a", "bb"], ["", "ccc"], ["d", ""], ["é", "f"]]), {}),
+        "one": Recorded((), np.array("scalar"), {}),
+    }
+    xr_vars = {n: v.to_xarray() for n, v in variables.items()}
+    store.write_dataset(xr.Dataset(xr_vars, attrs={"title": "s"}), tmp_path / "x.nc")
+    store.write_variables(variables, {"title": "s"}, tmp_path / "p.nc")
+    assert header(tmp_path / "p.nc") == header(tmp_path / "x.nc")
+    a, b = _data(tmp_path / "p.nc"), _data(tmp_path / "x.nc")
+    assert list(a) == list(b) and all(np.asarray(a[n]).tolist() == np.asarray(b[n]).tolist() for n in a)
+    read_p, read_x = (store.read_dataset(tmp_path / f) for f in ("p.nc", "x.nc"))
+    assert read_p is not None and read_x is not None
+    xr.testing.assert_identical(read_p, read_x)
+    assert read_p["word"].values.tolist() == variables["word"].values.tolist()
+
+
 def test_plain_write_refuses_what_it_cannot_write(tmp_path: Path) -> None:
     """Booleans, bytes, objects and xarray Variables go through xarray (write_variables does
     so); the plain writer refuses them rather than write another file."""
