@@ -1,7 +1,8 @@
-"""A run's file written by netCDF4 alone (pipeline.store.plain) is the file xarray's writer makes
-of the same run: same dims, variables, types, filters, chunking, fill values and attributes, in
-the same order, and it reads back identical -- so a process that simulates one run and stores it
-need not import xarray (and pandas, dask.array), and the store reads either file the same way."""
+"""A run's file, or a sweep's batch file, written by netCDF4 alone (pipeline.store.plain) is the
+file xarray's writer makes of the same run or batch: same dims, variables, types, filters,
+chunking, fill values and attributes, in the same order, and it reads back identical -- so a
+process that simulates runs and stores them need not import xarray (and pandas, dask.array), and
+the store reads either file the same way."""
 
 from __future__ import annotations
 
