@@ -173,15 +173,19 @@ def test_plain_write_refuses_what_it_cannot_write(tmp_path: Path) -> None:
     assert ds is not None and ds["x"].values.tolist() == ["a", "b"] and stored[store.COMPLETE_ATTR] == 1
 
 
-@pytest.mark.parametrize("records", ["peaks", "fields"])
+@pytest.mark.parametrize("records", ["peaks", "no peaks", "fields"])
 def test_a_batch_file_is_the_xarray_file(tmp_path: Path, records: str) -> None:
     """A sweep's batch as plain arrays (``batches.pack_part``: ragged peaks padded, per-member
     attributes as number and string columns, the member keys) written by netCDF4 alone is the
     file xarray writes of ``batches.pack``'s Dataset: the same header and bytes, read back the
-    same, and each member unpacked from it as it was.  Members of different lengths (fields:
-    their time grids differ) are joined by xarray and written through it."""
-    scenes = [_scene(threshold=t, stop=s) for t, s in ((1e-4, 8.0), (1e-4, 6.0), (0.999, 8.0))]
-    if records == "peaks":
+    same, and each member unpacked from it as it was; a batch of members without a peak has an
+    empty dim.  Members of different lengths (fields: their time grids differ) are joined by
+    xarray and written through it."""
+    cases = (
+        ((0.999, 8.0), (0.999, 6.0)) if records == "no peaks" else ((1e-4, 8.0), (1e-4, 6.0), (0.999, 8.0))
+    )
+    scenes = [_scene(threshold=t, stop=s) for t, s in cases]
+    if records != "fields":
         scenes = [s.model_copy(update={"record": m.Record(peaks=s.record.peaks)}) for s in scenes]
     members = []
     for i, scene in enumerate(scenes):
@@ -191,7 +195,7 @@ def test_a_batch_file_is_the_xarray_file(tmp_path: Path, records: str) -> None:
         members.append(batches.Part(dict(variables), attrs))
     keys = [f"key{i}" for i in range(len(members))]
     part = batches.pack_part(members, keys)
-    assert plain.writable(part.variables) == (records == "peaks")  # fields: energy grids differ
+    assert plain.writable(part.variables) == (records != "fields")  # fields: energy grids differ
     stored = store.write_variables(part.variables, dict(part.attrs), tmp_path / "p.nc")
     through_xarray = store.write_dataset(batches.pack(members, keys), tmp_path / "x.nc")
     assert header(tmp_path / "p.nc") == header(tmp_path / "x.nc")
@@ -208,7 +212,7 @@ def test_a_batch_file_is_the_xarray_file(tmp_path: Path, records: str) -> None:
     xr.testing.assert_identical(read_p, read_x)
     assert stored == dict(through_xarray.attrs)
     assert batches.keys_of(read_p) == keys
-    if records == "peaks":  # fields: the time grids joined, as xr.concat joins them
+    if records != "fields":  # fields: the time grids joined, as xr.concat joins them
         for i, member in enumerate(members):
             xr.testing.assert_identical(batches.unpack(read_p, i), member.dataset())
 
