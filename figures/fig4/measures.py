@@ -30,13 +30,13 @@ def paper_contact_bounds(i: float) -> tuple[float, float]:
 def secondary_generation_measure(ds: xr.Dataset) -> Measurement:
     """Touching strikers: the generation contact of the secondary soliton."""
     ds = ds.sel(gap=0.0)
-    g = float(ds["generation_contact"])
+    lower, upper = paper_contact_bounds(8.0)
     return Measurement(
-        g,
+        float(ds["generation_contact"]),
         0.5,
         "contacts",
-        lower=paper_contact_bounds(8.0)[0],
-        upper=paper_contact_bounds(8.0)[1],
+        lower=lower,
+        upper=upper,
         note=f"first resolved as a separate maximum at contact {int(ds['first_resolved_contact'])}",
     )
 
@@ -66,14 +66,14 @@ def detachment_at(ds: xr.Dataset, trough_fraction: float) -> float:
 def secondary_detachment_measure(ds: xr.Dataset, *, trough_fraction: float) -> Measurement:
     """Touching strikers: the detachment contact of the secondary soliton."""
     ds = ds.sel(gap=0.0)
-    d = detachment_at(ds, trough_fraction)
     first = sec.first_below(ds["contact"].values, ds["trough_ratio"].values, trough_fraction)
+    lower, upper = paper_contact_bounds(22.0)
     return Measurement(
-        d,
+        detachment_at(ds, trough_fraction),
         0.5,
         "contacts",
-        lower=paper_contact_bounds(22.0)[0],
-        upper=paper_contact_bounds(22.0)[1],
+        lower=lower,
+        upper=upper,
         note=f"trough/secondary-peak ratio below {trough_fraction}; first whole contact {first}",
     )
 

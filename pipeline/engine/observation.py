@@ -61,9 +61,7 @@ class Observation:
         groups = plan.kernel_groups()
         sample_groups(0, y, bodies.size, bodies.gap, bodies.P, bodies.mass, bodies.n, law, *groups)
         cap = max(1024, 16 * plan.peak_internal.shape[0])
-        # no contact compressed at t = 0 (every gap >= 0): no elastic energy, +0.0 exactly
-        pressed = bool((bodies.gap < 0.0).any())
-        e0 = ch.total_energy(y, bodies) if pressed else ch.kinetic_energy(y[1], bodies) + 0.0
+        e0 = ch.total_energy(y, bodies)
         prev_u, prev_v = peak_memory(y)
         front = scene.stop.front_contact
         return cls(

@@ -87,11 +87,6 @@ class RecordPlan:
     def kernel_groups(self) -> KernelGroups:
         """The sampled groups as the kernels take them (pass them on as ``*groups``)."""
         g = self.groups
-        if not g:  # peaks alone (most sweeps): the same empty arrays, made without the sums
-            e = [np.zeros(0, np.int64) for _ in range(6)]
-            return KernelGroups(
-                *e, np.zeros(0, np.bool_), np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
-            )
         stride = np.array([x.stride for x in g], dtype=np.int64)
         first = np.array([x.first for x in g], dtype=np.int64)
         last = np.array([x.last for x in g], dtype=np.int64)

@@ -175,9 +175,10 @@ def dataset(m: Member) -> xr.Dataset:
     return m.dataset() if isinstance(m, Part) else m
 
 
-def ragged_dims(datasets: list[Member]) -> list[str]:
-    """Dims without an index whose length differs between the datasets (peaks)."""
-    sizes = [dict(p.sizes) for p in datasets]
+def ragged_dims(datasets: list[Member], sizes: list[dict[str, int]] | None = None) -> list[str]:
+    """Dims without an index whose length differs between the datasets (peaks); ``sizes``: each
+    dataset's, when the caller has them."""
+    sizes = [dict(p.sizes) for p in datasets] if sizes is None else sizes
     unindexed = {str(d) for p, s in zip(datasets, sizes) for d in s if d != "member" and d not in p.indexes}
     return sorted(d for d in unindexed if len({s.get(d) for s in sizes}) > 1)
 
@@ -218,10 +219,12 @@ def _promote(dtype: np.dtype) -> np.dtype | None:
     return None
 
 
-def _plain_stack(datasets: list[Member], ragged: list[str]) -> Part | None:
+def _plain_stack(
+    datasets: list[Member], ragged: list[str], sizes: list[dict[str, int]] | None = None
+) -> Part | None:
     """:func:`stack` as a Part of plain arrays (``Recorded``: data variables first, then the
     coordinates, as xarray orders them); None where it needs xarray's alignment (see
-    :func:`stack`)."""
+    :func:`stack`).  ``sizes``: each dataset's, when the caller has them."""
     first = datasets[0]
     along = "member" in first.dims
     names = list(first.variables)
@@ -231,8 +234,8 @@ def _plain_stack(datasets: list[Member], ragged: list[str]) -> Part | None:
         return None
     if any(not _equal(ds.variables[n], first.variables[n]) for n in indexes for ds in datasets[1:]):
         return None  # the outer join would align them
-    each = [dict(ds.sizes) for ds in datasets] if ragged else []
-    sizes = {d: max(s.get(d, 0) for s in each) for d in ragged}
+    each = ([dict(ds.sizes) for ds in datasets] if sizes is None else sizes) if ragged else []
+    longest = {d: max(s.get(d, 0) for s in each) for d in ragged}
     out: dict[str, Recorded] = {}
     for name in names:
         vs = [ds.variables[name] for ds in datasets]
@@ -249,7 +252,7 @@ def _plain_stack(datasets: list[Member], ragged: list[str]) -> Part | None:
             return None
         arrays = [np.asarray(v.values) for v in vs]
         inner = v0.dims[1:] if along else v0.dims
-        shape = [sizes.get(d, n) for d, n in zip(inner, arrays[0].shape[1:] if along else arrays[0].shape)]
+        shape = [longest.get(d, n) for d, n in zip(inner, arrays[0].shape[1:] if along else arrays[0].shape)]
         if any(list(a.shape[1:] if along else a.shape) != shape for a in arrays):
             dtype = _promote(arrays[0].dtype)
             if dtype is None:
@@ -329,13 +332,13 @@ def pack_part(datasets: list[Member], keys: list[str]) -> Part:
     """Members' raw datasets (as stored; Datasets or :class:`Part` s) as one batch (see the
     module docstring), as its parts: plain arrays where the members stack in numpy (a sweep's
     members do), xarray's Variables where they need its alignment (:func:`stack`)."""
-    ragged = ragged_dims(datasets)
-    batch = _plain_stack(datasets, ragged)
+    each = [dict(ds.sizes) for ds in datasets]  # read once: a Part's sizes are derived
+    ragged = ragged_dims(datasets, each)
+    batch = _plain_stack(datasets, ragged, each)
     if batch is None:
         batch = Part.of(concat_stack([dataset(d) for d in datasets], ragged))
     variables = batch.variables
     coords = set(batch.coords)
-    each = [dict(ds.sizes) for ds in datasets] if ragged else []
     for d in ragged:
         variables[f"{SIZE_PREFIX}{d}"] = Recorded(
             ("member",), np.asarray([s.get(d, 0) for s in each], np.int64), {}

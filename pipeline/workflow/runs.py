@@ -175,7 +175,7 @@ def simulate_batch(
     opened: dict[Path, xr.Dataset | None] = {}
     done: list[batches.Member] = []
     done_keys: list[str] = []
-    shared = _safe_in_order(shared_attrs())  # made safe once, not for every member
+    shared = shared_attrs()
     for m, (k, text) in zip(batch.members, texts, strict=True):
         ds: batches.Member | None = None
         if k in found:
@@ -202,13 +202,6 @@ def simulate_batch(
         done_keys.append(k)
         tick(1)
     return _store_batch(scenario, batch, paths, done, done_keys)
-
-
-def _safe_in_order(attrs: dict[str, Any]) -> dict[str, Any]:
-    """``attrs`` made safe (``store.attrs_safe``), each in its place; a None (an attribute each
-    member sets, the comment) kept there for the member to fill, so the order stays the same."""
-    safe = store.attrs_safe(attrs)
-    return {k: safe.get(k) for k in attrs}
 
 
 def _store_batch(
