@@ -31,7 +31,7 @@ import time
 from pathlib import Path
 
 from bench_startup import ROOT
-from results import Results
+from results import Results, process_env
 
 INTEGRATORS = ("bm4", "gear4", "verlet", "rkn4")
 COLD_WARM_TARGET = 2.0
@@ -73,7 +73,7 @@ make_figure(find_figures(Path("figures")).get(sys.argv[2]), Paths(data=out / "da
 def compiles(integrator: str, cache: Path) -> dict:
     """One fresh process's run of the reference scene with ``integrator`` on the numba cache
     ``cache``: the kernels compiled (qualname -> (own s, in all s)) and the process's seconds."""
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(ROOT)}
+    env = process_env(NUMBA_CACHE_DIR=str(cache))
     res = subprocess.run(
         [sys.executable, "-c", COMPILES, str(ROOT / "benchmarks" / "reference.yaml"), integrator],
         env=env,
@@ -88,7 +88,7 @@ def compiles(integrator: str, cache: Path) -> dict:
 def figure_seconds(name: str, cache: Path) -> tuple[float, float]:
     """(wall s, CPU s) of ``figure name`` made in a fresh process into an empty data folder, on
     the numba cache ``cache``."""
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(ROOT)}
+    env = process_env(NUMBA_CACHE_DIR=str(cache))
     with tempfile.TemporaryDirectory() as out:
         t, c = time.perf_counter(), _children_cpu()
         subprocess.run(

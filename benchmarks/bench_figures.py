@@ -38,7 +38,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from bench_startup import ROOT, interleaved, whole_process
-from results import Results
+from results import Results, process_env
 
 BASELINE = "335720a"
 """The baseline commit: the code before figures were made in worker processes."""
@@ -150,7 +150,7 @@ def figure_command(code: Path, scratch: Path, *extra: str) -> list[str]:
 
 def run_of(code: Path, scratch: Path, *extra: str) -> Callable[[], float]:
     """A whole process of :func:`figure_command`, the code at ``code`` on the path, from its folder."""
-    env = {**os.environ, "PYTHONPATH": str(code)}
+    env = process_env(code)
     argv = figure_command(code, scratch, *extra)
     return lambda: whole_process(argv, env, cwd=code)
 
@@ -159,7 +159,7 @@ def timeline(scratch: Path, jobs: int) -> list[dict]:
     """The records of one instrumented ``--force --jobs`` process of the current code (:data:`TIMELINE`)."""
     log = scratch / "timeline.jsonl"
     argv = figure_command(ROOT, scratch, "--force", "--jobs", str(jobs))
-    env = {**os.environ, "PYTHONPATH": str(ROOT), "BENCH_TIMELINE": str(log)}
+    env = process_env(BENCH_TIMELINE=str(log))
     start = time.perf_counter()
     subprocess.run(
         [sys.executable, "-c", TIMELINE, *argv[3:]],

@@ -38,7 +38,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np
-from results import Results
+from results import Results, process_env
 
 from pipeline.engine import chain as ch
 from pipeline.engine.simulate import simulate
@@ -148,15 +148,12 @@ ENGINE_PROCESS = (
 
 def process_time(code: str) -> float:
     t0 = time.perf_counter()
-    subprocess.run(
-        [sys.executable, "-c", code], check=True, cwd=ROOT, env={"PYTHONPATH": str(ROOT), **_env()}
-    )
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT, env=process_env())
     return time.perf_counter() - t0
 
 
 def _env() -> dict[str, str]:
-
-    return {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    return process_env(None)
 
 
 def main() -> int:

@@ -40,7 +40,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from results import Results
+from results import Results, process_env
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "benchmarks" / "reference.yaml"
@@ -132,7 +132,7 @@ def whole_process(argv: list[str], env: dict[str, str] | None = None, cwd: Path 
 
 
 def _env() -> dict[str, str]:
-    return {**os.environ, "PYTHONPATH": str(ROOT)}
+    return process_env()
 
 
 def lammps_python() -> tuple[str | None, str]:
@@ -171,7 +171,7 @@ def main() -> int:
     try:
         sim_data = scratch / "sim"
         simulate = [py, "-m", "pipeline", "--data", str(sim_data), "simulate", str(REFERENCE), "--force"]
-        whole_process(simulate)  # warm: numba cache, the data folder
+        whole_process(simulate)  # warm: numba cache, bytecode, the data folder
         rows: dict[str, Callable[[], float]] = {
             "import numpy": lambda: whole_process([py, "-c", "import numpy"]),
             "--help": lambda: whole_process([py, "-m", "pipeline", "--help"]),
@@ -192,7 +192,7 @@ def main() -> int:
             )
         if lmp is not None:
             code = lammps_code(lmp)
-            env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+            env = process_env(None)
             rows["LAMMPS whole process (PyPI wheel)"] = lambda: whole_process([lmp, "-c", code], env)
         start = interleaved(rows, REPEATS)
         t0 = time.perf_counter()

@@ -5,7 +5,8 @@
     PYTHONPATH=. .venv/bin/python benchmarks/bench_sweep.py --members 1000 --plan-members 10000
 
 The sweep: 2 strikers on 20 grains to t = 10, peaks at every contact, gap x v0 grid.  Each run
-starts from an empty data folder with a warm numba cache.  Measured, in one run:
+starts from an empty data folder with a warm numba cache (and, for a whole process, the
+project's bytecode cached, as Python does by default).  Measured, in one run:
 
 * ``serial``: ``stages.simulate_scenario`` (cache lookup, simulate, store, combine) with the
   serial runner, against ``engine``, the members' own ``wall_time_s`` summed (target <= 1.5x);
@@ -45,7 +46,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from results import Results
+from results import Results, process_env
 
 from pipeline import cli
 from pipeline.scenes.loading import load_scenario
@@ -135,7 +136,7 @@ def time_process(path: Path, root: Path) -> tuple[float, float]:
         check=True,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,  # its progress bar
-        env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])},
+        env=process_env(),
     )
     wall = time.perf_counter() - t0
     raws = stages.simulate_scenario(load_scenario(path), paths, runner=runners.run_batches_serial)
@@ -185,6 +186,7 @@ def main() -> None:
         paths = fresh(root, "serial")
         serial, engine = run(sc, paths, runners.run_batches_serial)
         files, size = disk(paths)
+        time_process(scenario_file(root, 4), root)  # warm: the project's bytecode
         whole, whole_engine = time_process(scenario_file(root, args.members), root)
         floor = min(time_process(scenario_file(root, 4), root)[0] for _ in range(3))
         # (measure, ratio or None): each a record; the target is the ratio's, else the measure's

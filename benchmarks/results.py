@@ -38,6 +38,17 @@ DEFAULT_FOLDER = ROOT / "benchmarks" / "out"
 MET, MISSED = "met", "MISSED"
 
 
+def process_env(path: Path | None = ROOT, **extra: str) -> dict[str, str]:
+    """The environment of a timed child process: this one's, with ``PYTHONPATH`` set to ``path``
+    (removed when None) and ``extra`` added, and Python's default of caching bytecode restored.
+    A machine that sets ``PYTHONDONTWRITEBYTECODE`` (some CI images do) would make every timed
+    process compile the project's modules from source (~0.1 s), which a user's Python does not."""
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONDONTWRITEBYTECODE")}
+    if path is not None:
+        env["PYTHONPATH"] = str(path)
+    return {**env, **extra}
+
+
 @dataclass(frozen=True)
 class Record:
     """One measured number (or a skip): ``value`` in ``unit``, ``text`` as printed, the target

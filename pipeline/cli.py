@@ -3,7 +3,8 @@
 Exit status: 0 success; 1 a run or a check failed (or was refused before it started: it would
 not fit in memory or not finish in time); 2 bad input (a scenario file that does not validate,
 an unknown figure, a figure module that breaks the contract, a bad option, a snapshot asked of a
-tree that is not a commit); 130 interrupted.
+tree that is not a commit); 130 interrupted.  Output cut short by its reader (``| head``)
+ends the command quietly, with status 0.
 Every failure is one or two lines on stderr saying what happened and what to do; ``--debug``
 adds the traceback.
 """
@@ -18,8 +19,9 @@ import traceback
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from pipeline import cli_options
 from pipeline.failures import UsageError, describe, say_warnings
-from pipeline.workflow.paths import DATA, FIGURES, OUT, REPO, Paths
+from pipeline.workflow.paths import REPO, Paths, check_writable
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -37,14 +39,21 @@ if TYPE_CHECKING:
 SNAPSHOT_DIR = REPO / "docs" / "snapshot"
 
 
-def _paths(args: argparse.Namespace) -> Paths:
+def _paths(args: argparse.Namespace, writes: tuple[str, ...] = ()) -> Paths:
+    """The folders the options name; ``writes``: those the command writes to ("data", "out"),
+    checked writable before it starts."""
     folders = {"--data": args.data, "--out": args.out, "--figures": args.figures}
     for flag, folder in folders.items():
         if Path(folder).exists() and not Path(folder).is_dir():
             raise UsageError(
                 f"{flag} {folder} is a file, not a folder; give a folder (it is created if missing)"
             )
-    return Paths(data=Path(args.data), out=Path(args.out), figures=Path(args.figures))
+    if not Path(args.figures).is_dir():
+        raise UsageError(f"--figures {args.figures}: no such folder; give the folder the figures are in")
+    paths = Paths(data=Path(args.data), out=Path(args.out), figures=Path(args.figures))
+    for name in writes:
+        check_writable(getattr(paths, name))
+    return paths
 
 
 def _limits(args: argparse.Namespace) -> Limits:
@@ -77,33 +86,10 @@ def _runner(args: argparse.Namespace) -> MemberRunner:
     return dask_runner(address=address, workers=workers)
 
 
-def _workers(text: str) -> int:
-    """``--workers``: a whole number of at least 1."""
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"must be a whole number of worker processes, not {text!r}"
-        ) from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, not {n}")
-    return n
-
-
-def _positive(text: str) -> float:
-    try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number, not {text!r}") from None
-    if not (x > 0 and x < float("inf")):
-        raise argparse.ArgumentTypeError(f"must be a positive number, not {text!r}")
-    return x
-
-
 def cmd_list(args: argparse.Namespace) -> int:
-    from pipeline.workflow.figures import find_figures
+    from pipeline.workflow.figures import figures_in
 
-    for fig in find_figures(_paths(args).figures).figures:
+    for fig in figures_in(_paths(args).figures).figures:
         sc = fig.scenario
         print(f"{fig.name:16s} {fig.heading}")
         for name, g in sc.groups.items():
@@ -172,7 +158,7 @@ def cmd_figure(args: argparse.Namespace) -> int:
     from pipeline.workflow import runners, stages, targets
     from pipeline.workflow.clusters import default_workers, free_cpus
 
-    paths = _paths(args)
+    paths = _paths(args, writes=("data", "out"))
     figures = [targets.resolve_figure(t, paths) for t in _targets(args, paths)]
     runner = _runner(args)
     jobs = args.jobs
@@ -202,7 +188,7 @@ def cmd_figure(args: argparse.Namespace) -> int:
 def cmd_simulate(args: argparse.Namespace) -> int:
     from pipeline.workflow import stages, targets
 
-    paths = _paths(args)
+    paths = _paths(args, writes=("data",))
     for t in args.targets:
         sc, _ = targets.resolve_scenario(t, paths)
         landed: list[str] = []
@@ -239,29 +225,31 @@ def _say_stored(
 def cmd_analyse(args: argparse.Namespace) -> int:
     from pipeline.workflow import cache_keys, stages, targets
 
+    paths = _paths(args, writes=("data",))
     for t in args.targets:
-        fig = targets.resolve_figure(t, _paths(args))
+        fig = targets.resolve_figure(t, paths)
         _, hit = stages.analyse_figure(
-            fig, _paths(args), force=args.force, runner=_runner(args), limits=_limits(args)
+            fig, paths, force=args.force, runner=_runner(args), limits=_limits(args)
         )
-        print(f"{cache_keys.derived_path(fig, _paths(args))} ({'cached' if hit else 'computed'})")
+        print(f"{cache_keys.derived_path(fig, paths)} ({'cached' if hit else 'computed'})")
     return 0
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
     from pipeline.workflow import cache_keys, inventory, stages, targets
 
+    paths = _paths(args, writes=("out",))
     for t in args.targets:
-        fig = targets.resolve_figure(t, _paths(args))
-        ds = inventory.cached_derived(fig, _paths(args))
+        fig = targets.resolve_figure(t, paths)
+        ds = inventory.cached_derived(fig, paths)
         if ds is None:
             print(
-                f"error: no valid derived dataset for {t} at {cache_keys.derived_path(fig, _paths(args))}; "
+                f"error: no valid derived dataset for {t} at {cache_keys.derived_path(fig, paths)}; "
                 f"run `analyse {t}` first",
                 file=sys.stderr,
             )
             return 1
-        for f in stages.plot_figure(fig, ds, _paths(args)):
+        for f in stages.plot_figure(fig, ds, paths):
             print(f)
     return 0
 
@@ -286,7 +274,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     from pipeline.publish.report import write_report
     from pipeline.workflow import targets
 
-    paths = _paths(args)
+    paths = _paths(args, writes=("data", "out"))
     figures = targets.collection(paths)
     read = dict.fromkeys(s for c in found_claims(figures) for s in c.stems())
     _say_computing("report", [f for f in figures.figures if f.name in read], paths)
@@ -299,7 +287,7 @@ def cmd_gallery(args: argparse.Namespace) -> int:
     from pipeline.publish.page import write_gallery
     from pipeline.workflow import targets
 
-    paths = _paths(args)
+    paths = _paths(args, writes=("data", "out"))
     _say_computing("gallery", [f for f in targets.collection(paths).figures if f.page_computes], paths)
     print(write_gallery(paths))
     return 0
@@ -322,6 +310,12 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
 def cmd_compare(args: argparse.Namespace) -> int:
     from pipeline.store.compare import Comparison, compare_stores
 
+    for folder in (args.before, args.after):
+        if not (Path(folder) / "derived").is_dir():
+            raise UsageError(
+                f"{folder}: not a data folder (no derived/ in it); give two data folders, such as "
+                "data and another run's --data"
+            )
     results = compare_stores(Path(args.before), Path(args.after))
     worst, clean = 0.0, bool(results)
     for r in results:
@@ -342,54 +336,19 @@ def cmd_schema(args: argparse.Namespace) -> int:
     return 0
 
 
-def _budget_options(sp: argparse.ArgumentParser) -> None:
-    sp.add_argument(
-        "--allow-long",
-        action="store_true",
-        help="start runs estimated to take longer than their wall-time budget "
-        "(a scene's limits.wall_time_s, else the default; `plan` shows each run's estimate)",
-    )
-    sp.add_argument(
-        "--max-memory-gb",
-        type=_positive,
-        default=None,
-        help="memory a run may take (default: the scene's limits.memory_gb, else half the memory available)",
-    )
-
-
-def _global_options(p: argparse.ArgumentParser, defaults: bool) -> None:
-    """The options every command takes, before or after its name: on the main parser with their
-    defaults, on each subcommand's with none (``SUPPRESS``), so one given after the command
-    overrides and one not given there leaves the main parser's value."""
-
-    def default(value: object) -> object:
-        return value if defaults else argparse.SUPPRESS
-
-    p.add_argument(
-        "--debug", action="store_true", default=default(False), help="show the traceback of a failure"
-    )
-    p.add_argument("--data", default=default(str(DATA)), help="dataset folder (default: data/)")
-    p.add_argument("--out", default=default(str(OUT)), help="figure folder (default: figures/out/)")
-    p.add_argument(
-        "--figures",
-        default=default(str(FIGURES)),
-        help="folder the figures are found in (default: figures/)",
-    )
-
-
 def build_parser() -> argparse.ArgumentParser:
     from pipeline.workflow.plan import LISTED
 
-    p = argparse.ArgumentParser(
+    p = cli_options.Parser(
         prog="python -m pipeline",
         description=__doc__.splitlines()[0],
         epilog="Exit status: 0 success; 1 a run or a check failed or was refused before it "
         "started; 2 bad input; 130 interrupted.",
     )
-    _global_options(p, defaults=True)
+    cli_options.global_options(p, defaults=True)
     common = argparse.ArgumentParser(add_help=False)
-    _global_options(common, defaults=False)
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_sub_parser(common))
+    cli_options.global_options(common, defaults=False)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=cli_options.sub_parser(common))
     sub.add_parser("list", help="figures, their scenes and sweep sizes").set_defaults(func=cmd_list)
     pl = sub.add_parser("plan", help="what would be computed and what is cached, without running")
     pl.add_argument("targets", nargs="*", help="figure numbers, stems or scenario files (default: all)")
@@ -399,7 +358,7 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"a line for every member (default: for sweeps of more than {LISTED} members, a "
         "summary and the refused ones)",
     )
-    _budget_options(pl)
+    cli_options.budget_options(pl)
     pl.set_defaults(func=cmd_plan)
     for name, func, help_ in (
         ("figure", cmd_figure, "regenerate figures (all stages; default: every figure)"),
@@ -420,20 +379,20 @@ def build_parser() -> argparse.ArgumentParser:
         )
         sp.add_argument(
             "--workers",
-            type=_workers,
+            type=cli_options.workers,
             default=None,
             help="run sweeps on a local dask cluster of N workers (at most the CPUs available)",
         )
         if func is cmd_figure:
             sp.add_argument(
                 "--jobs",
-                type=_workers,
+                type=cli_options.workers,
                 default=None,
                 help="figures made at once, each in a worker process (default: the CPUs not already "
                 "busy, i.e. the CPUs less the 1-minute load average; 1 with --workers or --scheduler; "
                 "1: one after the other)",
             )
-        _budget_options(sp)
+        cli_options.budget_options(sp)
         sp.set_defaults(func=func)
     pp = sub.add_parser("plot", help="stage 3: derived dataset -> figure PNG and PDF")
     pp.add_argument("targets", nargs="+", help="figure numbers or stems")
@@ -448,7 +407,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     cp.add_argument("before", help="a data folder (holding derived/)")
     cp.add_argument("after", help="another data folder")
-    cp.add_argument("--atol", type=float, default=0.0, help="largest absolute difference allowed (default 0)")
+    cp.add_argument(
+        "--atol",
+        type=cli_options.tolerance,
+        default=0.0,
+        help="largest absolute difference allowed (default 0)",
+    )
     cp.set_defaults(func=cmd_compare)
     sn = sub.add_parser("snapshot", help="copy the page, report and compact PNGs into docs/snapshot/")
     sn.add_argument("--to", default=str(SNAPSHOT_DIR), help="snapshot folder (default: docs/snapshot/)")
@@ -466,15 +430,13 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _sub_parser(common: argparse.ArgumentParser) -> type[argparse.ArgumentParser]:
-    """The class of the subcommands' parsers: each takes the options of ``common`` too."""
-
-    class SubParser(argparse.ArgumentParser):
-        def __init__(self, *args: object, **kwargs: object) -> None:
-            kwargs.setdefault("parents", [common])
-            super().__init__(*args, **kwargs)
-
-    return SubParser
+def _close_clusters() -> None:
+    """Close the dask clusters the command started, before it returns rather than at exit: a
+    Ctrl-C while they close is then the error boundary's (status 130), not a traceback of an
+    exit handler's (and a LocalCluster interrupted mid-close could hang the exit)."""
+    clusters = sys.modules.get("pipeline.workflow.clusters")
+    if clusters is not None:
+        clusters.close_all()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -482,12 +444,20 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     say_warnings()
     try:
-        return args.func(args)
+        try:
+            return args.func(args)
+        finally:
+            _close_clusters()
     except KeyboardInterrupt:
         if args.debug:
             traceback.print_exc()
+        else:  # objects the interrupt left half-built (numba's, mid-compile) complain at exit
+            sys.unraisablehook = lambda unraisable: None
         print("interrupted; what was finished is kept (no half-written file is left)", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader of the output has gone (`| head`): nothing to say
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # the exit's flush too
+        return 0
     except Exception as exc:  # noqa: BLE001 -- the error boundary: every failure becomes a message
         if args.debug:
             traceback.print_exc()

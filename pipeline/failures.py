@@ -15,7 +15,7 @@ class UsageError(ValueError):
 
 
 _SPACE = {errno.ENOSPC, errno.EDQUOT}
-_PERMISSION = {errno.EACCES, errno.EPERM, errno.EROFS}
+_PERMISSION = {errno.EACCES, errno.EPERM}
 
 _FAILURES = (
     ("pipeline.scenes.issues", "ScenarioError", 2, "error"),
@@ -23,7 +23,7 @@ _FAILURES = (
     ("pipeline.store.variables", "DeclarationError", 2, "error"),
     ("pipeline.engine.budget", "BudgetError", 1, "error"),
     ("pipeline.engine.outcome", "SimulationError", 1, "run failed"),
-    ("pipeline.workflow.sweep_tasks", "SweepError", 1, "sweep failed"),
+    ("pipeline.workflow.runners", "SweepError", 1, "sweep failed"),
     ("pipeline.workflow.clusters", "ClusterError", 1, "dask failed"),
 )
 """The library's failures, in the order they are told apart (a budget refusal is a
@@ -49,17 +49,21 @@ def describe(exc: BaseException) -> tuple[int, str]:
     if isinstance(exc, MemoryError):
         return 1, "out of memory; record less, or raise the budget only if the machine has the memory"
     if isinstance(exc, OSError):
-        where = exc.filename or "?"
+        where = exc.filename2 or exc.filename or "?"  # a rename's: where the file was going
         if exc.errno in _SPACE:
             return (
                 1,
                 f"no space left on the device holding {where}; free space there or give --data/--out elsewhere",
             )
+        if exc.errno == errno.EROFS:
+            return 1, f"read-only file system: {where}; give --data/--out a folder on a writable one"
         if exc.errno in _PERMISSION:
             return (
                 1,
                 f"permission denied: {where}; make it writable or give --data/--out a folder you may write",
             )
+        if exc.errno == errno.EISDIR:
+            return 1, f"a folder is where a file goes: {where}; move the folder away and run again"
         return 1, f"error: {exc.strerror or exc}: {where}"
     first = (str(exc).splitlines() or [""])[0]
     return 1, f"internal error: {type(exc).__name__}: {first} (run with --debug for the traceback)"

@@ -371,3 +371,129 @@ def test_a_failing_run_exits_1_and_writes_nothing(tmp_path: Path, capsys: pytest
     assert _run(tmp_path, "simulate", str(bad)) == 1
     assert "too large" in capsys.readouterr().err
     assert not list((tmp_path / "data").rglob("*.nc"))
+
+
+SMALL_SWEEP = """\
+defaults:
+  chain: {grains: 20}
+  method: {integrator: bm4, dt_natural: 0.02}
+scenes:
+  s:
+    stop: {time: 5}
+    record: {peaks: {contacts: chain, threshold: 1.0e-3}}
+    sweep:
+      - {dim: v, path: strikers.velocity, values: [0.5, 1.0]}
+"""
+
+
+def _python_m_pipeline(*args: str, **kwargs: object) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    return subprocess.run(
+        [sys.executable, "-m", "pipeline", *args], capture_output=True, text=True, env=env, **kwargs
+    )
+
+
+@pytest.mark.parametrize(
+    "args",
+    [["simulate", "4", "--workers", "0"], ["plan", "--max-memory-gb", "abc"], ["figure", "--bogus"], []],
+    ids=["workers 0", "not a number", "unknown option", "no command"],
+)
+def test_a_bad_option_is_two_lines_and_exit_2(args: list[str], capsys: pytest.CaptureFixture) -> None:
+    """argparse's whole usage block is left out: the error, and where the options are listed."""
+    with pytest.raises(SystemExit) as exit_:
+        main(args)
+    err = capsys.readouterr().err
+    assert exit_.value.code == 2
+    lines = err.splitlines()
+    assert len(lines) == 2 and lines[0].startswith("error: ") and "--help` lists the options" in lines[1]
+
+
+def test_output_cut_short_by_its_reader_ends_quietly() -> None:
+    """``list | head -1``: the reader closes the pipe; the command exits 0 and says nothing."""
+    with subprocess.Popen(
+        [sys.executable, "-m", "pipeline", "list"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env={**os.environ, "PYTHONPATH": str(REPO)},
+    ) as proc:
+        assert proc.stdout is not None and proc.stderr is not None
+        proc.stdout.readline()
+        proc.stdout.close()  # what `head -1` does after its line
+        err = proc.stderr.read().decode()
+        assert proc.wait(timeout=60) == 0 and err == ""
+
+
+def test_folders_that_cannot_be_used_are_refused_before_any_work(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
+    """A missing --figures folder is bad input (2); a data or output folder that cannot take
+    files (read-only file system, no permission) is refused before anything runs (1), naming
+    the folder; nothing is written."""
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(SMALL_SWEEP)
+    assert main(["--figures", str(tmp_path / "nowhere"), "list"]) == 2
+    assert "--figures" in capsys.readouterr().err
+    (tmp_path / "no_figures").mkdir()
+    for command in ("list", "report", "gallery", "plan"):  # a report of no figure is not written
+        assert _run(tmp_path, "--figures", str(tmp_path / "no_figures"), command) == 2
+        assert "no figure in" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+    from pipeline.workflow import paths as paths_module
+
+    class Mount:
+        def __init__(self, flag: int) -> None:
+            self.f_flag = flag
+
+    for flag, words in ((os.ST_RDONLY, "read-only file system"), (0, "permission denied")):
+        monkeypatch.setattr(paths_module.os, "access", lambda path, mode: False)
+        monkeypatch.setattr(paths_module.os, "statvfs", lambda path, f=flag: Mount(f))
+        assert _run(tmp_path, "simulate", str(scenario)) == 1
+        err = capsys.readouterr().err
+        assert words in err and str(tmp_path / "data") in err
+        monkeypatch.undo()
+    assert not (tmp_path / "data").exists()
+
+
+def test_a_folder_where_a_cache_file_goes_and_a_corrupt_file_said_once(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(SMALL_SWEEP)
+    assert _run(tmp_path, "simulate", str(scenario)) == 0
+    (batch,) = (tmp_path / "data" / "raw" / "s").glob("*.nc")
+    capsys.readouterr()
+    # a value changed in place: the file is set aside once, recomputed, and written again
+    import netCDF4
+
+    with netCDF4.Dataset(batch, "a") as nc:
+        values = nc["peak_time"][:]
+        values[0, 0] += 1.0
+        nc["peak_time"][:] = values
+    assert _run(tmp_path, "simulate", str(scenario)) == 0
+    assert capsys.readouterr().err.count("content digest") == 1
+    # a folder in the file's place: the message names the file, not a temporary one
+    batch.unlink()
+    batch.mkdir()
+    assert _run(tmp_path, "simulate", str(scenario)) == 1
+    err = capsys.readouterr().err
+    assert "a folder, not a file" in err and f"a folder is where a file goes: {batch};" in err
+    assert not [p for p in batch.parent.iterdir() if p.name.startswith(".")]  # no temporary file left
+
+
+def test_after_an_interrupt_objects_left_half_built_say_nothing_at_exit(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
+    """Ctrl-C: exit 130 with one line; the complaints of objects the interrupt left half-built
+    (numba's, mid-compile, at interpreter exit) are silenced, unless --debug."""
+    import pipeline.cli as cli
+
+    def interrupted(args: object) -> int:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "cmd_list", interrupted)
+    monkeypatch.setattr(sys, "unraisablehook", sys.__unraisablehook__)
+    assert main(["list"]) == 130
+    assert capsys.readouterr().err.startswith("interrupted; ")
+    assert sys.unraisablehook is not sys.__unraisablehook__
+    sys.unraisablehook(object())  # what an object's __del__ failing at exit reaches: nothing said
+    assert capsys.readouterr().err == ""

@@ -48,7 +48,13 @@ def test_cli_fails_on_a_difference_and_a_missing_side(tmp_path: Path) -> None:
     b = _store(tmp_path / "b", np.array([0.1, 0.2, 0.3 + 1e-12]))
     assert main(["compare", str(a), str(b)]) == 1
     assert main(["compare", str(a), str(b), "--atol", "1e-11"]) == 0
-    assert main(["compare", str(a), str(tmp_path / "empty")]) == 1
+    assert main(["compare", str(a), str(tmp_path / "empty")]) == 2  # no data folder: bad input
+    (tmp_path / "bare" / "derived").mkdir(parents=True)
+    assert main(["compare", str(a), str(tmp_path / "bare")]) == 1  # a data folder without a's figures
+    for atol in ("nan", "-1", "inf"):
+        with pytest.raises(SystemExit) as exit_:
+            main(["compare", str(a), str(a), "--atol", atol])
+        assert exit_.value.code == 2
 
 
 def test_relative_differences_per_variable_and_wall_clock_left_out() -> None:

@@ -642,3 +642,13 @@ def test_profiles_after_the_end_are_refused() -> None:
     )
     with pytest.raises(sim.SimulationError, match="after the end of the run"):
         sim.simulate(scene)
+    late_field = scene.model_copy(
+        update={
+            "record": Record(
+                peaks=Peaks(contacts="chain"),
+                fields=(Field_(quantity="velocity", every=0.1, window=(150.0, 160.0)),),
+            )
+        }
+    )
+    with pytest.raises(sim.SimulationError, match=r"record.fields \(velocity\).window starts at t = 150"):
+        sim.simulate(late_field)

@@ -342,6 +342,27 @@ def test_runs_that_cannot_finish_or_fit_are_refused_before_they_start(over: dict
     assert words in str(info.value) and "limit" in str(info.value) or "shorter" in str(info.value)
 
 
+def test_a_step_too_large_is_refused_before_the_run_and_shown_by_plan(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    """The step guard is a refusal like the budgets: ``plan`` shows it (not a cost of ~0 ms for
+    a run that cannot start) and no member of a sweep starts while one has such a step."""
+    scene = paper_scene(method={"dt_natural": 1e300})
+    with pytest.raises(budget.BudgetError, match="too large for the contact vibration"):
+        budget.check(scene, budget.Budget(memory_bytes=3e9, wall_time_s=budget.DEFAULT_WALL_TIME_S))
+    f = tmp_path / "steps.yaml"
+    f.write_text(
+        "defaults:\n  chain: {grains: 20}\n  method: {integrator: bm4, dt_natural: 0.02}\nscenes:\n"
+        "  s:\n    stop: {time: 5}\n    sweep:\n      - {dim: dtn, path: method.dt_natural, values: [0.02, 1.0e300]}\n"
+    )
+    assert main(["--data", str(tmp_path / "data"), "plan", str(f)]) == 0
+    out = capsys.readouterr().out
+    assert "REFUSED: step dt = " in out and "1 run(s) would be refused" in out
+    assert main(["--data", str(tmp_path / "data"), "simulate", str(f)]) == 1
+    assert "refused before it starts: step dt" in capsys.readouterr().err
+    assert not list((tmp_path / "data").rglob("*.nc"))
+
+
 def test_the_memory_estimate_is_what_the_run_allocates() -> None:
     from pipeline.engine.chain import build_bodies, scales_of
     from pipeline.engine.record import plan_record

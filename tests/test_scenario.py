@@ -456,9 +456,13 @@ def test_a_swept_value_breaking_a_rule_across_parts_in_some_members_names_them(t
         ([("strikers", "velocity")], [scale_problem]),
         ([("law",)], [scale_problem]),
         ([("stop", "front_contact")], ["_front_problem"]),
-        ([("stop", "time")], ["_profiles_problem"]),
+        ([("stop", "time")], ["_late_samples_problem"]),
+        ([("record", "energy", "window")], ["_late_samples_problem", "_selections_problem"]),
         ([("record", "peaks", "contacts")], ["_front_problem", "_selections_problem"]),
-        ([("record",)], ["_front_problem", "_profiles_problem", "_fields_problem", "_selections_problem"]),
+        (
+            [("record",)],
+            ["_front_problem", "_late_samples_problem", "_fields_problem", "_selections_problem"],
+        ),
         ([("strikers", "count")], [scale_problem, "_front_problem", "_selections_problem"]),
         ([("strikers",)], [scale_problem, "_front_problem", "_selections_problem"]),
     ],
@@ -717,3 +721,46 @@ def test_mutated_valid_documents(data: st.DataObject) -> None:
 )
 def test_random_text(text: str) -> None:
     _loads_or_scenario_error(text)
+
+
+SMALL_DEFAULTS = "defaults:\n  chain: {grains: 20}\n  method: {integrator: bm4, dt_natural: 0.02}\n"
+
+
+@pytest.mark.parametrize(
+    ("body", "path", "allowed"),
+    [
+        ('chain: {grains: "20"}', "scenes.s.chain.grains", "is a number in quotes"),
+        ("law: {n: '1.5'}", "scenes.s.law.n", "is a number in quotes"),
+        ('strikers: {velocity: ["1", 2]}', "scenes.s.strikers.velocity", "is a number in quotes"),
+        ("record: {energy: {every: 0.1, window: [5, 1]}}", "scenes.s.record.energy.window", "must be after"),
+        (
+            "record: {energy: {every: 0.1, window: [50, 60]}}",
+            "scenes.s.record.energy.window",
+            "after stop.time 5",
+        ),
+        (
+            "record: {fields: [{quantity: velocity, every: 0.1, window: [6, 9]}]}",
+            "scenes.s.record.fields",
+            "record.fields (velocity).window starts at 6.0, after stop.time 5",
+        ),
+    ],
+    ids=["quoted int", "quoted float", "quoted in a list", "window reversed", "energy late", "field late"],
+)
+def test_quoted_numbers_and_windows_nothing_would_sample_are_refused(
+    tmp_path: Path, body: str, path: str, allowed: str
+) -> None:
+    """A quoted number is a text (YAML's reading), not silently the number; a sampling window
+    must end after it starts and start before the run's end, as profile times must."""
+    f = write(tmp_path, f"{SMALL_DEFAULTS}scenes:\n  s:\n    stop: {{time: 5}}\n    {body}\n")
+    err = error_of(f)
+    assert any(i.path.startswith(path) and allowed in i.allowed for i in err.issues), str(err)
+
+
+def test_sweep_values_equal_as_numbers_are_one_value(tmp_path: Path) -> None:
+    """``values: [1, 1.0]`` would run the same member twice under two names: refused."""
+    f = write(
+        tmp_path,
+        f"{SMALL_DEFAULTS}scenes:\n  s:\n    stop: {{time: 5}}\n    sweep:\n"
+        "      - {dim: v, path: strikers.velocity, values: [1, 1.0]}\n",
+    )
+    check(error_of(f), file=f, path="scenes.s.sweep.0", line=8, allowed="1 and 1.0 are one value")

@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import pickle
+import signal
 import subprocess
 import sys
 import textwrap
@@ -87,6 +88,21 @@ scenes:
     sweep:
       - {dim: dtn, path: method.dt_natural, values: [0.02, 50.0, 0.03]}
 """
+
+
+DRIFTING = """\
+title: "sweep with a member over its energy tolerance"
+defaults:
+  chain: {grains: 30}
+  method: {integrator: bm4, dt_natural: 0.02}
+scenes:
+  tol:
+    stop: {time: 5}
+    sweep:
+      - {dim: tol, path: tolerance.energy, values: [1.0e-3, 1.0e-15, 1.0e-4]}
+"""
+"""A member that fails while it runs (its drift, ~5e-8, over 1e-15): the step guard's refusal
+of ``FAILING`` comes before any member starts where the budgets are checked (the command line)."""
 
 
 def scenario_file(tmp_path: Path, text: str = SCENARIO, stem: str = "sweeptest") -> Path:
@@ -175,7 +191,7 @@ def test_failed_member_is_reported_and_the_others_land(client, tmp_path):
     members, bl = members_of(sc), batches_of(sc, size=1)
     paths = paths_in(tmp_path)
     runner = sweep.DaskRunner(client=client, progress=False)
-    with pytest.raises(sweep_tasks.SweepError) as info:
+    with pytest.raises(runners.SweepError) as info:
         runner(sc, bl, paths, False)
     err = info.value
     assert isinstance(err, RuntimeError)
@@ -185,6 +201,7 @@ def test_failed_member_is_reported_and_the_others_land(client, tmp_path):
     assert f.error.startswith("SimulationError: ") and "too large" in f.error
     assert "check_step" in f.traceback
     assert "steps[dtn=50.0] (dtn=50.0): SimulationError" in str(err)
+    assert str(err).startswith("1 of 3 member(s) of failing failed:")
     assert [r is None for r in err.results] == [False, True, False]
     for b, r in zip(bl, err.results, strict=True):
         keys = [cache_keys.member_key(m) for m in b.members]
@@ -192,7 +209,7 @@ def test_failed_member_is_reported_and_the_others_land(client, tmp_path):
     assert runner.last == sweep.SweepStats(cached=0, submitted=3, failed=1, tasks=3)
     # one batch of all three: the failed member is left out of its file, the others land
     whole = batches_of(sc)
-    with pytest.raises(sweep_tasks.SweepError) as info:
+    with pytest.raises(runners.SweepError) as info:
         sweep.DaskRunner(client=client, progress=False, local_below=0)(sc, whole, paths, True)
     (landed,) = info.value.results
     assert batches.keys_of(landed) == [cache_keys.member_key(members[i]) for i in (0, 2)]
@@ -232,15 +249,21 @@ def test_rerun_ships_only_missing_batches(client, tmp_path):
 
 def test_cli_scheduler_and_exit_status(client, tmp_path, monkeypatch, capsys, no_sessions):
     address = client.scheduler.address
-    good, bad = scenario_file(tmp_path), scenario_file(tmp_path, FAILING, "failing")
+    good, bad = scenario_file(tmp_path), scenario_file(tmp_path, DRIFTING, "drifting")
     base = ["--data", str(tmp_path / "data"), "--out", str(tmp_path / "out"), "simulate"]
     assert cli.main([*base, str(bad), "--scheduler", address]) == 1
-    assert "steps[dtn=50.0] (dtn=50.0): SimulationError" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "sweep failed: 1 of 3 member(s)" in err and "tol[tol=1e-15] (tol=1e-15): SimulationError" in err
     monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", address)
+    closing = clusters.close_all
+    used: list[str | None] = []
+    monkeypatch.setattr(
+        clusters, "close_all", lambda: (used.extend(k[0] for k in clusters._sessions), closing())
+    )
     assert cli.main([*base, str(good)]) == 0
     out = capsys.readouterr().out
     assert "sweeptest/gaps.batch-0-3-" in out and "(gaps: 4 run(s))" in out  # the file written
-    assert address in {key[0] for key in clusters._sessions}  # the CLI's runners share one client
+    assert used == [address] and not clusters._sessions  # its client, closed before the command returned
 
 
 def test_simulate_prints_the_files_it_stored(tmp_path, capsys):
@@ -489,16 +512,35 @@ def test_stack_of_members_with_different_time_grids(tmp_path):
     xr.testing.assert_identical(batches.stack(members, ragged), batches.concat_stack(members, ragged))
 
 
-def test_serial_failure_keeps_the_members_done_before(tmp_path):
-    """The serial runner stops at a failing member (its error propagates), and the members of
-    its batch done before it are in the cache."""
+def test_serial_failure_loses_none_of_the_other_members(tmp_path, capsys):
+    """The serial runner goes on past a failing member: the members after it are computed and
+    stored too, each failure is printed as it happens, and the runner ends with the sweep's
+    error counting members (not batches); a rerun computes only the failed member."""
     sc = load_scenario(scenario_file(tmp_path, FAILING, "failing"))
-    paths = paths_in(tmp_path)
-    with pytest.raises(Exception, match="too large"):
-        list(runners.run_batches_serial(sc, batches_of(sc), paths, False))
-    (file,) = batches.group_files(cache_keys.raw_folder(sc, paths), "steps")
-    kept = store.read_dataset(file)
-    assert batches.keys_of(kept) == [cache_keys.member_key(sc.groups["steps"].members[0])]
+    members = sc.groups["steps"].members
+    for size in (3, 1):  # one batch of three; three of one
+        bl, paths = batches_of(sc, size=size), paths_in(tmp_path / str(size))
+        with pytest.raises(runners.SweepError) as info:
+            list(runners.run_batches_serial(sc, bl, paths, True, progress=False))
+        err = info.value
+        assert [f.name for f in err.failures] == ["steps[dtn=50.0]"] and "too large" in err.failures[0].error
+        assert str(err).startswith("1 of 3 member(s) of failing failed:")
+        assert "member failed: steps[dtn=50.0] (dtn=50.0): SimulationError" in capsys.readouterr().err
+        held = [
+            k for f in batches.group_files(cache_keys.raw_folder(sc, paths), "steps")
+            for k in batches.keys_of(store.read_dataset(f))
+        ]  # fmt: skip
+        assert sorted(held) == sorted(cache_keys.member_key(members[i]) for i in (0, 2))
+    files = {f: f.stat().st_mtime_ns for f in batches.group_files(cache_keys.raw_folder(sc, paths), "steps")}
+    with pytest.raises(runners.SweepError):
+        list(runners.run_batches_serial(sc, bl, paths, False, progress=False))
+    assert {f: f.stat().st_mtime_ns for f in files} == files  # the others read back, not rewritten
+    assert pickle.loads(pickle.dumps(err)).members == 3
+    # the command line: exit status 1, the error counts the members
+    drifting = scenario_file(tmp_path, DRIFTING, "drifting")
+    assert cli.main(["--data", str(tmp_path / "cli"), "simulate", str(drifting)]) == 1
+    assert "sweep failed: 1 of 3 member(s) of drifting failed:" in capsys.readouterr().err
+    assert len(list((tmp_path / "cli").rglob("tol.batch-0-2-*.nc"))) == 1  # the two others, stored
 
 
 def test_simulate_scenario_holds_one_batch_at_a_time(tmp_path, monkeypatch):
@@ -572,3 +614,46 @@ def test_cached_file_found_corrupt_when_read_is_computed_again(tmp_path):
     assert runner.last == sweep.SweepStats(cached=len(members_of(sc)))
     assert_same_members(reference, again)
     assert store.read_dataset(file) is not None
+
+
+def test_interrupt_stops_the_local_cluster_and_removes_its_workers_temporary_files(tmp_path, monkeypatch):
+    """Ctrl-C during a LocalCluster sweep: the runner closes the cluster (its workers may be
+    killed mid-write) and removes the temporary files of writers that are gone, then the
+    interrupt goes on; a given client's cluster is left alone."""
+    sc = load_scenario(scenario_file(tmp_path))
+    paths = paths_in(tmp_path)
+    folder = cache_keys.raw_folder(sc, paths)
+    folder.mkdir(parents=True)
+    gone = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
+    )
+    pid = int(gone.stdout)  # a process that has exited: a worker killed mid-write
+    closed = []
+    monkeypatch.setattr(sweep, "close_all", lambda: closed.append(True))
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+        yield
+
+    monkeypatch.setattr(sweep.DaskRunner, "_run_cluster", interrupted)
+    for runner, stops in ((sweep.DaskRunner(progress=False, local_below=0), True),
+                          (sweep.DaskRunner(client=object(), progress=False, local_below=0), False)):  # fmt: skip
+        temp = folder / f".gaps.batch-0-3-abc.{pid}.0123456789ab.tmp.nc"
+        temp.write_bytes(b"half a file")
+        with pytest.raises(KeyboardInterrupt):
+            runner(sc, batches_of(sc), paths, False)
+        assert closed == [True] * stops and temp.exists() != stops
+        closed.clear()
+        temp.unlink(missing_ok=True)
+
+
+def test_cluster_workers_leave_a_terminals_ctrl_c_to_the_command():
+    """A LocalCluster's workers start with Ctrl-C ignored (a terminal's reaches every process of
+    the group: workers stopped mid-task printed tracebacks, and a close could wait forever); the
+    command alone is interrupted and closes its cluster, a close not cut short by it."""
+    probe = [sys.executable, "-c", "import signal; print(signal.getsignal(signal.SIGINT) is signal.SIG_IGN)"]
+    with clusters._without_interrupts():
+        inside = subprocess.run(probe, capture_output=True, text=True, check=True).stdout.strip()
+    outside = subprocess.run(probe, capture_output=True, text=True, check=True).stdout.strip()
+    assert (inside, outside) == ("True", "False")
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored

@@ -19,7 +19,7 @@ from pathlib import Path
 from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.outcome import SimulationError
-from pipeline.engine.steps import STABLE_OMEGA_DT, max_steps
+from pipeline.engine.steps import max_steps, step_refusal
 from pipeline.scenes.model import FIXED_STEP, PEERS, IndexSel, Scene, Span, resolve_dt
 
 NS_PER_GRAIN_EVALUATION = 3.0
@@ -190,12 +190,10 @@ def refusal(scene: Scene, est: Estimate, budget: Budget) -> str | None:
     """Why a run of cost ``est`` may not start under ``budget`` (what it needs, the limit and
     what to change), or None: a run shorter than one step, or over a budget."""
     dt = est.dt
-    if (
-        scene.stop.time is not None
-        and scene.method.integrator in FIXED_STEP + PEERS
-        and scene.stop.time < dt
-        and ch.fastest_angular_frequency(scene) * dt <= STABLE_OMEGA_DT  # else the step guard says
-    ):
+    too_large = step_refusal(scene, dt)
+    if too_large is not None:
+        return too_large
+    if scene.stop.time is not None and scene.method.integrator in FIXED_STEP + PEERS and scene.stop.time < dt:
         return (
             f"stop.time {scene.stop.time:g} is shorter than one step (dt = {dt:.3g}: the natural time "
             f"scale is {ch.scales_of(scene).time:.3g}); raise stop.time or lower the step"

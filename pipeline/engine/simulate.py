@@ -25,6 +25,8 @@ from pipeline.engine.record import Recorded, RecordPlan, plan_record, recorded_v
 from pipeline.engine.reference import run_dop853
 from pipeline.engine.steps import STABLE_OMEGA_DT as STABLE_OMEGA_DT
 from pipeline.engine.steps import max_steps as max_steps
+from pipeline.engine.steps import safe_dt as safe_dt
+from pipeline.engine.steps import step_refusal
 from pipeline.scenes.model import PEERS, Limits, Scene
 from pipeline.scenes.model import resolve_dt as resolve_dt
 
@@ -47,34 +49,12 @@ def chunk_steps(bodies: int, force_evals: int) -> int:
     return max(CHUNK_MIN_STEPS, int(4e6 // (bodies * force_evals)))
 
 
-def safe_dt(scene: Scene) -> float:
-    """The largest step the guard accepts for this scene."""
-    return STABLE_OMEGA_DT / ch.fastest_angular_frequency(scene)
-
-
-def _round_down(x: float, digits: int = 4) -> float:
-    """``x`` rounded down to ``digits`` significant digits (a suggested step that is safe as shown)."""
-    if not (math.isfinite(x) and x > 0.0):
-        return x
-    q = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
-    return math.floor(x * (1.0 - 1e-9) / q) * q
-
-
 def check_step(scene: Scene, dt: float) -> None:
-    """Refuse, before the run, a step too large for the fastest contact vibration; the message
-    names the bound and a safe step (rounded down, so the value shown is accepted)."""
-    if scene.method.integrator == "dop853":
-        return
-    omega = ch.fastest_angular_frequency(scene)
-    if omega * dt > STABLE_OMEGA_DT:
-        scales = ch.scales_of(scene)
-        safe = safe_dt(scene)
-        raise SimulationError(
-            f"scene {scene.name!r}: step dt = {dt:.4g} is too large for the contact vibration: "
-            f"omega_max*dt = {omega * dt:.4g} > {STABLE_OMEGA_DT} (omega_max = {omega:.4g}, the fastest "
-            f"vibration if one contact held all the strikers' energy); use dt <= {_round_down(safe):.4g} "
-            f"(dt_natural <= {_round_down(safe / scales.time):.4g})"
-        )
+    """Refuse, before the run, a step too large for the fastest contact vibration
+    (:func:`~pipeline.engine.steps.step_refusal`)."""
+    why = step_refusal(scene, dt)
+    if why is not None:
+        raise SimulationError(f"scene {scene.name!r}: {why}")
 
 
 def simulate(
@@ -128,12 +108,7 @@ def simulate_variables(
     else:
         rec = _run_fixed_step(scene, bodies, plan, dt, nmax, progress, follow_front)
     wall = _time.perf_counter() - t0
-    missed = [g.first * dt for g in plan.groups if g.name == "profile" and g.rows(rec.steps) == 0]
-    if missed:
-        raise SimulationError(
-            f"scene {scene.name!r}: record.profiles.times {missed} lie after the end of the run "
-            f"(t = {rec.steps * dt:.6g}, {rec.stop_reason})"
-        )
+    _check_sampled(scene, plan, rec, dt)
     data = recorded_variables(plan, rec.out, rec.base, rec.steps, dt, rec.peaks)
     drift = _energy_drift(rec, data)
     _check_drift(scene, drift, dt, runner.order if runner is not None else None)
@@ -166,6 +141,24 @@ def simulate_variables(
         "wall_time_s": wall,
     }
     return data, attrs
+
+
+def _check_sampled(scene: Scene, plan: RecordPlan, rec: Recording, dt: float) -> None:
+    """Fail a run that ended (a front stop) before a window or profile time its record asks for:
+    nothing was recorded there.  (After a time stop, the scene's validation refuses them.)"""
+    missed = [g for g in plan.groups if g.rows(rec.steps) == 0]
+    if not missed:
+        return
+    times = ", ".join(f"{g.first * dt:.4g}" for g in missed if g.name == "profile")  # as asked, to the step
+    asked = [
+        f"record.{'energy' if g.energy else f'fields ({g.name})'}.window starts at t = {g.first * dt:.4g}"
+        for g in missed
+        if g.name != "profile"
+    ] + ([f"record.profiles.times [{times}] lie"] if times else [])
+    raise SimulationError(
+        f"scene {scene.name!r}: {'; '.join(asked)} after the end of the run (t = {rec.steps * dt:.6g}, "
+        f"{rec.stop_reason}): nothing was recorded there"
+    )
 
 
 def _energy_drift(rec: Recording, data: dict[str, Recorded]) -> float:

@@ -22,6 +22,37 @@ the guard accepts does not end in NaN.  At the limit the energy drift is bounded
 ~1e-2, verlet and rkn4 ~1e-3, bm4 ~1e-5): accuracy is the business of the energy tolerance."""
 
 
+def safe_dt(scene: Scene) -> float:
+    """The largest step the guard accepts for this scene."""
+    return STABLE_OMEGA_DT / ch.fastest_angular_frequency(scene)
+
+
+def step_refusal(scene: Scene, dt: float) -> str | None:
+    """Why the step ``dt`` is too large for the fastest contact vibration (the bound and a safe
+    step, rounded down so that the value shown is accepted), or None; the adaptive integrator
+    (dop853) picks its own steps."""
+    if scene.method.integrator == "dop853":
+        return None
+    omega = ch.fastest_angular_frequency(scene)
+    if omega * dt <= STABLE_OMEGA_DT:
+        return None
+    safe = safe_dt(scene)
+    return (
+        f"step dt = {dt:.4g} is too large for the contact vibration: omega_max*dt = {omega * dt:.4g} "
+        f"> {STABLE_OMEGA_DT} (omega_max = {omega:.4g}, the fastest vibration if one contact held all "
+        f"the strikers' energy); use dt <= {_round_down(safe):.4g} (dt_natural <= "
+        f"{_round_down(safe / ch.scales_of(scene).time):.4g})"
+    )
+
+
+def _round_down(x: float, digits: int = 4) -> float:
+    """``x`` rounded down to ``digits`` significant digits (a suggested step that is safe as shown)."""
+    if not (math.isfinite(x) and x > 0.0):
+        return x
+    q = 10.0 ** (math.floor(math.log10(x)) - digits + 1)
+    return math.floor(x * (1.0 - 1e-9) / q) * q
+
+
 def max_steps(scene: Scene, dt: float) -> int:
     """Steps of the run (time stop) or an upper bound on them (front stop)."""
     if scene.stop.time is not None:

@@ -234,17 +234,25 @@ def _check_axes(axes: list[Axis], prefix: str) -> list[Issue]:
                 )
             )
         paths.setdefault(ax.comps, ax)
-        if ax is lead and len({coordinate_text(v) for v in ax.values}) != len(ax.values):
+        names, values = {coordinate_text(v) for v in ax.values}, {_as_value(v) for v in ax.values}
+        if ax is lead and min(len(names), len(values)) != len(ax.values):
             issues.append(
                 Issue(
                     ax.file,
                     where,
                     ax.values,
-                    "coordinate values must be distinct (they name the members)",
+                    "coordinate values must be distinct (they name the members; 1 and 1.0 are one value)",
                     ax.line,
                 )
             )
     return issues
+
+
+def _as_value(v: Any) -> Any:
+    """A coordinate value as a value: a number's (1 and 1.0 are one member), else its text."""
+    if isinstance(v, int | float) and not isinstance(v, bool):
+        return float(v)
+    return coordinate_text(v)
 
 
 def coordinate_text(v: Any) -> str:

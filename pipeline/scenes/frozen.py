@@ -1,11 +1,12 @@
-"""The base of every scene model: frozen, no unknown key, a boolean never read as a number, and
-each field's docstring its description (the JSON Schema's, docs/scenes.md's); the float types
+"""The base of every scene model: frozen, no unknown key, a boolean or a text never read as a
+number, and each field's docstring its description (the JSON Schema's, docs/scenes.md's); the float types
 the models share."""
 
 from __future__ import annotations
 
 import functools
-from typing import Annotated, Any, get_args
+from collections.abc import Callable
+from typing import Annotated, Any, Literal, get_args, get_origin
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -19,14 +20,35 @@ def _takes_bool(tp: Any) -> bool:
     return tp is bool or any(_takes_bool(a) for a in get_args(tp))
 
 
-def _has_bool(value: Any) -> bool:
-    return isinstance(value, bool) or (
-        isinstance(value, list | tuple) and any(isinstance(v, bool) for v in value)
-    )
+def _takes_str(tp: Any) -> bool:
+    """Whether the annotation ``tp`` accepts a text anywhere (``str``, or a ``Literal`` of texts)."""
+    if get_origin(tp) is Literal:
+        return any(isinstance(a, str) for a in get_args(tp))
+    return tp is str or any(_takes_str(a) for a in get_args(tp))
+
+
+def _is_number_text(value: Any) -> bool:
+    """Whether ``value`` is a text that reads as a number (``"20"``, ``"1.5e-3"``)."""
+    if not isinstance(value, str):
+        return False
+    try:
+        float(value)
+    except ValueError:
+        return False
+    return True
+
+
+def _is_bool(value: Any) -> bool:
+    return isinstance(value, bool)
+
+
+def _has(test: Callable[[Any], bool], value: Any) -> bool:
+    """Whether ``value``, or an item of it (a list or tuple), passes ``test``."""
+    return test(value) or (isinstance(value, list | tuple) and any(test(v) for v in value))
 
 
 class Frozen(BaseModel):
-    """A scene part: frozen, no unknown key, no boolean where a number goes."""
+    """A scene part: frozen, no unknown key, no boolean and no quoted number where a number goes."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, strict=False, use_attribute_docstrings=True)
     # the docstring under each field is its description: in the JSON Schema of the scenario
@@ -34,14 +56,19 @@ class Frozen(BaseModel):
 
     @model_validator(mode="before")
     @classmethod
-    def _no_bool_as_number(cls, data: Any) -> Any:
-        """Booleans are not numbers: ``grains: true`` is refused, not read as 1."""
+    def _numbers_are_numbers(cls, data: Any) -> Any:
+        """Booleans and quoted numbers are not numbers: ``grains: true`` and ``grains: "20"``
+        are refused, not read as 1 and 20 (other texts are pydantic's to refuse)."""
         if isinstance(data, dict):
-            numeric = numeric_fields(cls)
+            no_bool, no_text = numeric_fields(cls), textless_fields(cls)
             for key, value in data.items():
-                if _has_bool(value) and key in numeric:
+                if key in no_bool and _has(_is_bool, value):
                     raise ValueError(
                         f"{key}: must not be true or false; give a number (or what the key allows)"
+                    )
+                if key in no_text and _has(_is_number_text, value):
+                    raise ValueError(
+                        f"{key}: {value!r} is a number in quotes (a text); write it without them"
                     )
         return data
 
@@ -50,3 +77,9 @@ class Frozen(BaseModel):
 def numeric_fields(model: type[BaseModel]) -> frozenset[str]:
     """The fields of ``model`` that take no boolean."""
     return frozenset(k for k, f in model.model_fields.items() if not _takes_bool(f.annotation))
+
+
+@functools.cache
+def textless_fields(model: type[BaseModel]) -> frozenset[str]:
+    """The fields of ``model`` that take no text."""
+    return frozenset(k for k, f in model.model_fields.items() if not _takes_str(f.annotation))

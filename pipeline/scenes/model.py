@@ -382,11 +382,20 @@ def _front_problem(scene: Scene) -> str | None:
     return None
 
 
-def _profiles_problem(scene: Scene) -> str | None:
-    if scene.record.profiles is not None and scene.stop.time is not None:
-        late = [t for t in scene.record.profiles.times if t > scene.stop.time]
+def _late_samples_problem(scene: Scene) -> str | None:
+    """Samples asked for after the run's end (a time stop): nothing would be recorded there."""
+    end, r = scene.stop.time, scene.record
+    if end is None:
+        return None
+    if r.profiles is not None:
+        late = [t for t in r.profiles.times if t > end]
         if late:
-            return f"record.profiles.times {late} are after stop.time {scene.stop.time}"
+            return f"record.profiles.times {late} are after stop.time {end}"
+    windows = [("record.energy", r.energy)] if r.energy is not None else []
+    windows += [(f"record.fields ({f.quantity})", f) for f in r.fields]
+    for where, sampled in windows:
+        if sampled.window is not None and sampled.window[0] > end:
+            return f"{where}.window starts at {sampled.window[0]}, after stop.time {end}"
     return None
 
 
@@ -448,7 +457,10 @@ RULES: tuple[Rule, ...] = (
         _front_problem,
         (("stop", "front_contact"), ("chain", "grains"), ("record", "peaks"), ("strikers", "count")),
     ),
-    Rule(_profiles_problem, (("record", "profiles"), ("stop", "time"))),
+    Rule(
+        _late_samples_problem,
+        (("record", "profiles"), ("record", "energy"), ("record", "fields"), ("stop", "time")),
+    ),
     Rule(_fields_problem, (("record", "fields"),)),
     Rule(_selections_problem, (("record",), ("strikers", "count"), ("chain", "grains"))),
 )

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import AfterValidator, Field, model_validator
 
 from pipeline.scenes.frozen import Frozen, NonNegFloat, PositiveFloat
 
@@ -24,6 +24,16 @@ class Span(Frozen):
         if self.last < self.first:
             raise ValueError(f"last ({self.last}) is below first ({self.first})")
         return self
+
+
+def _ordered(window: tuple[float, float]) -> tuple[float, float]:
+    if window[1] <= window[0]:
+        raise ValueError(f"window end {window[1]} must be after its start {window[0]}")
+    return window
+
+
+Window = Annotated[tuple[NonNegFloat, NonNegFloat], AfterValidator(_ordered)]
+"""[start, end] of a sampling, the end after the start [time units]."""
 
 
 IndexSel = Literal["all", "chain"] | list[int] | Span
@@ -51,15 +61,8 @@ class Field_(Frozen):
     """Where: ``chain``, ``all``, a list of indices, or {first, last} (contacts or grains)."""
     every: PositiveFloat
     """Sampling interval, rounded to a whole number of steps [time units]."""
-    window: tuple[NonNegFloat, NonNegFloat] | None = None
+    window: Window | None = None
     """[start, end] of the sampling; default: the whole run [time units]."""
-
-    @field_validator("window")
-    @classmethod
-    def _window_ordered(cls, w: tuple[float, float] | None) -> tuple[float, float] | None:
-        if w is not None and w[1] <= w[0]:
-            raise ValueError(f"window end {w[1]} must be after its start {w[0]}")
-        return w
 
 
 class Energy(Frozen):
@@ -67,7 +70,7 @@ class Energy(Frozen):
 
     every: PositiveFloat
     """Sampling interval of the energy series [time units]."""
-    window: tuple[NonNegFloat, NonNegFloat] | None = None
+    window: Window | None = None
     """[start, end] of the sampling; default: the whole run [time units]."""
 
 

@@ -359,7 +359,7 @@ def check_dataset(path: Path, key: str | None = None) -> tuple[xr.Dataset | None
     nothing (:func:`read_dataset` and :func:`cached` say it)."""
     path = Path(path)
     if not path.is_file():
-        return None, "no such file"
+        return None, "a folder, not a file" if path.is_dir() else "no such file"
     import xarray as xr
 
     try:

@@ -8,7 +8,9 @@ import atexit
 import contextlib
 import logging
 import os
+import signal
 import threading
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -46,6 +48,23 @@ class Session:
                 self.cluster.close()
 
 
+@contextlib.contextmanager
+def _without_interrupts() -> Iterator[None]:
+    """Ctrl-C (SIGINT) ignored inside, in the main thread (signals are only its to handle).
+    Worker processes started inside inherit the ignoring: a terminal's Ctrl-C, which reaches
+    every process of the group, then interrupts the command alone, which closes its cluster
+    (workers stopped in the middle of a task print tracebacks and can leave a close waiting
+    forever).  A cluster's close is not cut short either: it takes a few seconds."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    before = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, before)
+
+
 _sessions: dict[tuple, Session] = {}
 
 
@@ -54,7 +73,7 @@ _sessions_lock = threading.Lock()
 
 def close_all() -> None:
     """Close every client and LocalCluster this module started (also run at exit)."""
-    with _sessions_lock:
+    with _sessions_lock, _without_interrupts():
         for s in _sessions.values():
             s.close()
         _sessions.clear()
@@ -97,13 +116,14 @@ def shared_session(address: str | None, workers: int | None, processes: bool) ->
             s = Session(connect(address))
         else:
             n = workers or default_workers()
-            cluster = LocalCluster(
-                n_workers=n,
-                threads_per_worker=1,
-                processes=processes,
-                dashboard_address="127.0.0.1:0",
-                silence_logs=logging.CRITICAL,
-            )
+            with _without_interrupts():
+                cluster = LocalCluster(
+                    n_workers=n,
+                    threads_per_worker=1,
+                    processes=processes,
+                    dashboard_address="127.0.0.1:0",
+                    silence_logs=logging.CRITICAL,
+                )
             s = Session(Client(cluster, set_as_default=False), cluster)
         _sessions[key] = s
         return s

@@ -432,6 +432,18 @@ def find_figures(folder: Path) -> Collection:
     )
 
 
+def figures_in(folder: Path) -> Collection:
+    """:func:`find_figures` of a folder that must hold figures: :class:`FigureError` where it has
+    none (a report or page of no figure would be written over the real one)."""
+    found = find_figures(folder)
+    if not found.figures:
+        raise FigureError(
+            f"no figure in {folder} (a figure is a module beside its scenario file); give --figures "
+            "the folder of the figures (default: figures/)"
+        )
+    return found
+
+
 @functools.lru_cache(maxsize=16)
 def _find_figures(folder: Path, stamp: tuple) -> Collection:
     tag = f"_figures_{abs(hash(folder.resolve())):x}"

@@ -4,6 +4,8 @@ without importing the engine."""
 
 from __future__ import annotations
 
+import errno
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,3 +23,17 @@ class Paths:
     data: Path = DATA
     out: Path = OUT
     figures: Path = FIGURES
+
+
+def check_writable(folder: Path) -> None:
+    """Raise the error a write into ``folder`` (made when missing) would meet, before any work
+    starts: the nearest folder of it, or above it, that exists must take new files.  Creates
+    nothing."""
+    there = Path(folder).absolute()
+    while not there.exists() and there != there.parent:
+        there = there.parent
+    if os.access(there, os.W_OK | os.X_OK):
+        return
+    read_only = bool(os.statvfs(there).f_flag & os.ST_RDONLY)
+    code = errno.EROFS if read_only else errno.EACCES
+    raise OSError(code, os.strerror(code), str(folder))

@@ -161,8 +161,9 @@ def simulate_batch(
     keys = [k for k, _ in texts]
     folder = raw_folder(scenario, paths)
     expected = batch_path(scenario, batch, paths, keys)
+    opened: dict[Path, xr.Dataset | None] = {}  # each file read once (and said once if bad)
     if not force and expected.exists():
-        ds = store.read_dataset(expected)
+        ds = opened[expected] = store.read_dataset(expected)
         if ds is not None and batches.holds(ds, keys):
             tick(len(keys))
             return ds
@@ -172,7 +173,6 @@ def simulate_batch(
         found = {}
     elif found is None:
         found = batches.index(batches.group_files(folder, batch.group))
-    opened: dict[Path, xr.Dataset | None] = {}
     done: list[batches.Member] = []
     done_keys: list[str] = []
     shared = shared_attrs()

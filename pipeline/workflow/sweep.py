@@ -24,14 +24,14 @@ from typing import Any
 import xarray as xr
 
 from pipeline.scenes.scenario import Scenario
+from pipeline.store import atomic
 from pipeline.store import netcdf as store
 from pipeline.workflow import cache_keys, runners, runs
-from pipeline.workflow.clusters import ClusterError, Session, default_workers, shared_session
+from pipeline.workflow.clusters import ClusterError, Session, close_all, default_workers, shared_session
 from pipeline.workflow.paths import Paths
+from pipeline.workflow.runners import MemberFailure, SweepError
 from pipeline.workflow.sweep_tasks import (
     Landed,
-    MemberFailure,
-    SweepError,
     batch_task,
     compute_batch,
     expected_file,
@@ -163,6 +163,9 @@ class DaskRunner:
                 failures += failed
                 bar.set_postfix(cached=cached, failed=len(failures), refresh=False)
                 bar.update(len(batch_list[i].members))
+        except KeyboardInterrupt:
+            self._interrupted(scenario, paths)
+            raise
         finally:
             bar.close()
         self.last = SweepStats(
@@ -177,8 +180,18 @@ class DaskRunner:
             failures.sort(key=lambda f: order.get(f.name, 0))
             landed_at = [r is not None for r in results]
             datasets = self._datasets(scenario, batch_list, results, paths)
-            raise SweepError(scenario.file.stem, failures, [next(datasets) if r else None for r in landed_at])
+            raise SweepError(
+                scenario.file.stem, failures, [next(datasets) if r else None for r in landed_at], total
+            )
         return self._datasets(scenario, batch_list, results, paths)
+
+    def _interrupted(self, scenario: Scenario, paths: Paths) -> None:
+        """Ctrl-C: stop the LocalCluster this runner started (closing it kills workers that may be
+        writing a file) and remove the temporary files they leave.  A scheduler's workers, or a
+        given client's, are not stopped: a cancelled task finishes the write it is in."""
+        if self._given is None and self.address is None:
+            close_all()
+            atomic.remove_stale_temps(cache_keys.raw_folder(scenario, paths))
 
     @staticmethod
     def _datasets(
@@ -198,7 +211,7 @@ class DaskRunner:
             if ds is None:
                 ds, failed = compute_batch(scenario, b, paths, False, runs.files_index(scenario, paths))
                 if failed or ds is None:
-                    raise SweepError(scenario.file.stem, failed, [ds])
+                    raise SweepError(scenario.file.stem, failed, [ds], len(b.members))
             yield ds
 
     def _run_local(

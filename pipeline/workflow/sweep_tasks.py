@@ -1,7 +1,7 @@
 """A sweep's batch as a task: where it runs, its missing members simulated and its file written
 (numba warmed first, netCDF I/O one thread at a time), and what goes back instead of the batch
 (:class:`Landed`: the file and the keys in it) with the members that failed
-(:class:`MemberFailure`; all of a call's: :class:`SweepError`).  The tasks of the dask runner
+(``runners.MemberFailure``).  The tasks of the dask runner
 (:mod:`pipeline.workflow.sweep`), also run in the client for a few members.
 """
 
@@ -9,63 +9,18 @@ from __future__ import annotations
 
 import contextlib
 import threading
-import traceback
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import xarray as xr
 
-from pipeline.scenes.scenario import Member, Scenario
+from pipeline.scenes.scenario import Scenario
 from pipeline.store import netcdf as store
 from pipeline.workflow import batches, cache_keys, runs
 from pipeline.workflow.paths import Paths
+from pipeline.workflow.runners import MemberFailure
 from pipeline.workflow.warm import families_of, warm_numba
-
-
-@dataclass(frozen=True)
-class MemberFailure:
-    """One member that raised: its scene ``name``, sweep ``coords`` (dim -> value), the
-    ``error`` as ``"<ExceptionType>: <message>"`` and the formatted (remote) ``traceback``."""
-
-    name: str
-    coords: dict[str, Any]
-    error: str
-    traceback: str = ""
-
-    @classmethod
-    def of(cls, member: Member, exc: BaseException, tb: Any = None) -> MemberFailure:
-        tb = tb if tb is not None else exc.__traceback__
-        text = "".join(traceback.format_exception(type(exc), exc, tb))
-        return cls(member.scene.name, dict(member.coords), f"{type(exc).__name__}: {exc}", text)
-
-    def line(self) -> str:
-        coords = ", ".join(f"{k}={v!r}" for k, v in self.coords.items()) or "no sweep coordinates"
-        return f"{self.name} ({coords}): {self.error}"
-
-
-class SweepError(RuntimeError):
-    """Some members of a sweep failed; all the others were computed and cached.
-
-    ``failures``: one :class:`MemberFailure` per failed member, in member order;
-    ``results``: the batches' datasets in batch order (read from their files, or as their
-    parts as written), ``None`` where every member of the batch failed;
-    ``scenario``: the scenario file's stem.
-    """
-
-    def __init__(
-        self, scenario: str, failures: list[MemberFailure], results: list[batches.Member | None]
-    ) -> None:
-        self.scenario = scenario
-        self.failures = list(failures)
-        self.results = list(results)
-        head = f"{len(self.failures)} of {len(self.results)} member(s) of {scenario} failed:"
-        super().__init__("\n".join([head, *(f"  {f.line()}" for f in self.failures)]))
-
-    def __reduce__(self) -> tuple[Any, ...]:
-        return (SweepError, (self.scenario, self.failures, self.results))
-
 
 _io_lock = threading.RLock()
 

@@ -9,13 +9,13 @@ from pathlib import Path
 from pipeline.peers import lammps
 from pipeline.scenes.loading import load_scenario
 from pipeline.scenes.scenario import Scenario
-from pipeline.workflow.figures import Collection, Figure, find_figures
+from pipeline.workflow.figures import Collection, Figure, figures_in, find_figures
 from pipeline.workflow.paths import Paths
 
 
 def collection(paths: Paths) -> Collection:
-    """The figures found in ``paths.figures``."""
-    return find_figures(paths.figures)
+    """The figures found in ``paths.figures`` (:func:`~pipeline.workflow.figures.figures_in`)."""
+    return figures_in(paths.figures)
 
 
 def peer_missing(figure: Figure) -> str | None:
