@@ -316,7 +316,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
                 f"{folder}: not a data folder (no derived/ in it); give two data folders, such as "
                 "data and another run's --data"
             )
-    results = compare_stores(Path(args.before), Path(args.after))
+    results = compare_stores(Path(args.before), Path(args.after), args.figures_compared or None)
     worst, clean = 0.0, bool(results)
     for r in results:
         print(r.line() if isinstance(r, Comparison) else r)
@@ -407,6 +407,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     cp.add_argument("before", help="a data folder (holding derived/)")
     cp.add_argument("after", help="another data folder")
+    cp.add_argument(
+        "figures_compared",
+        nargs="*",
+        metavar="FIGURE",
+        help="the figures to compare, by name (fig7, work_precision; default: every one either holds)",
+    )
     cp.add_argument(
         "--atol",
         type=cli_options.tolerance,

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from pipeline.cli import main
+from pipeline.cli import build_parser, main
 from pipeline.workflow import drawings, process, targets
 from pipeline.workflow.figures import copy_module, find_figures
 from pipeline.workflow.paths import FIGURES, REPO, Paths
@@ -497,3 +497,15 @@ def test_after_an_interrupt_objects_left_half_built_say_nothing_at_exit(
     assert sys.unraisablehook is not sys.__unraisablehook__
     sys.unraisablehook(object())  # what an object's __del__ failing at exit reaches: nothing said
     assert capsys.readouterr().err == ""
+
+
+def test_a_command_to_run_on_other_folders_names_them(tmp_path: Path) -> None:
+    """The page's "not drawn yet" hint: a command that draws into the folders the page was made
+    with (the defaults need no option)."""
+    from pipeline.workflow.paths import options
+
+    assert options(Paths()) == ""
+    mine = Paths(data=tmp_path / "d", out=tmp_path / "o")
+    assert options(mine) == f" --data {tmp_path / 'd'} --out {tmp_path / 'o'}"
+    parsed = build_parser().parse_args(["figure", *options(mine).split()])
+    assert (parsed.data, parsed.out) == (str(tmp_path / "d"), str(tmp_path / "o"))

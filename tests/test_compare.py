@@ -3,6 +3,7 @@ compared variable by variable."""
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -51,6 +52,13 @@ def test_cli_fails_on_a_difference_and_a_missing_side(tmp_path: Path) -> None:
     assert main(["compare", str(a), str(tmp_path / "empty")]) == 2  # no data folder: bad input
     (tmp_path / "bare" / "derived").mkdir(parents=True)
     assert main(["compare", str(a), str(tmp_path / "bare")]) == 1  # a data folder without a's figures
+    # one figure named: only it is compared (a folder that regenerated one figure)
+    other = tmp_path / "other" / "derived" / "figy"
+    other.mkdir(parents=True)
+    shutil.copytree(b / "derived" / "figx", tmp_path / "other" / "derived" / "figx")
+    assert main(["compare", str(b), str(tmp_path / "other")]) == 1  # figy: nothing valid either side
+    assert main(["compare", str(b), str(tmp_path / "other"), "figx"]) == 0
+    assert main(["compare", str(a), str(tmp_path / "other"), "figx"]) == 1
     for atol in ("nan", "-1", "inf"):
         with pytest.raises(SystemExit) as exit_:
             main(["compare", str(a), str(a), "--atol", atol])

@@ -161,19 +161,26 @@ def test_the_active_range_falls_back_to_the_whole_chain() -> None:
 
 
 def test_the_time_estimate_counts_the_bodies_the_wave_may_have_reached() -> None:
-    """``budget`` sums min(bodies, strikers + K (s + 1) + 1) over the steps s (the loop's own
-    bound) in closed form; the 1e5-grain case's estimate is then about a tenth of the whole
-    chain's, and nowhere near a refusal."""
-    for steps, bodies, moving, evals in [
-        (0, 10, 1, 1),
-        (5, 3, 2, 1),
-        (100, 203, 3, 3),
-        (3859, 100_001, 1, 6),
+    """``budget`` sums min(bodies, first + g s) over the steps s in closed form: g the front's
+    growth per step, the loop's own bound (K bodies a step, first = strikers + K + 1) or, where
+    slower, the measured front's (first then adds ``FRONT_LEAD``); the 1e5-grain case's
+    estimate is then under a hundredth of the whole chain's, and nowhere near a refusal."""
+    for steps, bodies, moving, evals, front in [
+        (0, 10, 1, 1, 5.0),
+        (5, 3, 2, 1, 5.0),
+        (100, 203, 3, 3, 5.0),
+        (3859, 100_001, 1, 6, 9.0),
+        (3859, 100_001, 1, 6, 0.05),
+        (200, 10_000, 2, 4, 0.0),
     ]:
-        brute = sum(min(bodies, moving + evals * (s + 1) + 1) for s in range(steps))
-        assert budget._bodies_stepped(steps, bodies, moving, evals) == brute
+        growth = min(evals, front)
+        first = moving + evals + 1 + (budget.FRONT_LEAD if growth < evals else 0)
+        brute = sum(min(bodies, first + growth * s) for s in range(steps))
+        assert budget._bodies_stepped(steps, bodies, moving, evals, front) == pytest.approx(brute, rel=1e-12)
     sc = stiff_scene("N=100000", grains=100_000, peaks=list(range(10, 41, 5)))
     est = budget.check(sc)
-    whole = est.expected_steps * INTEGRATORS["bm4"].force_evals * (100_000 + 1)
-    assert 0.05 * whole < est.grain_evaluations < 0.2 * whole
+    evals = INTEGRATORS["bm4"].force_evals
+    whole = est.expected_steps * evals * (100_000 + 1)
+    reached = est.expected_steps * evals * (1 + 40)  # the run ends once the front passes contact 40
+    assert reached < est.grain_evaluations < 0.01 * whole  # ~the lead's 500 bodies a step
     assert est.seconds < budget.DEFAULT_WALL_TIME_S / 100

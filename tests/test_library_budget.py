@@ -9,10 +9,12 @@ import math
 import sys
 import time
 
+import numpy as np
 import pytest
 from tqdm import tqdm
 
 from pipeline import simulate
+from pipeline.engine import budget
 from pipeline.engine import simulate as engine
 from pipeline.engine.budget import BudgetError
 from pipeline.scenes.model import Limits, Scene
@@ -83,3 +85,44 @@ def test_an_interrupted_run_shows_its_bar_and_leaves_nothing(
     err = capsys.readouterr().err
     assert "long:" in err and "step" in err  # the bar over the steps
     assert not tqdm._instances  # closed: no bar left behind
+
+
+@pytest.mark.parametrize(
+    ("law_n", "strikers", "dt_natural", "end"),
+    [
+        (1.5, {"count": 1}, 0.02, 400.0),
+        (1.5, {"count": 1, "mass": 100.0}, 0.001, 200.0),  # a heavy striker: a faster front
+        (1.5, {"count": 2, "velocity": [0.2, 3.0]}, 0.02, 200.0),  # the fastest striker's speed
+        (1.1, {"count": 1}, 0.02, 400.0),
+        (1.0, {"count": 1}, 0.02, 20.0),  # linear springs: exponential tails ahead of the front
+        (1.0, {"count": 1}, 0.02, 400.0),
+    ],
+    ids=["hertz", "heavy striker", "two velocities", "n=1.1", "linear, early", "linear"],
+)
+def test_the_moving_part_of_the_chain_stays_inside_the_estimates_front(
+    law_n: float, strikers: dict, dt_natural: float, end: float
+) -> None:
+    """The wall-time estimate counts the bodies a run computes as the part of the chain up to
+    ``FRONT_LEAD`` + ``FRONT_SPEED_FACTOR`` x (single-soliton speed of the fastest striker) x t
+    (``budget._front_speed``): the last grain not exactly at rest at the end of the run lies
+    inside it, and not far inside (else the estimate refuses runs that would finish)."""
+    from pipeline.engine.simulate import simulate
+
+    scene = Scene.model_validate(
+        {
+            "name": "front",
+            "chain": {"grains": 4000},
+            "strikers": strikers,
+            "law": {"P": 10.0, "n": law_n},
+            "method": {"integrator": "bm4", "dt_natural": dt_natural},
+            "stop": {"time": end},
+            "record": {"final_state": True},
+            "tolerance": {"energy": 1.0},
+        }
+    )
+    ds = simulate(scene)
+    moving = np.flatnonzero((ds["final_displacement"].values != 0) | (ds["final_velocity"].values != 0))
+    front = int(moving[-1]) - scene.strikers.count  # the last moving grain's index in the chain
+    bound = budget.FRONT_LEAD + budget.front_speed(scene) * end
+    assert front < bound < 4000  # the chain is long enough that the bound is what is tested
+    assert front > 0.5 * (bound - budget.FRONT_LEAD)  # the soliton itself is at ~0.85 c t

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import matplotlib.image
 import matplotlib.pyplot as plt
+import matplotlib.ticker
 import numpy as np
 import xarray as xr
 
@@ -165,8 +166,8 @@ def _dilation_panel(ax: plt.Axes, derived: xr.Dataset) -> matplotlib.image.AxesI
     mesh = field_image(ax, comp.values, t, j, cmap="RdBu_r", vmin=-limit, vmax=limit)
     ax.set_xlim(0, ZOOM_TIME)
     ax.set_ylim(0, ZOOM_CONTACTS)
-    ax.set_xlabel("time t")
-    ax.set_ylabel("contact j")
+    ax.set_xlabel("time t (units: m = 1, P = 10, 2R = 1)")
+    ax.set_ylabel("contact j (0 = impact point)")
     ax.set_title("supplementary: overlap with dilation (blue < 0), $\\Delta x_{12} = 0$", fontsize=9)
     return mesh
 
@@ -177,16 +178,20 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
     full = float(np.nanmax(derived["compression"].values))
     zoom = ZOOM_VMAX_FACTOR * float(derived["secondary_max_amplitude"].values[0])
     fig, axes = plt.subplots(2, 3, figsize=(15.5, 8.6))
-    fig.subplots_adjust(left=0.05, right=0.95, bottom=0.07, top=0.92, wspace=0.5, hspace=0.3)
+    fig.subplots_adjust(left=0.05, right=0.905, bottom=0.07, top=0.92, wspace=0.5, hspace=0.3)
     for g in range(derived.sizes["gap"]):
         m_full = _panel(axes[g, 0], derived, g, full, zoom=False)
         m_zoom = _panel(axes[g, 1], derived, g, zoom, zoom=True)
     _speed_panel(axes[0, 2], derived)
     m_dil = _dilation_panel(axes[1, 2], derived)
     box = axes[1, 2].get_position()
-    fig.colorbar(
-        m_dil, cax=fig.add_axes((box.x1 + 0.008, box.y0, 0.008, box.height)), label="overlap", extend="both"
+    bar = fig.colorbar(
+        m_dil,
+        cax=fig.add_axes((box.x1 + 0.008, box.y0, 0.008, box.height)),
+        label="overlap (grain diameters; < 0: a gap)",
+        extend="both",
     )
+    bar.ax.yaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%.3f"))  # -0.004, not -0.00
     panel_letters(axes[:, :2].ravel(), "abcd", boxed=True)
     for col, mesh, label, ext in (
         (0, m_full, "compression (grain diameters)", "neither"),

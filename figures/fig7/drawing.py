@@ -7,6 +7,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import xarray as xr
 
+from pipeline.publish.fields import panel_letters
 from pipeline.publish.plotting import TIME_LABEL, save_figure
 from pipeline.publish.text import PAREN_NOTE, fixed, paren, table, value
 
@@ -76,7 +77,7 @@ def _trace(ax: plt.Axes, d: xr.Dataset, i: int) -> None:
     fb, dfb = float(d["beat_frequency"][i]), float(d["beat_frequency_uncertainty"][i])
     dl = float(d["line_difference"][i])
     ax.text(
-        0.045,
+        0.065,
         0.97,
         f"Δx12 = {float(d['gap'][i]):.1f}:  beat {fb:.5f} ± {dfb:.0e} "
         f"(period {float(d['beat_period'][i]):.2f}),  f1 − f2 = {dl:.5f}",
@@ -102,7 +103,7 @@ def _spectrum(ax: plt.Axes, d: xr.Dataset, i: int) -> None:
         fl = float(d["line_frequency"][i, k])
         ax.plot(fl, float(d["line_amplitude"][i, k]), "v", color=color, ms=5, label=f"f{k + 1} = {fl:.4f}")
     ax.legend(fontsize=6, loc="upper left", frameon=False, ncol=1)
-    ax.set_ylabel("KE spectrum", fontsize=8)
+    ax.set_ylabel("KE amplitude spectrum\n(energy units)", fontsize=8)
     ax.set_ylim(0, 1.35 * float(d["ke_spectrum"].values[i].max()))
     ax.tick_params(labelsize=7)
 
@@ -116,15 +117,7 @@ def plot(derived: xr.Dataset, stem_path: Path) -> list[Path]:
     for i in range(n):
         _trace(axes[i, 0], derived, i)
         _spectrum(axes[i, 1], derived, i)
-        axes[i, 0].text(
-            0.006,
-            0.97,
-            f"({LETTERS[i]})",
-            transform=axes[i, 0].transAxes,
-            fontsize=11,
-            fontweight="bold",
-            va="top",
-        )
+    panel_letters(axes[:, 0], LETTERS, boxed=True)  # on a white box: the trace reaches the corner
     axes[0, 0].legend(loc="upper right", fontsize=7, frameon=False)
     axes[-1, 0].set_xlabel(TIME_LABEL)
     axes[-1, 1].set_xlabel("frequency (cycles per time unit)\n(dashed: c / λ, λ = 1 diameter)", fontsize=8)

@@ -27,6 +27,19 @@ NS_PER_GRAIN_EVALUATION = 3.0
 2-core machine (2.3 ns bare, ~3 ns with peaks); the time estimate uses it."""
 DOP853_EVALUATIONS = 12
 """Force evaluations per accepted step of the adaptive reference (about)."""
+FRONT_SPEED_FACTOR = 1.25
+FRONT_LEAD = 500
+"""The part of the chain a fixed-step run computes (the bodies up to the last one not exactly at
+rest, ``kernels.advance``) ends at most ``FRONT_LEAD`` grains plus ``FRONT_SPEED_FACTOR`` x c t
+beyond the strikers, c = (P/m)^(1/(n+1)) v^((n-1)/(n+1)) the single-soliton speed up to C0' of
+the fastest striker's velocity v [grains per time unit].  Measured (bm4, dt_natural 0.02, P = 10,
+the last moving grain at t against c t): Hertz 0.84-0.90 (t = 400-2000, 1 and 3 strikers,
+v0 = 0.01-5), n = 1.1 to 3 0.77-0.97, a striker 100x heavier 1.05; linear springs (n = 1),
+whose tails ahead of the front decay only exponentially and reach ~(c t)^(1/3) x 60 grains
+further, c t + 231 at t = 20 and c t + 789 at t = 1000.  Without the lead and the factor the
+estimate would be the loop's own bound, one body per force evaluation, which for a long chain
+counts the whole chain from the first steps (a 200000-grain run of 254 s estimated at 109
+minutes)."""
 DEFAULT_WALL_TIME_S = 1800.0
 """Default budget of estimated wall time per run: half an hour."""
 MEMORY_FRACTION = 0.5
@@ -44,7 +57,7 @@ class BudgetError(SimulationError):
 class Estimate:
     """What one run costs: ``steps`` (an upper bound for a front stop), ``expected_steps`` (the
     front's arrival at the speed of a single soliton), ``grain_evaluations`` (for a fixed-step
-    integrator: of the bodies the wave may have reached, an upper bound) and ``seconds`` of
+    integrator: of the bodies the wave has reached, :data:`FRONT_SPEED_FACTOR`) and ``seconds`` of
     the expected run, ``arrays``: the bytes of each array it allocates (name -> bytes), and
     ``dt``: the step it was counted with (``resolve_dt``, time units)."""
 
@@ -140,19 +153,32 @@ def estimate(scene: Scene) -> Estimate:
     if integ is None:  # the reference and another code: the whole chain at every evaluation
         work = float(expected) * evals * bodies
     else:
-        work = evals * _bodies_stepped(expected, bodies, k, evals)
+        work = evals * _bodies_stepped(expected, bodies, k, evals, front_speed(scene) * dt)
     return Estimate(steps, expected, work, work * NS_PER_GRAIN_EVALUATION * 1e-9, arrays, dt)
 
 
-def _bodies_stepped(steps: int, bodies: int, moving: int, evals: int) -> float:
-    """Bodies a fixed-step run computes over ``steps`` steps, summed (an upper bound): the loop
-    steps the part of the chain the wave may have reached (``kernels.advance``), and a front
-    moves at most one body per force evaluation, so step s (from 0) computes at most
-    min(bodies, moving + evals (s + 1) + 1) bodies, ``moving`` the strikers (the chain starts
-    at rest)."""
-    first = moving + evals + 1
-    ramp = min(steps, max(0, math.ceil((bodies - first) / evals)))  # steps before the whole chain
-    return float(ramp * first + evals * ramp * (ramp - 1) / 2 + (steps - ramp) * bodies)
+def front_speed(scene: Scene) -> float:
+    """``FRONT_SPEED_FACTOR`` x the single-soliton speed of the fastest striker [grains per time unit]."""
+    n = scene.law.n
+    c = (scene.law.P / scene.chain.mass) ** (1 / (n + 1)) * max(scene.strikers.velocities()) ** (
+        (n - 1) / (n + 1)
+    )
+    return FRONT_SPEED_FACTOR * c
+
+
+def _bodies_stepped(steps: int, bodies: int, moving: int, evals: int, front: float) -> float:
+    """Bodies a fixed-step run computes over ``steps`` steps, summed: the loop steps the part of
+    the chain the wave has reached (``kernels.advance``).  Its front moves at most one body per
+    force evaluation and, as measured, ``front`` bodies per step (:data:`FRONT_SPEED_FACTOR`)
+    after a lead of :data:`FRONT_LEAD`, so step s (from 0) computes min(bodies, first + g s)
+    bodies: g the lesser of the two, first = ``moving`` (the strikers) + evals + 1, plus the
+    lead where the front's speed is the lesser."""
+    growth = min(float(evals), front)
+    first = moving + evals + 1 + (FRONT_LEAD if growth < evals else 0)
+    if growth <= 0.0:
+        return float(steps * min(bodies, first))
+    ramp = min(steps, max(0, math.ceil((bodies - first) / growth)))  # steps before the whole chain
+    return float(ramp * first + growth * ramp * (ramp - 1) / 2 + (steps - ramp) * bodies)
 
 
 def available_memory() -> float:

@@ -33,7 +33,7 @@ from pipeline.scenes.scenario import Scenario
 from pipeline.store import atomic, provenance
 from pipeline.workflow import stages, targets
 from pipeline.workflow.figures import Collection, Figure
-from pipeline.workflow.paths import REPO, Paths
+from pipeline.workflow.paths import REPO, Paths, options
 
 PAGE_NAME = "index.md"
 HTML_PAGE_NAME = "index.html"
@@ -177,7 +177,7 @@ def section(
         heading=fig.heading,
         anchor=_heading_anchor(fig.heading),
         image=f"{image_dir}{fig.name}.png" if drawn else None,
-        draw_hint=f"python -m pipeline figure {fig.name}",
+        draw_hint=f"python -m pipeline{options(paths)} figure {fig.name}",
         caption_label="Paper" if fig.paper_figure is not None else "About",
         caption=" ".join(fig.caption.split()),
         scene=tuple(_scene(fig)),

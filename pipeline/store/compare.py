@@ -142,11 +142,11 @@ def compare_datasets(name: str, before: xr.Dataset, after: xr.Dataset) -> Compar
     return out
 
 
-def compare_stores(before: Path, after: Path) -> list[Comparison | str]:
-    """Every figure of ``before/derived`` and ``after/derived``: a :class:`Comparison`, or a
-    line saying which side lacks a valid dataset."""
+def compare_stores(before: Path, after: Path, figures: list[str] | None = None) -> list[Comparison | str]:
+    """Every figure of ``before/derived`` and ``after/derived`` (or those named in ``figures``):
+    a :class:`Comparison`, or a line saying which side lacks a valid dataset."""
     out: list[Comparison | str] = []
-    names = sorted(
+    names = figures or sorted(
         {p.name for p in (before / "derived").glob("*/")} | {p.name for p in (after / "derived").glob("*/")}
     )
     for name in names:

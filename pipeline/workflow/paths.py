@@ -25,6 +25,15 @@ class Paths:
     figures: Path = FIGURES
 
 
+def options(paths: Paths) -> str:
+    """The command-line options that name ``paths``' folders where they are not the defaults
+    (`` --data D``, ...; empty for the defaults): what a command to run on them needs."""
+    given = (("--data", paths.data, DATA), ("--out", paths.out, OUT), ("--figures", paths.figures, FIGURES))
+    return "".join(
+        f" {flag} {folder}" for flag, folder, default in given if Path(folder).resolve() != default
+    )
+
+
 def check_writable(folder: Path) -> None:
     """Raise the error a write into ``folder`` (made when missing) would meet, before any work
     starts: the nearest folder of it, or above it, that exists must take new files.  Creates
