@@ -5,7 +5,6 @@ the models share."""
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
 from typing import Annotated, Any, Literal, get_args, get_origin
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -27,24 +26,19 @@ def _takes_str(tp: Any) -> bool:
     return tp is str or any(_takes_str(a) for a in get_args(tp))
 
 
-def _is_number_text(value: Any) -> bool:
-    """Whether ``value`` is a text that reads as a number (``"20"``, ``"1.5e-3"``)."""
-    if not isinstance(value, str):
-        return False
-    try:
-        float(value)
-    except ValueError:
-        return False
-    return True
-
-
-def _is_bool(value: Any) -> bool:
-    return isinstance(value, bool)
-
-
-def _has(test: Callable[[Any], bool], value: Any) -> bool:
-    """Whether ``value``, or an item of it (a list or tuple), passes ``test``."""
-    return test(value) or (isinstance(value, list | tuple) and any(test(v) for v in value))
+def _not_a_number(value: Any) -> str | None:
+    """``"bool"`` where ``value`` (or an item of it, a list or tuple) is a boolean, ``"text"``
+    where it is a text that reads as a number (``"20"``), else None."""
+    for v in value if isinstance(value, list | tuple) else (value,):
+        if isinstance(v, bool):
+            return "bool"
+        if isinstance(v, str):
+            try:
+                float(v)
+            except ValueError:
+                continue
+            return "text"
+    return None
 
 
 class Frozen(BaseModel):
@@ -62,11 +56,14 @@ class Frozen(BaseModel):
         if isinstance(data, dict):
             no_bool, no_text = numeric_fields(cls), textless_fields(cls)
             for key, value in data.items():
-                if key in no_bool and _has(_is_bool, value):
+                if type(value) is float or type(value) is int:
+                    continue  # a number (a bool's type is bool): what almost every value is
+                wrong = _not_a_number(value)
+                if wrong == "bool" and key in no_bool:
                     raise ValueError(
                         f"{key}: must not be true or false; give a number (or what the key allows)"
                     )
-                if key in no_text and _has(_is_number_text, value):
+                if wrong == "text" and key in no_text:
                     raise ValueError(
                         f"{key}: {value!r} is a number in quotes (a text); write it without them"
                     )
