@@ -652,8 +652,9 @@ def test_cluster_workers_leave_a_terminals_ctrl_c_to_the_command():
     the group: workers stopped mid-task printed tracebacks, and a close could wait forever); the
     command alone is interrupted and closes its cluster, a close not cut short by it."""
     probe = [sys.executable, "-c", "import signal; print(signal.getsignal(signal.SIGINT) is signal.SIG_IGN)"]
+    before = signal.getsignal(signal.SIGINT)  # a background job (CI's) may ignore SIGINT already
     with clusters._without_interrupts():
         inside = subprocess.run(probe, capture_output=True, text=True, check=True).stdout.strip()
     outside = subprocess.run(probe, capture_output=True, text=True, check=True).stdout.strip()
-    assert (inside, outside) == ("True", "False")
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    assert (inside, outside) == ("True", str(before is signal.SIG_IGN))
+    assert signal.getsignal(signal.SIGINT) is before  # restored
