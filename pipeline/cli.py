@@ -45,9 +45,8 @@ def _paths(args: argparse.Namespace, writes: tuple[str, ...] = ()) -> Paths:
     folders = {"--data": args.data, "--out": args.out, "--figures": args.figures}
     for flag, folder in folders.items():
         if Path(folder).exists() and not Path(folder).is_dir():
-            raise UsageError(
-                f"{flag} {folder} is a file, not a folder; give a folder (it is created if missing)"
-            )
+            made = "" if flag == "--figures" else " (it is created if missing)"
+            raise UsageError(f"{flag} {folder} is a file, not a folder; give a folder{made}")
     if not Path(args.figures).is_dir():
         raise UsageError(f"--figures {args.figures}: no such folder; give the folder the figures are in")
     paths = Paths(data=Path(args.data), out=Path(args.out), figures=Path(args.figures))
@@ -270,16 +269,21 @@ def _say_computing(command: str, figures: list, paths: Paths) -> None:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-    from pipeline.publish.claims import found_claims
-    from pipeline.publish.report import write_report
+    from pipeline.publish.claims import evaluate_claims, found_claims
+    from pipeline.publish.report import failing, write_results
     from pipeline.workflow import targets
 
     paths = _paths(args, writes=("data", "out"))
     figures = targets.collection(paths)
     read = dict.fromkeys(s for c in found_claims(figures) for s in c.stems())
     _say_computing("report", [f for f in figures.figures if f.name in read], paths)
-    path, ok = write_report(paths)
+    results = evaluate_claims(paths)
+    path, ok = write_results(results, paths)
     print(path)
+    if not ok:  # the report says why at length; the command says which, in one line
+        bad = [f"{r.claim.id} ({r.status})" for r in failing(results)]
+        shown = ", ".join(bad[:5]) + (f" and {len(bad) - 5} more" if len(bad) > 5 else "")
+        print(f"report: FAIL: {shown or 'no claim evaluated'}; the reasons are in {path}", file=sys.stderr)
     return 0 if ok else 1
 
 
@@ -316,6 +320,14 @@ def cmd_compare(args: argparse.Namespace) -> int:
                 f"{folder}: not a data folder (no derived/ in it); give two data folders, such as "
                 "data and another run's --data"
             )
+    held = sorted(
+        {p.name for f in (args.before, args.after) for p in (Path(f) / "derived").iterdir() if p.is_dir()}
+    )
+    unknown = [name for name in args.figures_compared if name not in held]
+    if unknown:
+        raise UsageError(
+            f"no figure {', '.join(unknown)} in either data folder (they hold: {', '.join(held)})"
+        )
     results = compare_stores(Path(args.before), Path(args.after), args.figures_compared or None)
     worst, clean = 0.0, bool(results)
     for r in results:

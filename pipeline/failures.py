@@ -49,7 +49,7 @@ def describe(exc: BaseException) -> tuple[int, str]:
     if isinstance(exc, MemoryError):
         return 1, "out of memory; record less, or raise the budget only if the machine has the memory"
     if isinstance(exc, OSError):
-        where = exc.filename2 or exc.filename or "?"  # a rename's: where the file was going
+        where = exc.filename2 or exc.filename or "the command's output"  # a rename's: where it was going
         if exc.errno in _SPACE:
             return (
                 1,

@@ -509,3 +509,22 @@ def test_a_command_to_run_on_other_folders_names_them(tmp_path: Path) -> None:
     assert options(mine) == f" --data {tmp_path / 'd'} --out {tmp_path / 'o'}"
     parsed = build_parser().parse_args(["figure", *options(mine).split()])
     assert (parsed.data, parsed.out) == (str(tmp_path / "d"), str(tmp_path / "o"))
+
+
+def test_a_failing_report_says_which_claims_on_stderr(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
+    """``report`` exits 1 when a claim fails, and says which in one line (the reasons are in
+    the report): it said nothing but the report's path."""
+    import pipeline.publish.claims as claims_module
+    import pipeline.publish.report as report_module
+    from pipeline.publish.claims import ClaimResult
+
+    found = claims_module.found_claims(targets.collection(Paths()))
+    results = [ClaimResult(found[0], "pass"), *(ClaimResult(c, "fail", reason="off") for c in found[1:8])]
+    monkeypatch.setattr(claims_module, "evaluate_claims", lambda paths: results)
+    monkeypatch.setattr(report_module, "write_results", lambda res, paths: (tmp_path / "r.md", False))
+    assert _run(tmp_path, "report") == 1
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith(f"report: FAIL: {found[1].id} (fail), ") and "and 2 more" in err and "r.md" in err
+    assert report_module.failing(results) == results[1:]

@@ -59,6 +59,7 @@ def test_cli_fails_on_a_difference_and_a_missing_side(tmp_path: Path) -> None:
     assert main(["compare", str(b), str(tmp_path / "other")]) == 1  # figy: nothing valid either side
     assert main(["compare", str(b), str(tmp_path / "other"), "figx"]) == 0
     assert main(["compare", str(a), str(tmp_path / "other"), "figx"]) == 1
+    assert main(["compare", str(a), str(tmp_path / "other"), "7"]) == 2  # no such figure: bad input
     for atol in ("nan", "-1", "inf"):
         with pytest.raises(SystemExit) as exit_:
             main(["compare", str(a), str(a), "--atol", atol])

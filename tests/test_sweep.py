@@ -658,3 +658,43 @@ def test_cluster_workers_leave_a_terminals_ctrl_c_to_the_command():
     outside = subprocess.run(probe, capture_output=True, text=True, check=True).stdout.strip()
     assert (inside, outside) == ("True", str(before is signal.SIG_IGN))
     assert signal.getsignal(signal.SIGINT) is before  # restored
+
+
+def test_a_sweep_that_records_nothing_reads_its_members_back(tmp_path):
+    """Members that record nothing (only their attributes are stored) are read back from their
+    batch file when the sweep grows by a member; only the new one is computed."""
+    text = """\
+    defaults:
+      chain: {grains: 30}
+      method: {integrator: bm4, dt_natural: 0.02}
+    scenes:
+      bare:
+        stop: {time: 5}
+        sweep:
+          - {dim: v, path: strikers.velocity, values: VALUES}
+    """
+    paths = paths_in(tmp_path)
+    first = load_scenario(scenario_file(tmp_path, text.replace("VALUES", "[0.5, 1.0]"), "bare"))
+    stages.simulate_scenario(first, paths)
+    grown = load_scenario(scenario_file(tmp_path, text.replace("VALUES", "[0.5, 1.0, 1.5]"), "bare"))
+    computed = []
+    original = runs.compute_part
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(
+            runs,
+            "compute_part",
+            lambda sc, m, *a, **k: (computed.append(m.scene.name), original(sc, m, *a, **k))[1],
+        )
+        ds = stages.simulate_scenario(grown, paths)["bare"]
+    assert computed == ["bare[v=1.5]"]
+    assert list(ds["v"].values) == [0.5, 1.0, 1.5] and ds.sizes["member"] == 3
+
+
+def test_a_sweep_error_lists_ten_failures_and_counts_the_rest():
+    """Its message stays readable with many failures (each was printed as it happened); the
+    error holds them all."""
+    failures = [runners.MemberFailure(f"s[v={i}]", {"v": i}, "SimulationError: drift") for i in range(12)]
+    err = runners.SweepError("big", failures, [], 600)
+    lines = str(err).splitlines()
+    assert lines[0] == "12 of 600 member(s) of big failed:" and len(lines) == 1 + runners.LISTED_FAILURES + 1
+    assert lines[-1] == "  ... and 2 more (each printed as it failed)" and len(err.failures) == 12

@@ -188,10 +188,15 @@ def summary_table(results: Sequence[ClaimResult]) -> list[str]:
     return lines
 
 
+def failing(results: Sequence[ClaimResult]) -> list[ClaimResult]:
+    """The claims that fail the report: neither passed nor a documented difference, or another
+    code's check of one disagrees or fails to evaluate (one that did not run is no failure)."""
+    return [r for r in results if not (r.ok and all(p.ok for p in r.peers))]
+
+
 def report_ok(results: Sequence[ClaimResult]) -> bool:
-    """Every claim passes or differs in a documented way, and no other code's check of one
-    disagrees or fails to evaluate (one that did not run is no failure)."""
-    return bool(results) and all(r.ok and all(p.ok for p in r.peers) for r in results)
+    """Some claim was evaluated and none fails the report (:func:`failing`)."""
+    return bool(results) and not failing(results)
 
 
 INVENTORY_KEYS = {"section", "text", "claims", "not_testable", "note"}

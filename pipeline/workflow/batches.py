@@ -390,7 +390,10 @@ def unpack(batch: Member, i: int) -> xr.Dataset:
         for n in batch.variables
         if str(n).startswith(SIZE_PREFIX)
     }
-    ds = batch.drop_vars([n for n in batch.variables if _private(str(n))]).isel(member=i)
+    # a member that records nothing has no variable along member: its dataset is empty
+    ds = batch.drop_vars([n for n in batch.variables if _private(str(n))]).isel(
+        member=i, missing_dims="ignore"
+    )
     ds = ds.isel({d: slice(0, s) for d, s in sizes.items()})
     for name in list(ds.data_vars):
         dtype = ds[name].attrs.pop(DTYPE_ATTR, None)

@@ -50,6 +50,10 @@ class MemberFailure:
         return f"{self.name} ({coords}): {self.error}"
 
 
+LISTED_FAILURES = 10
+"""A :class:`SweepError`'s message lists this many failures (its ``failures`` hold them all)."""
+
+
 class SweepError(RuntimeError):
     """Some members of a sweep failed; all the others were computed and cached.
 
@@ -68,7 +72,12 @@ class SweepError(RuntimeError):
         self.results = list(results)
         self.members = members
         head = f"{len(self.failures)} of {members} member(s) of {scenario} failed:"
-        super().__init__("\n".join([head, *(f"  {f.line()}" for f in self.failures)]))
+        listed = [f"  {f.line()}" for f in self.failures[:LISTED_FAILURES]]
+        if len(self.failures) > LISTED_FAILURES:
+            listed.append(
+                f"  ... and {len(self.failures) - LISTED_FAILURES} more (each printed as it failed)"
+            )
+        super().__init__("\n".join([head, *listed]))
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (SweepError, (self.scenario, self.failures, self.results, self.members))
