@@ -54,7 +54,9 @@ def _without_interrupts() -> Iterator[None]:
     Worker processes started inside inherit the ignoring: a terminal's Ctrl-C, which reaches
     every process of the group, then interrupts the command alone, which closes its cluster
     (workers stopped in the middle of a task print tracebacks and can leave a close waiting
-    forever).  A cluster's close is not cut short either: it takes a few seconds."""
+    forever).  A cluster's close is not cut short either: it takes a few seconds.  The price: a
+    Ctrl-C in the ~2 s a LocalCluster takes to start is lost (only an ignored SIGINT passes to a
+    spawned process; blocking it as well does not keep it pending, measured)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
