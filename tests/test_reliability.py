@@ -323,6 +323,7 @@ def paper_scene(**over: object) -> Scene:
         ({"stop": {"time": 1e30}}, "would take"),
         ({"law": {"P": 1e300}}, "would take"),
         ({"law": {"P": 1e-300}}, "shorter than one step"),
+        ({"method": {"integrator": "dop853", "dt_natural": 1e300}}, "shorter than one sampling interval"),
         ({"record": {"fields": [{"quantity": "velocity", "every": 1e-12}]}, "stop": {"time": 3e5}}, "memory"),
         ({"record": {"energy": {"every": 1e-12}}, "stop": {"time": 3e6}}, "memory"),
         (

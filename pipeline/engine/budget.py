@@ -219,9 +219,10 @@ def refusal(scene: Scene, est: Estimate, budget: Budget) -> str | None:
     too_large = step_refusal(scene, dt)
     if too_large is not None:
         return too_large
-    if scene.stop.time is not None and scene.method.integrator in FIXED_STEP + PEERS and scene.stop.time < dt:
+    if scene.stop.time is not None and scene.stop.time < dt:  # dop853's dt: its sampling grid
+        step = "one step" if scene.method.integrator in FIXED_STEP + PEERS else "one sampling interval"
         return (
-            f"stop.time {scene.stop.time:g} is shorter than one step (dt = {dt:.3g}: the natural time "
+            f"stop.time {scene.stop.time:g} is shorter than {step} (dt = {dt:.3g}: the natural time "
             f"scale is {ch.scales_of(scene).time:.3g}); raise stop.time or lower the step"
         )
     if est.memory_bytes > budget.memory_bytes:
