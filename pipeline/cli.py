@@ -312,7 +312,7 @@ def cmd_snapshot(args: argparse.Namespace) -> int:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from pipeline.store.compare import Comparison, compare_stores
+    from pipeline.store.compare import Comparison, compare_stores, figures_held
 
     for folder in (args.before, args.after):
         if not (Path(folder) / "derived").is_dir():
@@ -320,9 +320,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
                 f"{folder}: not a data folder (no derived/ in it); give two data folders, such as "
                 "data and another run's --data"
             )
-    held = sorted(
-        {p.name for f in (args.before, args.after) for p in (Path(f) / "derived").iterdir() if p.is_dir()}
-    )
+    held = figures_held(Path(args.before), Path(args.after))
     unknown = [name for name in args.figures_compared if name not in held]
     if unknown:
         raise UsageError(

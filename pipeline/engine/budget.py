@@ -19,7 +19,7 @@ from pathlib import Path
 from pipeline.engine import chain as ch
 from pipeline.engine.integrators import INTEGRATORS
 from pipeline.engine.outcome import SimulationError
-from pipeline.engine.steps import max_steps, step_refusal
+from pipeline.engine.steps import max_steps, soliton_speed, step_refusal
 from pipeline.scenes.model import FIXED_STEP, PEERS, IndexSel, Scene, Span, resolve_dt
 
 NS_PER_GRAIN_EVALUATION = 3.0
@@ -106,9 +106,7 @@ def _expected_steps(scene: Scene, dt: float, steps: int) -> int:
     front = scene.stop.front_contact
     if front is None:
         return steps
-    speed = (scene.law.P / scene.chain.mass) ** (1 / (scene.law.n + 1)) * scene.strikers.v0 ** (
-        (scene.law.n - 1) / (scene.law.n + 1)
-    )  # striker 1's velocity: the first to hit launches the front
+    speed = soliton_speed(scene, scene.strikers.v0)  # striker 1's: the first to hit launches the front
     t = (front + 10) / (0.8 * speed) + scene.stop.after + 20 * ch.scales_of(scene).time
     return min(steps, int(math.ceil(t / dt)))
 
@@ -159,11 +157,7 @@ def estimate(scene: Scene) -> Estimate:
 
 def front_speed(scene: Scene) -> float:
     """``FRONT_SPEED_FACTOR`` x the single-soliton speed of the fastest striker [grains per time unit]."""
-    n = scene.law.n
-    c = (scene.law.P / scene.chain.mass) ** (1 / (n + 1)) * max(scene.strikers.velocities()) ** (
-        (n - 1) / (n + 1)
-    )
-    return FRONT_SPEED_FACTOR * c
+    return FRONT_SPEED_FACTOR * soliton_speed(scene, max(scene.strikers.velocities()))
 
 
 def _bodies_stepped(steps: int, bodies: int, moving: int, evals: int, front: float) -> float:

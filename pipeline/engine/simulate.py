@@ -74,8 +74,7 @@ def simulate(
     (KeyboardInterrupt) raises it with nothing kept.  ``follow_front=False`` computes the whole
     chain at every step instead of the part the wave has reached (``kernels.advance``); the
     results are the same, bit for bit."""
-    check_step(scene, resolve_dt(scene))  # a step too large says so before what it would cost
-    over = limits or Limits()
+    over = limits or Limits()  # the budget's first refusal: a step too large
     budget.check(scene, budget.budget_of(scene, over.memory_gb, over.wall_time_s))
     import xarray as xr
 

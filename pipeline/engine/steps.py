@@ -65,10 +65,13 @@ def max_steps(scene: Scene, dt: float) -> int:
     return int(math.ceil(bound / dt))
 
 
-def _speed_estimate(scene: Scene) -> float:
-    """(P/m)^(1/(n+1)) v0^((n-1)/(n+1)): the single-soliton speed up to C0' (0.84 for Hertz), v0
-    the slowest striker's velocity."""
+def soliton_speed(scene: Scene, velocity: float) -> float:
+    """(P/m)^(1/(n+1)) v^((n-1)/(n+1)) for a striker's velocity v: the single-soliton speed up
+    to C0' (0.84 for Hertz) [grains per time unit]; the estimates of a run's length and cost."""
     law = scene.law
-    return (law.P / scene.chain.mass) ** (1 / (law.n + 1)) * min(scene.strikers.velocities()) ** (
-        (law.n - 1) / (law.n + 1)
-    )
+    return (law.P / scene.chain.mass) ** (1 / (law.n + 1)) * velocity ** ((law.n - 1) / (law.n + 1))
+
+
+def _speed_estimate(scene: Scene) -> float:
+    """:func:`soliton_speed` of the slowest striker's velocity."""
+    return soliton_speed(scene, min(scene.strikers.velocities()))

@@ -142,13 +142,16 @@ def compare_datasets(name: str, before: xr.Dataset, after: xr.Dataset) -> Compar
     return out
 
 
+def figures_held(before: Path, after: Path) -> list[str]:
+    """The figures either data folder has derived datasets of (their ``derived/`` folders), sorted."""
+    return sorted({p.name for folder in (before, after) for p in (Path(folder) / "derived").glob("*/")})
+
+
 def compare_stores(before: Path, after: Path, figures: list[str] | None = None) -> list[Comparison | str]:
     """Every figure of ``before/derived`` and ``after/derived`` (or those named in ``figures``):
     a :class:`Comparison`, or a line saying which side lacks a valid dataset."""
     out: list[Comparison | str] = []
-    names = figures or sorted(
-        {p.name for p in (before / "derived").glob("*/")} | {p.name for p in (after / "derived").glob("*/")}
-    )
+    names = figures or figures_held(before, after)
     for name in names:
         b, a = _newest(before / "derived" / name), _newest(after / "derived" / name)
         if b is None or a is None:
